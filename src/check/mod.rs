@@ -1,0 +1,519 @@
+//! Syntax tree → checked solid: names, types, parameter ranges, constants and
+//! the affine condition, lowered into the expression graph as it goes.
+
+mod names;
+
+use crate::diagnostic::{Code, Diagnostic, Diagnostics, Span};
+use crate::expr::{BinaryFn, Graph, NodeId, Param, Vec3};
+use crate::solid::{Range, Solid};
+use crate::syntax::ast::{BinaryOp, Expr, ExprKind, File, Ident, Statement};
+use names::{did_you_mean, function, Function, RESERVED};
+use std::collections::HashMap;
+
+/// The name of the solid in every file.
+pub const SOLID_NAME: &str = "M";
+
+/// A checked value: a scalar, or a point with the weight it carries in the
+/// affine sum (a point literal or named point weighs 1, A*p weighs p).
+#[derive(Clone, Copy, Debug)]
+enum Value {
+    Scalar(NodeId),
+    Point { xyz: Vec3, weight: NodeId },
+    /// Already reported; stops one mistake from causing a cascade.
+    Error,
+}
+
+impl Value {
+    fn kind(&self) -> &'static str {
+        match self {
+            Value::Scalar(_) => "scalar",
+            Value::Point { .. } => "point",
+            Value::Error => "erroneous value",
+        }
+    }
+}
+
+struct Binding {
+    value: Value,
+    span: Span,
+}
+
+struct Checker<'a> {
+    graph: Graph,
+    diagnostics: Diagnostics,
+    bindings: HashMap<&'a str, Binding>,
+    /// The first definition of every name in the file, to tell "defined
+    /// later" apart from "never defined".
+    definitions: HashMap<&'a str, Span>,
+    ranges: [Option<(Range, Span)>; 3],
+}
+
+/// Checks a parsed file. Returns the solid only when there are no errors;
+/// the diagnostics hold every error and warning found.
+pub fn check(file: &File) -> (Option<Solid>, Diagnostics) {
+    let mut checker = Checker {
+        graph: Graph::new(),
+        diagnostics: Diagnostics::default(),
+        bindings: HashMap::new(),
+        definitions: HashMap::new(),
+        ranges: [None, None, None],
+    };
+    for statement in &file.statements {
+        if let Statement::Binding { name, .. } = statement {
+            checker
+                .definitions
+                .entry(name.name.as_str())
+                .or_insert(name.span.clone());
+        }
+    }
+    for statement in &file.statements {
+        checker.statement(statement);
+    }
+    let solid = checker.finish(file);
+    (solid, checker.diagnostics)
+}
+
+impl<'a> Checker<'a> {
+    fn error(&mut self, d: Diagnostic) -> Value {
+        self.diagnostics.push(d);
+        Value::Error
+    }
+
+    fn statement(&mut self, statement: &'a Statement) {
+        match statement {
+            Statement::Binding { name, value } => {
+                let v = self.expr(value);
+                self.bind(name, v);
+            }
+            Statement::Param { name, lo, hi, span } => self.param(name, lo, hi, span),
+        }
+    }
+
+    fn bind(&mut self, name: &'a Ident, value: Value) {
+        if RESERVED.contains(&name.name.as_str()) || function(&name.name).is_some() {
+            self.error(
+                Diagnostic::new(
+                    Code::ReservedName,
+                    format!("`{}` is reserved and cannot be defined", name.name),
+                )
+                .with_primary(name.span.clone(), "reserved name")
+                .with_help("u, v, w are the parameters, pi is a constant; pick another name"),
+            );
+            return;
+        }
+        if let Some(first) = self.bindings.get(name.name.as_str()) {
+            let first = first.span.clone();
+            self.error(
+                Diagnostic::new(
+                    Code::DuplicateDefinition,
+                    format!("`{}` is defined twice", name.name),
+                )
+                .with_primary(name.span.clone(), "defined again here")
+                .with_secondary(first, "first defined here")
+                .with_help("each name is defined once; rename one of them"),
+            );
+            return;
+        }
+        self.bindings.insert(
+            &name.name,
+            Binding {
+                value,
+                span: name.span.clone(),
+            },
+        );
+    }
+
+    fn param(&mut self, name: &Ident, lo: &'a Expr, hi: &'a Expr, span: &Span) {
+        let Some(p) = Param::from_name(&name.name) else {
+            self.error(
+                Diagnostic::new(
+                    Code::NotAParameter,
+                    format!("`{}` is not a parameter", name.name),
+                )
+                .with_primary(name.span.clone(), "not u, v or w")
+                .with_help("a solid has the three parameters u, v and w"),
+            );
+            return;
+        };
+        let (lo_value, hi_value) = (self.constant_bound(lo), self.constant_bound(hi));
+        let (Some(l), Some(h)) = (lo_value, hi_value) else {
+            return;
+        };
+        if !(l < h) {
+            self.error(
+                Diagnostic::new(
+                    Code::EmptyRange,
+                    format!("the range of `{}` is empty: [{l}, {h}]", name.name),
+                )
+                .with_primary(lo.span.start..hi.span.end, "lower bound is not below upper bound")
+                .with_help("write the range as [lo, hi] with lo < hi"),
+            );
+            return;
+        }
+        if let Some((_, first)) = &self.ranges[p as usize] {
+            let first = first.clone();
+            self.error(
+                Diagnostic::new(
+                    Code::DuplicateRange,
+                    format!("the range of `{}` is given twice", name.name),
+                )
+                .with_primary(span.clone(), "given again here")
+                .with_secondary(first, "first given here"),
+            );
+            return;
+        }
+        self.ranges[p as usize] = Some((Range { lo: l, hi: h }, span.clone()));
+    }
+
+    fn constant_bound(&mut self, e: &'a Expr) -> Option<f64> {
+        match self.expr(e) {
+            Value::Scalar(n) => match self.graph.as_const(n) {
+                Some(c) => Some(c),
+                None => {
+                    self.error(
+                        Diagnostic::new(Code::NonConstantRange, "a range bound must be a constant")
+                            .with_primary(e.span.clone(), "depends on a parameter")
+                            .with_help("bounds are numbers or constant expressions such as `2*pi`"),
+                    );
+                    None
+                }
+            },
+            v @ Value::Point { .. } => {
+                self.error(
+                    Diagnostic::new(Code::NonConstantRange, "a range bound must be a scalar")
+                        .with_primary(e.span.clone(), format!("this is a {}", v.kind())),
+                );
+                None
+            }
+            Value::Error => None,
+        }
+    }
+
+    fn finish(&mut self, file: &File) -> Option<Solid> {
+        let solid = match self.bindings.get(SOLID_NAME) {
+            None => {
+                self.error(
+                    Diagnostic::new(Code::MissingSolid, "the file defines no solid `M`")
+                        .with_primary(0..0, "expected a line `M = ...` in this file")
+                        .with_help("add a point equation, e.g. `M = A*u + B*v + C*w + D*(1-u-v-w)`"),
+                );
+                None
+            }
+            Some(binding) => match binding.value {
+                Value::Point { xyz, weight } => Some((xyz, weight, binding.span.clone())),
+                Value::Scalar(_) => {
+                    let span = binding.span.clone();
+                    self.error(
+                        Diagnostic::new(Code::SolidNotPoint, "`M` must be a point, not a scalar")
+                            .with_primary(span, "defined as a scalar")
+                            .with_help("M is a point equation such as `A*u + B*~u`"),
+                    );
+                    None
+                }
+                Value::Error => None,
+            },
+        };
+        let (point, weight, span) = solid?;
+        let ranges = [0, 1, 2].map(|i| self.ranges[i].as_ref().map_or(Range::UNIT, |r| r.0));
+        self.check_affine(weight, &ranges, file, span);
+        if self.diagnostics.has_errors() {
+            return None;
+        }
+        Some(Solid {
+            graph: std::mem::take(&mut self.graph),
+            point,
+            ranges,
+        })
+    }
+
+    /// Warns when the weights of the points in M do not sum to 1 everywhere.
+    fn check_affine(&mut self, weight: NodeId, ranges: &[Range; 3], file: &File, name: Span) {
+        if self.graph.as_const(weight) == Some(1.0) {
+            return;
+        }
+        let samples = [0.0, 0.25, 0.5, 0.75, 1.0];
+        let mut worst: Option<([f64; 3], f64)> = None;
+        let tape = crate::expr::Tape::new(&self.graph, &[weight]);
+        for a in samples {
+            for b in samples {
+                for c in samples {
+                    let at = [ranges[0].lerp(a), ranges[1].lerp(b), ranges[2].lerp(c)];
+                    let sum = tape.eval(at)[0];
+                    let off = (sum - 1.0).abs();
+                    if !(off <= 1e-9) && worst.is_none_or(|(_, s)| off > (s - 1.0).abs()) {
+                        worst = Some((at, sum));
+                    }
+                }
+            }
+        }
+        let Some((at, sum)) = worst else { return };
+        let span = file
+            .statements
+            .iter()
+            .find_map(|s| match s {
+                Statement::Binding { name: n, value } if n.span == name => {
+                    Some(value.span.clone())
+                }
+                _ => None,
+            })
+            .unwrap_or(name);
+        let formula = self.graph.display(weight);
+        self.diagnostics.push(
+            Diagnostic::new(
+                Code::NotAffine,
+                "the coefficients of the points in `M` do not sum to 1",
+            )
+            .with_primary(span, format!("coefficients sum to {formula}"))
+            .with_help(format!(
+                "at u={}, v={}, w={} the sum is {sum}",
+                at[0], at[1], at[2]
+            ))
+            .with_help(
+                "point calculus needs p+q+r+s = 1 for all u, v, w; otherwise the solid \
+                 moves with the origin of the coordinates",
+            ),
+        );
+    }
+
+    fn expr(&mut self, e: &'a Expr) -> Value {
+        let value = match &e.kind {
+            ExprKind::Number(x) => Value::Scalar(self.graph.constant(*x)),
+            ExprKind::Name(name) => self.name(name, &e.span),
+            ExprKind::Point(components) => {
+                let [x, y, z] = &**components;
+                let vals = [self.expr(x), self.expr(y), self.expr(z)];
+                let mut xyz = [self.graph.constant(0.0); 3];
+                let mut ok = true;
+                for (i, (v, c)) in vals.iter().zip([x, y, z]).enumerate() {
+                    match v {
+                        Value::Scalar(n) => xyz[i] = *n,
+                        Value::Error => ok = false,
+                        Value::Point { .. } => {
+                            ok = false;
+                            self.error(
+                                Diagnostic::new(
+                                    Code::PointOperandType,
+                                    "a coordinate of a point must be a scalar",
+                                )
+                                .with_primary(c.span.clone(), "this is a point"),
+                            );
+                        }
+                    }
+                }
+                if ok {
+                    Value::Point {
+                        xyz,
+                        weight: self.graph.constant(1.0),
+                    }
+                } else {
+                    Value::Error
+                }
+            }
+            ExprKind::Negate(a) => match self.expr(a) {
+                Value::Scalar(n) => Value::Scalar(self.graph.neg(n)),
+                Value::Point { xyz, weight } => Value::Point {
+                    xyz: xyz.map(|c| self.graph.neg(c)),
+                    weight: self.graph.neg(weight),
+                },
+                Value::Error => Value::Error,
+            },
+            ExprKind::Complement(a) => match self.expr(a) {
+                Value::Scalar(n) => Value::Scalar(self.graph.complement(n)),
+                Value::Point { .. } => self.error(
+                    Diagnostic::new(Code::MixedScalarPoint, "`~` cannot be applied to a point")
+                        .with_primary(a.span.clone(), "this is a point")
+                        .with_help("`~x` means 1 - x, and 1 minus a point is not defined"),
+                ),
+                Value::Error => Value::Error,
+            },
+            ExprKind::Binary(op, a, b) => {
+                let (va, vb) = (self.expr(a), self.expr(b));
+                self.binary(*op, va, vb, a, b)
+            }
+            ExprKind::Call(name, args) => self.call(name, args, &e.span),
+        };
+        self.check_finite(value, e)
+    }
+
+    /// A constant that folded to NaN or infinity is an error at its span.
+    fn check_finite(&mut self, value: Value, e: &Expr) -> Value {
+        let nodes: &[NodeId] = match &value {
+            Value::Scalar(n) => std::slice::from_ref(n),
+            Value::Point { xyz, .. } => xyz,
+            Value::Error => return value,
+        };
+        let bad = nodes
+            .iter()
+            .find_map(|&n| self.graph.as_const(n).filter(|c| !c.is_finite()));
+        match bad {
+            Some(c) => self.error(
+                Diagnostic::new(Code::NonFiniteConstant, format!("this constant is {c}"))
+                    .with_primary(e.span.clone(), "not a finite number")
+                    .with_help("a constant must be finite; check the domain of the functions used"),
+            ),
+            None => value,
+        }
+    }
+
+    fn name(&mut self, name: &str, span: &Span) -> Value {
+        if let Some(p) = Param::from_name(name) {
+            return Value::Scalar(self.graph.param(p));
+        }
+        if name == "pi" {
+            return Value::Scalar(self.graph.constant(std::f64::consts::PI));
+        }
+        if let Some(b) = self.bindings.get(name) {
+            return b.value;
+        }
+        if function(name).is_some() {
+            return self.error(
+                Diagnostic::new(Code::UnknownName, format!("`{name}` is a function, not a value"))
+                    .with_primary(span.clone(), "used as a value")
+                    .with_help(format!("call it: `{name}(x)`")),
+            );
+        }
+        if let Some(def) = self.definitions.get(name) {
+            let def = def.clone();
+            return self.error(
+                Diagnostic::new(
+                    Code::UseBeforeDefinition,
+                    format!("`{name}` is used before it is defined"),
+                )
+                .with_primary(span.clone(), "used here")
+                .with_secondary(def, "defined later here")
+                .with_help("move the definition above its first use"),
+            );
+        }
+        let known = self
+            .bindings
+            .keys()
+            .copied()
+            .chain(RESERVED.iter().copied())
+            .collect::<Vec<_>>();
+        let mut d = Diagnostic::new(Code::UnknownName, format!("unknown name `{name}`"))
+            .with_primary(span.clone(), "not defined");
+        if let Some(s) = did_you_mean(name, known) {
+            d = d.with_help(format!("did you mean `{s}`?"));
+        }
+        self.error(d)
+    }
+
+    fn binary(&mut self, op: BinaryOp, va: Value, vb: Value, a: &Expr, b: &Expr) -> Value {
+        use Value::{Error, Point, Scalar};
+        let g = &mut self.graph;
+        match (op, va, vb) {
+            (_, Error, _) | (_, _, Error) => Error,
+            (BinaryOp::Div, _, Scalar(d)) if g.as_const(d) == Some(0.0) => self.error(
+                Diagnostic::new(Code::DivisionByZero, "division by zero")
+                    .with_primary(b.span.clone(), "this is 0"),
+            ),
+            (_, Scalar(x), Scalar(y)) => Scalar(match op {
+                BinaryOp::Add => g.add(x, y),
+                BinaryOp::Sub => g.sub(x, y),
+                BinaryOp::Mul => g.mul(x, y),
+                BinaryOp::Div => g.div(x, y),
+                BinaryOp::Pow => g.binary(BinaryFn::Pow, x, y),
+            }),
+            (BinaryOp::Add | BinaryOp::Sub, Point { xyz: p, weight: wp }, Point { xyz: q, weight: wq }) => {
+                let f = if op == BinaryOp::Add { BinaryFn::Add } else { BinaryFn::Sub };
+                Point {
+                    xyz: [0, 1, 2].map(|i| g.binary(f, p[i], q[i])),
+                    weight: g.binary(f, wp, wq),
+                }
+            }
+            (BinaryOp::Mul, Point { xyz, weight }, Scalar(s))
+            | (BinaryOp::Mul, Scalar(s), Point { xyz, weight }) => Point {
+                xyz: xyz.map(|c| g.mul(c, s)),
+                weight: g.mul(weight, s),
+            },
+            (BinaryOp::Div, Point { xyz, weight }, Scalar(s)) => Point {
+                xyz: xyz.map(|c| g.div(c, s)),
+                weight: g.div(weight, s),
+            },
+            (BinaryOp::Add | BinaryOp::Sub, _, _) => {
+                let verb = if op == BinaryOp::Add { "add" } else { "subtract" };
+                self.error(
+                    Diagnostic::new(
+                        Code::MixedScalarPoint,
+                        format!("cannot {verb} a {} and a {}", va.kind(), vb.kind()),
+                    )
+                    .with_primary(a.span.clone(), format!("this is a {}", va.kind()))
+                    .with_secondary(b.span.clone(), format!("this is a {}", vb.kind()))
+                    .with_help("points add to points and scalars to scalars; scale a point by a scalar with `*`"),
+                )
+            }
+            (BinaryOp::Mul, Point { .. }, Point { .. }) => self.error(
+                Diagnostic::new(Code::PointOperandType, "cannot multiply two points")
+                    .with_primary(b.span.clone(), "this is a point")
+                    .with_secondary(a.span.clone(), "this is a point too")
+                    .with_help("scale a point by a scalar: `A*u`"),
+            ),
+            (BinaryOp::Div, _, Point { .. }) => self.error(
+                Diagnostic::new(Code::PointOperandType, "cannot divide by a point")
+                    .with_primary(b.span.clone(), "this is a point")
+                    .with_help("a point can be divided by a scalar only"),
+            ),
+            _ => {
+                let offender = if matches!(va, Point { .. }) { a } else { b };
+                self.error(
+                    Diagnostic::new(Code::PointOperandType, "`^` takes scalars, not points")
+                        .with_primary(offender.span.clone(), "this is a point")
+                        .with_help("raise a scalar to a power, then scale the point by it"),
+                )
+            }
+        }
+    }
+
+    fn call(&mut self, name: &Ident, args: &'a [Expr], span: &Span) -> Value {
+        let values: Vec<Value> = args.iter().map(|a| self.expr(a)).collect();
+        let Some(f) = function(&name.name) else {
+            let mut d = Diagnostic::new(
+                Code::UnknownFunction,
+                format!("unknown function `{}`", name.name),
+            )
+            .with_primary(name.span.clone(), "no such function");
+            if let Some(s) = did_you_mean(&name.name, names::FUNCTIONS.iter().map(|f| f.0)) {
+                d = d.with_help(format!("did you mean `{s}`?"));
+            }
+            return self.error(d);
+        };
+        let arity = f.arity();
+        if args.len() != arity {
+            let plural = if arity == 1 { "" } else { "s" };
+            return self.error(
+                Diagnostic::new(
+                    Code::Arity,
+                    format!(
+                        "`{}` takes {arity} argument{plural}, but {} were given",
+                        name.name,
+                        args.len()
+                    ),
+                )
+                .with_primary(span.clone(), format!("expected {arity} argument{plural}")),
+            );
+        }
+        let mut scalars = Vec::with_capacity(arity);
+        for (v, a) in values.iter().zip(args) {
+            match v {
+                Value::Scalar(n) => scalars.push(*n),
+                Value::Error => return Value::Error,
+                Value::Point { .. } => {
+                    return self.error(
+                        Diagnostic::new(
+                            Code::PointFunctionArgument,
+                            format!("`{}` takes scalars, not points", name.name),
+                        )
+                        .with_primary(a.span.clone(), "this is a point")
+                        .with_help("apply the function to a coordinate or a parameter instead"),
+                    )
+                }
+            }
+        }
+        let g = &mut self.graph;
+        Value::Scalar(match f {
+            Function::Unary(u) => g.unary(u, scalars[0]),
+            Function::Binary(b) => g.binary(b, scalars[0], scalars[1]),
+        })
+    }
+}
+

@@ -1,0 +1,80 @@
+//! The reserved names, the function table, and "did you mean" suggestions.
+
+use crate::expr::{BinaryFn, UnaryFn};
+
+/// Names a file may use but never define (the functions come on top).
+pub const RESERVED: [&str; 4] = ["u", "v", "w", "pi"];
+
+#[derive(Clone, Copy, Debug)]
+pub enum Function {
+    Unary(UnaryFn),
+    Binary(BinaryFn),
+}
+
+impl Function {
+    pub fn arity(self) -> usize {
+        match self {
+            Function::Unary(_) => 1,
+            Function::Binary(_) => 2,
+        }
+    }
+}
+
+pub const FUNCTIONS: [(&str, Function); 12] = [
+    ("sqrt", Function::Unary(UnaryFn::Sqrt)),
+    ("exp", Function::Unary(UnaryFn::Exp)),
+    ("ln", Function::Unary(UnaryFn::Ln)),
+    ("sin", Function::Unary(UnaryFn::Sin)),
+    ("cos", Function::Unary(UnaryFn::Cos)),
+    ("tan", Function::Unary(UnaryFn::Tan)),
+    ("asin", Function::Unary(UnaryFn::Asin)),
+    ("acos", Function::Unary(UnaryFn::Acos)),
+    ("atan", Function::Unary(UnaryFn::Atan)),
+    ("abs", Function::Unary(UnaryFn::Abs)),
+    ("atan2", Function::Binary(BinaryFn::Atan2)),
+    ("pow", Function::Binary(BinaryFn::Pow)),
+];
+
+pub fn function(name: &str) -> Option<Function> {
+    FUNCTIONS.iter().find(|f| f.0 == name).map(|f| f.1)
+}
+
+/// The closest candidate within a small edit distance, if any.
+pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let limit = (name.chars().count() / 3).max(1);
+    candidates
+        .into_iter()
+        .filter(|c| *c != name)
+        .map(|c| (distance(&name.to_lowercase(), &c.to_lowercase()), c))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|&(d, c)| (d, c))
+        .map(|(_, c)| c)
+}
+
+/// Levenshtein distance.
+fn distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let next = (diagonal + usize::from(ca != cb)).min(row[j] + 1).min(row[j + 1] + 1);
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggestions() {
+        assert_eq!(did_you_mean("b", ["A", "B", "C"]), Some("B"));
+        assert_eq!(did_you_mean("sinn", FUNCTIONS.iter().map(|f| f.0)), Some("sin"));
+        assert_eq!(did_you_mean("xyz", ["A", "B"]), None);
+    }
+}

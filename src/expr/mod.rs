@@ -1,0 +1,473 @@
+//! The symbolic core: a hash-consed expression DAG over scalars.
+//!
+//! Nodes live in one arena and refer only to earlier nodes, so the arena order
+//! is a topological order (evaluators and code generators rely on it). Every
+//! constructor simplifies and folds before it interns, so a shared
+//! subexpression exists exactly once. Points are triples of scalar nodes.
+
+mod derive;
+mod display;
+mod eval;
+
+pub use eval::Tape;
+
+use std::collections::HashMap;
+
+/// Index of a node in its [`Graph`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct NodeId(u32);
+
+impl NodeId {
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// A point: one scalar node per coordinate.
+pub type Vec3 = [NodeId; 3];
+
+/// The solid's three parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Param {
+    U = 0,
+    V = 1,
+    W = 2,
+}
+
+impl Param {
+    pub const ALL: [Param; 3] = [Param::U, Param::V, Param::W];
+
+    pub fn name(self) -> &'static str {
+        ["u", "v", "w"][self as usize]
+    }
+
+    pub fn from_name(name: &str) -> Option<Param> {
+        Param::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum UnaryFn {
+    Neg,
+    Sqrt,
+    Exp,
+    Ln,
+    Sin,
+    Cos,
+    Tan,
+    Asin,
+    Acos,
+    Atan,
+    Abs,
+    /// Only produced by differentiating `abs`.
+    Sign,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BinaryFn {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    Atan2,
+}
+
+impl UnaryFn {
+    pub fn apply(self, x: f64) -> f64 {
+        match self {
+            UnaryFn::Neg => -x,
+            UnaryFn::Sqrt => x.sqrt(),
+            UnaryFn::Exp => x.exp(),
+            UnaryFn::Ln => x.ln(),
+            UnaryFn::Sin => x.sin(),
+            UnaryFn::Cos => x.cos(),
+            UnaryFn::Tan => x.tan(),
+            UnaryFn::Asin => x.asin(),
+            UnaryFn::Acos => x.acos(),
+            UnaryFn::Atan => x.atan(),
+            UnaryFn::Abs => x.abs(),
+            UnaryFn::Sign => {
+                if x > 0.0 {
+                    1.0
+                } else if x < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+impl BinaryFn {
+    pub fn apply(self, a: f64, b: f64) -> f64 {
+        match self {
+            BinaryFn::Add => a + b,
+            BinaryFn::Sub => a - b,
+            BinaryFn::Mul => a * b,
+            BinaryFn::Div => a / b,
+            BinaryFn::Pow => pow(a, b),
+            BinaryFn::Atan2 => a.atan2(b),
+        }
+    }
+}
+
+/// `a^b` with an exact integer exponent where `b` is an integer, so that a
+/// negative base with an integer power is defined (as it is in the shaders).
+pub fn pow(a: f64, b: f64) -> f64 {
+    if b.fract() == 0.0 && b.abs() <= i32::MAX as f64 {
+        a.powi(b as i32)
+    } else {
+        a.powf(b)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Node {
+    /// The bits of an `f64` (never `-0.0`), so nodes can be hashed.
+    Const(u64),
+    Param(Param),
+    Unary(UnaryFn, NodeId),
+    Binary(BinaryFn, NodeId, NodeId),
+}
+
+/// The arena of nodes with its intern table.
+#[derive(Clone, Debug, Default)]
+pub struct Graph {
+    nodes: Vec<Node>,
+    interned: HashMap<Node, NodeId>,
+    derivatives: HashMap<(NodeId, Param), NodeId>,
+}
+
+impl Graph {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    pub fn node(&self, id: NodeId) -> Node {
+        self.nodes[id.index()]
+    }
+
+    /// The value of a constant node.
+    pub fn as_const(&self, id: NodeId) -> Option<f64> {
+        match self.node(id) {
+            Node::Const(bits) => Some(f64::from_bits(bits)),
+            _ => None,
+        }
+    }
+
+    fn intern(&mut self, node: Node) -> NodeId {
+        if let Some(&id) = self.interned.get(&node) {
+            return id;
+        }
+        let id = NodeId(u32::try_from(self.nodes.len()).expect("graph exceeds u32 nodes"));
+        self.nodes.push(node);
+        self.interned.insert(node, id);
+        id
+    }
+
+    pub fn constant(&mut self, value: f64) -> NodeId {
+        // -0.0 and 0.0 are one node: nothing tpps computes tells them apart.
+        let value = if value == 0.0 { 0.0 } else { value };
+        self.intern(Node::Const(value.to_bits()))
+    }
+
+    pub fn param(&mut self, p: Param) -> NodeId {
+        self.intern(Node::Param(p))
+    }
+
+    pub fn add(&mut self, a: NodeId, b: NodeId) -> NodeId {
+        self.binary(BinaryFn::Add, a, b)
+    }
+    pub fn sub(&mut self, a: NodeId, b: NodeId) -> NodeId {
+        self.binary(BinaryFn::Sub, a, b)
+    }
+    pub fn mul(&mut self, a: NodeId, b: NodeId) -> NodeId {
+        self.binary(BinaryFn::Mul, a, b)
+    }
+    pub fn div(&mut self, a: NodeId, b: NodeId) -> NodeId {
+        self.binary(BinaryFn::Div, a, b)
+    }
+    pub fn neg(&mut self, a: NodeId) -> NodeId {
+        self.unary(UnaryFn::Neg, a)
+    }
+
+    /// `1 - a`, the paper's ā.
+    pub fn complement(&mut self, a: NodeId) -> NodeId {
+        let one = self.constant(1.0);
+        self.sub(one, a)
+    }
+
+    pub fn unary(&mut self, f: UnaryFn, a: NodeId) -> NodeId {
+        if let Some(x) = self.as_const(a) {
+            return self.constant(f.apply(x));
+        }
+        match (f, self.node(a)) {
+            (UnaryFn::Neg, Node::Unary(UnaryFn::Neg, x)) => x,
+            (UnaryFn::Neg, Node::Binary(BinaryFn::Sub, x, y)) => self.sub(y, x),
+            (UnaryFn::Abs, Node::Unary(UnaryFn::Abs | UnaryFn::Neg, x)) => self.unary(f, x),
+            _ => self.intern(Node::Unary(f, a)),
+        }
+    }
+
+    pub fn binary(&mut self, f: BinaryFn, a: NodeId, b: NodeId) -> NodeId {
+        let (ca, cb) = (self.as_const(a), self.as_const(b));
+        if let (Some(x), Some(y)) = (ca, cb) {
+            return self.constant(f.apply(x, y));
+        }
+        match f {
+            BinaryFn::Add => self.simplify_add(a, b, ca, cb),
+            BinaryFn::Sub => self.simplify_sub(a, b, ca, cb),
+            BinaryFn::Mul => self.simplify_mul(a, b, ca, cb),
+            BinaryFn::Div => {
+                if cb == Some(1.0) {
+                    a
+                } else if ca == Some(0.0) {
+                    a
+                } else if a == b {
+                    self.constant(1.0)
+                } else if let Some(y) = cb {
+                    // Dividing by a constant is multiplying by its reciprocal,
+                    // which lets constant factors merge.
+                    let r = self.constant(1.0 / y);
+                    self.mul(r, a)
+                } else {
+                    self.intern(Node::Binary(f, a, b))
+                }
+            }
+            BinaryFn::Pow => match (ca, cb) {
+                (_, Some(0.0)) | (Some(1.0), _) => self.constant(1.0),
+                (_, Some(1.0)) => a,
+                _ => match self.node(a) {
+                    // (x^c)^d = x^(c*d) holds for integer c and d.
+                    Node::Binary(BinaryFn::Pow, x, c)
+                        if cb.is_some_and(|d| d.fract() == 0.0)
+                            && self.as_const(c).is_some_and(|c| c.fract() == 0.0) =>
+                    {
+                        let cd = self.mul(c, b);
+                        self.binary(BinaryFn::Pow, x, cd)
+                    }
+                    _ => self.intern(Node::Binary(f, a, b)),
+                },
+            },
+            BinaryFn::Atan2 => self.intern(Node::Binary(f, a, b)),
+        }
+    }
+
+    fn simplify_add(&mut self, a: NodeId, b: NodeId, ca: Option<f64>, cb: Option<f64>) -> NodeId {
+        if ca == Some(0.0) {
+            return b;
+        }
+        if cb == Some(0.0) {
+            return a;
+        }
+        // Constants go first, so that c1 + (c2 + x) folds to (c1 + c2) + x.
+        if cb.is_some() {
+            return self.add(b, a);
+        }
+        if let Node::Unary(UnaryFn::Neg, y) = self.node(b) {
+            return self.sub(a, y);
+        }
+        if let Node::Unary(UnaryFn::Neg, x) = self.node(a) {
+            return self.sub(b, x);
+        }
+        if let Some(c1) = ca {
+            if let Some((c2, x, sign)) = self.const_plus(b) {
+                let c = self.constant(c1 + c2);
+                return if sign { self.add(c, x) } else { self.sub(c, x) };
+            }
+        }
+        let (a, b) = if ca.is_none() && a > b { (b, a) } else { (a, b) };
+        self.intern(Node::Binary(BinaryFn::Add, a, b))
+    }
+
+    fn simplify_sub(&mut self, a: NodeId, b: NodeId, ca: Option<f64>, cb: Option<f64>) -> NodeId {
+        if cb == Some(0.0) {
+            return a;
+        }
+        if ca == Some(0.0) {
+            return self.neg(b);
+        }
+        if a == b {
+            return self.constant(0.0);
+        }
+        if let Some(y) = cb {
+            let c = self.constant(-y);
+            return self.add(c, a);
+        }
+        if let Node::Unary(UnaryFn::Neg, y) = self.node(b) {
+            return self.add(a, y);
+        }
+        if let Some(c1) = ca {
+            // c1 - (c2 ± x): 1 - (1 - x) becomes x.
+            if let Some((c2, x, sign)) = self.const_plus(b) {
+                let c = self.constant(c1 - c2);
+                return if sign { self.sub(c, x) } else { self.add(c, x) };
+            }
+        }
+        self.intern(Node::Binary(BinaryFn::Sub, a, b))
+    }
+
+    /// Matches `c + x` (sign true) or `c - x` (sign false) with a constant c.
+    fn const_plus(&self, id: NodeId) -> Option<(f64, NodeId, bool)> {
+        match self.node(id) {
+            Node::Binary(BinaryFn::Add, c, x) => self.as_const(c).map(|c| (c, x, true)),
+            Node::Binary(BinaryFn::Sub, c, x) => self.as_const(c).map(|c| (c, x, false)),
+            _ => None,
+        }
+    }
+
+    fn simplify_mul(&mut self, a: NodeId, b: NodeId, ca: Option<f64>, cb: Option<f64>) -> NodeId {
+        if cb.is_some() {
+            return self.mul(b, a);
+        }
+        match ca {
+            Some(0.0) => return a,
+            Some(1.0) => return b,
+            Some(-1.0) => return self.neg(b),
+            Some(c1) => {
+                if let Node::Binary(BinaryFn::Mul, c, x) = self.node(b) {
+                    if let Some(c2) = self.as_const(c) {
+                        let c = self.constant(c1 * c2);
+                        return self.mul(c, x);
+                    }
+                }
+                if let Node::Unary(UnaryFn::Neg, x) = self.node(b) {
+                    let c = self.constant(-c1);
+                    return self.mul(c, x);
+                }
+            }
+            None => {}
+        }
+        if ca.is_none() {
+            // Pull a constant factor of either side to the front.
+            for (x, y) in [(a, b), (b, a)] {
+                if let Node::Binary(BinaryFn::Mul, c, z) = self.node(x) {
+                    if self.as_const(c).is_some() {
+                        let yz = self.mul(z, y);
+                        return self.mul(c, yz);
+                    }
+                }
+            }
+        }
+        let (a, b) = if ca.is_none() && a > b { (b, a) } else { (a, b) };
+        self.intern(Node::Binary(BinaryFn::Mul, a, b))
+    }
+
+    /// Replaces parameter `p` by `value` everywhere under `root`, folding as
+    /// it rebuilds (specialises a solid to one of its boundary faces).
+    pub fn substitute(&mut self, roots: &[NodeId], p: Param, value: f64) -> Vec<NodeId> {
+        let mut memo: HashMap<NodeId, NodeId> = HashMap::new();
+        let order = self.reachable(roots);
+        for id in order {
+            let new = match self.node(id) {
+                Node::Param(q) if q == p => self.constant(value),
+                Node::Const(_) | Node::Param(_) => id,
+                Node::Unary(f, a) => {
+                    let a = memo[&a];
+                    self.unary(f, a)
+                }
+                Node::Binary(f, a, b) => {
+                    let (a, b) = (memo[&a], memo[&b]);
+                    self.binary(f, a, b)
+                }
+            };
+            memo.insert(id, new);
+        }
+        roots.iter().map(|r| memo[r]).collect()
+    }
+
+    /// Every node `roots` depend on, in arena (topological) order.
+    pub fn reachable(&self, roots: &[NodeId]) -> Vec<NodeId> {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<NodeId> = roots.to_vec();
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut seen[id.index()], true) {
+                continue;
+            }
+            match self.node(id) {
+                Node::Unary(_, a) => stack.push(a),
+                Node::Binary(_, a, b) => stack.extend([a, b]),
+                Node::Const(_) | Node::Param(_) => {}
+            }
+        }
+        (0..self.nodes.len())
+            .filter(|&i| seen[i])
+            .map(|i| NodeId(i as u32))
+            .collect()
+    }
+
+    /// Whether `root` depends on parameter `p`.
+    pub fn depends_on(&self, root: NodeId, p: Param) -> bool {
+        self.reachable(&[root])
+            .into_iter()
+            .any(|id| self.node(id) == Node::Param(p))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn simplification_rules() {
+        let mut g = Graph::new();
+        let u = g.param(Param::U);
+        let zero = g.constant(0.0);
+        let one = g.constant(1.0);
+        assert_eq!(g.mul(u, zero), zero);
+        assert_eq!(g.mul(u, one), u);
+        assert_eq!(g.add(u, zero), u);
+        let cu = g.complement(u);
+        assert_eq!(g.complement(cu), u, "1-(1-x) = x");
+        assert_eq!(g.binary(BinaryFn::Pow, u, one), u);
+        assert_eq!(g.binary(BinaryFn::Pow, u, zero), one);
+        let two = g.constant(2.0);
+        let three = g.constant(3.0);
+        let p = g.binary(BinaryFn::Pow, u, two);
+        let p6 = g.binary(BinaryFn::Pow, p, three);
+        let six = g.constant(6.0);
+        assert_eq!(p6, g.binary(BinaryFn::Pow, u, six));
+        assert_eq!(g.sub(u, u), zero);
+        let nn = g.neg(u);
+        assert_eq!(g.neg(nn), u);
+    }
+
+    #[test]
+    fn hash_consing_merges_commuted_products() {
+        let mut g = Graph::new();
+        let u = g.param(Param::U);
+        let v = g.param(Param::V);
+        let two = g.constant(2.0);
+        let a = g.mul(u, v);
+        let b = g.mul(v, u);
+        assert_eq!(a, b);
+        let c = g.mul(two, a);
+        let d = g.mul(v, two);
+        let d = g.mul(u, d);
+        assert_eq!(c, d);
+    }
+
+    #[test]
+    fn substitution_folds() {
+        let mut g = Graph::new();
+        let u = g.param(Param::U);
+        let v = g.param(Param::V);
+        let uv = g.mul(u, v);
+        let cu = g.complement(u);
+        let e = g.add(uv, cu);
+        let at0 = g.substitute(&[e], Param::U, 0.0)[0];
+        assert_eq!(at0, g.constant(1.0));
+        let at1 = g.substitute(&[e], Param::U, 1.0)[0];
+        assert_eq!(at1, v);
+    }
+}

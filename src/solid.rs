@@ -1,0 +1,169 @@
+//! A checked solid: the point M(u, v, w) as nodes of an expression graph, the
+//! parameter ranges, and its six boundary faces.
+
+use crate::expr::{Graph, NodeId, Param, Tape, Vec3};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Range {
+    pub const UNIT: Range = Range { lo: 0.0, hi: 1.0 };
+
+    pub fn width(self) -> f64 {
+        self.hi - self.lo
+    }
+
+    /// The point `s` of the way from `lo` to `hi`.
+    pub fn lerp(self, s: f64) -> f64 {
+        self.lo + s * self.width()
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Solid {
+    pub graph: Graph,
+    /// M(u, v, w).
+    pub point: Vec3,
+    /// The ranges of u, v, w.
+    pub ranges: [Range; 3],
+}
+
+/// Which end of its range a face's fixed parameter sits at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum End {
+    Lo,
+    Hi,
+}
+
+/// One of the six boundary faces: a parameter held at one end of its range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct FaceId {
+    pub fixed: Param,
+    pub end: End,
+}
+
+impl FaceId {
+    /// The paper's order: u=0, u=1, v=0, v=1, w=0, w=1.
+    pub const ALL: [FaceId; 6] = [
+        FaceId::new(Param::U, End::Lo),
+        FaceId::new(Param::U, End::Hi),
+        FaceId::new(Param::V, End::Lo),
+        FaceId::new(Param::V, End::Hi),
+        FaceId::new(Param::W, End::Lo),
+        FaceId::new(Param::W, End::Hi),
+    ];
+
+    pub const fn new(fixed: Param, end: End) -> FaceId {
+        FaceId { fixed, end }
+    }
+
+    pub fn index(self) -> usize {
+        self.fixed as usize * 2 + (self.end == End::Hi) as usize
+    }
+
+    /// The two parameters that stay free on this face, in u, v, w order.
+    pub fn free(self) -> [Param; 2] {
+        match self.fixed {
+            Param::U => [Param::V, Param::W],
+            Param::V => [Param::U, Param::W],
+            Param::W => [Param::U, Param::V],
+        }
+    }
+}
+
+/// A boundary face specialised in the graph: M with the fixed parameter
+/// substituted and folded, and its exact partial derivatives along the two
+/// free parameters.
+#[derive(Clone, Debug)]
+pub struct Face {
+    pub id: FaceId,
+    /// The fixed parameter's value.
+    pub value: f64,
+    pub point: Vec3,
+    pub d_a: Vec3,
+    pub d_b: Vec3,
+}
+
+impl Face {
+    /// `u=0`, `v=3.141592653589793`: the face named by its fixed parameter.
+    pub fn name(&self) -> String {
+        format!("{}={}", self.id.fixed.name(), self.value)
+    }
+
+    /// The nine outputs in order: point, ∂/∂a, ∂/∂b.
+    pub fn outputs(&self) -> [NodeId; 9] {
+        let [p, a, b] = [self.point, self.d_a, self.d_b];
+        [p[0], p[1], p[2], a[0], a[1], a[2], b[0], b[1], b[2]]
+    }
+}
+
+impl Solid {
+    pub fn range(&self, p: Param) -> Range {
+        self.ranges[p as usize]
+    }
+
+    /// Specialises the solid to one face (adds the face's nodes to the graph).
+    pub fn face(&mut self, id: FaceId) -> Face {
+        let r = self.range(id.fixed);
+        let value = if id.end == End::Lo { r.lo } else { r.hi };
+        let p = self.graph.substitute(&self.point, id.fixed, value);
+        let point = [p[0], p[1], p[2]];
+        let [a, b] = id.free();
+        let d = |g: &mut Graph, q: Param| point.map(|c| g.derivative(c, q));
+        let d_a = d(&mut self.graph, a);
+        let d_b = d(&mut self.graph, b);
+        Face {
+            id,
+            value,
+            point,
+            d_a,
+            d_b,
+        }
+    }
+
+    /// All six faces in the paper's order.
+    pub fn faces(&mut self) -> Vec<Face> {
+        FaceId::ALL.iter().map(|&id| self.face(id)).collect()
+    }
+
+    /// The Jacobian ∂M/∂(u, v, w) as columns.
+    pub fn jacobian(&mut self) -> [Vec3; 3] {
+        Param::ALL.map(|q| self.point.map(|c| self.graph.derivative(c, q)))
+    }
+
+    /// A tape evaluating M.
+    pub fn point_tape(&self) -> Tape {
+        Tape::new(&self.graph, &self.point)
+    }
+
+    /// Node counts for `tpps check --stats`: M alone, then M together with
+    /// its three partial derivatives.
+    pub fn stats(&mut self) -> SolidStats {
+        let m_nodes = self.graph.reachable(&self.point).len();
+        let jac = self.jacobian();
+        let mut roots = self.point.to_vec();
+        roots.extend(jac.iter().flatten());
+        let with_derivatives = self.graph.reachable(&roots).len();
+        let faces = self.faces();
+        let face_nodes = faces
+            .iter()
+            .map(|f| self.graph.reachable(&f.outputs()).len())
+            .collect();
+        SolidStats {
+            m_nodes,
+            with_derivatives,
+            face_nodes,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolidStats {
+    pub m_nodes: usize,
+    pub with_derivatives: usize,
+    /// Per face, point and both partials together.
+    pub face_nodes: Vec<usize>,
+}

@@ -1,0 +1,254 @@
+use super::ast::*;
+use crate::diagnostic::{Code, Diagnostic, Span};
+use pest::error::{ErrorVariant, InputLocation};
+use pest::iterators::Pair;
+use pest::pratt_parser::{Assoc, Op, PrattParser};
+use pest::Parser;
+use std::sync::OnceLock;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "../grammar/tpps.pest"]
+struct TppsParser;
+
+/// Deeper nesting than this is refused before parsing, so that no input can
+/// exhaust the stack of the recursive parser or of later tree walks.
+pub const MAX_NESTING: usize = 64;
+/// Larger sources are refused: a solid is a handful of lines.
+pub const MAX_SOURCE_BYTES: usize = 1 << 20;
+/// Operators in one statement bound the depth of its expression tree, which
+/// the parser and the checker walk recursively.
+pub const MAX_OPERATORS: usize = 2000;
+
+fn pratt() -> &'static PrattParser<Rule> {
+    static PRATT: OnceLock<PrattParser<Rule>> = OnceLock::new();
+    PRATT.get_or_init(|| {
+        PrattParser::new()
+            .op(Op::infix(Rule::add, Assoc::Left) | Op::infix(Rule::sub, Assoc::Left))
+            .op(Op::infix(Rule::mul, Assoc::Left) | Op::infix(Rule::div, Assoc::Left))
+            .op(Op::prefix(Rule::neg))
+            .op(Op::infix(Rule::pow, Assoc::Right))
+    })
+}
+
+/// Parses a solid file into its syntax tree, or one syntax diagnostic.
+pub fn parse(source: &str) -> Result<File, Diagnostic> {
+    check_limits(source)?;
+    let mut pairs = TppsParser::parse(Rule::file, source).map_err(|e| syntax_error(source, e))?;
+    let file = pairs.next().expect("the file rule always yields one pair");
+    let statements = file
+        .into_inner()
+        .filter(|p| p.as_rule() != Rule::EOI)
+        .map(statement)
+        .collect();
+    Ok(File { statements })
+}
+
+fn check_limits(source: &str) -> Result<(), Diagnostic> {
+    if source.len() > MAX_SOURCE_BYTES {
+        return Err(Diagnostic::new(
+            Code::TooLarge,
+            format!(
+                "the source is {} bytes, more than the limit of {MAX_SOURCE_BYTES}",
+                source.len()
+            ),
+        )
+        .with_primary(0..0, "file starts here"));
+    }
+    let mut depth = 0usize;
+    let mut operators = 0usize;
+    let mut in_comment = false;
+    let mut previous = '\0';
+    for (i, c) in source.char_indices() {
+        let statement_ends = (c == '\n' && previous != '\\') || (c == ';' && !in_comment);
+        previous = c;
+        if c == '\n' {
+            in_comment = false;
+        }
+        if statement_ends {
+            operators = 0;
+        }
+        if in_comment {
+            continue;
+        }
+        match c {
+            '#' => in_comment = true,
+            '/' if source[i + 1..].starts_with('/') => in_comment = true,
+            '(' | '[' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Err(Diagnostic::new(
+                        Code::TooDeep,
+                        format!("brackets nest deeper than {MAX_NESTING} levels"),
+                    )
+                    .with_primary(i..i + 1, "too deep here")
+                    .with_help("name an inner part (`s = ...`) and use the name"));
+                }
+            }
+            ')' | ']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if "+-*/^~".contains(c) {
+            operators += 1;
+            if operators > MAX_OPERATORS {
+                return Err(Diagnostic::new(
+                    Code::TooDeep,
+                    format!("a statement has more than {MAX_OPERATORS} operators"),
+                )
+                .with_primary(i..i + 1, "limit reached here")
+                .with_help("split the expression into named parts"));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn describe(rule: &Rule) -> &'static str {
+    match rule {
+        Rule::EOI => "end of file",
+        Rule::file | Rule::statement => "a statement",
+        Rule::param_decl => "`param NAME in [lo, hi]`",
+        Rule::binding => "`NAME = expression`",
+        Rule::expr | Rule::operand | Rule::primary => "an expression",
+        Rule::add | Rule::sub | Rule::mul | Rule::div | Rule::pow | Rule::infix => "an operator",
+        Rule::neg | Rule::prefix => "`-`",
+        Rule::complement => "`~`",
+        Rule::call => "a function call",
+        Rule::point => "a point `(x, y, z)`",
+        Rule::group => "`(`",
+        Rule::number => "a number",
+        Rule::ident => "a name",
+        Rule::separator => "end of line or `;`",
+        Rule::WHITESPACE | Rule::COMMENT => "whitespace",
+    }
+}
+
+fn syntax_error(source: &str, error: pest::error::Error<Rule>) -> Diagnostic {
+    let at = match error.location {
+        InputLocation::Pos(p) => p,
+        InputLocation::Span((s, _)) => s,
+    };
+    let message = match &error.variant {
+        ErrorVariant::ParsingError { positives, .. } => {
+            let mut wanted: Vec<&str> = positives.iter().map(describe).collect();
+            wanted.sort_unstable();
+            wanted.dedup();
+            match wanted.as_slice() {
+                [] => "unexpected input".to_string(),
+                [one] => format!("expected {one}"),
+                [init @ .., last] => format!("expected {} or {last}", init.join(", ")),
+            }
+        }
+        ErrorVariant::CustomError { message } => message.clone(),
+    };
+    Diagnostic::new(Code::Syntax, format!("syntax error: {message}"))
+        .with_primary(at..at + char_len_at(source, at), message)
+}
+
+/// Length of the character at `at`, so a label covers what was found there.
+fn char_len_at(source: &str, at: usize) -> usize {
+    source[at..].chars().next().map_or(0, char::len_utf8)
+}
+
+fn span_of(pair: &Pair<Rule>) -> Span {
+    let s = pair.as_span();
+    s.start()..s.end()
+}
+
+fn ident(pair: Pair<Rule>) -> Ident {
+    Ident {
+        name: pair.as_str().to_string(),
+        span: span_of(&pair),
+    }
+}
+
+fn statement(pair: Pair<Rule>) -> Statement {
+    let span = span_of(&pair);
+    let rule = pair.as_rule();
+    let mut inner = pair.into_inner();
+    let name = ident(inner.next().expect("statement has a name"));
+    match rule {
+        Rule::binding => Statement::Binding {
+            name,
+            value: expr(inner.next().expect("binding has a value")),
+        },
+        Rule::param_decl => Statement::Param {
+            name,
+            lo: expr(inner.next().expect("param has a lower bound")),
+            hi: expr(inner.next().expect("param has an upper bound")),
+            span,
+        },
+        other => unreachable!("not a statement rule: {other:?}"),
+    }
+}
+
+fn expr(pair: Pair<Rule>) -> Expr {
+    pratt()
+        .map_primary(operand)
+        .map_prefix(|op, rhs| Expr {
+            span: op.as_span().start()..rhs.span.end,
+            kind: ExprKind::Negate(Box::new(rhs)),
+        })
+        .map_infix(|lhs, op, rhs| {
+            let op = match op.as_rule() {
+                Rule::add => BinaryOp::Add,
+                Rule::sub => BinaryOp::Sub,
+                Rule::mul => BinaryOp::Mul,
+                Rule::div => BinaryOp::Div,
+                Rule::pow => BinaryOp::Pow,
+                other => unreachable!("not an infix rule: {other:?}"),
+            };
+            Expr {
+                span: lhs.span.start..rhs.span.end,
+                kind: ExprKind::Binary(op, Box::new(lhs), Box::new(rhs)),
+            }
+        })
+        .parse(pair.into_inner())
+}
+
+/// An operand is `~`* followed by a primary; each `~` complements what follows.
+fn operand(pair: Pair<Rule>) -> Expr {
+    let mut complements = Vec::new();
+    let mut primary_pair = None;
+    for p in pair.into_inner() {
+        if p.as_rule() == Rule::complement {
+            complements.push(p.as_span().start());
+        } else {
+            primary_pair = Some(p);
+        }
+    }
+    let mut e = primary(primary_pair.expect("operand has a primary"));
+    for start in complements.into_iter().rev() {
+        e = Expr {
+            span: start..e.span.end,
+            kind: ExprKind::Complement(Box::new(e)),
+        };
+    }
+    e
+}
+
+fn primary(pair: Pair<Rule>) -> Expr {
+    let span = span_of(&pair);
+    let kind = match pair.as_rule() {
+        // The grammar admits only digits, '.', 'e' and signs, so this parse
+        // cannot fail; overflow gives infinity, which the checker reports.
+        Rule::number => ExprKind::Number(pair.as_str().parse().unwrap_or(f64::INFINITY)),
+        Rule::ident => ExprKind::Name(pair.as_str().to_string()),
+        Rule::group => return expr(pair.into_inner().next().expect("group has an expression")),
+        Rule::point => {
+            let mut it = pair.into_inner().map(expr);
+            let (x, y, z) = (it.next(), it.next(), it.next());
+            ExprKind::Point(Box::new([
+                x.expect("point has x"),
+                y.expect("point has y"),
+                z.expect("point has z"),
+            ]))
+        }
+        Rule::call => {
+            let mut it = pair.into_inner();
+            let name = ident(it.next().expect("call has a name"));
+            ExprKind::Call(name, it.map(expr).collect())
+        }
+        other => unreachable!("not a primary rule: {other:?}"),
+    };
+    Expr { kind, span }
+}
