@@ -37,6 +37,31 @@ pub enum Code {
 }
 
 impl Code {
+    pub const ALL: [Code; 22] = [
+        Code::Syntax,
+        Code::UnknownName,
+        Code::DuplicateDefinition,
+        Code::UseBeforeDefinition,
+        Code::ReservedName,
+        Code::PointOperandType,
+        Code::MixedScalarPoint,
+        Code::PointFunctionArgument,
+        Code::UnknownFunction,
+        Code::Arity,
+        Code::MissingSolid,
+        Code::SolidNotPoint,
+        Code::NonConstantRange,
+        Code::EmptyRange,
+        Code::DuplicateRange,
+        Code::NotAParameter,
+        Code::DivisionByZero,
+        Code::NonFiniteConstant,
+        Code::TooDeep,
+        Code::TooLarge,
+        Code::InternalError,
+        Code::NotAffine,
+    ];
+
     /// The printed code: `E....` for errors, `W....` for warnings.
     pub fn as_str(self) -> &'static str {
         match self {

@@ -127,13 +127,16 @@ impl Intersector {
                 let mut b = rb.lerp((j as f64 + 0.5) / START_GRID as f64);
                 eval(a, b, &mut out);
                 // Start t at the point of the line nearest to M(a, b).
-                let mut t = dot(sub([out[0], out[1], out[2]], p), d) / dot(d, d).max(f64::MIN_POSITIVE);
+                let mut t =
+                    dot(sub([out[0], out[1], out[2]], p), d) / dot(d, d).max(f64::MIN_POSITIVE);
                 let mut converged = false;
                 for _ in 0..MAX_STEPS {
                     eval(a, b, &mut out);
                     let f = [0, 1, 2].map(|k| out[k] - p[k] - t * d[k]);
                     let cols = [[out[3], out[4], out[5]], [out[6], out[7], out[8]], neg(d)];
-                    let Some(step) = solve3(cols, neg(f)) else { break };
+                    let Some(step) = solve3(cols, neg(f)) else {
+                        break;
+                    };
                     if !step.iter().all(|s| s.is_finite()) {
                         break;
                     }
@@ -205,18 +208,28 @@ impl Intersector {
         let n = START_GRID;
         for s in 0..n * n * n {
             let idx = [s % n, (s / n) % n, s / (n * n)];
-            let mut params = [0, 1, 2].map(|k| self.ranges[k].lerp((idx[k] as f64 + 0.5) / n as f64));
+            let mut params =
+                [0, 1, 2].map(|k| self.ranges[k].lerp((idx[k] as f64 + 0.5) / n as f64));
             for _ in 0..MAX_STEPS {
                 self.volume.eval_into(params, &mut scratch, &mut out);
                 let f = [0, 1, 2].map(|k| out[k] - x[k]);
                 if norm(f) <= 1e-10 * scale {
-                    if Param::ALL.iter().all(|&p| self.in_range(p, params[p as usize])) {
+                    if Param::ALL
+                        .iter()
+                        .all(|&p| self.in_range(p, params[p as usize]))
+                    {
                         return true;
                     }
                     break;
                 }
-                let cols = [[out[3], out[4], out[5]], [out[6], out[7], out[8]], [out[9], out[10], out[11]]];
-                let Some(step) = solve3(cols, neg(f)) else { break };
+                let cols = [
+                    [out[3], out[4], out[5]],
+                    [out[6], out[7], out[8]],
+                    [out[9], out[10], out[11]],
+                ];
+                let Some(step) = solve3(cols, neg(f)) else {
+                    break;
+                };
                 if !step.iter().all(|s| s.is_finite()) {
                     break;
                 }
@@ -234,8 +247,11 @@ pub fn solve3(cols: [V3; 3], rhs: V3) -> Option<V3> {
     for r in 0..3 {
         m[r] = [cols[0][r], cols[1][r], cols[2][r], rhs[r]];
     }
-    let size = m.iter().flat_map(|r| r[..3].iter()).fold(0.0f64, |a, &b| a.max(b.abs()));
-    if !(size > 0.0) {
+    let size = m
+        .iter()
+        .flat_map(|r| r[..3].iter())
+        .fold(0.0f64, |a, &b| a.max(b.abs()));
+    if size == 0.0 || size.is_nan() {
         return None;
     }
     for c in 0..3 {
@@ -244,10 +260,11 @@ pub fn solve3(cols: [V3; 3], rhs: V3) -> Option<V3> {
             return None;
         }
         m.swap(c, pivot);
-        for r in c + 1..3 {
-            let f = m[r][c] / m[c][c];
-            for k in c..4 {
-                m[r][k] -= f * m[c][k];
+        let pivot_row = m[c];
+        for row in m.iter_mut().skip(c + 1) {
+            let f = row[c] / pivot_row[c];
+            for (x, p) in row.iter_mut().zip(pivot_row).skip(c) {
+                *x -= f * p;
             }
         }
     }

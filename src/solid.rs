@@ -88,11 +88,6 @@ pub struct Face {
 }
 
 impl Face {
-    /// `u=0`, `v=3.141592653589793`: the face named by its fixed parameter.
-    pub fn name(&self) -> String {
-        format!("{}={}", self.id.fixed.name(), self.value)
-    }
-
     /// The nine outputs in order: point, ∂/∂a, ∂/∂b.
     pub fn outputs(&self) -> [NodeId; 9] {
         let [p, a, b] = [self.point, self.d_a, self.d_b];
@@ -105,10 +100,24 @@ impl Solid {
         self.ranges[p as usize]
     }
 
+    /// The value of a face's fixed parameter.
+    pub fn face_value(&self, id: FaceId) -> f64 {
+        let r = self.range(id.fixed);
+        if id.end == End::Lo {
+            r.lo
+        } else {
+            r.hi
+        }
+    }
+
+    /// `u=0`, `v=3.141592653589793`: the face named by its fixed parameter.
+    pub fn face_name(&self, id: FaceId) -> String {
+        format!("{}={}", id.fixed.name(), self.face_value(id))
+    }
+
     /// Specialises the solid to one face (adds the face's nodes to the graph).
     pub fn face(&mut self, id: FaceId) -> Face {
-        let r = self.range(id.fixed);
-        let value = if id.end == End::Lo { r.lo } else { r.hi };
+        let value = self.face_value(id);
         let p = self.graph.substitute(&self.point, id.fixed, value);
         let point = [p[0], p[1], p[2]];
         let [a, b] = id.free();

@@ -18,7 +18,10 @@ pub const SOLID_NAME: &str = "M";
 #[derive(Clone, Copy, Debug)]
 enum Value {
     Scalar(NodeId),
-    Point { xyz: Vec3, weight: NodeId },
+    Point {
+        xyz: Vec3,
+        weight: NodeId,
+    },
     /// Already reported; stops one mistake from causing a cascade.
     Error,
 }
@@ -139,13 +142,16 @@ impl<'a> Checker<'a> {
         let (Some(l), Some(h)) = (lo_value, hi_value) else {
             return;
         };
-        if !(l < h) {
+        if l >= h || l.is_nan() || h.is_nan() {
             self.error(
                 Diagnostic::new(
                     Code::EmptyRange,
                     format!("the range of `{}` is empty: [{l}, {h}]", name.name),
                 )
-                .with_primary(lo.span.start..hi.span.end, "lower bound is not below upper bound")
+                .with_primary(
+                    lo.span.start..hi.span.end,
+                    "lower bound is not below upper bound",
+                )
                 .with_help("write the range as [lo, hi] with lo < hi"),
             );
             return;
@@ -195,7 +201,9 @@ impl<'a> Checker<'a> {
                 self.error(
                     Diagnostic::new(Code::MissingSolid, "the file defines no solid `M`")
                         .with_primary(0..0, "expected a line `M = ...` in this file")
-                        .with_help("add a point equation, e.g. `M = A*u + B*v + C*w + D*(1-u-v-w)`"),
+                        .with_help(
+                            "add a point equation, e.g. `M = A*u + B*v + C*w + D*(1-u-v-w)`",
+                        ),
                 );
                 None
             }
@@ -240,7 +248,9 @@ impl<'a> Checker<'a> {
                     let at = [ranges[0].lerp(a), ranges[1].lerp(b), ranges[2].lerp(c)];
                     let sum = tape.eval(at)[0];
                     let off = (sum - 1.0).abs();
-                    if !(off <= 1e-9) && worst.is_none_or(|(_, s)| off > (s - 1.0).abs()) {
+                    if (off > 1e-9 || off.is_nan())
+                        && worst.is_none_or(|(_, s)| off > (s - 1.0).abs())
+                    {
                         worst = Some((at, sum));
                     }
                 }
@@ -251,9 +261,7 @@ impl<'a> Checker<'a> {
             .statements
             .iter()
             .find_map(|s| match s {
-                Statement::Binding { name: n, value } if n.span == name => {
-                    Some(value.span.clone())
-                }
+                Statement::Binding { name: n, value } if n.span == name => Some(value.span.clone()),
                 _ => None,
             })
             .unwrap_or(name);
@@ -367,9 +375,12 @@ impl<'a> Checker<'a> {
         }
         if function(name).is_some() {
             return self.error(
-                Diagnostic::new(Code::UnknownName, format!("`{name}` is a function, not a value"))
-                    .with_primary(span.clone(), "used as a value")
-                    .with_help(format!("call it: `{name}(x)`")),
+                Diagnostic::new(
+                    Code::UnknownName,
+                    format!("`{name}` is a function, not a value"),
+                )
+                .with_primary(span.clone(), "used as a value")
+                .with_help(format!("call it: `{name}(x)`")),
             );
         }
         if let Some(def) = self.definitions.get(name) {
@@ -414,8 +425,16 @@ impl<'a> Checker<'a> {
                 BinaryOp::Div => g.div(x, y),
                 BinaryOp::Pow => g.binary(BinaryFn::Pow, x, y),
             }),
-            (BinaryOp::Add | BinaryOp::Sub, Point { xyz: p, weight: wp }, Point { xyz: q, weight: wq }) => {
-                let f = if op == BinaryOp::Add { BinaryFn::Add } else { BinaryFn::Sub };
+            (
+                BinaryOp::Add | BinaryOp::Sub,
+                Point { xyz: p, weight: wp },
+                Point { xyz: q, weight: wq },
+            ) => {
+                let f = if op == BinaryOp::Add {
+                    BinaryFn::Add
+                } else {
+                    BinaryFn::Sub
+                };
                 Point {
                     xyz: [0, 1, 2].map(|i| g.binary(f, p[i], q[i])),
                     weight: g.binary(f, wp, wq),
@@ -431,7 +450,11 @@ impl<'a> Checker<'a> {
                 weight: g.div(weight, s),
             },
             (BinaryOp::Add | BinaryOp::Sub, _, _) => {
-                let verb = if op == BinaryOp::Add { "add" } else { "subtract" };
+                let verb = if op == BinaryOp::Add {
+                    "add"
+                } else {
+                    "subtract"
+                };
                 self.error(
                     Diagnostic::new(
                         Code::MixedScalarPoint,
@@ -484,9 +507,10 @@ impl<'a> Checker<'a> {
                 Diagnostic::new(
                     Code::Arity,
                     format!(
-                        "`{}` takes {arity} argument{plural}, but {} were given",
+                        "`{}` takes {arity} argument{plural}, but {} {} given",
                         name.name,
-                        args.len()
+                        args.len(),
+                        if args.len() == 1 { "was" } else { "were" }
                     ),
                 )
                 .with_primary(span.clone(), format!("expected {arity} argument{plural}")),
@@ -516,4 +540,3 @@ impl<'a> Checker<'a> {
         })
     }
 }
-

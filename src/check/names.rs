@@ -40,7 +40,10 @@ pub fn function(name: &str) -> Option<Function> {
 }
 
 /// The closest candidate within a small edit distance, if any.
-pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
     let limit = (name.chars().count() / 3).max(1);
     candidates
         .into_iter()
@@ -59,7 +62,9 @@ fn distance(a: &str, b: &str) -> usize {
         let mut diagonal = row[0];
         row[0] = i + 1;
         for (j, &cb) in b.iter().enumerate() {
-            let next = (diagonal + usize::from(ca != cb)).min(row[j] + 1).min(row[j + 1] + 1);
+            let next = (diagonal + usize::from(ca != cb))
+                .min(row[j] + 1)
+                .min(row[j + 1] + 1);
             diagonal = row[j + 1];
             row[j + 1] = next;
         }
@@ -74,7 +79,10 @@ mod tests {
     #[test]
     fn suggestions() {
         assert_eq!(did_you_mean("b", ["A", "B", "C"]), Some("B"));
-        assert_eq!(did_you_mean("sinn", FUNCTIONS.iter().map(|f| f.0)), Some("sin"));
+        assert_eq!(
+            did_you_mean("sinn", FUNCTIONS.iter().map(|f| f.0)),
+            Some("sin")
+        );
         assert_eq!(did_you_mean("xyz", ["A", "B"]), None);
     }
 }

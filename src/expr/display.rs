@@ -16,66 +16,62 @@ impl Graph {
         s
     }
 
+    /// Binding strength of a node's outermost operator (atoms bind tightest).
+    fn precedence(&self, id: NodeId) -> u8 {
+        match self.node(id) {
+            Node::Const(bits) if f64::from_bits(bits) < 0.0 => 2,
+            Node::Unary(UnaryFn::Neg, _) => 2,
+            Node::Binary(BinaryFn::Add | BinaryFn::Sub, ..) => 1,
+            Node::Binary(BinaryFn::Mul | BinaryFn::Div, ..) => 2,
+            Node::Binary(BinaryFn::Pow, ..) => 3,
+            _ => 9,
+        }
+    }
+
+    /// Writes `id`, parenthesised when it binds looser than `outer` needs.
     fn write(&self, id: NodeId, outer: u8, out: &mut String) {
         if out.len() > MAX_CHARS * 4 {
             return;
         }
-        let (prec, text): (u8, Box<dyn Fn(&mut String)>) = match self.node(id) {
-            Node::Const(bits) => {
-                let c = f64::from_bits(bits);
-                (if c < 0.0 { 2 } else { 9 }, Box::new(move |o| o.push_str(&format!("{c}"))))
-            }
-            Node::Param(p) => (9, Box::new(move |o| o.push_str(p.name()))),
-            Node::Unary(UnaryFn::Neg, a) => (
-                2,
-                Box::new(move |o| {
-                    o.push('-');
-                    self.write(a, 3, o);
-                }),
-            ),
-            Node::Unary(f, a) => (
-                9,
-                Box::new(move |o| {
-                    o.push_str(&format!("{f:?}").to_lowercase());
-                    o.push('(');
-                    self.write(a, 0, o);
-                    o.push(')');
-                }),
-            ),
-            Node::Binary(BinaryFn::Atan2, a, b) => (
-                9,
-                Box::new(move |o| {
-                    o.push_str("atan2(");
-                    self.write(a, 0, o);
-                    o.push_str(", ");
-                    self.write(b, 0, o);
-                    o.push(')');
-                }),
-            ),
-            Node::Binary(f, a, b) => {
-                let (prec, sym, left, right) = match f {
-                    BinaryFn::Add => (1, " + ", 1, 1),
-                    BinaryFn::Sub => (1, " - ", 1, 2),
-                    BinaryFn::Mul => (2, "*", 2, 2),
-                    BinaryFn::Div => (2, "/", 2, 3),
-                    _ => (3, "^", 4, 3),
-                };
-                (
-                    prec,
-                    Box::new(move |o| {
-                        self.write(a, left, o);
-                        o.push_str(sym);
-                        self.write(b, right, o);
-                    }),
-                )
-            }
-        };
-        if prec < outer {
+        let parens = self.precedence(id) < outer;
+        if parens {
             out.push('(');
-            text(out);
+        }
+        match self.node(id) {
+            Node::Const(bits) => out.push_str(&f64::from_bits(bits).to_string()),
+            Node::Param(p) => out.push_str(p.name()),
+            Node::Unary(UnaryFn::Neg, a) => {
+                out.push('-');
+                self.write(a, 3, out);
+            }
+            Node::Unary(f, a) => {
+                out.push_str(&format!("{f:?}").to_lowercase());
+                out.push('(');
+                self.write(a, 0, out);
+                out.push(')');
+            }
+            Node::Binary(BinaryFn::Atan2, a, b) => {
+                out.push_str("atan2(");
+                self.write(a, 0, out);
+                out.push_str(", ");
+                self.write(b, 0, out);
+                out.push(')');
+            }
+            Node::Binary(f, a, b) => {
+                let (symbol, left, right) = match f {
+                    BinaryFn::Add => (" + ", 1, 1),
+                    BinaryFn::Sub => (" - ", 1, 2),
+                    BinaryFn::Mul => ("*", 2, 2),
+                    BinaryFn::Div => ("/", 2, 3),
+                    _ => ("^", 4, 3),
+                };
+                self.write(a, left, out);
+                out.push_str(symbol);
+                self.write(b, right, out);
+            }
+        }
+        if parens {
             out.push(')');
-        } else {
-            text(out);
         }
     }
 }

@@ -229,9 +229,7 @@ impl Graph {
             BinaryFn::Sub => self.simplify_sub(a, b, ca, cb),
             BinaryFn::Mul => self.simplify_mul(a, b, ca, cb),
             BinaryFn::Div => {
-                if cb == Some(1.0) {
-                    a
-                } else if ca == Some(0.0) {
+                if cb == Some(1.0) || ca == Some(0.0) {
                     a
                 } else if a == b {
                     self.constant(1.0)
@@ -286,7 +284,11 @@ impl Graph {
                 return if sign { self.add(c, x) } else { self.sub(c, x) };
             }
         }
-        let (a, b) = if ca.is_none() && a > b { (b, a) } else { (a, b) };
+        let (a, b) = if ca.is_none() && a > b {
+            (b, a)
+        } else {
+            (a, b)
+        };
         self.intern(Node::Binary(BinaryFn::Add, a, b))
     }
 
@@ -359,7 +361,11 @@ impl Graph {
                 }
             }
         }
-        let (a, b) = if ca.is_none() && a > b { (b, a) } else { (a, b) };
+        let (a, b) = if ca.is_none() && a > b {
+            (b, a)
+        } else {
+            (a, b)
+        };
         self.intern(Node::Binary(BinaryFn::Mul, a, b))
     }
 

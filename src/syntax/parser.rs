@@ -104,7 +104,7 @@ fn check_limits(source: &str) -> Result<(), Diagnostic> {
 
 fn describe(rule: &Rule) -> &'static str {
     match rule {
-        Rule::EOI => "end of file",
+        Rule::EOI => "end of line",
         Rule::file | Rule::statement => "a statement",
         Rule::param_decl => "`param NAME in [lo, hi]`",
         Rule::binding => "`NAME = expression`",
@@ -127,9 +127,20 @@ fn syntax_error(source: &str, error: pest::error::Error<Rule>) -> Diagnostic {
         InputLocation::Pos(p) => p,
         InputLocation::Span((s, _)) => s,
     };
+    if let Some(open) = unclosed_bracket(source, at) {
+        let bracket = &source[open..open + 1];
+        let close = if bracket == "(" { ")" } else { "]" };
+        return Diagnostic::new(Code::Syntax, format!("syntax error: unclosed `{bracket}`"))
+            .with_primary(open..open + 1, format!("this `{bracket}` is never closed"))
+            .with_secondary(at..at, "the statement ends here")
+            .with_help(format!("add `{close}`"));
+    }
     let message = match &error.variant {
         ErrorVariant::ParsingError { positives, .. } => {
             let mut wanted: Vec<&str> = positives.iter().map(describe).collect();
+            if wanted.contains(&"an expression") {
+                wanted.retain(|w| *w != "`-`");
+            }
             wanted.sort_unstable();
             wanted.dedup();
             match wanted.as_slice() {
@@ -140,13 +151,44 @@ fn syntax_error(source: &str, error: pest::error::Error<Rule>) -> Diagnostic {
         }
         ErrorVariant::CustomError { message } => message.clone(),
     };
+    let found = if at >= source.len() {
+        "the file ends here".to_string()
+    } else if source[at..].starts_with(['\n', '\r']) {
+        "the line ends here".to_string()
+    } else {
+        message.clone()
+    };
     Diagnostic::new(Code::Syntax, format!("syntax error: {message}"))
-        .with_primary(at..at + char_len_at(source, at), message)
+        .with_primary(at..at + char_len_at(source, at), found)
+}
+
+/// Where a statement ends with a bracket still open, that bracket.
+fn unclosed_bracket(source: &str, at: usize) -> Option<usize> {
+    let at_end = at >= source.len() || source[at..].starts_with(['\n', '\r', ';']);
+    if !at_end {
+        return None;
+    }
+    let start = source[..at].rfind(['\n', ';']).map_or(0, |i| i + 1);
+    let mut open = Vec::new();
+    for (i, c) in source[start..at].char_indices() {
+        match c {
+            '(' | '[' => open.push(start + i),
+            ')' | ']' => {
+                open.pop();
+            }
+            '#' => break,
+            _ => {}
+        }
+    }
+    open.last().copied()
 }
 
 /// Length of the character at `at`, so a label covers what was found there.
 fn char_len_at(source: &str, at: usize) -> usize {
-    source[at..].chars().next().map_or(0, char::len_utf8)
+    match source[at..].chars().next() {
+        None | Some('\n' | '\r') => 0,
+        Some(c) => c.len_utf8(),
+    }
 }
 
 fn span_of(pair: &Pair<Rule>) -> Span {
@@ -251,4 +293,45 @@ fn primary(pair: Pair<Rule>) -> Expr {
         other => unreachable!("not a primary rule: {other:?}"),
     };
     Expr { kind, span }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn oversized_source_is_refused() {
+        let source = "#".repeat(MAX_SOURCE_BYTES + 1);
+        assert_eq!(parse(&source).unwrap_err().code, Code::TooLarge);
+    }
+
+    #[test]
+    fn long_operator_chains_are_refused_before_parsing() {
+        let source = format!("M = {}u", "-".repeat(MAX_OPERATORS + 1));
+        assert_eq!(parse(&source).unwrap_err().code, Code::TooDeep);
+    }
+
+    #[test]
+    fn precedence_of_complement_and_power() {
+        let shape = |src: &str| match parse(src).unwrap().statements.remove(0) {
+            Statement::Binding { value, .. } => value,
+            other => panic!("{other:?}"),
+        };
+        // ~u^2 is (1-u)^2: the complement sits under the power.
+        match shape("x = ~u^2").kind {
+            ExprKind::Binary(BinaryOp::Pow, base, _) => {
+                assert!(matches!(base.kind, ExprKind::Complement(_)))
+            }
+            other => panic!("{other:?}"),
+        }
+        // -u^2 is -(u^2).
+        assert!(matches!(shape("x = -u^2").kind, ExprKind::Negate(_)));
+        // 2^3^2 is 2^(3^2).
+        match shape("x = 2^3^2").kind {
+            ExprKind::Binary(BinaryOp::Pow, _, e) => {
+                assert!(matches!(e.kind, ExprKind::Binary(BinaryOp::Pow, ..)))
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 }

@@ -1,0 +1,30 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Every solid in `examples/`, as (file stem, source), sorted by name.
+pub fn examples() -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = std::fs::read_dir(root().join("examples"))
+        .expect("examples/ exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "tpps"))
+        .map(|p| {
+            let name = p.file_stem().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read_to_string(&p).expect("readable example"))
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+pub fn solid(source: &str) -> tpps::solid::Solid {
+    match tpps::check_source(source) {
+        Ok(c) => c.solid,
+        Err(d) => panic!("{}", d.render("test", source, false)),
+    }
+}

@@ -1,0 +1,104 @@
+//! One bad file per diagnostic class in `tests/diagnostics/`, named after the
+//! code it must produce. Each produces exactly that code, and its rendered
+//! text is snapshot-tested.
+
+mod common;
+
+use std::collections::BTreeSet;
+
+fn bad_files() -> Vec<(String, String)> {
+    let mut files: Vec<(String, String)> =
+        std::fs::read_dir(common::root().join("tests/diagnostics"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "tpps"))
+            .map(|p| {
+                let name = p.file_stem().unwrap().to_string_lossy().into_owned();
+                (name, std::fs::read_to_string(&p).unwrap())
+            })
+            .collect();
+    files.sort();
+    files
+}
+
+fn diagnostics_of(source: &str) -> tpps::diagnostic::Diagnostics {
+    match tpps::check_source(source) {
+        Ok(checked) => checked.warnings,
+        Err(diagnostics) => diagnostics,
+    }
+}
+
+#[test]
+fn each_bad_file_produces_exactly_its_code() {
+    for (name, source) in bad_files() {
+        let expected = &name[..5];
+        let codes: BTreeSet<&str> = diagnostics_of(&source)
+            .iter()
+            .map(|d| d.code.as_str())
+            .collect();
+        assert_eq!(codes, BTreeSet::from([expected]), "{name}");
+    }
+}
+
+#[test]
+fn rendered_diagnostics() {
+    for (name, source) in bad_files() {
+        let text = diagnostics_of(&source).render(&format!("{name}.tpps"), &source, false);
+        insta::assert_snapshot!(name, text);
+    }
+}
+
+#[test]
+fn every_error_code_has_a_bad_file() {
+    use tpps::diagnostic::Code;
+    let covered: BTreeSet<String> = bad_files()
+        .into_iter()
+        .map(|(n, _)| n[..5].to_string())
+        .collect();
+    // Codes that no source text can produce today: a 1 MiB file is covered
+    // by a unit test, and internal errors are compiler bugs.
+    let untestable = [Code::TooLarge, Code::InternalError];
+    for code in tpps::diagnostic::Code::ALL {
+        if !untestable.contains(&code) {
+            assert!(
+                covered.contains(code.as_str()),
+                "no bad file for {}",
+                code.as_str()
+            );
+        }
+    }
+}
+
+#[test]
+fn errors_exit_non_zero_and_warnings_only_with_deny() {
+    let run = |file: &str, deny: bool| {
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"));
+        cmd.arg("check").arg(file).current_dir(common::root());
+        if deny {
+            cmd.arg("--deny-warnings");
+        }
+        cmd.output().unwrap()
+    };
+    let bad = run("tests/diagnostics/E0002-unknown-name.tpps", false);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("did you mean `B`?"));
+    assert_eq!(
+        run("tests/diagnostics/W0001-not-affine.tpps", false)
+            .status
+            .code(),
+        Some(0)
+    );
+    assert_eq!(
+        run("tests/diagnostics/W0001-not-affine.tpps", true)
+            .status
+            .code(),
+        Some(1)
+    );
+    assert_eq!(
+        run("examples/tetrahedron.tpps", true).status.code(),
+        Some(0)
+    );
+    let missing = run("tests/diagnostics/no-such-file.tpps", false);
+    assert_eq!(missing.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("cannot read"));
+}
