@@ -2,13 +2,23 @@
 //! ray-casting shaders, and renders them.
 //!
 //! The stages, each a module: [`syntax`] (source → syntax tree), [`check`]
-//! (syntax tree → [`solid::Solid`] in the [`expr`] graph), [`intersect`]
-//! (exact ray–solid intersection on the CPU).
+//! (syntax tree → [`solid::Solid`] in the [`expr`] graph), [`shader`]
+//! (solid → validated naga IR module), [`backend`] (IR → WGSL, SPIR-V, GLSL,
+//! MSL, HLSL), and [`intersect`] (exact ray–solid intersection on the CPU).
+//!
+//! ```
+//! let source = "A = (0,0,0); B = (1,0,0); C = (0,1,0); D = (0,0,1)
+//! M = A*u*v*~w + B*~v*~w + C*~u*v*~w + D*w";
+//! let compiled = tpps::compile(source).expect("a valid solid");
+//! assert!(compiled.wgsl().unwrap().contains("fn face_0"));
+//! ```
 
+pub mod backend;
 pub mod check;
 pub mod diagnostic;
 pub mod expr;
 pub mod intersect;
+pub mod shader;
 pub mod solid;
 pub mod syntax;
 
@@ -28,5 +38,76 @@ pub fn check_source(source: &str) -> Result<Checked, Diagnostics> {
     match check::check(&file) {
         (Some(solid), warnings) => Ok(Checked { solid, warnings }),
         (None, diagnostics) => Err(diagnostics),
+    }
+}
+
+pub use backend::{BackendError, Stage, Target};
+pub use shader::Method;
+
+/// A solid compiled to a validated ray-casting shader module.
+#[derive(Clone, Debug)]
+pub struct Compiled {
+    pub solid: solid::Solid,
+    pub warnings: Diagnostics,
+    pub method: Method,
+    shader: shader::ShaderModule,
+}
+
+/// Checks and compiles a solid with the default (exact) method.
+pub fn compile(source: &str) -> Result<Compiled, Diagnostics> {
+    compile_with(source, Method::Exact)
+}
+
+/// Checks and compiles a solid with the given ray–face method.
+pub fn compile_with(source: &str, method: Method) -> Result<Compiled, Diagnostics> {
+    let Checked { solid, warnings } = check_source(source)?;
+    let shader = shader::build(&solid, method).map_err(|d| Diagnostics(vec![d]))?;
+    Ok(Compiled {
+        solid,
+        warnings,
+        method,
+        shader,
+    })
+}
+
+impl Compiled {
+    /// The validated naga module (overrides baked into constants).
+    pub fn naga_module(&self) -> &naga::Module {
+        &self.shader.module
+    }
+
+    /// The validation info of [`Compiled::naga_module`].
+    pub fn naga_info(&self) -> &naga::valid::ModuleInfo {
+        &self.shader.info
+    }
+
+    /// Sizes of the generated functions.
+    pub fn function_stats(&self) -> &[shader::FunctionStats] {
+        &self.shader.functions
+    }
+
+    /// WGSL, both stages.
+    pub fn wgsl(&self) -> Result<String, BackendError> {
+        backend::wgsl(&self.shader)
+    }
+
+    /// SPIR-V words, both stages.
+    pub fn spirv(&self) -> Result<Vec<u32>, BackendError> {
+        backend::spirv(&self.shader)
+    }
+
+    /// GLSL 4.50 (or GLSL ES 3.00 when `es`), one stage.
+    pub fn glsl(&self, stage: Stage, es: bool) -> Result<String, BackendError> {
+        backend::glsl(&self.shader, stage, es)
+    }
+
+    /// Metal Shading Language, both stages.
+    pub fn msl(&self) -> Result<String, BackendError> {
+        backend::msl(&self.shader)
+    }
+
+    /// HLSL, both stages.
+    pub fn hlsl(&self) -> Result<String, BackendError> {
+        backend::hlsl(&self.shader)
     }
 }

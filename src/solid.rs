@@ -176,3 +176,61 @@ pub struct SolidStats {
     /// Per face, point and both partials together.
     pub face_nodes: Vec<usize>,
 }
+
+/// An axis-aligned box and the sphere around it, sampled from M.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+    pub center: [f64; 3],
+    pub radius: f64,
+}
+
+/// Samples per parameter for [`Solid::bounds`].
+const BOUNDS_SAMPLES: usize = 17;
+/// Sampling misses bulges between samples: the sphere is this much larger.
+const BOUNDS_MARGIN: f64 = 1.05;
+
+impl Solid {
+    /// The bounding box and sphere of the solid, from M sampled on a grid
+    /// over the parameter box (non-finite samples are skipped). A solid with
+    /// no finite sample gets the unit sphere at the origin.
+    pub fn bounds(&self) -> Bounds {
+        let tape = self.point_tape();
+        let mut min = [f64::INFINITY; 3];
+        let mut max = [f64::NEG_INFINITY; 3];
+        let n = BOUNDS_SAMPLES;
+        let mut scratch = Vec::new();
+        let mut out = [0.0; 3];
+        for i in 0..n * n * n {
+            let idx = [i % n, (i / n) % n, i / (n * n)];
+            let at = [0, 1, 2].map(|k| self.ranges[k].lerp(idx[k] as f64 / (n - 1) as f64));
+            tape.eval_into(at, &mut scratch, &mut out);
+            if out.iter().all(|c| c.is_finite()) {
+                for k in 0..3 {
+                    min[k] = min[k].min(out[k]);
+                    max[k] = max[k].max(out[k]);
+                }
+            }
+        }
+        if min[0] > max[0] {
+            return Bounds {
+                min: [-1.0; 3],
+                max: [1.0; 3],
+                center: [0.0; 3],
+                radius: 1.0,
+            };
+        }
+        let center = [0, 1, 2].map(|k| 0.5 * (min[k] + max[k]));
+        let half: f64 = (0..3)
+            .map(|k| (max[k] - center[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        Bounds {
+            min,
+            max,
+            center,
+            radius: (half * BOUNDS_MARGIN).max(1e-6),
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! naga IR → shader text and binaries, one function per target. Every
+//! target is written from the same validated, constant-baked module.
+
+use crate::shader::ShaderModule;
+use naga::back;
+use std::fmt;
+
+/// Shader languages tpps writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Target {
+    Wgsl,
+    Spirv,
+    /// Desktop GLSL 4.50.
+    Glsl,
+    /// GLSL ES 3.00 (WebGL 2, ShaderToy).
+    GlslEs,
+    Msl,
+    Hlsl,
+}
+
+/// The pipeline stage, for targets that write one stage per file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Stage {
+    Vertex,
+    #[default]
+    Fragment,
+}
+
+impl Stage {
+    fn entry_point(self) -> (naga::ShaderStage, &'static str) {
+        match self {
+            Stage::Vertex => (naga::ShaderStage::Vertex, "vs_main"),
+            Stage::Fragment => (naga::ShaderStage::Fragment, "fs_main"),
+        }
+    }
+}
+
+/// A naga back end refused the module: a compiler bug.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BackendError {
+    pub target: Target,
+    pub message: String,
+}
+
+impl fmt::Display for BackendError {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(
+            f,
+            "internal compiler error: the {:?} back end failed: {}",
+            self.target, self.message
+        )
+    }
+}
+
+impl std::error::Error for BackendError {}
+
+fn failed(target: Target) -> impl Fn(&dyn fmt::Display) -> BackendError {
+    move |e| BackendError {
+        target,
+        message: e.to_string(),
+    }
+}
+
+pub fn wgsl(m: &ShaderModule) -> Result<String, BackendError> {
+    back::wgsl::write_string(&m.module, &m.info, back::wgsl::WriterFlags::empty())
+        .map_err(|e| failed(Target::Wgsl)(&e))
+}
+
+/// SPIR-V 1.0 for Vulkan. The writer flags are set explicitly (no debug
+/// info), so the words do not depend on how tpps itself was built.
+pub fn spirv(m: &ShaderModule) -> Result<Vec<u32>, BackendError> {
+    let options = back::spv::Options {
+        lang_version: (1, 0),
+        flags: back::spv::WriterFlags::ADJUST_COORDINATE_SPACE
+            | back::spv::WriterFlags::LABEL_VARYINGS,
+        ..Default::default()
+    };
+    back::spv::write_vec(&m.module, &m.info, &options, None).map_err(|e| failed(Target::Spirv)(&e))
+}
+
+/// One stage as GLSL 4.50 core, or GLSL ES 3.00 when `es`.
+pub fn glsl(m: &ShaderModule, stage: Stage, es: bool) -> Result<String, BackendError> {
+    let target = if es { Target::GlslEs } else { Target::Glsl };
+    let version = if es {
+        back::glsl::Version::new_gles(300)
+    } else {
+        back::glsl::Version::Desktop(450)
+    };
+    let options = back::glsl::Options {
+        version,
+        ..Default::default()
+    };
+    let (shader_stage, entry_point) = stage.entry_point();
+    let pipeline = back::glsl::PipelineOptions {
+        shader_stage,
+        entry_point: entry_point.to_string(),
+        multiview: None,
+    };
+    let mut out = String::new();
+    let mut writer = back::glsl::Writer::new(
+        &mut out,
+        &m.module,
+        &m.info,
+        &options,
+        &pipeline,
+        naga::proc::BoundsCheckPolicies::default(),
+    )
+    .map_err(|e| failed(target)(&e))?;
+    writer.write().map_err(|e| failed(target)(&e))?;
+    Ok(out)
+}
+
+/// Metal Shading Language 2.0.
+pub fn msl(m: &ShaderModule) -> Result<String, BackendError> {
+    let options = back::msl::Options {
+        lang_version: (2, 0),
+        ..Default::default()
+    };
+    back::msl::write_string(
+        &m.module,
+        &m.info,
+        &options,
+        &back::msl::PipelineOptions::default(),
+    )
+    .map(|(text, _)| text)
+    .map_err(|e| failed(Target::Msl)(&e))
+}
+
+/// HLSL for shader model 5.1.
+pub fn hlsl(m: &ShaderModule) -> Result<String, BackendError> {
+    let options = back::hlsl::Options::default();
+    let pipeline = back::hlsl::PipelineOptions::default();
+    let mut out = String::new();
+    back::hlsl::Writer::new(&mut out, &options, &pipeline)
+        .write(&m.module, &m.info, None)
+        .map_err(|e| failed(Target::Hlsl)(&e))?;
+    Ok(out)
+}

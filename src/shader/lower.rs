@@ -1,0 +1,280 @@
+//! Expression graph → the body of one naga IR function.
+//!
+//! Every graph node reachable from the outputs becomes exactly one IR
+//! expression (so common subexpressions are computed once), appended in the
+//! graph's topological order. Literals and arguments come first, since naga
+//! treats them as emitted at the start of the function; everything computed
+//! is covered by a single `Emit` range, followed by the `Return`.
+
+use crate::expr::{BinaryFn, Graph, Node, NodeId, Param, UnaryFn};
+use naga::{
+    BinaryOperator, Block, Expression, Function, Handle, Literal, MathFunction, Span, Statement,
+    Type, TypeInner, UnaryOperator, UniqueArena, VectorSize,
+};
+use std::collections::HashMap;
+
+/// Integer powers up to this size become multiplications (exact, and defined
+/// for a negative base, where WGSL's `pow` is not).
+const MAX_EXPANDED_POWER: f64 = 64.0;
+
+/// Sizes of one generated function, for `tpps compile --stats`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FunctionStats {
+    pub name: String,
+    /// Nodes the outputs would have as separate trees (no sharing).
+    pub tree_nodes: u64,
+    /// Distinct graph nodes after hash-consing (common subexpressions once).
+    pub graph_nodes: usize,
+    /// Expressions in the function's IR.
+    pub ir_expressions: usize,
+}
+
+/// Replaces `function`'s body by the computation of `outputs`, composed into
+/// the function's declared result type (a vec3, or a struct of vec3s), with
+/// its arguments standing for `params` in order.
+pub fn lower(
+    graph: &Graph,
+    outputs: &[NodeId],
+    params: &[Param],
+    function: &mut Function,
+    types: &UniqueArena<Type>,
+) -> FunctionStats {
+    let result_ty = function.result.as_ref().expect("stub has a result").ty;
+    let order = graph.reachable(outputs);
+    let uses = use_counts(graph, &order, outputs);
+
+    function.expressions.clear();
+    function.named_expressions.clear();
+    function.local_variables.clear();
+    let mut body = Block::new();
+    let exprs = &mut function.expressions;
+
+    let mut handle: HashMap<NodeId, Handle<Expression>> = HashMap::new();
+    // Pre-emitted: arguments and literals.
+    for &id in &order {
+        let e = match graph.node(id) {
+            Node::Const(bits) => Expression::Literal(Literal::F32(f64::from_bits(bits) as f32)),
+            Node::Param(p) => {
+                let index = params
+                    .iter()
+                    .position(|&q| q == p)
+                    .expect("a face depends only on its free parameters");
+                Expression::FunctionArgument(index as u32)
+            }
+            _ => continue,
+        };
+        handle.insert(id, exprs.append(e, Span::UNDEFINED));
+    }
+    // 1.0, for x^-n = 1/x^n, only where such a power occurs.
+    let one = order
+        .iter()
+        .any(|&id| matches!(graph.node(id), Node::Binary(BinaryFn::Pow, _, b) if expanded_power(graph, b).is_some_and(|n| n < 0)))
+        .then(|| exprs.append(Expression::Literal(Literal::F32(1.0)), Span::UNDEFINED));
+
+    let start = exprs.len();
+    let mut shared = 0;
+    for &id in &order {
+        let h = match graph.node(id) {
+            Node::Const(_) | Node::Param(_) => continue,
+            Node::Unary(f, a) => unary(exprs, f, handle[&a]),
+            Node::Binary(BinaryFn::Pow, a, b) => match expanded_power(graph, b) {
+                Some(n) => integer_power(exprs, handle[&a], n, one),
+                None => math(exprs, MathFunction::Pow, handle[&a], Some(handle[&b])),
+            },
+            Node::Binary(f, a, b) => binary(exprs, f, handle[&a], handle[&b]),
+        };
+        if uses[&id] > 1 {
+            function.named_expressions.insert(h, format!("s{shared}"));
+            shared += 1;
+        }
+        handle.insert(id, h);
+    }
+    let mut next = outputs.iter().map(|o| handle[o]);
+    let value = compose(exprs, types, result_ty, &mut next);
+    body.push(Statement::Emit(exprs.range_from(start)), Span::UNDEFINED);
+    body.push(Statement::Return { value: Some(value) }, Span::UNDEFINED);
+    function.body = body;
+
+    FunctionStats {
+        name: function.name.clone().unwrap_or_default(),
+        tree_nodes: tree_size(graph, &order, outputs),
+        graph_nodes: order.len(),
+        ir_expressions: function.expressions.len(),
+    }
+}
+
+/// Builds a value of type `ty` from the outputs in order.
+fn compose(
+    exprs: &mut naga::Arena<Expression>,
+    types: &UniqueArena<Type>,
+    ty: Handle<Type>,
+    next: &mut impl Iterator<Item = Handle<Expression>>,
+) -> Handle<Expression> {
+    let components = match types[ty].inner {
+        TypeInner::Vector {
+            size: VectorSize::Tri,
+            ..
+        } => (0..3)
+            .map(|_| next.next().expect("enough outputs"))
+            .collect(),
+        TypeInner::Struct { ref members, .. } => members
+            .iter()
+            .map(|m| compose(exprs, types, m.ty, next))
+            .collect(),
+        ref other => unreachable!("stub results are vec3 or structs of vec3, not {other:?}"),
+    };
+    exprs.append(Expression::Compose { ty, components }, Span::UNDEFINED)
+}
+
+fn math(
+    exprs: &mut naga::Arena<Expression>,
+    fun: MathFunction,
+    arg: Handle<Expression>,
+    arg1: Option<Handle<Expression>>,
+) -> Handle<Expression> {
+    exprs.append(
+        Expression::Math {
+            fun,
+            arg,
+            arg1,
+            arg2: None,
+            arg3: None,
+        },
+        Span::UNDEFINED,
+    )
+}
+
+fn unary(
+    exprs: &mut naga::Arena<Expression>,
+    f: UnaryFn,
+    a: Handle<Expression>,
+) -> Handle<Expression> {
+    let fun = match f {
+        UnaryFn::Neg => {
+            return exprs.append(
+                Expression::Unary {
+                    op: UnaryOperator::Negate,
+                    expr: a,
+                },
+                Span::UNDEFINED,
+            )
+        }
+        UnaryFn::Sqrt => MathFunction::Sqrt,
+        UnaryFn::Exp => MathFunction::Exp,
+        UnaryFn::Ln => MathFunction::Log,
+        UnaryFn::Sin => MathFunction::Sin,
+        UnaryFn::Cos => MathFunction::Cos,
+        UnaryFn::Tan => MathFunction::Tan,
+        UnaryFn::Asin => MathFunction::Asin,
+        UnaryFn::Acos => MathFunction::Acos,
+        UnaryFn::Atan => MathFunction::Atan,
+        UnaryFn::Abs => MathFunction::Abs,
+        UnaryFn::Sign => MathFunction::Sign,
+    };
+    math(exprs, fun, a, None)
+}
+
+fn binary(
+    exprs: &mut naga::Arena<Expression>,
+    f: BinaryFn,
+    a: Handle<Expression>,
+    b: Handle<Expression>,
+) -> Handle<Expression> {
+    let op = match f {
+        BinaryFn::Add => BinaryOperator::Add,
+        BinaryFn::Sub => BinaryOperator::Subtract,
+        BinaryFn::Mul => BinaryOperator::Multiply,
+        BinaryFn::Div => BinaryOperator::Divide,
+        BinaryFn::Atan2 => return math(exprs, MathFunction::Atan2, a, Some(b)),
+        BinaryFn::Pow => return math(exprs, MathFunction::Pow, a, Some(b)),
+    };
+    exprs.append(
+        Expression::Binary {
+            op,
+            left: a,
+            right: b,
+        },
+        Span::UNDEFINED,
+    )
+}
+
+fn mul(
+    exprs: &mut naga::Arena<Expression>,
+    a: Handle<Expression>,
+    b: Handle<Expression>,
+) -> Handle<Expression> {
+    binary(exprs, BinaryFn::Mul, a, b)
+}
+
+/// The exponent of a power that is written out as multiplications.
+fn expanded_power(graph: &Graph, exponent: NodeId) -> Option<i32> {
+    graph
+        .as_const(exponent)
+        .filter(|n| n.fract() == 0.0 && n.abs() <= MAX_EXPANDED_POWER)
+        .map(|n| n as i32)
+}
+
+/// x^n by repeated squaring; a negative n divides `one` by x^|n|.
+fn integer_power(
+    exprs: &mut naga::Arena<Expression>,
+    x: Handle<Expression>,
+    n: i32,
+    one: Option<Handle<Expression>>,
+) -> Handle<Expression> {
+    let mut result: Option<Handle<Expression>> = None;
+    let mut square = x;
+    let mut k = n.unsigned_abs();
+    while k > 0 {
+        if k & 1 == 1 {
+            result = Some(match result {
+                None => square,
+                Some(r) => mul(exprs, r, square),
+            });
+        }
+        k >>= 1;
+        if k > 0 {
+            square = mul(exprs, square, square);
+        }
+    }
+    // x^0 never reaches here: the graph folds it to 1.
+    let positive = result.expect("the exponent is not zero");
+    match one {
+        Some(one) if n < 0 => binary(exprs, BinaryFn::Div, one, positive),
+        _ => positive,
+    }
+}
+
+/// How often each node is used by the others and by the outputs.
+fn use_counts(graph: &Graph, order: &[NodeId], outputs: &[NodeId]) -> HashMap<NodeId, usize> {
+    let mut uses: HashMap<NodeId, usize> = order.iter().map(|&id| (id, 0)).collect();
+    for &id in order {
+        match graph.node(id) {
+            Node::Unary(_, a) => *uses.get_mut(&a).unwrap() += 1,
+            Node::Binary(_, a, b) => {
+                *uses.get_mut(&a).unwrap() += 1;
+                *uses.get_mut(&b).unwrap() += 1;
+            }
+            _ => {}
+        }
+    }
+    for o in outputs {
+        *uses.get_mut(o).unwrap() += 1;
+    }
+    uses
+}
+
+/// The node count of the outputs written out as trees, without sharing.
+fn tree_size(graph: &Graph, order: &[NodeId], outputs: &[NodeId]) -> u64 {
+    let mut size: HashMap<NodeId, u64> = HashMap::new();
+    for &id in order {
+        let s = match graph.node(id) {
+            Node::Unary(_, a) => 1 + size[&a],
+            Node::Binary(_, a, b) => (1 + size[&a]).saturating_add(size[&b]),
+            _ => 1,
+        };
+        size.insert(id, s);
+    }
+    outputs
+        .iter()
+        .fold(0u64, |acc, o| acc.saturating_add(size[o]))
+}

@@ -1,0 +1,141 @@
+//! Checked solid → a validated naga IR module of the whole ray caster.
+//!
+//! The fixed parts are hand-written WGSL in `shaders/` (parsed by naga's WGSL
+//! front end): `common.wgsl` and one method file. The solid-specific stub
+//! functions in the method file get bodies built as IR from the expression
+//! graph, and the parameter ranges and bounding sphere, declared as
+//! overrides, are baked into constants by naga's pipeline-constant pass.
+
+mod lower;
+
+pub use lower::FunctionStats;
+
+use crate::diagnostic::{Code, Diagnostic};
+use crate::expr::NodeId;
+use crate::solid::{FaceId, Solid};
+use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
+
+const COMMON: &str = include_str!("../../shaders/common.wgsl");
+const EXACT: &str = include_str!("../../shaders/exact.wgsl");
+const PAPER: &str = include_str!("../../shaders/paper.wgsl");
+
+/// The ray–face algorithm a shader uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Newton with the exact Jacobian from many starts, exact normals.
+    #[default]
+    Exact,
+    /// The paper's: central differences, one start at 0, normals from three
+    /// extra rays. Kept as the baseline.
+    Paper,
+}
+
+impl Method {
+    fn skeleton(self) -> String {
+        let method = match self {
+            Method::Exact => EXACT,
+            Method::Paper => PAPER,
+        };
+        format!("{COMMON}\n{method}")
+    }
+
+    /// The stub filled in for face `k`.
+    fn stub_name(self, face: usize) -> String {
+        match self {
+            Method::Exact => format!("face_{face}"),
+            Method::Paper => format!("face_point_{face}"),
+        }
+    }
+}
+
+/// A validated module with overrides baked in, and the sizes of what was
+/// generated.
+#[derive(Clone, Debug)]
+pub struct ShaderModule {
+    pub module: naga::Module,
+    pub info: ModuleInfo,
+    pub functions: Vec<FunctionStats>,
+}
+
+/// Builds and validates the ray-casting module for `solid`. A failure here is
+/// a compiler bug, reported as an internal error.
+pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> {
+    let mut solid = solid.clone();
+    let mut module = naga::front::wgsl::parse_str(&method.skeleton())
+        .map_err(|e| internal(format!("the shader skeleton does not parse: {e}")))?;
+    let mut functions = Vec::new();
+    for (k, &id) in FaceId::ALL.iter().enumerate() {
+        let face = solid.face(id);
+        let outputs: Vec<NodeId> = match method {
+            Method::Exact => face.outputs().to_vec(),
+            Method::Paper => face.point.to_vec(),
+        };
+        let name = method.stub_name(k);
+        let (_, function) = module
+            .functions
+            .iter_mut()
+            .find(|(_, f)| f.name.as_deref() == Some(name.as_str()))
+            .ok_or_else(|| internal(format!("the skeleton has no stub `{name}`")))?;
+        functions.push(lower::lower(
+            &solid.graph,
+            &outputs,
+            &id.free(),
+            function,
+            &module.types,
+        ));
+    }
+    let info = validate(&module)?;
+    let constants = baked_constants(&solid);
+    let (baked, _) =
+        naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants)
+            .map_err(|e| internal(format!("baking the constants failed: {e}")))?;
+    // Validated again: the module written out is the baked one.
+    let module = baked.into_owned();
+    let info = validate(&module)?;
+    Ok(ShaderModule {
+        module,
+        info,
+        functions,
+    })
+}
+
+fn validate(module: &naga::Module) -> Result<ModuleInfo, Diagnostic> {
+    Validator::new(ValidationFlags::all(), Capabilities::empty())
+        .validate(module)
+        .map_err(|e| {
+            internal(format!(
+                "the generated shader fails validation: {}",
+                e.as_inner()
+            ))
+        })
+}
+
+/// Values of the skeleton's overrides for this solid.
+fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
+    let bounds = solid.bounds();
+    let mut constants = naga::back::PipelineConstants::default();
+    for (name, value) in [
+        ("U_LO", solid.ranges[0].lo),
+        ("U_HI", solid.ranges[0].hi),
+        ("V_LO", solid.ranges[1].lo),
+        ("V_HI", solid.ranges[1].hi),
+        ("W_LO", solid.ranges[2].lo),
+        ("W_HI", solid.ranges[2].hi),
+        ("CENTER_X", bounds.center[0]),
+        ("CENTER_Y", bounds.center[1]),
+        ("CENTER_Z", bounds.center[2]),
+        ("RADIUS", bounds.radius),
+    ] {
+        constants.insert(name.to_string(), value);
+    }
+    constants
+}
+
+fn internal(message: String) -> Diagnostic {
+    Diagnostic::new(
+        Code::InternalError,
+        format!("internal compiler error: {message}"),
+    )
+    .with_primary(0..0, "while compiling this solid")
+    .with_help("this is a bug in tpps: please report it together with this file")
+}
