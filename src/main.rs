@@ -1,12 +1,13 @@
 //! The `tpps` command line: it only wires the library's stages together.
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use tpps::diagnostic::Diagnostics;
 use tpps::intersect::{Intersector, V3};
 use tpps::solid::FaceId;
+use tpps::{Method, Stage};
 
 #[derive(Parser)]
 #[command(
@@ -44,6 +45,57 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Compile a solid to a ray-casting shader.
+    Compile {
+        file: PathBuf,
+        #[arg(long, value_enum, default_value = "wgsl")]
+        target: TargetArg,
+        #[arg(long, value_enum, default_value = "exact")]
+        method: MethodArg,
+        /// For GLSL, which stage to write (one stage per file).
+        #[arg(long, value_enum, default_value = "fragment")]
+        stage: StageArg,
+        /// Output file (stdout when absent; SPIR-V needs one).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Print node counts before and after sharing, and IR sizes, per
+        /// generated function (to stderr).
+        #[arg(long)]
+        stats: bool,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TargetArg {
+    Wgsl,
+    Spirv,
+    Glsl,
+    GlslEs,
+    Msl,
+    Hlsl,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    /// Exact Jacobian from the symbolic derivatives, several starts, exact normals.
+    Exact,
+    /// The paper's method (central differences, one start), as the baseline.
+    Paper,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Method {
+        match m {
+            MethodArg::Exact => Method::Exact,
+            MethodArg::Paper => Method::Paper,
+        }
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum StageArg {
+    Vertex,
+    Fragment,
 }
 
 /// Parses `X,Y,Z` (components may be negative).
@@ -75,6 +127,21 @@ fn main() -> ExitCode {
             to,
             json,
         } => intersect(&file, from, to, json),
+        Command::Compile {
+            file,
+            target,
+            method,
+            stage,
+            output,
+            stats,
+        } => compile(
+            &file,
+            target,
+            method.into(),
+            stage,
+            output.as_deref(),
+            stats,
+        ),
     };
     match result {
         Ok(code) => code,
@@ -207,6 +274,66 @@ fn intersect(path: &Path, from: V3, to: V3, json: bool) -> Result<ExitCode, Stri
     }
     for [a, b] in &result.inside {
         println!("inside: t in [{a:.6}, {b:.6}]");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn compile(
+    path: &Path,
+    target: TargetArg,
+    method: Method,
+    stage: StageArg,
+    output: Option<&Path>,
+    stats: bool,
+) -> Result<ExitCode, String> {
+    let source = read(path)?;
+    let compiled = match tpps::compile_with(&source.text, method) {
+        Ok(c) => c,
+        Err(diagnostics) => {
+            print_diagnostics(&source, &diagnostics);
+            return Ok(ExitCode::FAILURE);
+        }
+    };
+    print_diagnostics(&source, &compiled.warnings);
+    let stage = match stage {
+        StageArg::Vertex => Stage::Vertex,
+        StageArg::Fragment => Stage::Fragment,
+    };
+    let bytes: Vec<u8> = match target {
+        TargetArg::Wgsl => compiled.wgsl().map(String::into_bytes),
+        TargetArg::Spirv => compiled
+            .spirv()
+            .map(|words| words.iter().flat_map(|w| w.to_le_bytes()).collect()),
+        TargetArg::Glsl => compiled.glsl(stage, false).map(String::into_bytes),
+        TargetArg::GlslEs => compiled.glsl(stage, true).map(String::into_bytes),
+        TargetArg::Msl => compiled.msl().map(String::into_bytes),
+        TargetArg::Hlsl => compiled.hlsl().map(String::into_bytes),
+    }
+    .map_err(|e| e.to_string())?;
+    if stats {
+        eprintln!(
+            "{:<14} {:>12} {:>12} {:>14}",
+            "function", "tree nodes", "graph nodes", "IR expressions"
+        );
+        for f in compiled.function_stats() {
+            eprintln!(
+                "{:<14} {:>12} {:>12} {:>14}",
+                f.name, f.tree_nodes, f.graph_nodes, f.ir_expressions
+            );
+        }
+    }
+    match output {
+        Some(out) => std::fs::write(out, &bytes)
+            .map_err(|e| format!("cannot write `{}`: {e}", out.display()))?,
+        None if matches!(target, TargetArg::Spirv) => {
+            return Err("SPIR-V is binary: give an output file with -o".to_string())
+        }
+        None => {
+            use std::io::Write;
+            std::io::stdout()
+                .write_all(&bytes)
+                .map_err(|e| format!("cannot write to stdout: {e}"))?;
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

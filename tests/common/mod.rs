@@ -28,3 +28,16 @@ pub fn solid(source: &str) -> tpps::solid::Solid {
         Err(d) => panic!("{}", d.render("test", source, false)),
     }
 }
+
+pub mod ir_eval;
+
+/// Runs an external validator on a file; a missing tool is a failure, not a
+/// skip (`.ci/run` installs them).
+pub fn run_tool(tool: &str, args: &[&std::ffi::OsStr]) -> std::process::Output {
+    std::process::Command::new(tool)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| {
+            panic!("cannot run `{tool}` ({e}); install spirv-tools and glslang-tools")
+        })
+}

@@ -1,0 +1,224 @@
+//! The compiled shaders: snapshots of the generated code, independent
+//! validation of every backend's output, and an IR-level check that the
+//! generated functions compute what the symbolic core computes.
+
+mod common;
+
+use tpps::solid::FaceId;
+use tpps::{Method, Stage};
+
+const METHODS: [Method; 2] = [Method::Exact, Method::Paper];
+
+fn compiled(name: &str, source: &str, method: Method) -> tpps::Compiled {
+    tpps::compile_with(source, method)
+        .unwrap_or_else(|d| panic!("{name}: {}", d.render(name, source, false)))
+}
+
+/// The solid-specific part of a WGSL module: the baked constants and the
+/// generated face functions (the skeleton around them has its own snapshot).
+fn generated_part(wgsl: &str) -> String {
+    let mut out = String::new();
+    for line in wgsl.lines() {
+        let baked = ["U_", "V_", "W_", "CENTER_", "RADIUS"];
+        if line.starts_with("const ") && baked.iter().any(|b| line[6..].starts_with(b)) {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    let mut rest = wgsl;
+    while let Some(start) = rest.find("\nfn face_") {
+        let body = &rest[start + 1..];
+        let end = body.find("\n}\n").expect("function ends") + 3;
+        let generated = body["fn face_".len()..]
+            .trim_start_matches("point_")
+            .starts_with(|c: char| c.is_ascii_digit());
+        if generated {
+            out.push('\n');
+            out.push_str(&body[..end]);
+        }
+        rest = &body[end..];
+    }
+    out
+}
+
+#[test]
+fn generated_wgsl_snapshots() {
+    for (name, source) in common::examples() {
+        for method in METHODS {
+            let wgsl = compiled(&name, &source, method).wgsl().unwrap();
+            let part = generated_part(&wgsl);
+            assert!(
+                part.matches("\nfn face_").count() == 6,
+                "{name}: six face functions"
+            );
+            insta::assert_snapshot!(format!("{name}-{method:?}").to_lowercase(), part);
+        }
+    }
+}
+
+#[test]
+fn whole_module_snapshot() {
+    let source = std::fs::read_to_string(common::root().join("examples/tetrahedron.tpps")).unwrap();
+    insta::assert_snapshot!(
+        "tetrahedron-module",
+        compiled("tetrahedron", &source, Method::Exact)
+            .wgsl()
+            .unwrap()
+    );
+}
+
+#[test]
+fn every_backend_writes_every_example() {
+    for (name, source) in common::examples() {
+        for method in METHODS {
+            let c = compiled(&name, &source, method);
+            for (what, result) in [
+                ("msl", c.msl()),
+                ("hlsl", c.hlsl()),
+                ("glsl vertex", c.glsl(Stage::Vertex, false)),
+                ("glsl-es fragment", c.glsl(Stage::Fragment, true)),
+            ] {
+                let text = result.unwrap_or_else(|e| panic!("{name} {method:?} {what}: {e}"));
+                assert!(
+                    text.contains("main"),
+                    "{name} {method:?} {what} has an entry point"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn spirv_passes_spirv_val() {
+    let dir = tempdir("spirv");
+    for (name, source) in common::examples() {
+        for method in METHODS {
+            let words = compiled(&name, &source, method).spirv().unwrap();
+            let path = dir.join(format!("{name}-{method:?}.spv"));
+            std::fs::write(
+                &path,
+                words
+                    .iter()
+                    .flat_map(|w| w.to_le_bytes())
+                    .collect::<Vec<u8>>(),
+            )
+            .unwrap();
+            let out = common::run_tool("spirv-val", &[path.as_os_str()]);
+            assert!(
+                out.status.success(),
+                "{name} {method:?}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
+}
+
+#[test]
+fn glsl_passes_glslang() {
+    let dir = tempdir("glsl");
+    for (name, source) in common::examples() {
+        for method in METHODS {
+            let c = compiled(&name, &source, method);
+            for es in [false, true] {
+                for (stage, ext) in [(Stage::Vertex, "vert"), (Stage::Fragment, "frag")] {
+                    let text = c.glsl(stage, es).unwrap();
+                    let path = dir.join(format!("{name}-{method:?}-{es}.{ext}"));
+                    std::fs::write(&path, text).unwrap();
+                    let out = common::run_tool("glslangValidator", &[path.as_os_str()]);
+                    assert!(
+                        out.status.success(),
+                        "{name} {method:?} es={es} {ext}: {}",
+                        String::from_utf8_lossy(&out.stdout)
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// SPIR-V words are the same however tpps was built (the writer flags are
+/// explicit), so a golden file checked into `tests/golden/` stays valid.
+/// Regenerate on purpose with `TPPS_UPDATE_GOLDEN=1 cargo test`.
+#[test]
+fn golden_spirv() {
+    let source = std::fs::read_to_string(common::root().join("examples/tetrahedron.tpps")).unwrap();
+    let words = compiled("tetrahedron", &source, Method::Exact)
+        .spirv()
+        .unwrap();
+    let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+    let golden = common::root().join("tests/golden/tetrahedron-exact.spv");
+    if std::env::var_os("TPPS_UPDATE_GOLDEN").is_some() {
+        std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
+        std::fs::write(&golden, &bytes).unwrap();
+    }
+    let expected = std::fs::read(&golden).expect("golden SPIR-V exists");
+    assert!(
+        bytes == expected,
+        "SPIR-V differs from {}",
+        golden.display()
+    );
+    // No debug instructions (OpSource = 3, OpString = 7, OpLine = 8).
+    let mut i = 5;
+    while i < words.len() {
+        let (count, opcode) = ((words[i] >> 16) as usize, words[i] & 0xffff);
+        assert!(
+            ![3, 7, 8].contains(&opcode),
+            "debug opcode {opcode} in SPIR-V"
+        );
+        i += count.max(1);
+    }
+}
+
+/// Evaluating the generated IR gives the M and partials of the symbolic core.
+#[test]
+fn generated_functions_compute_the_symbolic_values() {
+    let mut sources = common::examples();
+    // A solid that uses every operation of the language.
+    sources.push((
+        "all-operations".to_string(),
+        "A = (1, 2, 3)\nB = (-1, 0.5, 2)\n\
+         s = sqrt(1 + u*v) + exp(u*w)/3 - ln(1 + w) + sin(u)*cos(v) + tan(0.3*w)\n\
+         r = asin(0.5*u) + acos(0.4*v) + atan(u - w) + abs(v - 0.5) + atan2(u + 0.1, v + 0.2)\n\
+         q = pow(1 + u, v) + (u - 2)^3 + (1 + v)^-2 + ~u^2 + -w^2\n\
+         M = A*~u + B*u + (s, r, q)*w - (s, r, q)*w + (u*s, v*r, w*q)*0.1"
+            .to_string(),
+    ));
+    for (name, source) in sources {
+        let c = compiled(&name, &source, Method::Exact);
+        let mut solid = c.solid.clone();
+        for (k, &id) in FaceId::ALL.iter().enumerate() {
+            let face = solid.face(id);
+            let function = c
+                .naga_module()
+                .functions
+                .iter()
+                .find(|(_, f)| f.name.as_deref() == Some(format!("face_{k}").as_str()))
+                .map(|(_, f)| f)
+                .expect("generated face function");
+            let [pa, pb] = id.free();
+            for (sa, sb) in [(0.13, 0.71), (0.5, 0.5), (0.87, 0.29), (0.02, 0.98)] {
+                let a = solid.ranges[pa as usize].lerp(sa);
+                let b = solid.ranges[pb as usize].lerp(sb);
+                let ir = common::ir_eval::eval_function(function, &[a as f32, b as f32]);
+                let mut params = [0.0; 3];
+                params[id.fixed as usize] = solid.face_value(id);
+                params[pa as usize] = a;
+                params[pb as usize] = b;
+                let exact = tpps::expr::Tape::new(&solid.graph, &face.outputs()).eval(params);
+                for (i, (x, y)) in ir.iter().zip(&exact).enumerate() {
+                    let tolerance = 1e-4 * (1.0 + y.abs());
+                    assert!(
+                        (*x as f64 - y).abs() <= tolerance,
+                        "{name} face {k} output {i} at ({a}, {b}): IR {x}, symbolic {y}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn tempdir(what: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("tpps-test-{what}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
