@@ -28,12 +28,18 @@ fn eval_face(face: u32, a: f32, b: f32) -> FaceEval {
     }
 }
 
+// The method's tuning, baked by the compiler from the same constants the CPU
+// renderer uses (src/shader/mod.rs, `exact_method`).
 // Newton starts per free parameter.
-const START_GRID: u32 = 3u;
-const MAX_STEPS: u32 = 12u;
+override START_GRID: u32 = 3u;
+override MAX_STEPS: u32 = 12u;
 // A hit's free parameters may exceed their range by this fraction of its
 // width, so a ray through an edge shared by two faces finds one of them.
-const EDGE_TOLERANCE: f32 = 1e-4;
+override EDGE_TOLERANCE: f32 = 1e-4;
+// Converged when |M(a, b) - ray(t)| < CONVERGENCE * RADIUS.
+override CONVERGENCE: f32 = 1e-5;
+// A face Jacobian with |det| below this is singular: that start is dropped.
+override SINGULAR: f32 = 1e-20;
 
 fn trace(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
     var best = no_hit();
@@ -41,7 +47,7 @@ fn trace(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
     if span.x > span.y {
         return best;
     }
-    let tolerance = 1e-5 * RADIUS;
+    let tolerance = CONVERGENCE * RADIUS;
     var iterations = 0u;
     for (var face = 0u; face < 6u; face++) {
         let free = free_params(face);
@@ -60,7 +66,7 @@ fn trace(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
                 // Cramer's rule on [d_a, d_b, -dir] x = f.
                 let c12 = cross(e.d_b, -dir);
                 let det = dot(e.d_a, c12);
-                if abs(det) < 1e-20 {
+                if abs(det) < SINGULAR {
                     break;
                 }
                 let step = vec3<f32>(

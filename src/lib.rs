@@ -18,6 +18,7 @@ pub mod check;
 pub mod diagnostic;
 pub mod expr;
 pub mod intersect;
+pub mod render;
 pub mod shader;
 pub mod solid;
 pub mod syntax;

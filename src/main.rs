@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use tpps::diagnostic::Diagnostics;
 use tpps::intersect::{Intersector, V3};
+use tpps::render::camera::View;
+use tpps::render::{self, Camera, RenderOptions, ShadeMode, Style};
 use tpps::solid::FaceId;
 use tpps::{Method, Stage};
 
@@ -63,6 +65,104 @@ enum Command {
         #[arg(long)]
         stats: bool,
     },
+    /// Render a solid to a PNG.
+    Render {
+        file: PathBuf,
+        /// The PNG to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        #[arg(long, default_value_t = 800)]
+        width: u32,
+        #[arg(long, default_value_t = 600)]
+        height: u32,
+        #[command(flatten)]
+        look: LookArgs,
+        /// Render on the CPU (the exact method in f64) instead of the GPU.
+        #[arg(long)]
+        cpu: bool,
+    },
+}
+
+/// How a picture looks: method, shading, colours, supersampling, camera.
+#[derive(clap::Args, Clone)]
+struct LookArgs {
+    #[arg(long, value_enum, default_value = "exact")]
+    method: MethodArg,
+    #[arg(long, value_enum, default_value = "lambert")]
+    shade: ShadeArg,
+    /// Supersampling: N gives N×N samples per pixel.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=16))]
+    samples: u32,
+    /// Background colour, R,G,B in 0..255.
+    #[arg(long, value_parser = parse_color, default_value = "204,204,204")]
+    background: V3,
+    /// Colour of the solid, R,G,B in 0..255 (the paper's copper by default).
+    #[arg(long, value_parser = parse_color, default_value = "205,127,50")]
+    color: V3,
+    /// Eye position (default: on the orbit around the target).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    eye: Option<V3>,
+    /// The point looked at (default: the centre of the bounding box).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    target: Option<V3>,
+    /// Orbit angle around the vertical axis, degrees.
+    #[arg(long, default_value_t = 45.0, allow_hyphen_values = true)]
+    theta: f64,
+    /// Orbit angle from the vertical axis, degrees.
+    #[arg(long, default_value_t = 60.0, allow_hyphen_values = true)]
+    phi: f64,
+    /// Orbit radius (default: 2.5 bounding radii).
+    #[arg(long)]
+    distance: Option<f64>,
+    /// Vertical field of view in degrees (default: the paper's 2·atan(1/2) ≈ 53.13°).
+    #[arg(long)]
+    fov: Option<f64>,
+}
+
+impl LookArgs {
+    fn view(&self) -> View {
+        View {
+            eye: self.eye,
+            target: self.target,
+            theta_deg: self.theta,
+            phi_deg: self.phi,
+            distance: self.distance,
+            focal: self
+                .fov
+                .map_or(render::camera::DEFAULT_FOCAL, render::camera::focal_for_fov),
+        }
+    }
+
+    fn options(&self) -> RenderOptions {
+        RenderOptions {
+            shade: self.shade.into(),
+            samples: self.samples,
+            style: Style {
+                color: self.color,
+                background: self.background,
+                ..Style::default()
+            },
+        }
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ShadeArg {
+    Lambert,
+    Normals,
+    Iterations,
+    Faces,
+}
+
+impl From<ShadeArg> for ShadeMode {
+    fn from(s: ShadeArg) -> ShadeMode {
+        match s {
+            ShadeArg::Lambert => ShadeMode::Lambert,
+            ShadeArg::Normals => ShadeMode::Normals,
+            ShadeArg::Iterations => ShadeMode::Iterations,
+            ShadeArg::Faces => ShadeMode::Faces,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -96,6 +196,15 @@ impl From<MethodArg> for Method {
 enum StageArg {
     Vertex,
     Fragment,
+}
+
+/// Parses `R,G,B` in 0..255 into [0, 1] components.
+fn parse_color(s: &str) -> Result<V3, String> {
+    let c = parse_vec3(s)?;
+    if c.iter().any(|x| !(0.0..=255.0).contains(x)) {
+        return Err(format!("colour components must lie in 0..255, got `{s}`"));
+    }
+    Ok(c.map(|x| x / 255.0))
 }
 
 /// Parses `X,Y,Z` (components may be negative).
@@ -142,6 +251,14 @@ fn main() -> ExitCode {
             output.as_deref(),
             stats,
         ),
+        Command::Render {
+            file,
+            output,
+            width,
+            height,
+            look,
+            cpu,
+        } => render(&file, &output, width, height, &look, cpu),
     };
     match result {
         Ok(code) => code,
@@ -336,4 +453,69 @@ fn compile(
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn render(
+    path: &Path,
+    output: &Path,
+    width: u32,
+    height: u32,
+    look: &LookArgs,
+    cpu: bool,
+) -> Result<ExitCode, String> {
+    if width == 0 || height == 0 {
+        return Err(format!("the image must have pixels, not {width}×{height}"));
+    }
+    let source = read(path)?;
+    let method: Method = look.method.into();
+    let compiled = match tpps::compile_with(&source.text, method) {
+        Ok(c) => c,
+        Err(diagnostics) => {
+            print_diagnostics(&source, &diagnostics);
+            return Ok(ExitCode::FAILURE);
+        }
+    };
+    print_diagnostics(&source, &compiled.warnings);
+    let camera = look.view().camera(&compiled.solid.bounds(), width, height);
+    let image = render_image(&compiled, &camera, &look.options(), cpu)?;
+    image.save_png(output)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Renders on the GPU, or on the CPU when asked or when there is no GPU.
+fn render_image(
+    compiled: &tpps::Compiled,
+    camera: &Camera,
+    options: &RenderOptions,
+    cpu: bool,
+) -> Result<render::Image, String> {
+    let progress = render::Progress::new(camera.height as u64, std::io::stderr().is_terminal());
+    let gpu = if cpu {
+        None
+    } else {
+        match render::gpu::GpuRenderer::new() {
+            Ok(gpu) => Some(gpu),
+            Err(render::gpu::GpuError::NoAdapter(why)) => {
+                eprintln!("note: no GPU adapter ({why}); rendering on the CPU");
+                None
+            }
+            Err(e) => return Err(e.to_string()),
+        }
+    };
+    let image = match gpu {
+        Some(gpu) => gpu
+            .render(compiled, camera, options, &progress)
+            .map_err(|e| e.to_string())?,
+        None => {
+            if compiled.method == Method::Paper {
+                return Err(
+                    "the CPU renderer runs the exact method only; the paper's method needs a GPU"
+                        .to_string(),
+                );
+            }
+            render::cpu::CpuRenderer::new(&compiled.solid).render(camera, options, &progress)
+        }
+    };
+    progress.finish();
+    Ok(image)
 }

@@ -19,6 +19,21 @@ const COMMON: &str = include_str!("../../shaders/common.wgsl");
 const EXACT: &str = include_str!("../../shaders/exact.wgsl");
 const PAPER: &str = include_str!("../../shaders/paper.wgsl");
 
+/// The exact method's tuning. The compiler bakes these into the shader and
+/// the CPU renderer reads them, so both run one algorithm.
+pub mod exact_method {
+    /// Newton starts per free parameter: an n×n grid over each face.
+    pub const START_GRID: u32 = 3;
+    pub const MAX_STEPS: u32 = 12;
+    /// How far past its range (a fraction of the width) a hit's free
+    /// parameter may lie, so shared edges leave no cracks.
+    pub const EDGE_TOLERANCE: f64 = 1e-4;
+    /// Converged when the residual is below this times the bounding radius.
+    pub const CONVERGENCE: f64 = 1e-5;
+    /// A face Jacobian whose determinant is below this is singular.
+    pub const SINGULAR: f64 = 1e-20;
+}
+
 /// The ray–face algorithm a shader uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Method {
@@ -85,7 +100,7 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
         ));
     }
     let info = validate(&module)?;
-    let constants = baked_constants(&solid);
+    let constants = baked_constants(&solid, method);
     let (baked, _) =
         naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants)
             .map_err(|e| internal(format!("baking the constants failed: {e}")))?;
@@ -111,9 +126,21 @@ fn validate(module: &naga::Module) -> Result<ModuleInfo, Diagnostic> {
 }
 
 /// Values of the skeleton's overrides for this solid.
-fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
+fn baked_constants(solid: &Solid, method: Method) -> naga::back::PipelineConstants {
     let bounds = solid.bounds();
     let mut constants = naga::back::PipelineConstants::default();
+    if method == Method::Exact {
+        use exact_method::*;
+        for (name, value) in [
+            ("START_GRID", START_GRID as f64),
+            ("MAX_STEPS", MAX_STEPS as f64),
+            ("EDGE_TOLERANCE", EDGE_TOLERANCE),
+            ("CONVERGENCE", CONVERGENCE),
+            ("SINGULAR", SINGULAR),
+        ] {
+            constants.insert(name.to_string(), value);
+        }
+    }
     for (name, value) in [
         ("U_LO", solid.ranges[0].lo),
         ("U_HI", solid.ranges[0].hi),

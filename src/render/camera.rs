@@ -1,0 +1,176 @@
+//! The one camera every renderer uses.
+//!
+//! k = normalize(T − E), i = normalize(k × up), j = i × k with up = (0,1,0).
+//! The ray through pixel (c, r) of a W×H image (row 0 at the top) has the
+//! direction normalize(i·x + j·y + k·f), x = (c + 0.5 − W/2)/H,
+//! y = (H/2 − r − 0.5)/H. The paper takes i = up × k, which mirrors the
+//! image; this keeps the solid's handedness.
+
+use crate::intersect::{dot, norm, sub, V3};
+use crate::solid::Bounds;
+
+/// The paper's focal length: a vertical field of view of 2·atan(1/2).
+pub const DEFAULT_FOCAL: f64 = 1.0;
+pub const DEFAULT_THETA_DEG: f64 = 45.0;
+pub const DEFAULT_PHI_DEG: f64 = 60.0;
+/// The default orbit radius, in bounding radii.
+pub const DEFAULT_DISTANCE_FACTOR: f64 = 2.5;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: V3,
+    pub target: V3,
+    pub focal: f64,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// The camera's orthonormal frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    pub right: V3,
+    pub up: V3,
+    pub forward: V3,
+}
+
+/// Where the eye sits on the paper's orbit around `target`.
+pub fn orbit_eye(target: V3, theta_deg: f64, phi_deg: f64, distance: f64) -> V3 {
+    let (t, p) = (theta_deg.to_radians(), phi_deg.to_radians());
+    let offset = [t.sin() * p.sin(), p.cos(), t.cos() * p.sin()];
+    [0, 1, 2].map(|k| target[k] + distance * offset[k])
+}
+
+/// The focal length for a vertical field of view in degrees.
+pub fn focal_for_fov(fov_deg: f64) -> f64 {
+    0.5 / (0.5 * fov_deg.to_radians()).tan()
+}
+
+/// A view as a user asks for it: every part left out takes the default.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    pub eye: Option<V3>,
+    pub target: Option<V3>,
+    pub theta_deg: f64,
+    pub phi_deg: f64,
+    /// Orbit radius; 2.5 bounding radii when absent.
+    pub distance: Option<f64>,
+    pub focal: f64,
+}
+
+impl Default for View {
+    fn default() -> View {
+        View {
+            eye: None,
+            target: None,
+            theta_deg: DEFAULT_THETA_DEG,
+            phi_deg: DEFAULT_PHI_DEG,
+            distance: None,
+            focal: DEFAULT_FOCAL,
+        }
+    }
+}
+
+impl View {
+    /// The camera for a solid with these bounds and an image of this size.
+    pub fn camera(&self, bounds: &Bounds, width: u32, height: u32) -> Camera {
+        let target = self.target.unwrap_or(bounds.center);
+        let distance = self
+            .distance
+            .unwrap_or(DEFAULT_DISTANCE_FACTOR * bounds.radius);
+        Camera {
+            eye: self
+                .eye
+                .unwrap_or_else(|| orbit_eye(target, self.theta_deg, self.phi_deg, distance)),
+            target,
+            focal: self.focal,
+            width,
+            height,
+        }
+    }
+}
+
+impl Camera {
+    /// The paper's default view of a solid: looking at the centre of its
+    /// bounding box from θ = 45°, φ = 60°, 2.5 bounding radii away.
+    pub fn default_for(bounds: &Bounds, width: u32, height: u32) -> Camera {
+        View::default().camera(bounds, width, height)
+    }
+
+    pub fn frame(&self) -> Frame {
+        let forward = normalize(sub(self.target, self.eye));
+        let mut right = cross(forward, [0.0, 1.0, 0.0]);
+        if norm(right) < 1e-12 {
+            // Looking straight up or down: any horizontal right will do.
+            right = [1.0, 0.0, 0.0];
+        }
+        let right = normalize(right);
+        let up = cross(right, forward);
+        Frame { right, up, forward }
+    }
+
+    /// The ray direction through a position in pixel coordinates (the
+    /// centre of pixel (c, r) is (c + 0.5, r + 0.5)).
+    pub fn direction(&self, frame: &Frame, px: f64, py: f64) -> V3 {
+        let h = self.height as f64;
+        let x = (px - 0.5 * self.width as f64) / h;
+        let y = (0.5 * h - py) / h;
+        normalize(
+            [0, 1, 2].map(|k| frame.right[k] * x + frame.up[k] * y + frame.forward[k] * self.focal),
+        )
+    }
+
+    /// The pixel position a point projects to, if it is in front of the eye.
+    pub fn project(&self, point: V3) -> Option<(f64, f64)> {
+        let frame = self.frame();
+        let d = sub(point, self.eye);
+        let z = dot(d, frame.forward);
+        if z <= 0.0 {
+            return None;
+        }
+        let (x, y) = (
+            dot(d, frame.right) * self.focal / z,
+            dot(d, frame.up) * self.focal / z,
+        );
+        let h = self.height as f64;
+        Some((x * h + 0.5 * self.width as f64, 0.5 * h - y * h))
+    }
+}
+
+pub fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+pub fn normalize(a: V3) -> V3 {
+    let n = norm(a);
+    [a[0] / n, a[1] / n, a[2] / n]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_is_right_handed_with_x_to_the_right() {
+        let cam = Camera {
+            eye: [0.0, 0.0, 5.0],
+            target: [0.0, 0.0, 0.0],
+            focal: 1.0,
+            width: 100,
+            height: 100,
+        };
+        let f = cam.frame();
+        assert_eq!(f.right, [1.0, 0.0, 0.0]);
+        assert_eq!(f.up, [0.0, 1.0, 0.0]);
+        assert_eq!(f.forward, [0.0, 0.0, -1.0]);
+    }
+
+    #[test]
+    fn fov_of_the_paper_focal_length() {
+        let fov = 2.0 * 0.5f64.atan();
+        assert!((focal_for_fov(fov.to_degrees()) - 1.0).abs() < 1e-12);
+    }
+}

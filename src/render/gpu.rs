@@ -1,0 +1,388 @@
+//! The wgpu renderer: draws the compiled module's full-screen triangle into
+//! an offscreen texture (headless) or a window's surface (the viewer).
+
+use super::camera::Camera;
+use super::shading::{ShadeMode, Style};
+use super::{Image, Progress, RenderOptions};
+use crate::Compiled;
+use std::borrow::Cow;
+use std::fmt;
+
+/// Why the GPU could not render.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GpuError {
+    /// No adapter (no GPU and no software Vulkan): the caller may fall back
+    /// to the CPU renderer.
+    NoAdapter(String),
+    Device(String),
+    /// The image is larger than the device's largest texture.
+    TooLarge {
+        width: u32,
+        height: u32,
+        max: u32,
+    },
+    /// The device reported an error (out of memory, lost, invalid use).
+    Failed(String),
+}
+
+impl fmt::Display for GpuError {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        match self {
+            GpuError::NoAdapter(why) => write!(f, "no GPU adapter found ({why})"),
+            GpuError::Device(why) => write!(f, "cannot open the GPU device: {why}"),
+            GpuError::TooLarge { width, height, max } => write!(
+                f,
+                "{width}×{height} is larger than this GPU's largest texture ({max}×{max})"
+            ),
+            GpuError::Failed(why) => write!(f, "the GPU failed: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for GpuError {}
+
+/// The offscreen format: unorm, since the shader applies gamma itself.
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Rows drawn per submission: keeps each submission short (software
+/// rasterisers and watchdogs) and lets a progress bar move.
+const BAND_ROWS: u32 = 64;
+/// The size of the `Camera` uniform in `shaders/common.wgsl`: 7 vec4s.
+const CAMERA_BYTES: u64 = 7 * 16;
+
+pub struct GpuRenderer {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    adapter_info: wgpu::AdapterInfo,
+}
+
+/// A compiled solid made ready to draw into one texture format.
+pub struct SolidPipeline {
+    pipeline: wgpu::RenderPipeline,
+    uniforms: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+impl GpuRenderer {
+    /// Opens the first adapter wgpu finds (lavapipe counts): Vulkan, Metal
+    /// or DX12 first, OpenGL only when none of those has one (probing GL
+    /// without a display prints noise).
+    pub fn new() -> Result<GpuRenderer, GpuError> {
+        let mut last = None;
+        for backends in [wgpu::Backends::PRIMARY, wgpu::Backends::GL] {
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            if std::env::var_os("WGPU_BACKEND").is_none() {
+                desc.backends = backends;
+            }
+            match Self::with_instance(&wgpu::Instance::new(desc), None) {
+                Err(e @ GpuError::NoAdapter(_)) => last = Some(e),
+                other => return other,
+            }
+        }
+        Err(last.expect("at least one backend was tried"))
+    }
+
+    /// Opens an adapter that can present to `surface`, when there is one.
+    pub fn with_instance(
+        instance: &wgpu::Instance,
+        surface: Option<&wgpu::Surface>,
+    ) -> Result<GpuRenderer, GpuError> {
+        pollster::block_on(async {
+            let adapter = instance
+                .request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    force_fallback_adapter: false,
+                    compatible_surface: surface,
+                    ..Default::default()
+                })
+                .await
+                .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+            let (device, queue) = adapter
+                .request_device(&wgpu::DeviceDescriptor {
+                    label: Some("tpps"),
+                    required_limits: adapter.limits(),
+                    ..Default::default()
+                })
+                .await
+                .map_err(|e| GpuError::Device(e.to_string()))?;
+            Ok(GpuRenderer {
+                device,
+                queue,
+                adapter_info: adapter.get_info(),
+            })
+        })
+    }
+
+    /// The adapter's name and backend, for messages and benchmark tables.
+    pub fn adapter_name(&self) -> String {
+        format!(
+            "{} ({:?})",
+            self.adapter_info.name, self.adapter_info.backend
+        )
+    }
+
+    pub fn max_texture_size(&self) -> u32 {
+        self.device.limits().max_texture_dimension_2d
+    }
+
+    /// Creates the pipeline for a compiled solid, from its naga module.
+    pub fn pipeline(
+        &self,
+        compiled: &Compiled,
+        format: wgpu::TextureFormat,
+    ) -> Result<SolidPipeline, GpuError> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = self
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("tpps solid"),
+                source: wgpu::ShaderSource::Naga(Cow::Owned(compiled.naga_module().clone())),
+            });
+        let pipeline = self
+            .device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("tpps ray caster"),
+                layout: None,
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+        let uniforms = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("camera"),
+            size: CAMERA_BYTES,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("camera"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniforms.as_entire_binding(),
+            }],
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Failed(e.to_string()));
+        }
+        Ok(SolidPipeline {
+            pipeline,
+            uniforms,
+            bind_group,
+        })
+    }
+
+    /// Writes the camera and style for the next draw.
+    pub fn set_view(
+        &self,
+        pipeline: &SolidPipeline,
+        camera: &Camera,
+        shade: ShadeMode,
+        samples: u32,
+        style: &Style,
+    ) {
+        self.queue.write_buffer(
+            &pipeline.uniforms,
+            0,
+            &camera_bytes(camera, shade, samples, style),
+        );
+    }
+
+    /// Records the full-screen draw of rows `rows` into `view`.
+    pub fn draw(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pipeline: &SolidPipeline,
+        view: &wgpu::TextureView,
+        width: u32,
+        rows: std::ops::Range<u32>,
+        clear: bool,
+    ) {
+        let load = if clear {
+            wgpu::LoadOp::Clear(wgpu::Color::BLACK)
+        } else {
+            wgpu::LoadOp::Load
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("tpps"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipeline.pipeline);
+        pass.set_bind_group(0, &pipeline.bind_group, &[]);
+        pass.set_scissor_rect(0, rows.start, width, rows.end - rows.start);
+        pass.draw(0..3, 0..1);
+    }
+
+    /// Renders a compiled solid to an image.
+    pub fn render(
+        &self,
+        compiled: &Compiled,
+        camera: &Camera,
+        options: &RenderOptions,
+        progress: &Progress,
+    ) -> Result<Image, GpuError> {
+        let pipeline = self.pipeline(compiled, FORMAT)?;
+        self.render_with(&pipeline, camera, options, progress)
+    }
+
+    /// Renders with a pipeline made earlier (benchmarks render many frames).
+    pub fn render_with(
+        &self,
+        pipeline: &SolidPipeline,
+        camera: &Camera,
+        options: &RenderOptions,
+        progress: &Progress,
+    ) -> Result<Image, GpuError> {
+        let (width, height) = (camera.width, camera.height);
+        let max = self.max_texture_size();
+        if width > max || height > max {
+            return Err(GpuError::TooLarge { width, height, max });
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("tpps image"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let row_bytes = (4 * width).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tpps readback"),
+            size: row_bytes as u64 * height as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Failed(e.to_string()));
+        }
+        let view = texture.create_view(&Default::default());
+        self.set_view(
+            pipeline,
+            camera,
+            options.shade,
+            options.samples,
+            &options.style,
+        );
+        let mut start = 0;
+        while start < height {
+            let end = (start + BAND_ROWS).min(height);
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            self.draw(&mut encoder, pipeline, &view, width, start..end, start == 0);
+            self.queue.submit([encoder.finish()]);
+            self.wait()?;
+            progress.advance((end - start) as u64);
+            start = end;
+        }
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        encoder.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row_bytes),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.queue.submit([encoder.finish()]);
+        let slice = readback.slice(..);
+        let (sender, receiver) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = sender.send(r);
+        });
+        self.wait()?;
+        receiver
+            .recv()
+            .map_err(|e| GpuError::Failed(e.to_string()))?
+            .map_err(|e| GpuError::Failed(e.to_string()))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Failed(e.to_string()))?;
+        let mut rgba = Vec::with_capacity((4 * width * height) as usize);
+        for row in data.chunks(row_bytes as usize) {
+            rgba.extend_from_slice(&row[..(4 * width) as usize]);
+        }
+        drop(data);
+        readback.unmap();
+        Ok(Image {
+            width,
+            height,
+            rgba,
+        })
+    }
+
+    /// Blocks until the GPU has finished what was submitted.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| GpuError::Failed(e.to_string()))
+    }
+}
+
+/// The `Camera` uniform of `shaders/common.wgsl`, byte for byte.
+fn camera_bytes(camera: &Camera, shade: ShadeMode, samples: u32, style: &Style) -> Vec<u8> {
+    let frame = camera.frame();
+    let v4 = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
+    let floats = [
+        v4(camera.eye, camera.focal),
+        v4(frame.right, camera.width as f64),
+        v4(frame.up, camera.height as f64),
+        v4(frame.forward, style.ambient),
+        v4(style.color, 1.0),
+        v4(style.background, 1.0),
+    ];
+    let mut bytes: Vec<u8> = floats
+        .iter()
+        .flatten()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    for u in [shade as u32, samples.max(1), 0, 0] {
+        bytes.extend(u.to_le_bytes());
+    }
+    debug_assert_eq!(bytes.len() as u64, CAMERA_BYTES);
+    bytes
+}

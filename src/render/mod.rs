@@ -1,0 +1,150 @@
+//! Compiled solid → image: one camera and one shading definition, a wgpu
+//! renderer and a CPU renderer of the same algorithm.
+
+pub mod camera;
+pub mod cpu;
+pub mod gpu;
+pub mod shading;
+
+pub use camera::Camera;
+pub use shading::{ShadeMode, Style};
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// What to draw, besides the camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    pub shade: ShadeMode,
+    /// Samples per pixel side: n gives n×n samples a pixel.
+    pub samples: u32,
+    pub style: Style,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            shade: ShadeMode::Lambert,
+            samples: 1,
+            style: Style::default(),
+        }
+    }
+}
+
+/// An 8-bit RGBA image, rows from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+impl Image {
+    pub fn pixel(&self, c: u32, r: u32) -> [u8; 4] {
+        let i = 4 * (r * self.width + c) as usize;
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+
+    pub fn encode_png(&self) -> Result<Vec<u8>, String> {
+        let mut out = Vec::new();
+        {
+            let mut encoder = png::Encoder::new(&mut out, self.width, self.height);
+            encoder.set_color(png::ColorType::Rgba);
+            encoder.set_depth(png::BitDepth::Eight);
+            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+            writer
+                .write_image_data(&self.rgba)
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(out)
+    }
+
+    pub fn save_png(&self, path: &std::path::Path) -> Result<(), String> {
+        let bytes = self.encode_png()?;
+        std::fs::write(path, bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+    }
+
+    pub fn load_png(path: &std::path::Path) -> Result<Image, String> {
+        let file = std::fs::File::open(path)
+            .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+        let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+            .read_info()
+            .map_err(|e| e.to_string())?;
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).map_err(|e| e.to_string())?;
+        if info.color_type != png::ColorType::Rgba || info.bit_depth != png::BitDepth::Eight {
+            return Err(format!("`{}` is not an 8-bit RGBA PNG", path.display()));
+        }
+        buf.truncate(info.buffer_size());
+        Ok(Image {
+            width: info.width,
+            height: info.height,
+            rgba: buf,
+        })
+    }
+}
+
+/// A [0, 1] colour channel as a byte, rounded as a unorm render target does.
+pub fn to_byte(x: f64) -> u8 {
+    (x.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// Progress of a long render: a bar on a terminal once the render has taken
+/// more than a second, nothing otherwise. Safe to share between threads.
+pub struct Progress {
+    total: u64,
+    done: AtomicU64,
+    start: Instant,
+    show: bool,
+    bar: Mutex<Option<indicatif::ProgressBar>>,
+}
+
+impl Progress {
+    /// `show` is whether output goes to a terminal.
+    pub fn new(total: u64, show: bool) -> Progress {
+        Progress {
+            total,
+            done: AtomicU64::new(0),
+            start: Instant::now(),
+            show,
+            bar: Mutex::new(None),
+        }
+    }
+
+    /// A progress that never draws (tests, benchmarks, the viewer).
+    pub fn hidden() -> Progress {
+        Progress::new(0, false)
+    }
+
+    pub fn advance(&self, n: u64) {
+        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
+        if !self.show || self.start.elapsed() < Duration::from_secs(1) {
+            return;
+        }
+        let mut bar = self.bar.lock().unwrap_or_else(|e| e.into_inner());
+        let bar = bar.get_or_insert_with(|| {
+            let b = indicatif::ProgressBar::new(self.total);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:40}] {pos}/{len} rows, {eta} left",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            b
+        });
+        bar.set_position(done);
+    }
+
+    pub fn finish(&self) {
+        if let Some(bar) = self.bar.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            bar.finish_and_clear();
+        }
+    }
+}

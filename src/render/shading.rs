@@ -1,0 +1,88 @@
+//! Shading, as `shade` in `shaders/common.wgsl` does it, for the CPU renderer.
+
+use super::camera::{normalize, Frame};
+use crate::intersect::{dot, V3};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ShadeMode {
+    #[default]
+    Lambert = 0,
+    /// The normal's components mapped to RGB.
+    Normals = 1,
+    /// Newton steps per pixel as a heat map.
+    Iterations = 2,
+    /// A colour per boundary face hit.
+    Faces = 3,
+}
+
+/// Colours and light, all in [0, 1].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Style {
+    pub color: V3,
+    pub background: V3,
+    pub ambient: f64,
+}
+
+impl Default for Style {
+    /// The paper's copper (205, 127, 50) on grey (204, 204, 204), ambient 0.1.
+    fn default() -> Style {
+        Style {
+            color: [205.0 / 255.0, 127.0 / 255.0, 50.0 / 255.0],
+            background: [0.8, 0.8, 0.8],
+            ambient: 0.1,
+        }
+    }
+}
+
+pub const GAMMA: f64 = 0.45;
+/// Iteration counts at or above this are the hottest colour of the heat map.
+pub const HEAT_MAX: f64 = 200.0;
+
+const FACE_COLORS: [V3; 6] = [
+    [0.90, 0.30, 0.25],
+    [0.95, 0.65, 0.20],
+    [0.30, 0.70, 0.35],
+    [0.25, 0.65, 0.85],
+    [0.45, 0.35, 0.85],
+    [0.85, 0.40, 0.75],
+];
+
+/// What a ray found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub t: f64,
+    /// The face index in the paper's order, or None on a miss.
+    pub face: Option<usize>,
+    pub normal: V3,
+    pub iterations: u32,
+}
+
+impl Hit {
+    pub const MISS: Hit = Hit {
+        t: 1e30,
+        face: None,
+        normal: [0.0; 3],
+        iterations: 0,
+    };
+}
+
+pub fn shade(hit: &Hit, frame: &Frame, mode: ShadeMode, style: &Style) -> V3 {
+    if mode == ShadeMode::Iterations {
+        let s = (hit.iterations as f64 / HEAT_MAX).clamp(0.0, 1.0);
+        return [3.0 * s, 3.0 * s - 1.0, 3.0 * s - 2.0].map(|c| c.clamp(0.0, 1.0));
+    }
+    let Some(face) = hit.face else {
+        return style.background;
+    };
+    match mode {
+        ShadeMode::Normals => hit.normal.map(|c| c * 0.5 + 0.5),
+        ShadeMode::Faces => FACE_COLORS[face],
+        _ => {
+            let light = normalize(
+                [0, 1, 2].map(|k| frame.up[k] * 0.6 - frame.right[k] * 0.4 - frame.forward[k]),
+            );
+            let intensity = style.ambient + (1.0 - style.ambient) * dot(hit.normal, light).max(0.0);
+            style.color.map(|c| c * intensity.powf(GAMMA))
+        }
+    }
+}
