@@ -1,0 +1,284 @@
+//! The renderers: the camera formula, GPU against the CPU oracle on every
+//! example from several viewpoints, and reference pictures.
+
+mod common;
+
+use tpps::render::camera::View;
+use tpps::render::cpu::CpuRenderer;
+use tpps::render::gpu::GpuRenderer;
+use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
+use tpps::Method;
+
+fn gpu() -> GpuRenderer {
+    GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe, mesa-vulkan-drivers)")
+}
+
+fn compile(name: &str, source: &str, method: Method) -> tpps::Compiled {
+    tpps::compile_with(source, method)
+        .unwrap_or_else(|d| panic!("{name}: {}", d.render(name, source, false)))
+}
+
+fn background(options: &RenderOptions) -> [u8; 3] {
+    options.style.background.map(tpps::render::to_byte)
+}
+
+/// Pixels where one image shows the solid and the other the background, and
+/// the largest channel difference where both show the solid.
+fn compare(a: &Image, b: &Image, bg: [u8; 3]) -> (usize, u8) {
+    let mut mask_differs = 0;
+    let mut worst = 0u8;
+    for (pa, pb) in a.rgba.chunks(4).zip(b.rgba.chunks(4)) {
+        let (ha, hb) = (pa[..3] != bg, pb[..3] != bg);
+        if ha != hb {
+            mask_differs += 1;
+        } else if ha {
+            for k in 0..3 {
+                worst = worst.max(pa[k].abs_diff(pb[k]));
+            }
+        }
+    }
+    (mask_differs, worst)
+}
+
+const VIEWS: [(f64, f64); 4] = [(45.0, 60.0), (160.0, 75.0), (250.0, 40.0), (330.0, 110.0)];
+
+#[test]
+fn gpu_agrees_with_cpu_on_every_example() {
+    let gpu = gpu();
+    let options = RenderOptions::default();
+    for (name, source) in common::examples() {
+        let compiled = compile(&name, &source, Method::Exact);
+        let cpu = CpuRenderer::new(&compiled.solid);
+        for (theta, phi) in VIEWS {
+            let view = View {
+                theta_deg: theta,
+                phi_deg: phi,
+                ..View::default()
+            };
+            let camera = view.camera(&compiled.solid.bounds(), 96, 72);
+            let on_gpu = gpu
+                .render(&compiled, &camera, &options, &Progress::hidden())
+                .unwrap();
+            let on_cpu = cpu.render(&camera, &options, &Progress::hidden());
+            let (mask, worst) = compare(&on_gpu, &on_cpu, background(&options));
+            let hits = on_cpu
+                .rgba
+                .chunks(4)
+                .filter(|p| p[..3] != background(&options))
+                .count();
+            assert!(
+                hits > 200,
+                "{name} θ={theta} φ={phi}: the solid is in view ({hits} pixels)"
+            );
+            // At most 0.1% of the pixels, and those on the silhouette only.
+            assert!(
+                mask as f64 <= 0.001 * (96.0 * 72.0),
+                "{name} θ={theta} φ={phi}: {mask} pixels differ in coverage"
+            );
+            assert!(
+                worst <= 4,
+                "{name} θ={theta} φ={phi}: colours differ by {worst}/255"
+            );
+        }
+    }
+}
+
+/// A point projects to the pixel the camera formula says, and the GPU draws
+/// a small solid around it there (not mirrored).
+#[test]
+fn camera_projects_to_the_formula_pixel() {
+    let camera = Camera {
+        eye: [0.0, 0.0, 5.0],
+        target: [0.0, 0.0, 0.0],
+        focal: 1.0,
+        width: 100,
+        height: 80,
+    };
+    // x = 1/5, y = 0.5/5: column 0.2·80 + 50 = 66, row 40 − 0.1·80 = 32.
+    let (px, py) = camera.project([1.0, 0.5, 0.0]).unwrap();
+    assert!(
+        (px - 66.0).abs() < 1e-9 && (py - 32.0).abs() < 1e-9,
+        "({px}, {py})"
+    );
+    // The ray through that position passes through the point.
+    let frame = camera.frame();
+    let d = camera.direction(&frame, px, py);
+    let s = 5.0 / -d[2];
+    assert!((d[0] * s - 1.0).abs() < 1e-12 && (d[1] * s - 0.5).abs() < 1e-12);
+
+    // A small box centred on (1, 0.5, 0) covers pixel (66, 32) only.
+    let source = "c = 0.06
+        M = (1 + c*(2*u - 1), 0.5 + c*(2*v - 1), c*(2*w - 1))";
+    let compiled = compile("box", source, Method::Exact);
+    let image = gpu()
+        .render(
+            &compiled,
+            &camera,
+            &RenderOptions::default(),
+            &Progress::hidden(),
+        )
+        .unwrap();
+    let bg = background(&RenderOptions::default());
+    assert_ne!(
+        image.pixel(65, 31)[..3],
+        bg,
+        "the box covers the pixel whose centre is (65.5, 31.5)"
+    );
+    assert_eq!(image.pixel(100 - 66, 31)[..3], bg, "no mirror image");
+    assert_eq!(image.pixel(65, 80 - 32)[..3], bg, "not upside down");
+    let covered = image.rgba.chunks(4).filter(|p| p[..3] != bg).count();
+    assert!(
+        covered <= 9,
+        "the box is about one pixel wide, covered {covered}"
+    );
+}
+
+/// The paper's tetrahedron and prism match pictures checked into
+/// `tests/reference/`. Regenerate them on purpose only:
+/// `TPPS_UPDATE_REFERENCE=1 cargo test --test render reference`.
+#[test]
+fn reference_pictures() {
+    let gpu = gpu();
+    let options = RenderOptions::default();
+    for name in ["tetrahedron", "prism"] {
+        let source =
+            std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
+        let compiled = compile(name, &source, Method::Exact);
+        let camera = Camera::default_for(&compiled.solid.bounds(), 160, 120);
+        let image = gpu
+            .render(&compiled, &camera, &options, &Progress::hidden())
+            .unwrap();
+        let path = common::root().join(format!("tests/reference/{name}.png"));
+        if std::env::var_os("TPPS_UPDATE_REFERENCE").is_some() {
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            image.save_png(&path).unwrap();
+        }
+        let reference = Image::load_png(&path).unwrap();
+        let (mask, worst) = compare(&image, &reference, background(&options));
+        assert!(
+            mask <= 19,
+            "{name}: {mask} pixels differ in coverage from the reference"
+        );
+        assert!(
+            worst <= 4,
+            "{name}: colours differ by {worst}/255 from the reference"
+        );
+    }
+}
+
+#[test]
+fn every_shading_mode_and_the_paper_method_render() {
+    let gpu = gpu();
+    let source =
+        std::fs::read_to_string(common::root().join("examples/cylinder-sector.tpps")).unwrap();
+    for method in [Method::Exact, Method::Paper] {
+        let compiled = compile("cylinder", &source, method);
+        let camera = Camera::default_for(&compiled.solid.bounds(), 64, 48);
+        let mut distinct = std::collections::BTreeSet::new();
+        for shade in [
+            ShadeMode::Lambert,
+            ShadeMode::Normals,
+            ShadeMode::Iterations,
+            ShadeMode::Faces,
+        ] {
+            let options = RenderOptions {
+                shade,
+                ..RenderOptions::default()
+            };
+            let image = gpu
+                .render(&compiled, &camera, &options, &Progress::hidden())
+                .unwrap();
+            distinct.insert(image.rgba);
+        }
+        assert_eq!(
+            distinct.len(),
+            4,
+            "{method:?}: each shading mode draws a different picture"
+        );
+    }
+}
+
+#[test]
+fn supersampling_smooths_the_silhouette() {
+    let gpu = gpu();
+    let source = std::fs::read_to_string(common::root().join("examples/tetrahedron.tpps")).unwrap();
+    let compiled = compile("tetrahedron", &source, Method::Exact);
+    let camera = Camera::default_for(&compiled.solid.bounds(), 64, 48);
+    let colors = |samples| {
+        let options = RenderOptions {
+            samples,
+            ..RenderOptions::default()
+        };
+        let image = gpu
+            .render(&compiled, &camera, &options, &Progress::hidden())
+            .unwrap();
+        image
+            .rgba
+            .chunks(4)
+            .map(|p| p.to_vec())
+            .collect::<std::collections::BTreeSet<_>>()
+            .len()
+    };
+    assert!(
+        colors(3) > colors(1) + 5,
+        "blended edge colours appear with 3×3 samples"
+    );
+}
+
+fn tpps(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+        .args(args)
+        .current_dir(common::root())
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn cli_renders_png_and_reports_bad_output_paths() {
+    let out = std::env::temp_dir().join(format!("tpps-cli-{}.png", std::process::id()));
+    let out_s = out.to_str().unwrap();
+    let run = tpps(&[
+        "render",
+        "examples/prism.tpps",
+        "-o",
+        out_s,
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--eye=-3,1.5,-2",
+        "--cpu",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let image = Image::load_png(&out).unwrap();
+    assert_eq!((image.width, image.height), (40, 30));
+
+    let bad = tpps(&[
+        "render",
+        "examples/prism.tpps",
+        "-o",
+        "/nonexistent/dir/x.png",
+        "--width",
+        "8",
+        "--height",
+        "8",
+    ]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("cannot write"));
+
+    let paper_cpu = tpps(&[
+        "render",
+        "examples/prism.tpps",
+        "-o",
+        out_s,
+        "--cpu",
+        "--method",
+        "paper",
+    ]);
+    assert_eq!(paper_cpu.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&paper_cpu.stderr).contains("paper's method needs a GPU"));
+}
