@@ -81,6 +81,23 @@ enum Command {
         #[arg(long)]
         cpu: bool,
     },
+    /// Open the solid in a window: drag to orbit, scroll to zoom; the file is
+    /// reloaded on every save.
+    View {
+        file: PathBuf,
+        #[arg(long, default_value_t = 800)]
+        width: u32,
+        #[arg(long, default_value_t = 600)]
+        height: u32,
+        #[command(flatten)]
+        look: LookArgs,
+        /// Save the picture to this PNG after the last frame, then quit.
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        /// Quit after this many frames.
+        #[arg(long)]
+        frames: Option<u32>,
+    },
 }
 
 /// How a picture looks: method, shading, colours, supersampling, camera.
@@ -259,6 +276,14 @@ fn main() -> ExitCode {
             look,
             cpu,
         } => render(&file, &output, width, height, &look, cpu),
+        Command::View {
+            file,
+            width,
+            height,
+            look,
+            screenshot,
+            frames,
+        } => view(file, width, height, &look, screenshot, frames),
     };
     match result {
         Ok(code) => code,
@@ -518,4 +543,56 @@ fn render_image(
     };
     progress.finish();
     Ok(image)
+}
+
+fn view(
+    path: PathBuf,
+    width: u32,
+    height: u32,
+    look: &LookArgs,
+    screenshot: Option<PathBuf>,
+    frames: Option<u32>,
+) -> Result<ExitCode, String> {
+    let method: Method = look.method.into();
+    let reload_path = path.clone();
+    let mut loaded = false;
+    let mut reload = move |method: Method| -> Option<tpps::Compiled> {
+        let source = match read(&reload_path) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {e}; keeping the last good solid");
+                return None;
+            }
+        };
+        match tpps::compile_with(&source.text, method) {
+            Ok(c) => {
+                print_diagnostics(&source, &c.warnings);
+                if std::mem::replace(&mut loaded, true) {
+                    eprintln!("{}: reloaded", source.name);
+                }
+                Some(c)
+            }
+            Err(d) => {
+                print_diagnostics(&source, &d);
+                eprintln!("{}: not reloaded; keeping the last good solid", source.name);
+                None
+            }
+        }
+    };
+    let Some(first) = reload(method) else {
+        return Ok(ExitCode::FAILURE);
+    };
+    let options = render::window::ViewerOptions {
+        path,
+        view: look.view(),
+        render: look.options(),
+        method,
+        width,
+        height,
+        screenshot,
+        frames,
+    };
+    eprintln!("{}", render::window::CONTROLS);
+    render::window::run(options, first, Box::new(reload))?;
+    Ok(ExitCode::SUCCESS)
 }

@@ -50,9 +50,9 @@ const BAND_ROWS: u32 = 64;
 const CAMERA_BYTES: u64 = 7 * 16;
 
 pub struct GpuRenderer {
+    pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
-    adapter_info: wgpu::AdapterInfo,
 }
 
 /// A compiled solid made ready to draw into one texture format.
@@ -105,19 +105,17 @@ impl GpuRenderer {
                 .await
                 .map_err(|e| GpuError::Device(e.to_string()))?;
             Ok(GpuRenderer {
+                adapter,
                 device,
                 queue,
-                adapter_info: adapter.get_info(),
             })
         })
     }
 
     /// The adapter's name and backend, for messages and benchmark tables.
     pub fn adapter_name(&self) -> String {
-        format!(
-            "{} ({:?})",
-            self.adapter_info.name, self.adapter_info.backend
-        )
+        let info = self.adapter.get_info();
+        format!("{} ({:?})", info.name, info.backend)
     }
 
     pub fn max_texture_size(&self) -> u32 {

@@ -5,6 +5,7 @@ pub mod camera;
 pub mod cpu;
 pub mod gpu;
 pub mod shading;
+pub mod window;
 
 pub use camera::Camera;
 pub use shading::{ShadeMode, Style};

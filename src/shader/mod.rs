@@ -104,8 +104,10 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
     let (baked, _) =
         naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants)
             .map_err(|e| internal(format!("baking the constants failed: {e}")))?;
+    // The pass leaves the override declarations behind, unused: drop them.
     // Validated again: the module written out is the baked one.
-    let module = baked.into_owned();
+    let mut module = baked.into_owned();
+    naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
     let info = validate(&module)?;
     Ok(ShaderModule {
         module,

@@ -1,0 +1,402 @@
+//! The interactive viewer: a winit window drawn by the wgpu renderer. Drag to
+//! orbit, scroll to zoom; the solid's file is watched and every save is
+//! recompiled, keeping the last good solid on screen when the new text has
+//! errors (or the file is gone or half-written).
+
+use super::camera::{orbit_eye, Camera, View, DEFAULT_DISTANCE_FACTOR};
+use super::gpu::{GpuRenderer, SolidPipeline};
+use super::{Progress, RenderOptions, ShadeMode};
+use crate::{Compiled, Method};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{channel, Receiver};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{Key, NamedKey};
+use winit::window::{Window, WindowId};
+
+/// The keys, for the README and the window title.
+pub const CONTROLS: &str = "drag: orbit · scroll: zoom · M: method · S: shading · P: screenshot · R: reset view · Esc: quit";
+
+/// Recompiles the watched file with a method; `None` when it has errors (the
+/// caller reports them).
+pub type Reload = Box<dyn FnMut(Method) -> Option<Compiled>>;
+
+pub struct ViewerOptions {
+    pub path: PathBuf,
+    pub view: View,
+    pub render: RenderOptions,
+    pub method: Method,
+    pub width: u32,
+    pub height: u32,
+    /// Save the picture here after the last frame and quit.
+    pub screenshot: Option<PathBuf>,
+    /// Quit after drawing this many frames.
+    pub frames: Option<u32>,
+}
+
+/// Opens the window and runs until it is closed (or the frame limit).
+pub fn run(options: ViewerOptions, first: Compiled, reload: Reload) -> Result<(), String> {
+    let event_loop = EventLoop::new().map_err(|e| format!("cannot open a window: {e}"))?;
+    let (sender, changes) = channel();
+    let file_name = options.path.file_name().map(|n| n.to_owned());
+    let mut watcher = notify::recommended_watcher(move |event: notify::Result<notify::Event>| {
+        if let Ok(event) = event {
+            if event
+                .paths
+                .iter()
+                .any(|p| p.file_name() == file_name.as_deref())
+            {
+                let _ = sender.send(());
+            }
+        }
+    })
+    .map_err(|e| format!("cannot watch `{}`: {e}", options.path.display()))?;
+    // Watch the folder: editors often save by replacing the file.
+    let folder = match options.path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    notify::Watcher::watch(&mut watcher, &folder, notify::RecursiveMode::NonRecursive)
+        .map_err(|e| format!("cannot watch `{}`: {e}", folder.display()))?;
+    let orbit = Orbit::from_view(&options.view, &first);
+    let mut app = Viewer {
+        options,
+        reload,
+        compiled: first,
+        changes,
+        orbit,
+        drag: None,
+        window: None,
+        error: None,
+        frames_drawn: 0,
+        screenshots: 0,
+    };
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| format!("the window failed: {e}"))?;
+    match app.error {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// The camera as the mouse moves it.
+#[derive(Clone, Copy)]
+struct Orbit {
+    target: [f64; 3],
+    theta: f64,
+    phi: f64,
+    distance: f64,
+    focal: f64,
+}
+
+impl Orbit {
+    fn from_view(view: &View, compiled: &Compiled) -> Orbit {
+        let bounds = compiled.solid.bounds();
+        Orbit {
+            target: view.target.unwrap_or(bounds.center),
+            theta: view.theta_deg,
+            phi: view.phi_deg,
+            distance: view
+                .distance
+                .unwrap_or(DEFAULT_DISTANCE_FACTOR * bounds.radius),
+            focal: view.focal,
+        }
+    }
+
+    fn camera(&self, width: u32, height: u32) -> Camera {
+        Camera {
+            eye: orbit_eye(self.target, self.theta, self.phi, self.distance),
+            target: self.target,
+            focal: self.focal,
+            width,
+            height,
+        }
+    }
+}
+
+struct WindowState {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    gpu: GpuRenderer,
+    pipeline: SolidPipeline,
+}
+
+struct Viewer {
+    options: ViewerOptions,
+    reload: Reload,
+    compiled: Compiled,
+    changes: Receiver<()>,
+    orbit: Orbit,
+    drag: Option<(f64, f64)>,
+    window: Option<WindowState>,
+    error: Option<String>,
+    frames_drawn: u32,
+    screenshots: u32,
+}
+
+impl Viewer {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, message: String) {
+        self.error = Some(message);
+        event_loop.exit();
+    }
+
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<WindowState, String> {
+        let title = format!("tpps · {} · {}", self.options.path.display(), CONTROLS);
+        let attributes = Window::default_attributes()
+            .with_title(title)
+            .with_inner_size(PhysicalSize::new(self.options.width, self.options.height));
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| format!("cannot open a window: {e}"))?,
+        );
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let surface = instance
+            .create_surface(window.clone())
+            .map_err(|e| format!("cannot draw into the window: {e}"))?;
+        let gpu =
+            GpuRenderer::with_instance(&instance, Some(&surface)).map_err(|e| e.to_string())?;
+        let caps = surface.get_capabilities(&gpu.adapter);
+        // The shader applies gamma itself: prefer a format that does not.
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| !f.is_srgb())
+            .or_else(|| caps.formats.first().copied())
+            .ok_or("the window surface offers no format")?;
+        let size = window.inner_size();
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: size.width.max(1),
+            height: size.height.max(1),
+            present_mode: wgpu::PresentMode::AutoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps.alpha_modes[0],
+            view_formats: vec![],
+            color_space: Default::default(),
+        };
+        surface.configure(&gpu.device, &config);
+        let pipeline = gpu
+            .pipeline(&self.compiled, format)
+            .map_err(|e| e.to_string())?;
+        Ok(WindowState {
+            window,
+            surface,
+            config,
+            gpu,
+            pipeline,
+        })
+    }
+
+    fn recompile(&mut self) {
+        if let Some(compiled) = (self.reload)(self.options.method) {
+            self.compiled = compiled;
+            if let Some(state) = &mut self.window {
+                match state.gpu.pipeline(&self.compiled, state.config.format) {
+                    Ok(p) => state.pipeline = p,
+                    Err(e) => eprintln!("error: {e}"),
+                }
+                state.window.request_redraw();
+            }
+        }
+    }
+
+    fn draw(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(state) = &mut self.window else {
+            return;
+        };
+        let frame = match state.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return,
+            _ => {
+                state.surface.configure(&state.gpu.device, &state.config);
+                state.window.request_redraw();
+                return;
+            }
+        };
+        let (w, h) = (state.config.width, state.config.height);
+        let camera = self.orbit.camera(w, h);
+        let r = &self.options.render;
+        state
+            .gpu
+            .set_view(&state.pipeline, &camera, r.shade, r.samples, &r.style);
+        let view = frame.texture.create_view(&Default::default());
+        let mut encoder = state.gpu.device.create_command_encoder(&Default::default());
+        state
+            .gpu
+            .draw(&mut encoder, &state.pipeline, &view, w, 0..h, true);
+        state.gpu.queue.submit([encoder.finish()]);
+        state.window.pre_present_notify();
+        state.gpu.queue.present(frame);
+        self.frames_drawn += 1;
+        let limit = self
+            .options
+            .frames
+            .or(self.options.screenshot.as_ref().map(|_| 1));
+        if limit.is_some_and(|n| self.frames_drawn >= n) {
+            if let Some(path) = self.options.screenshot.clone() {
+                if let Err(e) = self.save(&path) {
+                    return self.fail(event_loop, e);
+                }
+            }
+            event_loop.exit();
+        } else if limit.is_some() {
+            state.window.request_redraw();
+        }
+    }
+
+    /// Renders the current view offscreen and writes it as a PNG.
+    fn save(&self, path: &Path) -> Result<(), String> {
+        let Some(state) = &self.window else {
+            return Ok(());
+        };
+        let camera = self.orbit.camera(state.config.width, state.config.height);
+        let image = state
+            .gpu
+            .render(
+                &self.compiled,
+                &camera,
+                &self.options.render,
+                &Progress::hidden(),
+            )
+            .map_err(|e| e.to_string())?;
+        image.save_png(path)?;
+        eprintln!("saved {}", path.display());
+        Ok(())
+    }
+
+    fn key(&mut self, event_loop: &ActiveEventLoop, key: Key) {
+        match key {
+            Key::Named(NamedKey::Escape) => event_loop.exit(),
+            Key::Character(c) => match c.to_lowercase().as_str() {
+                "q" => event_loop.exit(),
+                "m" => {
+                    self.options.method = match self.options.method {
+                        Method::Exact => Method::Paper,
+                        Method::Paper => Method::Exact,
+                    };
+                    eprintln!("method: {:?}", self.options.method);
+                    self.recompile();
+                }
+                "s" => {
+                    self.options.render.shade = match self.options.render.shade {
+                        ShadeMode::Lambert => ShadeMode::Normals,
+                        ShadeMode::Normals => ShadeMode::Iterations,
+                        ShadeMode::Iterations => ShadeMode::Faces,
+                        ShadeMode::Faces => ShadeMode::Lambert,
+                    };
+                    eprintln!("shading: {:?}", self.options.render.shade);
+                }
+                "p" => {
+                    self.screenshots += 1;
+                    let stem = self
+                        .options
+                        .path
+                        .file_stem()
+                        .unwrap_or_default()
+                        .to_string_lossy();
+                    let path = PathBuf::from(format!("tpps-{stem}-{}.png", self.screenshots));
+                    if let Err(e) = self.save(&path) {
+                        eprintln!("error: {e}");
+                    }
+                }
+                "r" => self.orbit = Orbit::from_view(&self.options.view, &self.compiled),
+                _ => return,
+            },
+            _ => return,
+        }
+        if let Some(state) = &self.window {
+            state.window.request_redraw();
+        }
+    }
+}
+
+impl ApplicationHandler for Viewer {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_some() {
+            return;
+        }
+        match self.open(event_loop) {
+            Ok(state) => {
+                state.window.request_redraw();
+                self.window = Some(state);
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                if let Some(state) = &mut self.window {
+                    state.config.width = size.width.max(1);
+                    state.config.height = size.height.max(1);
+                    state.surface.configure(&state.gpu.device, &state.config);
+                    state.window.request_redraw();
+                }
+            }
+            WindowEvent::RedrawRequested => self.draw(event_loop),
+            WindowEvent::MouseInput {
+                state: pressed,
+                button: MouseButton::Left,
+                ..
+            } => {
+                if pressed == ElementState::Released {
+                    self.drag = None;
+                } else {
+                    self.drag = Some((f64::NAN, f64::NAN));
+                }
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                if let Some((x, y)) = self.drag {
+                    if x.is_finite() {
+                        self.orbit.theta -= 0.4 * (position.x - x);
+                        self.orbit.phi =
+                            (self.orbit.phi - 0.4 * (position.y - y)).clamp(1.0, 179.0);
+                        if let Some(state) = &self.window {
+                            state.window.request_redraw();
+                        }
+                    }
+                    self.drag = Some((position.x, position.y));
+                }
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let steps = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y as f64,
+                    MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
+                };
+                self.orbit.distance *= 0.9f64.powf(steps);
+                if let Some(state) = &self.window {
+                    state.window.request_redraw();
+                }
+            }
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                self.key(event_loop, event.logical_key)
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        // Collapse a burst of file events (an editor's save) into one reload.
+        if self.changes.try_recv().is_ok() {
+            std::thread::sleep(Duration::from_millis(50));
+            while self.changes.try_recv().is_ok() {}
+            self.recompile();
+        }
+        event_loop.set_control_flow(ControlFlow::WaitUntil(
+            Instant::now() + Duration::from_millis(100),
+        ));
+    }
+}

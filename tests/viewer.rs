@@ -1,0 +1,159 @@
+//! `tpps view` opens and draws under Xvfb (CI installs it), saves a
+//! screenshot, and reloads its file on change, keeping the last good solid.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// An X server of our own for the test's lifetime.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Xvfb {
+    fn start() -> Xvfb {
+        let base = 50 + std::process::id() % 400;
+        let n = (base..base + 100)
+            .find(|n| {
+                !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+                    && !Path::new(&format!("/tmp/.X{n}-lock")).exists()
+            })
+            .expect("a free display number");
+        let child = Command::new("Xvfb")
+            .args([
+                format!(":{n}"),
+                "-screen".into(),
+                "0".into(),
+                "1024x768x24".into(),
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("Xvfb runs (install the xvfb package)");
+        let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+        let start = Instant::now();
+        while !socket.exists() {
+            assert!(
+                start.elapsed() < Duration::from_secs(20),
+                "Xvfb did not start"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        Xvfb {
+            child,
+            display: format!(":{n}"),
+        }
+    }
+
+    fn tpps(&self, args: &[&str]) -> Command {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_tpps"));
+        cmd.args(args)
+            .env("DISPLAY", &self.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .current_dir(common::root());
+        cmd
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tpps-viewer-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn viewer_opens_draws_and_saves_what_render_draws() {
+    let x = Xvfb::start();
+    let shot = temp("shot.png");
+    let out = x
+        .tpps(&[
+            "view",
+            "examples/tetrahedron.tpps",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--frames",
+            "3",
+        ])
+        .arg("--screenshot")
+        .arg(&shot)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let seen = tpps::render::Image::load_png(&shot).unwrap();
+    let rendered = temp("rendered.png");
+    let out = x
+        .tpps(&[
+            "render",
+            "examples/tetrahedron.tpps",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "-o",
+        ])
+        .arg(&rendered)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let expected = tpps::render::Image::load_png(&rendered).unwrap();
+    assert_eq!(
+        seen, expected,
+        "the viewer shows the solid as tpps render draws it"
+    );
+}
+
+#[test]
+fn viewer_keeps_the_last_good_solid_and_reloads_fixes() {
+    let x = Xvfb::start();
+    let file = temp("live.tpps");
+    let good = std::fs::read_to_string(common::root().join("examples/tetrahedron.tpps")).unwrap();
+    std::fs::write(&file, &good).unwrap();
+    let mut child = x
+        .tpps(&[
+            "view", "--width", "64", "--height", "48", "--frames", "100000",
+        ])
+        .arg(&file)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    std::fs::write(&file, "M = A*u +\n").unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    std::fs::remove_file(&file).unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    std::fs::write(&file, good.replace("D = (4, 2, 7)", "D = (4, 2, 9)")).unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let alive = child.try_wait().unwrap().is_none();
+    let _ = child.kill();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        alive,
+        "the viewer survives a broken and a deleted file: {stderr}"
+    );
+    assert!(
+        stderr.contains("E0001"),
+        "the syntax error is reported: {stderr}"
+    );
+    assert!(stderr.contains("keeping the last good solid"), "{stderr}");
+    assert!(
+        stderr.contains("reloaded"),
+        "the fixed file is reloaded: {stderr}"
+    );
+}
