@@ -1,10 +1,12 @@
 //! Checked solid → a validated naga IR module of the whole ray caster.
 //!
-//! The fixed parts are hand-written WGSL in `shaders/` (parsed by naga's WGSL
-//! front end): `common.wgsl` and one method file. The solid-specific stub
-//! functions in the method file get bodies built as IR from the expression
-//! graph, and the parameter ranges and bounding sphere, declared as
-//! overrides, are baked into constants by naga's pipeline-constant pass.
+//! The fixed parts are hand-written WGSL, `shaders/raycast.wgsl`, parsed by
+//! naga's WGSL front end. It holds both methods; the chosen method's stub
+//! functions get bodies built as IR from the expression graph, the `trace`
+//! dispatcher's call is pointed at that method, the parameter ranges, the
+//! bounding sphere and the method's tuning (declared as overrides) are baked
+//! into constants by naga's pipeline-constant pass, and naga's compaction
+//! drops everything the entry points no longer reach.
 
 mod lower;
 
@@ -15,9 +17,7 @@ use crate::expr::NodeId;
 use crate::solid::{FaceId, Solid};
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 
-const COMMON: &str = include_str!("../../shaders/common.wgsl");
-const EXACT: &str = include_str!("../../shaders/exact.wgsl");
-const PAPER: &str = include_str!("../../shaders/paper.wgsl");
+const SKELETON: &str = include_str!("../../shaders/raycast.wgsl");
 
 /// The exact method's tuning. The compiler bakes these into the shader and
 /// the CPU renderer reads them, so both run one algorithm.
@@ -46,12 +46,12 @@ pub enum Method {
 }
 
 impl Method {
-    fn skeleton(self) -> String {
-        let method = match self {
-            Method::Exact => EXACT,
-            Method::Paper => PAPER,
-        };
-        format!("{COMMON}\n{method}")
+    /// The skeleton function that traces a ray with this method.
+    fn trace_function(self) -> &'static str {
+        match self {
+            Method::Exact => "trace_exact",
+            Method::Paper => "trace_paper",
+        }
     }
 
     /// The stub filled in for face `k`.
@@ -76,8 +76,9 @@ pub struct ShaderModule {
 /// a compiler bug, reported as an internal error.
 pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> {
     let mut solid = solid.clone();
-    let mut module = naga::front::wgsl::parse_str(&method.skeleton())
+    let mut module = naga::front::wgsl::parse_str(SKELETON)
         .map_err(|e| internal(format!("the shader skeleton does not parse: {e}")))?;
+    select_method(&mut module, method)?;
     let mut functions = Vec::new();
     for (k, &id) in FaceId::ALL.iter().enumerate() {
         let face = solid.face(id);
@@ -85,27 +86,23 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
             Method::Exact => face.outputs().to_vec(),
             Method::Paper => face.point.to_vec(),
         };
-        let name = method.stub_name(k);
-        let (_, function) = module
-            .functions
-            .iter_mut()
-            .find(|(_, f)| f.name.as_deref() == Some(name.as_str()))
-            .ok_or_else(|| internal(format!("the skeleton has no stub `{name}`")))?;
+        let stub = find_function(&module, &method.stub_name(k))?;
         functions.push(lower::lower(
             &solid.graph,
             &outputs,
             &id.free(),
-            function,
+            &mut module.functions[stub],
             &module.types,
         ));
     }
     let info = validate(&module)?;
-    let constants = baked_constants(&solid, method);
+    let constants = baked_constants(&solid);
     let (baked, _) =
         naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants)
             .map_err(|e| internal(format!("baking the constants failed: {e}")))?;
-    // The pass leaves the override declarations behind, unused: drop them.
-    // Validated again: the module written out is the baked one.
+    // The pass leaves the override declarations behind, unused, and the
+    // other method's functions are unreachable: drop them. Validated again:
+    // the module written out is the baked one.
     let mut module = baked.into_owned();
     naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
     let info = validate(&module)?;
@@ -114,6 +111,44 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
         info,
         functions,
     })
+}
+
+fn find_function(
+    module: &naga::Module,
+    name: &str,
+) -> Result<naga::Handle<naga::Function>, Diagnostic> {
+    module
+        .functions
+        .iter()
+        .find(|(_, f)| f.name.as_deref() == Some(name))
+        .map(|(h, _)| h)
+        .ok_or_else(|| internal(format!("the skeleton has no function `{name}`")))
+}
+
+/// Points the skeleton's `trace` dispatcher at the method's trace function.
+fn select_method(module: &mut naga::Module, method: Method) -> Result<(), Diagnostic> {
+    let target = find_function(module, method.trace_function())?;
+    let trace = find_function(module, "trace")?;
+    let trace = &mut module.functions[trace];
+    let mut retargeted = false;
+    for statement in trace.body.iter_mut() {
+        if let naga::Statement::Call { function, .. } = statement {
+            *function = target;
+            retargeted = true;
+        }
+    }
+    for (_, expression) in trace.expressions.iter_mut() {
+        if let naga::Expression::CallResult(function) = expression {
+            *function = target;
+        }
+    }
+    if retargeted {
+        Ok(())
+    } else {
+        Err(internal(
+            "the skeleton's `trace` calls no method".to_string(),
+        ))
+    }
 }
 
 fn validate(module: &naga::Module) -> Result<ModuleInfo, Diagnostic> {
@@ -128,22 +163,16 @@ fn validate(module: &naga::Module) -> Result<ModuleInfo, Diagnostic> {
 }
 
 /// Values of the skeleton's overrides for this solid.
-fn baked_constants(solid: &Solid, method: Method) -> naga::back::PipelineConstants {
+fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
+    use exact_method::*;
     let bounds = solid.bounds();
     let mut constants = naga::back::PipelineConstants::default();
-    if method == Method::Exact {
-        use exact_method::*;
-        for (name, value) in [
-            ("START_GRID", START_GRID as f64),
-            ("MAX_STEPS", MAX_STEPS as f64),
-            ("EDGE_TOLERANCE", EDGE_TOLERANCE),
-            ("CONVERGENCE", CONVERGENCE),
-            ("SINGULAR", SINGULAR),
-        ] {
-            constants.insert(name.to_string(), value);
-        }
-    }
     for (name, value) in [
+        ("START_GRID", START_GRID as f64),
+        ("MAX_STEPS", MAX_STEPS as f64),
+        ("EDGE_TOLERANCE", EDGE_TOLERANCE),
+        ("CONVERGENCE", CONVERGENCE),
+        ("SINGULAR", SINGULAR),
         ("U_LO", solid.ranges[0].lo),
         ("U_HI", solid.ranges[0].hi),
         ("V_LO", solid.ranges[1].lo),

@@ -1,0 +1,367 @@
+// The skeleton of every tpps ray-casting shader: the full-screen triangle,
+// the camera, supersampling and shading, and the two ray-face methods. The
+// compiler fills in the solid-specific stubs of one method, points `trace` at
+// it, bakes the overrides into constants, and drops what is left unused.
+
+// Parameter ranges of u, v, w.
+override U_LO: f32 = 0.0;
+override U_HI: f32 = 1.0;
+override V_LO: f32 = 0.0;
+override V_HI: f32 = 1.0;
+override W_LO: f32 = 0.0;
+override W_HI: f32 = 1.0;
+// Bounding sphere of the solid, sampled from M.
+override CENTER_X: f32 = 0.0;
+override CENTER_Y: f32 = 0.0;
+override CENTER_Z: f32 = 0.0;
+override RADIUS: f32 = 1.0;
+
+const SHADE_LAMBERT: u32 = 0u;
+const SHADE_NORMALS: u32 = 1u;
+const SHADE_ITERATIONS: u32 = 2u;
+const SHADE_FACES: u32 = 3u;
+const GAMMA: f32 = 0.45;
+// Iteration counts at or above this are the hottest colour of the heat map.
+const HEAT_MAX: f32 = 200.0;
+
+struct Camera {
+    // xyz: eye E; w: focal length f.
+    eye: vec4<f32>,
+    // xyz: i (right); w: image width in pixels.
+    right: vec4<f32>,
+    // xyz: j (up); w: image height in pixels.
+    up: vec4<f32>,
+    // xyz: k (forward); w: ambient light.
+    forward: vec4<f32>,
+    // rgb of the solid, in [0, 1].
+    color: vec4<f32>,
+    background: vec4<f32>,
+    // x: shading mode; y: samples per pixel side (supersampling).
+    mode: vec4<u32>,
+}
+
+@group(0) @binding(0) var<uniform> camera: Camera;
+
+// What a ray found: `face` is -1 on a miss.
+struct Hit {
+    t: f32,
+    face: i32,
+    normal: vec3<f32>,
+    iterations: u32,
+}
+
+fn no_hit() -> Hit {
+    return Hit(1e30, -1, vec3<f32>(0.0), 0u);
+}
+
+// The full-screen triangle.
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+    let corner = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    return vec4<f32>(corner * 2.0 - 1.0, 0.0, 1.0);
+}
+
+fn param_lo(p: u32) -> f32 {
+    return select(select(W_LO, V_LO, p == 1u), U_LO, p == 0u);
+}
+
+fn param_hi(p: u32) -> f32 {
+    return select(select(W_HI, V_HI, p == 1u), U_HI, p == 0u);
+}
+
+// The two parameters that stay free on a face (face / 2 is the fixed one).
+fn free_params(face: u32) -> vec2<u32> {
+    let fixed = face / 2u;
+    return vec2<u32>(select(0u, 1u, fixed == 0u), select(2u, 1u, fixed == 2u));
+}
+
+// The ray through a pixel position (frag coordinates: row 0 at the top).
+fn ray_direction(pixel: vec2<f32>) -> vec3<f32> {
+    let width = camera.right.w;
+    let height = camera.up.w;
+    let x = (pixel.x - 0.5 * width) / height;
+    let y = (0.5 * height - pixel.y) / height;
+    return normalize(camera.right.xyz * x + camera.up.xyz * y + camera.forward.xyz * camera.eye.w);
+}
+
+// Where the ray enters and leaves the bounding sphere; x > y on a miss.
+fn sphere_span(origin: vec3<f32>, dir: vec3<f32>) -> vec2<f32> {
+    let oc = origin - vec3<f32>(CENTER_X, CENTER_Y, CENTER_Z);
+    let b = dot(oc, dir);
+    let c = dot(oc, oc) - RADIUS * RADIUS;
+    let disc = b * b - c;
+    if disc < 0.0 {
+        return vec2<f32>(1.0, 0.0);
+    }
+    let s = sqrt(disc);
+    return vec2<f32>(max(-b - s, 0.0), -b + s);
+}
+
+fn heat(x: f32) -> vec3<f32> {
+    let s = clamp(x, 0.0, 1.0);
+    return clamp(vec3<f32>(3.0 * s, 3.0 * s - 1.0, 3.0 * s - 2.0), vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+fn face_color(face: i32) -> vec3<f32> {
+    var colors = array<vec3<f32>, 6>(
+        vec3<f32>(0.90, 0.30, 0.25), vec3<f32>(0.95, 0.65, 0.20),
+        vec3<f32>(0.30, 0.70, 0.35), vec3<f32>(0.25, 0.65, 0.85),
+        vec3<f32>(0.45, 0.35, 0.85), vec3<f32>(0.85, 0.40, 0.75),
+    );
+    return colors[face];
+}
+
+fn shade(hit: Hit, dir: vec3<f32>) -> vec3<f32> {
+    let mode = camera.mode.x;
+    if mode == SHADE_ITERATIONS {
+        return heat(f32(hit.iterations) / HEAT_MAX);
+    }
+    if hit.face < 0 {
+        return camera.background.rgb;
+    }
+    if mode == SHADE_NORMALS {
+        return hit.normal * 0.5 + 0.5;
+    }
+    if mode == SHADE_FACES {
+        return face_color(hit.face);
+    }
+    // A light above and to the left of the viewer.
+    let light = normalize(camera.up.xyz * 0.6 - camera.right.xyz * 0.4 - camera.forward.xyz);
+    let ambient = camera.forward.w;
+    let intensity = ambient + (1.0 - ambient) * max(dot(hit.normal, light), 0.0);
+    return camera.color.rgb * pow(intensity, GAMMA);
+}
+
+
+// ---------------------------------------------------------------------------
+// tpps's method: Newton's method on each face with the exact Jacobian
+// [dM/da, dM/db, -dir] from the symbolic derivatives, started from a grid of
+// points over the face, keeping the nearest solution in range. Normals are
+// exact: dM/da x dM/db at the hit.
+
+struct FaceEval {
+    point: vec3<f32>,
+    d_a: vec3<f32>,
+    d_b: vec3<f32>,
+}
+
+// Generated: M on face k (fixed parameter substituted) and its partials.
+fn face_0(a: f32, b: f32) -> FaceEval { return FaceEval(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0)); }
+fn face_1(a: f32, b: f32) -> FaceEval { return FaceEval(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0)); }
+fn face_2(a: f32, b: f32) -> FaceEval { return FaceEval(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0)); }
+fn face_3(a: f32, b: f32) -> FaceEval { return FaceEval(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0)); }
+fn face_4(a: f32, b: f32) -> FaceEval { return FaceEval(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0)); }
+fn face_5(a: f32, b: f32) -> FaceEval { return FaceEval(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0)); }
+
+fn eval_face(face: u32, a: f32, b: f32) -> FaceEval {
+    switch face {
+        case 0u: { return face_0(a, b); }
+        case 1u: { return face_1(a, b); }
+        case 2u: { return face_2(a, b); }
+        case 3u: { return face_3(a, b); }
+        case 4u: { return face_4(a, b); }
+        default: { return face_5(a, b); }
+    }
+}
+
+// The method's tuning, baked by the compiler from the same constants the CPU
+// renderer uses (src/shader/mod.rs, `exact_method`).
+// Newton starts per free parameter.
+override START_GRID: u32 = 3u;
+override MAX_STEPS: u32 = 12u;
+// A hit's free parameters may exceed their range by this fraction of its
+// width, so a ray through an edge shared by two faces finds one of them.
+override EDGE_TOLERANCE: f32 = 1e-4;
+// Converged when |M(a, b) - ray(t)| < CONVERGENCE * RADIUS.
+override CONVERGENCE: f32 = 1e-5;
+// A face Jacobian with |det| below this is singular: that start is dropped.
+override SINGULAR: f32 = 1e-20;
+
+fn trace_exact(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
+    var best = no_hit();
+    let span = sphere_span(origin, dir);
+    if span.x > span.y {
+        return best;
+    }
+    let tolerance = CONVERGENCE * RADIUS;
+    var iterations = 0u;
+    for (var face = 0u; face < 6u; face++) {
+        let free = free_params(face);
+        let lo = vec2<f32>(param_lo(free.x), param_lo(free.y));
+        let hi = vec2<f32>(param_hi(free.x), param_hi(free.y));
+        let slack = EDGE_TOLERANCE * (hi - lo);
+        for (var s = 0u; s < START_GRID * START_GRID; s++) {
+            let cell = vec2<f32>(f32(s % START_GRID), f32(s / START_GRID));
+            var ab = lo + (cell + 0.5) / f32(START_GRID) * (hi - lo);
+            var e = eval_face(face, ab.x, ab.y);
+            var t = dot(e.point - origin, dir);
+            var converged = false;
+            for (var k = 0u; k < MAX_STEPS; k++) {
+                iterations += 1u;
+                let f = e.point - (origin + dir * t);
+                // Cramer's rule on [d_a, d_b, -dir] x = f.
+                let c12 = cross(e.d_b, -dir);
+                let det = dot(e.d_a, c12);
+                if abs(det) < SINGULAR {
+                    break;
+                }
+                let step = vec3<f32>(
+                    dot(f, c12),
+                    dot(e.d_a, cross(f, -dir)),
+                    dot(e.d_a, cross(e.d_b, f)),
+                ) / det;
+                ab -= step.xy;
+                t -= step.z;
+                e = eval_face(face, ab.x, ab.y);
+                if length(e.point - (origin + dir * t)) < tolerance {
+                    converged = true;
+                    break;
+                }
+            }
+            let inside = all(ab >= lo - slack) && all(ab <= hi + slack);
+            if converged && inside && t >= span.x && t < best.t {
+                var n = cross(e.d_a, e.d_b);
+                let len = length(n);
+                // A degenerate point (an apex, a collapsed edge) has no
+                // tangent plane: light it as if it faced the viewer.
+                n = select(-dir, n / len, len > 1e-12);
+                best.t = t;
+                best.face = i32(face);
+                best.normal = select(n, -n, dot(n, dir) > 0.0);
+            }
+        }
+    }
+    best.iterations = iterations;
+    return best;
+}
+
+// ---------------------------------------------------------------------------
+// The paper's method as its authors' shader does it, kept as the baseline:
+// the Jacobian by central differences with DELTA, Newton from sigma0 = 0
+// (the identity matrix when the first Jacobian is singular), stop when the
+// step is shorter than DELTA or after 100 steps, keep solutions strictly
+// inside (lo, hi) and t in (0, 1), and the normal from three extra distance
+// evaluations with the eye moved by DELTA along the camera axes.
+
+// Generated: M on face k (fixed parameter substituted).
+fn face_point_0(a: f32, b: f32) -> vec3<f32> { return vec3<f32>(0.0); }
+fn face_point_1(a: f32, b: f32) -> vec3<f32> { return vec3<f32>(0.0); }
+fn face_point_2(a: f32, b: f32) -> vec3<f32> { return vec3<f32>(0.0); }
+fn face_point_3(a: f32, b: f32) -> vec3<f32> { return vec3<f32>(0.0); }
+fn face_point_4(a: f32, b: f32) -> vec3<f32> { return vec3<f32>(0.0); }
+fn face_point_5(a: f32, b: f32) -> vec3<f32> { return vec3<f32>(0.0); }
+
+fn eval_face_point(face: u32, a: f32, b: f32) -> vec3<f32> {
+    switch face {
+        case 0u: { return face_point_0(a, b); }
+        case 1u: { return face_point_1(a, b); }
+        case 2u: { return face_point_2(a, b); }
+        case 3u: { return face_point_3(a, b); }
+        case 4u: { return face_point_4(a, b); }
+        default: { return face_point_5(a, b); }
+    }
+}
+
+// Overrides rather than consts so that the exact method's module, which
+// never uses them, loses them in compaction.
+override DELTA: f32 = 1e-3;
+override PAPER_MAX_STEPS: u32 = 100u;
+
+// F(sigma) = M(a, b) - (P (1 - t) + Q t), sigma = (a, b, t).
+fn residual(face: u32, s: vec3<f32>, p: vec3<f32>, q: vec3<f32>) -> vec3<f32> {
+    return eval_face_point(face, s.x, s.y) - (p * (1.0 - s.z) + q * s.z);
+}
+
+// The nearest solution of the six systems on the segment P->Q: x is t
+// (1e30 on a miss), y the face, z the Newton steps taken.
+fn segment_distance(p: vec3<f32>, q: vec3<f32>) -> vec3<f32> {
+    var best = vec3<f32>(1e30, -1.0, 0.0);
+    for (var face = 0u; face < 6u; face++) {
+        var s = vec3<f32>(0.0);
+        for (var k = 0u; k < PAPER_MAX_STEPS; k++) {
+            best.z += 1.0;
+            let f = residual(face, s, p, q);
+            let dx = vec3<f32>(DELTA, 0.0, 0.0);
+            let dy = vec3<f32>(0.0, DELTA, 0.0);
+            let dz = vec3<f32>(0.0, 0.0, DELTA);
+            var j = mat3x3<f32>(
+                (residual(face, s + dx, p, q) - residual(face, s - dx, p, q)) / (2.0 * DELTA),
+                (residual(face, s + dy, p, q) - residual(face, s - dy, p, q)) / (2.0 * DELTA),
+                (residual(face, s + dz, p, q) - residual(face, s - dz, p, q)) / (2.0 * DELTA),
+            );
+            if k == 0u && determinant(j) == 0.0 {
+                j = mat3x3<f32>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
+            }
+            let step = inverse3(j) * f;
+            s -= step;
+            if length(step) < DELTA || any(s != s) {
+                break;
+            }
+        }
+        let free = free_params(face);
+        let inside = s.x > param_lo(free.x) && s.x < param_hi(free.x)
+            && s.y > param_lo(free.y) && s.y < param_hi(free.y)
+            && s.z > 0.0 && s.z < 1.0;
+        if inside && s.z < best.x {
+            best.x = s.z;
+            best.y = f32(face);
+        }
+    }
+    return best;
+}
+
+fn inverse3(m: mat3x3<f32>) -> mat3x3<f32> {
+    let det = determinant(m);
+    let a = m[0];
+    let b = m[1];
+    let c = m[2];
+    let inv = transpose(mat3x3<f32>(cross(b, c), cross(c, a), cross(a, b)));
+    return inv * (1.0 / det);
+}
+
+fn trace_paper(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
+    var hit = no_hit();
+    // The segment's far end: past the bounding sphere.
+    let d_max = length(origin - vec3<f32>(CENTER_X, CENTER_Y, CENTER_Z)) + RADIUS;
+    let q = origin + dir * d_max;
+    let here = segment_distance(origin, q);
+    hit.iterations = u32(here.z);
+    if here.y < 0.0 {
+        return hit;
+    }
+    let delta = here.x * d_max;
+    let di = segment_distance(origin + camera.right.xyz * DELTA, q);
+    let dj = segment_distance(origin + camera.up.xyz * DELTA, q);
+    let dk = segment_distance(origin + camera.forward.xyz * DELTA, q);
+    hit.iterations += u32(di.z + dj.z + dk.z);
+    let d = vec3<f32>(di.x * d_max - delta, dj.x * d_max - delta, dk.x * d_max - delta);
+    let world = -(camera.right.xyz * d.x + camera.up.xyz * d.y + camera.forward.xyz * d.z);
+    var n = normalize(world);
+    n = select(n, -n, dot(n, dir) > 0.0);
+    hit.t = delta;
+    hit.face = i32(here.y);
+    hit.normal = select(n, -dir, any(n != n));
+    return hit;
+}
+
+// ---------------------------------------------------------------------------
+// The method the compiler chose: it retargets this call to `trace_paper` for
+// `--method paper`. This and the entry point that calls it come last, so that
+// both methods precede `trace` in naga's function arena, as callees must.
+fn trace(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
+    return trace_exact(origin, dir);
+}
+
+@fragment
+fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let n = max(camera.mode.y, 1u);
+    var sum = vec3<f32>(0.0);
+    for (var sy = 0u; sy < n; sy++) {
+        for (var sx = 0u; sx < n; sx++) {
+            let offset = (vec2<f32>(f32(sx), f32(sy)) + 0.5) / f32(n) - 0.5;
+            let dir = ray_direction(frag.xy + offset);
+            sum += shade(trace(camera.eye.xyz, dir), dir);
+        }
+    }
+    return vec4<f32>(sum / f32(n * n), 1.0);
+}
