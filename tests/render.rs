@@ -282,3 +282,40 @@ fn cli_renders_png_and_reports_bad_output_paths() {
     assert_eq!(paper_cpu.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&paper_cpu.stderr).contains("paper's method needs a GPU"));
 }
+
+#[test]
+fn without_an_adapter_render_says_so_and_uses_the_cpu() {
+    let out = std::env::temp_dir().join(format!("tpps-fallback-{}.png", std::process::id()));
+    // Only Vulkan, with no driver to load: no adapter at all.
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+        .args([
+            "render",
+            "examples/tetrahedron.tpps",
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "--eye",
+            "-3,1.5,-2",
+            "-o",
+        ])
+        .arg(&out)
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent.json")
+        .env("VK_DRIVER_FILES", "/nonexistent.json")
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    let notes: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.contains("rendering on the CPU"))
+        .collect();
+    assert_eq!(notes.len(), 1, "one line says so: {stderr}");
+    assert_eq!(Image::load_png(&out).unwrap().width, 32);
+}
