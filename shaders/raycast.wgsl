@@ -20,6 +20,9 @@ const SHADE_LAMBERT: u32 = 0u;
 const SHADE_NORMALS: u32 = 1u;
 const SHADE_ITERATIONS: u32 = 2u;
 const SHADE_FACES: u32 = 3u;
+// For benchmarks: Newton steps in red and green (low, high byte), face
+// solves in blue, exactly (no supersampling).
+const SHADE_COUNTS: u32 = 4u;
 const GAMMA: f32 = 0.45;
 // Iteration counts at or above this are the hottest colour of the heat map.
 const HEAT_MAX: f32 = 200.0;
@@ -42,16 +45,18 @@ struct Camera {
 
 @group(0) @binding(0) var<uniform> camera: Camera;
 
-// What a ray found: `face` is -1 on a miss.
+// What a ray found: `face` is -1 on a miss. `iterations` counts the Newton
+// steps (a closed-form solve counts one) of the `solves` face systems tried.
 struct Hit {
     t: f32,
     face: i32,
     normal: vec3<f32>,
     iterations: u32,
+    solves: u32,
 }
 
 fn no_hit() -> Hit {
-    return Hit(1e30, -1, vec3<f32>(0.0), 0u);
+    return Hit(1e30, -1, vec3<f32>(0.0), 0u, 0u);
 }
 
 // The full-screen triangle.
@@ -84,11 +89,11 @@ fn ray_direction(pixel: vec2<f32>) -> vec3<f32> {
     return normalize(camera.right.xyz * x + camera.up.xyz * y + camera.forward.xyz * camera.eye.w);
 }
 
-// Where the ray enters and leaves the bounding sphere; x > y on a miss.
-fn sphere_span(origin: vec3<f32>, dir: vec3<f32>) -> vec2<f32> {
-    let oc = origin - vec3<f32>(CENTER_X, CENTER_Y, CENTER_Z);
+// Where the ray enters and leaves a sphere; x > y on a miss.
+fn sphere_span(origin: vec3<f32>, dir: vec3<f32>, center: vec3<f32>, radius: f32) -> vec2<f32> {
+    let oc = origin - center;
     let b = dot(oc, dir);
-    let c = dot(oc, oc) - RADIUS * RADIUS;
+    let c = dot(oc, oc) - radius * radius;
     let disc = b * b - c;
     if disc < 0.0 {
         return vec2<f32>(1.0, 0.0);
@@ -115,6 +120,10 @@ fn shade(hit: Hit, dir: vec3<f32>) -> vec3<f32> {
     let mode = camera.mode.x;
     if mode == SHADE_ITERATIONS {
         return heat(f32(hit.iterations) / HEAT_MAX);
+    }
+    if mode == SHADE_COUNTS {
+        let steps = min(hit.iterations, 65535u);
+        return vec3<f32>(f32(steps & 255u), f32(steps >> 8u), f32(min(hit.solves, 255u))) / 255.0;
     }
     if hit.face < 0 {
         return camera.background.rgb;
@@ -166,7 +175,7 @@ fn eval_face(face: u32, a: f32, b: f32) -> FaceEval {
 
 // The method's tuning, baked by the compiler from the same constants the CPU
 // renderer uses (src/shader/mod.rs, `exact_method`).
-// Newton starts per free parameter.
+// Newton starts per free parameter on a curved face.
 override START_GRID: u32 = 3u;
 override MAX_STEPS: u32 = 12u;
 // A hit's free parameters may exceed their range by this fraction of its
@@ -177,61 +186,238 @@ override CONVERGENCE: f32 = 1e-5;
 // A face Jacobian with |det| below this is singular: that start is dropped.
 override SINGULAR: f32 = 1e-20;
 
+// How each face is intersected, decided by the compiler from the face's
+// symbolic derivatives (src/solid.rs, `FaceKind`).
+const KIND_PLANE: u32 = 0u;
+const KIND_BILINEAR: u32 = 1u;
+const KIND_CURVED: u32 = 2u;
+override FACE_0_KIND: u32 = 2u;
+override FACE_1_KIND: u32 = 2u;
+override FACE_2_KIND: u32 = 2u;
+override FACE_3_KIND: u32 = 2u;
+override FACE_4_KIND: u32 = 2u;
+override FACE_5_KIND: u32 = 2u;
+// The bounding sphere of each face: centre and radius.
+override FACE_0_X: f32 = 0.0;
+override FACE_0_Y: f32 = 0.0;
+override FACE_0_Z: f32 = 0.0;
+override FACE_0_R: f32 = 1e30;
+override FACE_1_X: f32 = 0.0;
+override FACE_1_Y: f32 = 0.0;
+override FACE_1_Z: f32 = 0.0;
+override FACE_1_R: f32 = 1e30;
+override FACE_2_X: f32 = 0.0;
+override FACE_2_Y: f32 = 0.0;
+override FACE_2_Z: f32 = 0.0;
+override FACE_2_R: f32 = 1e30;
+override FACE_3_X: f32 = 0.0;
+override FACE_3_Y: f32 = 0.0;
+override FACE_3_Z: f32 = 0.0;
+override FACE_3_R: f32 = 1e30;
+override FACE_4_X: f32 = 0.0;
+override FACE_4_Y: f32 = 0.0;
+override FACE_4_Z: f32 = 0.0;
+override FACE_4_R: f32 = 1e30;
+override FACE_5_X: f32 = 0.0;
+override FACE_5_Y: f32 = 0.0;
+override FACE_5_Z: f32 = 0.0;
+override FACE_5_R: f32 = 1e30;
+
+fn face_kind(face: u32) -> u32 {
+    var kinds = array<u32, 6>(FACE_0_KIND, FACE_1_KIND, FACE_2_KIND, FACE_3_KIND, FACE_4_KIND, FACE_5_KIND);
+    return kinds[face];
+}
+
+fn face_sphere(face: u32) -> vec4<f32> {
+    var spheres = array<vec4<f32>, 6>(
+        vec4<f32>(FACE_0_X, FACE_0_Y, FACE_0_Z, FACE_0_R),
+        vec4<f32>(FACE_1_X, FACE_1_Y, FACE_1_Z, FACE_1_R),
+        vec4<f32>(FACE_2_X, FACE_2_Y, FACE_2_Z, FACE_2_R),
+        vec4<f32>(FACE_3_X, FACE_3_Y, FACE_3_Z, FACE_3_R),
+        vec4<f32>(FACE_4_X, FACE_4_Y, FACE_4_Z, FACE_4_R),
+        vec4<f32>(FACE_5_X, FACE_5_Y, FACE_5_Z, FACE_5_R),
+    );
+    return spheres[face];
+}
+
+// A face's parameter box: lo, hi of the two free parameters.
+struct FaceBox {
+    lo: vec2<f32>,
+    hi: vec2<f32>,
+}
+
+fn face_box(face: u32) -> FaceBox {
+    let free = free_params(face);
+    return FaceBox(
+        vec2<f32>(param_lo(free.x), param_lo(free.y)),
+        vec2<f32>(param_hi(free.x), param_hi(free.y)),
+    );
+}
+
+// Solutions of one face: up to two (a bilinear patch), x y: a b, z: t,
+// w: 1 when present.
+struct FaceRoots {
+    first: vec4<f32>,
+    second: vec4<f32>,
+    steps: u32,
+    solves: u32,
+}
+
+// Cramer's rule on [c0, c1, c2] x = f; w is 0 when singular.
+fn solve3(c0: vec3<f32>, c1: vec3<f32>, c2: vec3<f32>, f: vec3<f32>) -> vec4<f32> {
+    let c12 = cross(c1, c2);
+    let det = dot(c0, c12);
+    if abs(det) < SINGULAR {
+        return vec4<f32>(0.0);
+    }
+    return vec4<f32>(dot(f, c12), dot(c0, cross(f, c2)), dot(c0, cross(c1, f)), det * det) / vec4<f32>(det, det, det, det * det);
+}
+
+// A plane: M(a, b) = M(lo) + (a - lo.x) dM/da + (b - lo.y) dM/db, one solve.
+fn plane_roots(face: u32, box_: FaceBox, origin: vec3<f32>, dir: vec3<f32>) -> FaceRoots {
+    let e = eval_face(face, box_.lo.x, box_.lo.y);
+    let x = solve3(e.d_a, e.d_b, -dir, origin - e.point);
+    return FaceRoots(vec4<f32>(box_.lo + x.xy, x.z, x.w), vec4<f32>(0.0), 1u, 1u);
+}
+
+// A bilinear patch M = P + s A + r B + s r C over s, r in [0, 1]: projected
+// on two axes across the ray it is a quadratic in s.
+fn bilinear_roots(face: u32, box_: FaceBox, origin: vec3<f32>, dir: vec3<f32>) -> FaceRoots {
+    let p00 = eval_face(face, box_.lo.x, box_.lo.y).point;
+    let p10 = eval_face(face, box_.hi.x, box_.lo.y).point;
+    let p01 = eval_face(face, box_.lo.x, box_.hi.y).point;
+    let p11 = eval_face(face, box_.hi.x, box_.hi.y).point;
+    let a = p10 - p00;
+    let b = p01 - p00;
+    let c = p11 - p10 - p01 + p00;
+    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(dir.x) > 0.7);
+    let e1 = normalize(cross(dir, helper));
+    let e2 = cross(dir, e1);
+    let o = p00 - origin;
+    let k = vec4<f32>(dot(e1, o), dot(e1, a), dot(e1, b), dot(e1, c));
+    let l = vec4<f32>(dot(e2, o), dot(e2, a), dot(e2, b), dot(e2, c));
+    // (k0 + k1 s)(l2 + l3 s) - (l0 + l1 s)(k2 + k3 s) = 0
+    let q2 = k.y * l.w - l.y * k.w;
+    let q1 = k.x * l.w + k.y * l.z - l.x * k.w - l.y * k.z;
+    let q0 = k.x * l.z - l.x * k.z;
+    var s = vec2<f32>(0.0);
+    var count = 0u;
+    let scale = max(max(abs(q0), abs(q1)), abs(q2));
+    if abs(q2) <= 1e-6 * scale {
+        if abs(q1) > 0.0 {
+            s.x = -q0 / q1;
+            count = 1u;
+        }
+    } else {
+        let disc = q1 * q1 - 4.0 * q2 * q0;
+        if disc >= 0.0 {
+            // The stable pair of roots.
+            let q = -0.5 * (q1 + select(-sqrt(disc), sqrt(disc), q1 >= 0.0));
+            s = vec2<f32>(q / q2, select(q0 / q, s.x, q == 0.0));
+            count = select(2u, 1u, q == 0.0);
+        }
+    }
+    var roots = FaceRoots(vec4<f32>(0.0), vec4<f32>(0.0), 1u, 1u);
+    for (var i = 0u; i < count; i++) {
+        let si = s[i];
+        // r from the better-conditioned of the two equations.
+        let dk = k.z + k.w * si;
+        let dl = l.z + l.w * si;
+        let r = select(-(l.x + l.y * si) / dl, -(k.x + k.y * si) / dk, abs(dk) >= abs(dl));
+        let point = p00 + a * si + b * r + c * (si * r);
+        let root = vec4<f32>(box_.lo + vec2<f32>(si, r) * (box_.hi - box_.lo), dot(point - origin, dir), 1.0);
+        if i == 0u {
+            roots.first = root;
+        } else {
+            roots.second = root;
+        }
+    }
+    return roots;
+}
+
+// Keeps `root` when it is on the face, in front and nearer than the best.
+fn consider(best: ptr<function, Hit>, face: u32, box_: FaceBox, root: vec4<f32>, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    let slack = EDGE_TOLERANCE * (box_.hi - box_.lo);
+    let inside = all(root.xy >= box_.lo - slack) && all(root.xy <= box_.hi + slack);
+    if root.w > 0.0 && inside && root.z >= t_near && root.z < (*best).t {
+        let e = eval_face(face, root.x, root.y);
+        var n = cross(e.d_a, e.d_b);
+        let len = length(n);
+        // A degenerate point (an apex, a collapsed edge) has no tangent
+        // plane: light it as if it faced the viewer.
+        n = select(-dir, n / len, len > 1e-12);
+        (*best).t = root.z;
+        (*best).face = i32(face);
+        (*best).normal = select(n, -n, dot(n, dir) > 0.0);
+    }
+}
+
+// Newton from a grid of starts: the nearest converged root in range.
+fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) -> vec2<u32> {
+    let tolerance = CONVERGENCE * RADIUS;
+    var steps = 0u;
+    for (var s = 0u; s < START_GRID * START_GRID; s++) {
+        let cell = vec2<f32>(f32(s % START_GRID), f32(s / START_GRID));
+        var ab = box_.lo + (cell + 0.5) / f32(START_GRID) * (box_.hi - box_.lo);
+        var e = eval_face(face, ab.x, ab.y);
+        var t = dot(e.point - origin, dir);
+        var converged = false;
+        for (var k = 0u; k < MAX_STEPS; k++) {
+            steps += 1u;
+            let step = solve3(e.d_a, e.d_b, -dir, e.point - (origin + dir * t));
+            if step.w == 0.0 {
+                break;
+            }
+            ab -= step.xy;
+            t -= step.z;
+            e = eval_face(face, ab.x, ab.y);
+            if length(e.point - (origin + dir * t)) < tolerance {
+                converged = true;
+                break;
+            }
+        }
+        consider(best, face, box_, vec4<f32>(ab, t, select(0.0, 1.0, converged)), t_near, origin, dir);
+    }
+    return vec2<u32>(steps, START_GRID * START_GRID);
+}
+
 fn trace_exact(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
     var best = no_hit();
-    let span = sphere_span(origin, dir);
+    let span = sphere_span(origin, dir, vec3<f32>(CENTER_X, CENTER_Y, CENTER_Z), RADIUS);
     if span.x > span.y {
         return best;
     }
-    let tolerance = CONVERGENCE * RADIUS;
-    var iterations = 0u;
+    var steps = 0u;
+    var solves = 0u;
     for (var face = 0u; face < 6u; face++) {
-        let free = free_params(face);
-        let lo = vec2<f32>(param_lo(free.x), param_lo(free.y));
-        let hi = vec2<f32>(param_hi(free.x), param_hi(free.y));
-        let slack = EDGE_TOLERANCE * (hi - lo);
-        for (var s = 0u; s < START_GRID * START_GRID; s++) {
-            let cell = vec2<f32>(f32(s % START_GRID), f32(s / START_GRID));
-            var ab = lo + (cell + 0.5) / f32(START_GRID) * (hi - lo);
-            var e = eval_face(face, ab.x, ab.y);
-            var t = dot(e.point - origin, dir);
-            var converged = false;
-            for (var k = 0u; k < MAX_STEPS; k++) {
-                iterations += 1u;
-                let f = e.point - (origin + dir * t);
-                // Cramer's rule on [d_a, d_b, -dir] x = f.
-                let c12 = cross(e.d_b, -dir);
-                let det = dot(e.d_a, c12);
-                if abs(det) < SINGULAR {
-                    break;
-                }
-                let step = vec3<f32>(
-                    dot(f, c12),
-                    dot(e.d_a, cross(f, -dir)),
-                    dot(e.d_a, cross(e.d_b, f)),
-                ) / det;
-                ab -= step.xy;
-                t -= step.z;
-                e = eval_face(face, ab.x, ab.y);
-                if length(e.point - (origin + dir * t)) < tolerance {
-                    converged = true;
-                    break;
-                }
-            }
-            let inside = all(ab >= lo - slack) && all(ab <= hi + slack);
-            if converged && inside && t >= span.x && t < best.t {
-                var n = cross(e.d_a, e.d_b);
-                let len = length(n);
-                // A degenerate point (an apex, a collapsed edge) has no
-                // tangent plane: light it as if it faced the viewer.
-                n = select(-dir, n / len, len > 1e-12);
-                best.t = t;
-                best.face = i32(face);
-                best.normal = select(n, -n, dot(n, dir) > 0.0);
-            }
+        // No face whose sphere the ray misses, or enters beyond the best
+        // hit, can hold a nearer one.
+        let sphere = face_sphere(face);
+        let near = sphere_span(origin, dir, sphere.xyz, sphere.w);
+        if near.x > near.y || near.x >= best.t {
+            continue;
         }
+        let box_ = face_box(face);
+        let kind = face_kind(face);
+        if kind == KIND_CURVED {
+            let work = curved_hit(&best, face, box_, span.x, origin, dir);
+            steps += work.x;
+            solves += work.y;
+            continue;
+        }
+        var roots: FaceRoots;
+        if kind == KIND_PLANE {
+            roots = plane_roots(face, box_, origin, dir);
+        } else {
+            roots = bilinear_roots(face, box_, origin, dir);
+        }
+        steps += roots.steps;
+        solves += roots.solves;
+        consider(&best, face, box_, roots.first, span.x, origin, dir);
+        consider(&best, face, box_, roots.second, span.x, origin, dir);
     }
-    best.iterations = iterations;
+    best.iterations = steps;
+    best.solves = solves;
     return best;
 }
 
@@ -326,6 +512,7 @@ fn trace_paper(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
     let q = origin + dir * d_max;
     let here = segment_distance(origin, q);
     hit.iterations = u32(here.z);
+    hit.solves = 6u;
     if here.y < 0.0 {
         return hit;
     }
@@ -334,6 +521,7 @@ fn trace_paper(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
     let dj = segment_distance(origin + camera.up.xyz * DELTA, q);
     let dk = segment_distance(origin + camera.forward.xyz * DELTA, q);
     hit.iterations += u32(di.z + dj.z + dk.z);
+    hit.solves += 18u;
     let d = vec3<f32>(di.x * d_max - delta, dj.x * d_max - delta, dk.x * d_max - delta);
     let world = -(camera.right.xyz * d.x + camera.up.xyz * d.y + camera.forward.xyz * d.z);
     var n = normalize(world);

@@ -87,6 +87,12 @@ impl Compiled {
         &self.shader.functions
     }
 
+    /// How the exact method intersects each face (the paper's method always
+    /// runs Newton).
+    pub fn face_kinds(&self) -> [solid::FaceKind; 6] {
+        self.shader.face_kinds
+    }
+
     /// WGSL, both stages.
     pub fn wgsl(&self) -> Result<String, BackendError> {
         backend::wgsl(&self.shader)

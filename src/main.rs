@@ -454,13 +454,23 @@ fn compile(
     .map_err(|e| e.to_string())?;
     if stats {
         eprintln!(
-            "{:<14} {:>12} {:>12} {:>14}",
-            "function", "tree nodes", "graph nodes", "IR expressions"
+            "{:<14} {:<22} {:>12} {:>12} {:>14}",
+            "function", "face, path", "tree nodes", "graph nodes", "IR expressions"
         );
-        for f in compiled.function_stats() {
+        for ((f, id), kind) in compiled
+            .function_stats()
+            .iter()
+            .zip(FaceId::ALL)
+            .zip(compiled.face_kinds())
+        {
+            let path = match method {
+                Method::Exact => kind.name(),
+                Method::Paper => "paper newton",
+            };
+            let face = format!("{}, {path}", compiled.solid.face_name(id));
             eprintln!(
-                "{:<14} {:>12} {:>12} {:>14}",
-                f.name, f.tree_nodes, f.graph_nodes, f.ir_expressions
+                "{:<14} {:<22} {:>12} {:>12} {:>14}",
+                f.name, face, f.tree_nodes, f.graph_nodes, f.ir_expressions
             );
         }
     }

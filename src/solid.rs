@@ -74,6 +74,28 @@ impl FaceId {
     }
 }
 
+/// How a face is intersected, decided from its symbolic derivatives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FaceKind {
+    /// Affine in both free parameters: a plane (or a degenerate flat
+    /// piece); one linear solve.
+    Plane = 0,
+    /// ∂M/∂a free of a and ∂M/∂b free of b: a bilinear patch; closed form.
+    Bilinear = 1,
+    /// Anything else: Newton with the exact Jacobian from a grid of starts.
+    Curved = 2,
+}
+
+impl FaceKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            FaceKind::Plane => "plane",
+            FaceKind::Bilinear => "bilinear",
+            FaceKind::Curved => "curved",
+        }
+    }
+}
+
 /// A boundary face specialised in the graph: M with the fixed parameter
 /// substituted and folded, and its exact partial derivatives along the two
 /// free parameters.
@@ -88,6 +110,37 @@ pub struct Face {
 }
 
 impl Face {
+    /// Plane, bilinear patch or curved, from which partials depend on what.
+    pub fn kind(&self, graph: &Graph) -> FaceKind {
+        let [a, b] = self.id.free();
+        let depends = |v: &Vec3, p: Param| v.iter().any(|&c| graph.depends_on(c, p));
+        let (da_a, da_b) = (depends(&self.d_a, a), depends(&self.d_a, b));
+        let (db_a, db_b) = (depends(&self.d_b, a), depends(&self.d_b, b));
+        if !(da_a || da_b || db_a || db_b) {
+            FaceKind::Plane
+        } else if !da_a && !db_b {
+            FaceKind::Bilinear
+        } else {
+            FaceKind::Curved
+        }
+    }
+
+    /// The sphere around the face, sampled on a grid over its parameters and
+    /// widened like the solid's: a ray that misses it cannot hit the face.
+    pub fn bounds(&self, graph: &Graph, ranges: &[Range; 3]) -> Bounds {
+        let tape = Tape::new(graph, &self.point);
+        let [pa, pb] = self.id.free();
+        let n = BOUNDS_SAMPLES;
+        let samples = (0..n * n).map(|i| {
+            let mut at = [0.0; 3];
+            at[self.id.fixed as usize] = self.value;
+            at[pa as usize] = ranges[pa as usize].lerp((i % n) as f64 / (n - 1) as f64);
+            at[pb as usize] = ranges[pb as usize].lerp((i / n) as f64 / (n - 1) as f64);
+            at
+        });
+        Bounds::of_samples(&tape, samples)
+    }
+
     /// The nine outputs in order: point, ∂/∂a, ∂/∂b.
     pub fn outputs(&self) -> [NodeId; 9] {
         let [p, a, b] = [self.point, self.d_a, self.d_b];
@@ -193,18 +246,26 @@ const BOUNDS_MARGIN: f64 = 1.05;
 
 impl Solid {
     /// The bounding box and sphere of the solid, from M sampled on a grid
-    /// over the parameter box (non-finite samples are skipped). A solid with
-    /// no finite sample gets the unit sphere at the origin.
+    /// over the parameter box (non-finite samples are skipped).
     pub fn bounds(&self) -> Bounds {
-        let tape = self.point_tape();
+        let n = BOUNDS_SAMPLES;
+        let samples = (0..n * n * n).map(|i| {
+            let idx = [i % n, (i / n) % n, i / (n * n)];
+            [0, 1, 2].map(|k| self.ranges[k].lerp(idx[k] as f64 / (n - 1) as f64))
+        });
+        Bounds::of_samples(&self.point_tape(), samples)
+    }
+}
+
+impl Bounds {
+    /// The box and sphere around the finite values of a point tape at the
+    /// samples; the unit sphere at the origin when none is finite.
+    fn of_samples(tape: &Tape, samples: impl Iterator<Item = [f64; 3]>) -> Bounds {
         let mut min = [f64::INFINITY; 3];
         let mut max = [f64::NEG_INFINITY; 3];
-        let n = BOUNDS_SAMPLES;
         let mut scratch = Vec::new();
         let mut out = [0.0; 3];
-        for i in 0..n * n * n {
-            let idx = [i % n, (i / n) % n, i / (n * n)];
-            let at = [0, 1, 2].map(|k| self.ranges[k].lerp(idx[k] as f64 / (n - 1) as f64));
+        for at in samples {
             tape.eval_into(at, &mut scratch, &mut out);
             if out.iter().all(|c| c.is_finite()) {
                 for k in 0..3 {

@@ -2,19 +2,49 @@
 //! in f64 over the symbolic core's tapes, one rayon task per image row. It
 //! is the oracle the GPU is tested against, and the fallback without one.
 
-use super::camera::{cross, Camera};
+use super::camera::{cross, normalize, Camera};
 use super::shading::{shade, Hit};
 use super::{Image, Progress, RenderOptions};
 use crate::expr::Tape;
 use crate::intersect::{dot, norm, sub, V3};
 use crate::shader::exact_method::*;
-use crate::solid::{Bounds, FaceId, Range, Solid};
+use crate::solid::{Bounds, FaceId, FaceKind, Range, Solid};
 use rayon::prelude::*;
 
 struct FaceTape {
     id: FaceId,
     value: f64,
+    kind: FaceKind,
+    sphere: Bounds,
     tape: Tape,
+}
+
+/// How the exact method searches, for the renderer and for references.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Search {
+    /// Newton starts per free parameter on curved faces.
+    pub start_grid: u32,
+    pub max_steps: u32,
+    /// Use the closed forms for planes and bilinear patches; without it every
+    /// face runs Newton (the brute-force reference).
+    pub specialise: bool,
+}
+
+impl Search {
+    /// What the shader does (`exact_method` in src/shader/mod.rs).
+    pub const SHADER: Search = Search {
+        start_grid: START_GRID,
+        max_steps: MAX_STEPS,
+        specialise: true,
+    };
+
+    /// A dense, slow search: the high-precision reference of the accuracy
+    /// harness.
+    pub const REFERENCE: Search = Search {
+        start_grid: 12,
+        max_steps: 40,
+        specialise: false,
+    };
 }
 
 /// A solid prepared for ray casting on the CPU.
@@ -22,6 +52,7 @@ pub struct CpuRenderer {
     faces: Vec<FaceTape>,
     ranges: [Range; 3],
     bounds: Bounds,
+    search: Search,
 }
 
 struct FaceEval {
@@ -30,8 +61,26 @@ struct FaceEval {
     d_b: V3,
 }
 
+/// A face's parameter box, as `FaceBox` in the shader.
+#[derive(Clone, Copy)]
+struct FaceBox {
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
+/// A candidate solution: free parameters and t.
+#[derive(Clone, Copy)]
+struct Root {
+    ab: [f64; 2],
+    t: f64,
+}
+
 impl CpuRenderer {
     pub fn new(solid: &Solid) -> CpuRenderer {
+        CpuRenderer::with_search(solid, Search::SHADER)
+    }
+
+    pub fn with_search(solid: &Solid, search: Search) -> CpuRenderer {
         let mut solid = solid.clone();
         let faces = FaceId::ALL
             .iter()
@@ -40,6 +89,8 @@ impl CpuRenderer {
                 FaceTape {
                     id,
                     value: face.value,
+                    kind: face.kind(&solid.graph),
+                    sphere: face.bounds(&solid.graph, &solid.ranges),
                     tape: Tape::new(&solid.graph, &face.outputs()),
                 }
             })
@@ -48,6 +99,7 @@ impl CpuRenderer {
             faces,
             ranges: solid.ranges,
             bounds: solid.bounds(),
+            search,
         }
     }
 
@@ -105,75 +157,238 @@ impl CpuRenderer {
         }
     }
 
-    /// Where the ray enters and leaves the bounding sphere.
-    fn sphere_span(&self, origin: V3, dir: V3) -> Option<(f64, f64)> {
-        let oc = sub(origin, self.bounds.center);
-        let b = dot(oc, dir);
-        let c = dot(oc, oc) - self.bounds.radius * self.bounds.radius;
-        let disc = b * b - c;
-        if disc < 0.0 {
-            return None;
+    fn face_box(&self, face: &FaceTape) -> FaceBox {
+        let [pa, pb] = face.id.free();
+        let (ra, rb) = (self.ranges[pa as usize], self.ranges[pb as usize]);
+        FaceBox {
+            lo: [ra.lo, rb.lo],
+            hi: [ra.hi, rb.hi],
         }
-        let s = disc.sqrt();
-        Some(((-b - s).max(0.0), -b + s))
     }
 
-    /// The nearest hit along the ray: as `trace` in `shaders/exact.wgsl`.
+    /// The nearest hit along the ray: as `trace_exact` in the shader.
     pub fn trace(&self, origin: V3, dir: V3, scratch: &mut Vec<f64>) -> Hit {
         let mut best = Hit::MISS;
-        let Some((t_near, _)) = self.sphere_span(origin, dir) else {
+        let Some((t_near, _)) = sphere_span(origin, dir, &self.bounds) else {
             return best;
         };
-        let tolerance = CONVERGENCE * self.bounds.radius;
-        let grid = START_GRID as usize;
-        let neg_dir = dir.map(|c| -c);
-        let mut iterations = 0;
+        let (mut steps, mut solves) = (0, 0);
         for (index, face) in self.faces.iter().enumerate() {
-            let [pa, pb] = face.id.free();
-            let (ra, rb) = (self.ranges[pa as usize], self.ranges[pb as usize]);
-            for s in 0..grid * grid {
-                let (ca, cb) = ((s % grid) as f64, (s / grid) as f64);
-                let mut a = ra.lerp((ca + 0.5) / grid as f64);
-                let mut b = rb.lerp((cb + 0.5) / grid as f64);
-                let mut e = self.eval(face, a, b, scratch);
-                let mut t = dot(sub(e.point, origin), dir);
-                let mut converged = false;
-                for _ in 0..MAX_STEPS {
-                    iterations += 1;
-                    let f = sub(e.point, ray_at(origin, dir, t));
-                    let c12 = cross(e.d_b, neg_dir);
-                    let det = dot(e.d_a, c12);
-                    if det.abs() < SINGULAR || det.is_nan() {
-                        break;
-                    }
-                    a -= dot(f, c12) / det;
-                    b -= dot(e.d_a, cross(f, neg_dir)) / det;
-                    t -= dot(e.d_a, cross(e.d_b, f)) / det;
-                    e = self.eval(face, a, b, scratch);
-                    if norm(sub(e.point, ray_at(origin, dir, t))) < tolerance {
-                        converged = true;
-                        break;
-                    }
+            // No face whose sphere the ray misses, or enters beyond the best
+            // hit, can hold a nearer one.
+            match sphere_span(origin, dir, &face.sphere) {
+                Some((enter, _)) if enter < best.t => {}
+                _ => continue,
+            }
+            let fbox = self.face_box(face);
+            let kind = if self.search.specialise {
+                face.kind
+            } else {
+                FaceKind::Curved
+            };
+            let roots = match kind {
+                FaceKind::Plane => self
+                    .plane_root(face, fbox, origin, dir, scratch)
+                    .into_iter()
+                    .collect(),
+                FaceKind::Bilinear => self.bilinear_roots(face, fbox, origin, dir, scratch),
+                FaceKind::Curved => {
+                    let (roots, n) = self.newton_roots(face, fbox, origin, dir, scratch);
+                    steps += n;
+                    solves += self.search.start_grid * self.search.start_grid;
+                    roots
                 }
-                let within = |x: f64, r: Range| {
-                    let slack = EDGE_TOLERANCE * r.width();
-                    x >= r.lo - slack && x <= r.hi + slack
-                };
-                if converged && within(a, ra) && within(b, rb) && t >= t_near && t < best.t {
-                    best.t = t;
-                    best.face = Some(index);
-                    best.normal = facing_normal(e.d_a, e.d_b, dir);
+            };
+            if kind != FaceKind::Curved {
+                steps += 1;
+                solves += 1;
+            }
+            for root in roots {
+                self.consider(&mut best, index, face, fbox, root, t_near, dir, scratch);
+            }
+        }
+        best.iterations = steps;
+        best.solves = solves;
+        best
+    }
+
+    /// Keeps `root` when it is on the face, in front and nearer than the best.
+    #[allow(clippy::too_many_arguments)]
+    fn consider(
+        &self,
+        best: &mut Hit,
+        index: usize,
+        face: &FaceTape,
+        fbox: FaceBox,
+        root: Root,
+        t_near: f64,
+        dir: V3,
+        scratch: &mut Vec<f64>,
+    ) {
+        let within = |k: usize| {
+            let slack = EDGE_TOLERANCE * (fbox.hi[k] - fbox.lo[k]);
+            root.ab[k] >= fbox.lo[k] - slack && root.ab[k] <= fbox.hi[k] + slack
+        };
+        if within(0) && within(1) && root.t >= t_near && root.t < best.t {
+            let e = self.eval(face, root.ab[0], root.ab[1], scratch);
+            best.t = root.t;
+            best.face = Some(index);
+            best.normal = facing_normal(e.d_a, e.d_b, dir);
+        }
+    }
+
+    /// A plane: one linear solve from the corner of the parameter box.
+    fn plane_root(
+        &self,
+        face: &FaceTape,
+        fbox: FaceBox,
+        origin: V3,
+        dir: V3,
+        scratch: &mut Vec<f64>,
+    ) -> Option<Root> {
+        let e = self.eval(face, fbox.lo[0], fbox.lo[1], scratch);
+        let x = solve3(e.d_a, e.d_b, dir.map(|c| -c), sub(origin, e.point))?;
+        Some(Root {
+            ab: [fbox.lo[0] + x[0], fbox.lo[1] + x[1]],
+            t: x[2],
+        })
+    }
+
+    /// A bilinear patch P + sA + rB + srC, s, r in [0, 1]: projected on two
+    /// axes across the ray it is a quadratic in s.
+    fn bilinear_roots(
+        &self,
+        face: &FaceTape,
+        fbox: FaceBox,
+        origin: V3,
+        dir: V3,
+        scratch: &mut Vec<f64>,
+    ) -> Vec<Root> {
+        let corner = |a: f64, b: f64, scratch: &mut Vec<f64>| self.eval(face, a, b, scratch).point;
+        let p00 = corner(fbox.lo[0], fbox.lo[1], scratch);
+        let p10 = corner(fbox.hi[0], fbox.lo[1], scratch);
+        let p01 = corner(fbox.lo[0], fbox.hi[1], scratch);
+        let p11 = corner(fbox.hi[0], fbox.hi[1], scratch);
+        let a = sub(p10, p00);
+        let b = sub(p01, p00);
+        let c = [0, 1, 2].map(|k| p11[k] - p10[k] - p01[k] + p00[k]);
+        let helper = if dir[0].abs() > 0.7 {
+            [0.0, 1.0, 0.0]
+        } else {
+            [1.0, 0.0, 0.0]
+        };
+        let e1 = normalize(cross(dir, helper));
+        let e2 = cross(dir, e1);
+        let o = sub(p00, origin);
+        let k = [dot(e1, o), dot(e1, a), dot(e1, b), dot(e1, c)];
+        let l = [dot(e2, o), dot(e2, a), dot(e2, b), dot(e2, c)];
+        let q2 = k[1] * l[3] - l[1] * k[3];
+        let q1 = k[0] * l[3] + k[1] * l[2] - l[0] * k[3] - l[1] * k[2];
+        let q0 = k[0] * l[2] - l[0] * k[2];
+        let scale = q0.abs().max(q1.abs()).max(q2.abs());
+        let mut s = Vec::with_capacity(2);
+        if q2.abs() <= 1e-6 * scale {
+            if q1 != 0.0 {
+                s.push(-q0 / q1);
+            }
+        } else {
+            let disc = q1 * q1 - 4.0 * q2 * q0;
+            if disc >= 0.0 {
+                let q = -0.5 * (q1 + if q1 >= 0.0 { disc.sqrt() } else { -disc.sqrt() });
+                s.push(q / q2);
+                if q != 0.0 {
+                    s.push(q0 / q);
                 }
             }
         }
-        best.iterations = iterations;
-        best
+        s.into_iter()
+            .map(|si| {
+                let (dk, dl) = (k[2] + k[3] * si, l[2] + l[3] * si);
+                let r = if dk.abs() >= dl.abs() {
+                    -(k[0] + k[1] * si) / dk
+                } else {
+                    -(l[0] + l[1] * si) / dl
+                };
+                let point = [0, 1, 2].map(|j| p00[j] + a[j] * si + b[j] * r + c[j] * si * r);
+                Root {
+                    ab: [
+                        fbox.lo[0] + si * (fbox.hi[0] - fbox.lo[0]),
+                        fbox.lo[1] + r * (fbox.hi[1] - fbox.lo[1]),
+                    ],
+                    t: dot(sub(point, origin), dir),
+                }
+            })
+            .collect()
+    }
+
+    /// Newton from a grid of starts: every converged root, and the steps.
+    fn newton_roots(
+        &self,
+        face: &FaceTape,
+        fbox: FaceBox,
+        origin: V3,
+        dir: V3,
+        scratch: &mut Vec<f64>,
+    ) -> (Vec<Root>, u32) {
+        let tolerance = CONVERGENCE * self.bounds.radius;
+        let grid = self.search.start_grid as usize;
+        let neg_dir = dir.map(|c| -c);
+        let mut roots = Vec::new();
+        let mut steps = 0;
+        for s in 0..grid * grid {
+            let cell = [(s % grid) as f64, (s / grid) as f64];
+            let mut ab = [0, 1]
+                .map(|k| fbox.lo[k] + (cell[k] + 0.5) / grid as f64 * (fbox.hi[k] - fbox.lo[k]));
+            let mut e = self.eval(face, ab[0], ab[1], scratch);
+            let mut t = dot(sub(e.point, origin), dir);
+            for _ in 0..self.search.max_steps {
+                steps += 1;
+                let Some(step) =
+                    solve3(e.d_a, e.d_b, neg_dir, sub(e.point, ray_at(origin, dir, t)))
+                else {
+                    break;
+                };
+                ab = [ab[0] - step[0], ab[1] - step[1]];
+                t -= step[2];
+                e = self.eval(face, ab[0], ab[1], scratch);
+                if norm(sub(e.point, ray_at(origin, dir, t))) < tolerance {
+                    roots.push(Root { ab, t });
+                    break;
+                }
+            }
+        }
+        (roots, steps)
     }
 
     /// The bounding sphere the renderer clips rays to.
     pub fn bounds(&self) -> &Bounds {
         &self.bounds
     }
+}
+
+/// Where the ray enters and leaves a sphere.
+fn sphere_span(origin: V3, dir: V3, sphere: &Bounds) -> Option<(f64, f64)> {
+    let oc = sub(origin, sphere.center);
+    let b = dot(oc, dir);
+    let c = dot(oc, oc) - sphere.radius * sphere.radius;
+    let disc = b * b - c;
+    if disc < 0.0 {
+        return None;
+    }
+    let s = disc.sqrt();
+    Some(((-b - s).max(0.0), -b + s))
+}
+
+/// Cramer's rule on [c0, c1, c2] x = f, as `solve3` in the shader; None when
+/// singular.
+fn solve3(c0: V3, c1: V3, c2: V3, f: V3) -> Option<V3> {
+    let c12 = cross(c1, c2);
+    let det = dot(c0, c12);
+    if det.abs() < SINGULAR || det.is_nan() {
+        return None;
+    }
+    let x = [dot(f, c12), dot(c0, cross(f, c2)), dot(c0, cross(c1, f))].map(|v| v / det);
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 fn ray_at(origin: V3, dir: V3, t: f64) -> V3 {

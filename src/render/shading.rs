@@ -13,6 +13,9 @@ pub enum ShadeMode {
     Iterations = 2,
     /// A colour per boundary face hit.
     Faces = 3,
+    /// For benchmarks: Newton steps in red and green (low, high byte), face
+    /// solves in blue, exactly.
+    Counts = 4,
 }
 
 /// Colours and light, all in [0, 1].
@@ -54,7 +57,10 @@ pub struct Hit {
     /// The face index in the paper's order, or None on a miss.
     pub face: Option<usize>,
     pub normal: V3,
+    /// Newton steps (a closed-form solve counts one) of the `solves` face
+    /// systems tried.
     pub iterations: u32,
+    pub solves: u32,
 }
 
 impl Hit {
@@ -63,6 +69,7 @@ impl Hit {
         face: None,
         normal: [0.0; 3],
         iterations: 0,
+        solves: 0,
     };
 }
 
@@ -70,6 +77,10 @@ pub fn shade(hit: &Hit, frame: &Frame, mode: ShadeMode, style: &Style) -> V3 {
     if mode == ShadeMode::Iterations {
         let s = (hit.iterations as f64 / HEAT_MAX).clamp(0.0, 1.0);
         return [3.0 * s, 3.0 * s - 1.0, 3.0 * s - 2.0].map(|c| c.clamp(0.0, 1.0));
+    }
+    if mode == ShadeMode::Counts {
+        let steps = hit.iterations.min(65535);
+        return [steps & 255, steps >> 8, hit.solves.min(255)].map(|c| c as f64 / 255.0);
     }
     let Some(face) = hit.face else {
         return style.background;

@@ -14,7 +14,7 @@ pub use lower::FunctionStats;
 
 use crate::diagnostic::{Code, Diagnostic};
 use crate::expr::NodeId;
-use crate::solid::{FaceId, Solid};
+use crate::solid::{FaceId, FaceKind, Solid};
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 
 const SKELETON: &str = include_str!("../../shaders/raycast.wgsl");
@@ -70,6 +70,8 @@ pub struct ShaderModule {
     pub module: naga::Module,
     pub info: ModuleInfo,
     pub functions: Vec<FunctionStats>,
+    /// How the exact method intersects each face, in the paper's order.
+    pub face_kinds: [FaceKind; 6],
 }
 
 /// Builds and validates the ray-casting module for `solid`. A failure here is
@@ -80,8 +82,21 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
         .map_err(|e| internal(format!("the shader skeleton does not parse: {e}")))?;
     select_method(&mut module, method)?;
     let mut functions = Vec::new();
+    let mut constants = baked_constants(&solid);
+    let mut face_kinds = [FaceKind::Curved; 6];
     for (k, &id) in FaceId::ALL.iter().enumerate() {
         let face = solid.face(id);
+        face_kinds[k] = face.kind(&solid.graph);
+        let sphere = face.bounds(&solid.graph, &solid.ranges);
+        for (suffix, value) in [
+            ("KIND", face_kinds[k] as u32 as f64),
+            ("X", sphere.center[0]),
+            ("Y", sphere.center[1]),
+            ("Z", sphere.center[2]),
+            ("R", sphere.radius),
+        ] {
+            constants.insert(format!("FACE_{k}_{suffix}"), value);
+        }
         let outputs: Vec<NodeId> = match method {
             Method::Exact => face.outputs().to_vec(),
             Method::Paper => face.point.to_vec(),
@@ -96,7 +111,6 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
         ));
     }
     let info = validate(&module)?;
-    let constants = baked_constants(&solid);
     let (baked, _) =
         naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants)
             .map_err(|e| internal(format!("baking the constants failed: {e}")))?;
@@ -110,6 +124,7 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
         module,
         info,
         functions,
+        face_kinds,
     })
 }
 
@@ -162,7 +177,8 @@ fn validate(module: &naga::Module) -> Result<ModuleInfo, Diagnostic> {
         })
 }
 
-/// Values of the skeleton's overrides for this solid.
+/// Values of the skeleton's solid-wide overrides (the per-face ones are
+/// added as the faces are built).
 fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
     use exact_method::*;
     let bounds = solid.bounds();
