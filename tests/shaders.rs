@@ -19,7 +19,7 @@ fn compiled(name: &str, source: &str, method: Method) -> tpps::Compiled {
 fn generated_part(wgsl: &str) -> String {
     let mut out = String::new();
     for line in wgsl.lines() {
-        let baked = ["U_", "V_", "W_", "CENTER_", "RADIUS"];
+        let baked = ["U_", "V_", "W_", "CENTER_", "RADIUS", "FACE_"];
         if line.starts_with("const ") && baked.iter().any(|b| line[6..].starts_with(b)) {
             out.push_str(line);
             out.push('\n');
