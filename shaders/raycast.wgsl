@@ -175,9 +175,13 @@ fn eval_face(face: u32, a: f32, b: f32) -> FaceEval {
 
 // The method's tuning, baked by the compiler from the same constants the CPU
 // renderer uses (src/shader/mod.rs, `exact_method`).
-// Newton starts per free parameter on a curved face.
-override START_GRID: u32 = 3u;
 override MAX_STEPS: u32 = 12u;
+// Newton stays in its cell, widened by this fraction of the cell on each
+// side, so a root on a cell border is found from either side.
+override CELL_MARGIN: f32 = 0.1;
+// A cell's points lie within CELL_REACH · (|dM/da| da + |dM/db| db) of its
+// centre M: 0.5 for a flat cell, more for the curvature a cell may have.
+override CELL_REACH: f32 = 0.75;
 // A hit's free parameters may exceed their range by this fraction of its
 // width, so a ray through an edge shared by two faces finds one of them.
 override EDGE_TOLERANCE: f32 = 1e-4;
@@ -191,12 +195,27 @@ override SINGULAR: f32 = 1e-20;
 const KIND_PLANE: u32 = 0u;
 const KIND_BILINEAR: u32 = 1u;
 const KIND_CURVED: u32 = 2u;
+// One of two coinciding faces (a full turn of an angle): not boundary.
+const KIND_SEAM: u32 = 3u;
 override FACE_0_KIND: u32 = 2u;
 override FACE_1_KIND: u32 = 2u;
 override FACE_2_KIND: u32 = 2u;
 override FACE_3_KIND: u32 = 2u;
 override FACE_4_KIND: u32 = 2u;
 override FACE_5_KIND: u32 = 2u;
+// Newton cells of each curved face along its two free parameters.
+override FACE_0_NA: u32 = 2u;
+override FACE_0_NB: u32 = 2u;
+override FACE_1_NA: u32 = 2u;
+override FACE_1_NB: u32 = 2u;
+override FACE_2_NA: u32 = 2u;
+override FACE_2_NB: u32 = 2u;
+override FACE_3_NA: u32 = 2u;
+override FACE_3_NB: u32 = 2u;
+override FACE_4_NA: u32 = 2u;
+override FACE_4_NB: u32 = 2u;
+override FACE_5_NA: u32 = 2u;
+override FACE_5_NB: u32 = 2u;
 // The bounding sphere of each face: centre and radius.
 override FACE_0_X: f32 = 0.0;
 override FACE_0_Y: f32 = 0.0;
@@ -226,6 +245,14 @@ override FACE_5_R: f32 = 1e30;
 fn face_kind(face: u32) -> u32 {
     var kinds = array<u32, 6>(FACE_0_KIND, FACE_1_KIND, FACE_2_KIND, FACE_3_KIND, FACE_4_KIND, FACE_5_KIND);
     return kinds[face];
+}
+
+fn face_cells(face: u32) -> vec2<u32> {
+    var cells = array<vec2<u32>, 6>(
+        vec2<u32>(FACE_0_NA, FACE_0_NB), vec2<u32>(FACE_1_NA, FACE_1_NB), vec2<u32>(FACE_2_NA, FACE_2_NB),
+        vec2<u32>(FACE_3_NA, FACE_3_NB), vec2<u32>(FACE_4_NA, FACE_4_NB), vec2<u32>(FACE_5_NA, FACE_5_NB),
+    );
+    return cells[face];
 }
 
 fn face_sphere(face: u32) -> vec4<f32> {
@@ -352,15 +379,28 @@ fn consider(best: ptr<function, Hit>, face: u32, box_: FaceBox, root: vec4<f32>,
     }
 }
 
-// Newton from a grid of starts: the nearest converged root in range.
+// Newton in each cell of a grid over the face, started at the cell's centre
+// and kept inside the (widened) cell: every converged root is considered.
 fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) -> vec2<u32> {
     let tolerance = CONVERGENCE * RADIUS;
+    let cells = face_cells(face);
+    let size = (box_.hi - box_.lo) / vec2<f32>(cells);
     var steps = 0u;
-    for (var s = 0u; s < START_GRID * START_GRID; s++) {
-        let cell = vec2<f32>(f32(s % START_GRID), f32(s / START_GRID));
-        var ab = box_.lo + (cell + 0.5) / f32(START_GRID) * (box_.hi - box_.lo);
+    for (var s = 0u; s < cells.x * cells.y; s++) {
+        let cell = vec2<f32>(f32(s % cells.x), f32(s / cells.x));
+        let cell_lo = box_.lo + (cell - CELL_MARGIN) * size;
+        let cell_hi = box_.lo + (cell + 1.0 + CELL_MARGIN) * size;
+        var ab = box_.lo + (cell + 0.5) * size;
         var e = eval_face(face, ab.x, ab.y);
         var t = dot(e.point - origin, dir);
+        // Skip a cell the ray passes clear of: its points lie within about
+        // half a cell's extent of the centre (CELL_REACH widens that bound
+        // for the cell's curvature), and one behind the best hit.
+        let reach = CELL_REACH * (length(e.d_a) * size.x + length(e.d_b) * size.y);
+        let miss = length(e.point - (origin + dir * t));
+        if miss > reach || t - reach >= (*best).t {
+            continue;
+        }
         var converged = false;
         for (var k = 0u; k < MAX_STEPS; k++) {
             steps += 1u;
@@ -368,7 +408,7 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
             if step.w == 0.0 {
                 break;
             }
-            ab -= step.xy;
+            ab = clamp(ab - step.xy, cell_lo, cell_hi);
             t -= step.z;
             e = eval_face(face, ab.x, ab.y);
             if length(e.point - (origin + dir * t)) < tolerance {
@@ -378,7 +418,7 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
         }
         consider(best, face, box_, vec4<f32>(ab, t, select(0.0, 1.0, converged)), t_near, origin, dir);
     }
-    return vec2<u32>(steps, START_GRID * START_GRID);
+    return vec2<u32>(steps, cells.x * cells.y);
 }
 
 fn trace_exact(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
@@ -399,6 +439,9 @@ fn trace_exact(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
         }
         let box_ = face_box(face);
         let kind = face_kind(face);
+        if kind == KIND_SEAM {
+            continue;
+        }
         if kind == KIND_CURVED {
             let work = curved_hit(&best, face, box_, span.x, origin, dir);
             steps += work.x;

@@ -84,6 +84,10 @@ pub enum FaceKind {
     Bilinear = 1,
     /// Anything else: Newton with the exact Jacobian from a grid of starts.
     Curved = 2,
+    /// One side of a seam: the faces p=lo and p=hi are the same point set
+    /// (a full turn of an angle), inside the solid, so neither is boundary
+    /// and neither is intersected.
+    Seam = 3,
 }
 
 impl FaceKind {
@@ -92,6 +96,7 @@ impl FaceKind {
             FaceKind::Plane => "plane",
             FaceKind::Bilinear => "bilinear",
             FaceKind::Curved => "curved",
+            FaceKind::Seam => "seam (skipped)",
         }
     }
 }
@@ -123,6 +128,53 @@ impl Face {
         } else {
             FaceKind::Curved
         }
+    }
+
+    /// Newton cells along a and b for a curved face: one per `CELL_TURN` of
+    /// the normal's turning along that parameter (the most over the rows of
+    /// a sample grid), at least 2 and at most `MAX_CELLS`. Within a cell the
+    /// face is close to flat, so Newton kept inside it finds the cell's root.
+    pub fn start_grid(&self, graph: &Graph, ranges: &[Range; 3]) -> [u32; 2] {
+        let n = BOUNDS_SAMPLES;
+        let [pa, pb] = self.id.free();
+        let mut outputs = self.d_a.to_vec();
+        outputs.extend(self.d_b);
+        let tape = Tape::new(graph, &outputs);
+        let normal = |i: usize, j: usize| {
+            let mut at = [0.0; 3];
+            at[self.id.fixed as usize] = self.value;
+            at[pa as usize] = ranges[pa as usize].lerp(i as f64 / (n - 1) as f64);
+            at[pb as usize] = ranges[pb as usize].lerp(j as f64 / (n - 1) as f64);
+            let d = tape.eval(at);
+            let c = [
+                d[1] * d[5] - d[2] * d[4],
+                d[2] * d[3] - d[0] * d[5],
+                d[0] * d[4] - d[1] * d[3],
+            ];
+            let len = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            (len > 1e-12 && len.is_finite()).then(|| c.map(|x| x / len))
+        };
+        let normals: Vec<Vec<Option<[f64; 3]>>> = (0..n)
+            .map(|i| (0..n).map(|j| normal(i, j)).collect())
+            .collect();
+        let angle = |x: Option<[f64; 3]>, y: Option<[f64; 3]>| match (x, y) {
+            (Some(x), Some(y)) => (x[0] * y[0] + x[1] * y[1] + x[2] * y[2])
+                .clamp(-1.0, 1.0)
+                .acos(),
+            _ => 0.0,
+        };
+        let mut turn = [0.0f64; 2];
+        for j in 0..n {
+            let along_a: f64 = (1..n)
+                .map(|i| angle(normals[i - 1][j], normals[i][j]))
+                .sum();
+            let along_b: f64 = (1..n)
+                .map(|i| angle(normals[j][i - 1], normals[j][i]))
+                .sum();
+            turn[0] = turn[0].max(along_a);
+            turn[1] = turn[1].max(along_b);
+        }
+        turn.map(|t| ((t / CELL_TURN.to_radians()).ceil() as u32).clamp(2, MAX_CELLS))
     }
 
     /// The sphere around the face, sampled on a grid over its parameters and
@@ -186,6 +238,46 @@ impl Solid {
         }
     }
 
+    /// How each face is intersected, in the paper's order: its shape, or a
+    /// seam when the two faces of a parameter coincide.
+    pub fn face_kinds(&mut self) -> [FaceKind; 6] {
+        let faces = self.faces();
+        let mut kinds = [FaceKind::Curved; 6];
+        for (k, face) in faces.iter().enumerate() {
+            kinds[k] = face.kind(&self.graph);
+        }
+        for p in Param::ALL {
+            let (lo, hi) = (&faces[2 * p as usize], &faces[2 * p as usize + 1]);
+            if self.same_points(lo, hi) {
+                kinds[2 * p as usize] = FaceKind::Seam;
+                kinds[2 * p as usize + 1] = FaceKind::Seam;
+            }
+        }
+        kinds
+    }
+
+    /// Whether two faces of one parameter give the same point at every
+    /// sample of their (shared) free parameters.
+    fn same_points(&self, lo: &Face, hi: &Face) -> bool {
+        let (tlo, thi) = (
+            Tape::new(&self.graph, &lo.point),
+            Tape::new(&self.graph, &hi.point),
+        );
+        let tolerance = 1e-9 * (1.0 + self.bounds().radius);
+        let [pa, pb] = lo.id.free();
+        let n = BOUNDS_SAMPLES;
+        (0..n * n).all(|i| {
+            let mut at = [0.0; 3];
+            at[pa as usize] = self.ranges[pa as usize].lerp((i % n) as f64 / (n - 1) as f64);
+            at[pb as usize] = self.ranges[pb as usize].lerp((i / n) as f64 / (n - 1) as f64);
+            let (mut x, mut y) = (at, at);
+            x[lo.id.fixed as usize] = lo.value;
+            y[hi.id.fixed as usize] = hi.value;
+            let (a, b) = (tlo.eval(x), thi.eval(y));
+            (0..3).all(|k| (a[k] - b[k]).abs() <= tolerance)
+        })
+    }
+
     /// All six faces in the paper's order.
     pub fn faces(&mut self) -> Vec<Face> {
         FaceId::ALL.iter().map(|&id| self.face(id)).collect()
@@ -238,6 +330,11 @@ pub struct Bounds {
     pub center: [f64; 3],
     pub radius: f64,
 }
+
+/// Normal turning, in degrees, per Newton cell of a curved face.
+pub const CELL_TURN: f64 = 20.0;
+/// Newton cells per parameter of a face, at most.
+pub const MAX_CELLS: u32 = 16;
 
 /// Samples per parameter for [`Solid::bounds`].
 const BOUNDS_SAMPLES: usize = 17;

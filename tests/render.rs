@@ -22,22 +22,23 @@ fn background(options: &RenderOptions) -> [u8; 3] {
     options.style.background.map(tpps::render::to_byte)
 }
 
+/// Colours of a pixel both images show the solid in may differ this much.
+const COLOR_TOLERANCE: u8 = 4;
+
 /// Pixels where one image shows the solid and the other the background, and
-/// the largest channel difference where both show the solid.
-fn compare(a: &Image, b: &Image, bg: [u8; 3]) -> (usize, u8) {
+/// pixels where both show it in colours more than `COLOR_TOLERANCE` apart.
+fn compare(a: &Image, b: &Image, bg: [u8; 3]) -> (usize, usize) {
     let mut mask_differs = 0;
-    let mut worst = 0u8;
+    let mut color_differs = 0;
     for (pa, pb) in a.rgba.chunks(4).zip(b.rgba.chunks(4)) {
         let (ha, hb) = (pa[..3] != bg, pb[..3] != bg);
         if ha != hb {
             mask_differs += 1;
-        } else if ha {
-            for k in 0..3 {
-                worst = worst.max(pa[k].abs_diff(pb[k]));
-            }
+        } else if ha && (0..3).any(|k| pa[k].abs_diff(pb[k]) > COLOR_TOLERANCE) {
+            color_differs += 1;
         }
     }
-    (mask_differs, worst)
+    (mask_differs, color_differs)
 }
 
 const VIEWS: [(f64, f64); 4] = [(45.0, 60.0), (160.0, 75.0), (250.0, 40.0), (330.0, 110.0)];

@@ -16,14 +16,17 @@ struct FaceTape {
     value: f64,
     kind: FaceKind,
     sphere: Bounds,
+    /// Newton cells along a and b.
+    cells: [u32; 2],
     tape: Tape,
 }
 
 /// How the exact method searches, for the renderer and for references.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Search {
-    /// Newton starts per free parameter on curved faces.
-    pub start_grid: u32,
+    /// Newton cells per free parameter, in place of each face's own (which
+    /// follow its curvature).
+    pub cells: Option<u32>,
     pub max_steps: u32,
     /// Use the closed forms for planes and bilinear patches; without it every
     /// face runs Newton (the brute-force reference).
@@ -33,7 +36,7 @@ pub struct Search {
 impl Search {
     /// What the shader does (`exact_method` in src/shader/mod.rs).
     pub const SHADER: Search = Search {
-        start_grid: START_GRID,
+        cells: None,
         max_steps: MAX_STEPS,
         specialise: true,
     };
@@ -41,7 +44,7 @@ impl Search {
     /// A dense, slow search: the high-precision reference of the accuracy
     /// harness.
     pub const REFERENCE: Search = Search {
-        start_grid: 12,
+        cells: Some(24),
         max_steps: 40,
         specialise: false,
     };
@@ -82,15 +85,20 @@ impl CpuRenderer {
 
     pub fn with_search(solid: &Solid, search: Search) -> CpuRenderer {
         let mut solid = solid.clone();
+        let kinds = solid.face_kinds();
         let faces = FaceId::ALL
             .iter()
-            .map(|&id| {
+            .zip(kinds)
+            .map(|(&id, kind)| {
                 let face = solid.face(id);
                 FaceTape {
                     id,
                     value: face.value,
-                    kind: face.kind(&solid.graph),
+                    kind,
                     sphere: face.bounds(&solid.graph, &solid.ranges),
+                    cells: search
+                        .cells
+                        .map_or_else(|| face.start_grid(&solid.graph, &solid.ranges), |n| [n, n]),
                     tape: Tape::new(&solid.graph, &face.outputs()),
                 }
             })
@@ -192,10 +200,10 @@ impl CpuRenderer {
                     .into_iter()
                     .collect(),
                 FaceKind::Bilinear => self.bilinear_roots(face, fbox, origin, dir, scratch),
-                FaceKind::Curved => {
-                    let (roots, n) = self.newton_roots(face, fbox, origin, dir, scratch);
+                FaceKind::Curved | FaceKind::Seam => {
+                    let (roots, n) = self.newton_roots(face, fbox, origin, dir, best.t, scratch);
                     steps += n;
-                    solves += self.search.start_grid * self.search.start_grid;
+                    solves += face.cells[0] * face.cells[1];
                     roots
                 }
             };
@@ -321,26 +329,36 @@ impl CpuRenderer {
             .collect()
     }
 
-    /// Newton from a grid of starts: every converged root, and the steps.
+    /// Newton in each cell of a grid over the face, from the cell's centre
+    /// and kept inside the widened cell: every converged root, and the steps.
     fn newton_roots(
         &self,
         face: &FaceTape,
         fbox: FaceBox,
         origin: V3,
         dir: V3,
+        best_t: f64,
         scratch: &mut Vec<f64>,
     ) -> (Vec<Root>, u32) {
         let tolerance = CONVERGENCE * self.bounds.radius;
-        let grid = self.search.start_grid as usize;
+        let [na, nb] = face.cells.map(|n| n as usize);
+        let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / face.cells[k] as f64);
         let neg_dir = dir.map(|c| -c);
         let mut roots = Vec::new();
         let mut steps = 0;
-        for s in 0..grid * grid {
-            let cell = [(s % grid) as f64, (s / grid) as f64];
-            let mut ab = [0, 1]
-                .map(|k| fbox.lo[k] + (cell[k] + 0.5) / grid as f64 * (fbox.hi[k] - fbox.lo[k]));
+        for s in 0..na * nb {
+            let cell = [(s % na) as f64, (s / na) as f64];
+            let lo = [0, 1].map(|k| fbox.lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
+            let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
+            let mut ab = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 0.5) * size[k]);
             let mut e = self.eval(face, ab[0], ab[1], scratch);
             let mut t = dot(sub(e.point, origin), dir);
+            // Skip a cell the ray passes clear of, or one behind the best hit.
+            let reach = CELL_REACH * (norm(e.d_a) * size[0] + norm(e.d_b) * size[1]);
+            let miss = norm(sub(e.point, ray_at(origin, dir, t)));
+            if miss.is_nan() || miss > reach || t - reach >= best_t {
+                continue;
+            }
             for _ in 0..self.search.max_steps {
                 steps += 1;
                 let Some(step) =
@@ -348,7 +366,7 @@ impl CpuRenderer {
                 else {
                     break;
                 };
-                ab = [ab[0] - step[0], ab[1] - step[1]];
+                ab = [0, 1].map(|k| (ab[k] - step[k]).clamp(lo[k], hi[k]));
                 t -= step[2];
                 e = self.eval(face, ab[0], ab[1], scratch);
                 if norm(sub(e.point, ray_at(origin, dir, t))) < tolerance {

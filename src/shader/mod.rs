@@ -22,9 +22,13 @@ const SKELETON: &str = include_str!("../../shaders/raycast.wgsl");
 /// The exact method's tuning. The compiler bakes these into the shader and
 /// the CPU renderer reads them, so both run one algorithm.
 pub mod exact_method {
-    /// Newton starts per free parameter: an n×n grid over each face.
-    pub const START_GRID: u32 = 3;
     pub const MAX_STEPS: u32 = 12;
+    /// Newton stays in its cell widened by this fraction on each side.
+    pub const CELL_MARGIN: f64 = 0.1;
+    /// A cell's points lie within this times (|∂M/∂a| Δa + |∂M/∂b| Δb) of
+    /// its centre: 0.5 for a flat cell, more for curvature. Cells the ray
+    /// passes clear of are skipped.
+    pub const CELL_REACH: f64 = 0.75;
     /// How far past its range (a fraction of the width) a hit's free
     /// parameter may lie, so shared edges leave no cracks.
     pub const EDGE_TOLERANCE: f64 = 1e-4;
@@ -83,12 +87,14 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
     select_method(&mut module, method)?;
     let mut functions = Vec::new();
     let mut constants = baked_constants(&solid);
-    let mut face_kinds = [FaceKind::Curved; 6];
+    let face_kinds = solid.face_kinds();
     for (k, &id) in FaceId::ALL.iter().enumerate() {
         let face = solid.face(id);
-        face_kinds[k] = face.kind(&solid.graph);
         let sphere = face.bounds(&solid.graph, &solid.ranges);
+        let cells = face.start_grid(&solid.graph, &solid.ranges);
         for (suffix, value) in [
+            ("NA", cells[0] as f64),
+            ("NB", cells[1] as f64),
             ("KIND", face_kinds[k] as u32 as f64),
             ("X", sphere.center[0]),
             ("Y", sphere.center[1]),
@@ -184,7 +190,8 @@ fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
     let bounds = solid.bounds();
     let mut constants = naga::back::PipelineConstants::default();
     for (name, value) in [
-        ("START_GRID", START_GRID as f64),
+        ("CELL_MARGIN", CELL_MARGIN),
+        ("CELL_REACH", CELL_REACH),
         ("MAX_STEPS", MAX_STEPS as f64),
         ("EDGE_TOLERANCE", EDGE_TOLERANCE),
         ("CONVERGENCE", CONVERGENCE),
