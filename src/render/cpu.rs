@@ -44,7 +44,7 @@ impl Search {
     /// A dense, slow search: the high-precision reference of the accuracy
     /// harness.
     pub const REFERENCE: Search = Search {
-        cells: Some(24),
+        cells: Some(12),
         max_steps: 40,
         specialise: false,
     };

@@ -42,7 +42,7 @@ impl fmt::Display for GpuError {
 impl std::error::Error for GpuError {}
 
 /// The offscreen format: unorm, since the shader applies gamma itself.
-const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Rows drawn per submission: keeps each submission short (software
 /// rasterisers and watchdogs) and lets a progress bar move.
 const BAND_ROWS: u32 = 64;
@@ -122,10 +122,12 @@ impl GpuRenderer {
         self.device.limits().max_texture_dimension_2d
     }
 
-    /// Creates the pipeline for a compiled solid, from its naga module.
+    /// Creates the pipeline for a ray-casting module: a compiled solid's
+    /// (`Compiled::naga_module`), or any module with the skeleton's entry
+    /// points and camera uniform.
     pub fn pipeline(
         &self,
-        compiled: &Compiled,
+        module: &naga::Module,
         format: wgpu::TextureFormat,
     ) -> Result<SolidPipeline, GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -133,7 +135,7 @@ impl GpuRenderer {
             .device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("tpps solid"),
-                source: wgpu::ShaderSource::Naga(Cow::Owned(compiled.naga_module().clone())),
+                source: wgpu::ShaderSource::Naga(Cow::Owned(module.clone())),
             });
         let pipeline = self
             .device
@@ -247,7 +249,7 @@ impl GpuRenderer {
         options: &RenderOptions,
         progress: &Progress,
     ) -> Result<Image, GpuError> {
-        let pipeline = self.pipeline(compiled, FORMAT)?;
+        let pipeline = self.pipeline(compiled.naga_module(), FORMAT)?;
         self.render_with(&pipeline, camera, options, progress)
     }
 

@@ -1,6 +1,7 @@
 //! Compiled solid → image: one camera and one shading definition, a wgpu
 //! renderer and a CPU renderer of the same algorithm.
 
+pub mod accuracy;
 pub mod camera;
 pub mod cpu;
 pub mod gpu;

@@ -186,7 +186,7 @@ impl Viewer {
         };
         surface.configure(&gpu.device, &config);
         let pipeline = gpu
-            .pipeline(&self.compiled, format)
+            .pipeline(self.compiled.naga_module(), format)
             .map_err(|e| e.to_string())?;
         Ok(WindowState {
             window,
@@ -201,7 +201,10 @@ impl Viewer {
         if let Some(compiled) = (self.reload)(self.options.method) {
             self.compiled = compiled;
             if let Some(state) = &mut self.window {
-                match state.gpu.pipeline(&self.compiled, state.config.format) {
+                match state
+                    .gpu
+                    .pipeline(self.compiled.naga_module(), state.config.format)
+                {
                     Ok(p) => state.pipeline = p,
                     Err(e) => eprintln!("error: {e}"),
                 }

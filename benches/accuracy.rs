@@ -1,0 +1,43 @@
+//! The accuracy table: for every example, wrong pixels (hit mask against the
+//! dense f64 reference, eight viewpoints) for the exact method on the GPU
+//! and the CPU and for the paper's method on the GPU.
+//! `cargo bench --bench accuracy [-- WIDTH HEIGHT]` (default 96×72).
+
+use tpps::render::accuracy::measure;
+use tpps::render::gpu::GpuRenderer;
+use tpps::Method;
+
+fn main() {
+    let args: Vec<u32> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let (width, height) = match args.as_slice() {
+        [w, h, ..] => (*w, *h),
+        _ => (96, 72),
+    };
+    let gpu = GpuRenderer::new().expect("a GPU adapter");
+    println!(
+        "adapter: {}; {width}×{height}, 8 views each",
+        gpu.adapter_name()
+    );
+    println!("| solid | pixels | exact, GPU | exact, CPU | paper, GPU |");
+    println!("| --- | ---: | ---: | ---: | ---: |");
+    let mut entries: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/examples"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "tpps"))
+        .collect();
+    entries.sort();
+    for path in entries {
+        let source = std::fs::read_to_string(&path).unwrap();
+        let exact = tpps::compile_with(&source, Method::Exact).unwrap();
+        let paper = tpps::compile_with(&source, Method::Paper).unwrap();
+        let a = measure(&gpu, &exact, &paper, width, height).unwrap();
+        let name = path.file_stem().unwrap().to_string_lossy();
+        println!(
+            "| {name} | {} | {} | {} | {} |",
+            a.pixels, a.exact_gpu, a.exact_cpu, a.paper_gpu
+        );
+    }
+}

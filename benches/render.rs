@@ -1,0 +1,101 @@
+//! Frame times of the exact method against the paper's, on one adapter in
+//! one run: every example at 1024×1024 (default camera), both methods, the
+//! hand-written analytic shader for the tetrahedron, and the CPU renderer.
+//! Times are submit-to-readback, the median of `FRAMES` frames after one
+//! warm-up frame. `cargo bench --bench render [-- SIZE]`.
+
+use std::time::{Duration, Instant};
+use tpps::render::cpu::CpuRenderer;
+use tpps::render::gpu::{GpuRenderer, SolidPipeline, FORMAT};
+use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
+use tpps::Method;
+
+const FRAMES: usize = 3;
+
+fn median(mut times: Vec<Duration>) -> f64 {
+    times.sort();
+    times[times.len() / 2].as_secs_f64() * 1e3
+}
+
+fn gpu_ms(gpu: &GpuRenderer, pipeline: &SolidPipeline, camera: &Camera) -> f64 {
+    let options = RenderOptions::default();
+    let hidden = Progress::hidden();
+    gpu.render_with(pipeline, camera, &options, &hidden)
+        .unwrap();
+    median(
+        (0..FRAMES)
+            .map(|_| {
+                let start = Instant::now();
+                gpu.render_with(pipeline, camera, &options, &hidden)
+                    .unwrap();
+                start.elapsed()
+            })
+            .collect(),
+    )
+}
+
+/// Mean Newton steps per face solve (a closed-form solve counts one step),
+/// read from the counts shading.
+fn steps_per_solve(image: &Image) -> f64 {
+    let (mut steps, mut solves) = (0u64, 0u64);
+    for p in image.rgba.chunks(4) {
+        steps += p[0] as u64 + 256 * p[1] as u64;
+        solves += p[2] as u64;
+    }
+    steps as f64 / solves.max(1) as f64
+}
+
+fn main() {
+    let size: u32 = std::env::args()
+        .skip(1)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(1024);
+    let gpu = GpuRenderer::new().expect("a GPU adapter");
+    println!(
+        "adapter: {}; {size}×{size}, default camera, median of {FRAMES} frames after a warm-up",
+        gpu.adapter_name()
+    );
+    println!("| solid | exact ms | paper ms | paper / exact | exact steps/solve | paper steps/solve | CPU exact ms |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
+    let counts = RenderOptions {
+        shade: ShadeMode::Counts,
+        ..RenderOptions::default()
+    };
+    let mut entries: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/examples"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "tpps"))
+        .collect();
+    entries.sort();
+    for path in entries {
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let source = std::fs::read_to_string(&path).unwrap();
+        let exact = tpps::compile_with(&source, Method::Exact).unwrap();
+        let paper = tpps::compile_with(&source, Method::Paper).unwrap();
+        let camera = Camera::default_for(&exact.solid.bounds(), size, size);
+        let pe = gpu.pipeline(exact.naga_module(), FORMAT).unwrap();
+        let pp = gpu.pipeline(paper.naga_module(), FORMAT).unwrap();
+        let (te, tp) = (gpu_ms(&gpu, &pe, &camera), gpu_ms(&gpu, &pp, &camera));
+        let hidden = Progress::hidden();
+        let se = steps_per_solve(&gpu.render(&exact, &camera, &counts, &hidden).unwrap());
+        let sp = steps_per_solve(&gpu.render(&paper, &camera, &counts, &hidden).unwrap());
+        let cpu = CpuRenderer::new(&exact.solid);
+        let start = Instant::now();
+        cpu.render(&camera, &RenderOptions::default(), &hidden);
+        let tc = start.elapsed().as_secs_f64() * 1e3;
+        println!(
+            "| {name} | {te:.1} | {tp:.1} | {:.1}× | {se:.2} | {sp:.2} | {tc:.1} |",
+            tp / te
+        );
+        if name == "tetrahedron" {
+            let analytic =
+                naga::front::wgsl::parse_str(include_str!("analytic-tetrahedron.wgsl")).unwrap();
+            let pa = gpu.pipeline(&analytic, FORMAT).unwrap();
+            let ta = gpu_ms(&gpu, &pa, &camera);
+            println!(
+                "| tetrahedron, analytic shader | {ta:.1} | | exact / analytic {:.2}× | | | |",
+                te / ta
+            );
+        }
+    }
+}

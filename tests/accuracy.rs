@@ -1,0 +1,34 @@
+//! The accuracy harness over every example: the exact method, on the GPU and
+//! the CPU, draws the reference's hit mask from eight viewpoints; the paper
+//! method's count is printed, not hidden (`cargo bench --bench accuracy`
+//! prints the table at a larger size).
+
+mod common;
+
+use tpps::render::accuracy::measure;
+use tpps::render::gpu::GpuRenderer;
+use tpps::Method;
+
+#[test]
+fn exact_method_matches_the_reference_everywhere() {
+    let gpu = GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)");
+    let mut report = String::new();
+    let mut failures = Vec::new();
+    for (name, source) in common::examples() {
+        let exact = tpps::compile_with(&source, Method::Exact).unwrap();
+        let paper = tpps::compile_with(&source, Method::Paper).unwrap();
+        let a = measure(&gpu, &exact, &paper, 48, 36).unwrap();
+        report.push_str(&format!(
+            "{name:<16} exact gpu {:>4}  exact cpu {:>4}  paper gpu {:>5}  of {}\n",
+            a.exact_gpu, a.exact_cpu, a.paper_gpu, a.pixels
+        ));
+        if a.exact_cpu > 0 || a.exact_gpu > 0 {
+            failures.push(name);
+        }
+    }
+    println!("{report}");
+    assert!(
+        failures.is_empty(),
+        "wrong pixels for the exact method:\n{report}"
+    );
+}
