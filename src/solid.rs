@@ -163,14 +163,13 @@ impl Face {
                 .acos(),
             _ => 0.0,
         };
+        // normals[i][j] is at the i-th a and the j-th b sample.
         let mut turn = [0.0f64; 2];
-        for j in 0..n {
+        for (j, row) in normals.iter().enumerate() {
             let along_a: f64 = (1..n)
                 .map(|i| angle(normals[i - 1][j], normals[i][j]))
                 .sum();
-            let along_b: f64 = (1..n)
-                .map(|i| angle(normals[j][i - 1], normals[j][i]))
-                .sum();
+            let along_b: f64 = row.windows(2).map(|w| angle(w[0], w[1])).sum();
             turn[0] = turn[0].max(along_a);
             turn[1] = turn[1].max(along_b);
         }
