@@ -197,6 +197,8 @@ const KIND_BILINEAR: u32 = 1u;
 const KIND_CURVED: u32 = 2u;
 // One of two coinciding faces (a full turn of an angle): not boundary.
 const KIND_SEAM: u32 = 3u;
+// No area (an edge, an apex, an axis): never hit.
+const KIND_DEGENERATE: u32 = 4u;
 override FACE_0_KIND: u32 = 2u;
 override FACE_1_KIND: u32 = 2u;
 override FACE_2_KIND: u32 = 2u;
@@ -242,29 +244,12 @@ override FACE_5_Y: f32 = 0.0;
 override FACE_5_Z: f32 = 0.0;
 override FACE_5_R: f32 = 1e30;
 
-fn face_kind(face: u32) -> u32 {
-    var kinds = array<u32, 6>(FACE_0_KIND, FACE_1_KIND, FACE_2_KIND, FACE_3_KIND, FACE_4_KIND, FACE_5_KIND);
-    return kinds[face];
-}
-
 fn face_cells(face: u32) -> vec2<u32> {
     var cells = array<vec2<u32>, 6>(
         vec2<u32>(FACE_0_NA, FACE_0_NB), vec2<u32>(FACE_1_NA, FACE_1_NB), vec2<u32>(FACE_2_NA, FACE_2_NB),
         vec2<u32>(FACE_3_NA, FACE_3_NB), vec2<u32>(FACE_4_NA, FACE_4_NB), vec2<u32>(FACE_5_NA, FACE_5_NB),
     );
     return cells[face];
-}
-
-fn face_sphere(face: u32) -> vec4<f32> {
-    var spheres = array<vec4<f32>, 6>(
-        vec4<f32>(FACE_0_X, FACE_0_Y, FACE_0_Z, FACE_0_R),
-        vec4<f32>(FACE_1_X, FACE_1_Y, FACE_1_Z, FACE_1_R),
-        vec4<f32>(FACE_2_X, FACE_2_Y, FACE_2_Z, FACE_2_R),
-        vec4<f32>(FACE_3_X, FACE_3_Y, FACE_3_Z, FACE_3_R),
-        vec4<f32>(FACE_4_X, FACE_4_Y, FACE_4_Z, FACE_4_R),
-        vec4<f32>(FACE_5_X, FACE_5_Y, FACE_5_Z, FACE_5_R),
-    );
-    return spheres[face];
 }
 
 // A face's parameter box: lo, hi of the two free parameters.
@@ -421,46 +406,47 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
     return vec2<u32>(steps, cells.x * cells.y);
 }
 
+// One face: skipped when the ray misses its sphere or enters it behind the
+// best hit (no nearer hit can be on it) or when it is a seam or has no
+// area, else intersected by its path. `face` and `kind` are constants at every call, so
+// once inlined only that face's own path and function remain.
+fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, kind: u32, sphere: vec4<f32>, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    let near = sphere_span(origin, dir, sphere.xyz, sphere.w);
+    if kind == KIND_SEAM || kind == KIND_DEGENERATE || near.x > near.y || near.x >= (*best).t {
+        return;
+    }
+    let box_ = face_box(face);
+    if kind == KIND_CURVED {
+        *work += curved_hit(best, face, box_, t_near, origin, dir);
+        return;
+    }
+    var roots: FaceRoots;
+    if kind == KIND_PLANE {
+        roots = plane_roots(face, box_, origin, dir);
+    } else {
+        roots = bilinear_roots(face, box_, origin, dir);
+    }
+    *work += vec2<u32>(roots.steps, roots.solves);
+    consider(best, face, box_, roots.first, t_near, origin, dir);
+    consider(best, face, box_, roots.second, t_near, origin, dir);
+}
+
 fn trace_exact(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
     var best = no_hit();
     let span = sphere_span(origin, dir, vec3<f32>(CENTER_X, CENTER_Y, CENTER_Z), RADIUS);
     if span.x > span.y {
         return best;
     }
-    var steps = 0u;
-    var solves = 0u;
-    for (var face = 0u; face < 6u; face++) {
-        // No face whose sphere the ray misses, or enters beyond the best
-        // hit, can hold a nearer one.
-        let sphere = face_sphere(face);
-        let near = sphere_span(origin, dir, sphere.xyz, sphere.w);
-        if near.x > near.y || near.x >= best.t {
-            continue;
-        }
-        let box_ = face_box(face);
-        let kind = face_kind(face);
-        if kind == KIND_SEAM {
-            continue;
-        }
-        if kind == KIND_CURVED {
-            let work = curved_hit(&best, face, box_, span.x, origin, dir);
-            steps += work.x;
-            solves += work.y;
-            continue;
-        }
-        var roots: FaceRoots;
-        if kind == KIND_PLANE {
-            roots = plane_roots(face, box_, origin, dir);
-        } else {
-            roots = bilinear_roots(face, box_, origin, dir);
-        }
-        steps += roots.steps;
-        solves += roots.solves;
-        consider(&best, face, box_, roots.first, span.x, origin, dir);
-        consider(&best, face, box_, roots.second, span.x, origin, dir);
-    }
-    best.iterations = steps;
-    best.solves = solves;
+    // Steps and solves.
+    var work = vec2<u32>(0u);
+    trace_face(&best, &work, 0u, FACE_0_KIND, vec4<f32>(FACE_0_X, FACE_0_Y, FACE_0_Z, FACE_0_R), span.x, origin, dir);
+    trace_face(&best, &work, 1u, FACE_1_KIND, vec4<f32>(FACE_1_X, FACE_1_Y, FACE_1_Z, FACE_1_R), span.x, origin, dir);
+    trace_face(&best, &work, 2u, FACE_2_KIND, vec4<f32>(FACE_2_X, FACE_2_Y, FACE_2_Z, FACE_2_R), span.x, origin, dir);
+    trace_face(&best, &work, 3u, FACE_3_KIND, vec4<f32>(FACE_3_X, FACE_3_Y, FACE_3_Z, FACE_3_R), span.x, origin, dir);
+    trace_face(&best, &work, 4u, FACE_4_KIND, vec4<f32>(FACE_4_X, FACE_4_Y, FACE_4_Z, FACE_4_R), span.x, origin, dir);
+    trace_face(&best, &work, 5u, FACE_5_KIND, vec4<f32>(FACE_5_X, FACE_5_Y, FACE_5_Z, FACE_5_R), span.x, origin, dir);
+    best.iterations = work.x;
+    best.solves = work.y;
     return best;
 }
 
@@ -587,11 +573,16 @@ fn trace(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let n = max(camera.mode.y, 1u);
     var sum = vec3<f32>(0.0);
-    for (var sy = 0u; sy < n; sy++) {
-        for (var sx = 0u; sx < n; sx++) {
-            let offset = (vec2<f32>(f32(sx), f32(sy)) + 0.5) / f32(n) - 0.5;
-            let dir = ray_direction(frag.xy + offset);
-            sum += shade(trace(camera.eye.xyz, dir), dir);
+    // n×n samples, as a loop that tests at its end: software rasterisers
+    // run the one-sample case as fast as straight-line code this way.
+    var s = 0u;
+    loop {
+        let offset = (vec2<f32>(f32(s % n), f32(s / n)) + 0.5) / f32(n) - 0.5;
+        let dir = ray_direction(frag.xy + offset);
+        sum += shade(trace(camera.eye.xyz, dir), dir);
+        s += 1u;
+        if s >= n * n {
+            break;
         }
     }
     return vec4<f32>(sum / f32(n * n), 1.0);

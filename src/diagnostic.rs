@@ -32,12 +32,15 @@ pub enum Code {
     NonFiniteConstant,
     TooDeep,
     TooLarge,
+    NameTooLong,
+    GraphTooLarge,
+    F32Overflow,
     InternalError,
     NotAffine,
 }
 
 impl Code {
-    pub const ALL: [Code; 22] = [
+    pub const ALL: [Code; 25] = [
         Code::Syntax,
         Code::UnknownName,
         Code::DuplicateDefinition,
@@ -58,6 +61,9 @@ impl Code {
         Code::NonFiniteConstant,
         Code::TooDeep,
         Code::TooLarge,
+        Code::NameTooLong,
+        Code::GraphTooLarge,
+        Code::F32Overflow,
         Code::InternalError,
         Code::NotAffine,
     ];
@@ -85,6 +91,9 @@ impl Code {
             Code::NonFiniteConstant => "E0018",
             Code::TooDeep => "E0019",
             Code::TooLarge => "E0020",
+            Code::NameTooLong => "E0021",
+            Code::GraphTooLarge => "E0022",
+            Code::F32Overflow => "E0023",
             Code::InternalError => "E0100",
             Code::NotAffine => "W0001",
         }

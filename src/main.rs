@@ -501,6 +501,12 @@ fn render(
     if width == 0 || height == 0 {
         return Err(format!("the image must have pixels, not {width}×{height}"));
     }
+    let max = render::MAX_IMAGE_SIDE;
+    if width > max || height > max {
+        return Err(format!(
+            "{width}×{height} is larger than tpps renders ({max}×{max})"
+        ));
+    }
     let source = read(path)?;
     let method: Method = look.method.into();
     let compiled = match tpps::compile_with(&source.text, method) {

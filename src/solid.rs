@@ -88,6 +88,9 @@ pub enum FaceKind {
     /// (a full turn of an angle), inside the solid, so neither is boundary
     /// and neither is intersected.
     Seam = 3,
+    /// No area: the face collapses to a curve or a point (an edge, an apex,
+    /// an axis), so no ray can hit it.
+    Degenerate = 4,
 }
 
 impl FaceKind {
@@ -97,6 +100,7 @@ impl FaceKind {
             FaceKind::Bilinear => "bilinear",
             FaceKind::Curved => "curved",
             FaceKind::Seam => "seam (skipped)",
+            FaceKind::Degenerate => "no area (skipped)",
         }
     }
 }
@@ -136,26 +140,10 @@ impl Face {
     /// face is close to flat, so Newton kept inside it finds the cell's root.
     pub fn start_grid(&self, graph: &Graph, ranges: &[Range; 3]) -> [u32; 2] {
         let n = BOUNDS_SAMPLES;
-        let [pa, pb] = self.id.free();
-        let mut outputs = self.d_a.to_vec();
-        outputs.extend(self.d_b);
-        let tape = Tape::new(graph, &outputs);
-        let normal = |i: usize, j: usize| {
-            let mut at = [0.0; 3];
-            at[self.id.fixed as usize] = self.value;
-            at[pa as usize] = ranges[pa as usize].lerp(i as f64 / (n - 1) as f64);
-            at[pb as usize] = ranges[pb as usize].lerp(j as f64 / (n - 1) as f64);
-            let d = tape.eval(at);
-            let c = [
-                d[1] * d[5] - d[2] * d[4],
-                d[2] * d[3] - d[0] * d[5],
-                d[0] * d[4] - d[1] * d[3],
-            ];
-            let len = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
-            (len > 1e-12 && len.is_finite()).then(|| c.map(|x| x / len))
-        };
-        let normals: Vec<Vec<Option<[f64; 3]>>> = (0..n)
-            .map(|i| (0..n).map(|j| normal(i, j)).collect())
+        let normals: Vec<Vec<Option<[f64; 3]>>> = self
+            .normals(graph, ranges)
+            .chunks(n)
+            .map(|row| row.iter().map(|c| unit(*c)).collect())
             .collect();
         let angle = |x: Option<[f64; 3]>, y: Option<[f64; 3]>| match (x, y) {
             (Some(x), Some(y)) => (x[0] * y[0] + x[1] * y[1] + x[2] * y[2])
@@ -174,6 +162,32 @@ impl Face {
             turn[1] = turn[1].max(along_b);
         }
         turn.map(|t| ((t / CELL_TURN.to_radians()).ceil() as u32).clamp(2, MAX_CELLS))
+    }
+
+    /// ∂M/∂a × ∂M/∂b on a grid over the face, row by row along a (None where
+    /// not finite).
+    fn normals(&self, graph: &Graph, ranges: &[Range; 3]) -> Vec<Option<[f64; 3]>> {
+        let n = BOUNDS_SAMPLES;
+        let [pa, pb] = self.id.free();
+        let mut outputs = self.d_a.to_vec();
+        outputs.extend(self.d_b);
+        let tape = Tape::new(graph, &outputs);
+        (0..n * n)
+            .map(|k| {
+                let (i, j) = (k / n, k % n);
+                let mut at = [0.0; 3];
+                at[self.id.fixed as usize] = self.value;
+                at[pa as usize] = ranges[pa as usize].lerp(i as f64 / (n - 1) as f64);
+                at[pb as usize] = ranges[pb as usize].lerp(j as f64 / (n - 1) as f64);
+                let d = tape.eval(at);
+                let c = [
+                    d[1] * d[5] - d[2] * d[4],
+                    d[2] * d[3] - d[0] * d[5],
+                    d[0] * d[4] - d[1] * d[3],
+                ];
+                c.iter().all(|x| x.is_finite()).then_some(c)
+            })
+            .collect()
     }
 
     /// The sphere around the face, sampled on a grid over its parameters and
@@ -241,9 +255,19 @@ impl Solid {
     /// seam when the two faces of a parameter coincide.
     pub fn face_kinds(&mut self) -> [FaceKind; 6] {
         let faces = self.faces();
+        let area = 1e-9 * self.bounds().radius.powi(2);
         let mut kinds = [FaceKind::Curved; 6];
         for (k, face) in faces.iter().enumerate() {
-            kinds[k] = face.kind(&self.graph);
+            let flat = face
+                .normals(&self.graph, &self.ranges)
+                .iter()
+                .flatten()
+                .all(|n| n.iter().map(|c| c * c).sum::<f64>().sqrt() <= area);
+            kinds[k] = if flat {
+                FaceKind::Degenerate
+            } else {
+                face.kind(&self.graph)
+            };
         }
         for p in Param::ALL {
             let (lo, hi) = (&faces[2 * p as usize], &faces[2 * p as usize + 1]);
@@ -328,6 +352,13 @@ pub struct Bounds {
     pub max: [f64; 3],
     pub center: [f64; 3],
     pub radius: f64,
+}
+
+/// The unit vector along `c`, if it has a direction.
+fn unit(c: Option<[f64; 3]>) -> Option<[f64; 3]> {
+    let c = c?;
+    let len = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+    (len > 1e-12).then(|| c.map(|x| x / len))
 }
 
 /// Normal turning, in degrees, per Newton cell of a curved face.

@@ -15,8 +15,12 @@ struct Xvfb {
 
 impl Xvfb {
     fn start() -> Xvfb {
-        let base = 50 + std::process::id() % 400;
-        let n = (base..base + 100)
+        // Tests run in parallel threads of one process: each takes its own
+        // range of display numbers.
+        static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+        let slot = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let base = 50 + (std::process::id() % 40) * 10 + slot * 200;
+        let n = (base..base + 10)
             .find(|n| {
                 !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
                     && !Path::new(&format!("/tmp/.X{n}-lock")).exists()

@@ -13,6 +13,11 @@ use std::collections::HashMap;
 /// The name of the solid in every file.
 pub const SOLID_NAME: &str = "M";
 
+/// Distinct expression nodes a solid may have while it is checked. The
+/// faces and derivatives the compiler adds are bounded by `MAX_GRAPH_NODES`
+/// times a small factor.
+pub const MAX_GRAPH_NODES: usize = 50_000;
+
 /// A checked value: a scalar, or a point with the weight it carries in the
 /// affine sum (a point literal or named point weighs 1, A*p weighs p).
 #[derive(Clone, Copy, Debug)]
@@ -83,12 +88,30 @@ impl<'a> Checker<'a> {
     }
 
     fn statement(&mut self, statement: &'a Statement) {
+        if self.graph.len() > MAX_GRAPH_NODES {
+            return;
+        }
         match statement {
             Statement::Binding { name, value } => {
                 let v = self.expr(value);
                 self.bind(name, v);
             }
             Statement::Param { name, lo, hi, span } => self.param(name, lo, hi, span),
+        }
+        if self.graph.len() > MAX_GRAPH_NODES {
+            let span = match statement {
+                Statement::Binding { name, .. } | Statement::Param { name, .. } => {
+                    name.span.clone()
+                }
+            };
+            self.error(
+                Diagnostic::new(
+                    Code::GraphTooLarge,
+                    format!("the solid's expression graph exceeds {MAX_GRAPH_NODES} nodes"),
+                )
+                .with_primary(span, "the limit is reached here")
+                .with_help("simplify the solid; shared parts count once, so name repeated pieces"),
+            );
         }
     }
 
@@ -196,6 +219,14 @@ impl<'a> Checker<'a> {
     }
 
     fn finish(&mut self, file: &File) -> Option<Solid> {
+        // Past the graph limit the rest of the file was not checked.
+        if self
+            .diagnostics
+            .iter()
+            .any(|d| d.code == Code::GraphTooLarge)
+        {
+            return None;
+        }
         let solid = match self.bindings.get(SOLID_NAME) {
             None => {
                 self.error(
@@ -350,17 +381,25 @@ impl<'a> Checker<'a> {
             Value::Point { xyz, .. } => xyz,
             Value::Error => return value,
         };
-        let bad = nodes
-            .iter()
-            .find_map(|&n| self.graph.as_const(n).filter(|c| !c.is_finite()));
-        match bad {
-            Some(c) => self.error(
+        let constants = || nodes.iter().filter_map(|&n| self.graph.as_const(n));
+        if let Some(c) = constants().find(|c| !c.is_finite()) {
+            return self.error(
                 Diagnostic::new(Code::NonFiniteConstant, format!("this constant is {c}"))
                     .with_primary(e.span.clone(), "not a finite number")
                     .with_help("a constant must be finite; check the domain of the functions used"),
-            ),
-            None => value,
+            );
         }
+        if let Some(c) = constants().find(|c| c.abs() > f32::MAX as f64) {
+            return self.error(
+                Diagnostic::new(
+                    Code::F32Overflow,
+                    format!("the constant {c:e} does not fit in a shader's 32-bit float"),
+                )
+                .with_primary(e.span.clone(), format!("larger than {:e}", f32::MAX))
+                .with_help("shaders compute in f32; scale the solid's units down"),
+            );
+        }
+        value
     }
 
     fn name(&mut self, name: &str, span: &Span) -> Value {

@@ -200,7 +200,7 @@ impl CpuRenderer {
                     .into_iter()
                     .collect(),
                 FaceKind::Bilinear => self.bilinear_roots(face, fbox, origin, dir, scratch),
-                FaceKind::Curved | FaceKind::Seam => {
+                FaceKind::Curved | FaceKind::Seam | FaceKind::Degenerate => {
                     let (roots, n) = self.newton_roots(face, fbox, origin, dir, best.t, scratch);
                     steps += n;
                     solves += face.cells[0] * face.cells[1];

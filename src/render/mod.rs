@@ -15,6 +15,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
+/// The largest image side tpps renders (a GPU may allow less): 16384² RGBA
+/// is 1 GiB.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
 /// What to draw, besides the camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderOptions {

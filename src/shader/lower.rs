@@ -50,10 +50,24 @@ pub fn lower(
     let exprs = &mut function.expressions;
 
     let mut handle: HashMap<NodeId, Handle<Expression>> = HashMap::new();
-    // Pre-emitted: arguments and literals.
+    // Pre-emitted: arguments and literals. A constant that is not finite in
+    // f32 (a face that substitutes into sqrt(-1), ln(0), exp(1000)) cannot be
+    // a literal; it is computed below from the first argument instead.
+    let f32_of = |id: NodeId| graph.as_const(id).map(|c| c as f32);
+    let non_finite = order
+        .iter()
+        .any(|&id| f32_of(id).is_some_and(|c| !c.is_finite()));
+    let first_argument =
+        non_finite.then(|| exprs.append(Expression::FunctionArgument(0), Span::UNDEFINED));
     for &id in &order {
         let e = match graph.node(id) {
-            Node::Const(bits) => Expression::Literal(Literal::F32(f64::from_bits(bits) as f32)),
+            Node::Const(bits) if (f64::from_bits(bits) as f32).is_finite() => {
+                Expression::Literal(Literal::F32(f64::from_bits(bits) as f32))
+            }
+            Node::Param(p) if first_argument.is_some() && params.first() == Some(&p) => {
+                handle.insert(id, first_argument.expect("checked"));
+                continue;
+            }
             Node::Param(p) => {
                 let index = params
                     .iter()
@@ -65,16 +79,22 @@ pub fn lower(
         };
         handle.insert(id, exprs.append(e, Span::UNDEFINED));
     }
-    // 1.0, for x^-n = 1/x^n, only where such a power occurs.
-    let one = order
-        .iter()
-        .any(|&id| matches!(graph.node(id), Node::Binary(BinaryFn::Pow, _, b) if expanded_power(graph, b).is_some_and(|n| n < 0)))
-        .then(|| exprs.append(Expression::Literal(Literal::F32(1.0)), Span::UNDEFINED));
+    // 1.0, for x^-n = 1/x^n and ±inf = ±1/0, only where needed.
+    let one = (non_finite
+        || order.iter().any(|&id| matches!(graph.node(id), Node::Binary(BinaryFn::Pow, _, b) if expanded_power(graph, b).is_some_and(|n| n < 0))))
+    .then(|| exprs.append(Expression::Literal(Literal::F32(1.0)), Span::UNDEFINED));
 
     let start = exprs.len();
     let mut shared = 0;
     for &id in &order {
         let h = match graph.node(id) {
+            Node::Const(bits) if !(f64::from_bits(bits) as f32).is_finite() => {
+                let (a, one) = (
+                    first_argument.expect("made above"),
+                    one.expect("made above"),
+                );
+                non_finite_value(exprs, f64::from_bits(bits) as f32, a, one)
+            }
             Node::Const(_) | Node::Param(_) => continue,
             Node::Unary(f, a) => unary(exprs, f, handle[&a]),
             Node::Binary(BinaryFn::Pow, a, b) => match expanded_power(graph, b) {
@@ -204,6 +224,26 @@ fn mul(
     b: Handle<Expression>,
 ) -> Handle<Expression> {
     binary(exprs, BinaryFn::Mul, a, b)
+}
+
+/// NaN or ±infinity at run time, as (a − a)/(a − a) or ±1/(a − a): WGSL
+/// has no literal for them, and a constant expression may not produce them.
+fn non_finite_value(
+    exprs: &mut naga::Arena<Expression>,
+    value: f32,
+    a: Handle<Expression>,
+    one: Handle<Expression>,
+) -> Handle<Expression> {
+    let zero = binary(exprs, BinaryFn::Sub, a, a);
+    if value.is_nan() {
+        return binary(exprs, BinaryFn::Div, zero, zero);
+    }
+    let infinity = binary(exprs, BinaryFn::Div, one, zero);
+    if value > 0.0 {
+        infinity
+    } else {
+        unary(exprs, UnaryFn::Neg, infinity)
+    }
 }
 
 /// The exponent of a power that is written out as multiplications.

@@ -3,4 +3,4 @@
 pub mod ast;
 mod parser;
 
-pub use parser::{parse, MAX_NESTING, MAX_OPERATORS, MAX_SOURCE_BYTES};
+pub use parser::{parse, MAX_NAME, MAX_NESTING, MAX_OPERATORS, MAX_SOURCE_BYTES, MAX_STATEMENTS};

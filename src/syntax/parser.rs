@@ -15,6 +15,10 @@ struct TppsParser;
 pub const MAX_NESTING: usize = 64;
 /// Larger sources are refused: a solid is a handful of lines.
 pub const MAX_SOURCE_BYTES: usize = 1 << 20;
+/// Statements in one file.
+pub const MAX_STATEMENTS: usize = 10_000;
+/// Characters in one name.
+pub const MAX_NAME: usize = 64;
 /// Operators in one statement bound the depth of its expression tree, which
 /// the parser and the checker walk recursively.
 pub const MAX_OPERATORS: usize = 2000;
@@ -35,11 +39,37 @@ pub fn parse(source: &str) -> Result<File, Diagnostic> {
     check_limits(source)?;
     let mut pairs = TppsParser::parse(Rule::file, source).map_err(|e| syntax_error(source, e))?;
     let file = pairs.next().expect("the file rule always yields one pair");
-    let statements = file
+    let long_name = file
+        .clone()
+        .into_inner()
+        .flatten()
+        .find(|p| p.as_rule() == Rule::ident && p.as_str().chars().count() > MAX_NAME);
+    if let Some(name) = long_name {
+        return Err(Diagnostic::new(
+            Code::NameTooLong,
+            format!(
+                "a name is {} characters long, more than {MAX_NAME}",
+                name.as_str().chars().count()
+            ),
+        )
+        .with_primary(span_of(&name), "this name")
+        .with_help("use a shorter name"));
+    }
+    let statements: Vec<Statement> = file
         .into_inner()
         .filter(|p| p.as_rule() != Rule::EOI)
         .map(statement)
         .collect();
+    if let Some(extra) = statements.get(MAX_STATEMENTS) {
+        let span = match extra {
+            Statement::Binding { name, .. } | Statement::Param { name, .. } => name.span.clone(),
+        };
+        return Err(Diagnostic::new(
+            Code::TooLarge,
+            format!("the file has more than {MAX_STATEMENTS} statements"),
+        )
+        .with_primary(span, "the limit is reached here"));
+    }
     Ok(File { statements })
 }
 
