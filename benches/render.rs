@@ -2,7 +2,8 @@
 //! one run: every example at 1024×1024 (default camera), both methods, the
 //! hand-written analytic shader for the tetrahedron, and the CPU renderer.
 //! Times are submit-to-readback, the median of `FRAMES` frames after one
-//! warm-up frame. `cargo bench --bench render [-- SIZE]`.
+//! warm-up frame. `cargo bench --bench render [-- SIZE] [NAME ...]` (names
+//! pick examples; all by default).
 
 use std::time::{Duration, Instant};
 use tpps::render::cpu::CpuRenderer;
@@ -46,10 +47,12 @@ fn steps_per_solve(image: &Image) -> f64 {
 }
 
 fn main() {
-    let size: u32 = std::env::args()
+    let args: Vec<String> = std::env::args()
         .skip(1)
-        .find_map(|a| a.parse().ok())
-        .unwrap_or(1024);
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    let size: u32 = args.iter().find_map(|a| a.parse().ok()).unwrap_or(1024);
+    let names: Vec<&String> = args.iter().filter(|a| a.parse::<u32>().is_err()).collect();
     let gpu = GpuRenderer::new().expect("a GPU adapter");
     println!(
         "adapter: {}; {size}×{size}, default camera, median of {FRAMES} frames after a warm-up",
@@ -69,6 +72,9 @@ fn main() {
     entries.sort();
     for path in entries {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        if !names.is_empty() && !names.iter().any(|n| **n == name) {
+            continue;
+        }
         let source = std::fs::read_to_string(&path).unwrap();
         let exact = tpps::compile_with(&source, Method::Exact).unwrap();
         let paper = tpps::compile_with(&source, Method::Paper).unwrap();

@@ -371,7 +371,10 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
     let cells = face_cells(face);
     let size = (box_.hi - box_.lo) / vec2<f32>(cells);
     var steps = 0u;
-    for (var s = 0u; s < cells.x * cells.y; s++) {
+    // Loops here test at their end (each runs at least once): software
+    // rasterisers run them faster than loops that test first.
+    var s = 0u;
+    loop {
         let cell = vec2<f32>(f32(s % cells.x), f32(s / cells.x));
         let cell_lo = box_.lo + (cell - CELL_MARGIN) * size;
         let cell_hi = box_.lo + (cell + 1.0 + CELL_MARGIN) * size;
@@ -387,7 +390,8 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
             continue;
         }
         var converged = false;
-        for (var k = 0u; k < MAX_STEPS; k++) {
+        var k = 0u;
+        loop {
             steps += 1u;
             let step = solve3(e.d_a, e.d_b, -dir, e.point - (origin + dir * t));
             if step.w == 0.0 {
@@ -400,16 +404,24 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
                 converged = true;
                 break;
             }
+            continuing {
+                k += 1u;
+                break if k >= MAX_STEPS;
+            }
         }
         consider(best, face, box_, vec4<f32>(ab, t, select(0.0, 1.0, converged)), t_near, origin, dir);
+        continuing {
+            s += 1u;
+            break if s >= cells.x * cells.y;
+        }
     }
     return vec2<u32>(steps, cells.x * cells.y);
 }
 
 // One face: skipped when the ray misses its sphere or enters it behind the
 // best hit (no nearer hit can be on it) or when it is a seam or has no
-// area, else intersected by its path. `face` and `kind` are constants at every call, so
-// once inlined only that face's own path and function remain.
+// area, else intersected by its path. `face` and `kind` are constants at
+// every call, so once inlined only that face's own path and function remain.
 fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, kind: u32, sphere: vec4<f32>, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
     let near = sphere_span(origin, dir, sphere.xyz, sphere.w);
     if kind == KIND_SEAM || kind == KIND_DEGENERATE || near.x > near.y || near.x >= (*best).t {
@@ -491,9 +503,13 @@ fn residual(face: u32, s: vec3<f32>, p: vec3<f32>, q: vec3<f32>) -> vec3<f32> {
 // (1e30 on a miss), y the face, z the Newton steps taken.
 fn segment_distance(p: vec3<f32>, q: vec3<f32>) -> vec3<f32> {
     var best = vec3<f32>(1e30, -1.0, 0.0);
-    for (var face = 0u; face < 6u; face++) {
+    // Loops that test at their end, as in `curved_hit`, so that both methods
+    // are measured with the same loop shape.
+    var face = 0u;
+    loop {
         var s = vec3<f32>(0.0);
-        for (var k = 0u; k < PAPER_MAX_STEPS; k++) {
+        var k = 0u;
+        loop {
             best.z += 1.0;
             let f = residual(face, s, p, q);
             let dx = vec3<f32>(DELTA, 0.0, 0.0);
@@ -512,6 +528,10 @@ fn segment_distance(p: vec3<f32>, q: vec3<f32>) -> vec3<f32> {
             if length(step) < DELTA || any(s != s) {
                 break;
             }
+            continuing {
+                k += 1u;
+                break if k >= PAPER_MAX_STEPS;
+            }
         }
         let free = free_params(face);
         let inside = s.x > param_lo(free.x) && s.x < param_hi(free.x)
@@ -520,6 +540,10 @@ fn segment_distance(p: vec3<f32>, q: vec3<f32>) -> vec3<f32> {
         if inside && s.z < best.x {
             best.x = s.z;
             best.y = f32(face);
+        }
+        continuing {
+            face += 1u;
+            break if face >= 6u;
         }
     }
     return best;
