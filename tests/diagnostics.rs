@@ -55,9 +55,8 @@ fn every_error_code_has_a_bad_file() {
         .into_iter()
         .map(|(n, _)| n[..5].to_string())
         .collect();
-    // Codes that no source text can produce today: a 1 MiB file is covered
-    // by a unit test, and internal errors are compiler bugs.
-    let untestable = [Code::TooLarge, Code::InternalError];
+    // Internal errors are compiler bugs: no source should produce them.
+    let untestable = [Code::InternalError];
     for code in tpps::diagnostic::Code::ALL {
         if !untestable.contains(&code) {
             assert!(
