@@ -127,13 +127,22 @@ proptest! {
     }
 }
 
-/// Inputs the fuzzer found, kept as regression tests (`fuzz/`).
+/// Inputs the fuzzer found, kept as regression tests (`fuzz/`): each ends
+/// in diagnostics or a valid module, and quickly (one was exponential).
 #[test]
 fn fuzz_regressions() {
     let dir = common::root().join("tests/fuzz-regressions");
     for entry in std::fs::read_dir(dir).unwrap() {
-        let bytes = std::fs::read(entry.unwrap().path()).unwrap();
+        let path = entry.unwrap().path();
+        let bytes = std::fs::read(&path).unwrap();
+        let start = std::time::Instant::now();
         check_invariant(&String::from_utf8_lossy(&bytes)).unwrap();
+        let took = start.elapsed();
+        assert!(
+            took < std::time::Duration::from_secs(5),
+            "{} took {took:?}",
+            path.display()
+        );
     }
 }
 

@@ -143,8 +143,7 @@ fn describe(rule: &Rule) -> &'static str {
         Rule::neg | Rule::prefix => "`-`",
         Rule::complement => "`~`",
         Rule::call => "a function call",
-        Rule::point => "a point `(x, y, z)`",
-        Rule::group => "`(`",
+        Rule::parens => "`(`",
         Rule::number => "a number",
         Rule::ident => "a name",
         Rule::separator => "end of line or `;`",
@@ -305,15 +304,15 @@ fn primary(pair: Pair<Rule>) -> Expr {
         // cannot fail; overflow gives infinity, which the checker reports.
         Rule::number => ExprKind::Number(pair.as_str().parse().unwrap_or(f64::INFINITY)),
         Rule::ident => ExprKind::Name(pair.as_str().to_string()),
-        Rule::group => return expr(pair.into_inner().next().expect("group has an expression")),
-        Rule::point => {
-            let mut it = pair.into_inner().map(expr);
-            let (x, y, z) = (it.next(), it.next(), it.next());
-            ExprKind::Point(Box::new([
-                x.expect("point has x"),
-                y.expect("point has y"),
-                z.expect("point has z"),
-            ]))
+        Rule::parens => {
+            let mut inner: Vec<Expr> = pair.into_inner().map(expr).collect();
+            if inner.len() == 1 {
+                return inner.remove(0);
+            }
+            let z = inner.pop().expect("a point has z");
+            let y = inner.pop().expect("a point has y");
+            let x = inner.pop().expect("a point has x");
+            ExprKind::Point(Box::new([x, y, z]))
         }
         Rule::call => {
             let mut it = pair.into_inner();
