@@ -38,6 +38,10 @@ pub mod exact_method {
     pub const SINGULAR: f64 = 1e-20;
 }
 
+/// Expression nodes a solid may have once its six faces and their
+/// derivatives are built (a bound on the shader's size and compile time).
+pub const MAX_COMPILED_NODES: usize = 8 * crate::check::MAX_GRAPH_NODES;
+
 /// The ray–face algorithm a shader uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Method {
@@ -115,6 +119,17 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
             &mut module.functions[stub],
             &module.types,
         ));
+    }
+    if solid.graph.len() > MAX_COMPILED_NODES {
+        return Err(Diagnostic::new(
+            Code::GraphTooLarge,
+            format!(
+                "with its faces and derivatives the solid has {} expression nodes, more than {MAX_COMPILED_NODES}",
+                solid.graph.len()
+            ),
+        )
+        .with_primary(0..0, "in this solid")
+        .with_help("simplify the solid; shared parts count once, so name repeated pieces"));
     }
     let info = validate(&module)?;
     let (baked, _) =
