@@ -71,10 +71,8 @@ enum Command {
         /// The PNG to write.
         #[arg(short, long)]
         output: PathBuf,
-        #[arg(long, default_value_t = 800)]
-        width: u32,
-        #[arg(long, default_value_t = 600)]
-        height: u32,
+        #[command(flatten)]
+        size: SizeArgs,
         #[command(flatten)]
         look: LookArgs,
         /// Render on the CPU (the exact method in f64) instead of the GPU.
@@ -85,10 +83,8 @@ enum Command {
     /// reloaded on every save.
     View {
         file: PathBuf,
-        #[arg(long, default_value_t = 800)]
-        width: u32,
-        #[arg(long, default_value_t = 600)]
-        height: u32,
+        #[command(flatten)]
+        size: SizeArgs,
         #[command(flatten)]
         look: LookArgs,
         /// Save the picture to this PNG after the last frame, then quit.
@@ -98,6 +94,15 @@ enum Command {
         #[arg(long)]
         frames: Option<u32>,
     },
+}
+
+/// The picture's size in pixels.
+#[derive(clap::Args, Clone, Copy)]
+struct SizeArgs {
+    #[arg(long, default_value_t = 800)]
+    width: u32,
+    #[arg(long, default_value_t = 600)]
+    height: u32,
 }
 
 /// How a picture looks: method, shading, colours, supersampling, camera.
@@ -271,19 +276,17 @@ fn main() -> ExitCode {
         Command::Render {
             file,
             output,
-            width,
-            height,
+            size,
             look,
             cpu,
-        } => render(&file, &output, width, height, &look, cpu),
+        } => render(&file, &output, size.width, size.height, &look, cpu),
         Command::View {
             file,
-            width,
-            height,
+            size,
             look,
             screenshot,
             frames,
-        } => view(file, width, height, &look, screenshot, frames),
+        } => view(file, size.width, size.height, &look, screenshot, frames),
     };
     match result {
         Ok(code) => code,
