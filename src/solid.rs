@@ -138,7 +138,7 @@ impl Face {
     /// the normal's turning along that parameter (the most over the rows of
     /// a sample grid), at least 2 and at most `MAX_CELLS`. Within a cell the
     /// face is close to flat, so Newton kept inside it finds the cell's root.
-    pub fn start_grid(&self, graph: &Graph, ranges: &[Range; 3]) -> [u32; 2] {
+    pub fn cells(&self, graph: &Graph, ranges: &[Range; 3]) -> [u32; 2] {
         let n = BOUNDS_SAMPLES;
         let normals: Vec<Vec<Option<[f64; 3]>>> = self
             .normals(graph, ranges)

@@ -98,7 +98,7 @@ impl CpuRenderer {
                     sphere: face.bounds(&solid.graph, &solid.ranges),
                     cells: search
                         .cells
-                        .map_or_else(|| face.start_grid(&solid.graph, &solid.ranges), |n| [n, n]),
+                        .map_or_else(|| face.cells(&solid.graph, &solid.ranges), |n| [n, n]),
                     tape: Tape::new(&solid.graph, &face.outputs()),
                 }
             })

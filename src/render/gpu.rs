@@ -46,7 +46,7 @@ pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Rows drawn per submission: keeps each submission short (software
 /// rasterisers and watchdogs) and lets a progress bar move.
 const BAND_ROWS: u32 = 64;
-/// The size of the `Camera` uniform in `shaders/common.wgsl`: 7 vec4s.
+/// The size of the `Camera` uniform in `shaders/raycast.wgsl`: 7 vec4s.
 const CAMERA_BYTES: u64 = 7 * 16;
 
 pub struct GpuRenderer {
@@ -363,7 +363,7 @@ impl GpuRenderer {
     }
 }
 
-/// The `Camera` uniform of `shaders/common.wgsl`, byte for byte.
+/// The `Camera` uniform of `shaders/raycast.wgsl`, byte for byte.
 fn camera_bytes(camera: &Camera, shade: ShadeMode, samples: u32, style: &Style) -> Vec<u8> {
     let frame = camera.frame();
     let v4 = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];

@@ -1,4 +1,4 @@
-//! Shading, as `shade` in `shaders/common.wgsl` does it, for the CPU renderer.
+//! Shading, as `shade` in `shaders/raycast.wgsl` does it, for the CPU renderer.
 
 use super::camera::{normalize, Frame};
 use crate::intersect::{dot, V3};

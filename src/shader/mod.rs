@@ -95,7 +95,7 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
     for (k, &id) in FaceId::ALL.iter().enumerate() {
         let face = solid.face(id);
         let sphere = face.bounds(&solid.graph, &solid.ranges);
-        let cells = face.start_grid(&solid.graph, &solid.ranges);
+        let cells = face.cells(&solid.graph, &solid.ranges);
         for (suffix, value) in [
             ("NA", cells[0] as f64),
             ("NB", cells[1] as f64),
