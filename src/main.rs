@@ -339,6 +339,21 @@ fn load(source: &Source) -> Option<tpps::Checked> {
     }
 }
 
+/// Compiles a source, printing its diagnostics; the shader only when it has
+/// no errors.
+fn compile_source(source: &Source, method: Method) -> Option<tpps::Compiled> {
+    match tpps::compile_with(&source.text, method) {
+        Ok(compiled) => {
+            print_diagnostics(source, &compiled.warnings);
+            Some(compiled)
+        }
+        Err(diagnostics) => {
+            print_diagnostics(source, &diagnostics);
+            None
+        }
+    }
+}
+
 fn check(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, String> {
     let source = read(path)?;
     let Some(mut checked) = load(&source) else {
@@ -432,14 +447,9 @@ fn compile(
     stats: bool,
 ) -> Result<ExitCode, String> {
     let source = read(path)?;
-    let compiled = match tpps::compile_with(&source.text, method) {
-        Ok(c) => c,
-        Err(diagnostics) => {
-            print_diagnostics(&source, &diagnostics);
-            return Ok(ExitCode::FAILURE);
-        }
+    let Some(compiled) = compile_source(&source, method) else {
+        return Ok(ExitCode::FAILURE);
     };
-    print_diagnostics(&source, &compiled.warnings);
     let stage = match stage {
         StageArg::Vertex => Stage::Vertex,
         StageArg::Fragment => Stage::Fragment,
@@ -512,14 +522,9 @@ fn render(
     }
     let source = read(path)?;
     let method: Method = look.method.into();
-    let compiled = match tpps::compile_with(&source.text, method) {
-        Ok(c) => c,
-        Err(diagnostics) => {
-            print_diagnostics(&source, &diagnostics);
-            return Ok(ExitCode::FAILURE);
-        }
+    let Some(compiled) = compile_source(&source, method) else {
+        return Ok(ExitCode::FAILURE);
     };
-    print_diagnostics(&source, &compiled.warnings);
     let camera = look.view().camera(&compiled.solid.bounds(), width, height);
     let image = render_image(&compiled, &camera, &look.options(), cpu)?;
     image.save_png(output)?;
@@ -583,20 +588,18 @@ fn view(
                 return None;
             }
         };
-        match tpps::compile_with(&source.text, method) {
-            Ok(c) => {
-                print_diagnostics(&source, &c.warnings);
-                if std::mem::replace(&mut loaded, true) {
-                    eprintln!("{}: reloaded", source.name);
-                }
-                Some(c)
-            }
-            Err(d) => {
-                print_diagnostics(&source, &d);
-                eprintln!("{}: not reloaded; keeping the last good solid", source.name);
-                None
-            }
+        let compiled = compile_source(&source, method);
+        let message = match (&compiled, loaded) {
+            (None, true) => "not reloaded; keeping the last good solid",
+            (None, false) => "not compiled",
+            (Some(_), true) => "reloaded",
+            (Some(_), false) => "",
+        };
+        loaded |= compiled.is_some();
+        if !message.is_empty() {
+            eprintln!("{}: {message}", source.name);
         }
+        compiled
     };
     let Some(first) = reload(method) else {
         return Ok(ExitCode::FAILURE);
