@@ -3,6 +3,8 @@
 //! and the CPU and for the paper's method on the GPU.
 //! `cargo bench --bench accuracy [-- WIDTH HEIGHT]` (default 96×72).
 
+mod examples;
+
 use tpps::render::accuracy::measure;
 use tpps::render::gpu::GpuRenderer;
 use tpps::Method;
@@ -23,13 +25,7 @@ fn main() {
     );
     println!("| solid | pixels | exact, GPU | exact, CPU | paper, GPU |");
     println!("| --- | ---: | ---: | ---: | ---: |");
-    let mut entries: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/examples"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "tpps"))
-        .collect();
-    entries.sort();
-    for path in entries {
+    for path in examples::paths() {
         let source = std::fs::read_to_string(&path).unwrap();
         let exact = tpps::compile_with(&source, Method::Exact).unwrap();
         let paper = tpps::compile_with(&source, Method::Paper).unwrap();

@@ -5,6 +5,8 @@
 //! warm-up frame. `cargo bench --bench render [-- SIZE] [NAME ...]` (names
 //! pick examples; all by default).
 
+mod examples;
+
 use std::time::{Duration, Instant};
 use tpps::render::cpu::CpuRenderer;
 use tpps::render::gpu::{GpuRenderer, SolidPipeline, FORMAT};
@@ -64,13 +66,7 @@ fn main() {
         shade: ShadeMode::Counts,
         ..RenderOptions::default()
     };
-    let mut entries: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/examples"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "tpps"))
-        .collect();
-    entries.sort();
-    for path in entries {
+    for path in examples::paths() {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         if !names.is_empty() && !names.iter().any(|n| **n == name) {
             continue;

@@ -41,15 +41,7 @@ pub fn eval_function(function: &Function, args: &[f32]) -> Vec<f32> {
                     MathFunction::Acos => a.acos(),
                     MathFunction::Atan => a.atan(),
                     MathFunction::Abs => a.abs(),
-                    MathFunction::Sign => {
-                        if a > 0.0 {
-                            1.0
-                        } else if a < 0.0 {
-                            -1.0
-                        } else {
-                            0.0
-                        }
-                    }
+                    MathFunction::Sign => tpps::expr::UnaryFn::Sign.apply(a as f64) as f32,
                     MathFunction::Atan2 => a.atan2(b.unwrap()),
                     MathFunction::Pow => a.powf(b.unwrap()),
                     other => panic!("unexpected math function {other:?}"),
