@@ -291,3 +291,15 @@ pub fn norm(a: V3) -> f64 {
 pub fn lerp3(a: V3, b: V3, t: f64) -> V3 {
     [0, 1, 2].map(|k| a[k] + t * (b[k] - a[k]))
 }
+pub fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+pub fn normalize(a: V3) -> V3 {
+    let n = norm(a);
+    [a[0] / n, a[1] / n, a[2] / n]
+}

@@ -4,7 +4,8 @@
 //! The stages, each a module: [`syntax`] (source → syntax tree), [`check`]
 //! (syntax tree → [`solid::Solid`] in the [`expr`] graph), [`shader`]
 //! (solid → validated naga IR module), [`backend`] (IR → WGSL, SPIR-V, GLSL,
-//! MSL, HLSL), and [`intersect`] (exact ray–solid intersection on the CPU).
+//! MSL, HLSL), [`intersect`] (exact ray–solid intersection on the CPU) and
+//! [`mesh`] (solid → watertight triangle mesh, STL and OBJ).
 //!
 //! ```
 //! let source = "A = (0,0,0); B = (1,0,0); C = (0,1,0); D = (0,0,1)
@@ -18,6 +19,7 @@ pub mod check;
 pub mod diagnostic;
 pub mod expr;
 pub mod intersect;
+pub mod mesh;
 pub mod render;
 pub mod shader;
 pub mod solid;

@@ -65,6 +65,19 @@ enum Command {
         #[arg(long)]
         stats: bool,
     },
+    /// Write the solid's boundary as a closed triangle mesh (STL or OBJ, by
+    /// the output's extension).
+    Export {
+        file: PathBuf,
+        /// The mesh to write: *.stl (binary) or *.obj (with normals).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Segments along a parameter whose faces turn a full circle (fewer
+        /// where they turn less, one where they are flat).
+        #[arg(long, default_value_t = tpps::mesh::DEFAULT_RESOLUTION,
+              value_parser = clap::value_parser!(u32).range(1..=tpps::mesh::MAX_SEGMENTS as i64))]
+        resolution: u32,
+    },
     /// Render a solid to a PNG.
     Render {
         file: PathBuf,
@@ -273,6 +286,11 @@ fn main() -> ExitCode {
             output.as_deref(),
             stats,
         ),
+        Command::Export {
+            file,
+            output,
+            resolution,
+        } => export(&file, &output, resolution),
         Command::Render {
             file,
             output,
@@ -499,6 +517,46 @@ fn compile(
                 .write_all(&bytes)
                 .map_err(|e| format!("cannot write to stdout: {e}"))?;
         }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn export(path: &Path, output: &Path, resolution: u32) -> Result<ExitCode, String> {
+    let format = tpps::mesh::Format::from_path(output)?;
+    let source = read(path)?;
+    let Some(mut checked) = load(&source) else {
+        return Ok(ExitCode::FAILURE);
+    };
+    let (mesh, report) = tpps::mesh::tessellate(&checked.solid, resolution)
+        .map_err(|e| format!("{}: {e}", source.name))?;
+    if mesh.triangles.is_empty() {
+        return Err(format!(
+            "{}: the solid has no boundary face with area to mesh",
+            source.name
+        ));
+    }
+    std::fs::write(output, format.write(&mesh))
+        .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+    let [su, sv, sw] = report.segments;
+    eprintln!(
+        "{}: {} triangles, {} vertices (segments u {su}, v {sv}, w {sw})",
+        output.display(),
+        mesh.triangles.len(),
+        mesh.positions.len()
+    );
+    let volume = checked.solid.volume();
+    eprintln!(
+        "volume {:.6} (the solid's: {volume:.6}, {:+.3}%)",
+        report.volume,
+        100.0 * (report.volume - volume) / volume
+    );
+    if report.open_edges > 0 || report.flipped_edges > 0 {
+        eprintln!(
+            "warning: the mesh is not closed: {} edges not shared by two triangles, {} walked the same way by both",
+            report.open_edges, report.flipped_edges
+        );
+    } else {
+        eprintln!("watertight: every edge is shared by two triangles, all facing out");
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -226,19 +226,11 @@ fn supersampling_smooths_the_silhouette() {
     );
 }
 
-fn tpps(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
-        .args(args)
-        .current_dir(common::root())
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn cli_renders_png_and_reports_bad_output_paths() {
     let out = std::env::temp_dir().join(format!("tpps-cli-{}.png", std::process::id()));
     let out_s = out.to_str().unwrap();
-    let run = tpps(&[
+    let run = common::tpps(&[
         "render",
         "examples/prism.tpps",
         "-o",
@@ -258,7 +250,7 @@ fn cli_renders_png_and_reports_bad_output_paths() {
     let image = Image::load_png(&out).unwrap();
     assert_eq!((image.width, image.height), (40, 30));
 
-    let bad = tpps(&[
+    let bad = common::tpps(&[
         "render",
         "examples/prism.tpps",
         "-o",
@@ -271,7 +263,7 @@ fn cli_renders_png_and_reports_bad_output_paths() {
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("cannot write"));
 
-    let paper_cpu = tpps(&[
+    let paper_cpu = common::tpps(&[
         "render",
         "examples/prism.tpps",
         "-o",

@@ -93,6 +93,9 @@ fn check_invariant(source: &str) -> Result<(), TestCaseError> {
             )
             .validate(compiled.naga_module());
             prop_assert!(info.is_ok(), "invalid module for {source:?}");
+            // Meshing never panics: a mesh or a message.
+            let mesh = std::panic::catch_unwind(|| tpps::mesh::tessellate(&compiled.solid, 8));
+            prop_assert!(mesh.is_ok(), "mesh export panics on {source:?}");
         }
         Err(diagnostics) => {
             prop_assert!(diagnostics.has_errors(), "an error for {source:?}");

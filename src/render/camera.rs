@@ -6,7 +6,7 @@
 //! y = (H/2 − r − 0.5)/H. The paper takes i = up × k, which mirrors the
 //! image; this keeps the solid's handedness.
 
-use crate::intersect::{dot, norm, sub, V3};
+use crate::intersect::{cross, dot, norm, normalize, sub, V3};
 use crate::solid::Bounds;
 
 /// The paper's focal length: a vertical field of view of 2·atan(1/2).
@@ -134,19 +134,6 @@ impl Camera {
         let h = self.height as f64;
         Some((x * h + 0.5 * self.width as f64, 0.5 * h - y * h))
     }
-}
-
-pub fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub fn normalize(a: V3) -> V3 {
-    let n = norm(a);
-    [a[0] / n, a[1] / n, a[2] / n]
 }
 
 #[cfg(test)]

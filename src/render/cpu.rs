@@ -2,11 +2,11 @@
 //! in f64 over the symbolic core's tapes, one rayon task per image row. It
 //! is the oracle the GPU is tested against, and the fallback without one.
 
-use super::camera::{cross, normalize, Camera};
+use super::camera::Camera;
 use super::shading::{shade, Hit};
 use super::{Image, Progress, RenderOptions};
 use crate::expr::Tape;
-use crate::intersect::{dot, norm, sub, V3};
+use crate::intersect::{cross, dot, norm, normalize, sub, V3};
 use crate::shader::exact_method::*;
 use crate::solid::{Bounds, FaceId, FaceKind, Range, Solid};
 use rayon::prelude::*;

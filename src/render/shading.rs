@@ -1,7 +1,7 @@
 //! Shading, as `shade` in `shaders/raycast.wgsl` does it, for the CPU renderer.
 
-use super::camera::{normalize, Frame};
-use crate::intersect::{dot, V3};
+use super::camera::Frame;
+use crate::intersect::{dot, normalize, V3};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ShadeMode {

@@ -31,6 +31,15 @@ pub fn solid(source: &str) -> tpps::solid::Solid {
 
 pub mod ir_eval;
 
+/// Runs the `tpps` binary in the project root.
+pub fn tpps(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the tpps binary runs")
+}
+
 /// Runs an external validator on a file; a missing tool is a failure, not a
 /// skip (`.ci/run` installs them).
 pub fn run_tool(tool: &str, args: &[&std::ffi::OsStr]) -> std::process::Output {

@@ -1,0 +1,84 @@
+//! Mesh → file bytes: binary STL (the usual exchange format of CAD and 3D
+//! printing) and Wavefront OBJ with normals.
+
+use super::Mesh;
+use crate::intersect::{cross, norm, sub};
+use std::fmt::Write;
+use std::path::Path;
+
+/// A mesh file format, chosen by the output file's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Stl,
+    Obj,
+}
+
+impl Format {
+    pub fn from_path(path: &Path) -> Result<Format, String> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("stl") => Ok(Format::Stl),
+            Some("obj") => Ok(Format::Obj),
+            _ => Err(format!(
+                "cannot tell the mesh format of `{}`: name it *.stl or *.obj",
+                path.display()
+            )),
+        }
+    }
+
+    pub fn write(self, mesh: &Mesh) -> Vec<u8> {
+        match self {
+            Format::Stl => write_stl(mesh),
+            Format::Obj => write_obj(mesh).into_bytes(),
+        }
+    }
+}
+
+/// Binary STL: an 80-byte header, the triangle count, then per triangle its
+/// unit normal and corners as little-endian f32 and a zero attribute word.
+/// A welded vertex is written with the same bits wherever it is used.
+pub fn write_stl(mesh: &Mesh) -> Vec<u8> {
+    let mut out = Vec::with_capacity(84 + 50 * mesh.triangles.len());
+    let mut header = [b' '; 80];
+    let title = b"tpps mesh";
+    header[..title.len()].copy_from_slice(title);
+    out.extend_from_slice(&header);
+    out.extend_from_slice(&(mesh.triangles.len() as u32).to_le_bytes());
+    for t in &mesh.triangles {
+        let p = t.vertices.map(|v| mesh.positions[v as usize]);
+        let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+        let len = norm(n);
+        let n = if len > 0.0 {
+            n.map(|x| x / len)
+        } else {
+            [0.0; 3]
+        };
+        for v in std::iter::once(n).chain(p) {
+            for c in v {
+                out.extend_from_slice(&(c as f32).to_le_bytes());
+            }
+        }
+        out.extend_from_slice(&0u16.to_le_bytes());
+    }
+    out
+}
+
+/// OBJ: `v` positions, `vn` normals, `f v//vn` faces (1-based), numbers in
+/// the shortest form that reads back to the same f64.
+pub fn write_obj(mesh: &Mesh) -> String {
+    let mut out = String::from("# tpps mesh\n");
+    for p in &mesh.positions {
+        let _ = writeln!(out, "v {} {} {}", p[0], p[1], p[2]);
+    }
+    for n in &mesh.normals {
+        let _ = writeln!(out, "vn {} {} {}", n[0], n[1], n[2]);
+    }
+    for t in &mesh.triangles {
+        let [a, b, c] = [0, 1, 2].map(|k| (t.vertices[k] + 1, t.normals[k] + 1));
+        let _ = writeln!(out, "f {}//{} {}//{} {}//{}", a.0, a.1, b.0, b.1, c.0, c.1);
+    }
+    out
+}

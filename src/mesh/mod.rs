@@ -1,0 +1,344 @@
+//! Checked solid → a closed triangle mesh of its boundary, for CAD tools.
+//!
+//! Each boundary face (seams and faces without area are left out) is sampled
+//! on a grid over its two free parameters. The grid along a parameter is the
+//! same on every face that has it free, so two faces sample their shared
+//! edge at the same points; coinciding points (shared edges, seams, apexes,
+//! poles) are welded, triangles that lose a corner to welding are dropped,
+//! and the triangles are oriented consistently with the outside out.
+
+mod format;
+
+pub use format::{write_obj, write_stl, Format};
+
+use crate::expr::{Param, Tape};
+use crate::intersect::{cross, dot, norm, sub, V3};
+use crate::solid::{FaceKind, Solid};
+use std::collections::{HashMap, VecDeque};
+
+/// Segments along a parameter whose faces turn a full circle, by default.
+pub const DEFAULT_RESOLUTION: u32 = 64;
+/// Segments along one parameter, at most.
+pub const MAX_SEGMENTS: u32 = 1024;
+/// Samples per parameter when measuring how much a face turns.
+const TURN_SAMPLES: usize = 33;
+
+/// A triangle mesh: welded positions, per-corner normals.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    pub positions: Vec<V3>,
+    /// Unit normals, the exact ∂M/∂a × ∂M/∂b where the face has a tangent
+    /// plane (the triangle's own normal at apexes and poles).
+    pub normals: Vec<V3>,
+    pub triangles: Vec<Triangle>,
+}
+
+/// Corners counter-clockwise seen from outside.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Triangle {
+    pub vertices: [u32; 3],
+    pub normals: [u32; 3],
+}
+
+/// What the mesh of a face grid and its checks came to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeshReport {
+    /// Grid segments along u, v, w.
+    pub segments: [u32; 3],
+    /// Edges not shared by exactly two triangles (0: watertight, manifold).
+    pub open_edges: usize,
+    /// Edges two triangles walk in the same direction (0: oriented).
+    pub flipped_edges: usize,
+    pub volume: f64,
+}
+
+/// Tessellates the boundary of `solid`; `resolution` is the number of
+/// segments along a parameter whose faces turn a full circle (fewer where
+/// they turn less, one where they are flat). A boundary point where M is
+/// not finite is an error: the mesh would have a hole there.
+pub fn tessellate(solid: &Solid, resolution: u32) -> Result<(Mesh, MeshReport), String> {
+    let mut solid = solid.clone();
+    let kinds = solid.face_kinds();
+    let jacobian = solid.jacobian();
+    let mut outputs = solid.point.to_vec();
+    outputs.extend(jacobian.iter().flatten());
+    let tape = Tape::new(&solid.graph, &outputs);
+    let boundary: Vec<usize> = (0..6)
+        .filter(|&k| !matches!(kinds[k], FaceKind::Seam | FaceKind::Degenerate))
+        .collect();
+    let segments = segments(&solid, &tape, &boundary, resolution.max(1));
+
+    let mut welder = Welder::new(1e-9 * solid.bounds().radius);
+    let mut mesh = Mesh::default();
+    let mut grid_normals: Vec<Option<V3>> = Vec::new();
+    let mut corner_normals: Vec<[u32; 3]> = Vec::new();
+    for &k in &boundary {
+        let id = crate::solid::FaceId::ALL[k];
+        let [pa, pb] = id.free();
+        let (na, nb) = (segments[pa as usize], segments[pb as usize]);
+        let first = grid_normals.len() as u32;
+        let mut vertex = Vec::with_capacity(((na + 1) * (nb + 1)) as usize);
+        for j in 0..=nb {
+            for i in 0..=na {
+                let mut at = [0.0; 3];
+                at[id.fixed as usize] = solid.face_value(id);
+                at[pa as usize] = solid.range(pa).lerp(i as f64 / na as f64);
+                at[pb as usize] = solid.range(pb).lerp(j as f64 / nb as f64);
+                let e = tape.eval(at);
+                if !e[..3].iter().all(|c| c.is_finite()) {
+                    return Err(format!(
+                        "M is not finite at u={}, v={}, w={} on the face {}: a mesh needs a finite boundary",
+                        at[0],
+                        at[1],
+                        at[2],
+                        solid.face_name(id)
+                    ));
+                }
+                let column = |p: Param| [0, 1, 2].map(|c| e[3 + 3 * p as usize + c]);
+                vertex.push(welder.insert([e[0], e[1], e[2]], &mut mesh.positions));
+                grid_normals.push(unit(cross(column(pa), column(pb))));
+            }
+        }
+        let at = |i: u32, j: u32| (j * (na + 1) + i) as usize;
+        for j in 0..nb {
+            for i in 0..na {
+                let quad = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+                for corners in [[quad[0], quad[1], quad[2]], [quad[0], quad[2], quad[3]]] {
+                    let v = corners.map(|c| vertex[c]);
+                    if v[0] != v[1] && v[1] != v[2] && v[0] != v[2] {
+                        mesh.triangles.push(Triangle {
+                            vertices: v,
+                            normals: [0; 3],
+                        });
+                        corner_normals.push(corners.map(|c| first + c as u32));
+                    }
+                }
+            }
+        }
+    }
+    orient(&mut mesh, &mut corner_normals);
+    assign_normals(&mut mesh, &grid_normals, &corner_normals);
+    let (open_edges, flipped_edges) = edge_check(&mesh);
+    let report = MeshReport {
+        segments,
+        open_edges,
+        flipped_edges,
+        volume: signed_volume(&mesh, &mesh.triangles),
+    };
+    Ok((mesh, report))
+}
+
+/// Segments along each parameter: one per 1/resolution of a full turn of
+/// the faces' normals or of the parameter's lines, the most over every
+/// boundary face with that parameter free and every line of a sample grid.
+fn segments(solid: &Solid, tape: &Tape, boundary: &[usize], resolution: u32) -> [u32; 3] {
+    let step = std::f64::consts::TAU / resolution as f64;
+    let n = TURN_SAMPLES;
+    Param::ALL.map(|p| {
+        let mut turn = 0.0f64;
+        for &k in boundary {
+            let id = crate::solid::FaceId::ALL[k];
+            let [pa, pb] = id.free();
+            let other = match p {
+                _ if p == pa => pb,
+                _ if p == pb => pa,
+                _ => continue,
+            };
+            for line in 0..n {
+                let mut previous: Option<(Option<V3>, Option<V3>)> = None;
+                let (mut normal_turn, mut tangent_turn) = (0.0, 0.0);
+                for s in 0..n {
+                    let mut at = [0.0; 3];
+                    at[id.fixed as usize] = solid.face_value(id);
+                    at[other as usize] = solid.range(other).lerp(line as f64 / (n - 1) as f64);
+                    at[p as usize] = solid.range(p).lerp(s as f64 / (n - 1) as f64);
+                    let e = tape.eval(at);
+                    let column = |q: Param| [0, 1, 2].map(|c| e[3 + 3 * q as usize + c]);
+                    let here = (unit(cross(column(pa), column(pb))), unit(column(p)));
+                    if let Some((normal, tangent)) = previous {
+                        normal_turn += angle(normal, here.0);
+                        tangent_turn += angle(tangent, here.1);
+                    }
+                    previous = Some(here);
+                }
+                turn = turn.max(normal_turn).max(tangent_turn);
+            }
+        }
+        // A full circle sums to 2π plus rounding: that is `resolution`.
+        ((turn / step - 1e-6).ceil() as u32).clamp(1, MAX_SEGMENTS)
+    })
+}
+
+/// Merges points closer than a tolerance (a spatial hash of that cell size).
+struct Welder {
+    tolerance: f64,
+    cells: HashMap<[i64; 3], Vec<u32>>,
+}
+
+impl Welder {
+    fn new(tolerance: f64) -> Welder {
+        Welder {
+            tolerance: tolerance.max(f64::MIN_POSITIVE),
+            cells: HashMap::new(),
+        }
+    }
+
+    fn insert(&mut self, p: V3, positions: &mut Vec<V3>) -> u32 {
+        let cell = p.map(|c| (c / self.tolerance).floor() as i64);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let key = [cell[0] + dx, cell[1] + dy, cell[2] + dz];
+                    for &i in self.cells.get(&key).into_iter().flatten() {
+                        if norm(sub(positions[i as usize], p)) <= self.tolerance {
+                            return i;
+                        }
+                    }
+                }
+            }
+        }
+        let i = positions.len() as u32;
+        positions.push(p);
+        self.cells.entry(cell).or_default().push(i);
+        i
+    }
+}
+
+/// Flips triangles so that neighbours walk their shared edge in opposite
+/// directions, then turns each connected piece outward (positive volume).
+fn orient(mesh: &mut Mesh, corner_normals: &mut [[u32; 3]]) {
+    let edges = edge_map(&mesh.triangles);
+    let count = mesh.triangles.len();
+    let mut flip: Vec<Option<bool>> = vec![None; count];
+    for seed in 0..count {
+        if flip[seed].is_some() {
+            continue;
+        }
+        flip[seed] = Some(false);
+        let mut piece = vec![seed];
+        let mut queue = VecDeque::from([seed]);
+        while let Some(t) = queue.pop_front() {
+            let v = mesh.triangles[t].vertices;
+            for e in 0..3 {
+                let (a, b) = (v[e], v[(e + 1) % 3]);
+                let users = &edges[&(a.min(b), a.max(b))];
+                if users.len() != 2 {
+                    continue;
+                }
+                for &(other, forward) in users {
+                    if other == t || flip[other].is_some() {
+                        continue;
+                    }
+                    // Same direction as this triangle's edge: one of the two
+                    // must turn.
+                    let same = forward == (a < b);
+                    flip[other] = Some(flip[t].expect("set") ^ same);
+                    piece.push(other);
+                    queue.push_back(other);
+                }
+            }
+        }
+        let turned = |t: usize, f: bool| {
+            let v = mesh.triangles[t].vertices;
+            if f {
+                [v[0], v[2], v[1]]
+            } else {
+                v
+            }
+        };
+        let volume: f64 = piece
+            .iter()
+            .map(|&t| tetra_volume(&mesh.positions, turned(t, flip[t].expect("set"))))
+            .sum();
+        if volume < 0.0 {
+            for &t in &piece {
+                flip[t] = flip[t].map(|f| !f);
+            }
+        }
+    }
+    for (t, f) in flip.into_iter().enumerate() {
+        if f == Some(true) {
+            mesh.triangles[t].vertices.swap(1, 2);
+            corner_normals[t].swap(1, 2);
+        }
+    }
+}
+
+/// Per-corner normals on the outer side of each triangle: the face's exact
+/// normal where it has one, else the triangle's.
+fn assign_normals(mesh: &mut Mesh, grid_normals: &[Option<V3>], corner_normals: &[[u32; 3]]) {
+    let mut index: HashMap<(u32, bool), u32> = HashMap::new();
+    for (t, corners) in mesh.triangles.iter_mut().zip(corner_normals) {
+        let p = t.vertices.map(|v| mesh.positions[v as usize]);
+        let own = unit(cross(sub(p[1], p[0]), sub(p[2], p[0]))).unwrap_or([0.0, 0.0, 1.0]);
+        for (slot, &c) in t.normals.iter_mut().zip(corners) {
+            *slot = match grid_normals[c as usize] {
+                Some(n) => {
+                    let outward = dot(n, own) >= 0.0;
+                    *index.entry((c, outward)).or_insert_with(|| {
+                        mesh.normals.push(if outward { n } else { n.map(|x| -x) });
+                        mesh.normals.len() as u32 - 1
+                    })
+                }
+                None => {
+                    mesh.normals.push(own);
+                    mesh.normals.len() as u32 - 1
+                }
+            };
+        }
+    }
+}
+
+/// Undirected edge → the triangles using it, each with whether it walks the
+/// edge from the lower vertex index to the higher.
+fn edge_map(triangles: &[Triangle]) -> HashMap<(u32, u32), Vec<(usize, bool)>> {
+    let mut edges: HashMap<(u32, u32), Vec<(usize, bool)>> = HashMap::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        let v = tri.vertices;
+        for e in 0..3 {
+            let (a, b) = (v[e], v[(e + 1) % 3]);
+            edges
+                .entry((a.min(b), a.max(b)))
+                .or_default()
+                .push((t, a < b));
+        }
+    }
+    edges
+}
+
+/// Edges not shared by exactly two triangles, and shared edges both
+/// triangles walk the same way.
+fn edge_check(mesh: &Mesh) -> (usize, usize) {
+    let edges = edge_map(&mesh.triangles);
+    let open = edges.values().filter(|u| u.len() != 2).count();
+    let flipped = edges
+        .values()
+        .filter(|u| u.len() == 2 && u[0].1 == u[1].1)
+        .count();
+    (open, flipped)
+}
+
+/// The volume enclosed by triangles (positive when they face outward).
+pub fn signed_volume(mesh: &Mesh, triangles: &[Triangle]) -> f64 {
+    triangles
+        .iter()
+        .map(|t| tetra_volume(&mesh.positions, t.vertices))
+        .sum()
+}
+
+fn tetra_volume(positions: &[V3], v: [u32; 3]) -> f64 {
+    let p = v.map(|i| positions[i as usize]);
+    dot(p[0], cross(p[1], p[2])) / 6.0
+}
+
+fn angle(x: Option<V3>, y: Option<V3>) -> f64 {
+    match (x, y) {
+        (Some(x), Some(y)) => dot(x, y).clamp(-1.0, 1.0).acos(),
+        _ => 0.0,
+    }
+}
+
+fn unit(c: V3) -> Option<V3> {
+    let len = norm(c);
+    (len > 1e-12 && len.is_finite()).then(|| c.map(|x| x / len))
+}
