@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use tpps::diagnostic::Diagnostics;
 use tpps::intersect::{Intersector, V3};
+use tpps::render::animation::AnimationFormat;
 use tpps::render::camera::View;
 use tpps::render::{self, Camera, RenderOptions, ShadeMode, Style};
 use tpps::solid::FaceId;
@@ -91,6 +92,14 @@ enum Command {
         /// Render on the CPU (the exact method in f64) instead of the GPU.
         #[arg(long)]
         cpu: bool,
+        /// Render N frames of a full turn around the vertical axis, from
+        /// --theta on, into an animation (by the output's extension: *.gif,
+        /// or APNG for *.png and *.apng).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=3600))]
+        turntable: Option<u32>,
+        /// Frames per second of the turntable.
+        #[arg(long, default_value_t = 25.0, requires = "turntable", value_parser = parse_fps)]
+        fps: f64,
     },
     /// Open the solid in a window: drag to orbit, scroll to zoom; the file is
     /// reloaded on every save.
@@ -242,6 +251,15 @@ fn parse_color(s: &str) -> Result<V3, String> {
     Ok(c.map(|x| x / 255.0))
 }
 
+fn parse_fps(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(fps) if (0.1..=100.0).contains(&fps) => Ok(fps),
+        _ => Err(format!(
+            "frames per second must be a number in 0.1..100, got `{s}`"
+        )),
+    }
+}
+
 /// Parses `X,Y,Z` (components may be negative).
 fn parse_vec3(s: &str) -> Result<V3, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
@@ -297,7 +315,17 @@ fn main() -> ExitCode {
             size,
             look,
             cpu,
-        } => render(&file, &output, size.width, size.height, &look, cpu),
+            turntable,
+            fps,
+        } => render(
+            &file,
+            &output,
+            size.width,
+            size.height,
+            &look,
+            cpu,
+            turntable.map(|frames| Turntable { frames, fps }),
+        ),
         Command::View {
             file,
             size,
@@ -568,6 +596,7 @@ fn render(
     height: u32,
     look: &LookArgs,
     cpu: bool,
+    turntable: Option<Turntable>,
 ) -> Result<ExitCode, String> {
     if width == 0 || height == 0 {
         return Err(format!("the image must have pixels, not {width}×{height}"));
@@ -578,53 +607,102 @@ fn render(
             "{width}×{height} is larger than tpps renders ({max}×{max})"
         ));
     }
+    let animation = match turntable {
+        Some(_) if look.eye.is_some() => return Err(
+            "--turntable orbits the eye: place it with --theta, --phi and --distance, not --eye"
+                .to_string(),
+        ),
+        Some(t) => Some((t, AnimationFormat::from_path(output)?)),
+        None => None,
+    };
     let source = read(path)?;
     let method: Method = look.method.into();
     let Some(compiled) = compile_source(&source, method) else {
         return Ok(ExitCode::FAILURE);
     };
-    let camera = look.view().camera(&compiled.solid.bounds(), width, height);
-    let image = render_image(&compiled, &camera, &look.options(), cpu)?;
-    image.save_png(output)?;
+    let renderer = Renderer::new(&compiled, cpu)?;
+    let bounds = compiled.solid.bounds();
+    let options = look.options();
+    let terminal = std::io::stderr().is_terminal();
+    let Some((turntable, format)) = animation else {
+        let camera = look.view().camera(&bounds, width, height);
+        let progress = render::Progress::new(height as u64, "rows", terminal);
+        let image = renderer.render(&camera, &options, &progress)?;
+        progress.finish();
+        image.save_png(output)?;
+        return Ok(ExitCode::SUCCESS);
+    };
+    let progress = render::Progress::new(turntable.frames as u64, "frames", terminal);
+    let mut frames = Vec::with_capacity(turntable.frames as usize);
+    for k in 0..turntable.frames {
+        let mut view = look.view();
+        view.theta_deg += 360.0 * k as f64 / turntable.frames as f64;
+        let camera = view.camera(&bounds, width, height);
+        frames.push(renderer.render(&camera, &options, &render::Progress::hidden())?);
+        progress.advance(1);
+    }
+    progress.finish();
+    let delay_ms = (1000.0 / turntable.fps).round().clamp(1.0, u16::MAX as f64) as u16;
+    let bytes = render::animation::encode(&frames, delay_ms, format)?;
+    std::fs::write(output, bytes)
+        .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
     Ok(ExitCode::SUCCESS)
 }
 
-/// Renders on the GPU, or on the CPU when asked or when there is no GPU.
-fn render_image(
-    compiled: &tpps::Compiled,
-    camera: &Camera,
-    options: &RenderOptions,
-    cpu: bool,
-) -> Result<render::Image, String> {
-    let progress = render::Progress::new(camera.height as u64, std::io::stderr().is_terminal());
-    let gpu = if cpu {
-        None
-    } else {
-        match render::gpu::GpuRenderer::new() {
-            Ok(gpu) => Some(gpu),
-            Err(render::gpu::GpuError::NoAdapter(why)) => {
-                eprintln!("note: no GPU adapter ({why}); rendering on the CPU");
-                None
+/// A full turn of the eye around the vertical axis.
+#[derive(Clone, Copy)]
+struct Turntable {
+    frames: u32,
+    fps: f64,
+}
+
+/// The GPU with the solid's pipeline, or the CPU renderer when asked or when
+/// there is no GPU.
+enum Renderer {
+    Gpu(render::gpu::GpuRenderer, render::gpu::SolidPipeline),
+    Cpu(render::cpu::CpuRenderer),
+}
+
+impl Renderer {
+    fn new(compiled: &tpps::Compiled, cpu: bool) -> Result<Renderer, String> {
+        if !cpu {
+            match render::gpu::GpuRenderer::new() {
+                Ok(gpu) => {
+                    let pipeline = gpu
+                        .pipeline(compiled.naga_module(), render::gpu::FORMAT)
+                        .map_err(|e| e.to_string())?;
+                    return Ok(Renderer::Gpu(gpu, pipeline));
+                }
+                Err(render::gpu::GpuError::NoAdapter(why)) => {
+                    eprintln!("note: no GPU adapter ({why}); rendering on the CPU");
+                }
+                Err(e) => return Err(e.to_string()),
             }
-            Err(e) => return Err(e.to_string()),
         }
-    };
-    let image = match gpu {
-        Some(gpu) => gpu
-            .render(compiled, camera, options, &progress)
-            .map_err(|e| e.to_string())?,
-        None => {
-            if compiled.method == Method::Paper {
-                return Err(
-                    "the CPU renderer runs the exact method only; the paper's method needs a GPU"
-                        .to_string(),
-                );
-            }
-            render::cpu::CpuRenderer::new(&compiled.solid).render(camera, options, &progress)
+        if compiled.method == Method::Paper {
+            return Err(
+                "the CPU renderer runs the exact method only; the paper's method needs a GPU"
+                    .to_string(),
+            );
         }
-    };
-    progress.finish();
-    Ok(image)
+        Ok(Renderer::Cpu(render::cpu::CpuRenderer::new(
+            &compiled.solid,
+        )))
+    }
+
+    fn render(
+        &self,
+        camera: &Camera,
+        options: &RenderOptions,
+        progress: &render::Progress,
+    ) -> Result<render::Image, String> {
+        match self {
+            Renderer::Gpu(gpu, pipeline) => gpu
+                .render_with(pipeline, camera, options, progress)
+                .map_err(|e| e.to_string()),
+            Renderer::Cpu(cpu) => Ok(cpu.render(camera, options, progress)),
+        }
+    }
 }
 
 fn view(

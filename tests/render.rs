@@ -312,3 +312,141 @@ fn without_an_adapter_render_says_so_and_uses_the_cpu() {
     assert_eq!(notes.len(), 1, "one line says so: {stderr}");
     assert_eq!(Image::load_png(&out).unwrap().width, 32);
 }
+
+/// Decodes every frame of an APNG, and its frame delay.
+fn apng_frames(path: &std::path::Path) -> (Vec<Image>, (u16, u16)) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let control = reader.info().animation_control.expect("an APNG");
+    let mut frames = Vec::new();
+    let mut delay = (0, 0);
+    for _ in 0..control.num_frames {
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        let fc = reader.info().frame_control.expect("a frame control");
+        delay = (fc.delay_num, fc.delay_den);
+        buf.truncate(info.buffer_size());
+        frames.push(Image {
+            width: info.width,
+            height: info.height,
+            rgba: buf,
+        });
+    }
+    assert_eq!(control.num_plays, 0, "loops forever");
+    (frames, delay)
+}
+
+#[test]
+fn turntables_are_full_turns_of_the_still_pictures() {
+    let dir = std::env::temp_dir().join(format!("tpps-turntable-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let size = ["--width", "48", "--height", "36", "--cpu"];
+    let apng = dir.join("turn.png");
+    let run = common::tpps(
+        &[
+            &[
+                "render",
+                "examples/prism.tpps",
+                "--turntable",
+                "4",
+                "--fps",
+                "10",
+                "-o",
+                apng.to_str().unwrap(),
+            ][..],
+            &size,
+        ]
+        .concat(),
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let (frames, delay) = apng_frames(&apng);
+    assert_eq!(frames.len(), 4);
+    assert_eq!(delay, (100, 1000));
+    // Frame k is the still picture from theta + 90k degrees.
+    for (k, theta) in [(0, "45"), (1, "135"), (3, "315")] {
+        let still = dir.join(format!("still-{k}.png"));
+        let run = common::tpps(
+            &[
+                &[
+                    "render",
+                    "examples/prism.tpps",
+                    "--theta",
+                    theta,
+                    "-o",
+                    still.to_str().unwrap(),
+                ][..],
+                &size,
+            ]
+            .concat(),
+        );
+        assert!(run.status.success());
+        assert!(Image::load_png(&still).unwrap() == frames[k], "frame {k} is not the still picture");
+    }
+    assert!(frames[0] != frames[1], "the solid turns");
+
+    let gif = dir.join("turn.gif");
+    let run = common::tpps(
+        &[
+            &[
+                "render",
+                "examples/prism.tpps",
+                "--turntable",
+                "3",
+                "-o",
+                gif.to_str().unwrap(),
+            ][..],
+            &size,
+        ]
+        .concat(),
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(&gif).unwrap())
+        .unwrap();
+    let mut count = 0;
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        assert_eq!((frame.width, frame.height, frame.delay), (48, 36, 4));
+        count += 1;
+    }
+    assert_eq!(count, 3);
+
+    for (args, message) in [
+        (
+            vec!["--turntable", "3", "-o", "x.jpg"],
+            "*.gif, *.png or *.apng",
+        ),
+        (
+            vec!["--turntable", "3", "--eye", "5,5,5", "-o", "x.gif"],
+            "not --eye",
+        ),
+        (vec!["--turntable", "0", "-o", "x.gif"], "turntable"),
+        (vec!["--fps", "10", "-o", "x.png"], "--turntable"),
+    ] {
+        let bad = common::tpps(&[&["render", "examples/prism.tpps"][..], &args].concat());
+        assert_eq!(
+            bad.status.code(),
+            Some(if message.starts_with('-') || message == "turntable" {
+                2
+            } else {
+                1
+            }),
+            "{args:?}"
+        );
+        assert!(
+            String::from_utf8_lossy(&bad.stderr).contains(message),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&bad.stderr)
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -2,6 +2,7 @@
 //! renderer and a CPU renderer of the same algorithm.
 
 pub mod accuracy;
+pub mod animation;
 pub mod camera;
 pub mod cpu;
 pub mod gpu;
@@ -105,6 +106,8 @@ pub fn to_byte(x: f64) -> u8 {
 /// more than a second, nothing otherwise. Safe to share between threads.
 pub struct Progress {
     total: u64,
+    /// What is counted: "rows", "frames".
+    unit: &'static str,
     done: AtomicU64,
     start: Instant,
     show: bool,
@@ -112,10 +115,12 @@ pub struct Progress {
 }
 
 impl Progress {
-    /// `show` is whether output goes to a terminal.
-    pub fn new(total: u64, show: bool) -> Progress {
+    /// `total` things called `unit` to do; `show` is whether output goes to
+    /// a terminal.
+    pub fn new(total: u64, unit: &'static str, show: bool) -> Progress {
         Progress {
             total,
+            unit,
             done: AtomicU64::new(0),
             start: Instant::now(),
             show,
@@ -125,7 +130,7 @@ impl Progress {
 
     /// A progress that never draws (tests, benchmarks, the viewer).
     pub fn hidden() -> Progress {
-        Progress::new(0, false)
+        Progress::new(0, "", false)
     }
 
     pub fn advance(&self, n: u64) {
@@ -137,9 +142,10 @@ impl Progress {
         let bar = bar.get_or_insert_with(|| {
             let b = indicatif::ProgressBar::new(self.total);
             b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:40}] {pos}/{len} rows, {eta} left",
-                )
+                indicatif::ProgressStyle::with_template(&format!(
+                    "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {}, {{eta}} left",
+                    self.unit
+                ))
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
                 .progress_chars("=> "),
             );

@@ -1,0 +1,80 @@
+//! Frames → an animation file: APNG (lossless, 8-bit RGBA) or GIF (256
+//! colours a frame, for tools that show nothing else), looping forever.
+
+use super::Image;
+use std::path::Path;
+
+/// An animation format, chosen by the output file's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AnimationFormat {
+    Apng,
+    Gif,
+}
+
+impl AnimationFormat {
+    pub fn from_path(path: &Path) -> Result<AnimationFormat, String> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("png" | "apng") => Ok(AnimationFormat::Apng),
+            Some("gif") => Ok(AnimationFormat::Gif),
+            _ => Err(format!(
+                "cannot tell the animation format of `{}`: name it *.gif, *.png or *.apng",
+                path.display()
+            )),
+        }
+    }
+}
+
+/// Encodes frames of one size, each shown for `delay_ms`.
+pub fn encode(frames: &[Image], delay_ms: u16, format: AnimationFormat) -> Result<Vec<u8>, String> {
+    let first = frames.first().ok_or("an animation needs frames")?;
+    let (width, height) = (first.width, first.height);
+    if frames
+        .iter()
+        .any(|f| (f.width, f.height) != (width, height))
+    {
+        return Err("the frames of an animation must have one size".to_string());
+    }
+    let mut out = Vec::new();
+    match format {
+        AnimationFormat::Apng => {
+            let mut encoder = png::Encoder::new(&mut out, width, height);
+            encoder.set_color(png::ColorType::Rgba);
+            encoder.set_depth(png::BitDepth::Eight);
+            encoder
+                .set_animated(frames.len() as u32, 0)
+                .and_then(|_| encoder.set_frame_delay(delay_ms, 1000))
+                .map_err(|e| e.to_string())?;
+            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+            for frame in frames {
+                writer
+                    .write_image_data(&frame.rgba)
+                    .map_err(|e| e.to_string())?;
+            }
+            writer.finish().map_err(|e| e.to_string())?;
+        }
+        AnimationFormat::Gif => {
+            let side = |s: u32| {
+                u16::try_from(s)
+                    .map_err(|_| format!("a GIF is at most 65535 pixels a side, not {s}"))
+            };
+            let (w, h) = (side(width)?, side(height)?);
+            let mut encoder = gif::Encoder::new(&mut out, w, h, &[]).map_err(|e| e.to_string())?;
+            encoder
+                .set_repeat(gif::Repeat::Infinite)
+                .map_err(|e| e.to_string())?;
+            for frame in frames {
+                let mut rgba = frame.rgba.clone();
+                // Speed 10 of 1..30: NeuQuant's usual balance of palette
+                // quality and time.
+                let mut f = gif::Frame::from_rgba_speed(w, h, &mut rgba, 10);
+                f.delay = delay_ms.div_ceil(10);
+                encoder.write_frame(&f).map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    Ok(out)
+}
