@@ -64,7 +64,8 @@ pub fn compile(source: &str) -> Result<Compiled, Diagnostics> {
 /// Checks and compiles a solid with the given ray–face method.
 pub fn compile_with(source: &str, method: Method) -> Result<Compiled, Diagnostics> {
     let Checked { solid, warnings } = check_source(source)?;
-    let shader = shader::build(&solid, method).map_err(|d| Diagnostics(vec![d]))?;
+    let shader = shader::build(&solid, method, shader::Interface::Pipeline)
+        .map_err(|d| Diagnostics(vec![d]))?;
     Ok(Compiled {
         solid,
         warnings,
@@ -113,6 +114,22 @@ impl Compiled {
     /// Metal Shading Language, both stages.
     pub fn msl(&self) -> Result<String, BackendError> {
         backend::msl(&self.shader)
+    }
+
+    /// One GLSL ES 3.00 file that pastes into ShaderToy as it is: naga's GLSL
+    /// of the standalone module (camera from `iMouse`, `look` baked in)
+    /// behind a `mainImage`.
+    pub fn shadertoy(&self, look: &shader::StandaloneLook) -> Result<String, BackendError> {
+        let module = shader::build(
+            &self.solid,
+            self.method,
+            shader::Interface::Standalone(*look),
+        )
+        .map_err(|d| BackendError {
+            target: Target::ShaderToy,
+            message: d.message,
+        })?;
+        backend::shadertoy(&module)
     }
 
     /// HLSL, both stages.

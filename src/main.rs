@@ -215,6 +215,8 @@ enum TargetArg {
     Spirv,
     Glsl,
     GlslEs,
+    /// GLSL ES 3.00 that pastes into ShaderToy (camera from the mouse).
+    Shadertoy,
     Msl,
     Hlsl,
 }
@@ -507,6 +509,11 @@ fn compile(
             .map(|words| words.iter().flat_map(|w| w.to_le_bytes()).collect()),
         TargetArg::Glsl => compiled.glsl(stage, false).map(String::into_bytes),
         TargetArg::GlslEs => compiled.glsl(stage, true).map(String::into_bytes),
+        TargetArg::Shadertoy => {
+            let look =
+                View::default().standalone(&RenderOptions::default(), &compiled.solid.bounds())?;
+            compiled.shadertoy(&look).map(String::into_bytes)
+        }
         TargetArg::Msl => compiled.msl().map(String::into_bytes),
         TargetArg::Hlsl => compiled.hlsl().map(String::into_bytes),
     }

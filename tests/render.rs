@@ -384,7 +384,10 @@ fn turntables_are_full_turns_of_the_still_pictures() {
             .concat(),
         );
         assert!(run.status.success());
-        assert!(Image::load_png(&still).unwrap() == frames[k], "frame {k} is not the still picture");
+        assert!(
+            Image::load_png(&still).unwrap() == frames[k],
+            "frame {k} is not the still picture"
+        );
     }
     assert!(frames[0] != frames[1], "the solid turns");
 

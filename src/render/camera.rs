@@ -71,6 +71,31 @@ impl Default for View {
 }
 
 impl View {
+    /// What a standalone (ShaderToy) shader starts from: this orbit around
+    /// the solid's centre, drawn as `options` say. Its eye and target are
+    /// the mouse's, so a view that fixes either has no standalone form.
+    pub fn standalone(
+        &self,
+        options: &super::RenderOptions,
+        bounds: &Bounds,
+    ) -> Result<crate::shader::StandaloneLook, String> {
+        if self.eye.is_some() || self.target.is_some() {
+            return Err("a standalone shader orbits the solid's centre: set --theta, --phi and --distance, not --eye or --target".to_string());
+        }
+        Ok(crate::shader::StandaloneLook {
+            theta: self.theta_deg.to_radians(),
+            phi: self.phi_deg.to_radians(),
+            distance: self
+                .distance
+                .unwrap_or(DEFAULT_DISTANCE_FACTOR * bounds.radius),
+            focal: self.focal,
+            ambient: options.style.ambient,
+            color: options.style.color,
+            background: options.style.background,
+            samples: options.samples,
+        })
+    }
+
     /// The camera for a solid with these bounds and an image of this size.
     pub fn camera(&self, bounds: &Bounds, width: u32, height: u32) -> Camera {
         let target = self.target.unwrap_or(bounds.center);

@@ -130,21 +130,42 @@ impl GpuRenderer {
         module: &naga::Module,
         format: wgpu::TextureFormat,
     ) -> Result<SolidPipeline, GpuError> {
+        self.pipeline_from(
+            (module, "vs_main"),
+            (module, "fs_main"),
+            format,
+            CAMERA_BYTES,
+        )
+    }
+
+    /// Creates a full-screen pipeline from two stages (module, entry point)
+    /// whose only binding is a uniform buffer of `uniform_bytes` at group 0,
+    /// binding 0: the ray caster's, or a shader exported elsewhere under the
+    /// interface of its destination (the ShaderToy test).
+    pub fn pipeline_from(
+        &self,
+        vertex: (&naga::Module, &str),
+        fragment: (&naga::Module, &str),
+        format: wgpu::TextureFormat,
+        uniform_bytes: u64,
+    ) -> Result<SolidPipeline, GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = self
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("tpps solid"),
-                source: wgpu::ShaderSource::Naga(Cow::Owned(module.clone())),
-            });
+        let shader = |module: &naga::Module| {
+            self.device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("tpps solid"),
+                    source: wgpu::ShaderSource::Naga(Cow::Owned(module.clone())),
+                })
+        };
+        let (vertex_module, fragment_module) = (shader(vertex.0), shader(fragment.0));
         let pipeline = self
             .device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("tpps ray caster"),
                 layout: None,
                 vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_main"),
+                    module: &vertex_module,
+                    entry_point: Some(vertex.1),
                     compilation_options: Default::default(),
                     buffers: &[],
                 },
@@ -152,8 +173,8 @@ impl GpuRenderer {
                 depth_stencil: None,
                 multisample: wgpu::MultisampleState::default(),
                 fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_main"),
+                    module: &fragment_module,
+                    entry_point: Some(fragment.1),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format,
@@ -166,7 +187,7 @@ impl GpuRenderer {
             });
         let uniforms = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("camera"),
-            size: CAMERA_BYTES,
+            size: uniform_bytes,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -197,11 +218,12 @@ impl GpuRenderer {
         samples: u32,
         style: &Style,
     ) {
-        self.queue.write_buffer(
-            &pipeline.uniforms,
-            0,
-            &camera_bytes(camera, shade, samples, style),
-        );
+        self.write_uniforms(pipeline, &camera_bytes(camera, shade, samples, style));
+    }
+
+    /// Writes a pipeline's uniform buffer as it is.
+    pub fn write_uniforms(&self, pipeline: &SolidPipeline, bytes: &[u8]) {
+        self.queue.write_buffer(&pipeline.uniforms, 0, bytes);
     }
 
     /// Records the full-screen draw of rows `rows` into `view`.
@@ -261,7 +283,25 @@ impl GpuRenderer {
         options: &RenderOptions,
         progress: &Progress,
     ) -> Result<Image, GpuError> {
-        let (width, height) = (camera.width, camera.height);
+        self.set_view(
+            pipeline,
+            camera,
+            options.shade,
+            options.samples,
+            &options.style,
+        );
+        self.draw_image(pipeline, camera.width, camera.height, progress)
+    }
+
+    /// Draws a pipeline, with the uniforms it was last given, into a new
+    /// image of this size and reads it back.
+    pub fn draw_image(
+        &self,
+        pipeline: &SolidPipeline,
+        width: u32,
+        height: u32,
+        progress: &Progress,
+    ) -> Result<Image, GpuError> {
         let max = self.max_texture_size();
         if width > max || height > max {
             return Err(GpuError::TooLarge { width, height, max });
@@ -293,13 +333,6 @@ impl GpuRenderer {
             return Err(GpuError::Failed(e.to_string()));
         }
         let view = texture.create_view(&Default::default());
-        self.set_view(
-            pipeline,
-            camera,
-            options.shade,
-            options.samples,
-            &options.style,
-        );
         let mut start = 0;
         while start < height {
             let end = (start + BAND_ROWS).min(height);

@@ -71,6 +71,42 @@ impl Method {
     }
 }
 
+/// Which entry points a module keeps, and so what it reads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Interface {
+    /// `vs_main` and `fs_main`, reading the camera and style from the
+    /// uniform the renderers write.
+    Pipeline,
+    /// `fs_shadertoy` alone: the camera from the mouse, the look baked in
+    /// (the source of `--target shadertoy`).
+    Standalone(StandaloneLook),
+}
+
+/// What a standalone shader bakes in: the orbit it starts from (the paper's
+/// angles, radians) and the look.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StandaloneLook {
+    pub theta: f64,
+    pub phi: f64,
+    /// From the centre of the bounding sphere.
+    pub distance: f64,
+    pub focal: f64,
+    pub ambient: f64,
+    pub color: [f64; 3],
+    pub background: [f64; 3],
+    /// Samples per pixel side.
+    pub samples: u32,
+}
+
+impl Interface {
+    fn entry_points(&self) -> &'static [&'static str] {
+        match self {
+            Interface::Pipeline => &["vs_main", "fs_main"],
+            Interface::Standalone(_) => &["fs_shadertoy"],
+        }
+    }
+}
+
 /// A validated module with overrides baked in, and the sizes of what was
 /// generated.
 #[derive(Clone, Debug)]
@@ -84,13 +120,26 @@ pub struct ShaderModule {
 
 /// Builds and validates the ray-casting module for `solid`. A failure here is
 /// a compiler bug, reported as an internal error.
-pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> {
+pub fn build(
+    solid: &Solid,
+    method: Method,
+    interface: Interface,
+) -> Result<ShaderModule, Diagnostic> {
     let mut solid = solid.clone();
     let mut module = naga::front::wgsl::parse_str(SKELETON)
         .map_err(|e| internal(format!("the shader skeleton does not parse: {e}")))?;
     select_method(&mut module, method)?;
+    // Before baking: the pass drops overrides nothing reachable uses, and
+    // the constants it makes of the others stay (named constants do).
+    let keep = interface.entry_points();
+    module
+        .entry_points
+        .retain(|e| keep.contains(&e.name.as_str()));
     let mut functions = Vec::new();
     let mut constants = baked_constants(&solid);
+    if let Interface::Standalone(look) = interface {
+        bake_look(&mut constants, &look);
+    }
     let face_kinds = solid.face_kinds();
     for (k, &id) in FaceId::ALL.iter().enumerate() {
         let face = solid.face(id);
@@ -136,8 +185,8 @@ pub fn build(solid: &Solid, method: Method) -> Result<ShaderModule, Diagnostic> 
         naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants)
             .map_err(|e| internal(format!("baking the constants failed: {e}")))?;
     // The pass leaves the override declarations behind, unused, and the
-    // other method's functions are unreachable: drop them. Validated again:
-    // the module written out is the baked one.
+    // other method's and interface's functions are unreachable: drop them.
+    // Validated again: the module written out is the baked one.
     let mut module = baked.into_owned();
     naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
     let info = validate(&module)?;
@@ -225,6 +274,28 @@ fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
         constants.insert(name.to_string(), value);
     }
     constants
+}
+
+/// The standalone shader's camera start and look.
+fn bake_look(constants: &mut naga::back::PipelineConstants, look: &StandaloneLook) {
+    let [r, g, b] = look.color;
+    let [br, bg, bb] = look.background;
+    for (name, value) in [
+        ("ST_THETA", look.theta),
+        ("ST_PHI", look.phi),
+        ("ST_DISTANCE", look.distance),
+        ("ST_FOCAL", look.focal),
+        ("ST_AMBIENT", look.ambient),
+        ("ST_COLOR_R", r),
+        ("ST_COLOR_G", g),
+        ("ST_COLOR_B", b),
+        ("ST_BACKGROUND_R", br),
+        ("ST_BACKGROUND_G", bg),
+        ("ST_BACKGROUND_B", bb),
+        ("ST_SAMPLES", look.samples.max(1) as f64),
+    ] {
+        constants.insert(name.to_string(), value);
+    }
 }
 
 fn internal(message: String) -> Diagnostic {

@@ -1,0 +1,196 @@
+//! `--target shadertoy`: the file pastes into ShaderToy as it is. Wrapped in
+//! ShaderToy's prelude it passes glslangValidator for every example, and
+//! rendered through a Vulkan form of that prelude (glslang → SPIR-V → wgpu)
+//! it draws what `tpps render` draws, for the baked view and for a mouse
+//! position.
+
+mod common;
+
+use tpps::render::camera::View;
+use tpps::render::gpu::{GpuRenderer, FORMAT};
+use tpps::render::{Image, Progress, RenderOptions};
+use tpps::Method;
+
+fn shadertoy(compiled: &tpps::Compiled) -> String {
+    let look = View::default()
+        .standalone(&RenderOptions::default(), &compiled.solid.bounds())
+        .unwrap();
+    compiled.shadertoy(&look).unwrap()
+}
+
+/// What ShaderToy puts around the Image tab's code (WebGL 2).
+fn webgl_prelude(code: &str) -> String {
+    format!(
+        "#version 300 es\nprecision highp float;\nprecision highp int;\n\
+         uniform vec3 iResolution;\nuniform float iTime;\nuniform float iTimeDelta;\n\
+         uniform int iFrame;\nuniform vec4 iMouse;\nuniform vec4 iDate;\n\
+         uniform sampler2D iChannel0;\nout vec4 shadertoy_out;\n{code}\n\
+         void main() {{ mainImage(shadertoy_out, gl_FragCoord.xy); }}\n"
+    )
+}
+
+/// The same for Vulkan: the inputs in a block, and fragCoord counted from
+/// the bottom as in WebGL.
+fn vulkan_prelude(code: &str) -> String {
+    format!(
+        "#version 310 es\nprecision highp float;\nprecision highp int;\n\
+         layout(std140, set = 0, binding = 0) uniform ShaderToy {{ vec3 iResolution; float iTime; vec4 iMouse; }};\n\
+         layout(location = 0) out vec4 shadertoy_out;\n{code}\n\
+         void main() {{ mainImage(shadertoy_out, vec2(gl_FragCoord.x, iResolution.y - gl_FragCoord.y)); }}\n"
+    )
+}
+
+fn temp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("tpps-shadertoy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn every_example_pastes_into_shadertoy() {
+    for (name, source) in common::examples() {
+        for method in [Method::Exact, Method::Paper] {
+            let compiled = tpps::compile_with(&source, method).unwrap();
+            let code = shadertoy(&compiled);
+            assert!(code.contains("void mainImage(out vec4 fragColor, in vec2 fragCoord)"));
+            for own in ["#version", "uniform", "layout(", "void main("] {
+                assert!(
+                    !code.contains(own),
+                    "{name}: ShaderToy provides `{own}` itself"
+                );
+            }
+            let path = temp(&format!("{name}-{method:?}.frag"));
+            std::fs::write(&path, webgl_prelude(&code)).unwrap();
+            let out = common::run_tool("glslangValidator", &[path.as_os_str()]);
+            assert!(
+                out.status.success(),
+                "{name} {method:?}: {}",
+                String::from_utf8_lossy(&out.stdout)
+            );
+        }
+    }
+}
+
+/// Renders the exported shader through the Vulkan prelude.
+fn render_exported(
+    gpu: &GpuRenderer,
+    compiled: &tpps::Compiled,
+    size: (u32, u32),
+    mouse: [f32; 2],
+) -> Image {
+    let frag = temp("vulkan.frag");
+    let spv = temp("vulkan.spv");
+    std::fs::write(&frag, vulkan_prelude(&shadertoy(compiled))).unwrap();
+    let out = common::run_tool(
+        "glslangValidator",
+        &[
+            "-V".as_ref(),
+            "-S".as_ref(),
+            "frag".as_ref(),
+            frag.as_os_str(),
+            "-o".as_ref(),
+            spv.as_os_str(),
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let words = std::fs::read(&spv).unwrap();
+    let module = naga::front::spv::parse_u8_slice(&words, &naga::front::spv::Options::default())
+        .expect("naga reads glslang's SPIR-V");
+    // The full-screen triangle is the ray caster's own vertex stage.
+    let pipeline = gpu
+        .pipeline_from(
+            (compiled.naga_module(), "vs_main"),
+            (&module, "main"),
+            FORMAT,
+            32,
+        )
+        .unwrap();
+    let floats = [
+        size.0 as f32,
+        size.1 as f32,
+        1.0,
+        0.0,
+        mouse[0],
+        mouse[1],
+        0.0,
+        0.0,
+    ];
+    let bytes: Vec<u8> = floats.iter().flat_map(|f| f.to_le_bytes()).collect();
+    gpu.write_uniforms(&pipeline, &bytes);
+    gpu.draw_image(&pipeline, size.0, size.1, &Progress::hidden())
+        .unwrap()
+}
+
+/// Pixels whose colours differ by more than a rounding step.
+fn differing(a: &Image, b: &Image) -> usize {
+    a.rgba
+        .chunks(4)
+        .zip(b.rgba.chunks(4))
+        .filter(|(p, q)| (0..3).any(|k| p[k].abs_diff(q[k]) > 2))
+        .count()
+}
+
+#[test]
+fn the_exported_shader_draws_what_tpps_render_draws() {
+    let gpu = GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)");
+    let size = (96, 72);
+    for name in ["tetrahedron", "ball", "torus-sector"] {
+        let source =
+            std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
+        let compiled = tpps::compile(&source).unwrap();
+        let bounds = compiled.solid.bounds();
+        // The baked view until the mouse is pressed; then x is a full turn
+        // and y runs from phi = 180° at the bottom to 0° at the top.
+        for (mouse, theta, phi) in [
+            ([0.0, 0.0], 45.0, 60.0),
+            ([24.0, 36.0], 90.0, 90.0),
+            ([80.0, 54.0], 300.0, 45.0),
+        ] {
+            let view = View {
+                theta_deg: theta,
+                phi_deg: phi,
+                ..View::default()
+            };
+            let camera = view.camera(&bounds, size.0, size.1);
+            let expected = gpu
+                .render(
+                    &compiled,
+                    &camera,
+                    &RenderOptions::default(),
+                    &Progress::hidden(),
+                )
+                .unwrap();
+            let exported = render_exported(&gpu, &compiled, size, mouse);
+            let hits = expected
+                .rgba
+                .chunks(4)
+                .filter(|p| p[..3] != [204, 204, 204])
+                .count();
+            assert!(hits > 200, "{name}: the solid is in the picture");
+            let differ = differing(&expected, &exported);
+            // The camera is computed in f32 in the shader, in f64 for
+            // `tpps render`: silhouette pixels may flip, nothing more.
+            assert!(
+                differ <= size.0 as usize * size.1 as usize / 200,
+                "{name} at {mouse:?}: {differ} pixels differ"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_cli_writes_the_same_file() {
+    let out = common::tpps(&["compile", "examples/cone.tpps", "--target", "shadertoy"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let source = std::fs::read_to_string(common::root().join("examples/cone.tpps")).unwrap();
+    let compiled = tpps::compile(&source).unwrap();
+    assert_eq!(String::from_utf8(out.stdout).unwrap(), shadertoy(&compiled));
+}
