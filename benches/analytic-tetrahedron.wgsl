@@ -10,6 +10,7 @@ struct Camera {
     forward: vec4<f32>,
     color: vec4<f32>,
     background: vec4<f32>,
+    section: vec4<f32>,
     mode: vec4<u32>,
 }
 

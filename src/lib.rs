@@ -45,7 +45,7 @@ pub fn check_source(source: &str) -> Result<Checked, Diagnostics> {
 }
 
 pub use backend::{BackendError, Stage, Target};
-pub use shader::Method;
+pub use shader::{Method, Variant};
 
 /// A solid compiled to a validated ray-casting shader module.
 #[derive(Clone, Debug)]
@@ -53,6 +53,8 @@ pub struct Compiled {
     pub solid: solid::Solid,
     pub warnings: Diagnostics,
     pub method: Method,
+    /// Whether the module can cut the solid by a section plane.
+    pub section: bool,
     shader: shader::ShaderModule,
 }
 
@@ -63,13 +65,25 @@ pub fn compile(source: &str) -> Result<Compiled, Diagnostics> {
 
 /// Checks and compiles a solid with the given ray–face method.
 pub fn compile_with(source: &str, method: Method) -> Result<Compiled, Diagnostics> {
+    compile_variant(
+        source,
+        Variant {
+            method,
+            section: false,
+        },
+    )
+}
+
+/// Checks and compiles a solid for a method, with or without sections.
+pub fn compile_variant(source: &str, variant: Variant) -> Result<Compiled, Diagnostics> {
     let Checked { solid, warnings } = check_source(source)?;
-    let shader = shader::build(&solid, method, shader::Interface::Pipeline)
+    let shader = shader::build(&solid, variant, shader::Interface::Pipeline)
         .map_err(|d| Diagnostics(vec![d]))?;
     Ok(Compiled {
         solid,
         warnings,
-        method,
+        method: variant.method,
+        section: variant.section,
         shader,
     })
 }
@@ -120,15 +134,16 @@ impl Compiled {
     /// of the standalone module (camera from `iMouse`, `look` baked in)
     /// behind a `mainImage`.
     pub fn shadertoy(&self, look: &shader::StandaloneLook) -> Result<String, BackendError> {
-        let module = shader::build(
-            &self.solid,
-            self.method,
-            shader::Interface::Standalone(*look),
-        )
-        .map_err(|d| BackendError {
-            target: Target::ShaderToy,
-            message: d.message,
-        })?;
+        // ShaderToy has no way to set a section plane.
+        let variant = Variant {
+            method: self.method,
+            section: false,
+        };
+        let module = shader::build(&self.solid, variant, shader::Interface::Standalone(*look))
+            .map_err(|d| BackendError {
+                target: Target::ShaderToy,
+                message: d.message,
+            })?;
         backend::shadertoy(&module)
     }
 

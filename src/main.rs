@@ -8,9 +8,10 @@ use tpps::diagnostic::Diagnostics;
 use tpps::intersect::{Intersector, V3};
 use tpps::render::animation::AnimationFormat;
 use tpps::render::camera::View;
+use tpps::render::section::Plane;
 use tpps::render::{self, Camera, RenderOptions, ShadeMode, Style};
 use tpps::solid::FaceId;
-use tpps::{Method, Stage};
+use tpps::{Method, Stage, Variant};
 
 #[derive(Parser)]
 #[command(
@@ -161,6 +162,11 @@ struct LookArgs {
     /// Vertical field of view in degrees (default: the paper's 2·atan(1/2) ≈ 53.13°).
     #[arg(long)]
     fov: Option<f64>,
+    /// Cut the solid by the plane "a*x + b*y + c*z = d", keeping the side
+    /// where a*x + b*y + c*z <= d; the cut face shows each point's (u, v, w)
+    /// as RGB. Exact method only.
+    #[arg(long, value_parser = Plane::parse, allow_hyphen_values = true)]
+    section: Option<Plane>,
 }
 
 impl LookArgs {
@@ -186,7 +192,20 @@ impl LookArgs {
                 background: self.background,
                 ..Style::default()
             },
+            section: self.section,
         }
+    }
+
+    /// What to compile for this look: its method, with sections when cut.
+    fn variant(&self) -> Result<Variant, String> {
+        let method: Method = self.method.into();
+        if self.section.is_some() && method == Method::Paper {
+            return Err("--section needs the exact method; the paper's cannot cut".to_string());
+        }
+        Ok(Variant {
+            method,
+            section: self.section.is_some(),
+        })
     }
 }
 
@@ -389,8 +408,8 @@ fn load(source: &Source) -> Option<tpps::Checked> {
 
 /// Compiles a source, printing its diagnostics; the shader only when it has
 /// no errors.
-fn compile_source(source: &Source, method: Method) -> Option<tpps::Compiled> {
-    match tpps::compile_with(&source.text, method) {
+fn compile_source(source: &Source, variant: Variant) -> Option<tpps::Compiled> {
+    match tpps::compile_variant(&source.text, variant) {
         Ok(compiled) => {
             print_diagnostics(source, &compiled.warnings);
             Some(compiled)
@@ -495,7 +514,11 @@ fn compile(
     stats: bool,
 ) -> Result<ExitCode, String> {
     let source = read(path)?;
-    let Some(compiled) = compile_source(&source, method) else {
+    let variant = Variant {
+        method,
+        section: false,
+    };
+    let Some(compiled) = compile_source(&source, variant) else {
         return Ok(ExitCode::FAILURE);
     };
     let stage = match stage {
@@ -622,9 +645,9 @@ fn render(
         Some(t) => Some((t, AnimationFormat::from_path(output)?)),
         None => None,
     };
+    let variant = look.variant()?;
     let source = read(path)?;
-    let method: Method = look.method.into();
-    let Some(compiled) = compile_source(&source, method) else {
+    let Some(compiled) = compile_source(&source, variant) else {
         return Ok(ExitCode::FAILURE);
     };
     let renderer = Renderer::new(&compiled, cpu)?;
@@ -720,10 +743,16 @@ fn view(
     screenshot: Option<PathBuf>,
     frames: Option<u32>,
 ) -> Result<ExitCode, String> {
-    let method: Method = look.method.into();
+    let method = look.variant()?.method;
+    let section = look.section.is_some();
     let reload_path = path.clone();
     let mut loaded = false;
     let mut reload = move |method: Method| -> Option<tpps::Compiled> {
+        // The paper's method cannot cut: it shows the whole solid.
+        let variant = Variant {
+            method,
+            section: section && method == Method::Exact,
+        };
         let source = match read(&reload_path) {
             Ok(s) => s,
             Err(e) => {
@@ -731,7 +760,7 @@ fn view(
                 return None;
             }
         };
-        let compiled = compile_source(&source, method);
+        let compiled = compile_source(&source, variant);
         let message = match (&compiled, loaded) {
             (None, true) => "not reloaded; keeping the last good solid",
             (None, false) => "not compiled",

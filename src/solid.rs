@@ -316,6 +316,21 @@ impl Solid {
         Tape::new(&self.graph, &self.point)
     }
 
+    /// Newton cells along u, v, w for finding the parameters of a point
+    /// inside the solid (sections): along each parameter as many as the
+    /// faces with it free have, at most `MAX_INTERIOR_CELLS`.
+    pub fn interior_cells(&mut self) -> [u32; 3] {
+        let faces = self.faces();
+        let mut cells = [2u32; 3];
+        for face in &faces {
+            let along = face.cells(&self.graph, &self.ranges);
+            for (p, n) in face.id.free().into_iter().zip(along) {
+                cells[p as usize] = cells[p as usize].max(n);
+            }
+        }
+        cells.map(|n| n.min(MAX_INTERIOR_CELLS))
+    }
+
     /// The solid's volume: ∫|det ∂M/∂(u, v, w)| over the parameter box, by
     /// Gauss–Legendre quadrature (exact where M is one-to-one inside the
     /// box; a point set covered twice counts twice).
@@ -416,6 +431,9 @@ fn unit(c: Option<[f64; 3]>) -> Option<[f64; 3]> {
 pub const CELL_TURN: f64 = 20.0;
 /// Newton cells per parameter of a face, at most.
 pub const MAX_CELLS: u32 = 16;
+/// Newton cells per parameter inside the solid, at most (their cube is the
+/// work of one point in the worst case).
+pub const MAX_INTERIOR_CELLS: u32 = 8;
 
 /// Samples per parameter for [`Solid::bounds`].
 const BOUNDS_SAMPLES: usize = 17;

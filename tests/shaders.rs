@@ -214,6 +214,34 @@ fn generated_functions_compute_the_symbolic_values() {
                 }
             }
         }
+        // Sections: M and its three partials inside the solid.
+        let variant = tpps::Variant {
+            method: Method::Exact,
+            section: true,
+        };
+        let sectioned = tpps::compile_variant(&source, variant).unwrap();
+        let function = sectioned
+            .naga_module()
+            .functions
+            .iter()
+            .find(|(_, f)| f.name.as_deref() == Some("solid_eval"))
+            .map(|(_, f)| f)
+            .expect("generated solid_eval");
+        let jacobian = solid.jacobian();
+        let mut outputs = solid.point.to_vec();
+        outputs.extend(jacobian.iter().flatten());
+        let tape = tpps::expr::Tape::new(&solid.graph, &outputs);
+        for s in [[0.13, 0.71, 0.4], [0.5, 0.5, 0.5], [0.87, 0.29, 0.93]] {
+            let at = [0, 1, 2].map(|k| solid.ranges[k].lerp(s[k]));
+            let ir = common::ir_eval::eval_function(function, &at.map(|x| x as f32));
+            for (i, (x, y)) in ir.iter().zip(tape.eval(at)).enumerate() {
+                let tolerance = 1e-4 * (1.0 + y.abs());
+                assert!(
+                    (*x as f64 - y).abs() <= tolerance,
+                    "{name} solid_eval output {i} at {at:?}: IR {x}, symbolic {y}"
+                );
+            }
+        }
     }
 }
 

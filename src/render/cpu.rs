@@ -3,7 +3,8 @@
 //! is the oracle the GPU is tested against, and the fallback without one.
 
 use super::camera::Camera;
-use super::shading::{shade, Hit};
+use super::section::Plane;
+use super::shading::{shade, Hit, SECTION_FACE};
 use super::{Image, Progress, RenderOptions};
 use crate::expr::Tape;
 use crate::intersect::{cross, dot, norm, normalize, sub, V3};
@@ -53,6 +54,9 @@ impl Search {
 /// A solid prepared for ray casting on the CPU.
 pub struct CpuRenderer {
     faces: Vec<FaceTape>,
+    /// M and its partials along u, v, w, for points inside (sections).
+    interior: Tape,
+    interior_cells: [u32; 3],
     ranges: [Range; 3],
     bounds: Bounds,
     search: Search,
@@ -103,8 +107,13 @@ impl CpuRenderer {
                 }
             })
             .collect();
+        let jacobian = solid.jacobian();
+        let mut interior = solid.point.to_vec();
+        interior.extend(jacobian.iter().flatten());
         CpuRenderer {
             faces,
+            interior: Tape::new(&solid.graph, &interior),
+            interior_cells: solid.interior_cells(),
             ranges: solid.ranges,
             bounds: solid.bounds(),
             search,
@@ -128,7 +137,10 @@ impl CpuRenderer {
                             let oy = (sy as f64 + 0.5) / n as f64 - 0.5;
                             let dir =
                                 camera.direction(&frame, c as f64 + 0.5 + ox, r as f64 + 0.5 + oy);
-                            let hit = self.trace(camera.eye, dir, &mut scratch);
+                            let hit = match &options.section {
+                                Some(plane) => self.trace_cut(camera.eye, dir, plane, &mut scratch),
+                                None => self.trace(camera.eye, dir, &mut scratch),
+                            };
                             let rgb = shade(&hit, &frame, options.shade, &options.style);
                             for k in 0..3 {
                                 sum[k] += rgb[k];
@@ -176,10 +188,29 @@ impl CpuRenderer {
 
     /// The nearest hit along the ray: as `trace_exact` in the shader.
     pub fn trace(&self, origin: V3, dir: V3, scratch: &mut Vec<f64>) -> Hit {
-        let mut best = Hit::MISS;
-        let Some((t_near, _)) = sphere_span(origin, dir, &self.bounds) else {
-            return best;
+        self.trace_between(origin, dir, 0.0, 1e30, scratch)
+    }
+
+    /// The nearest hit with t in [t_lo, t_hi): as `trace_between`.
+    fn trace_between(
+        &self,
+        origin: V3,
+        dir: V3,
+        t_lo: f64,
+        t_hi: f64,
+        scratch: &mut Vec<f64>,
+    ) -> Hit {
+        let mut best = Hit {
+            t: t_hi,
+            ..Hit::MISS
         };
+        let Some((enter, leave)) = sphere_span(origin, dir, &self.bounds) else {
+            return Hit::MISS;
+        };
+        let t_near = enter.max(t_lo);
+        if t_near > leave || t_near >= t_hi {
+            return Hit::MISS;
+        }
         let (mut steps, mut solves) = (0, 0);
         for (index, face) in self.faces.iter().enumerate() {
             // No face whose sphere the ray misses, or enters beyond the best
@@ -376,6 +407,107 @@ impl CpuRenderer {
             }
         }
         (roots, steps)
+    }
+
+    /// The nearest hit on the part of the solid where `plane.side(p) <= 0`,
+    /// or on its cut face: as `trace_section` in the shader.
+    pub fn trace_cut(&self, origin: V3, dir: V3, plane: &Plane, scratch: &mut Vec<f64>) -> Hit {
+        let side = plane.side(origin);
+        let rate = dot(plane.normal, dir);
+        let t_plane = -side / rate;
+        if side > 0.0 {
+            if rate >= 0.0 {
+                return Hit::MISS;
+            }
+            let mut cut = Hit::MISS;
+            self.cut_face(&mut cut, plane, origin, dir, t_plane, scratch);
+            if cut.face == Some(SECTION_FACE) {
+                return cut;
+            }
+            let mut hit = self.trace_between(origin, dir, t_plane, 1e30, scratch);
+            hit.iterations += cut.iterations;
+            hit.solves += cut.solves;
+            return hit;
+        }
+        let t_leave = if rate > 0.0 { t_plane } else { 1e30 };
+        let mut hit = self.trace_between(origin, dir, 0.0, t_leave, scratch);
+        if hit.face.is_none() && rate > 0.0 {
+            self.cut_face(&mut hit, plane, origin, dir, t_plane, scratch);
+        }
+        hit
+    }
+
+    /// The cut face at t, when the solid holds the point there.
+    fn cut_face(
+        &self,
+        best: &mut Hit,
+        plane: &Plane,
+        origin: V3,
+        dir: V3,
+        t: f64,
+        scratch: &mut Vec<f64>,
+    ) {
+        let (found, steps) = self.interior_params(ray_at(origin, dir, t), scratch);
+        best.iterations += steps;
+        best.solves += 1;
+        if let Some(params) = found {
+            let n = plane.normal;
+            best.t = t;
+            best.face = Some(SECTION_FACE);
+            best.normal = if dot(n, dir) > 0.0 { n.map(|c| -c) } else { n };
+            best.params = params;
+        }
+    }
+
+    /// The parameters (scaled to [0, 1]) of a point of the solid at `p`, and
+    /// the Newton steps taken: as `solid_params` in the shader.
+    pub fn interior_params(&self, p: V3, scratch: &mut Vec<f64>) -> (Option<V3>, u32) {
+        let lo = self.ranges.map(|r| r.lo);
+        let hi = self.ranges.map(|r| r.hi);
+        let n = self.interior_cells.map(|c| c as usize);
+        let size = [0, 1, 2].map(|k| (hi[k] - lo[k]) / n[k] as f64);
+        let tolerance = CONVERGENCE * self.bounds.radius;
+        let mut out = [0.0; 12];
+        let mut eval = |x: V3, scratch: &mut Vec<f64>| {
+            self.interior.eval_into(x, scratch, &mut out);
+            let column = |k: usize| [out[3 * k], out[3 * k + 1], out[3 * k + 2]];
+            [column(0), column(1), column(2), column(3)]
+        };
+        let mut steps = 0;
+        for c in 0..n[0] * n[1] * n[2] {
+            let cell = [c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1])].map(|i| i as f64);
+            let cell_lo = [0, 1, 2].map(|k| lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
+            let cell_hi = [0, 1, 2].map(|k| lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
+            let mut x = [0, 1, 2].map(|k| lo[k] + (cell[k] + 0.5) * size[k]);
+            let [mut point, mut d_u, mut d_v, mut d_w] = eval(x, scratch);
+            let reach =
+                CELL_REACH * (norm(d_u) * size[0] + norm(d_v) * size[1] + norm(d_w) * size[2]);
+            let miss = norm(sub(point, p));
+            if miss.is_nan() || miss > reach {
+                continue;
+            }
+            for _ in 0..self.search.max_steps {
+                steps += 1;
+                let Some(step) = solve3(d_u, d_v, d_w, sub(point, p)) else {
+                    break;
+                };
+                x = [0, 1, 2].map(|k| (x[k] - step[k]).clamp(cell_lo[k], cell_hi[k]));
+                [point, d_u, d_v, d_w] = eval(x, scratch);
+                if norm(sub(point, p)) < tolerance {
+                    let within = (0..3).all(|k| {
+                        let slack = EDGE_TOLERANCE * (hi[k] - lo[k]);
+                        x[k] >= lo[k] - slack && x[k] <= hi[k] + slack
+                    });
+                    if within {
+                        let scaled =
+                            [0, 1, 2].map(|k| ((x[k] - lo[k]) / (hi[k] - lo[k])).clamp(0.0, 1.0));
+                        return (Some(scaled), steps);
+                    }
+                    break;
+                }
+            }
+        }
+        (None, steps)
     }
 
     /// The bounding sphere the renderer clips rays to.

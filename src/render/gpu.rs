@@ -2,7 +2,6 @@
 //! an offscreen texture (headless) or a window's surface (the viewer).
 
 use super::camera::Camera;
-use super::shading::{ShadeMode, Style};
 use super::{Image, Progress, RenderOptions};
 use crate::Compiled;
 use std::borrow::Cow;
@@ -46,8 +45,8 @@ pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Rows drawn per submission: keeps each submission short (software
 /// rasterisers and watchdogs) and lets a progress bar move.
 const BAND_ROWS: u32 = 64;
-/// The size of the `Camera` uniform in `shaders/raycast.wgsl`: 7 vec4s.
-const CAMERA_BYTES: u64 = 7 * 16;
+/// The size of the `Camera` uniform in `shaders/raycast.wgsl`: 8 vec4s.
+const CAMERA_BYTES: u64 = 8 * 16;
 
 pub struct GpuRenderer {
     pub adapter: wgpu::Adapter,
@@ -209,16 +208,9 @@ impl GpuRenderer {
         })
     }
 
-    /// Writes the camera and style for the next draw.
-    pub fn set_view(
-        &self,
-        pipeline: &SolidPipeline,
-        camera: &Camera,
-        shade: ShadeMode,
-        samples: u32,
-        style: &Style,
-    ) {
-        self.write_uniforms(pipeline, &camera_bytes(camera, shade, samples, style));
+    /// Writes the camera, style and section for the next draw.
+    pub fn set_view(&self, pipeline: &SolidPipeline, camera: &Camera, options: &RenderOptions) {
+        self.write_uniforms(pipeline, &camera_bytes(camera, options));
     }
 
     /// Writes a pipeline's uniform buffer as it is.
@@ -271,6 +263,12 @@ impl GpuRenderer {
         options: &RenderOptions,
         progress: &Progress,
     ) -> Result<Image, GpuError> {
+        if options.section.is_some() && !compiled.section {
+            return Err(GpuError::Failed(
+                "a section needs a solid compiled with sections (tpps::compile_variant)"
+                    .to_string(),
+            ));
+        }
         let pipeline = self.pipeline(compiled.naga_module(), FORMAT)?;
         self.render_with(&pipeline, camera, options, progress)
     }
@@ -283,13 +281,7 @@ impl GpuRenderer {
         options: &RenderOptions,
         progress: &Progress,
     ) -> Result<Image, GpuError> {
-        self.set_view(
-            pipeline,
-            camera,
-            options.shade,
-            options.samples,
-            &options.style,
-        );
+        self.set_view(pipeline, camera, options);
         self.draw_image(pipeline, camera.width, camera.height, progress)
     }
 
@@ -397,8 +389,13 @@ impl GpuRenderer {
 }
 
 /// The `Camera` uniform of `shaders/raycast.wgsl`, byte for byte.
-fn camera_bytes(camera: &Camera, shade: ShadeMode, samples: u32, style: &Style) -> Vec<u8> {
+fn camera_bytes(camera: &Camera, options: &RenderOptions) -> Vec<u8> {
     let frame = camera.frame();
+    let style = &options.style;
+    let section = options.section.map_or([0.0; 4], |p| {
+        let [a, b, c] = p.normal;
+        [a, b, c, p.offset]
+    });
     let v4 = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
     let floats = [
         v4(camera.eye, camera.focal),
@@ -407,13 +404,15 @@ fn camera_bytes(camera: &Camera, shade: ShadeMode, samples: u32, style: &Style) 
         v4(frame.forward, style.ambient),
         v4(style.color, 1.0),
         v4(style.background, 1.0),
+        section.map(|x| x as f32),
     ];
     let mut bytes: Vec<u8> = floats
         .iter()
         .flatten()
         .flat_map(|f| f.to_le_bytes())
         .collect();
-    for u in [shade as u32, samples.max(1), 0, 0] {
+    let cut = options.section.is_some() as u32;
+    for u in [options.shade as u32, options.samples.max(1), cut, 0] {
         bytes.extend(u.to_le_bytes());
     }
     debug_assert_eq!(bytes.len() as u64, CAMERA_BYTES);

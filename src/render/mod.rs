@@ -6,6 +6,7 @@ pub mod animation;
 pub mod camera;
 pub mod cpu;
 pub mod gpu;
+pub mod section;
 pub mod shading;
 pub mod window;
 
@@ -27,6 +28,8 @@ pub struct RenderOptions {
     /// Samples per pixel side: n gives n×n samples a pixel.
     pub samples: u32,
     pub style: Style,
+    /// Cut the solid by this plane (a solid compiled with sections).
+    pub section: Option<section::Plane>,
 }
 
 impl Default for RenderOptions {
@@ -35,6 +38,7 @@ impl Default for RenderOptions {
             shade: ShadeMode::Lambert,
             samples: 1,
             style: Style::default(),
+            section: None,
         }
     }
 }

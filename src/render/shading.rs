@@ -50,13 +50,19 @@ const FACE_COLORS: [V3; 6] = [
     [0.85, 0.40, 0.75],
 ];
 
+/// The face index of a section's cut face.
+pub const SECTION_FACE: usize = 6;
+
 /// What a ray found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     pub t: f64,
-    /// The face index in the paper's order, or None on a miss.
+    /// The face index in the paper's order, `SECTION_FACE` on a section's
+    /// cut face, or None on a miss.
     pub face: Option<usize>,
     pub normal: V3,
+    /// On the cut face: u, v, w scaled to [0, 1].
+    pub params: V3,
     /// Newton steps (a closed-form solve counts one) of the `solves` face
     /// systems tried.
     pub iterations: u32,
@@ -68,6 +74,7 @@ impl Hit {
         t: 1e30,
         face: None,
         normal: [0.0; 3],
+        params: [0.0; 3],
         iterations: 0,
         solves: 0,
     };
@@ -85,6 +92,10 @@ pub fn shade(hit: &Hit, frame: &Frame, mode: ShadeMode, style: &Style) -> V3 {
     let Some(face) = hit.face else {
         return style.background;
     };
+    // The cut face shows the parameters of its points, unlit.
+    if face == SECTION_FACE && mode != ShadeMode::Normals {
+        return hit.params;
+    }
     match mode {
         ShadeMode::Normals => hit.normal.map(|c| c * 0.5 + 0.5),
         ShadeMode::Faces => FACE_COLORS[face],

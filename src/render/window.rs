@@ -19,7 +19,7 @@ use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 /// The keys, for the README and the window title.
-pub const CONTROLS: &str = "drag: orbit · scroll: zoom · M: method · S: shading · P: screenshot · R: reset view · Esc: quit";
+pub const CONTROLS: &str = "drag: orbit · scroll: zoom · M: method · S: shading · [ ]: move the section · P: screenshot · R: reset view · Esc: quit";
 
 /// Recompiles the watched file with a method; `None` when it has errors (the
 /// caller reports them).
@@ -229,10 +229,11 @@ impl Viewer {
         };
         let (w, h) = (state.config.width, state.config.height);
         let camera = self.orbit.camera(w, h);
-        let r = &self.options.render;
-        state
-            .gpu
-            .set_view(&state.pipeline, &camera, r.shade, r.samples, &r.style);
+        let mut r = self.options.render;
+        if !self.compiled.section {
+            r.section = None;
+        }
+        state.gpu.set_view(&state.pipeline, &camera, &r);
         let view = frame.texture.create_view(&Default::default());
         let mut encoder = state.gpu.device.create_command_encoder(&Default::default());
         state
@@ -290,6 +291,18 @@ impl Viewer {
                     };
                     eprintln!("method: {:?}", self.options.method);
                     self.recompile();
+                }
+                "[" | "]" => {
+                    // Move the section plane along its normal by 2% of the
+                    // solid's size.
+                    if let Some(plane) = &mut self.options.render.section {
+                        let step = 0.02 * self.compiled.solid.bounds().radius;
+                        plane.offset += if c.as_str() == "]" { step } else { -step };
+                        eprintln!("section offset: {:.4}", plane.offset);
+                        if let Some(state) = &self.window {
+                            state.window.request_redraw();
+                        }
+                    }
                 }
                 "s" => {
                     self.options.render.shade = match self.options.render.shade {

@@ -53,15 +53,30 @@ pub enum Method {
     Paper,
 }
 
-impl Method {
-    /// The skeleton function that traces a ray with this method.
-    fn trace_function(self) -> &'static str {
-        match self {
-            Method::Exact => "trace_exact",
-            Method::Paper => "trace_paper",
+/// What a module is built for: its ray–face method, and whether it can cut
+/// the solid by the section plane of the camera uniform (the exact method
+/// only).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Variant {
+    pub method: Method,
+    pub section: bool,
+}
+
+impl Variant {
+    /// The skeleton function that traces a ray.
+    fn trace_function(self) -> Result<&'static str, Diagnostic> {
+        match (self.method, self.section) {
+            (Method::Exact, false) => Ok("trace_exact"),
+            (Method::Exact, true) => Ok("trace_section"),
+            (Method::Paper, false) => Ok("trace_paper"),
+            (Method::Paper, true) => Err(internal(
+                "sections need the exact method; the paper's has none".to_string(),
+            )),
         }
     }
+}
 
+impl Method {
     /// The stub filled in for face `k`.
     fn stub_name(self, face: usize) -> String {
         match self {
@@ -122,13 +137,14 @@ pub struct ShaderModule {
 /// a compiler bug, reported as an internal error.
 pub fn build(
     solid: &Solid,
-    method: Method,
+    variant: Variant,
     interface: Interface,
 ) -> Result<ShaderModule, Diagnostic> {
+    let method = variant.method;
     let mut solid = solid.clone();
     let mut module = naga::front::wgsl::parse_str(SKELETON)
         .map_err(|e| internal(format!("the shader skeleton does not parse: {e}")))?;
-    select_method(&mut module, method)?;
+    select_trace(&mut module, variant.trace_function()?)?;
     // Before baking: the pass drops overrides nothing reachable uses, and
     // the constants it makes of the others stay (named constants do).
     let keep = interface.entry_points();
@@ -168,6 +184,25 @@ pub fn build(
             &mut module.functions[stub],
             &module.types,
         ));
+    }
+    if variant.section {
+        let jacobian = solid.jacobian();
+        let mut outputs = solid.point.to_vec();
+        outputs.extend(jacobian.iter().flatten());
+        let stub = find_function(&module, "solid_eval")?;
+        functions.push(lower::lower(
+            &solid.graph,
+            &outputs,
+            &crate::expr::Param::ALL,
+            &mut module.functions[stub],
+            &module.types,
+        ));
+        for (name, n) in ["SECTION_NU", "SECTION_NV", "SECTION_NW"]
+            .into_iter()
+            .zip(solid.interior_cells())
+        {
+            constants.insert(name.to_string(), n as f64);
+        }
     }
     if solid.graph.len() > MAX_COMPILED_NODES {
         return Err(Diagnostic::new(
@@ -210,9 +245,9 @@ fn find_function(
         .ok_or_else(|| internal(format!("the skeleton has no function `{name}`")))
 }
 
-/// Points the skeleton's `trace` dispatcher at the method's trace function.
-fn select_method(module: &mut naga::Module, method: Method) -> Result<(), Diagnostic> {
-    let target = find_function(module, method.trace_function())?;
+/// Points the skeleton's `trace` dispatcher at the variant's trace function.
+fn select_trace(module: &mut naga::Module, trace_function: &str) -> Result<(), Diagnostic> {
+    let target = find_function(module, trace_function)?;
     let trace = find_function(module, "trace")?;
     let trace = &mut module.functions[trace];
     let mut retargeted = false;

@@ -1,0 +1,167 @@
+//! The plane a section cuts the solid by, as the user writes it:
+//! `a*x + b*y + c*z = d` (terms on either side, in any order).
+
+use crate::intersect::{dot, norm, V3};
+
+/// n · p = d with |n| = 1; a section keeps the solid where n · p <= d.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    pub normal: V3,
+    pub offset: f64,
+}
+
+impl Plane {
+    /// The plane a·p = d, scaled to a unit normal.
+    pub fn new(a: V3, d: f64) -> Result<Plane, String> {
+        let len = norm(a);
+        if !(len.is_finite() && d.is_finite()) {
+            return Err("the plane's coefficients must be finite".to_string());
+        }
+        if len == 0.0 {
+            return Err("the plane needs x, y or z with a coefficient that is not 0".to_string());
+        }
+        Ok(Plane {
+            normal: a.map(|c| c / len),
+            offset: d / len,
+        })
+    }
+
+    /// n · p − d: positive on the side a section cuts away.
+    pub fn side(&self, p: V3) -> f64 {
+        dot(self.normal, p) - self.offset
+    }
+
+    /// Parses `a*x + b*y + c*z = d`: sums of terms `k`, `k*x`, `kx` or `x`
+    /// (x, y or z) on both sides of one `=`.
+    pub fn parse(text: &str) -> Result<Plane, String> {
+        let mut parts = text.splitn(2, '=');
+        let (left, right) = (parts.next().unwrap_or(""), parts.next());
+        let Some(right) = right else {
+            return Err(format!(
+                "`{text}` is not a plane: write it as a*x + b*y + c*z = d"
+            ));
+        };
+        if right.contains('=') {
+            return Err(format!("`{text}` has more than one `=`"));
+        }
+        let (l, r) = (
+            linear(left, 0).map_err(|e| format!("{e} in `{text}`"))?,
+            linear(right, left.len() + 1).map_err(|e| format!("{e} in `{text}`"))?,
+        );
+        // a·p + k = b·p + m  ⇔  (a − b)·p = m − k
+        Plane::new([0, 1, 2].map(|i| l.0[i] - r.0[i]), r.1 - l.1)
+    }
+}
+
+/// A sum of terms: the coefficients of x, y, z and the constant. `base` is
+/// where the side starts in the whole text, for messages.
+fn linear(side: &str, base: usize) -> Result<(V3, f64), String> {
+    let chars: Vec<(usize, char)> = side.char_indices().collect();
+    let mut i = 0;
+    let skip = |i: &mut usize| {
+        while *i < chars.len() && chars[*i].1.is_whitespace() {
+            *i += 1;
+        }
+    };
+    let at = |i: usize| base + chars.get(i).map_or(side.len(), |c| c.0) + 1;
+    let (mut coefficients, mut constant) = ([0.0; 3], 0.0);
+    let mut terms = 0;
+    loop {
+        skip(&mut i);
+        let mut sign = 1.0;
+        if terms > 0 || matches!(chars.get(i), Some((_, '+' | '-'))) {
+            match chars.get(i) {
+                Some((_, '+')) => i += 1,
+                Some((_, '-')) => {
+                    sign = -1.0;
+                    i += 1;
+                }
+                None if terms > 0 => break,
+                _ => return Err(format!("expected `+`, `-` or `=` at column {}", at(i))),
+            }
+            skip(&mut i);
+        }
+        let start = i;
+        // A number: digits and points, with an exponent after the first.
+        while let Some(&(_, c)) = chars.get(i) {
+            let after_e = i > start && matches!(chars[i - 1].1, 'e' | 'E');
+            let part = c.is_ascii_digit()
+                || c == '.'
+                || (matches!(c, 'e' | 'E') && i > start)
+                || (matches!(c, '+' | '-') && after_e);
+            if !part {
+                break;
+            }
+            i += 1;
+        }
+        let number = if i > start {
+            let digits: String = chars[start..i].iter().map(|c| c.1).collect();
+            let value: f64 = digits
+                .parse()
+                .map_err(|_| format!("`{digits}` at column {} is not a number", at(start)))?;
+            Some(value)
+        } else {
+            None
+        };
+        skip(&mut i);
+        if number.is_some() && matches!(chars.get(i), Some((_, '*'))) {
+            i += 1;
+            skip(&mut i);
+            if !matches!(chars.get(i), Some((_, 'x' | 'y' | 'z'))) {
+                return Err(format!("expected x, y or z at column {}", at(i)));
+            }
+        }
+        let axis = match chars.get(i) {
+            Some((_, c @ ('x' | 'y' | 'z'))) => {
+                i += 1;
+                Some(*c as usize - 'x' as usize)
+            }
+            _ => None,
+        };
+        match (number, axis) {
+            (None, None) => {
+                return Err(format!("expected a number or x, y, z at column {}", at(i)))
+            }
+            (k, Some(a)) => coefficients[a] += sign * k.unwrap_or(1.0),
+            (Some(k), None) => constant += sign * k,
+        }
+        terms += 1;
+    }
+    Ok((coefficients, constant))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Plane;
+
+    #[test]
+    fn planes_parse_to_unit_normals() {
+        let p = Plane::parse("z = 0.3").unwrap();
+        assert_eq!((p.normal, p.offset), ([0.0, 0.0, 1.0], 0.3));
+        let p = Plane::parse(" 3*x + 4y = 10 ").unwrap();
+        assert_eq!((p.normal, p.offset), ([0.6, 0.8, 0.0], 2.0));
+        // Terms on both sides, a constant on the left, a bare minus.
+        let p = Plane::parse("1 - y = x + 2.5e-1").unwrap();
+        let s = 0.5f64.sqrt();
+        assert!((p.normal[0] + s).abs() < 1e-12 && (p.normal[1] + s).abs() < 1e-12);
+        assert!((p.offset + 0.75 * s).abs() < 1e-12);
+        assert_eq!(Plane::parse("-z = -1").unwrap().side([0.0, 0.0, 2.0]), -1.0);
+    }
+
+    #[test]
+    fn bad_planes_say_what_is_wrong() {
+        for (text, message) in [
+            ("z", "a*x + b*y + c*z = d"),
+            ("x = 1 = 2", "more than one"),
+            ("2 = 3", "not 0"),
+            ("x + = 1", "column 5"),
+            ("x + w = 1", "column 5"),
+            ("x 2 = 1", "column 3"),
+            ("2* = 1", "x, y or z"),
+            ("x = 1..2", "not a number"),
+        ] {
+            let e = Plane::parse(text).unwrap_err();
+            assert!(e.contains(message), "{text}: {e}");
+        }
+    }
+}

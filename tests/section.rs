@@ -1,0 +1,281 @@
+//! Sections: the cut face of a plane through the solid, coloured by the
+//! parameters of its points. GPU and CPU agree; every colour on the cut face
+//! is parameters that M maps back onto the plane at that pixel; the cut face
+//! of the tetrahedron is exactly where its closed form says.
+
+mod common;
+
+use tpps::intersect::V3;
+use tpps::render::camera::View;
+use tpps::render::cpu::CpuRenderer;
+use tpps::render::gpu::GpuRenderer;
+use tpps::render::section::Plane;
+use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
+use tpps::{Method, Variant};
+
+const SECTIONED: Variant = Variant {
+    method: Method::Exact,
+    section: true,
+};
+
+/// The face colours of `ShadeMode::Faces`, as bytes: a pixel in none of
+/// them and not the background is on the cut face.
+const FACE_BYTES: [[u8; 3]; 6] = [
+    [230, 77, 64],
+    [242, 166, 51],
+    [77, 179, 89],
+    [64, 166, 217],
+    [115, 89, 217],
+    [217, 102, 191],
+];
+
+fn gpu() -> GpuRenderer {
+    GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)")
+}
+
+fn compile(name: &str) -> tpps::Compiled {
+    let source =
+        std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
+    tpps::compile_variant(&source, SECTIONED).unwrap()
+}
+
+/// A horizontal plane through the middle of the solid's box.
+fn middle_plane(compiled: &tpps::Compiled) -> Plane {
+    let b = compiled.solid.bounds();
+    Plane::new([0.0, 1.0, 0.0], 0.5 * (b.min[1] + b.max[1])).unwrap()
+}
+
+fn options(section: Plane, shade: ShadeMode) -> RenderOptions {
+    RenderOptions {
+        shade,
+        section: Some(section),
+        ..RenderOptions::default()
+    }
+}
+
+fn cut_pixels(image: &Image, bg: [u8; 3]) -> Vec<(u32, u32, [u8; 3])> {
+    let mut out = Vec::new();
+    for r in 0..image.height {
+        for c in 0..image.width {
+            let p = image.pixel(c, r);
+            let rgb = [p[0], p[1], p[2]];
+            // Face colours with a channel at x.5 may round either way.
+            let face = FACE_BYTES
+                .iter()
+                .any(|f| (0..3).all(|k| f[k].abs_diff(rgb[k]) <= 1));
+            if rgb != bg && !face {
+                out.push((c, r, rgb));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn gpu_and_cpu_cut_every_example_alike() {
+    let gpu = gpu();
+    for (name, _) in common::examples() {
+        let compiled = compile(&name);
+        let cpu = CpuRenderer::new(&compiled.solid);
+        let b = compiled.solid.bounds();
+        let planes = [
+            middle_plane(&compiled),
+            // A slanted one through the centre.
+            Plane::new([1.0, 1.0, 1.0], b.center.iter().sum()).unwrap(),
+        ];
+        for plane in planes {
+            for (theta, phi) in [(45.0, 60.0), (200.0, 40.0)] {
+                let view = View {
+                    theta_deg: theta,
+                    phi_deg: phi,
+                    ..View::default()
+                };
+                let camera = view.camera(&b, 64, 48);
+                let opts = options(plane, ShadeMode::Lambert);
+                let on_gpu = gpu
+                    .render(&compiled, &camera, &opts, &Progress::hidden())
+                    .unwrap();
+                let on_cpu = cpu.render(&camera, &opts, &Progress::hidden());
+                let differ = on_gpu
+                    .rgba
+                    .chunks(4)
+                    .zip(on_cpu.rgba.chunks(4))
+                    .filter(|(a, b)| (0..3).any(|k| a[k].abs_diff(b[k]) > 4))
+                    .count();
+                assert!(
+                    differ <= 15,
+                    "{name} {plane:?} from {theta}°: {differ} of 3072 pixels differ"
+                );
+            }
+        }
+    }
+}
+
+/// Parameters shown as a colour, back in their ranges.
+fn params_of(rgb: [u8; 3], solid: &tpps::solid::Solid) -> V3 {
+    [0, 1, 2].map(|k| solid.ranges[k].lerp(rgb[k] as f64 / 255.0))
+}
+
+#[test]
+fn cut_face_colours_are_parameters_of_the_point_seen() {
+    let gpu = gpu();
+    for name in ["ball", "torus-sector", "twisted-prism", "pillow", "cone"] {
+        let mut compiled = compile(name);
+        let plane = middle_plane(&compiled);
+        let camera = Camera::default_for(&compiled.solid.bounds(), 96, 72);
+        let opts = options(plane, ShadeMode::Faces);
+        let image = gpu
+            .render(&compiled, &camera, &opts, &Progress::hidden())
+            .unwrap();
+        let bg = opts.style.background.map(tpps::render::to_byte);
+        let cut = cut_pixels(&image, bg);
+        assert!(
+            cut.len() > 100,
+            "{name}: {} pixels on the cut face",
+            cut.len()
+        );
+
+        let jacobian = compiled.solid.jacobian();
+        let mut outputs = compiled.solid.point.to_vec();
+        outputs.extend(jacobian.iter().flatten());
+        let tape = tpps::expr::Tape::new(&compiled.solid.graph, &outputs);
+        let frame = camera.frame();
+        let radius = compiled.solid.bounds().radius;
+        for (c, r, rgb) in cut {
+            let e = tape.eval(params_of(rgb, &compiled.solid));
+            let m = [e[0], e[1], e[2]];
+            // The point the pixel's ray meets the plane at.
+            let dir = camera.direction(&frame, c as f64 + 0.5, r as f64 + 0.5);
+            let t = -plane.side(camera.eye) / (0..3).map(|k| plane.normal[k] * dir[k]).sum::<f64>();
+            let seen: V3 = [0, 1, 2].map(|k| camera.eye[k] + t * dir[k]);
+            // One colour step in each parameter moves M this far.
+            let step: f64 = (0..3)
+                .map(|k| {
+                    let column =
+                        (e[3 + 3 * k].powi(2) + e[4 + 3 * k].powi(2) + e[5 + 3 * k].powi(2)).sqrt();
+                    column * compiled.solid.ranges[k].width() / 255.0
+                })
+                .sum();
+            let off = (0..3).map(|k| (m[k] - seen[k]).powi(2)).sum::<f64>().sqrt();
+            assert!(
+                off <= step + 1e-3 * radius,
+                "{name}: pixel ({c}, {r}) shows {rgb:?}, whose point is {off} from the one seen (step {step})"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_tetrahedron_is_cut_where_its_closed_form_says() {
+    let gpu = gpu();
+    let compiled = compile("tetrahedron");
+    // The example's corners.
+    let [a, b, c, d]: [V3; 4] = [
+        [0.0, 0.0, 0.0],
+        [3.0, 5.0, 0.0],
+        [8.0, 3.0, 0.0],
+        [4.0, 2.0, 7.0],
+    ];
+    let plane = Plane::new([0.0, 1.0, 0.0], 2.5).unwrap();
+    let camera = Camera::default_for(&compiled.solid.bounds(), 96, 72);
+    let opts = options(plane, ShadeMode::Faces);
+    let image = gpu
+        .render(&compiled, &camera, &opts, &Progress::hidden())
+        .unwrap();
+    let bg = opts.style.background.map(tpps::render::to_byte);
+    let cut: std::collections::HashSet<(u32, u32)> = cut_pixels(&image, bg)
+        .into_iter()
+        .map(|(c, r, _)| (c, r))
+        .collect();
+    let sub = |p: V3, q: V3| [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+    let det = |x: V3, y: V3, z: V3| {
+        x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0])
+            + x[2] * (y[0] * z[1] - y[1] * z[0])
+    };
+    let frame = camera.frame();
+    let (mut inside, mut wrong) = (0, 0);
+    for r in 0..72 {
+        for col in 0..96 {
+            let dir = camera.direction(&frame, col as f64 + 0.5, r as f64 + 0.5);
+            let t = -plane.side(camera.eye) / dir[1];
+            let p: V3 = [0, 1, 2].map(|k| camera.eye[k] + t * dir[k]);
+            // Barycentric coordinates of p in ABCD.
+            let whole = det(sub(b, a), sub(c, a), sub(d, a));
+            let bary = [
+                det(sub(b, p), sub(c, p), sub(d, p)) / whole,
+                det(sub(p, a), sub(c, a), sub(d, a)) / whole,
+                det(sub(b, a), sub(p, a), sub(d, a)) / whole,
+                det(sub(b, a), sub(c, a), sub(p, a)) / whole,
+            ];
+            let min = bary.iter().cloned().fold(f64::INFINITY, f64::min);
+            // Pixels within a hair of an edge may go either way.
+            if min.abs() < 0.01 {
+                continue;
+            }
+            inside += (min > 0.0) as usize;
+            wrong += ((min > 0.0) != cut.contains(&(col, r))) as usize;
+        }
+    }
+    assert!(inside > 100, "the cut face has {inside} pixels");
+    assert_eq!(
+        wrong, 0,
+        "pixels where the cut face and the closed form disagree"
+    );
+}
+
+#[test]
+fn the_cli_cuts_and_explains_bad_planes() {
+    let out = std::env::temp_dir().join(format!("tpps-section-{}.png", std::process::id()));
+    let out_s = out.to_str().unwrap();
+    let size = ["--width", "48", "--height", "36"];
+    for extra in [&[][..], &["--cpu"][..]] {
+        let run = common::tpps(
+            &[
+                &[
+                    "render",
+                    "examples/ball.tpps",
+                    "--section",
+                    "y = 0.5",
+                    "-o",
+                    out_s,
+                ][..],
+                &size,
+                extra,
+            ]
+            .concat(),
+        );
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let image = Image::load_png(&out).unwrap();
+        let bg = RenderOptions::default()
+            .style
+            .background
+            .map(tpps::render::to_byte);
+        assert!(image.rgba.chunks(4).any(|p| p[..3] != bg));
+    }
+    for (args, code, message) in [
+        (
+            vec!["--section", "y = 0.5", "--method", "paper"],
+            1,
+            "needs the exact method",
+        ),
+        (vec!["--section", "y + w = 1"], 2, "column 5"),
+        (vec!["--section", "0 = 1"], 2, "not 0"),
+    ] {
+        let run = common::tpps(
+            &[
+                &["render", "examples/ball.tpps", "-o", out_s][..],
+                &size,
+                &args,
+            ]
+            .concat(),
+        );
+        assert_eq!(run.status.code(), Some(code), "{args:?}");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(stderr.contains(message), "{args:?}: {stderr}");
+    }
+    std::fs::remove_file(&out).ok();
+}
