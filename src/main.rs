@@ -79,6 +79,12 @@ enum Command {
         #[arg(long, default_value_t = tpps::mesh::DEFAULT_RESOLUTION,
               value_parser = clap::value_parser!(u32).range(1..=tpps::mesh::MAX_SEGMENTS as i64))]
         resolution: u32,
+        /// Also draw the mesh, triangle edges shown, from the default view
+        /// into this PNG.
+        #[arg(long)]
+        preview: Option<PathBuf>,
+        #[command(flatten)]
+        size: SizeArgs,
     },
     /// Render a solid to a PNG.
     Render {
@@ -329,7 +335,9 @@ fn main() -> ExitCode {
             file,
             output,
             resolution,
-        } => export(&file, &output, resolution),
+            preview,
+            size,
+        } => export(&file, &output, resolution, preview.as_deref(), size),
         Command::Render {
             file,
             output,
@@ -579,7 +587,13 @@ fn compile(
     Ok(ExitCode::SUCCESS)
 }
 
-fn export(path: &Path, output: &Path, resolution: u32) -> Result<ExitCode, String> {
+fn export(
+    path: &Path,
+    output: &Path,
+    resolution: u32,
+    preview: Option<&Path>,
+    size: SizeArgs,
+) -> Result<ExitCode, String> {
     let format = tpps::mesh::Format::from_path(output)?;
     let source = read(path)?;
     let Some(mut checked) = load(&source) else {
@@ -615,6 +629,10 @@ fn export(path: &Path, output: &Path, resolution: u32) -> Result<ExitCode, Strin
         );
     } else {
         eprintln!("watertight: every edge is shared by two triangles, all facing out");
+    }
+    if let Some(png) = preview {
+        let camera = Camera::default_for(&checked.solid.bounds(), size.width, size.height);
+        render::mesh::rasterize(&mesh, &camera, &Style::default(), true).save_png(png)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -213,3 +213,33 @@ fn cli_writes_meshes_and_refuses_unknown_formats() {
     assert!(!zero.status.success());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_mesh_covers_the_pixels_the_solid_covers() {
+    use tpps::render::{Camera, Progress, RenderOptions};
+    for name in ["ball", "torus-sector", "hexahedron", "twisted-prism"] {
+        let source =
+            std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
+        let solid = common::solid(&source);
+        let (mesh, _) = tpps::mesh::tessellate(&solid, tpps::mesh::DEFAULT_RESOLUTION).unwrap();
+        let camera = Camera::default_for(&solid.bounds(), 96, 72);
+        let options = RenderOptions::default();
+        let drawn = tpps::render::mesh::rasterize(&mesh, &camera, &options.style, true);
+        let cast = tpps::render::cpu::CpuRenderer::new(&solid).render(
+            &camera,
+            &options,
+            &Progress::hidden(),
+        );
+        let bg = options.style.background.map(tpps::render::to_byte);
+        let covered =
+            |i: &tpps::render::Image| i.rgba.chunks(4).map(|p| p[..3] != bg).collect::<Vec<_>>();
+        let (a, b) = (covered(&drawn), covered(&cast));
+        let solid_pixels = b.iter().filter(|&&x| x).count();
+        let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+        assert!(solid_pixels > 300, "{name}: {solid_pixels} pixels");
+        assert!(
+            differ * 100 <= solid_pixels,
+            "{name}: the mesh and the solid differ at {differ} of {solid_pixels} pixels"
+        );
+    }
+}

@@ -6,6 +6,7 @@ pub mod animation;
 pub mod camera;
 pub mod cpu;
 pub mod gpu;
+pub mod mesh;
 pub mod section;
 pub mod shading;
 pub mod window;
