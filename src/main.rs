@@ -707,7 +707,7 @@ struct Turntable {
 /// The GPU with the solid's pipeline, or the CPU renderer when asked or when
 /// there is no GPU.
 enum Renderer {
-    Gpu(render::gpu::GpuRenderer, render::gpu::SolidPipeline),
+    Gpu(Box<(render::gpu::GpuRenderer, render::gpu::SolidPipeline)>),
     Cpu(render::cpu::CpuRenderer),
 }
 
@@ -719,7 +719,7 @@ impl Renderer {
                     let pipeline = gpu
                         .pipeline(compiled.naga_module(), render::gpu::FORMAT)
                         .map_err(|e| e.to_string())?;
-                    return Ok(Renderer::Gpu(gpu, pipeline));
+                    return Ok(Renderer::Gpu(Box::new((gpu, pipeline))));
                 }
                 Err(render::gpu::GpuError::NoAdapter(why)) => {
                     eprintln!("note: no GPU adapter ({why}); rendering on the CPU");
@@ -745,8 +745,9 @@ impl Renderer {
         progress: &render::Progress,
     ) -> Result<render::Image, String> {
         match self {
-            Renderer::Gpu(gpu, pipeline) => gpu
-                .render_with(pipeline, camera, options, progress)
+            Renderer::Gpu(gpu) => gpu
+                .0
+                .render_with(&gpu.1, camera, options, progress)
                 .map_err(|e| e.to_string()),
             Renderer::Cpu(cpu) => Ok(cpu.render(camera, options, progress)),
         }

@@ -2,19 +2,27 @@
 //! of outputs, flattened in arena order, so repeated evaluation (Newton steps,
 //! pixels) walks a short array instead of the graph.
 
-use super::{Graph, Node, NodeId, Param};
+use super::{BinaryFn, Graph, Node, NodeId, Param};
 
+/// One computed node: its operation on earlier slots. The commonest
+/// arithmetic has its own variants, so the hot loop dispatches once.
 #[derive(Clone, Copy, Debug)]
 enum Op {
-    Const(f64),
-    Param(Param),
+    Add(u32, u32),
+    Sub(u32, u32),
+    Mul(u32, u32),
     Unary(super::UnaryFn, u32),
     Binary(super::BinaryFn, u32, u32),
 }
 
 #[derive(Clone, Debug)]
 pub struct Tape {
-    ops: Vec<Op>,
+    /// Every slot's starting value: constants in place, parameters and
+    /// computed nodes filled in by each evaluation.
+    init: Vec<f64>,
+    params: Vec<(u32, Param)>,
+    /// Computed nodes in arena (topological) order, each with its slot.
+    ops: Vec<(u32, Op)>,
     outputs: Vec<u32>,
 }
 
@@ -22,50 +30,74 @@ impl Tape {
     pub fn new(graph: &Graph, outputs: &[NodeId]) -> Tape {
         let order = graph.reachable(outputs);
         let mut slot = vec![u32::MAX; graph.len()];
-        let mut ops = Vec::with_capacity(order.len());
+        let mut init = Vec::with_capacity(order.len());
+        let (mut params, mut ops) = (Vec::new(), Vec::new());
         for (i, id) in order.iter().enumerate() {
-            slot[id.index()] = i as u32;
-            ops.push(match graph.node(*id) {
-                Node::Const(bits) => Op::Const(f64::from_bits(bits)),
-                Node::Param(p) => Op::Param(p),
-                Node::Unary(f, a) => Op::Unary(f, slot[a.index()]),
-                Node::Binary(f, a, b) => Op::Binary(f, slot[a.index()], slot[b.index()]),
-            });
+            let i = i as u32;
+            slot[id.index()] = i;
+            init.push(0.0);
+            match graph.node(*id) {
+                Node::Const(bits) => init[i as usize] = f64::from_bits(bits),
+                Node::Param(p) => params.push((i, p)),
+                Node::Unary(f, a) => ops.push((i, Op::Unary(f, slot[a.index()]))),
+                Node::Binary(f, a, b) => {
+                    let (a, b) = (slot[a.index()], slot[b.index()]);
+                    ops.push((
+                        i,
+                        match f {
+                            BinaryFn::Add => Op::Add(a, b),
+                            BinaryFn::Sub => Op::Sub(a, b),
+                            BinaryFn::Mul => Op::Mul(a, b),
+                            _ => Op::Binary(f, a, b),
+                        },
+                    ));
+                }
+            }
         }
         let outputs = outputs.iter().map(|o| slot[o.index()]).collect();
-        Tape { ops, outputs }
+        Tape {
+            init,
+            params,
+            ops,
+            outputs,
+        }
     }
 
-    /// Number of operations, the cost of one evaluation.
+    /// Number of nodes, the cost of one evaluation.
     pub fn len(&self) -> usize {
-        self.ops.len()
+        self.init.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.ops.is_empty()
+        self.init.is_empty()
     }
 
     /// Evaluates at `params` (u, v, w), writing one value per output into `out`.
     /// `scratch` is reused between calls to avoid allocation.
     pub fn eval_into(&self, params: [f64; 3], scratch: &mut Vec<f64>, out: &mut [f64]) {
         scratch.clear();
-        for op in &self.ops {
-            let value = match *op {
-                Op::Const(c) => c,
-                Op::Param(p) => params[p as usize],
-                Op::Unary(f, a) => f.apply(scratch[a as usize]),
-                Op::Binary(f, a, b) => f.apply(scratch[a as usize], scratch[b as usize]),
+        scratch.extend_from_slice(&self.init);
+        let v = scratch.as_mut_slice();
+        for &(i, p) in &self.params {
+            v[i as usize] = params[p as usize];
+        }
+        for &(i, op) in &self.ops {
+            v[i as usize] = match op {
+                Op::Add(a, b) => v[a as usize] + v[b as usize],
+                Op::Sub(a, b) => v[a as usize] - v[b as usize],
+                Op::Mul(a, b) => v[a as usize] * v[b as usize],
+                Op::Unary(f, a) => f.apply(v[a as usize]),
+                Op::Binary(f, a, b) => f.apply(v[a as usize], v[b as usize]),
             };
-            scratch.push(value);
         }
         for (o, &s) in out.iter_mut().zip(&self.outputs) {
-            *o = scratch[s as usize];
+            *o = v[s as usize];
         }
     }
 
     pub fn eval(&self, params: [f64; 3]) -> Vec<f64> {
         let mut out = vec![0.0; self.outputs.len()];
-        self.eval_into(params, &mut Vec::with_capacity(self.ops.len()), &mut out);
+        self.eval_into(params, &mut Vec::with_capacity(self.init.len()), &mut out);
         out
     }
 }

@@ -20,6 +20,26 @@ struct FaceTape {
     /// Newton cells along a and b.
     cells: [u32; 2],
     tape: Tape,
+    /// M and its partials at the corners of the parameter box (lo lo, hi lo,
+    /// lo hi, hi hi), evaluated once: all a plane or a bilinear patch needs.
+    corners: [FaceEval; 4],
+}
+
+impl FaceTape {
+    fn eval(&self, a: f64, b: f64, scratch: &mut Vec<f64>) -> FaceEval {
+        let [pa, pb] = self.id.free();
+        let mut params = [0.0; 3];
+        params[self.id.fixed as usize] = self.value;
+        params[pa as usize] = a;
+        params[pb as usize] = b;
+        let mut out = [0.0; 9];
+        self.tape.eval_into(params, scratch, &mut out);
+        FaceEval {
+            point: [out[0], out[1], out[2]],
+            d_a: [out[3], out[4], out[5]],
+            d_b: [out[6], out[7], out[8]],
+        }
+    }
 }
 
 /// How the exact method searches, for the renderer and for references.
@@ -62,6 +82,7 @@ pub struct CpuRenderer {
     search: Search,
 }
 
+#[derive(Clone, Copy)]
 struct FaceEval {
     point: V3,
     d_a: V3,
@@ -95,7 +116,8 @@ impl CpuRenderer {
             .zip(kinds)
             .map(|(&id, kind)| {
                 let face = solid.face(id);
-                FaceTape {
+                let [ra, rb] = id.free().map(|p| solid.ranges[p as usize]);
+                let mut tape = FaceTape {
                     id,
                     value: face.value,
                     kind,
@@ -104,7 +126,21 @@ impl CpuRenderer {
                         .cells
                         .map_or_else(|| face.cells(&solid.graph, &solid.ranges), |n| [n, n]),
                     tape: Tape::new(&solid.graph, &face.outputs()),
-                }
+                    corners: [FaceEval {
+                        point: [0.0; 3],
+                        d_a: [0.0; 3],
+                        d_b: [0.0; 3],
+                    }; 4],
+                };
+                let mut scratch = Vec::new();
+                tape.corners = [
+                    (ra.lo, rb.lo),
+                    (ra.hi, rb.lo),
+                    (ra.lo, rb.hi),
+                    (ra.hi, rb.hi),
+                ]
+                .map(|(a, b)| tape.eval(a, b, &mut scratch));
+                tape
             })
             .collect();
         let jacobian = solid.jacobian();
@@ -162,21 +198,6 @@ impl CpuRenderer {
         }
     }
 
-    fn eval(&self, face: &FaceTape, a: f64, b: f64, scratch: &mut Vec<f64>) -> FaceEval {
-        let [pa, pb] = face.id.free();
-        let mut params = [0.0; 3];
-        params[face.id.fixed as usize] = face.value;
-        params[pa as usize] = a;
-        params[pb as usize] = b;
-        let mut out = [0.0; 9];
-        face.tape.eval_into(params, scratch, &mut out);
-        FaceEval {
-            point: [out[0], out[1], out[2]],
-            d_a: [out[3], out[4], out[5]],
-            d_b: [out[6], out[7], out[8]],
-        }
-    }
-
     fn face_box(&self, face: &FaceTape) -> FaceBox {
         let [pa, pb] = face.id.free();
         let (ra, rb) = (self.ranges[pa as usize], self.ranges[pb as usize]);
@@ -227,10 +248,10 @@ impl CpuRenderer {
             };
             let roots = match kind {
                 FaceKind::Plane => self
-                    .plane_root(face, fbox, origin, dir, scratch)
+                    .plane_root(face, fbox, origin, dir)
                     .into_iter()
                     .collect(),
-                FaceKind::Bilinear => self.bilinear_roots(face, fbox, origin, dir, scratch),
+                FaceKind::Bilinear => self.bilinear_roots(face, fbox, origin, dir),
                 FaceKind::Curved | FaceKind::Seam | FaceKind::Degenerate => {
                     let (roots, n) = self.newton_roots(face, fbox, origin, dir, best.t, scratch);
                     steps += n;
@@ -269,7 +290,12 @@ impl CpuRenderer {
             root.ab[k] >= fbox.lo[k] - slack && root.ab[k] <= fbox.hi[k] + slack
         };
         if within(0) && within(1) && root.t >= t_near && root.t < best.t {
-            let e = self.eval(face, root.ab[0], root.ab[1], scratch);
+            // A plane's partials are the same everywhere.
+            let e = if face.kind == FaceKind::Plane {
+                face.corners[0]
+            } else {
+                face.eval(root.ab[0], root.ab[1], scratch)
+            };
             best.t = root.t;
             best.face = Some(index);
             best.normal = facing_normal(e.d_a, e.d_b, dir);
@@ -277,15 +303,8 @@ impl CpuRenderer {
     }
 
     /// A plane: one linear solve from the corner of the parameter box.
-    fn plane_root(
-        &self,
-        face: &FaceTape,
-        fbox: FaceBox,
-        origin: V3,
-        dir: V3,
-        scratch: &mut Vec<f64>,
-    ) -> Option<Root> {
-        let e = self.eval(face, fbox.lo[0], fbox.lo[1], scratch);
+    fn plane_root(&self, face: &FaceTape, fbox: FaceBox, origin: V3, dir: V3) -> Option<Root> {
+        let e = face.corners[0];
         let x = solve3(e.d_a, e.d_b, dir.map(|c| -c), sub(origin, e.point))?;
         Some(Root {
             ab: [fbox.lo[0] + x[0], fbox.lo[1] + x[1]],
@@ -295,19 +314,8 @@ impl CpuRenderer {
 
     /// A bilinear patch P + sA + rB + srC, s, r in [0, 1]: projected on two
     /// axes across the ray it is a quadratic in s.
-    fn bilinear_roots(
-        &self,
-        face: &FaceTape,
-        fbox: FaceBox,
-        origin: V3,
-        dir: V3,
-        scratch: &mut Vec<f64>,
-    ) -> Vec<Root> {
-        let corner = |a: f64, b: f64, scratch: &mut Vec<f64>| self.eval(face, a, b, scratch).point;
-        let p00 = corner(fbox.lo[0], fbox.lo[1], scratch);
-        let p10 = corner(fbox.hi[0], fbox.lo[1], scratch);
-        let p01 = corner(fbox.lo[0], fbox.hi[1], scratch);
-        let p11 = corner(fbox.hi[0], fbox.hi[1], scratch);
+    fn bilinear_roots(&self, face: &FaceTape, fbox: FaceBox, origin: V3, dir: V3) -> Vec<Root> {
+        let [p00, p10, p01, p11] = face.corners.map(|c| c.point);
         let a = sub(p10, p00);
         let b = sub(p01, p00);
         let c = [0, 1, 2].map(|k| p11[k] - p10[k] - p01[k] + p00[k]);
@@ -382,7 +390,7 @@ impl CpuRenderer {
             let lo = [0, 1].map(|k| fbox.lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
             let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
             let mut ab = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 0.5) * size[k]);
-            let mut e = self.eval(face, ab[0], ab[1], scratch);
+            let mut e = face.eval(ab[0], ab[1], scratch);
             let mut t = dot(sub(e.point, origin), dir);
             // Skip a cell the ray passes clear of, or one behind the best hit.
             let reach = CELL_REACH * (norm(e.d_a) * size[0] + norm(e.d_b) * size[1]);
@@ -399,7 +407,7 @@ impl CpuRenderer {
                 };
                 ab = [0, 1].map(|k| (ab[k] - step[k]).clamp(lo[k], hi[k]));
                 t -= step[2];
-                e = self.eval(face, ab[0], ab[1], scratch);
+                e = face.eval(ab[0], ab[1], scratch);
                 if norm(sub(e.point, ray_at(origin, dir, t))) < tolerance {
                     roots.push(Root { ab, t });
                     break;
