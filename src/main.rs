@@ -708,7 +708,7 @@ struct Turntable {
 /// there is no GPU.
 enum Renderer {
     Gpu(Box<(render::gpu::GpuRenderer, render::gpu::SolidPipeline)>),
-    Cpu(render::cpu::CpuRenderer),
+    Cpu(Box<render::cpu::CpuRenderer>),
 }
 
 impl Renderer {
