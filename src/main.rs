@@ -733,9 +733,8 @@ impl Renderer {
                     .to_string(),
             );
         }
-        Ok(Renderer::Cpu(render::cpu::CpuRenderer::new(
-            &compiled.solid,
-        )))
+        let cpu = render::cpu::CpuRenderer::new(&compiled.solid);
+        Ok(Renderer::Cpu(Box::new(cpu)))
     }
 
     fn render(
