@@ -175,7 +175,7 @@ fn the_exported_shader_draws_what_tpps_render_draws() {
             // The camera is computed in f32 in the shader, in f64 for
             // `tpps render`: silhouette pixels may flip, nothing more.
             assert!(
-                differ <= size.0 as usize * size.1 as usize / 200,
+                differ <= size.0 as usize * size.1 as usize / 1000,
                 "{name} at {mouse:?}: {differ} pixels differ"
             );
         }
