@@ -78,48 +78,39 @@ fn temp(name: &str) -> PathBuf {
 #[test]
 fn viewer_opens_draws_and_saves_what_render_draws() {
     let x = Xvfb::start();
-    let shot = temp("shot.png");
-    let out = x
-        .tpps(&[
-            "view",
-            "examples/tetrahedron.tpps",
-            "--width",
-            "160",
-            "--height",
-            "120",
-            "--frames",
-            "3",
-        ])
-        .arg("--screenshot")
-        .arg(&shot)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let seen = tpps::render::Image::load_png(&shot).unwrap();
-    let rendered = temp("rendered.png");
-    let out = x
-        .tpps(&[
-            "render",
-            "examples/tetrahedron.tpps",
-            "--width",
-            "160",
-            "--height",
-            "120",
-            "-o",
-        ])
-        .arg(&rendered)
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let expected = tpps::render::Image::load_png(&rendered).unwrap();
-    assert_eq!(
-        seen, expected,
-        "the viewer shows the solid as tpps render draws it"
-    );
+    let size = ["--width", "160", "--height", "120"];
+    for (file, look) in [
+        ("examples/tetrahedron.tpps", &[][..]),
+        ("examples/ball.tpps", &["--section", "y = 0.5"][..]),
+    ] {
+        let shot = temp("shot.png");
+        let out = x
+            .tpps(&[&["view", file, "--frames", "3"][..], &size, look].concat())
+            .arg("--screenshot")
+            .arg(&shot)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let seen = tpps::render::Image::load_png(&shot).unwrap();
+        let rendered = temp("rendered.png");
+        let out = x
+            .tpps(&[&["render", file, "-o"][..]].concat())
+            .arg(&rendered)
+            .args(size)
+            .args(look)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let expected = tpps::render::Image::load_png(&rendered).unwrap();
+        assert!(
+            seen == expected,
+            "{file} {look:?}: the viewer shows the solid as tpps render draws it"
+        );
+    }
 }
 
 #[test]
