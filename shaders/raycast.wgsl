@@ -196,8 +196,9 @@ override MAX_STEPS: u32 = 12u;
 // Newton stays in its cell, widened by this fraction of the cell on each
 // side, so a root on a cell border is found from either side.
 override CELL_MARGIN: f32 = 0.1;
-// A cell's points lie within CELL_REACH · (|dM/da| da + |dM/db| db) of its
-// centre M: 0.5 for a flat cell, more for the curvature a cell may have.
+// A cell inside the solid (sections) holds points within CELL_REACH ·
+// (|dM/du| du + |dM/dv| dv + |dM/dw| dw) of its centre: 0.5 for an affine
+// cell, more for curvature. (Face cells have sampled bounds, FACE_k_REACH.)
 override CELL_REACH: f32 = 0.75;
 // A hit's free parameters may exceed their range by this fraction of its
 // width, so a ray through an edge shared by two faces finds one of them.
@@ -260,6 +261,19 @@ override FACE_5_X: f32 = 0.0;
 override FACE_5_Y: f32 = 0.0;
 override FACE_5_Z: f32 = 0.0;
 override FACE_5_R: f32 = 1e30;
+
+// How far the points of a face's cells lie from their centres at most.
+override FACE_0_REACH: f32 = 1e30;
+override FACE_1_REACH: f32 = 1e30;
+override FACE_2_REACH: f32 = 1e30;
+override FACE_3_REACH: f32 = 1e30;
+override FACE_4_REACH: f32 = 1e30;
+override FACE_5_REACH: f32 = 1e30;
+
+fn face_reach(face: u32) -> f32 {
+    var reach = array<f32, 6>(FACE_0_REACH, FACE_1_REACH, FACE_2_REACH, FACE_3_REACH, FACE_4_REACH, FACE_5_REACH);
+    return reach[face];
+}
 
 fn face_cells(face: u32) -> vec2<u32> {
     var cells = array<vec2<u32>, 6>(
@@ -386,6 +400,7 @@ fn consider(best: ptr<function, Hit>, face: u32, box_: FaceBox, root: vec4<f32>,
 fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) -> vec2<u32> {
     let tolerance = CONVERGENCE * RADIUS;
     let cells = face_cells(face);
+    let reach = face_reach(face);
     let size = (box_.hi - box_.lo) / vec2<f32>(cells);
     var steps = 0u;
     // Loops here test at their end (each runs at least once): software
@@ -396,16 +411,15 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
         let cell_lo = box_.lo + (cell - CELL_MARGIN) * size;
         let cell_hi = box_.lo + (cell + 1.0 + CELL_MARGIN) * size;
         var ab = box_.lo + (cell + 0.5) * size;
-        var e = eval_face(face, ab.x, ab.y);
-        var t = dot(e.point - origin, dir);
-        // Skip a cell the ray passes clear of: its points lie within about
-        // half a cell's extent of the centre (CELL_REACH widens that bound
-        // for the cell's curvature), and one behind the best hit.
-        let reach = CELL_REACH * (length(e.d_a) * size.x + length(e.d_b) * size.y);
-        let miss = length(e.point - (origin + dir * t));
+        let centre = eval_face_point(face, ab.x, ab.y);
+        var t = dot(centre - origin, dir);
+        // Skip a cell the ray passes clear of (its points lie within `reach`
+        // of its centre), and one behind the best hit: from the point alone.
+        let miss = length(centre - (origin + dir * t));
         if miss > reach || t - reach >= (*best).t {
             continue;
         }
+        var e = eval_face(face, ab.x, ab.y);
         var converged = false;
         var k = 0u;
         loop {
@@ -613,7 +627,8 @@ fn trace_section(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
 // inside (lo, hi) and t in (0, 1), and the normal from three extra distance
 // evaluations with the eye moved by DELTA along the camera axes.
 
-// Generated: M on face k (fixed parameter substituted).
+// Generated: M on face k (fixed parameter substituted), for the paper's
+// Newton and for culling the exact method's cells.
 fn face_point_0(a: f32, b: f32) -> vec3<f32> { return vec3<f32>(0.0); }
 fn face_point_1(a: f32, b: f32) -> vec3<f32> { return vec3<f32>(0.0); }
 fn face_point_2(a: f32, b: f32) -> vec3<f32> { return vec3<f32>(0.0); }

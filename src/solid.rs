@@ -206,6 +206,45 @@ impl Face {
         Bounds::of_samples(&tape, samples)
     }
 
+    /// How far a point of a Newton cell lies from the cell's centre at most,
+    /// over the `cells` of the face: sampled on a grid over each cell and
+    /// widened like the bounding spheres. A ray farther than this from a
+    /// cell's centre cannot meet the cell.
+    pub fn cell_reach(&self, graph: &Graph, ranges: &[Range; 3], cells: [u32; 2]) -> f64 {
+        let tape = Tape::new(graph, &self.point);
+        let [pa, pb] = self.id.free();
+        let n = CELL_SAMPLES;
+        let [na, nb] = cells;
+        let (mut scratch, mut centre, mut point) = (Vec::new(), [0.0; 3], [0.0; 3]);
+        let mut reach = 0.0f64;
+        for s in 0..na * nb {
+            let cell = [(s % na) as f64, (s / na) as f64];
+            let at = |x: f64, y: f64| {
+                let mut at = [0.0; 3];
+                at[self.id.fixed as usize] = self.value;
+                at[pa as usize] = ranges[pa as usize].lerp((cell[0] + x) / na as f64);
+                at[pb as usize] = ranges[pb as usize].lerp((cell[1] + y) / nb as f64);
+                at
+            };
+            tape.eval_into(at(0.5, 0.5), &mut scratch, &mut centre);
+            for i in 0..n * n {
+                let (x, y) = (
+                    (i % n) as f64 / (n - 1) as f64,
+                    (i / n) as f64 / (n - 1) as f64,
+                );
+                tape.eval_into(at(x, y), &mut scratch, &mut point);
+                let d = ((point[0] - centre[0]).powi(2)
+                    + (point[1] - centre[1]).powi(2)
+                    + (point[2] - centre[2]).powi(2))
+                .sqrt();
+                if d.is_finite() {
+                    reach = reach.max(d);
+                }
+            }
+        }
+        reach * BOUNDS_MARGIN
+    }
+
     /// The nine outputs in order: point, ∂/∂a, ∂/∂b.
     pub fn outputs(&self) -> [NodeId; 9] {
         let [p, a, b] = [self.point, self.d_a, self.d_b];
@@ -435,6 +474,8 @@ pub const MAX_CELLS: u32 = 16;
 /// work of one point in the worst case).
 pub const MAX_INTERIOR_CELLS: u32 = 8;
 
+/// Samples per parameter of a Newton cell for [`Face::cell_reach`].
+const CELL_SAMPLES: usize = 5;
 /// Samples per parameter for [`Solid::bounds`].
 const BOUNDS_SAMPLES: usize = 17;
 /// Sampling misses bulges between samples: the sphere is this much larger.

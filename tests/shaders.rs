@@ -47,9 +47,15 @@ fn generated_wgsl_snapshots() {
         for method in METHODS {
             let wgsl = compiled(&name, &source, method).wgsl().unwrap();
             let part = generated_part(&wgsl);
-            assert!(
-                part.matches("\nfn face_").count() == 6,
-                "{name}: six face functions"
+            // The exact method culls cells with the point functions.
+            let functions = match method {
+                Method::Exact => 12,
+                Method::Paper => 6,
+            };
+            assert_eq!(
+                part.matches("\nfn face_").count(),
+                functions,
+                "{name}: the face functions"
             );
             insta::assert_snapshot!(format!("{name}-{method:?}").to_lowercase(), part);
         }

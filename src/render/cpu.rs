@@ -17,23 +17,38 @@ struct FaceTape {
     value: f64,
     kind: FaceKind,
     sphere: Bounds,
-    /// Newton cells along a and b.
+    /// Newton cells along a and b, and how far their points lie from
+    /// their centres at most.
     cells: [u32; 2],
+    reach: f64,
     tape: Tape,
+    /// M alone, for culling cells.
+    point_tape: Tape,
     /// M and its partials at the corners of the parameter box (lo lo, hi lo,
     /// lo hi, hi hi), evaluated once: all a plane or a bilinear patch needs.
     corners: [FaceEval; 4],
 }
 
 impl FaceTape {
-    fn eval(&self, a: f64, b: f64, scratch: &mut Vec<f64>) -> FaceEval {
+    fn params(&self, a: f64, b: f64) -> [f64; 3] {
         let [pa, pb] = self.id.free();
         let mut params = [0.0; 3];
         params[self.id.fixed as usize] = self.value;
         params[pa as usize] = a;
         params[pb as usize] = b;
+        params
+    }
+
+    fn point(&self, a: f64, b: f64, scratch: &mut Vec<f64>) -> V3 {
+        let mut out = [0.0; 3];
+        self.point_tape
+            .eval_into(self.params(a, b), scratch, &mut out);
+        out
+    }
+
+    fn eval(&self, a: f64, b: f64, scratch: &mut Vec<f64>) -> FaceEval {
         let mut out = [0.0; 9];
-        self.tape.eval_into(params, scratch, &mut out);
+        self.tape.eval_into(self.params(a, b), scratch, &mut out);
         FaceEval {
             point: [out[0], out[1], out[2]],
             d_a: [out[3], out[4], out[5]],
@@ -117,15 +132,18 @@ impl CpuRenderer {
             .map(|(&id, kind)| {
                 let face = solid.face(id);
                 let [ra, rb] = id.free().map(|p| solid.ranges[p as usize]);
+                let cells = search
+                    .cells
+                    .map_or_else(|| face.cells(&solid.graph, &solid.ranges), |n| [n, n]);
                 let mut tape = FaceTape {
                     id,
                     value: face.value,
                     kind,
                     sphere: face.bounds(&solid.graph, &solid.ranges),
-                    cells: search
-                        .cells
-                        .map_or_else(|| face.cells(&solid.graph, &solid.ranges), |n| [n, n]),
+                    cells,
+                    reach: face.cell_reach(&solid.graph, &solid.ranges, cells),
                     tape: Tape::new(&solid.graph, &face.outputs()),
+                    point_tape: Tape::new(&solid.graph, &face.point),
                     corners: [FaceEval {
                         point: [0.0; 3],
                         d_a: [0.0; 3],
@@ -390,14 +408,16 @@ impl CpuRenderer {
             let lo = [0, 1].map(|k| fbox.lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
             let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
             let mut ab = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 0.5) * size[k]);
-            let mut e = face.eval(ab[0], ab[1], scratch);
-            let mut t = dot(sub(e.point, origin), dir);
-            // Skip a cell the ray passes clear of, or one behind the best hit.
-            let reach = CELL_REACH * (norm(e.d_a) * size[0] + norm(e.d_b) * size[1]);
-            let miss = norm(sub(e.point, ray_at(origin, dir, t)));
-            if miss.is_nan() || miss > reach || t - reach >= best_t {
+            // Skip a cell the ray passes clear of (its points lie within
+            // `reach` of its centre), or one behind the best hit: from the
+            // point alone.
+            let centre = face.point(ab[0], ab[1], scratch);
+            let mut t = dot(sub(centre, origin), dir);
+            let miss = norm(sub(centre, ray_at(origin, dir, t)));
+            if miss.is_nan() || miss > face.reach || t - face.reach >= best_t {
                 continue;
             }
+            let mut e = face.eval(ab[0], ab[1], scratch);
             for _ in 0..self.search.max_steps {
                 steps += 1;
                 let Some(step) =

@@ -25,9 +25,10 @@ pub mod exact_method {
     pub const MAX_STEPS: u32 = 12;
     /// Newton stays in its cell widened by this fraction on each side.
     pub const CELL_MARGIN: f64 = 0.1;
-    /// A cell's points lie within this times (|∂M/∂a| Δa + |∂M/∂b| Δb) of
-    /// its centre: 0.5 for a flat cell, more for curvature. Cells the ray
-    /// passes clear of are skipped.
+    /// A cell inside the solid (sections) holds points within this times
+    /// (|∂M/∂u| Δu + |∂M/∂v| Δv + |∂M/∂w| Δw) of its centre: 0.5 for an
+    /// affine cell, more for curvature; farther points skip the cell. Face
+    /// cells are culled by their sampled reach (`Face::cell_reach`).
     pub const CELL_REACH: f64 = 0.75;
     /// How far past its range (a fraction of the width) a hit's free
     /// parameter may lie, so shared edges leave no cracks.
@@ -169,6 +170,7 @@ pub fn build(
             ("Y", sphere.center[1]),
             ("Z", sphere.center[2]),
             ("R", sphere.radius),
+            ("REACH", face.cell_reach(&solid.graph, &solid.ranges, cells)),
         ] {
             constants.insert(format!("FACE_{k}_{suffix}"), value);
         }
@@ -184,6 +186,18 @@ pub fn build(
             &mut module.functions[stub],
             &module.types,
         ));
+        if method == Method::Exact {
+            // The point alone, for culling cells before their full
+            // evaluation (counted in the face function's statistics).
+            let stub = find_function(&module, &Method::Paper.stub_name(k))?;
+            lower::lower(
+                &solid.graph,
+                &face.point,
+                &id.free(),
+                &mut module.functions[stub],
+                &module.types,
+            );
+        }
     }
     if variant.section {
         let jacobian = solid.jacobian();
