@@ -262,17 +262,36 @@ override FACE_5_Y: f32 = 0.0;
 override FACE_5_Z: f32 = 0.0;
 override FACE_5_R: f32 = 1e30;
 
-// How far the points of a face's cells lie from their centres at most.
+// How far the points of a face's cells (x) and of its blocks of
+// BLOCK_CELLS × BLOCK_CELLS cells (y) lie from their centres at most.
 override FACE_0_REACH: f32 = 1e30;
 override FACE_1_REACH: f32 = 1e30;
 override FACE_2_REACH: f32 = 1e30;
 override FACE_3_REACH: f32 = 1e30;
 override FACE_4_REACH: f32 = 1e30;
 override FACE_5_REACH: f32 = 1e30;
+override FACE_0_BLOCK_REACH: f32 = 1e30;
+override FACE_1_BLOCK_REACH: f32 = 1e30;
+override FACE_2_BLOCK_REACH: f32 = 1e30;
+override FACE_3_BLOCK_REACH: f32 = 1e30;
+override FACE_4_BLOCK_REACH: f32 = 1e30;
+override FACE_5_BLOCK_REACH: f32 = 1e30;
+override BLOCK_CELLS: u32 = 4u;
 
-fn face_reach(face: u32) -> f32 {
-    var reach = array<f32, 6>(FACE_0_REACH, FACE_1_REACH, FACE_2_REACH, FACE_3_REACH, FACE_4_REACH, FACE_5_REACH);
+fn face_reach(face: u32) -> vec2<f32> {
+    var reach = array<vec2<f32>, 6>(
+        vec2<f32>(FACE_0_REACH, FACE_0_BLOCK_REACH), vec2<f32>(FACE_1_REACH, FACE_1_BLOCK_REACH),
+        vec2<f32>(FACE_2_REACH, FACE_2_BLOCK_REACH), vec2<f32>(FACE_3_REACH, FACE_3_BLOCK_REACH),
+        vec2<f32>(FACE_4_REACH, FACE_4_BLOCK_REACH), vec2<f32>(FACE_5_REACH, FACE_5_BLOCK_REACH),
+    );
     return reach[face];
+}
+
+// Whether the ray passes within `reach` of M(ab), in front of the best hit.
+fn near(best: ptr<function, Hit>, face: u32, ab: vec2<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>) -> bool {
+    let centre = eval_face_point(face, ab.x, ab.y);
+    let t = dot(centre - origin, dir);
+    return length(centre - (origin + dir * t)) <= reach && t - reach < (*best).t;
 }
 
 fn face_cells(face: u32) -> vec2<u32> {
@@ -402,48 +421,65 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
     let cells = face_cells(face);
     let reach = face_reach(face);
     let size = (box_.hi - box_.lo) / vec2<f32>(cells);
+    let blocks = (cells + BLOCK_CELLS - 1u) / BLOCK_CELLS;
     var steps = 0u;
-    // Loops here test at their end (each runs at least once): software
-    // rasterisers run them faster than loops that test first.
-    var s = 0u;
+    // Blocks of cells first: a ray that passes clear of a block skips its
+    // cells after one evaluation of the point, a cell likewise skips its
+    // Newton. Loops here test at their end (each runs at least once):
+    // software rasterisers run them faster than loops that test first.
+    var b = 0u;
     loop {
-        let cell = vec2<f32>(f32(s % cells.x), f32(s / cells.x));
-        let cell_lo = box_.lo + (cell - CELL_MARGIN) * size;
-        let cell_hi = box_.lo + (cell + 1.0 + CELL_MARGIN) * size;
-        var ab = box_.lo + (cell + 0.5) * size;
-        let centre = eval_face_point(face, ab.x, ab.y);
-        var t = dot(centre - origin, dir);
-        // Skip a cell the ray passes clear of (its points lie within `reach`
-        // of its centre), and one behind the best hit: from the point alone.
-        let miss = length(centre - (origin + dir * t));
-        if miss > reach || t - reach >= (*best).t {
+        let first = vec2<u32>(b % blocks.x, b / blocks.x) * BLOCK_CELLS;
+        let last = min(first + BLOCK_CELLS, cells);
+        if !near(best, face, box_.lo + 0.5 * vec2<f32>(first + last) * size, reach.y, origin, dir) {
             continue;
         }
-        var e = eval_face(face, ab.x, ab.y);
-        var converged = false;
-        var k = 0u;
+        var j = first.y;
         loop {
-            steps += 1u;
-            let step = solve3(e.d_a, e.d_b, -dir, e.point - (origin + dir * t));
-            if step.w == 0.0 {
-                break;
-            }
-            ab = clamp(ab - step.xy, cell_lo, cell_hi);
-            t -= step.z;
-            e = eval_face(face, ab.x, ab.y);
-            if length(e.point - (origin + dir * t)) < tolerance {
-                converged = true;
-                break;
+            var i = first.x;
+            loop {
+                let cell = vec2<f32>(f32(i), f32(j));
+                var ab = box_.lo + (cell + 0.5) * size;
+                if near(best, face, ab, reach.x, origin, dir) {
+                    let cell_lo = box_.lo + (cell - CELL_MARGIN) * size;
+                    let cell_hi = box_.lo + (cell + 1.0 + CELL_MARGIN) * size;
+                    var e = eval_face(face, ab.x, ab.y);
+                    var t = dot(e.point - origin, dir);
+                    var converged = false;
+                    var k = 0u;
+                    loop {
+                        steps += 1u;
+                        let step = solve3(e.d_a, e.d_b, -dir, e.point - (origin + dir * t));
+                        if step.w == 0.0 {
+                            break;
+                        }
+                        ab = clamp(ab - step.xy, cell_lo, cell_hi);
+                        t -= step.z;
+                        e = eval_face(face, ab.x, ab.y);
+                        if length(e.point - (origin + dir * t)) < tolerance {
+                            converged = true;
+                            break;
+                        }
+                        continuing {
+                            k += 1u;
+                            break if k >= MAX_STEPS;
+                        }
+                    }
+                    consider(best, face, box_, vec4<f32>(ab, t, select(0.0, 1.0, converged)), t_near, origin, dir);
+                }
+                continuing {
+                    i += 1u;
+                    break if i >= last.x;
+                }
             }
             continuing {
-                k += 1u;
-                break if k >= MAX_STEPS;
+                j += 1u;
+                break if j >= last.y;
             }
         }
-        consider(best, face, box_, vec4<f32>(ab, t, select(0.0, 1.0, converged)), t_near, origin, dir);
         continuing {
-            s += 1u;
-            break if s >= cells.x * cells.y;
+            b += 1u;
+            break if b >= blocks.x * blocks.y;
         }
     }
     return vec2<u32>(steps, cells.x * cells.y);

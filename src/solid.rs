@@ -206,24 +206,32 @@ impl Face {
         Bounds::of_samples(&tape, samples)
     }
 
-    /// How far a point of a Newton cell lies from the cell's centre at most,
-    /// over the `cells` of the face: sampled on a grid over each cell and
-    /// widened like the bounding spheres. A ray farther than this from a
-    /// cell's centre cannot meet the cell.
-    pub fn cell_reach(&self, graph: &Graph, ranges: &[Range; 3], cells: [u32; 2]) -> f64 {
+    /// How far a point of a block of `group`×`group` Newton cells (fewer at
+    /// the far edges) lies from the block's centre at most, over the face's
+    /// blocks: sampled on a grid over each block and widened like the
+    /// bounding spheres. A ray farther than this from a block's centre
+    /// cannot meet the block. `group` 1 gives the cells' own reach.
+    pub fn reach(&self, graph: &Graph, ranges: &[Range; 3], cells: [u32; 2], group: u32) -> f64 {
         let tape = Tape::new(graph, &self.point);
         let [pa, pb] = self.id.free();
-        let n = CELL_SAMPLES;
+        let n = (CELL_SAMPLES - 1) * group as usize + 1;
         let [na, nb] = cells;
+        let blocks = cells.map(|c| c.div_ceil(group));
         let (mut scratch, mut centre, mut point) = (Vec::new(), [0.0; 3], [0.0; 3]);
         let mut reach = 0.0f64;
-        for s in 0..na * nb {
-            let cell = [(s % na) as f64, (s / na) as f64];
+        for s in 0..blocks[0] * blocks[1] {
+            let first = [s % blocks[0], s / blocks[0]].map(|b| (b * group) as f64);
+            let last = [
+                (first[0] as u32 + group).min(na) as f64,
+                (first[1] as u32 + group).min(nb) as f64,
+            ];
             let at = |x: f64, y: f64| {
                 let mut at = [0.0; 3];
                 at[self.id.fixed as usize] = self.value;
-                at[pa as usize] = ranges[pa as usize].lerp((cell[0] + x) / na as f64);
-                at[pb as usize] = ranges[pb as usize].lerp((cell[1] + y) / nb as f64);
+                at[pa as usize] =
+                    ranges[pa as usize].lerp((first[0] + x * (last[0] - first[0])) / na as f64);
+                at[pb as usize] =
+                    ranges[pb as usize].lerp((first[1] + y * (last[1] - first[1])) / nb as f64);
                 at
             };
             tape.eval_into(at(0.5, 0.5), &mut scratch, &mut centre);
@@ -470,11 +478,14 @@ fn unit(c: Option<[f64; 3]>) -> Option<[f64; 3]> {
 pub const CELL_TURN: f64 = 20.0;
 /// Newton cells per parameter of a face, at most.
 pub const MAX_CELLS: u32 = 16;
+/// Newton cells per side of a block: a ray that passes clear of a block
+/// skips its cells after one evaluation.
+pub const BLOCK_CELLS: u32 = 4;
 /// Newton cells per parameter inside the solid, at most (their cube is the
 /// work of one point in the worst case).
 pub const MAX_INTERIOR_CELLS: u32 = 8;
 
-/// Samples per parameter of a Newton cell for [`Face::cell_reach`].
+/// Samples per parameter of a Newton cell for [`Face::reach`].
 const CELL_SAMPLES: usize = 5;
 /// Samples per parameter for [`Solid::bounds`].
 const BOUNDS_SAMPLES: usize = 17;

@@ -9,7 +9,7 @@ use super::{Image, Progress, RenderOptions};
 use crate::expr::Tape;
 use crate::intersect::{cross, dot, norm, normalize, sub, V3};
 use crate::shader::exact_method::*;
-use crate::solid::{Bounds, FaceId, FaceKind, Range, Solid};
+use crate::solid::{Bounds, FaceId, FaceKind, Range, Solid, BLOCK_CELLS};
 use rayon::prelude::*;
 
 struct FaceTape {
@@ -21,6 +21,8 @@ struct FaceTape {
     /// their centres at most.
     cells: [u32; 2],
     reach: f64,
+    /// The same for blocks of `BLOCK_CELLS` × `BLOCK_CELLS` cells.
+    block_reach: f64,
     tape: Tape,
     /// M alone, for culling cells.
     point_tape: Tape,
@@ -141,7 +143,8 @@ impl CpuRenderer {
                     kind,
                     sphere: face.bounds(&solid.graph, &solid.ranges),
                     cells,
-                    reach: face.cell_reach(&solid.graph, &solid.ranges, cells),
+                    reach: face.reach(&solid.graph, &solid.ranges, cells, 1),
+                    block_reach: face.reach(&solid.graph, &solid.ranges, cells, BLOCK_CELLS),
                     tape: Tape::new(&solid.graph, &face.outputs()),
                     point_tape: Tape::new(&solid.graph, &face.point),
                     corners: [FaceEval {
@@ -398,39 +401,53 @@ impl CpuRenderer {
         scratch: &mut Vec<f64>,
     ) -> (Vec<Root>, u32) {
         let tolerance = CONVERGENCE * self.bounds.radius;
-        let [na, nb] = face.cells.map(|n| n as usize);
-        let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / face.cells[k] as f64);
+        let cells = face.cells;
+        let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / cells[k] as f64);
         let neg_dir = dir.map(|c| -c);
+        // Whether the ray passes within `reach` of M(ab), before the best hit.
+        let near = |ab: [f64; 2], reach: f64, scratch: &mut Vec<f64>| {
+            let centre = face.point(ab[0], ab[1], scratch);
+            let t = dot(sub(centre, origin), dir);
+            let miss = norm(sub(centre, ray_at(origin, dir, t)));
+            miss <= reach && t - reach < best_t
+        };
         let mut roots = Vec::new();
         let mut steps = 0;
-        for s in 0..na * nb {
-            let cell = [(s % na) as f64, (s / na) as f64];
-            let lo = [0, 1].map(|k| fbox.lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
-            let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
-            let mut ab = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 0.5) * size[k]);
-            // Skip a cell the ray passes clear of (its points lie within
-            // `reach` of its centre), or one behind the best hit: from the
-            // point alone.
-            let centre = face.point(ab[0], ab[1], scratch);
-            let mut t = dot(sub(centre, origin), dir);
-            let miss = norm(sub(centre, ray_at(origin, dir, t)));
-            if miss.is_nan() || miss > face.reach || t - face.reach >= best_t {
+        // Blocks of cells first, then the cells of the blocks the ray nears.
+        let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
+        for b in 0..blocks[0] * blocks[1] {
+            let first = [b % blocks[0], b / blocks[0]].map(|x| x * BLOCK_CELLS);
+            let last = [0, 1].map(|k| (first[k] + BLOCK_CELLS).min(cells[k]));
+            let centre = [0, 1].map(|k| fbox.lo[k] + 0.5 * (first[k] + last[k]) as f64 * size[k]);
+            if !near(centre, face.block_reach, scratch) {
                 continue;
             }
-            let mut e = face.eval(ab[0], ab[1], scratch);
-            for _ in 0..self.search.max_steps {
-                steps += 1;
-                let Some(step) =
-                    solve3(e.d_a, e.d_b, neg_dir, sub(e.point, ray_at(origin, dir, t)))
-                else {
-                    break;
-                };
-                ab = [0, 1].map(|k| (ab[k] - step[k]).clamp(lo[k], hi[k]));
-                t -= step[2];
-                e = face.eval(ab[0], ab[1], scratch);
-                if norm(sub(e.point, ray_at(origin, dir, t))) < tolerance {
-                    roots.push(Root { ab, t });
-                    break;
+            for j in first[1]..last[1] {
+                for i in first[0]..last[0] {
+                    let cell = [i as f64, j as f64];
+                    let mut ab = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 0.5) * size[k]);
+                    if !near(ab, face.reach, scratch) {
+                        continue;
+                    }
+                    let lo = [0, 1].map(|k| fbox.lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
+                    let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
+                    let mut e = face.eval(ab[0], ab[1], scratch);
+                    let mut t = dot(sub(e.point, origin), dir);
+                    for _ in 0..self.search.max_steps {
+                        steps += 1;
+                        let Some(step) =
+                            solve3(e.d_a, e.d_b, neg_dir, sub(e.point, ray_at(origin, dir, t)))
+                        else {
+                            break;
+                        };
+                        ab = [0, 1].map(|k| (ab[k] - step[k]).clamp(lo[k], hi[k]));
+                        t -= step[2];
+                        e = face.eval(ab[0], ab[1], scratch);
+                        if norm(sub(e.point, ray_at(origin, dir, t))) < tolerance {
+                            roots.push(Root { ab, t });
+                            break;
+                        }
+                    }
                 }
             }
         }

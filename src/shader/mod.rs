@@ -14,7 +14,7 @@ pub use lower::FunctionStats;
 
 use crate::diagnostic::{Code, Diagnostic};
 use crate::expr::NodeId;
-use crate::solid::{FaceId, FaceKind, Solid};
+use crate::solid::{FaceId, FaceKind, Solid, BLOCK_CELLS};
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 
 const SKELETON: &str = include_str!("../../shaders/raycast.wgsl");
@@ -170,7 +170,11 @@ pub fn build(
             ("Y", sphere.center[1]),
             ("Z", sphere.center[2]),
             ("R", sphere.radius),
-            ("REACH", face.cell_reach(&solid.graph, &solid.ranges, cells)),
+            ("REACH", face.reach(&solid.graph, &solid.ranges, cells, 1)),
+            (
+                "BLOCK_REACH",
+                face.reach(&solid.graph, &solid.ranges, cells, BLOCK_CELLS),
+            ),
         ] {
             constants.insert(format!("FACE_{k}_{suffix}"), value);
         }
@@ -304,6 +308,7 @@ fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
     let mut constants = naga::back::PipelineConstants::default();
     for (name, value) in [
         ("CELL_MARGIN", CELL_MARGIN),
+        ("BLOCK_CELLS", BLOCK_CELLS as f64),
         ("CELL_REACH", CELL_REACH),
         ("MAX_STEPS", MAX_STEPS as f64),
         ("EDGE_TOLERANCE", EDGE_TOLERANCE),
