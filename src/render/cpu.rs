@@ -267,25 +267,35 @@ impl CpuRenderer {
             } else {
                 FaceKind::Curved
             };
-            let roots = match kind {
-                FaceKind::Plane => self
-                    .plane_root(face, fbox, origin, dir)
-                    .into_iter()
-                    .collect(),
-                FaceKind::Bilinear => self.bilinear_roots(face, fbox, origin, dir),
-                FaceKind::Curved | FaceKind::Seam | FaceKind::Degenerate => {
+            match kind {
+                // Not boundary, or no area: never hit (as in the shader).
+                FaceKind::Seam | FaceKind::Degenerate => {}
+                FaceKind::Plane => {
+                    if let Some(root) = self.plane_root(face, fbox, origin, dir) {
+                        self.consider(&mut best, index, face, fbox, root, t_near, dir, scratch);
+                    }
+                    steps += 1;
+                    solves += 1;
+                }
+                FaceKind::Bilinear => {
+                    for root in self
+                        .bilinear_roots(face, fbox, origin, dir)
+                        .into_iter()
+                        .flatten()
+                    {
+                        self.consider(&mut best, index, face, fbox, root, t_near, dir, scratch);
+                    }
+                    steps += 1;
+                    solves += 1;
+                }
+                FaceKind::Curved => {
                     let (roots, n) = self.newton_roots(face, fbox, origin, dir, best.t, scratch);
+                    for root in roots {
+                        self.consider(&mut best, index, face, fbox, root, t_near, dir, scratch);
+                    }
                     steps += n;
                     solves += face.cells[0] * face.cells[1];
-                    roots
                 }
-            };
-            if kind != FaceKind::Curved {
-                steps += 1;
-                solves += 1;
-            }
-            for root in roots {
-                self.consider(&mut best, index, face, fbox, root, t_near, dir, scratch);
             }
         }
         best.iterations = steps;
@@ -335,7 +345,13 @@ impl CpuRenderer {
 
     /// A bilinear patch P + sA + rB + srC, s, r in [0, 1]: projected on two
     /// axes across the ray it is a quadratic in s.
-    fn bilinear_roots(&self, face: &FaceTape, fbox: FaceBox, origin: V3, dir: V3) -> Vec<Root> {
+    fn bilinear_roots(
+        &self,
+        face: &FaceTape,
+        fbox: FaceBox,
+        origin: V3,
+        dir: V3,
+    ) -> [Option<Root>; 2] {
         let [p00, p10, p01, p11] = face.corners.map(|c| c.point);
         let a = sub(p10, p00);
         let b = sub(p01, p00);
@@ -354,23 +370,23 @@ impl CpuRenderer {
         let q1 = k[0] * l[3] + k[1] * l[2] - l[0] * k[3] - l[1] * k[2];
         let q0 = k[0] * l[2] - l[0] * k[2];
         let scale = q0.abs().max(q1.abs()).max(q2.abs());
-        let mut s = Vec::with_capacity(2);
+        let mut s = [None; 2];
         if q2.abs() <= 1e-6 * scale {
             if q1 != 0.0 {
-                s.push(-q0 / q1);
+                s[0] = Some(-q0 / q1);
             }
         } else {
             let disc = q1 * q1 - 4.0 * q2 * q0;
             if disc >= 0.0 {
                 let q = -0.5 * (q1 + if q1 >= 0.0 { disc.sqrt() } else { -disc.sqrt() });
-                s.push(q / q2);
+                s[0] = Some(q / q2);
                 if q != 0.0 {
-                    s.push(q0 / q);
+                    s[1] = Some(q0 / q);
                 }
             }
         }
-        s.into_iter()
-            .map(|si| {
+        s.map(|si| {
+            si.map(|si| {
                 let (dk, dl) = (k[2] + k[3] * si, l[2] + l[3] * si);
                 let r = if dk.abs() >= dl.abs() {
                     -(k[0] + k[1] * si) / dk
@@ -386,7 +402,7 @@ impl CpuRenderer {
                     t: dot(sub(point, origin), dir),
                 }
             })
-            .collect()
+        })
     }
 
     /// Newton in each cell of a grid over the face, from the cell's centre
