@@ -217,6 +217,9 @@ const KIND_CURVED: u32 = 2u;
 const KIND_SEAM: u32 = 3u;
 // No area (an edge, an apex, an axis): never hit.
 const KIND_DEGENERATE: u32 = 4u;
+// In one plane, not affine: one ray–plane division, then Newton for the
+// parameters of that point.
+const KIND_FLAT: u32 = 5u;
 override FACE_0_KIND: u32 = 2u;
 override FACE_1_KIND: u32 = 2u;
 override FACE_2_KIND: u32 = 2u;
@@ -278,6 +281,41 @@ override FACE_4_BLOCK_REACH: f32 = 1e30;
 override FACE_5_BLOCK_REACH: f32 = 1e30;
 override BLOCK_CELLS: u32 = 4u;
 
+// The plane of a flat face: xyz · p = w.
+override FACE_0_PX: f32 = 0.0;
+override FACE_0_PY: f32 = 0.0;
+override FACE_0_PZ: f32 = 0.0;
+override FACE_0_PD: f32 = 0.0;
+override FACE_1_PX: f32 = 0.0;
+override FACE_1_PY: f32 = 0.0;
+override FACE_1_PZ: f32 = 0.0;
+override FACE_1_PD: f32 = 0.0;
+override FACE_2_PX: f32 = 0.0;
+override FACE_2_PY: f32 = 0.0;
+override FACE_2_PZ: f32 = 0.0;
+override FACE_2_PD: f32 = 0.0;
+override FACE_3_PX: f32 = 0.0;
+override FACE_3_PY: f32 = 0.0;
+override FACE_3_PZ: f32 = 0.0;
+override FACE_3_PD: f32 = 0.0;
+override FACE_4_PX: f32 = 0.0;
+override FACE_4_PY: f32 = 0.0;
+override FACE_4_PZ: f32 = 0.0;
+override FACE_4_PD: f32 = 0.0;
+override FACE_5_PX: f32 = 0.0;
+override FACE_5_PY: f32 = 0.0;
+override FACE_5_PZ: f32 = 0.0;
+override FACE_5_PD: f32 = 0.0;
+
+fn face_plane(face: u32) -> vec4<f32> {
+    var planes = array<vec4<f32>, 6>(
+        vec4<f32>(FACE_0_PX, FACE_0_PY, FACE_0_PZ, FACE_0_PD), vec4<f32>(FACE_1_PX, FACE_1_PY, FACE_1_PZ, FACE_1_PD),
+        vec4<f32>(FACE_2_PX, FACE_2_PY, FACE_2_PZ, FACE_2_PD), vec4<f32>(FACE_3_PX, FACE_3_PY, FACE_3_PZ, FACE_3_PD),
+        vec4<f32>(FACE_4_PX, FACE_4_PY, FACE_4_PZ, FACE_4_PD), vec4<f32>(FACE_5_PX, FACE_5_PY, FACE_5_PZ, FACE_5_PD),
+    );
+    return planes[face];
+}
+
 fn face_reach(face: u32) -> vec2<f32> {
     var reach = array<vec2<f32>, 6>(
         vec2<f32>(FACE_0_REACH, FACE_0_BLOCK_REACH), vec2<f32>(FACE_1_REACH, FACE_1_BLOCK_REACH),
@@ -287,9 +325,13 @@ fn face_reach(face: u32) -> vec2<f32> {
     return reach[face];
 }
 
-// Whether the ray passes within `reach` of M(ab), in front of the best hit.
-fn near(best: ptr<function, Hit>, face: u32, ab: vec2<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>) -> bool {
+// Whether the ray passes within `reach` of M(ab), in front of the best hit;
+// on a flat face, whether its point `x` on the plane does.
+fn near(best: ptr<function, Hit>, face: u32, ab: vec2<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>, flat: bool, x: vec3<f32>) -> bool {
     let centre = eval_face_point(face, ab.x, ab.y);
+    if flat {
+        return length(centre - x) <= reach;
+    }
     let t = dot(centre - origin, dir);
     return length(centre - (origin + dir * t)) <= reach && t - reach < (*best).t;
 }
@@ -416,9 +458,19 @@ fn consider(best: ptr<function, Hit>, face: u32, box_: FaceBox, root: vec4<f32>,
 
 // Newton in each cell of a grid over the face, started at the cell's centre
 // and kept inside the (widened) cell: every converged root is considered.
-fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) -> vec2<u32> {
+// A flat face first meets the ray at its plane: then only the point's
+// parameters are solved for (the plane's normal in place of the ray's
+// direction), and a face whose plane is met behind the best hit is skipped.
+fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>, flat: bool) -> vec2<u32> {
     let tolerance = CONVERGENCE * RADIUS;
     let cells = face_cells(face);
+    let plane = face_plane(face);
+    let t_plane = (plane.w - dot(plane.xyz, origin)) / dot(plane.xyz, dir);
+    if flat && !(t_plane >= t_near && t_plane < (*best).t) {
+        return vec2<u32>(0u, cells.x * cells.y);
+    }
+    let x = origin + dir * t_plane;
+    let third = select(-dir, plane.xyz, flat);
     let reach = face_reach(face);
     let size = (box_.hi - box_.lo) / vec2<f32>(cells);
     let blocks = (cells + BLOCK_CELLS - 1u) / BLOCK_CELLS;
@@ -431,7 +483,7 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
     loop {
         let first = vec2<u32>(b % blocks.x, b / blocks.x) * BLOCK_CELLS;
         let last = min(first + BLOCK_CELLS, cells);
-        if !near(best, face, box_.lo + 0.5 * vec2<f32>(first + last) * size, reach.y, origin, dir) {
+        if !near(best, face, box_.lo + 0.5 * vec2<f32>(first + last) * size, reach.y, origin, dir, flat, x) {
             continue;
         }
         var j = first.y;
@@ -440,21 +492,21 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
             loop {
                 let cell = vec2<f32>(f32(i), f32(j));
                 var ab = box_.lo + (cell + 0.5) * size;
-                if near(best, face, ab, reach.x, origin, dir) {
+                if near(best, face, ab, reach.x, origin, dir, flat, x) {
                     let cell_lo = box_.lo + (cell - CELL_MARGIN) * size;
                     let cell_hi = box_.lo + (cell + 1.0 + CELL_MARGIN) * size;
                     var e = eval_face(face, ab.x, ab.y);
-                    var t = dot(e.point - origin, dir);
+                    var t = select(dot(e.point - origin, dir), t_plane, flat);
                     var converged = false;
                     var k = 0u;
                     loop {
                         steps += 1u;
-                        let step = solve3(e.d_a, e.d_b, -dir, e.point - (origin + dir * t));
+                        let step = solve3(e.d_a, e.d_b, third, e.point - (origin + dir * t));
                         if step.w == 0.0 {
                             break;
                         }
                         ab = clamp(ab - step.xy, cell_lo, cell_hi);
-                        t -= step.z;
+                        t = select(t - step.z, t_plane, flat);
                         e = eval_face(face, ab.x, ab.y);
                         if length(e.point - (origin + dir * t)) < tolerance {
                             converged = true;
@@ -495,8 +547,8 @@ fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u3
         return;
     }
     let box_ = face_box(face);
-    if kind == KIND_CURVED {
-        *work += curved_hit(best, face, box_, t_near, origin, dir);
+    if kind == KIND_CURVED || kind == KIND_FLAT {
+        *work += curved_hit(best, face, box_, t_near, origin, dir, kind == KIND_FLAT);
         return;
     }
     var roots: FaceRoots;

@@ -91,6 +91,10 @@ pub enum FaceKind {
     /// No area: the face collapses to a curve or a point (an edge, an apex,
     /// an axis), so no ray can hit it.
     Degenerate = 4,
+    /// In one plane but not affine in its parameters (a disc or an annulus
+    /// in polar coordinates): the ray meets the plane in one division, and
+    /// Newton only finds the parameters of that point.
+    Flat = 5,
 }
 
 impl FaceKind {
@@ -101,6 +105,7 @@ impl FaceKind {
             FaceKind::Curved => "curved",
             FaceKind::Seam => "seam (skipped)",
             FaceKind::Degenerate => "no area (skipped)",
+            FaceKind::Flat => "flat",
         }
     }
 }
@@ -253,6 +258,49 @@ impl Face {
         reach * BOUNDS_MARGIN
     }
 
+    /// The plane n · p = d (|n| = 1) the face lies in, if it lies in one: every
+    /// sampled normal parallel to the largest and every sampled point on it.
+    pub fn plane(&self, graph: &Graph, ranges: &[Range; 3]) -> Option<([f64; 3], f64)> {
+        let normals: Vec<[f64; 3]> = self.normals(graph, ranges).into_iter().flatten().collect();
+        let length = |n: &[f64; 3]| (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        let largest = normals
+            .iter()
+            .max_by(|a, b| length(a).total_cmp(&length(b)))?;
+        let n = unit(Some(*largest))?;
+        let parallel = normals.iter().all(|m| {
+            let len = length(m);
+            len <= 1e-12 || (m[0] * n[0] + m[1] * n[1] + m[2] * n[2]).abs() >= (1.0 - 1e-9) * len
+        });
+        if !parallel {
+            return None;
+        }
+        let tape = Tape::new(graph, &self.point);
+        let [pa, pb] = self.id.free();
+        let k = BOUNDS_SAMPLES;
+        let points: Vec<Vec<f64>> = (0..k * k)
+            .map(|i| {
+                let mut at = [0.0; 3];
+                at[self.id.fixed as usize] = self.value;
+                at[pa as usize] = ranges[pa as usize].lerp((i % k) as f64 / (k - 1) as f64);
+                at[pb as usize] = ranges[pb as usize].lerp((i / k) as f64 / (k - 1) as f64);
+                tape.eval(at)
+            })
+            .filter(|p| p.iter().all(|c| c.is_finite()))
+            .collect();
+        let offset = |p: &Vec<f64>| p[0] * n[0] + p[1] * n[1] + p[2] * n[2];
+        let d = offset(points.first()?);
+        let size = points
+            .iter()
+            .map(|p| (offset(p) - d).abs())
+            .fold(0.0, f64::max);
+        let scale = 1.0
+            + points
+                .iter()
+                .map(|p| p.iter().map(|c| c.abs()).fold(0.0, f64::max))
+                .fold(0.0, f64::max);
+        (size <= 1e-9 * scale).then_some((n, d))
+    }
+
     /// The nine outputs in order: point, ∂/∂a, ∂/∂b.
     pub fn outputs(&self) -> [NodeId; 9] {
         let [p, a, b] = [self.point, self.d_a, self.d_b];
@@ -305,15 +353,17 @@ impl Solid {
         let area = 1e-9 * self.bounds().radius.powi(2);
         let mut kinds = [FaceKind::Curved; 6];
         for (k, face) in faces.iter().enumerate() {
-            let flat = face
+            let no_area = face
                 .normals(&self.graph, &self.ranges)
                 .iter()
                 .flatten()
                 .all(|n| n.iter().map(|c| c * c).sum::<f64>().sqrt() <= area);
-            kinds[k] = if flat {
-                FaceKind::Degenerate
-            } else {
-                face.kind(&self.graph)
+            kinds[k] = match face.kind(&self.graph) {
+                _ if no_area => FaceKind::Degenerate,
+                FaceKind::Curved if face.plane(&self.graph, &self.ranges).is_some() => {
+                    FaceKind::Flat
+                }
+                kind => kind,
             };
         }
         for p in Param::ALL {

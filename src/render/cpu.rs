@@ -23,6 +23,8 @@ struct FaceTape {
     reach: f64,
     /// The same for blocks of `BLOCK_CELLS` × `BLOCK_CELLS` cells.
     block_reach: f64,
+    /// The plane n · p = d of a flat face.
+    plane: Option<(V3, f64)>,
     tape: Tape,
     /// M alone, for culling cells.
     point_tape: Tape,
@@ -145,6 +147,9 @@ impl CpuRenderer {
                     cells,
                     reach: face.reach(&solid.graph, &solid.ranges, cells, 1),
                     block_reach: face.reach(&solid.graph, &solid.ranges, cells, BLOCK_CELLS),
+                    plane: (kind == FaceKind::Flat)
+                        .then(|| face.plane(&solid.graph, &solid.ranges))
+                        .flatten(),
                     tape: Tape::new(&solid.graph, &face.outputs()),
                     point_tape: Tape::new(&solid.graph, &face.point),
                     corners: [FaceEval {
@@ -288,7 +293,7 @@ impl CpuRenderer {
                     steps += 1;
                     solves += 1;
                 }
-                FaceKind::Curved => {
+                FaceKind::Curved | FaceKind::Flat => {
                     let (roots, n) = self.newton_roots(face, fbox, origin, dir, best.t, scratch);
                     for root in roots {
                         self.consider(&mut best, index, face, fbox, root, t_near, dir, scratch);
@@ -419,10 +424,23 @@ impl CpuRenderer {
         let tolerance = CONVERGENCE * self.bounds.radius;
         let cells = face.cells;
         let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / cells[k] as f64);
-        let neg_dir = dir.map(|c| -c);
-        // Whether the ray passes within `reach` of M(ab), before the best hit.
+        // A flat face meets the ray at its plane first; then only the
+        // point's parameters are solved for, with the plane's normal in
+        // place of the ray's direction.
+        let plane = face.plane.filter(|_| self.search.specialise);
+        let t_plane = plane.map_or(0.0, |(n, d)| (d - dot(n, origin)) / dot(n, dir));
+        if plane.is_some() && !(t_plane < best_t) {
+            return (Vec::new(), 0);
+        }
+        let x = ray_at(origin, dir, t_plane);
+        let third = plane.map_or(dir.map(|c| -c), |(n, _)| n);
+        // Whether the ray passes within `reach` of M(ab), before the best
+        // hit; on a flat face, whether its point on the plane does.
         let near = |ab: [f64; 2], reach: f64, scratch: &mut Vec<f64>| {
             let centre = face.point(ab[0], ab[1], scratch);
+            if plane.is_some() {
+                return norm(sub(centre, x)) <= reach;
+            }
             let t = dot(sub(centre, origin), dir);
             let miss = norm(sub(centre, ray_at(origin, dir, t)));
             miss <= reach && t - reach < best_t
@@ -448,16 +466,21 @@ impl CpuRenderer {
                     let lo = [0, 1].map(|k| fbox.lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
                     let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
                     let mut e = face.eval(ab[0], ab[1], scratch);
-                    let mut t = dot(sub(e.point, origin), dir);
+                    let mut t = match plane {
+                        Some(_) => t_plane,
+                        None => dot(sub(e.point, origin), dir),
+                    };
                     for _ in 0..self.search.max_steps {
                         steps += 1;
                         let Some(step) =
-                            solve3(e.d_a, e.d_b, neg_dir, sub(e.point, ray_at(origin, dir, t)))
+                            solve3(e.d_a, e.d_b, third, sub(e.point, ray_at(origin, dir, t)))
                         else {
                             break;
                         };
                         ab = [0, 1].map(|k| (ab[k] - step[k]).clamp(lo[k], hi[k]));
-                        t -= step[2];
+                        if plane.is_none() {
+                            t -= step[2];
+                        }
                         e = face.eval(ab[0], ab[1], scratch);
                         if norm(sub(e.point, ray_at(origin, dir, t))) < tolerance {
                             roots.push(Root { ab, t });

@@ -162,6 +162,11 @@ pub fn build(
         let face = solid.face(id);
         let sphere = face.bounds(&solid.graph, &solid.ranges);
         let cells = face.cells(&solid.graph, &solid.ranges);
+        let plane = match face_kinds[k] {
+            FaceKind::Flat => face.plane(&solid.graph, &solid.ranges),
+            _ => None,
+        }
+        .unwrap_or(([0.0; 3], 0.0));
         for (suffix, value) in [
             ("NA", cells[0] as f64),
             ("NB", cells[1] as f64),
@@ -175,6 +180,10 @@ pub fn build(
                 "BLOCK_REACH",
                 face.reach(&solid.graph, &solid.ranges, cells, BLOCK_CELLS),
             ),
+            ("PX", plane.0[0]),
+            ("PY", plane.0[1]),
+            ("PZ", plane.0[2]),
+            ("PD", plane.1),
         ] {
             constants.insert(format!("FACE_{k}_{suffix}"), value);
         }
