@@ -429,7 +429,7 @@ impl CpuRenderer {
         // place of the ray's direction.
         let plane = face.plane.filter(|_| self.search.specialise);
         let t_plane = plane.map_or(0.0, |(n, d)| (d - dot(n, origin)) / dot(n, dir));
-        if plane.is_some() && !(t_plane < best_t) {
+        if plane.is_some() && (t_plane.is_nan() || t_plane >= best_t) {
             return (Vec::new(), 0);
         }
         let x = ray_at(origin, dir, t_plane);
