@@ -53,6 +53,22 @@ fn options(section: Plane, shade: ShadeMode) -> RenderOptions {
     }
 }
 
+/// The default view of the solid cut by `plane`, in face colours, and the
+/// pixels on its cut face with their colours.
+fn cut_face(
+    gpu: &GpuRenderer,
+    compiled: &tpps::Compiled,
+    plane: Plane,
+) -> (Camera, Vec<(u32, u32, [u8; 3])>) {
+    let camera = Camera::default_for(&compiled.solid.bounds(), 96, 72);
+    let opts = options(plane, ShadeMode::Faces);
+    let image = gpu
+        .render(compiled, &camera, &opts, &Progress::hidden())
+        .unwrap();
+    let bg = opts.style.background.map(tpps::render::to_byte);
+    (camera, cut_pixels(&image, bg))
+}
+
 fn cut_pixels(image: &Image, bg: [u8; 3]) -> Vec<(u32, u32, [u8; 3])> {
     let mut out = Vec::new();
     for r in 0..image.height {
@@ -122,13 +138,7 @@ fn cut_face_colours_are_parameters_of_the_point_seen() {
     for name in ["ball", "torus-sector", "twisted-prism", "pillow", "cone"] {
         let mut compiled = compile(name);
         let plane = middle_plane(&compiled);
-        let camera = Camera::default_for(&compiled.solid.bounds(), 96, 72);
-        let opts = options(plane, ShadeMode::Faces);
-        let image = gpu
-            .render(&compiled, &camera, &opts, &Progress::hidden())
-            .unwrap();
-        let bg = opts.style.background.map(tpps::render::to_byte);
-        let cut = cut_pixels(&image, bg);
+        let (camera, cut) = cut_face(&gpu, &compiled, plane);
         assert!(
             cut.len() > 100,
             "{name}: {} pixels on the cut face",
@@ -177,16 +187,9 @@ fn the_tetrahedron_is_cut_where_its_closed_form_says() {
         [4.0, 2.0, 7.0],
     ];
     let plane = Plane::new([0.0, 1.0, 0.0], 2.5).unwrap();
-    let camera = Camera::default_for(&compiled.solid.bounds(), 96, 72);
-    let opts = options(plane, ShadeMode::Faces);
-    let image = gpu
-        .render(&compiled, &camera, &opts, &Progress::hidden())
-        .unwrap();
-    let bg = opts.style.background.map(tpps::render::to_byte);
-    let cut: std::collections::HashSet<(u32, u32)> = cut_pixels(&image, bg)
-        .into_iter()
-        .map(|(c, r, _)| (c, r))
-        .collect();
+    let (camera, cut) = cut_face(&gpu, &compiled, plane);
+    let cut: std::collections::HashSet<(u32, u32)> =
+        cut.into_iter().map(|(c, r, _)| (c, r)).collect();
     let sub = |p: V3, q: V3| [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
     let det = |x: V3, y: V3, z: V3| {
         x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0])
