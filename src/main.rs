@@ -128,8 +128,10 @@ enum Command {
 /// The picture's size in pixels.
 #[derive(clap::Args, Clone, Copy)]
 struct SizeArgs {
+    /// Picture width in pixels.
     #[arg(long, default_value_t = 800)]
     width: u32,
+    /// Picture height in pixels.
     #[arg(long, default_value_t = 600)]
     height: u32,
 }
