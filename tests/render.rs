@@ -340,50 +340,33 @@ fn apng_frames(path: &std::path::Path) -> (Vec<Image>, (u16, u16)) {
 fn turntables_are_full_turns_of_the_still_pictures() {
     let dir = std::env::temp_dir().join(format!("tpps-turntable-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let size = ["--width", "48", "--height", "36", "--cpu"];
-    let apng = dir.join("turn.png");
-    let run = common::tpps(
-        &[
+    // Renders the prism, small and on the CPU, into `out`.
+    let render = |args: &[&str], out: &std::path::Path| {
+        let size = ["--width", "48", "--height", "36", "--cpu", "-o"];
+        let run = common::tpps(
             &[
-                "render",
-                "examples/prism.tpps",
-                "--turntable",
-                "4",
-                "--fps",
-                "10",
-                "-o",
-                apng.to_str().unwrap(),
-            ][..],
-            &size,
-        ]
-        .concat(),
-    );
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+                &["render", "examples/prism.tpps"][..],
+                args,
+                &size,
+                &[out.to_str().unwrap()],
+            ]
+            .concat(),
+        );
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    };
+    let apng = dir.join("turn.png");
+    render(&["--turntable", "4", "--fps", "10"], &apng);
     let (frames, delay) = apng_frames(&apng);
     assert_eq!(frames.len(), 4);
     assert_eq!(delay, (100, 1000));
     // Frame k is the still picture from theta + 90k degrees.
     for (k, theta) in [(0, "45"), (1, "135"), (3, "315")] {
         let still = dir.join(format!("still-{k}.png"));
-        let run = common::tpps(
-            &[
-                &[
-                    "render",
-                    "examples/prism.tpps",
-                    "--theta",
-                    theta,
-                    "-o",
-                    still.to_str().unwrap(),
-                ][..],
-                &size,
-            ]
-            .concat(),
-        );
-        assert!(run.status.success());
+        render(&["--theta", theta], &still);
         assert!(
             Image::load_png(&still).unwrap() == frames[k],
             "frame {k} is not the still picture"
@@ -392,25 +375,7 @@ fn turntables_are_full_turns_of_the_still_pictures() {
     assert!(frames[0] != frames[1], "the solid turns");
 
     let gif = dir.join("turn.gif");
-    let run = common::tpps(
-        &[
-            &[
-                "render",
-                "examples/prism.tpps",
-                "--turntable",
-                "3",
-                "-o",
-                gif.to_str().unwrap(),
-            ][..],
-            &size,
-        ]
-        .concat(),
-    );
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    render(&["--turntable", "3"], &gif);
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::RGBA);
     let mut decoder = options

@@ -18,17 +18,6 @@ const SECTIONED: Variant = Variant {
     section: true,
 };
 
-/// The face colours of `ShadeMode::Faces`, as bytes: a pixel in none of
-/// them and not the background is on the cut face.
-const FACE_BYTES: [[u8; 3]; 6] = [
-    [230, 77, 64],
-    [242, 166, 51],
-    [77, 179, 89],
-    [64, 166, 217],
-    [115, 89, 217],
-    [217, 102, 191],
-];
-
 fn gpu() -> GpuRenderer {
     GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)")
 }
@@ -75,10 +64,11 @@ fn cut_pixels(image: &Image, bg: [u8; 3]) -> Vec<(u32, u32, [u8; 3])> {
         for c in 0..image.width {
             let p = image.pixel(c, r);
             let rgb = [p[0], p[1], p[2]];
-            // Face colours with a channel at x.5 may round either way.
-            let face = FACE_BYTES
+            // A pixel in a face colour of `ShadeMode::Faces` is not on the
+            // cut face; channels at x.5 may round either way.
+            let face = tpps::render::shading::FACE_COLORS
                 .iter()
-                .any(|f| (0..3).all(|k| f[k].abs_diff(rgb[k]) <= 1));
+                .any(|f| (0..3).all(|k| tpps::render::to_byte(f[k]).abs_diff(rgb[k]) <= 1));
             if rgb != bg && !face {
                 out.push((c, r, rgb));
             }

@@ -41,7 +41,8 @@ pub const GAMMA: f64 = 0.45;
 /// Iteration counts at or above this are the hottest colour of the heat map.
 pub const HEAT_MAX: f64 = 200.0;
 
-const FACE_COLORS: [V3; 6] = [
+/// The colour of each face in `ShadeMode::Faces`, in the paper's order.
+pub const FACE_COLORS: [V3; 6] = [
     [0.90, 0.30, 0.25],
     [0.95, 0.65, 0.20],
     [0.30, 0.70, 0.35],
