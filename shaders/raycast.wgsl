@@ -193,6 +193,9 @@ fn eval_face(face: u32, a: f32, b: f32) -> FaceEval {
 // The method's tuning, baked by the compiler from the same constants the CPU
 // renderer uses (src/shader/mod.rs, `exact_method`).
 override MAX_STEPS: u32 = 12u;
+// Newton gives up on a cell after this many steps in a row that want to
+// leave it (the widened cell): its root, if any, is a neighbour's.
+override PATIENCE: u32 = 3u;
 // Newton stays in its cell, widened by this fraction of the cell on each
 // side, so a root on a cell border is found from either side.
 override CELL_MARGIN: f32 = 0.1;
@@ -325,17 +328,6 @@ fn face_reach(face: u32) -> vec2<f32> {
     return reach[face];
 }
 
-// Whether the ray passes within `reach` of M(ab), in front of the best hit;
-// on a flat face, whether its point `x` on the plane does.
-fn near(best: ptr<function, Hit>, face: u32, ab: vec2<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>, flat: bool, x: vec3<f32>) -> bool {
-    let centre = eval_face_point(face, ab.x, ab.y);
-    if flat {
-        return length(centre - x) <= reach;
-    }
-    let t = dot(centre - origin, dir);
-    return length(centre - (origin + dir * t)) <= reach && t - reach < (*best).t;
-}
-
 fn face_cells(face: u32) -> vec2<u32> {
     var cells = array<vec2<u32>, 6>(
         vec2<u32>(FACE_0_NA, FACE_0_NB), vec2<u32>(FACE_1_NA, FACE_1_NB), vec2<u32>(FACE_2_NA, FACE_2_NB),
@@ -439,28 +431,54 @@ fn bilinear_roots(face: u32, box_: FaceBox, origin: vec3<f32>, dir: vec3<f32>) -
     return roots;
 }
 
-// Keeps `root` when it is on the face, in front and nearer than the best.
-fn consider(best: ptr<function, Hit>, face: u32, box_: FaceBox, root: vec4<f32>, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+// Whether `root` is on the face, in front and nearer than the best.
+fn improves(best: ptr<function, Hit>, box_: FaceBox, root: vec4<f32>, t_near: f32) -> bool {
     let slack = EDGE_TOLERANCE * (box_.hi - box_.lo);
     let inside = all(root.xy >= box_.lo - slack) && all(root.xy <= box_.hi + slack);
-    if root.w > 0.0 && inside && root.z >= t_near && root.z < (*best).t {
-        let e = eval_face(face, root.x, root.y);
-        var n = cross(e.d_a, e.d_b);
-        let len = length(n);
-        // A degenerate point (an apex, a collapsed edge) has no tangent
-        // plane: light it as if it faced the viewer.
-        n = select(-dir, n / len, len > 1e-12);
-        (*best).t = root.z;
-        (*best).face = i32(face);
-        (*best).normal = select(n, -n, dot(n, dir) > 0.0);
+    return root.w > 0.0 && inside && root.z >= t_near && root.z < (*best).t;
+}
+
+// Makes `root` the best hit, with the exact normal there.
+fn take(best: ptr<function, Hit>, face: u32, root: vec4<f32>, dir: vec3<f32>) {
+    let e = eval_face(face, root.x, root.y);
+    var n = cross(e.d_a, e.d_b);
+    let len = length(n);
+    // A degenerate point (an apex, a collapsed edge) has no tangent plane:
+    // light it as if it faced the viewer.
+    n = select(-dir, n / len, len > 1e-12);
+    (*best).t = root.z;
+    (*best).face = i32(face);
+    (*best).normal = select(n, -n, dot(n, dir) > 0.0);
+}
+
+// Keeps `root` when it is on the face, in front and nearer than the best.
+fn consider(best: ptr<function, Hit>, face: u32, box_: FaceBox, root: vec4<f32>, t_near: f32, dir: vec3<f32>) {
+    if improves(best, box_, root, t_near) {
+        take(best, face, root, dir);
     }
 }
 
+// What a pass of `curved_hit` does with its one face evaluation.
+const STAGE_BLOCK: u32 = 0u;
+const STAGE_CELL: u32 = 1u;
+const STAGE_NEWTON: u32 = 2u;
+
 // Newton in each cell of a grid over the face, started at the cell's centre
 // and kept inside the (widened) cell: every converged root is considered.
+// Blocks of cells come first: a ray that passes clear of a block (by the
+// block's sampled reach) skips its cells, one that passes clear of a cell
+// skips its Newton. Newton gives up on a cell after PATIENCE steps in a row
+// that want to leave it.
 // A flat face first meets the ray at its plane: then only the point's
 // parameters are solved for (the plane's normal in place of the ray's
 // direction), and a face whose plane is met behind the best hit is skipped.
+//
+// The search is one loop of passes, each with one face evaluation that
+// tests a block, tests a cell or takes a Newton step. Software rasterisers
+// run neighbouring pixels in lock-step: with nested loops a group pays for
+// every cell where any of its pixels runs Newton, here only for its longest
+// pixel. The loop tests at its end: they run faster than loops that test
+// first there too.
 fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>, flat: bool) -> vec2<u32> {
     let tolerance = CONVERGENCE * RADIUS;
     let cells = face_cells(face);
@@ -474,65 +492,98 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
     let reach = face_reach(face);
     let size = (box_.hi - box_.lo) / vec2<f32>(cells);
     let blocks = (cells + BLOCK_CELLS - 1u) / BLOCK_CELLS;
-    var steps = 0u;
-    // Blocks of cells first: a ray that passes clear of a block skips its
-    // cells after one evaluation of the point, a cell likewise skips its
-    // Newton. Loops here test at their end (each runs at least once):
-    // software rasterisers run them faster than loops that test first.
+    var stage = STAGE_BLOCK;
     var b = 0u;
+    var first = vec2<u32>(0u);
+    var last = vec2<u32>(0u);
+    var cell = vec2<u32>(0u);
+    var ab = vec2<f32>(0.0);
+    var cell_lo = vec2<f32>(0.0);
+    var cell_hi = vec2<f32>(0.0);
+    var t = 0.0;
+    var k = 0u;
+    var outward = 0u;
+    var steps = 0u;
+    var nearest = vec4<f32>(0.0);
     loop {
-        let first = vec2<u32>(b % blocks.x, b / blocks.x) * BLOCK_CELLS;
-        let last = min(first + BLOCK_CELLS, cells);
-        if !near(best, face, box_.lo + 0.5 * vec2<f32>(first + last) * size, reach.y, origin, dir, flat, x) {
-            continue;
+        if stage == STAGE_BLOCK {
+            first = vec2<u32>(b % blocks.x, b / blocks.x) * BLOCK_CELLS;
+            last = min(first + BLOCK_CELLS, cells);
+            ab = box_.lo + 0.5 * vec2<f32>(first + last) * size;
+        } else if stage == STAGE_CELL {
+            ab = box_.lo + (vec2<f32>(cell) + 0.5) * size;
         }
-        var j = first.y;
-        loop {
-            var i = first.x;
-            loop {
-                let cell = vec2<f32>(f32(i), f32(j));
-                var ab = box_.lo + (cell + 0.5) * size;
-                if near(best, face, ab, reach.x, origin, dir, flat, x) {
-                    let cell_lo = box_.lo + (cell - CELL_MARGIN) * size;
-                    let cell_hi = box_.lo + (cell + 1.0 + CELL_MARGIN) * size;
-                    var e = eval_face(face, ab.x, ab.y);
-                    var t = select(dot(e.point - origin, dir), t_plane, flat);
-                    var converged = false;
-                    var k = 0u;
-                    loop {
-                        steps += 1u;
-                        let step = solve3(e.d_a, e.d_b, third, e.point - (origin + dir * t));
-                        if step.w == 0.0 {
-                            break;
-                        }
-                        ab = clamp(ab - step.xy, cell_lo, cell_hi);
-                        t = select(t - step.z, t_plane, flat);
-                        e = eval_face(face, ab.x, ab.y);
-                        if length(e.point - (origin + dir * t)) < tolerance {
-                            converged = true;
-                            break;
-                        }
-                        continuing {
-                            k += 1u;
-                            break if k >= MAX_STEPS;
-                        }
-                    }
-                    consider(best, face, box_, vec4<f32>(ab, t, select(0.0, 1.0, converged)), t_near, origin, dir);
+        let e = eval_face(face, ab.x, ab.y);
+        var cell_done = false;
+        if stage == STAGE_NEWTON {
+            if length(e.point - (origin + dir * t)) < tolerance {
+                // The normal waits for the end: one evaluation for the face.
+                let root = vec4<f32>(ab, t, 1.0);
+                if improves(best, box_, root, t_near) {
+                    (*best).t = t;
+                    nearest = root;
                 }
-                continuing {
-                    i += 1u;
-                    break if i >= last.x;
-                }
+                cell_done = true;
+            } else {
+                cell_done = k >= MAX_STEPS;
             }
-            continuing {
-                j += 1u;
-                break if j >= last.y;
+        } else {
+            // Whether the ray passes within reach of the point, in front of
+            // the best hit; on a flat face, whether its point on the plane
+            // does.
+            let r = select(reach.x, reach.y, stage == STAGE_BLOCK);
+            let along = dot(e.point - origin, dir);
+            let miss = select(length(e.point - (origin + dir * along)), length(e.point - x), flat);
+            let near = miss <= r && (flat || along - r < (*best).t);
+            if stage == STAGE_BLOCK {
+                if near {
+                    stage = STAGE_CELL;
+                    cell = first;
+                } else {
+                    b += 1u;
+                }
+            } else if near {
+                stage = STAGE_NEWTON;
+                cell_lo = box_.lo + (vec2<f32>(cell) - CELL_MARGIN) * size;
+                cell_hi = box_.lo + (vec2<f32>(cell) + 1.0 + CELL_MARGIN) * size;
+                t = select(along, t_plane, flat);
+                k = 0u;
+                outward = 0u;
+            } else {
+                cell_done = true;
+            }
+        }
+        if stage == STAGE_NEWTON && !cell_done {
+            steps += 1u;
+            k += 1u;
+            let step = solve3(e.d_a, e.d_b, third, e.point - (origin + dir * t));
+            let wanted = ab - step.xy;
+            let kept = clamp(wanted, cell_lo, cell_hi);
+            let outside = any(wanted != kept);
+            outward = select(0u, outward + 1u, outside);
+            cell_done = step.w == 0.0 || outward >= PATIENCE;
+            ab = kept;
+            t = select(t - step.z, t_plane, flat);
+        }
+        if cell_done {
+            stage = STAGE_CELL;
+            cell.x += 1u;
+            if cell.x >= last.x {
+                cell = vec2<u32>(first.x, cell.y + 1u);
+                if cell.y >= last.y {
+                    stage = STAGE_BLOCK;
+                    b += 1u;
+                }
             }
         }
         continuing {
-            b += 1u;
-            break if b >= blocks.x * blocks.y;
+            // A flat face has one point where the plane meets the ray: once
+            // it is the best hit, the face is done.
+            break if (stage == STAGE_BLOCK && b >= blocks.x * blocks.y) || (flat && (*best).t <= t_plane);
         }
+    }
+    if nearest.w > 0.0 {
+        take(best, face, nearest, dir);
     }
     return vec2<u32>(steps, cells.x * cells.y);
 }
@@ -558,8 +609,8 @@ fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u3
         roots = bilinear_roots(face, box_, origin, dir);
     }
     *work += vec2<u32>(roots.steps, roots.solves);
-    consider(best, face, box_, roots.first, t_near, origin, dir);
-    consider(best, face, box_, roots.second, t_near, origin, dir);
+    consider(best, face, box_, roots.first, t_near, dir);
+    consider(best, face, box_, roots.second, t_near, dir);
 }
 
 fn trace_exact(origin: vec3<f32>, dir: vec3<f32>) -> Hit {

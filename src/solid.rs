@@ -166,7 +166,8 @@ impl Face {
             turn[0] = turn[0].max(along_a);
             turn[1] = turn[1].max(along_b);
         }
-        turn.map(|t| ((t / CELL_TURN.to_radians()).ceil() as u32).clamp(2, MAX_CELLS))
+        // A full turn is 8 cells, not 9 from rounding in the angles' sum.
+        turn.map(|t| ((t / CELL_TURN.to_radians() - 1e-6).ceil() as u32).clamp(2, MAX_CELLS))
     }
 
     /// ∂M/∂a × ∂M/∂b on a grid over the face, row by row along a (None where
@@ -524,8 +525,11 @@ fn unit(c: Option<[f64; 3]>) -> Option<[f64; 3]> {
     (len > 1e-12).then(|| c.map(|x| x / len))
 }
 
-/// Normal turning, in degrees, per Newton cell of a curved face.
-pub const CELL_TURN: f64 = 20.0;
+/// Normal turning, in degrees, per Newton cell of a curved face. Newton
+/// converges from a cell's centre over 45° of turning on every example;
+/// fewer cells are fewer evaluations a pixel (20° cells took 1.2–2.7× as
+/// long on lavapipe).
+pub const CELL_TURN: f64 = 45.0;
 /// Newton cells per parameter of a face, at most.
 pub const MAX_CELLS: u32 = 16;
 /// Newton cells per side of a block: a ray that passes clear of a block

@@ -47,14 +47,11 @@ fn generated_wgsl_snapshots() {
         for method in METHODS {
             let wgsl = compiled(&name, &source, method).wgsl().unwrap();
             let part = generated_part(&wgsl);
-            // The exact method culls cells with the point functions.
-            let functions = match method {
-                Method::Exact => 12,
-                Method::Paper => 6,
-            };
+            // One per face: the exact method's M and partials, the paper's
+            // M alone.
             assert_eq!(
                 part.matches("\nfn face_").count(),
-                functions,
+                6,
                 "{name}: the face functions"
             );
             insta::assert_snapshot!(format!("{name}-{method:?}").to_lowercase(), part);

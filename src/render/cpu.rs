@@ -68,6 +68,9 @@ pub struct Search {
     /// follow its curvature).
     pub cells: Option<u32>,
     pub max_steps: u32,
+    /// Newton gives up on a cell after this many steps in a row that want
+    /// to leave it.
+    pub patience: u32,
     /// Use the closed forms for planes and bilinear patches; without it every
     /// face runs Newton (the brute-force reference).
     pub specialise: bool,
@@ -78,6 +81,7 @@ impl Search {
     pub const SHADER: Search = Search {
         cells: None,
         max_steps: MAX_STEPS,
+        patience: PATIENCE,
         specialise: true,
     };
 
@@ -86,6 +90,7 @@ impl Search {
     pub const REFERENCE: Search = Search {
         cells: Some(12),
         max_steps: 40,
+        patience: u32::MAX,
         specialise: false,
     };
 }
@@ -113,6 +118,16 @@ struct FaceEval {
 struct FaceBox {
     lo: [f64; 2],
     hi: [f64; 2],
+}
+
+impl FaceBox {
+    /// Whether `ab` is on the face, within the edge tolerance.
+    fn holds(&self, ab: [f64; 2]) -> bool {
+        (0..2).all(|k| {
+            let slack = EDGE_TOLERANCE * (self.hi[k] - self.lo[k]);
+            ab[k] >= self.lo[k] - slack && ab[k] <= self.hi[k] + slack
+        })
+    }
 }
 
 /// A candidate solution: free parameters and t.
@@ -321,11 +336,7 @@ impl CpuRenderer {
         dir: V3,
         scratch: &mut Vec<f64>,
     ) {
-        let within = |k: usize| {
-            let slack = EDGE_TOLERANCE * (fbox.hi[k] - fbox.lo[k]);
-            root.ab[k] >= fbox.lo[k] - slack && root.ab[k] <= fbox.hi[k] + slack
-        };
-        if within(0) && within(1) && root.t >= t_near && root.t < best.t {
+        if fbox.holds(root.ab) && root.t >= t_near && root.t < best.t {
             // A plane's partials are the same everywhere.
             let e = if face.kind == FaceKind::Plane {
                 face.corners[0]
@@ -470,6 +481,7 @@ impl CpuRenderer {
                         Some(_) => t_plane,
                         None => dot(sub(e.point, origin), dir),
                     };
+                    let mut outward = 0;
                     for _ in 0..self.search.max_steps {
                         steps += 1;
                         let Some(step) =
@@ -477,13 +489,23 @@ impl CpuRenderer {
                         else {
                             break;
                         };
-                        ab = [0, 1].map(|k| (ab[k] - step[k]).clamp(lo[k], hi[k]));
+                        let wanted = [0, 1].map(|k| ab[k] - step[k]);
+                        ab = [0, 1].map(|k| wanted[k].clamp(lo[k], hi[k]));
+                        outward = if wanted == ab { 0 } else { outward + 1 };
+                        if outward >= self.search.patience {
+                            break;
+                        }
                         if plane.is_none() {
                             t -= step[2];
                         }
                         e = face.eval(ab[0], ab[1], scratch);
                         if norm(sub(e.point, ray_at(origin, dir, t))) < tolerance {
                             roots.push(Root { ab, t });
+                            // A flat face meets the ray once, at its plane:
+                            // a root on the face ends the search.
+                            if plane.is_some() && fbox.holds(ab) {
+                                return (roots, steps);
+                            }
                             break;
                         }
                     }

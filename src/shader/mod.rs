@@ -23,6 +23,10 @@ const SKELETON: &str = include_str!("../../shaders/raycast.wgsl");
 /// the CPU renderer reads them, so both run one algorithm.
 pub mod exact_method {
     pub const MAX_STEPS: u32 = 12;
+    /// Newton gives up on a cell after this many steps in a row that want
+    /// to leave it: its root, if any, is a neighbour's. (Two lost roots on
+    /// the torus sector's 45° cells; three lose none.)
+    pub const PATIENCE: u32 = 3;
     /// Newton stays in its cell widened by this fraction on each side.
     pub const CELL_MARGIN: f64 = 0.1;
     /// A cell inside the solid (sections) holds points within this times
@@ -199,18 +203,6 @@ pub fn build(
             &mut module.functions[stub],
             &module.types,
         ));
-        if method == Method::Exact {
-            // The point alone, for culling cells before their full
-            // evaluation (counted in the face function's statistics).
-            let stub = find_function(&module, &Method::Paper.stub_name(k))?;
-            lower::lower(
-                &solid.graph,
-                &face.point,
-                &id.free(),
-                &mut module.functions[stub],
-                &module.types,
-            );
-        }
     }
     if variant.section {
         let jacobian = solid.jacobian();
@@ -320,6 +312,7 @@ fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
         ("BLOCK_CELLS", BLOCK_CELLS as f64),
         ("CELL_REACH", CELL_REACH),
         ("MAX_STEPS", MAX_STEPS as f64),
+        ("PATIENCE", PATIENCE as f64),
         ("EDGE_TOLERANCE", EDGE_TOLERANCE),
         ("CONVERGENCE", CONVERGENCE),
         ("SINGULAR", SINGULAR),
