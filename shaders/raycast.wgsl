@@ -592,9 +592,10 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
 // best hit (no nearer hit can be on it) or when it is a seam or has no
 // area, else intersected by its path. `face` and `kind` are constants at
 // every call, so once inlined only that face's own path and function remain.
-fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, kind: u32, sphere: vec4<f32>, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_form: bool, face: u32, kind: u32, sphere: vec4<f32>, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
     let near = sphere_span(origin, dir, sphere.xyz, sphere.w);
-    if kind == KIND_SEAM || kind == KIND_DEGENERATE || near.x > near.y || near.x >= (*best).t {
+    let solved = kind == KIND_PLANE || kind == KIND_BILINEAR;
+    if solved != closed_form || kind == KIND_SEAM || kind == KIND_DEGENERATE || near.x > near.y || near.x >= (*best).t {
         return;
     }
     let box_ = face_box(face);
@@ -613,6 +614,17 @@ fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u3
     consider(best, face, box_, roots.second, t_near, dir);
 }
 
+// The six faces whose path is a closed form (plane, bilinear) or, without
+// `closed_form`, those whose path is a search (curved, flat).
+fn trace_faces(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_form: bool, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    trace_face(best, work, closed_form, 0u, FACE_0_KIND, vec4<f32>(FACE_0_X, FACE_0_Y, FACE_0_Z, FACE_0_R), t_near, origin, dir);
+    trace_face(best, work, closed_form, 1u, FACE_1_KIND, vec4<f32>(FACE_1_X, FACE_1_Y, FACE_1_Z, FACE_1_R), t_near, origin, dir);
+    trace_face(best, work, closed_form, 2u, FACE_2_KIND, vec4<f32>(FACE_2_X, FACE_2_Y, FACE_2_Z, FACE_2_R), t_near, origin, dir);
+    trace_face(best, work, closed_form, 3u, FACE_3_KIND, vec4<f32>(FACE_3_X, FACE_3_Y, FACE_3_Z, FACE_3_R), t_near, origin, dir);
+    trace_face(best, work, closed_form, 4u, FACE_4_KIND, vec4<f32>(FACE_4_X, FACE_4_Y, FACE_4_Z, FACE_4_R), t_near, origin, dir);
+    trace_face(best, work, closed_form, 5u, FACE_5_KIND, vec4<f32>(FACE_5_X, FACE_5_Y, FACE_5_Z, FACE_5_R), t_near, origin, dir);
+}
+
 fn trace_exact(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
     return trace_between(origin, dir, 0.0, 1e30);
 }
@@ -628,12 +640,9 @@ fn trace_between(origin: vec3<f32>, dir: vec3<f32>, t_lo: f32, t_hi: f32) -> Hit
     }
     // Steps and solves.
     var work = vec2<u32>(0u);
-    trace_face(&best, &work, 0u, FACE_0_KIND, vec4<f32>(FACE_0_X, FACE_0_Y, FACE_0_Z, FACE_0_R), span.x, origin, dir);
-    trace_face(&best, &work, 1u, FACE_1_KIND, vec4<f32>(FACE_1_X, FACE_1_Y, FACE_1_Z, FACE_1_R), span.x, origin, dir);
-    trace_face(&best, &work, 2u, FACE_2_KIND, vec4<f32>(FACE_2_X, FACE_2_Y, FACE_2_Z, FACE_2_R), span.x, origin, dir);
-    trace_face(&best, &work, 3u, FACE_3_KIND, vec4<f32>(FACE_3_X, FACE_3_Y, FACE_3_Z, FACE_3_R), span.x, origin, dir);
-    trace_face(&best, &work, 4u, FACE_4_KIND, vec4<f32>(FACE_4_X, FACE_4_Y, FACE_4_Z, FACE_4_R), span.x, origin, dir);
-    trace_face(&best, &work, 5u, FACE_5_KIND, vec4<f32>(FACE_5_X, FACE_5_Y, FACE_5_Z, FACE_5_R), span.x, origin, dir);
+    // The faces with closed forms first: their hit culls the searches.
+    trace_faces(&best, &work, true, span.x, origin, dir);
+    trace_faces(&best, &work, false, span.x, origin, dir);
     best.iterations = work.x;
     best.solves = work.y;
     return best;

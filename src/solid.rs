@@ -139,45 +139,65 @@ impl Face {
         }
     }
 
-    /// Newton cells along a and b for a curved face: one per `CELL_TURN` of
-    /// the normal's turning along that parameter (the most over the rows of
-    /// a sample grid), at least 2 and at most `MAX_CELLS`. Within a cell the
-    /// face is close to flat, so Newton kept inside it finds the cell's root.
+    /// Newton cells along a and b for a curved or flat face: one per
+    /// `CELL_TURN` of the turning of the normal or of the parameter line
+    /// along that parameter (the most over the rows of a sample grid), at
+    /// least 1 and at most `MAX_CELLS`. Within a cell the face is close to
+    /// affine, so Newton kept inside it finds the cell's root; along a
+    /// straight direction it is exact, and one cell is fewest evaluations.
+    /// (A disc in polar coordinates has a constant normal but circles for
+    /// lines.)
     pub fn cells(&self, graph: &Graph, ranges: &[Range; 3]) -> [u32; 2] {
         let n = BOUNDS_SAMPLES;
-        let normals: Vec<Vec<Option<[f64; 3]>>> = self
-            .normals(graph, ranges)
+        // frames[i][j] is at the i-th a and the j-th b sample.
+        let frames: Vec<Vec<Frame>> = self
+            .frames(graph, ranges)
             .chunks(n)
-            .map(|row| row.iter().map(|c| unit(*c)).collect())
+            .map(<[Frame]>::to_vec)
             .collect();
-        let angle = |x: Option<[f64; 3]>, y: Option<[f64; 3]>| match (x, y) {
+        let angle = |x: Option<[f64; 3]>, y: Option<[f64; 3]>| match (unit(x), unit(y)) {
             (Some(x), Some(y)) => (x[0] * y[0] + x[1] * y[1] + x[2] * y[2])
                 .clamp(-1.0, 1.0)
                 .acos(),
             _ => 0.0,
         };
-        // normals[i][j] is at the i-th a and the j-th b sample.
+        // How much the normal and the line along parameter `k` turn between
+        // two neighbouring samples.
+        let turning = |x: &Frame, y: &Frame, k: usize| {
+            angle(x.normal, y.normal).max(angle(x.tangents[k], y.tangents[k]))
+        };
         let mut turn = [0.0f64; 2];
-        for (j, row) in normals.iter().enumerate() {
+        for j in 0..n {
             let along_a: f64 = (1..n)
-                .map(|i| angle(normals[i - 1][j], normals[i][j]))
+                .map(|i| turning(&frames[i - 1][j], &frames[i][j], 0))
                 .sum();
-            let along_b: f64 = row.windows(2).map(|w| angle(w[0], w[1])).sum();
+            let along_b: f64 = (1..n)
+                .map(|i| turning(&frames[j][i - 1], &frames[j][i], 1))
+                .sum();
             turn[0] = turn[0].max(along_a);
             turn[1] = turn[1].max(along_b);
         }
         // A full turn is 8 cells, not 9 from rounding in the angles' sum.
-        turn.map(|t| ((t / CELL_TURN.to_radians() - 1e-6).ceil() as u32).clamp(2, MAX_CELLS))
+        turn.map(|t| ((t / CELL_TURN.to_radians() - 1e-6).ceil() as u32).clamp(1, MAX_CELLS))
     }
 
-    /// ∂M/∂a × ∂M/∂b on a grid over the face, row by row along a (None where
-    /// not finite).
+    /// ∂M/∂a × ∂M/∂b on the grid of `frames`.
     fn normals(&self, graph: &Graph, ranges: &[Range; 3]) -> Vec<Option<[f64; 3]>> {
+        self.frames(graph, ranges)
+            .into_iter()
+            .map(|f| f.normal)
+            .collect()
+    }
+
+    /// ∂M/∂a, ∂M/∂b and their cross product on a grid over the face, row by
+    /// row along a (None where not finite).
+    fn frames(&self, graph: &Graph, ranges: &[Range; 3]) -> Vec<Frame> {
         let n = BOUNDS_SAMPLES;
         let [pa, pb] = self.id.free();
         let mut outputs = self.d_a.to_vec();
         outputs.extend(self.d_b);
         let tape = Tape::new(graph, &outputs);
+        let finite = |c: [f64; 3]| c.iter().all(|x| x.is_finite()).then_some(c);
         (0..n * n)
             .map(|k| {
                 let (i, j) = (k / n, k % n);
@@ -186,12 +206,15 @@ impl Face {
                 at[pa as usize] = ranges[pa as usize].lerp(i as f64 / (n - 1) as f64);
                 at[pb as usize] = ranges[pb as usize].lerp(j as f64 / (n - 1) as f64);
                 let d = tape.eval(at);
-                let c = [
-                    d[1] * d[5] - d[2] * d[4],
-                    d[2] * d[3] - d[0] * d[5],
-                    d[0] * d[4] - d[1] * d[3],
-                ];
-                c.iter().all(|x| x.is_finite()).then_some(c)
+                let (d_a, d_b) = ([d[0], d[1], d[2]], [d[3], d[4], d[5]]);
+                Frame {
+                    normal: finite([
+                        d_a[1] * d_b[2] - d_a[2] * d_b[1],
+                        d_a[2] * d_b[0] - d_a[0] * d_b[2],
+                        d_a[0] * d_b[1] - d_a[1] * d_b[0],
+                    ]),
+                    tangents: [finite(d_a), finite(d_b)],
+                }
             })
             .collect()
     }
@@ -516,6 +539,13 @@ pub struct Bounds {
     pub max: [f64; 3],
     pub center: [f64; 3],
     pub radius: f64,
+}
+
+/// A face's partials at a point and their cross product.
+#[derive(Clone, Copy)]
+struct Frame {
+    normal: Option<[f64; 3]>,
+    tangents: [Option<[f64; 3]>; 2],
 }
 
 /// The unit vector along `c`, if it has a direction.

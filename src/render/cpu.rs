@@ -274,7 +274,16 @@ impl CpuRenderer {
             return Hit::MISS;
         }
         let (mut steps, mut solves) = (0, 0);
-        for (index, face) in self.faces.iter().enumerate() {
+        // The faces with closed forms first (as in the shader): their hit
+        // culls the searches.
+        let closed_form =
+            |face: &FaceTape| matches!(face.kind, FaceKind::Plane | FaceKind::Bilinear);
+        let faces = self.faces.iter().enumerate();
+        let ordered = faces
+            .clone()
+            .filter(|(_, f)| closed_form(f))
+            .chain(faces.filter(|(_, f)| !closed_form(f)));
+        for (index, face) in ordered {
             // No face whose sphere the ray misses, or enters beyond the best
             // hit, can hold a nearer one.
             match sphere_span(origin, dir, &face.sphere) {
