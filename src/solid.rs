@@ -167,13 +167,11 @@ impl Face {
             angle(x.normal, y.normal).max(angle(x.tangents[k], y.tangents[k]))
         };
         let mut turn = [0.0f64; 2];
-        for j in 0..n {
+        for (j, row) in frames.iter().enumerate() {
             let along_a: f64 = (1..n)
                 .map(|i| turning(&frames[i - 1][j], &frames[i][j], 0))
                 .sum();
-            let along_b: f64 = (1..n)
-                .map(|i| turning(&frames[j][i - 1], &frames[j][i], 1))
-                .sum();
+            let along_b: f64 = row.windows(2).map(|w| turning(&w[0], &w[1], 1)).sum();
             turn[0] = turn[0].max(along_a);
             turn[1] = turn[1].max(along_b);
         }
