@@ -369,11 +369,38 @@ fn solve3(c0: vec3<f32>, c1: vec3<f32>, c2: vec3<f32>, f: vec3<f32>) -> vec4<f32
     return vec4<f32>(dot(f, c12), dot(c0, cross(f, c2)), dot(c0, cross(c1, f)), det * det) / vec4<f32>(det, det, det, det * det);
 }
 
-// A plane: M(a, b) = M(lo) + (a - lo.x) dM/da + (b - lo.y) dM/db, one solve.
-fn plane_roots(face: u32, box_: FaceBox, origin: vec3<f32>, dir: vec3<f32>) -> FaceRoots {
-    let e = eval_face(face, box_.lo.x, box_.lo.y);
-    let x = solve3(e.d_a, e.d_b, -dir, origin - e.point);
-    return FaceRoots(vec4<f32>(box_.lo + x.xy, x.z, x.w), vec4<f32>(0.0), 1u, 1u);
+// Whether `x` in the plane with normal `n` is inside the edge from `p` to
+// `q` (the edge `edge` moved out by the edge tolerance) when the polygon
+// winds anticlockwise about `n`. A collapsed edge (an apex) has every point
+// inside: moved out, it would turn round.
+fn inside_edge(edge: vec3<f32>, p: vec3<f32>, q: vec3<f32>, n: vec3<f32>, x: vec3<f32>) -> bool {
+    return length(edge) <= 1e-6 * RADIUS || dot(x - p, cross(n, q - p)) >= 0.0;
+}
+
+// A convex polygon: the ray meets its plane in one division, and the point
+// is on the face when it is inside every edge. Each edge is the line where
+// the parameter across it exceeds its range by EDGE_TOLERANCE (straight on
+// a bilinear face), so this keeps what the other paths' parameter test
+// keeps. With the face known the corners are constants: per pixel there
+// are only the dot products.
+fn polygon_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    let lo = box_.lo;
+    let hi = box_.hi;
+    let out = EDGE_TOLERANCE * (hi - lo);
+    let p00 = eval_face(face, lo.x, lo.y).point;
+    let p10 = eval_face(face, hi.x, lo.y).point;
+    let p11 = eval_face(face, hi.x, hi.y).point;
+    let p01 = eval_face(face, lo.x, hi.y).point;
+    let n = cross(p11 - p00, p01 - p10);
+    let t = dot(n, p00 - origin) / dot(n, dir);
+    let x = origin + dir * t;
+    let inside = inside_edge(p10 - p00, eval_face(face, lo.x, lo.y - out.y).point, eval_face(face, hi.x, lo.y - out.y).point, n, x)
+        && inside_edge(p11 - p10, eval_face(face, hi.x + out.x, lo.y).point, eval_face(face, hi.x + out.x, hi.y).point, n, x)
+        && inside_edge(p01 - p11, eval_face(face, hi.x, hi.y + out.y).point, eval_face(face, lo.x, hi.y + out.y).point, n, x)
+        && inside_edge(p00 - p01, eval_face(face, lo.x - out.x, hi.y).point, eval_face(face, lo.x - out.x, lo.y).point, n, x);
+    if inside && t >= t_near && t < (*best).t {
+        hit_at(best, face, t, n, dir);
+    }
 }
 
 // A bilinear patch M = P + s A + r B + s r C over s, r in [0, 1]: projected
@@ -438,17 +465,21 @@ fn improves(best: ptr<function, Hit>, box_: FaceBox, root: vec4<f32>, t_near: f3
     return root.w > 0.0 && inside && root.z >= t_near && root.z < (*best).t;
 }
 
-// Makes `root` the best hit, with the exact normal there.
-fn take(best: ptr<function, Hit>, face: u32, root: vec4<f32>, dir: vec3<f32>) {
-    let e = eval_face(face, root.x, root.y);
-    var n = cross(e.d_a, e.d_b);
+// Makes the point at `t` on `face`, with normal `n`, the best hit.
+fn hit_at(best: ptr<function, Hit>, face: u32, t: f32, n: vec3<f32>, dir: vec3<f32>) {
     let len = length(n);
     // A degenerate point (an apex, a collapsed edge) has no tangent plane:
     // light it as if it faced the viewer.
-    n = select(-dir, n / len, len > 1e-12);
-    (*best).t = root.z;
+    let unit = select(-dir, n / len, len > 1e-12);
+    (*best).t = t;
     (*best).face = i32(face);
-    (*best).normal = select(n, -n, dot(n, dir) > 0.0);
+    (*best).normal = select(unit, -unit, dot(unit, dir) > 0.0);
+}
+
+// Makes `root` the best hit, with the exact normal there.
+fn take(best: ptr<function, Hit>, face: u32, root: vec4<f32>, dir: vec3<f32>) {
+    let e = eval_face(face, root.x, root.y);
+    hit_at(best, face, root.z, cross(e.d_a, e.d_b), dir);
 }
 
 // Keeps `root` when it is on the face, in front and nearer than the best.
@@ -590,8 +621,10 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
 
 // One face: skipped when the ray misses its sphere or enters it behind the
 // best hit (no nearer hit can be on it) or when it is a seam or has no
-// area, else intersected by its path. `face` and `kind` are constants at
-// every call, so once inlined only that face's own path and function remain.
+// area, or when its path is not of the sweep asked for (`closed_form`),
+// else intersected by its path. `face`, `kind` and `closed_form` are
+// constants at every call, so once inlined only that face's own path and
+// function remain.
 fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_form: bool, face: u32, kind: u32, sphere: vec4<f32>, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
     let near = sphere_span(origin, dir, sphere.xyz, sphere.w);
     let solved = kind == KIND_PLANE || kind == KIND_BILINEAR;
@@ -603,12 +636,12 @@ fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_f
         *work += curved_hit(best, face, box_, t_near, origin, dir, kind == KIND_FLAT);
         return;
     }
-    var roots: FaceRoots;
     if kind == KIND_PLANE {
-        roots = plane_roots(face, box_, origin, dir);
-    } else {
-        roots = bilinear_roots(face, box_, origin, dir);
+        polygon_hit(best, face, box_, t_near, origin, dir);
+        *work += vec2<u32>(1u);
+        return;
     }
+    let roots = bilinear_roots(face, box_, origin, dir);
     *work += vec2<u32>(roots.steps, roots.solves);
     consider(best, face, box_, roots.first, t_near, dir);
     consider(best, face, box_, roots.second, t_near, dir);

@@ -77,10 +77,14 @@ impl FaceId {
 /// How a face is intersected, decided from its symbolic derivatives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FaceKind {
-    /// Affine in both free parameters: a plane (or a degenerate flat
-    /// piece); one linear solve.
+    /// A convex polygon in one plane: affine in both free parameters (a
+    /// parallelogram), or a bilinear patch whose corners are coplanar and
+    /// convex (a triangle where an edge collapses). The ray meets the plane
+    /// in one division; the point is on the face when it is inside every
+    /// edge.
     Plane = 0,
-    /// ∂M/∂a free of a and ∂M/∂b free of b: a bilinear patch; closed form.
+    /// ∂M/∂a free of a and ∂M/∂b free of b, not a convex polygon: a
+    /// bilinear patch; closed form (a quadratic).
     Bilinear = 1,
     /// Anything else: Newton with the exact Jacobian from a grid of starts.
     Curved = 2,
@@ -124,7 +128,53 @@ pub struct Face {
 }
 
 impl Face {
-    /// Plane, bilinear patch or curved, from which partials depend on what.
+    /// M at the corners of the face's parameter box, in winding order: (lo,
+    /// lo), (hi, lo), (hi, hi), (lo, hi).
+    pub fn corners(&self, graph: &Graph, ranges: &[Range; 3]) -> [[f64; 3]; 4] {
+        let tape = Tape::new(graph, &self.point);
+        let [ra, rb] = self.id.free().map(|p| ranges[p as usize]);
+        [
+            (ra.lo, rb.lo),
+            (ra.hi, rb.lo),
+            (ra.hi, rb.hi),
+            (ra.lo, rb.hi),
+        ]
+        .map(|(a, b)| {
+            let mut at = [0.0; 3];
+            at[self.id.fixed as usize] = self.value;
+            let [pa, pb] = self.id.free();
+            at[pa as usize] = a;
+            at[pb as usize] = b;
+            let p = tape.eval(at);
+            [p[0], p[1], p[2]]
+        })
+    }
+
+    /// Whether a face bilinear in its parameters is a convex polygon: its
+    /// corners in one plane (within `tolerance`), each turn between
+    /// consecutive edges (collapsed ones left out) the same way.
+    pub fn is_convex_polygon(&self, graph: &Graph, ranges: &[Range; 3], tolerance: f64) -> bool {
+        use crate::intersect::{cross, dot, norm, sub};
+        let q = self.corners(graph, ranges);
+        let n = cross(sub(q[2], q[0]), sub(q[3], q[1]));
+        let Some(unit) = (norm(n) > 0.0).then(|| n.map(|c| c / norm(n))) else {
+            return false;
+        };
+        if q.iter().any(|p| dot(unit, sub(*p, q[0])).abs() > tolerance) {
+            return false;
+        }
+        let edges: Vec<[f64; 3]> = (0..4)
+            .map(|i| sub(q[(i + 1) % 4], q[i]))
+            .filter(|e| norm(*e) > tolerance)
+            .collect();
+        (0..edges.len()).all(|i| {
+            let (e, f) = (edges[i], edges[(i + 1) % edges.len()]);
+            dot(cross(e, f), unit) >= -tolerance * norm(e).max(norm(f))
+        })
+    }
+
+    /// Plane, bilinear patch or curved, from which partials depend on what
+    /// (a bilinear patch may still be a convex polygon: `Solid::face_kinds`).
     pub fn kind(&self, graph: &Graph) -> FaceKind {
         let [a, b] = self.id.free();
         let depends = |v: &Vec3, p: Param| v.iter().any(|&c| graph.depends_on(c, p));
@@ -372,7 +422,9 @@ impl Solid {
     /// seam when the two faces of a parameter coincide.
     pub fn face_kinds(&mut self) -> [FaceKind; 6] {
         let faces = self.faces();
-        let area = 1e-9 * self.bounds().radius.powi(2);
+        let radius = self.bounds().radius;
+        let area = 1e-9 * radius.powi(2);
+        let polygon = 1e-9 * radius;
         let mut kinds = [FaceKind::Curved; 6];
         for (k, face) in faces.iter().enumerate() {
             let no_area = face
@@ -382,6 +434,11 @@ impl Solid {
                 .all(|n| n.iter().map(|c| c * c).sum::<f64>().sqrt() <= area);
             kinds[k] = match face.kind(&self.graph) {
                 _ if no_area => FaceKind::Degenerate,
+                FaceKind::Bilinear
+                    if face.is_convex_polygon(&self.graph, &self.ranges, polygon) =>
+                {
+                    FaceKind::Plane
+                }
                 FaceKind::Curved if face.plane(&self.graph, &self.ranges).is_some() => {
                     FaceKind::Flat
                 }

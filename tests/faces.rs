@@ -21,25 +21,19 @@ fn every_example_face_takes_its_path() {
         ),
         ("hexahedron", [Bilinear; 6]),
         ("pillow", [Curved, Curved, Flat, Flat, Curved, Curved]),
-        (
-            "prism",
-            [Bilinear, Bilinear, Degenerate, Bilinear, Bilinear, Bilinear],
-        ),
-        (
-            "pyramid",
-            [Bilinear, Bilinear, Bilinear, Bilinear, Bilinear, Degenerate],
-        ),
-        // The paper's tetrahedron: planar triangles, parameterised bilinearly.
+        // Planar sides parameterised bilinearly, convex: polygons.
+        ("prism", [Plane, Plane, Degenerate, Plane, Plane, Plane]),
+        ("pyramid", [Plane, Plane, Plane, Plane, Plane, Degenerate]),
+        // The paper's tetrahedron: planar triangles, parameterised bilinearly
+        // with a collapsed edge.
         (
             "tetrahedron",
-            [
-                Bilinear, Bilinear, Degenerate, Bilinear, Bilinear, Degenerate,
-            ],
+            [Plane, Plane, Degenerate, Plane, Plane, Degenerate],
         ),
         ("torus-sector", [Degenerate, Curved, Seam, Seam, Flat, Flat]),
         (
             "twisted-prism",
-            [Curved, Curved, Degenerate, Curved, Bilinear, Bilinear],
+            [Curved, Curved, Degenerate, Curved, Plane, Plane],
         ),
     ];
     let examples = common::examples();
@@ -64,4 +58,24 @@ fn flat_faces_hold_their_plane_and_curved_ones_do_not() {
         assert!((d * n[1] - y).abs() < 1e-12, "{d}");
     }
     assert_eq!(faces[0].plane(&solid.graph, &solid.ranges), None);
+}
+
+/// A slab whose bottom and top (w = 0, 1) are one planar quadrilateral,
+/// bilinear in u and v: with `d` as its fourth corner.
+fn slab(d: &str) -> String {
+    format!(
+        "A = (0, 0, 0)\nB = (4, 0, 0)\nC = (4, 4, 0)\nD = {d}\nH = (0, 0, 1)\n\
+         base = A*~u*~v + B*u*~v + C*u*v + D*~u*v\nM = base + H*w\n"
+    )
+}
+
+#[test]
+fn planar_quadrilaterals_are_polygons_only_when_convex() {
+    // A kite (convex) and a dart (its fourth corner pulled past the
+    // diagonal AC): both flat, but a dart is not inside all its edges.
+    for (d, kind) in [("(0, 4, 0)", Plane), ("(3, 1, 0)", Bilinear)] {
+        let compiled = tpps::compile(&slab(d)).unwrap();
+        let kinds = compiled.face_kinds();
+        assert_eq!([kinds[4], kinds[5]], [kind, kind], "fourth corner {d}");
+    }
 }

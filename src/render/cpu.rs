@@ -300,8 +300,12 @@ impl CpuRenderer {
                 // Not boundary, or no area: never hit (as in the shader).
                 FaceKind::Seam | FaceKind::Degenerate => {}
                 FaceKind::Plane => {
-                    if let Some(root) = self.plane_root(face, fbox, origin, dir) {
-                        self.consider(&mut best, index, face, fbox, root, t_near, dir, scratch);
+                    if let Some((t, normal)) = polygon_hit(face, origin, dir, self.bounds.radius) {
+                        if t >= t_near && t < best.t {
+                            best.t = t;
+                            best.face = Some(index);
+                            best.normal = facing_normal(normal, dir);
+                        }
                     }
                     steps += 1;
                     solves += 1;
@@ -346,28 +350,14 @@ impl CpuRenderer {
         scratch: &mut Vec<f64>,
     ) {
         if fbox.holds(root.ab) && root.t >= t_near && root.t < best.t {
-            // A plane's partials are the same everywhere.
-            let e = if face.kind == FaceKind::Plane {
-                face.corners[0]
-            } else {
-                face.eval(root.ab[0], root.ab[1], scratch)
-            };
+            let e = face.eval(root.ab[0], root.ab[1], scratch);
             best.t = root.t;
             best.face = Some(index);
-            best.normal = facing_normal(e.d_a, e.d_b, dir);
+            best.normal = facing_normal(cross(e.d_a, e.d_b), dir);
         }
     }
 
     /// A plane: one linear solve from the corner of the parameter box.
-    fn plane_root(&self, face: &FaceTape, fbox: FaceBox, origin: V3, dir: V3) -> Option<Root> {
-        let e = face.corners[0];
-        let x = solve3(e.d_a, e.d_b, dir.map(|c| -c), sub(origin, e.point))?;
-        Some(Root {
-            ab: [fbox.lo[0] + x[0], fbox.lo[1] + x[1]],
-            t: x[2],
-        })
-    }
-
     /// A bilinear patch P + sA + rB + srC, s, r in [0, 1]: projected on two
     /// axes across the ray it is a quadratic in s.
     fn bilinear_roots(
@@ -656,14 +646,47 @@ fn solve3(c0: V3, c1: V3, c2: V3, f: V3) -> Option<V3> {
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
+/// A convex polygon face (`FaceKind::Plane`): t where the ray meets its
+/// plane and the plane's normal, when the point is inside every edge, each
+/// moved out to where the parameter across it exceeds its range by the edge
+/// tolerance (as `polygon_hit` in the shader).
+fn polygon_hit(face: &FaceTape, origin: V3, dir: V3, radius: f64) -> Option<(f64, V3)> {
+    // The face is bilinear: M anywhere from its corners.
+    let [p00, p10, p01, p11] = face.corners.map(|c| c.point);
+    let at = |s: f64, r: f64| {
+        [0, 1, 2].map(|k| {
+            p00[k]
+                + s * (p10[k] - p00[k])
+                + r * (p01[k] - p00[k])
+                + s * r * (p11[k] - p10[k] - p01[k] + p00[k])
+        })
+    };
+    let (lo, hi) = (-EDGE_TOLERANCE, 1.0 + EDGE_TOLERANCE);
+    // In winding order, each edge and its line moved out.
+    let edges = [
+        (sub(p10, p00), at(0.0, lo), at(1.0, lo)),
+        (sub(p11, p10), at(hi, 0.0), at(hi, 1.0)),
+        (sub(p01, p11), at(1.0, hi), at(0.0, hi)),
+        (sub(p00, p01), at(lo, 1.0), at(lo, 0.0)),
+    ];
+    let n = cross(sub(p11, p00), sub(p01, p10));
+    let t = dot(n, sub(p00, origin)) / dot(n, dir);
+    let x = ray_at(origin, dir, t);
+    // A collapsed edge (an apex) has every point inside: moved out, it
+    // would turn round.
+    let inside = edges.iter().all(|&(edge, p, q)| {
+        norm(edge) <= 1e-6 * radius || dot(sub(x, p), cross(n, sub(q, p))) >= 0.0
+    });
+    (inside && t.is_finite()).then_some((t, n))
+}
+
 fn ray_at(origin: V3, dir: V3, t: f64) -> V3 {
     [0, 1, 2].map(|k| origin[k] + dir[k] * t)
 }
 
-/// ∂M/∂a × ∂M/∂b, unit length, turned toward the viewer; a degenerate point
-/// (an apex, a collapsed edge) is lit as if it faced the viewer.
-fn facing_normal(d_a: V3, d_b: V3, dir: V3) -> V3 {
-    let n = cross(d_a, d_b);
+/// `n` (∂M/∂a × ∂M/∂b, or a plane's normal) as a unit normal turned towards the viewer (the viewer's direction
+/// where it has none: an apex, a collapsed edge).
+fn facing_normal(n: V3, dir: V3) -> V3 {
     let len = norm(n);
     if len.is_nan() || len <= 1e-12 {
         return dir.map(|c| -c);
