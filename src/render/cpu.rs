@@ -29,8 +29,10 @@ struct FaceTape {
     /// M alone, for culling cells.
     point_tape: Tape,
     /// M and its partials at the corners of the parameter box (lo lo, hi lo,
-    /// lo hi, hi hi), evaluated once: all a plane or a bilinear patch needs.
+    /// lo hi, hi hi), evaluated once: all a bilinear patch needs.
     corners: [FaceEval; 4],
+    /// A plane face's polygon, built once from the corners.
+    polygon: Option<Polygon>,
 }
 
 impl FaceTape {
@@ -145,6 +147,7 @@ impl CpuRenderer {
     pub fn with_search(solid: &Solid, search: Search) -> CpuRenderer {
         let mut solid = solid.clone();
         let kinds = solid.face_kinds();
+        let radius = solid.bounds().radius;
         let faces = FaceId::ALL
             .iter()
             .zip(kinds)
@@ -172,6 +175,7 @@ impl CpuRenderer {
                         d_a: [0.0; 3],
                         d_b: [0.0; 3],
                     }; 4],
+                    polygon: None,
                 };
                 let mut scratch = Vec::new();
                 tape.corners = [
@@ -181,6 +185,8 @@ impl CpuRenderer {
                     (ra.hi, rb.hi),
                 ]
                 .map(|(a, b)| tape.eval(a, b, &mut scratch));
+                tape.polygon = (kind == FaceKind::Plane)
+                    .then(|| Polygon::new(tape.corners.map(|c| c.point), radius));
                 tape
             })
             .collect();
@@ -300,12 +306,14 @@ impl CpuRenderer {
                 // Not boundary, or no area: never hit (as in the shader).
                 FaceKind::Seam | FaceKind::Degenerate => {}
                 FaceKind::Plane => {
-                    if let Some((t, normal)) = polygon_hit(face, origin, dir, self.bounds.radius) {
-                        if t >= t_near && t < best.t {
+                    let polygon = face.polygon.as_ref().expect("a plane face has its polygon");
+                    match polygon.hit(origin, dir) {
+                        Some(t) if t >= t_near && t < best.t => {
                             best.t = t;
                             best.face = Some(index);
-                            best.normal = facing_normal(normal, dir);
+                            best.normal = facing_normal(polygon.normal, dir);
                         }
+                        _ => {}
                     }
                     steps += 1;
                     solves += 1;
@@ -646,38 +654,63 @@ fn solve3(c0: V3, c1: V3, c2: V3, f: V3) -> Option<V3> {
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
-/// A convex polygon face (`FaceKind::Plane`): t where the ray meets its
-/// plane and the plane's normal, when the point is inside every edge, each
-/// moved out to where the parameter across it exceeds its range by the edge
-/// tolerance (as `polygon_hit` in the shader).
-fn polygon_hit(face: &FaceTape, origin: V3, dir: V3, radius: f64) -> Option<(f64, V3)> {
-    // The face is bilinear: M anywhere from its corners.
-    let [p00, p10, p01, p11] = face.corners.map(|c| c.point);
-    let at = |s: f64, r: f64| {
-        [0, 1, 2].map(|k| {
-            p00[k]
-                + s * (p10[k] - p00[k])
-                + r * (p01[k] - p00[k])
-                + s * r * (p11[k] - p10[k] - p01[k] + p00[k])
-        })
-    };
-    let (lo, hi) = (-EDGE_TOLERANCE, 1.0 + EDGE_TOLERANCE);
-    // In winding order, each edge and its line moved out.
-    let edges = [
-        (sub(p10, p00), at(0.0, lo), at(1.0, lo)),
-        (sub(p11, p10), at(hi, 0.0), at(hi, 1.0)),
-        (sub(p01, p11), at(1.0, hi), at(0.0, hi)),
-        (sub(p00, p01), at(lo, 1.0), at(lo, 0.0)),
-    ];
-    let n = cross(sub(p11, p00), sub(p01, p10));
-    let t = dot(n, sub(p00, origin)) / dot(n, dir);
-    let x = ray_at(origin, dir, t);
-    // A collapsed edge (an apex) has every point inside: moved out, it
-    // would turn round.
-    let inside = edges.iter().all(|&(edge, p, q)| {
-        norm(edge) <= 1e-6 * radius || dot(sub(x, p), cross(n, sub(q, p))) >= 0.0
-    });
-    (inside && t.is_finite()).then_some((t, n))
+/// A convex polygon face (`FaceKind::Plane`), as `polygon_hit` in the
+/// shader: its plane, and each edge moved out to where the parameter across
+/// it exceeds its range by the edge tolerance, as a point on it and the
+/// direction into the face (zero for a collapsed edge, an apex: moved out,
+/// it would turn round, so every point is inside it).
+#[derive(Clone, Copy)]
+struct Polygon {
+    normal: V3,
+    corner: V3,
+    edges: [(V3, V3); 4],
+}
+
+impl Polygon {
+    /// From M at the corners of a bilinear face (lo lo, hi lo, lo hi, hi hi).
+    fn new(corners: [V3; 4], radius: f64) -> Polygon {
+        let [p00, p10, p01, p11] = corners;
+        let at = |s: f64, r: f64| {
+            [0, 1, 2].map(|k| {
+                p00[k]
+                    + s * (p10[k] - p00[k])
+                    + r * (p01[k] - p00[k])
+                    + s * r * (p11[k] - p10[k] - p01[k] + p00[k])
+            })
+        };
+        let (lo, hi) = (-EDGE_TOLERANCE, 1.0 + EDGE_TOLERANCE);
+        let normal = cross(sub(p11, p00), sub(p01, p10));
+        // In winding order: each edge, and its line moved out.
+        let edges = [
+            (sub(p10, p00), at(0.0, lo), at(1.0, lo)),
+            (sub(p11, p10), at(hi, 0.0), at(hi, 1.0)),
+            (sub(p01, p11), at(1.0, hi), at(0.0, hi)),
+            (sub(p00, p01), at(lo, 1.0), at(lo, 0.0)),
+        ]
+        .map(|(edge, p, q)| {
+            let inward = match norm(edge) <= 1e-6 * radius {
+                true => [0.0; 3],
+                false => cross(normal, sub(q, p)),
+            };
+            (p, inward)
+        });
+        Polygon {
+            normal,
+            corner: p00,
+            edges,
+        }
+    }
+
+    /// t where the ray meets the plane, when that point is on the face.
+    fn hit(&self, origin: V3, dir: V3) -> Option<f64> {
+        let t = dot(self.normal, sub(self.corner, origin)) / dot(self.normal, dir);
+        let x = ray_at(origin, dir, t);
+        let inside = self
+            .edges
+            .iter()
+            .all(|&(p, inward)| dot(sub(x, p), inward) >= 0.0);
+        (inside && t.is_finite()).then_some(t)
+    }
 }
 
 fn ray_at(origin: V3, dir: V3, t: f64) -> V3 {
