@@ -285,18 +285,34 @@ impl Face {
 
     /// How far a point of a block of `group`×`group` Newton cells (fewer at
     /// the far edges) lies from the block's centre at most, over the face's
-    /// blocks: sampled on a grid over each block and widened like the
-    /// bounding spheres. A ray farther than this from a block's centre
-    /// cannot meet the block. `group` 1 gives the cells' own reach.
+    /// blocks: the largest of `reaches`. A ray farther than this from a
+    /// block's centre cannot meet the block. `group` 1 gives the cells' own
+    /// reach.
     pub fn reach(&self, graph: &Graph, ranges: &[Range; 3], cells: [u32; 2], group: u32) -> f64 {
+        self.reaches(graph, ranges, cells, group)
+            .into_iter()
+            .fold(0.0, f64::max)
+    }
+
+    /// How far a point of each block of `group`×`group` cells lies from the
+    /// block's centre at most (blocks row by row along a): sampled on a
+    /// grid over the block and widened like the bounding spheres.
+    pub fn reaches(
+        &self,
+        graph: &Graph,
+        ranges: &[Range; 3],
+        cells: [u32; 2],
+        group: u32,
+    ) -> Vec<f64> {
         let tape = Tape::new(graph, &self.point);
         let [pa, pb] = self.id.free();
         let n = (CELL_SAMPLES - 1) * group as usize + 1;
         let [na, nb] = cells;
         let blocks = cells.map(|c| c.div_ceil(group));
         let (mut scratch, mut centre, mut point) = (Vec::new(), [0.0; 3], [0.0; 3]);
-        let mut reach = 0.0f64;
+        let mut reaches = Vec::new();
         for s in 0..blocks[0] * blocks[1] {
+            let mut reach = 0.0f64;
             let first = [s % blocks[0], s / blocks[0]].map(|b| (b * group) as f64);
             let last = [
                 (first[0] as u32 + group).min(na) as f64,
@@ -326,8 +342,9 @@ impl Face {
                     reach = reach.max(d);
                 }
             }
+            reaches.push(reach * BOUNDS_MARGIN);
         }
-        reach * BOUNDS_MARGIN
+        reaches
     }
 
     /// The plane n · p = d (|n| = 1) the face lies in, if it lies in one: every

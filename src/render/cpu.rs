@@ -17,12 +17,13 @@ struct FaceTape {
     value: f64,
     kind: FaceKind,
     sphere: Bounds,
-    /// Newton cells along a and b, and how far their points lie from
-    /// their centres at most.
+    /// Newton cells along a and b, and how far each one's points lie from
+    /// its centre at most (row by row along a). The shader, without cheap
+    /// tables, takes the largest for every cell.
     cells: [u32; 2],
-    reach: f64,
+    reach: Vec<f64>,
     /// The same for blocks of `BLOCK_CELLS` × `BLOCK_CELLS` cells.
-    block_reach: f64,
+    block_reach: Vec<f64>,
     /// The plane n · p = d of a flat face.
     plane: Option<(V3, f64)>,
     tape: Tape,
@@ -33,9 +34,44 @@ struct FaceTape {
     corners: [FaceEval; 4],
     /// A plane face's polygon, built once from the corners.
     polygon: Option<Polygon>,
+    /// M and its partials at each Newton cell's centre (row by row along
+    /// a), and M at each block's centre: the same for every ray, so
+    /// evaluated once (the shader, which has no cheap tables, evaluates
+    /// them per ray).
+    cell_centres: Vec<FaceEval>,
+    block_centres: Vec<V3>,
 }
 
 impl FaceTape {
+    /// Fills `cell_centres` and `block_centres` for the parameter ranges
+    /// `ra` and `rb` of the free parameters.
+    fn evaluate_centres(&mut self, ra: Range, rb: Range, scratch: &mut Vec<f64>) {
+        let cells = self.cells;
+        let size = [
+            (ra.hi - ra.lo) / cells[0] as f64,
+            (rb.hi - rb.lo) / cells[1] as f64,
+        ];
+        let at = |i: f64, j: f64| [ra.lo + i * size[0], rb.lo + j * size[1]];
+        self.cell_centres = (0..cells[0] * cells[1])
+            .map(|c| {
+                let [a, b] = at((c % cells[0]) as f64 + 0.5, (c / cells[0]) as f64 + 0.5);
+                self.eval(a, b, scratch)
+            })
+            .collect();
+        let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
+        self.block_centres = (0..blocks[0] * blocks[1])
+            .map(|b| {
+                let first = [b % blocks[0], b / blocks[0]].map(|x| x * BLOCK_CELLS);
+                let last = [0, 1].map(|k| (first[k] + BLOCK_CELLS).min(cells[k]));
+                let [a, b] = at(
+                    0.5 * (first[0] + last[0]) as f64,
+                    0.5 * (first[1] + last[1]) as f64,
+                );
+                self.point(a, b, scratch)
+            })
+            .collect();
+    }
+
     fn params(&self, a: f64, b: f64) -> [f64; 3] {
         let [pa, pb] = self.id.free();
         let mut params = [0.0; 3];
@@ -163,8 +199,8 @@ impl CpuRenderer {
                     kind,
                     sphere: face.bounds(&solid.graph, &solid.ranges),
                     cells,
-                    reach: face.reach(&solid.graph, &solid.ranges, cells, 1),
-                    block_reach: face.reach(&solid.graph, &solid.ranges, cells, BLOCK_CELLS),
+                    reach: face.reaches(&solid.graph, &solid.ranges, cells, 1),
+                    block_reach: face.reaches(&solid.graph, &solid.ranges, cells, BLOCK_CELLS),
                     plane: (kind == FaceKind::Flat)
                         .then(|| face.plane(&solid.graph, &solid.ranges))
                         .flatten(),
@@ -176,6 +212,8 @@ impl CpuRenderer {
                         d_b: [0.0; 3],
                     }; 4],
                     polygon: None,
+                    cell_centres: Vec::new(),
+                    block_centres: Vec::new(),
                 };
                 let mut scratch = Vec::new();
                 tape.corners = [
@@ -185,6 +223,9 @@ impl CpuRenderer {
                     (ra.hi, rb.hi),
                 ]
                 .map(|(a, b)| tape.eval(a, b, &mut scratch));
+                if matches!(kind, FaceKind::Curved | FaceKind::Flat) || !search.specialise {
+                    tape.evaluate_centres(ra, rb, &mut scratch);
+                }
                 tape.polygon = (kind == FaceKind::Plane)
                     .then(|| Polygon::new(tape.corners.map(|c| c.point), radius));
                 tape
@@ -454,14 +495,15 @@ impl CpuRenderer {
         let third = plane.map_or(dir.map(|c| -c), |(n, _)| n);
         // Whether the ray passes within `reach` of M(ab), before the best
         // hit; on a flat face, whether its point on the plane does.
-        let near = |ab: [f64; 2], reach: f64, scratch: &mut Vec<f64>| {
-            let centre = face.point(ab[0], ab[1], scratch);
+        // (Squared distances: no square root per cell.)
+        let near = |centre: V3, reach: f64| {
             if plane.is_some() {
-                return norm(sub(centre, x)) <= reach;
+                let gap = sub(centre, x);
+                return dot(gap, gap) <= reach * reach;
             }
             let t = dot(sub(centre, origin), dir);
-            let miss = norm(sub(centre, ray_at(origin, dir, t)));
-            miss <= reach && t - reach < best_t
+            let miss = sub(centre, ray_at(origin, dir, t));
+            dot(miss, miss) <= reach * reach && t - reach < best_t
         };
         let mut roots = Vec::new();
         let mut steps = 0;
@@ -470,20 +512,20 @@ impl CpuRenderer {
         for b in 0..blocks[0] * blocks[1] {
             let first = [b % blocks[0], b / blocks[0]].map(|x| x * BLOCK_CELLS);
             let last = [0, 1].map(|k| (first[k] + BLOCK_CELLS).min(cells[k]));
-            let centre = [0, 1].map(|k| fbox.lo[k] + 0.5 * (first[k] + last[k]) as f64 * size[k]);
-            if !near(centre, face.block_reach, scratch) {
+            if !near(face.block_centres[b as usize], face.block_reach[b as usize]) {
                 continue;
             }
             for j in first[1]..last[1] {
                 for i in first[0]..last[0] {
-                    let cell = [i as f64, j as f64];
-                    let mut ab = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 0.5) * size[k]);
-                    if !near(ab, face.reach, scratch) {
+                    let index = (j * cells[0] + i) as usize;
+                    let mut e = face.cell_centres[index];
+                    if !near(e.point, face.reach[index]) {
                         continue;
                     }
+                    let cell = [i as f64, j as f64];
+                    let mut ab = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 0.5) * size[k]);
                     let lo = [0, 1].map(|k| fbox.lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
                     let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
-                    let mut e = face.eval(ab[0], ab[1], scratch);
                     let mut t = match plane {
                         Some(_) => t_plane,
                         None => dot(sub(e.point, origin), dir),
@@ -506,7 +548,8 @@ impl CpuRenderer {
                             t -= step[2];
                         }
                         e = face.eval(ab[0], ab[1], scratch);
-                        if norm(sub(e.point, ray_at(origin, dir, t))) < tolerance {
+                        let gap = sub(e.point, ray_at(origin, dir, t));
+                        if dot(gap, gap) < tolerance * tolerance {
                             roots.push(Root { ab, t });
                             // A flat face meets the ray once, at its plane:
                             // a root on the face ends the search.
