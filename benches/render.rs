@@ -2,8 +2,10 @@
 //! one run: every example at 1024×1024 (default camera), both methods, the
 //! hand-written analytic shader for the tetrahedron, and the CPU renderer.
 //! Times are submit-to-readback, the median of `FRAMES` frames after one
-//! warm-up frame. `cargo bench --bench render [-- SIZE] [NAME ...]` (names
-//! pick examples; all by default).
+//! warm-up frame (for the analytic tetrahedron and the exact one beside
+//! it, `INTERLEAVED_FRAMES` frames taken in turn).
+//! `cargo bench --bench render [-- SIZE] [NAME ...]` (names pick examples;
+//! all by default).
 
 mod examples;
 
@@ -14,6 +16,7 @@ use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
 use tpps::Method;
 
 const FRAMES: usize = 3;
+const INTERLEAVED_FRAMES: usize = 15;
 
 fn median(mut times: Vec<Duration>) -> f64 {
     times.sort();
@@ -35,6 +38,25 @@ fn gpu_ms(gpu: &GpuRenderer, pipeline: &SolidPipeline, camera: &Camera) -> f64 {
             })
             .collect(),
     )
+}
+
+/// Medians of `INTERLEAVED_FRAMES` frames of each pipeline, taken in turn.
+fn interleaved_ms(gpu: &GpuRenderer, pipelines: [&SolidPipeline; 2], camera: &Camera) -> [f64; 2] {
+    let options = RenderOptions::default();
+    let hidden = Progress::hidden();
+    let mut times = [Vec::new(), Vec::new()];
+    for frame in 0..=INTERLEAVED_FRAMES {
+        for (k, pipeline) in pipelines.iter().enumerate() {
+            let start = Instant::now();
+            gpu.render_with(pipeline, camera, &options, &hidden)
+                .unwrap();
+            // The first round warms up.
+            if frame > 0 {
+                times[k].push(start.elapsed());
+            }
+        }
+    }
+    times.map(median)
 }
 
 /// Mean Newton steps per face solve (a closed-form solve counts one step),
@@ -93,9 +115,11 @@ fn main() {
             let analytic =
                 naga::front::wgsl::parse_str(include_str!("analytic-tetrahedron.wgsl")).unwrap();
             let pa = gpu.pipeline(&analytic, FORMAT).unwrap();
-            let ta = gpu_ms(&gpu, &pa, &camera);
+            // Frames of a few ms each: alternate the two shaders over many
+            // frames, so the machine's drift falls on both alike.
+            let [te, ta] = interleaved_ms(&gpu, [&pe, &pa], &camera);
             println!(
-                "| tetrahedron, analytic shader | {ta:.1} | | exact / analytic {:.2}× | | | |",
+                "| tetrahedron, analytic shader | {ta:.1} | | exact / analytic {:.2}× (exact {te:.1} ms, alternating) | | | |",
                 te / ta
             );
         }

@@ -627,10 +627,11 @@ fn unit(c: Option<[f64; 3]>) -> Option<[f64; 3]> {
     (len > 1e-12).then(|| c.map(|x| x / len))
 }
 
-/// Normal turning, in degrees, per Newton cell of a curved face. Newton
-/// converges from a cell's centre over 45° of turning on every example;
-/// fewer cells are fewer evaluations a pixel (20° cells took 1.2–2.7× as
-/// long on lavapipe).
+/// Turning, in degrees, of the normal or a parameter line per Newton cell
+/// of a curved or flat face. Newton converges from a cell's centre over 45°
+/// on every example (no wrong pixel in the accuracy bench); fewer cells are
+/// fewer evaluations a pixel (with 20° cells the curved examples took up
+/// to 2.8× as long on lavapipe).
 pub const CELL_TURN: f64 = 45.0;
 /// Newton cells per parameter of a face, at most.
 pub const MAX_CELLS: u32 = 16;

@@ -406,7 +406,6 @@ impl CpuRenderer {
         }
     }
 
-    /// A plane: one linear solve from the corner of the parameter box.
     /// A bilinear patch P + sA + rB + srC, s, r in [0, 1]: projected on two
     /// axes across the ray it is a quadratic in s.
     fn bilinear_roots(
