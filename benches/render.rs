@@ -3,7 +3,8 @@
 //! hand-written analytic shader for the tetrahedron, and the CPU renderer.
 //! Times are submit-to-readback, the median of `FRAMES` frames after one
 //! warm-up frame (for the analytic tetrahedron and the exact one beside
-//! it, `INTERLEAVED_FRAMES` frames taken in turn).
+//! it, `INTERLEAVED_FRAMES` frames taken in turn); the CPU renderer's, the
+//! median of `FRAMES` frames.
 //! `cargo bench --bench render [-- SIZE] [NAME ...]` (names pick examples;
 //! all by default).
 
@@ -104,9 +105,15 @@ fn main() {
         let se = steps_per_solve(&gpu.render(&exact, &camera, &counts, &hidden).unwrap());
         let sp = steps_per_solve(&gpu.render(&paper, &camera, &counts, &hidden).unwrap());
         let cpu = CpuRenderer::new(&exact.solid);
-        let start = Instant::now();
-        cpu.render(&camera, &RenderOptions::default(), &hidden);
-        let tc = start.elapsed().as_secs_f64() * 1e3;
+        let tc = median(
+            (0..FRAMES)
+                .map(|_| {
+                    let start = Instant::now();
+                    cpu.render(&camera, &RenderOptions::default(), &hidden);
+                    start.elapsed()
+                })
+                .collect(),
+        );
         println!(
             "| {name} | {te:.1} | {tp:.1} | {:.1}× | {se:.2} | {sp:.2} | {tc:.1} |",
             tp / te
