@@ -489,7 +489,8 @@ fn consider(best: ptr<function, Hit>, face: u32, box_: FaceBox, root: vec4<f32>,
     }
 }
 
-// What a pass of `curved_hit` does with its one face evaluation.
+// The stages of `curved_hit`'s search: what a pass does with its one face
+// evaluation.
 const STAGE_BLOCK: u32 = 0u;
 const STAGE_CELL: u32 = 1u;
 const STAGE_NEWTON: u32 = 2u;
@@ -508,8 +509,8 @@ const STAGE_NEWTON: u32 = 2u;
 // tests a block, tests a cell or takes a Newton step. Software rasterisers
 // run neighbouring pixels in lock-step: with nested loops a group pays for
 // every cell where any of its pixels runs Newton, here only for its longest
-// pixel. The loop tests at its end: they run faster than loops that test
-// first there too.
+// pixel. Like the other loops here it tests at its end, which software
+// rasterisers also run faster.
 fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>, flat: bool) -> vec2<u32> {
     let tolerance = CONVERGENCE * RADIUS;
     let cells = face_cells(face);

@@ -371,7 +371,8 @@ impl CpuRenderer {
                     solves += 1;
                 }
                 FaceKind::Curved | FaceKind::Flat => {
-                    let (roots, n) = self.newton_roots(face, fbox, origin, dir, best.t, scratch);
+                    let (roots, n) =
+                        self.newton_roots(face, fbox, origin, dir, [t_near, best.t], scratch);
                     for root in roots {
                         self.consider(&mut best, index, face, fbox, root, t_near, dir, scratch);
                     }
@@ -476,9 +477,11 @@ impl CpuRenderer {
         fbox: FaceBox,
         origin: V3,
         dir: V3,
-        best_t: f64,
+        span: [f64; 2],
         scratch: &mut Vec<f64>,
     ) -> (Vec<Root>, u32) {
+        // Roots count with t in [t_near, best_t).
+        let [t_near, best_t] = span;
         let tolerance = CONVERGENCE * self.bounds.radius;
         let cells = face.cells;
         let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / cells[k] as f64);
@@ -504,9 +507,12 @@ impl CpuRenderer {
             let miss = sub(centre, ray_at(origin, dir, t));
             dot(miss, miss) <= reach * reach && t - reach < best_t
         };
-        let mut roots = Vec::new();
-        let mut steps = 0;
-        // Blocks of cells first, then the cells of the blocks the ray nears.
+        // Blocks of cells first, then the cells of the blocks the ray nears:
+        // those the ray nears are searched nearest first (along the ray; on
+        // a flat face, from the plane's point), so a root found early culls
+        // the cells behind it. (The shader, without cheap arrays, searches
+        // them in order.)
+        let mut candidates: Vec<(f64, usize)> = Vec::new();
         let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
         for b in 0..blocks[0] * blocks[1] {
             let first = [b % blocks[0], b / blocks[0]].map(|x| x * BLOCK_CELLS);
@@ -517,47 +523,67 @@ impl CpuRenderer {
             for j in first[1]..last[1] {
                 for i in first[0]..last[0] {
                     let index = (j * cells[0] + i) as usize;
-                    let mut e = face.cell_centres[index];
-                    if !near(e.point, face.reach[index]) {
-                        continue;
-                    }
-                    let cell = [i as f64, j as f64];
-                    let mut ab = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 0.5) * size[k]);
-                    let lo = [0, 1].map(|k| fbox.lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
-                    let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
-                    let mut t = match plane {
-                        Some(_) => t_plane,
-                        None => dot(sub(e.point, origin), dir),
-                    };
-                    let mut outward = 0;
-                    for _ in 0..self.search.max_steps {
-                        steps += 1;
-                        let Some(step) =
-                            solve3(e.d_a, e.d_b, third, sub(e.point, ray_at(origin, dir, t)))
-                        else {
-                            break;
+                    let centre = face.cell_centres[index].point;
+                    if near(centre, face.reach[index]) {
+                        let key = match plane {
+                            Some(_) => norm(sub(centre, x)),
+                            None => dot(sub(centre, origin), dir),
                         };
-                        let wanted = [0, 1].map(|k| ab[k] - step[k]);
-                        ab = [0, 1].map(|k| wanted[k].clamp(lo[k], hi[k]));
-                        outward = if wanted == ab { 0 } else { outward + 1 };
-                        if outward >= self.search.patience {
-                            break;
-                        }
-                        if plane.is_none() {
-                            t -= step[2];
-                        }
-                        e = face.eval(ab[0], ab[1], scratch);
-                        let gap = sub(e.point, ray_at(origin, dir, t));
-                        if dot(gap, gap) < tolerance * tolerance {
-                            roots.push(Root { ab, t });
-                            // A flat face meets the ray once, at its plane:
-                            // a root on the face ends the search.
-                            if plane.is_some() && fbox.holds(ab) {
-                                return (roots, steps);
-                            }
-                            break;
-                        }
+                        candidates.push((key, index));
                     }
+                }
+            }
+        }
+        candidates.sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
+        let mut roots = Vec::new();
+        let mut steps = 0;
+        // The nearest root that will count, so far.
+        let mut limit = best_t;
+        for (along, index) in candidates {
+            if plane.is_none() && along - face.reach[index] >= limit {
+                continue;
+            }
+            let cell = [
+                (index as u32 % cells[0]) as f64,
+                (index as u32 / cells[0]) as f64,
+            ];
+            let mut e = face.cell_centres[index];
+            let mut ab = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 0.5) * size[k]);
+            let lo = [0, 1].map(|k| fbox.lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
+            let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
+            let mut t = match plane {
+                Some(_) => t_plane,
+                None => along,
+            };
+            let mut outward = 0;
+            for _ in 0..self.search.max_steps {
+                steps += 1;
+                let Some(step) = solve3(e.d_a, e.d_b, third, sub(e.point, ray_at(origin, dir, t)))
+                else {
+                    break;
+                };
+                let wanted = [0, 1].map(|k| ab[k] - step[k]);
+                ab = [0, 1].map(|k| wanted[k].clamp(lo[k], hi[k]));
+                outward = if wanted == ab { 0 } else { outward + 1 };
+                if outward >= self.search.patience {
+                    break;
+                }
+                if plane.is_none() {
+                    t -= step[2];
+                }
+                e = face.eval(ab[0], ab[1], scratch);
+                let gap = sub(e.point, ray_at(origin, dir, t));
+                if dot(gap, gap) < tolerance * tolerance {
+                    roots.push(Root { ab, t });
+                    if fbox.holds(ab) && t >= t_near {
+                        // A flat face meets the ray once, at its plane: a
+                        // root on the face ends the search.
+                        if plane.is_some() {
+                            return (roots, steps);
+                        }
+                        limit = limit.min(t);
+                    }
+                    break;
                 }
             }
         }
