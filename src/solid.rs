@@ -132,7 +132,8 @@ impl Face {
     /// lo), (hi, lo), (hi, hi), (lo, hi).
     pub fn corners(&self, graph: &Graph, ranges: &[Range; 3]) -> [[f64; 3]; 4] {
         let tape = Tape::new(graph, &self.point);
-        let [ra, rb] = self.id.free().map(|p| ranges[p as usize]);
+        let [pa, pb] = self.id.free();
+        let [ra, rb] = [pa, pb].map(|p| ranges[p as usize]);
         [
             (ra.lo, rb.lo),
             (ra.hi, rb.lo),
@@ -142,7 +143,6 @@ impl Face {
         .map(|(a, b)| {
             let mut at = [0.0; 3];
             at[self.id.fixed as usize] = self.value;
-            let [pa, pb] = self.id.free();
             at[pa as usize] = a;
             at[pb as usize] = b;
             let p = tape.eval(at);
