@@ -95,11 +95,7 @@ fn negative_components_are_accepted_on_the_command_line() {
         .current_dir(common::root())
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_succeeded(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     // Through both walls of the half shell, twice.
     assert_eq!(v["hits"].as_array().unwrap().len(), 4);

@@ -242,11 +242,7 @@ fn cli_renders_png_and_reports_bad_output_paths() {
         "--eye=-3,1.5,-2",
         "--cpu",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    common::assert_succeeded(&run);
     let image = Image::load_png(&out).unwrap();
     assert_eq!((image.width, image.height), (40, 30));
 
@@ -299,11 +295,7 @@ fn without_an_adapter_render_says_so_and_uses_the_cpu() {
         .current_dir(common::root())
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    common::assert_succeeded(&run);
     let stderr = String::from_utf8_lossy(&run.stderr);
     let notes: Vec<&str> = stderr
         .lines()
@@ -352,11 +344,7 @@ fn turntables_are_full_turns_of_the_still_pictures() {
             ]
             .concat(),
         );
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
+        common::assert_succeeded(&run);
     };
     let apng = dir.join("turn.png");
     render(&["--turntable", "4", "--fps", "10"], &apng);

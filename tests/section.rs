@@ -237,11 +237,7 @@ fn the_cli_cuts_and_explains_bad_planes() {
             ]
             .concat(),
         );
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
+        common::assert_succeeded(&run);
         let image = Image::load_png(&out).unwrap();
         let bg = RenderOptions::default()
             .style

@@ -185,11 +185,7 @@ fn the_exported_shader_draws_what_tpps_render_draws() {
 #[test]
 fn the_cli_writes_the_same_file() {
     let out = common::tpps(&["compile", "examples/cone.tpps", "--target", "shadertoy"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_succeeded(&out);
     let source = std::fs::read_to_string(common::root().join("examples/cone.tpps")).unwrap();
     let compiled = tpps::compile(&source).unwrap();
     assert_eq!(String::from_utf8(out.stdout).unwrap(), shadertoy(&compiled));

@@ -90,11 +90,7 @@ fn viewer_opens_draws_and_saves_what_render_draws() {
             .arg(&shot)
             .output()
             .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        common::assert_succeeded(&out);
         let seen = tpps::render::Image::load_png(&shot).unwrap();
         let rendered = temp("rendered.png");
         let out = x

@@ -40,6 +40,16 @@ pub fn tpps(args: &[&str]) -> std::process::Output {
         .expect("the tpps binary runs")
 }
 
+/// Fails, with the command's stderr, unless it exited with success.
+#[track_caller]
+pub fn assert_succeeded(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// Runs an external validator on a file; a missing tool is a failure, not a
 /// skip (`.ci/run` installs them).
 pub fn run_tool(tool: &str, args: &[&std::ffi::OsStr]) -> std::process::Output {
