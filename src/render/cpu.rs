@@ -183,7 +183,8 @@ impl CpuRenderer {
     pub fn with_search(solid: &Solid, search: Search) -> CpuRenderer {
         let mut solid = solid.clone();
         let kinds = solid.face_kinds();
-        let radius = solid.bounds().radius;
+        let bounds = solid.bounds();
+        let radius = bounds.radius;
         let faces = FaceId::ALL
             .iter()
             .zip(kinds)
@@ -239,7 +240,7 @@ impl CpuRenderer {
             interior: Tape::new(&solid.graph, &interior),
             interior_cells: solid.interior_cells(),
             ranges: solid.ranges,
-            bounds: solid.bounds(),
+            bounds,
             search,
         }
     }
