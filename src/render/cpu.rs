@@ -40,6 +40,9 @@ struct FaceTape {
     /// them per ray).
     cell_centres: Vec<FaceEval>,
     block_centres: Vec<V3>,
+    /// Each Newton cell's box in the frame of its centre (None where the
+    /// frame degenerates: the sphere of its reach stands alone there).
+    boxes: Vec<Option<CellBox>>,
 }
 
 impl FaceTape {
@@ -56,6 +59,21 @@ impl FaceTape {
             .map(|c| {
                 let [a, b] = at((c % cells[0]) as f64 + 0.5, (c / cells[0]) as f64 + 0.5);
                 self.eval(a, b, scratch)
+            })
+            .collect();
+        self.boxes = (0..cells[0] * cells[1])
+            .map(|c| {
+                let corner = [(c % cells[0]) as f64, (c / cells[0]) as f64];
+                let n = BOX_SAMPLES;
+                let points: Vec<V3> = (0..n * n)
+                    .map(|s| {
+                        let x = (s % n) as f64 / (n - 1) as f64;
+                        let y = (s / n) as f64 / (n - 1) as f64;
+                        let [a, b] = at(corner[0] + x, corner[1] + y);
+                        self.point(a, b, scratch)
+                    })
+                    .collect();
+                CellBox::around(&self.cell_centres[c as usize], &points)
             })
             .collect();
         let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
@@ -215,6 +233,7 @@ impl CpuRenderer {
                     polygon: None,
                     cell_centres: Vec::new(),
                     block_centres: Vec::new(),
+                    boxes: Vec::new(),
                 };
                 let mut scratch = Vec::new();
                 tape.corners = [
@@ -525,13 +544,19 @@ impl CpuRenderer {
                 for i in first[0]..last[0] {
                     let index = (j * cells[0] + i) as usize;
                     let centre = face.cell_centres[index].point;
-                    if near(centre, face.reach[index]) {
-                        let key = match plane {
-                            Some(_) => norm(sub(centre, x)),
-                            None => dot(sub(centre, origin), dir),
-                        };
-                        candidates.push((key, index));
+                    if !near(centre, face.reach[index]) {
+                        continue;
                     }
+                    let key = match (plane, face.boxes[index]) {
+                        (Some(_), Some(cell)) if !cell.holds(x) => continue,
+                        (Some(_), _) => norm(sub(centre, x)),
+                        (None, Some(cell)) => match cell.span(origin, dir) {
+                            Some((enter, _)) if enter < best_t => enter,
+                            _ => continue,
+                        },
+                        (None, None) => dot(sub(centre, origin), dir) - face.reach[index],
+                    };
+                    candidates.push((key, index));
                 }
             }
         }
@@ -541,7 +566,7 @@ impl CpuRenderer {
         // The nearest root that will count, so far.
         let mut limit = best_t;
         for (along, index) in candidates {
-            if plane.is_none() && along - face.reach[index] >= limit {
+            if plane.is_none() && along >= limit {
                 continue;
             }
             let cell = [
@@ -554,7 +579,7 @@ impl CpuRenderer {
             let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
             let mut t = match plane {
                 Some(_) => t_plane,
-                None => along,
+                None => dot(sub(e.point, origin), dir),
             };
             let mut outward = 0;
             for _ in 0..self.search.max_steps {
@@ -779,6 +804,77 @@ impl Polygon {
             .iter()
             .all(|&(p, inward)| dot(sub(x, p), inward) >= 0.0);
         (inside && t.is_finite()).then_some(t)
+    }
+}
+
+/// Samples per parameter of a Newton cell for its box.
+const BOX_SAMPLES: usize = 7;
+/// Sampling misses bulges between samples: each side of a box moves out by
+/// this fraction of the box's largest extent.
+const BOX_MARGIN: f64 = 0.05;
+
+/// A Newton cell's points in a frame at its centre: along ∂M/∂a, along the
+/// normal, and across both, with the range each coordinate takes (sampled,
+/// and widened by the margin). A ray that misses it misses the cell.
+#[derive(Clone, Copy)]
+struct CellBox {
+    centre: V3,
+    axes: [V3; 3],
+    lo: V3,
+    hi: V3,
+}
+
+impl CellBox {
+    fn around(centre: &FaceEval, points: &[V3]) -> Option<CellBox> {
+        let along = normalize(centre.d_a);
+        let normal = normalize(cross(centre.d_a, centre.d_b));
+        let axes = [along, normal, cross(normal, along)];
+        if axes.iter().flatten().any(|c| !c.is_finite()) {
+            return None;
+        }
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &p in points {
+            let gap = sub(p, centre.point);
+            for k in 0..3 {
+                let x = dot(axes[k], gap);
+                lo[k] = lo[k].min(x);
+                hi[k] = hi[k].max(x);
+            }
+        }
+        let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+        if !extent.is_finite() {
+            return None;
+        }
+        let pad = BOX_MARGIN * extent;
+        Some(CellBox {
+            centre: centre.point,
+            axes,
+            lo: lo.map(|x| x - pad),
+            hi: hi.map(|x| x + pad),
+        })
+    }
+
+    /// Where the ray enters and leaves the box.
+    fn span(&self, origin: V3, dir: V3) -> Option<(f64, f64)> {
+        let gap = sub(origin, self.centre);
+        let (mut enter, mut leave) = (f64::NEG_INFINITY, f64::INFINITY);
+        for k in 0..3 {
+            let (o, d) = (dot(self.axes[k], gap), dot(self.axes[k], dir));
+            let inv = 1.0 / d;
+            let (t0, t1) = ((self.lo[k] - o) * inv, (self.hi[k] - o) * inv);
+            enter = enter.max(t0.min(t1));
+            leave = leave.min(t0.max(t1));
+        }
+        (enter <= leave).then_some((enter, leave))
+    }
+
+    /// Whether the point is in the box.
+    fn holds(&self, x: V3) -> bool {
+        let gap = sub(x, self.centre);
+        (0..3).all(|k| {
+            let c = dot(self.axes[k], gap);
+            c >= self.lo[k] && c <= self.hi[k]
+        })
     }
 }
 
