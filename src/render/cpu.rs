@@ -90,6 +90,42 @@ impl FaceTape {
             .collect();
     }
 
+    /// Pushes, as candidates of face `index`, the cells whose centre (and
+    /// whose block's centre) the ray passes `near` and that `key` orders
+    /// (None: culled).
+    fn near_cells(
+        &self,
+        index: usize,
+        near: impl Fn(V3, f64) -> bool,
+        key: impl Fn(usize) -> Option<f64>,
+        out: &mut Vec<Candidate>,
+    ) {
+        let cells = self.cells;
+        let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
+        for b in 0..blocks[0] * blocks[1] {
+            if !near(self.block_centres[b as usize], self.block_reach[b as usize]) {
+                continue;
+            }
+            let first = [b % blocks[0], b / blocks[0]].map(|x| x * BLOCK_CELLS);
+            let last = [0, 1].map(|k| (first[k] + BLOCK_CELLS).min(cells[k]));
+            for j in first[1]..last[1] {
+                for i in first[0]..last[0] {
+                    let cell = (j * cells[0] + i) as usize;
+                    if !near(self.cell_centres[cell].point, self.reach[cell]) {
+                        continue;
+                    }
+                    if let Some(along) = key(cell) {
+                        out.push(Candidate {
+                            along,
+                            face: index,
+                            cell: Some(cell),
+                        });
+                    }
+                }
+            }
+        }
+    }
+
     fn params(&self, a: f64, b: f64) -> [f64; 3] {
         let [pa, pb] = self.id.free();
         let mut params = [0.0; 3];
@@ -154,6 +190,11 @@ impl Search {
 /// A solid prepared for ray casting on the CPU.
 pub struct CpuRenderer {
     faces: Vec<FaceTape>,
+    /// The faces in the order they are traced: those with closed forms
+    /// first (as in the shader), so that their hit culls the searches, then
+    /// the flat ones, then the curved ones (whose cells are gathered and
+    /// searched together).
+    order: Vec<usize>,
     /// M and its partials along u, v, w, for points inside (sections).
     interior: Tape,
     interior_cells: [u32; 3],
@@ -167,6 +208,33 @@ struct FaceEval {
     point: V3,
     d_a: V3,
     d_b: V3,
+}
+
+/// What a ray may meet: a Newton cell of a face, or a whole flat face (no
+/// cell) at t = `along`. `along` orders the search: where the ray enters the
+/// cell's box, or meets the plane; among a flat face's cells, the squared
+/// distance of the cell's centre from the ray's point on the plane.
+struct Candidate {
+    along: f64,
+    face: usize,
+    cell: Option<usize>,
+}
+
+/// What Newton solves for besides the free parameters: t along the ray, or
+/// nothing on a flat face, where t is the plane's and the plane's normal
+/// takes the ray's place in the Jacobian.
+#[derive(Clone, Copy, PartialEq)]
+enum Aim {
+    Ray,
+    Plane { t: f64, normal: V3 },
+}
+
+/// One thread's working memory for its rays.
+#[derive(Default)]
+struct Scratch {
+    values: Vec<f64>,
+    cells: Vec<Candidate>,
+    flat_cells: Vec<Candidate>,
 }
 
 /// A face's parameter box, as `FaceBox` in the shader.
@@ -186,11 +254,13 @@ impl FaceBox {
     }
 }
 
-/// A candidate solution: free parameters and t.
+/// A candidate solution: free parameters, t, and the face's normal there
+/// (∂M/∂a × ∂M/∂b, unnormalised).
 #[derive(Clone, Copy)]
 struct Root {
     ab: [f64; 2],
     t: f64,
+    normal: V3,
 }
 
 impl CpuRenderer {
@@ -203,7 +273,7 @@ impl CpuRenderer {
         let kinds = solid.face_kinds();
         let bounds = solid.bounds();
         let radius = bounds.radius;
-        let faces = FaceId::ALL
+        let faces: Vec<FaceTape> = FaceId::ALL
             .iter()
             .zip(kinds)
             .map(|(&id, kind)| {
@@ -254,8 +324,15 @@ impl CpuRenderer {
         let jacobian = solid.jacobian();
         let mut interior = solid.point.to_vec();
         interior.extend(jacobian.iter().flatten());
+        let mut order: Vec<usize> = (0..faces.len()).collect();
+        order.sort_by_key(|&k: &usize| match faces[k].kind {
+            FaceKind::Plane | FaceKind::Bilinear => 0,
+            FaceKind::Flat => 1,
+            _ => 2,
+        });
         CpuRenderer {
             faces,
+            order,
             interior: Tape::new(&solid.graph, &interior),
             interior_cells: solid.interior_cells(),
             ranges: solid.ranges,
@@ -271,7 +348,7 @@ impl CpuRenderer {
         let rows: Vec<Vec<u8>> = (0..h)
             .into_par_iter()
             .map(|r| {
-                let mut scratch = Vec::new();
+                let mut scratch = Scratch::default();
                 let mut row = Vec::with_capacity(4 * w);
                 for c in 0..w {
                     let mut sum = [0.0; 3];
@@ -316,7 +393,7 @@ impl CpuRenderer {
     }
 
     /// The nearest hit along the ray: as `trace_exact` in the shader.
-    pub fn trace(&self, origin: V3, dir: V3, scratch: &mut Vec<f64>) -> Hit {
+    fn trace(&self, origin: V3, dir: V3, scratch: &mut Scratch) -> Hit {
         self.trace_between(origin, dir, 0.0, 1e30, scratch)
     }
 
@@ -327,7 +404,7 @@ impl CpuRenderer {
         dir: V3,
         t_lo: f64,
         t_hi: f64,
-        scratch: &mut Vec<f64>,
+        scratch: &mut Scratch,
     ) -> Hit {
         let mut best = Hit {
             t: t_hi,
@@ -341,16 +418,15 @@ impl CpuRenderer {
             return Hit::MISS;
         }
         let (mut steps, mut solves) = (0, 0);
-        // The faces with closed forms first (as in the shader): their hit
-        // culls the searches.
-        let closed_form =
-            |face: &FaceTape| matches!(face.kind, FaceKind::Plane | FaceKind::Bilinear);
-        let faces = self.faces.iter().enumerate();
-        let ordered = faces
-            .clone()
-            .filter(|(_, f)| closed_form(f))
-            .chain(faces.filter(|(_, f)| !closed_form(f)));
-        for (index, face) in ordered {
+        let across = across(dir);
+        let Scratch {
+            values,
+            cells,
+            flat_cells,
+        } = scratch;
+        cells.clear();
+        for &index in &self.order {
+            let face = &self.faces[index];
             // No face whose sphere the ray misses, or enters beyond the best
             // hit, can hold a nearer one.
             match sphere_span(origin, dir, &face.sphere) {
@@ -358,12 +434,7 @@ impl CpuRenderer {
                 _ => continue,
             }
             let fbox = self.face_box(face);
-            let kind = if self.search.specialise {
-                face.kind
-            } else {
-                FaceKind::Curved
-            };
-            match kind {
+            match self.kind(face) {
                 // Not boundary, or no area: never hit (as in the shader).
                 FaceKind::Seam | FaceKind::Degenerate => {}
                 FaceKind::Plane => {
@@ -381,24 +452,70 @@ impl CpuRenderer {
                 }
                 FaceKind::Bilinear => {
                     for root in self
-                        .bilinear_roots(face, fbox, origin, dir)
+                        .bilinear_roots(face, fbox, origin, dir, across)
                         .into_iter()
                         .flatten()
                     {
-                        self.consider(&mut best, index, face, fbox, root, t_near, dir, scratch);
+                        Self::consider(&mut best, index, fbox, root, t_near, dir);
                     }
                     steps += 1;
                     solves += 1;
                 }
-                FaceKind::Curved | FaceKind::Flat => {
-                    let (roots, n) =
-                        self.newton_roots(face, fbox, origin, dir, [t_near, best.t], scratch);
-                    for root in roots {
-                        self.consider(&mut best, index, face, fbox, root, t_near, dir, scratch);
+                // A flat face meets the ray once, at its plane: it is
+                // searched in turn with the curved faces' cells.
+                FaceKind::Flat => {
+                    let (normal, d) = face.plane.expect("a flat face has its plane");
+                    let t = (d - dot(normal, origin)) / dot(normal, dir);
+                    if t >= t_near && t < best.t {
+                        cells.push(Candidate {
+                            along: t,
+                            face: index,
+                            cell: None,
+                        });
                     }
-                    steps += n;
                     solves += face.cells[0] * face.cells[1];
                 }
+                FaceKind::Curved => {
+                    let key = |cell: usize| match &face.boxes[cell] {
+                        Some(cell) => match cell.span(origin, dir) {
+                            Some((enter, _)) if enter < best.t => Some(enter),
+                            _ => None,
+                        },
+                        None => Some(
+                            dot(sub(face.cell_centres[cell].point, origin), dir) - face.reach[cell],
+                        ),
+                    };
+                    let near = |centre: V3, reach: f64| {
+                        let t = dot(sub(centre, origin), dir);
+                        let miss = sub(centre, ray_at(origin, dir, t));
+                        dot(miss, miss) <= reach * reach && t - reach < best.t
+                    };
+                    face.near_cells(index, near, key, cells);
+                    solves += face.cells[0] * face.cells[1];
+                }
+            }
+        }
+        // The cells of the curved faces that the ray nears, and the flat
+        // faces it meets, nearest first over all of them (by where the ray
+        // enters a cell's box, or meets the plane), so that a root found
+        // early culls what lies behind it on every face. (The shader,
+        // without cheap arrays, searches them face by face.)
+        cells.sort_unstable_by(|p, q| p.along.total_cmp(&q.along));
+        for candidate in cells.iter() {
+            if candidate.along >= best.t {
+                break;
+            }
+            let face = &self.faces[candidate.face];
+            let fbox = self.face_box(face);
+            let (root, n) = match candidate.cell {
+                Some(cell) => self.cell_root(face, fbox, cell, origin, dir, Aim::Ray, values),
+                None => {
+                    self.flat_root(face, fbox, origin, dir, candidate.along, flat_cells, values)
+                }
+            };
+            steps += n;
+            if let Some(root) = root {
+                Self::consider(&mut best, candidate.face, fbox, root, t_near, dir);
             }
         }
         best.iterations = steps;
@@ -406,24 +523,21 @@ impl CpuRenderer {
         best
     }
 
+    /// How the face is searched: its kind, or Newton everywhere for the
+    /// brute-force reference.
+    fn kind(&self, face: &FaceTape) -> FaceKind {
+        match (self.search.specialise, face.kind) {
+            (true, kind) => kind,
+            (false, _) => FaceKind::Curved,
+        }
+    }
+
     /// Keeps `root` when it is on the face, in front and nearer than the best.
-    #[allow(clippy::too_many_arguments)]
-    fn consider(
-        &self,
-        best: &mut Hit,
-        index: usize,
-        face: &FaceTape,
-        fbox: FaceBox,
-        root: Root,
-        t_near: f64,
-        dir: V3,
-        scratch: &mut Vec<f64>,
-    ) {
+    fn consider(best: &mut Hit, index: usize, fbox: FaceBox, root: Root, t_near: f64, dir: V3) {
         if fbox.holds(root.ab) && root.t >= t_near && root.t < best.t {
-            let e = face.eval(root.ab[0], root.ab[1], scratch);
             best.t = root.t;
             best.face = Some(index);
-            best.normal = facing_normal(cross(e.d_a, e.d_b), dir);
+            best.normal = facing_normal(root.normal, dir);
         }
     }
 
@@ -435,18 +549,13 @@ impl CpuRenderer {
         fbox: FaceBox,
         origin: V3,
         dir: V3,
+        across: [V3; 2],
     ) -> [Option<Root>; 2] {
         let [p00, p10, p01, p11] = face.corners.map(|c| c.point);
         let a = sub(p10, p00);
         let b = sub(p01, p00);
         let c = [0, 1, 2].map(|k| p11[k] - p10[k] - p01[k] + p00[k]);
-        let helper = if dir[0].abs() > 0.7 {
-            [0.0, 1.0, 0.0]
-        } else {
-            [1.0, 0.0, 0.0]
-        };
-        let e1 = normalize(cross(dir, helper));
-        let e2 = cross(dir, e1);
+        let [e1, e2] = across;
         let o = sub(p00, origin);
         let k = [dot(e1, o), dot(e1, a), dot(e1, b), dot(e1, c)];
         let l = [dot(e2, o), dot(e2, a), dot(e2, b), dot(e2, c)];
@@ -478,7 +587,10 @@ impl CpuRenderer {
                     -(l[0] + l[1] * si) / dl
                 };
                 let point = [0, 1, 2].map(|j| p00[j] + a[j] * si + b[j] * r + c[j] * si * r);
+                let along_s = [0, 1, 2].map(|j| a[j] + c[j] * r);
+                let along_r = [0, 1, 2].map(|j| b[j] + c[j] * si);
                 Root {
+                    normal: cross(along_s, along_r),
                     ab: [
                         fbox.lo[0] + si * (fbox.hi[0] - fbox.lo[0]),
                         fbox.lo[1] + r * (fbox.hi[1] - fbox.lo[1]),
@@ -489,136 +601,109 @@ impl CpuRenderer {
         })
     }
 
-    /// Newton in each cell of a grid over the face, from the cell's centre
-    /// and kept inside the widened cell: every converged root, and the steps.
-    fn newton_roots(
+    /// The root of a flat face, where the ray meets its plane at `t`, if
+    /// that point is on the face. Only the point's parameters are solved for,
+    /// cell by cell from the nearest to the point, with the plane's normal in
+    /// place of the ray's direction. `cells` is working memory.
+    #[allow(clippy::too_many_arguments)]
+    fn flat_root(
         &self,
         face: &FaceTape,
         fbox: FaceBox,
         origin: V3,
         dir: V3,
-        span: [f64; 2],
-        scratch: &mut Vec<f64>,
-    ) -> (Vec<Root>, u32) {
-        // Roots count with t in [t_near, best_t).
-        let [t_near, best_t] = span;
+        t: f64,
+        cells: &mut Vec<Candidate>,
+        values: &mut Vec<f64>,
+    ) -> (Option<Root>, u32) {
+        let (normal, _) = face.plane.expect("a flat face has its plane");
+        let x = ray_at(origin, dir, t);
+        let near = |centre: V3, reach: f64| {
+            let gap = sub(centre, x);
+            dot(gap, gap) <= reach * reach
+        };
+        let key = |cell: usize| match &face.boxes[cell] {
+            Some(cell) if !cell.holds(x) => None,
+            _ => {
+                let gap = sub(face.cell_centres[cell].point, x);
+                Some(dot(gap, gap))
+            }
+        };
+        cells.clear();
+        face.near_cells(0, near, key, cells);
+        cells.sort_unstable_by(|p, q| p.along.total_cmp(&q.along));
+        let mut steps = 0;
+        for cell in cells.iter().filter_map(|candidate| candidate.cell) {
+            let aim = Aim::Plane { t, normal };
+            let (root, n) = self.cell_root(face, fbox, cell, origin, dir, aim, values);
+            steps += n;
+            // The plane meets the ray once: a root on the face ends the
+            // search.
+            if let Some(root) = root.filter(|root| fbox.holds(root.ab)) {
+                return (Some(root), steps);
+            }
+        }
+        (None, steps)
+    }
+
+    /// Newton in one cell, from its centre and kept inside the widened cell:
+    /// the root it converges to, if any, and the steps it took.
+    #[allow(clippy::too_many_arguments)]
+    fn cell_root(
+        &self,
+        face: &FaceTape,
+        fbox: FaceBox,
+        cell: usize,
+        origin: V3,
+        dir: V3,
+        aim: Aim,
+        values: &mut Vec<f64>,
+    ) -> (Option<Root>, u32) {
         let tolerance = CONVERGENCE * self.bounds.radius;
         let cells = face.cells;
         let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / cells[k] as f64);
-        // A flat face meets the ray at its plane first; then only the
-        // point's parameters are solved for, with the plane's normal in
-        // place of the ray's direction.
-        let plane = face.plane.filter(|_| self.search.specialise);
-        let t_plane = plane.map_or(0.0, |(n, d)| (d - dot(n, origin)) / dot(n, dir));
-        if plane.is_some() && (t_plane.is_nan() || t_plane >= best_t) {
-            return (Vec::new(), 0);
-        }
-        let x = ray_at(origin, dir, t_plane);
-        let third = plane.map_or(dir.map(|c| -c), |(n, _)| n);
-        // Whether the ray passes within `reach` of M(ab), before the best
-        // hit; on a flat face, whether its point on the plane does.
-        // (Squared distances: no square root per cell.)
-        let near = |centre: V3, reach: f64| {
-            if plane.is_some() {
-                let gap = sub(centre, x);
-                return dot(gap, gap) <= reach * reach;
-            }
-            let t = dot(sub(centre, origin), dir);
-            let miss = sub(centre, ray_at(origin, dir, t));
-            dot(miss, miss) <= reach * reach && t - reach < best_t
+        let corner = [
+            (cell as u32 % cells[0]) as f64,
+            (cell as u32 / cells[0]) as f64,
+        ];
+        let lo = [0, 1].map(|k| fbox.lo[k] + (corner[k] - CELL_MARGIN) * size[k]);
+        let hi = [0, 1].map(|k| fbox.lo[k] + (corner[k] + 1.0 + CELL_MARGIN) * size[k]);
+        let mut ab = [0, 1].map(|k| fbox.lo[k] + (corner[k] + 0.5) * size[k]);
+        let mut e = face.cell_centres[cell];
+        let (mut t, third) = match aim {
+            Aim::Ray => (dot(sub(e.point, origin), dir), dir.map(|c| -c)),
+            Aim::Plane { t, normal } => (t, normal),
         };
-        // Blocks of cells first, then the cells of the blocks the ray nears:
-        // those the ray nears are searched nearest first (along the ray; on
-        // a flat face, from the plane's point), so a root found early culls
-        // the cells behind it. (The shader, without cheap arrays, searches
-        // them in order.)
-        let mut candidates: Vec<(f64, usize)> = Vec::new();
-        let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
-        for b in 0..blocks[0] * blocks[1] {
-            let first = [b % blocks[0], b / blocks[0]].map(|x| x * BLOCK_CELLS);
-            let last = [0, 1].map(|k| (first[k] + BLOCK_CELLS).min(cells[k]));
-            if !near(face.block_centres[b as usize], face.block_reach[b as usize]) {
-                continue;
-            }
-            for j in first[1]..last[1] {
-                for i in first[0]..last[0] {
-                    let index = (j * cells[0] + i) as usize;
-                    let centre = face.cell_centres[index].point;
-                    if !near(centre, face.reach[index]) {
-                        continue;
-                    }
-                    let key = match (plane, face.boxes[index]) {
-                        (Some(_), Some(cell)) if !cell.holds(x) => continue,
-                        (Some(_), _) => norm(sub(centre, x)),
-                        (None, Some(cell)) => match cell.span(origin, dir) {
-                            Some((enter, _)) if enter < best_t => enter,
-                            _ => continue,
-                        },
-                        (None, None) => dot(sub(centre, origin), dir) - face.reach[index],
-                    };
-                    candidates.push((key, index));
-                }
-            }
-        }
-        candidates.sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
-        let mut roots = Vec::new();
+        let mut outward = 0;
         let mut steps = 0;
-        // The nearest root that will count, so far.
-        let mut limit = best_t;
-        for (along, index) in candidates {
-            if plane.is_none() && along >= limit {
-                continue;
-            }
-            let cell = [
-                (index as u32 % cells[0]) as f64,
-                (index as u32 / cells[0]) as f64,
-            ];
-            let mut e = face.cell_centres[index];
-            let mut ab = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 0.5) * size[k]);
-            let lo = [0, 1].map(|k| fbox.lo[k] + (cell[k] - CELL_MARGIN) * size[k]);
-            let hi = [0, 1].map(|k| fbox.lo[k] + (cell[k] + 1.0 + CELL_MARGIN) * size[k]);
-            let mut t = match plane {
-                Some(_) => t_plane,
-                None => dot(sub(e.point, origin), dir),
+        while steps < self.search.max_steps {
+            steps += 1;
+            let Some(step) = solve3(e.d_a, e.d_b, third, sub(e.point, ray_at(origin, dir, t)))
+            else {
+                break;
             };
-            let mut outward = 0;
-            for _ in 0..self.search.max_steps {
-                steps += 1;
-                let Some(step) = solve3(e.d_a, e.d_b, third, sub(e.point, ray_at(origin, dir, t)))
-                else {
-                    break;
-                };
-                let wanted = [0, 1].map(|k| ab[k] - step[k]);
-                ab = [0, 1].map(|k| wanted[k].clamp(lo[k], hi[k]));
-                outward = if wanted == ab { 0 } else { outward + 1 };
-                if outward >= self.search.patience {
-                    break;
-                }
-                if plane.is_none() {
-                    t -= step[2];
-                }
-                e = face.eval(ab[0], ab[1], scratch);
-                let gap = sub(e.point, ray_at(origin, dir, t));
-                if dot(gap, gap) < tolerance * tolerance {
-                    roots.push(Root { ab, t });
-                    if fbox.holds(ab) && t >= t_near {
-                        // A flat face meets the ray once, at its plane: a
-                        // root on the face ends the search.
-                        if plane.is_some() {
-                            return (roots, steps);
-                        }
-                        limit = limit.min(t);
-                    }
-                    break;
-                }
+            let wanted = [0, 1].map(|k| ab[k] - step[k]);
+            ab = [0, 1].map(|k| wanted[k].clamp(lo[k], hi[k]));
+            outward = if wanted == ab { 0 } else { outward + 1 };
+            if outward >= self.search.patience {
+                break;
+            }
+            if aim == Aim::Ray {
+                t -= step[2];
+            }
+            e = face.eval(ab[0], ab[1], values);
+            let gap = sub(e.point, ray_at(origin, dir, t));
+            if dot(gap, gap) < tolerance * tolerance {
+                let normal = cross(e.d_a, e.d_b);
+                return (Some(Root { ab, t, normal }), steps);
             }
         }
-        (roots, steps)
+        (None, steps)
     }
 
     /// The nearest hit on the part of the solid where `plane.side(p) <= 0`,
     /// or on its cut face: as `trace_section` in the shader.
-    pub fn trace_cut(&self, origin: V3, dir: V3, plane: &Plane, scratch: &mut Vec<f64>) -> Hit {
+    fn trace_cut(&self, origin: V3, dir: V3, plane: &Plane, scratch: &mut Scratch) -> Hit {
         let side = plane.side(origin);
         let rate = dot(plane.normal, dir);
         let t_plane = -side / rate;
@@ -652,9 +737,9 @@ impl CpuRenderer {
         origin: V3,
         dir: V3,
         t: f64,
-        scratch: &mut Vec<f64>,
+        scratch: &mut Scratch,
     ) {
-        let (found, steps) = self.interior_params(ray_at(origin, dir, t), scratch);
+        let (found, steps) = self.interior_params(ray_at(origin, dir, t), &mut scratch.values);
         best.iterations += steps;
         best.solves += 1;
         if let Some(params) = found {
@@ -668,7 +753,7 @@ impl CpuRenderer {
 
     /// The parameters (scaled to [0, 1]) of a point of the solid at `p`, and
     /// the Newton steps taken: as `solid_params` in the shader.
-    pub fn interior_params(&self, p: V3, scratch: &mut Vec<f64>) -> (Option<V3>, u32) {
+    fn interior_params(&self, p: V3, scratch: &mut Vec<f64>) -> (Option<V3>, u32) {
         let lo = self.ranges.map(|r| r.lo);
         let hi = self.ranges.map(|r| r.hi);
         let n = self.interior_cells.map(|c| c as usize);
@@ -876,6 +961,17 @@ impl CellBox {
             c >= self.lo[k] && c <= self.hi[k]
         })
     }
+}
+
+/// Two unit directions across the ray, for projecting bilinear patches.
+fn across(dir: V3) -> [V3; 2] {
+    let helper = if dir[0].abs() > 0.7 {
+        [0.0, 1.0, 0.0]
+    } else {
+        [1.0, 0.0, 0.0]
+    };
+    let e1 = normalize(cross(dir, helper));
+    [e1, cross(dir, e1)]
 }
 
 fn ray_at(origin: V3, dir: V3, t: f64) -> V3 {
