@@ -300,6 +300,7 @@ pub fn cross(a: V3, b: V3) -> V3 {
 }
 
 pub fn normalize(a: V3) -> V3 {
-    let n = norm(a);
-    [a[0] / n, a[1] / n, a[2] / n]
+    // One division, not three: the renderers normalise per pixel.
+    let inverse = 1.0 / norm(a);
+    a.map(|c| c * inverse)
 }

@@ -1,6 +1,9 @@
-//! The CPU renderer: the exact method of `shaders/exact.wgsl`, step for step,
-//! in f64 over the symbolic core's tapes, one rayon task per image row. It
-//! is the oracle the GPU is tested against, and the fallback without one.
+//! The CPU renderer: the exact method of `shaders/exact.wgsl` in f64 over
+//! the symbolic core's tapes, one rayon task per image row. It is the oracle
+//! the GPU is tested against, and the fallback without one. Its Newton runs
+//! and closed forms are the shader's, step for step; the order it tries
+//! them in, and the cells it culls, use tables the shader has no cheap room
+//! for (see `CellBox` and `trace_between`).
 
 use super::camera::Camera;
 use super::section::Plane;
@@ -418,7 +421,8 @@ impl CpuRenderer {
             return Hit::MISS;
         }
         let (mut steps, mut solves) = (0, 0);
-        let across = across(dir);
+        // Found at the first bilinear face, if any.
+        let mut across_ray = None;
         let Scratch {
             values,
             cells,
@@ -452,7 +456,13 @@ impl CpuRenderer {
                 }
                 FaceKind::Bilinear => {
                     for root in self
-                        .bilinear_roots(face, fbox, origin, dir, across)
+                        .bilinear_roots(
+                            face,
+                            fbox,
+                            origin,
+                            dir,
+                            *across_ray.get_or_insert_with(|| across(dir)),
+                        )
                         .into_iter()
                         .flatten()
                     {
@@ -485,10 +495,13 @@ impl CpuRenderer {
                             dot(sub(face.cell_centres[cell].point, origin), dir) - face.reach[cell],
                         ),
                     };
+                    // The squared distance of the centre from the ray is
+                    // its squared distance from the origin less t² (the
+                    // direction is a unit vector).
                     let near = |centre: V3, reach: f64| {
-                        let t = dot(sub(centre, origin), dir);
-                        let miss = sub(centre, ray_at(origin, dir, t));
-                        dot(miss, miss) <= reach * reach && t - reach < best.t
+                        let gap = sub(centre, origin);
+                        let t = dot(gap, dir);
+                        dot(gap, gap) - t * t <= reach * reach && t - reach < best.t
                     };
                     face.near_cells(index, near, key, cells);
                     solves += face.cells[0] * face.cells[1];
@@ -985,7 +998,8 @@ fn facing_normal(n: V3, dir: V3) -> V3 {
     if len.is_nan() || len <= 1e-12 {
         return dir.map(|c| -c);
     }
-    let n = n.map(|c| c / len);
+    let inverse = 1.0 / len;
+    let n = n.map(|c| c * inverse);
     if dot(n, dir) > 0.0 {
         n.map(|c| -c)
     } else {

@@ -104,7 +104,9 @@ impl Image {
 
 /// A [0, 1] colour channel as a byte, rounded as a unorm render target does.
 pub fn to_byte(x: f64) -> u8 {
-    (x.clamp(0.0, 1.0) * 255.0).round() as u8
+    // Adding a half and truncating rounds as `round` does for x ≥ 0,
+    // without a call into libm per channel.
+    (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
 /// Progress of a long render: a bar on a terminal once the render has taken
