@@ -76,7 +76,7 @@ impl FaceTape {
                         self.point(a, b, scratch)
                     })
                     .collect();
-                CellBox::around(&self.cell_centres[c as usize], &points)
+                CellBox::around(&self.cell_centres[c as usize], &points, n)
             })
             .collect();
         let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
@@ -907,9 +907,9 @@ impl Polygon {
 
 /// Samples per parameter of a Newton cell for its box.
 const BOX_SAMPLES: usize = 7;
-/// Sampling misses bulges between samples: each side of a box moves out by
-/// this fraction of the box's largest extent.
-const BOX_MARGIN: f64 = 0.05;
+/// Each side of a cell's box moves out by this fraction of its largest
+/// extent besides its bulges, for rounding.
+const BOX_ROUNDING: f64 = 1e-3;
 
 /// A Newton cell's points in a frame at its centre: along ∂M/∂a, along the
 /// normal, and across both, with the range each coordinate takes (sampled,
@@ -923,7 +923,9 @@ struct CellBox {
 }
 
 impl CellBox {
-    fn around(centre: &FaceEval, points: &[V3]) -> Option<CellBox> {
+    /// The box of a cell's `points`, an n × n grid over it (row by row
+    /// along a), in the frame at its `centre`.
+    fn around(centre: &FaceEval, points: &[V3], n: usize) -> Option<CellBox> {
         let along = normalize(centre.d_a);
         let normal = normalize(cross(centre.d_a, centre.d_b));
         let axes = [along, normal, cross(normal, along)];
@@ -943,7 +945,26 @@ impl CellBox {
         if !extent.is_finite() {
             return None;
         }
-        let pad = BOX_MARGIN * extent;
+        // Between the samples the cell departs from the bilinear
+        // interpolation of the nearest four (which the box holds, being
+        // convex) by about an eighth of the second differences along a and
+        // b: the box moves out by eight times that, and by a sliver of its
+        // extent for rounding.
+        let mut bend = [0.0f64; 2];
+        for j in 0..n {
+            for i in 1..n - 1 {
+                let at = |k: usize, along_a: bool| match along_a {
+                    true => points[j * n + k],
+                    false => points[k * n + j],
+                };
+                for (axis, along_a) in [true, false].into_iter().enumerate() {
+                    let [p, q, r] = [i - 1, i, i + 1].map(|k| at(k, along_a));
+                    let second = [0, 1, 2].map(|k| p[k] - 2.0 * q[k] + r[k]);
+                    bend[axis] = bend[axis].max(norm(second));
+                }
+            }
+        }
+        let pad = bend[0] + bend[1] + BOX_ROUNDING * extent;
         Some(CellBox {
             centre: centre.point,
             axes,
@@ -1004,5 +1025,51 @@ fn facing_normal(n: V3, dir: V3) -> V3 {
         n.map(|c| -c)
     } else {
         n
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every cell's box, built from `BOX_SAMPLES` points a side, holds the
+    /// cell's points sampled four times as densely: its margin covers what
+    /// bulges between the samples, on every example.
+    #[test]
+    fn cell_boxes_hold_their_cells() {
+        let dense = 4 * (BOX_SAMPLES - 1) + 1;
+        let mut checked = 0;
+        let examples = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/examples"));
+        for path in examples.unwrap().map(|entry| entry.unwrap().path()) {
+            if path.extension().is_none_or(|e| e != "tpps") {
+                continue;
+            }
+            let source = std::fs::read_to_string(&path).unwrap();
+            let compiled = crate::compile_with(&source, crate::Method::Exact).unwrap();
+            let renderer = CpuRenderer::new(&compiled.solid);
+            let mut scratch = Vec::new();
+            for face in &renderer.faces {
+                let fbox = renderer.face_box(face);
+                let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / face.cells[k] as f64);
+                for (cell, cell_box) in face.boxes.iter().enumerate() {
+                    let Some(cell_box) = cell_box else { continue };
+                    let corner = [cell as u32 % face.cells[0], cell as u32 / face.cells[0]];
+                    for s in 0..dense * dense {
+                        let x = [s % dense, s / dense].map(|i| i as f64 / (dense - 1) as f64);
+                        let [a, b] =
+                            [0, 1].map(|k| fbox.lo[k] + (corner[k] as f64 + x[k]) * size[k]);
+                        let point = face.point(a, b, &mut scratch);
+                        assert!(
+                            cell_box.holds(point),
+                            "{}: face {:?}, cell {cell}: M({a}, {b}) outside its box",
+                            path.display(),
+                            face.id,
+                        );
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 100, "only {checked} cells had boxes");
     }
 }
