@@ -554,8 +554,8 @@ impl CpuRenderer {
         }
     }
 
-    /// A bilinear patch P + sA + rB + srC, s, r in [0, 1]: projected on two
-    /// axes across the ray it is a quadratic in s.
+    /// The roots on a bilinear patch P + sA + rB + srC, s, r in [0, 1]:
+    /// projected on two axes across the ray it is a quadratic in s.
     fn bilinear_roots(
         &self,
         face: &FaceTape,
@@ -591,25 +591,30 @@ impl CpuRenderer {
                 }
             }
         }
+        // Only the roots on the face are finished (their point, t and
+        // normal).
         s.map(|si| {
-            si.map(|si| {
-                let (dk, dl) = (k[2] + k[3] * si, l[2] + l[3] * si);
-                let r = if dk.abs() >= dl.abs() {
-                    -(k[0] + k[1] * si) / dk
-                } else {
-                    -(l[0] + l[1] * si) / dl
-                };
-                let point = [0, 1, 2].map(|j| p00[j] + a[j] * si + b[j] * r + c[j] * si * r);
-                let along_s = [0, 1, 2].map(|j| a[j] + c[j] * r);
-                let along_r = [0, 1, 2].map(|j| b[j] + c[j] * si);
-                Root {
-                    normal: cross(along_s, along_r),
-                    ab: [
-                        fbox.lo[0] + si * (fbox.hi[0] - fbox.lo[0]),
-                        fbox.lo[1] + r * (fbox.hi[1] - fbox.lo[1]),
-                    ],
-                    t: dot(sub(point, origin), dir),
-                }
+            let si = si?;
+            let (dk, dl) = (k[2] + k[3] * si, l[2] + l[3] * si);
+            let r = if dk.abs() >= dl.abs() {
+                -(k[0] + k[1] * si) / dk
+            } else {
+                -(l[0] + l[1] * si) / dl
+            };
+            let ab = [
+                fbox.lo[0] + si * (fbox.hi[0] - fbox.lo[0]),
+                fbox.lo[1] + r * (fbox.hi[1] - fbox.lo[1]),
+            ];
+            if !fbox.holds(ab) {
+                return None;
+            }
+            let point = [0, 1, 2].map(|j| p00[j] + a[j] * si + b[j] * r + c[j] * si * r);
+            let along_s = [0, 1, 2].map(|j| a[j] + c[j] * r);
+            let along_r = [0, 1, 2].map(|j| b[j] + c[j] * si);
+            Some(Root {
+                ab,
+                t: dot(sub(point, origin), dir),
+                normal: cross(along_s, along_r),
             })
         })
     }
