@@ -199,6 +199,10 @@ override PATIENCE: u32 = 3u;
 // Newton stays in its cell, widened by this fraction of the cell on each
 // side, so a root on a cell border is found from either side.
 override CELL_MARGIN: f32 = 0.1;
+// A ray meets a face edge-on when |n · d| < GRAZING |n| (sin 22.5°: the
+// normal turns by up to 45° across a cell). A cell met so at its centre or
+// at its root is searched again in its four quarters.
+override GRAZING: f32 = 0.38268343;
 // A cell inside the solid (sections) holds points within CELL_REACH ·
 // (|dM/du| du + |dM/dv| dv + |dM/dw| dw) of its centre: 0.5 for an affine
 // cell, more for curvature. (Face cells have sampled bounds, FACE_k_REACH.)
@@ -282,6 +286,12 @@ override FACE_2_BLOCK_REACH: f32 = 1e30;
 override FACE_3_BLOCK_REACH: f32 = 1e30;
 override FACE_4_BLOCK_REACH: f32 = 1e30;
 override FACE_5_BLOCK_REACH: f32 = 1e30;
+override FACE_0_QUARTER_REACH: f32 = 1e30;
+override FACE_1_QUARTER_REACH: f32 = 1e30;
+override FACE_2_QUARTER_REACH: f32 = 1e30;
+override FACE_3_QUARTER_REACH: f32 = 1e30;
+override FACE_4_QUARTER_REACH: f32 = 1e30;
+override FACE_5_QUARTER_REACH: f32 = 1e30;
 override BLOCK_CELLS: u32 = 4u;
 
 // The plane of a flat face: xyz · p = w.
@@ -319,11 +329,15 @@ fn face_plane(face: u32) -> vec4<f32> {
     return planes[face];
 }
 
-fn face_reach(face: u32) -> vec2<f32> {
-    var reach = array<vec2<f32>, 6>(
-        vec2<f32>(FACE_0_REACH, FACE_0_BLOCK_REACH), vec2<f32>(FACE_1_REACH, FACE_1_BLOCK_REACH),
-        vec2<f32>(FACE_2_REACH, FACE_2_BLOCK_REACH), vec2<f32>(FACE_3_REACH, FACE_3_BLOCK_REACH),
-        vec2<f32>(FACE_4_REACH, FACE_4_BLOCK_REACH), vec2<f32>(FACE_5_REACH, FACE_5_BLOCK_REACH),
+// A face's reach of its cells, blocks and quarters of cells.
+fn face_reach(face: u32) -> vec3<f32> {
+    var reach = array<vec3<f32>, 6>(
+        vec3<f32>(FACE_0_REACH, FACE_0_BLOCK_REACH, FACE_0_QUARTER_REACH),
+        vec3<f32>(FACE_1_REACH, FACE_1_BLOCK_REACH, FACE_1_QUARTER_REACH),
+        vec3<f32>(FACE_2_REACH, FACE_2_BLOCK_REACH, FACE_2_QUARTER_REACH),
+        vec3<f32>(FACE_3_REACH, FACE_3_BLOCK_REACH, FACE_3_QUARTER_REACH),
+        vec3<f32>(FACE_4_REACH, FACE_4_BLOCK_REACH, FACE_4_QUARTER_REACH),
+        vec3<f32>(FACE_5_REACH, FACE_5_BLOCK_REACH, FACE_5_QUARTER_REACH),
     );
     return reach[face];
 }
@@ -489,6 +503,12 @@ fn consider(best: ptr<function, Hit>, face: u32, box_: FaceBox, root: vec4<f32>,
     }
 }
 
+// Whether a face with normal n is within GRAZING of edge-on to the ray.
+fn edge_on(n: vec3<f32>, dir: vec3<f32>) -> bool {
+    let c = dot(n, dir);
+    return c * c < GRAZING * GRAZING * dot(n, n);
+}
+
 // The stages of `curved_hit`'s search: what a pass does with its one face
 // evaluation.
 const STAGE_BLOCK: u32 = 0u;
@@ -500,7 +520,11 @@ const STAGE_NEWTON: u32 = 2u;
 // Blocks of cells come first: a ray that passes clear of a block (by the
 // block's sampled reach) skips its cells, one that passes clear of a cell
 // skips its Newton. Newton gives up on a cell after PATIENCE steps in a row
-// that want to leave it.
+// that want to leave it. A cell that the ray meets nearly edge-on (at its
+// centre, or at the root found) is searched again in its four quarters,
+// each from its own centre and kept inside it: near a tangency the ray may
+// cross the cell twice, and Newton from a centre turned away from the ray
+// finds one of the roots, or none.
 // A flat face first meets the ray at its plane: then only the point's
 // parameters are solved for (the plane's normal in place of the ray's
 // direction), and a face whose plane is met behind the best hit is skipped.
@@ -537,13 +561,24 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
     var outward = 0u;
     var steps = 0u;
     var nearest = vec4<f32>(0.0);
+    // Whether the cell's quarters are searched after it, and which is (0:
+    // the cell itself; 1 to 4: a quarter), with its corner and size.
+    var again = false;
+    var quarter = 0u;
+    var region_lo = vec2<f32>(0.0);
+    var region_size = size;
     loop {
         if stage == STAGE_BLOCK {
             first = vec2<u32>(b % blocks.x, b / blocks.x) * BLOCK_CELLS;
             last = min(first + BLOCK_CELLS, cells);
             ab = box_.lo + 0.5 * vec2<f32>(first + last) * size;
         } else if stage == STAGE_CELL {
-            ab = box_.lo + (vec2<f32>(cell) + 0.5) * size;
+            // The cell, or its quarter `quarter` - 1.
+            let q = max(quarter, 1u) - 1u;
+            let scale = select(1.0, 0.5, quarter > 0u);
+            region_size = scale * size;
+            region_lo = box_.lo + vec2<f32>(cell) * size + select(vec2<f32>(0.0), vec2<f32>(f32(q % 2u), f32(q / 2u)), quarter > 0u) * region_size;
+            ab = region_lo + 0.5 * region_size;
         }
         let e = eval_face(face, ab.x, ab.y);
         var cell_done = false;
@@ -555,6 +590,7 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
                     (*best).t = t;
                     nearest = root;
                 }
+                again = again || (!flat && edge_on(cross(e.d_a, e.d_b), dir));
                 cell_done = true;
             } else {
                 cell_done = k >= MAX_STEPS;
@@ -563,7 +599,7 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
             // Whether the ray passes within reach of the point, in front of
             // the best hit; on a flat face, whether its point on the plane
             // does.
-            let r = select(reach.x, reach.y, stage == STAGE_BLOCK);
+            let r = select(select(reach.x, reach.z, quarter > 0u), reach.y, stage == STAGE_BLOCK);
             let along = dot(e.point - origin, dir);
             let miss = select(length(e.point - (origin + dir * along)), length(e.point - x), flat);
             let near = miss <= r && (flat || along - r < (*best).t);
@@ -576,11 +612,12 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
                 }
             } else if near {
                 stage = STAGE_NEWTON;
-                cell_lo = box_.lo + (vec2<f32>(cell) - CELL_MARGIN) * size;
-                cell_hi = box_.lo + (vec2<f32>(cell) + 1.0 + CELL_MARGIN) * size;
+                cell_lo = region_lo - CELL_MARGIN * region_size;
+                cell_hi = region_lo + (1.0 + CELL_MARGIN) * region_size;
                 t = select(along, t_plane, flat);
                 k = 0u;
                 outward = 0u;
+                again = again || (!flat && edge_on(cross(e.d_a, e.d_b), dir));
             } else {
                 cell_done = true;
             }
@@ -597,8 +634,14 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
             ab = kept;
             t = select(t - step.z, t_plane, flat);
         }
-        if cell_done {
+        if cell_done && again && quarter < 4u {
+            // The next quarter's test.
             stage = STAGE_CELL;
+            quarter += 1u;
+        } else if cell_done {
+            stage = STAGE_CELL;
+            quarter = 0u;
+            again = false;
             cell.x += 1u;
             if cell.x >= last.x {
                 cell = vec2<u32>(first.x, cell.y + 1u);

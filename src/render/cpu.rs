@@ -46,6 +46,16 @@ struct FaceTape {
     /// Each Newton cell's box in the frame of its centre (None where the
     /// frame degenerates: the sphere of its reach stands alone there).
     boxes: Vec<Option<CellBox>>,
+    /// The same for each cell's quarters (lo lo, hi lo, lo hi, hi hi), for
+    /// the rays that meet the cell nearly edge-on.
+    quarters: Vec<[Quarter; 4]>,
+}
+
+/// A quarter of a Newton cell: M and its partials at its centre, and its box.
+#[derive(Clone, Copy)]
+struct Quarter {
+    centre: FaceEval,
+    cell_box: Option<CellBox>,
 }
 
 impl FaceTape {
@@ -64,10 +74,13 @@ impl FaceTape {
                 self.eval(a, b, scratch)
             })
             .collect();
-        self.boxes = (0..cells[0] * cells[1])
+        // The cell's samples, n × n with n odd: each quarter's are the
+        // (n + 1) / 2 a side that it shares with the cell.
+        let n = BOX_SAMPLES;
+        let half = n.div_ceil(2);
+        (self.boxes, self.quarters) = (0..cells[0] * cells[1])
             .map(|c| {
                 let corner = [(c % cells[0]) as f64, (c / cells[0]) as f64];
-                let n = BOX_SAMPLES;
                 let points: Vec<V3> = (0..n * n)
                     .map(|s| {
                         let x = (s % n) as f64 / (n - 1) as f64;
@@ -76,9 +89,27 @@ impl FaceTape {
                         self.point(a, b, scratch)
                     })
                     .collect();
-                CellBox::around(&self.cell_centres[c as usize], &points, n)
+                let quarters = [0, 1, 2, 3].map(|q| {
+                    let first = [q % 2, q / 2].map(|k| k * (half - 1));
+                    let [a, b] = at(
+                        corner[0] + 0.25 + 0.5 * (q % 2) as f64,
+                        corner[1] + 0.25 + 0.5 * (q / 2) as f64,
+                    );
+                    let centre = self.eval(a, b, scratch);
+                    let own: Vec<V3> = (0..half * half)
+                        .map(|s| points[(first[1] + s / half) * n + first[0] + s % half])
+                        .collect();
+                    Quarter {
+                        centre,
+                        cell_box: CellBox::around(&centre, &own, half),
+                    }
+                });
+                (
+                    CellBox::around(&self.cell_centres[c as usize], &points, n),
+                    quarters,
+                )
             })
-            .collect();
+            .unzip();
         let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
         self.block_centres = (0..blocks[0] * blocks[1])
             .map(|b| {
@@ -307,6 +338,7 @@ impl CpuRenderer {
                     cell_centres: Vec::new(),
                     block_centres: Vec::new(),
                     boxes: Vec::new(),
+                    quarters: Vec::new(),
                 };
                 let mut scratch = Vec::new();
                 tape.corners = [
@@ -520,16 +552,29 @@ impl CpuRenderer {
             }
             let face = &self.faces[candidate.face];
             let fbox = self.face_box(face);
-            let (root, n) = match candidate.cell {
-                Some(cell) => self.cell_root(face, fbox, cell, origin, dir, Aim::Ray, values),
+            let index = candidate.face;
+            steps += match candidate.cell {
+                Some(cell) => {
+                    let limit = best.t;
+                    let mut keep = |root| Self::consider(&mut best, index, fbox, root, t_near, dir);
+                    self.cell_roots(face, fbox, cell, origin, dir, limit, values, &mut keep)
+                }
                 None => {
-                    self.flat_root(face, fbox, origin, dir, candidate.along, flat_cells, values)
+                    let (root, n) = self.flat_root(
+                        face,
+                        fbox,
+                        origin,
+                        dir,
+                        candidate.along,
+                        flat_cells,
+                        values,
+                    );
+                    if let Some(root) = root {
+                        Self::consider(&mut best, index, fbox, root, t_near, dir);
+                    }
+                    n
                 }
             };
-            steps += n;
-            if let Some(root) = root {
-                Self::consider(&mut best, candidate.face, fbox, root, t_near, dir);
-            }
         }
         best.iterations = steps;
         best.solves = solves;
@@ -653,7 +698,9 @@ impl CpuRenderer {
         let mut steps = 0;
         for cell in cells.iter().filter_map(|candidate| candidate.cell) {
             let aim = Aim::Plane { t, normal };
-            let (root, n) = self.cell_root(face, fbox, cell, origin, dir, aim, values);
+            let region = cell_region(face, fbox, cell);
+            let start = (region.centre, face.cell_centres[cell]);
+            let (root, n) = self.newton(face, region, start, origin, dir, aim, values);
             steps += n;
             // The plane meets the ray once: a root on the face ends the
             // search.
@@ -664,30 +711,71 @@ impl CpuRenderer {
         (None, steps)
     }
 
-    /// Newton in one cell, from its centre and kept inside the widened cell:
-    /// the root it converges to, if any, and the steps it took.
+    /// Newton along the ray in one cell, from its centre; and again in each
+    /// of its quarters whose box the ray enters before `limit` when the ray
+    /// meets the cell nearly edge-on (at its centre or at the root): there
+    /// the ray may cross the cell twice, and Newton from a centre turned
+    /// away from the ray finds one of the roots, or none. Hands every root
+    /// to `keep`; returns the steps taken.
     #[allow(clippy::too_many_arguments)]
-    fn cell_root(
+    fn cell_roots(
         &self,
         face: &FaceTape,
         fbox: FaceBox,
         cell: usize,
         origin: V3,
         dir: V3,
+        limit: f64,
+        values: &mut Vec<f64>,
+        keep: &mut impl FnMut(Root),
+    ) -> u32 {
+        let region = cell_region(face, fbox, cell);
+        let centre = face.cell_centres[cell];
+        let start = (region.centre, centre);
+        let (root, mut steps) = self.newton(face, region, start, origin, dir, Aim::Ray, values);
+        let again = edge_on(cross(centre.d_a, centre.d_b), dir)
+            || root.is_some_and(|root| edge_on(root.normal, dir));
+        if let Some(root) = root {
+            keep(root);
+        }
+        if !again {
+            return steps;
+        }
+        for (q, quarter) in face.quarters[cell].iter().enumerate() {
+            if let Some(cell_box) = &quarter.cell_box {
+                match cell_box.span(origin, dir) {
+                    Some((enter, _)) if enter < limit => {}
+                    _ => continue,
+                }
+            }
+            let region = region.quarter(q);
+            let start = (region.centre, quarter.centre);
+            let (root, n) = self.newton(face, region, start, origin, dir, Aim::Ray, values);
+            steps += n;
+            if let Some(root) = root {
+                keep(root);
+            }
+        }
+        steps
+    }
+
+    /// Newton from `start` (parameters, and the face there), kept inside the
+    /// widened `region`: the root it converges to, if any, and the steps it
+    /// took.
+    #[allow(clippy::too_many_arguments)]
+    fn newton(
+        &self,
+        face: &FaceTape,
+        region: Region,
+        start: ([f64; 2], FaceEval),
+        origin: V3,
+        dir: V3,
         aim: Aim,
         values: &mut Vec<f64>,
     ) -> (Option<Root>, u32) {
         let tolerance = CONVERGENCE * self.bounds.radius;
-        let cells = face.cells;
-        let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / cells[k] as f64);
-        let corner = [
-            (cell as u32 % cells[0]) as f64,
-            (cell as u32 / cells[0]) as f64,
-        ];
-        let lo = [0, 1].map(|k| fbox.lo[k] + (corner[k] - CELL_MARGIN) * size[k]);
-        let hi = [0, 1].map(|k| fbox.lo[k] + (corner[k] + 1.0 + CELL_MARGIN) * size[k]);
-        let mut ab = [0, 1].map(|k| fbox.lo[k] + (corner[k] + 0.5) * size[k]);
-        let mut e = face.cell_centres[cell];
+        let (lo, hi) = region.widened();
+        let (mut ab, mut e) = start;
         let (mut t, third) = match aim {
             Aim::Ray => (dot(sub(e.point, origin), dir), dir.map(|c| -c)),
             Aim::Plane { t, normal } => (t, normal),
@@ -824,6 +912,59 @@ impl CpuRenderer {
     pub fn bounds(&self) -> &Bounds {
         &self.bounds
     }
+}
+
+/// A Newton cell's (or quarter's) part of the parameter box: its corner,
+/// size and centre.
+#[derive(Clone, Copy)]
+struct Region {
+    lo: [f64; 2],
+    size: [f64; 2],
+    centre: [f64; 2],
+}
+
+impl Region {
+    fn new(lo: [f64; 2], size: [f64; 2]) -> Region {
+        let centre = [0, 1].map(|k| lo[k] + 0.5 * size[k]);
+        Region { lo, size, centre }
+    }
+
+    /// Quarter `q` (lo lo, hi lo, lo hi, hi hi).
+    fn quarter(&self, q: usize) -> Region {
+        let size = self.size.map(|s| 0.5 * s);
+        let corner = [q % 2, q / 2];
+        Region::new(
+            [0, 1].map(|k| self.lo[k] + corner[k] as f64 * size[k]),
+            size,
+        )
+    }
+
+    /// The region widened by the cell margin on every side, where Newton
+    /// stays.
+    fn widened(&self) -> ([f64; 2], [f64; 2]) {
+        (
+            [0, 1].map(|k| self.lo[k] - CELL_MARGIN * self.size[k]),
+            [0, 1].map(|k| self.lo[k] + (1.0 + CELL_MARGIN) * self.size[k]),
+        )
+    }
+}
+
+/// Cell `cell` of the face's grid (row by row along a).
+fn cell_region(face: &FaceTape, fbox: FaceBox, cell: usize) -> Region {
+    let cells = face.cells;
+    let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / cells[k] as f64);
+    let corner = [cell as u32 % cells[0], cell as u32 / cells[0]];
+    Region::new(
+        [0, 1].map(|k| fbox.lo[k] + corner[k] as f64 * size[k]),
+        size,
+    )
+}
+
+/// Whether a face whose normal is `n` is within `GRAZING` of edge-on to the
+/// ray.
+fn edge_on(n: V3, dir: V3) -> bool {
+    let c = dot(n, dir);
+    c * c < GRAZING * GRAZING * dot(n, n)
 }
 
 /// Where the ray enters and leaves a sphere.
@@ -1037,9 +1178,10 @@ fn facing_normal(n: V3, dir: V3) -> V3 {
 mod tests {
     use super::*;
 
-    /// Every cell's box, built from `BOX_SAMPLES` points a side, holds the
-    /// cell's points sampled four times as densely: its margin covers what
-    /// bulges between the samples, on every example.
+    /// Every cell's box, built from `BOX_SAMPLES` points a side, and every
+    /// quarter's, holds the points of its region sampled four times as
+    /// densely: the margin covers what bulges between the samples, on every
+    /// example.
     #[test]
     fn cell_boxes_hold_their_cells() {
         let dense = 4 * (BOX_SAMPLES - 1) + 1;
@@ -1055,26 +1197,29 @@ mod tests {
             let mut scratch = Vec::new();
             for face in &renderer.faces {
                 let fbox = renderer.face_box(face);
-                let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / face.cells[k] as f64);
                 for (cell, cell_box) in face.boxes.iter().enumerate() {
-                    let Some(cell_box) = cell_box else { continue };
-                    let corner = [cell as u32 % face.cells[0], cell as u32 / face.cells[0]];
-                    for s in 0..dense * dense {
-                        let x = [s % dense, s / dense].map(|i| i as f64 / (dense - 1) as f64);
-                        let [a, b] =
-                            [0, 1].map(|k| fbox.lo[k] + (corner[k] as f64 + x[k]) * size[k]);
-                        let point = face.point(a, b, &mut scratch);
-                        assert!(
-                            cell_box.holds(point),
-                            "{}: face {:?}, cell {cell}: M({a}, {b}) outside its box",
-                            path.display(),
-                            face.id,
-                        );
+                    let region = cell_region(face, fbox, cell);
+                    let quarters = face.quarters[cell].iter().enumerate();
+                    let regions =
+                        quarters.map(|(q, quarter)| (region.quarter(q), quarter.cell_box));
+                    for (region, cell_box) in regions.chain([(region, *cell_box)]) {
+                        let Some(cell_box) = cell_box else { continue };
+                        for s in 0..dense * dense {
+                            let x = [s % dense, s / dense].map(|i| i as f64 / (dense - 1) as f64);
+                            let [a, b] = [0, 1].map(|k| region.lo[k] + x[k] * region.size[k]);
+                            let point = face.point(a, b, &mut scratch);
+                            assert!(
+                                cell_box.holds(point),
+                                "{}: face {:?}, cell {cell}: M({a}, {b}) outside its box",
+                                path.display(),
+                                face.id,
+                            );
+                        }
+                        checked += 1;
                     }
-                    checked += 1;
                 }
             }
         }
-        assert!(checked > 100, "only {checked} cells had boxes");
+        assert!(checked > 500, "only {checked} cells and quarters had boxes");
     }
 }

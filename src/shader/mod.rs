@@ -29,6 +29,14 @@ pub mod exact_method {
     pub const PATIENCE: u32 = 3;
     /// Newton stays in its cell widened by this fraction on each side.
     pub const CELL_MARGIN: f64 = 0.1;
+    /// A ray meets a face edge-on when |n̂ · d| is below this, sin 22.5°:
+    /// the normal turns by up to 45° across a cell, so a ray this close to
+    /// edge-on at a cell's centre may touch the cell. Such a cell, or one
+    /// whose root is met edge-on, is searched again in its four quarters:
+    /// the ray may cross it twice, and Newton from a centre turned away from
+    /// the ray finds one of the roots, or none (wrong faces on the
+    /// silhouettes of the cylinders and the twisted prism without it).
+    pub const GRAZING: f64 = 0.382_683_432_365_089_8;
     /// A cell inside the solid (sections) holds points within this times
     /// (|∂M/∂u| Δu + |∂M/∂v| Δv + |∂M/∂w| Δw) of its centre: 0.5 for an
     /// affine cell, more for curvature; farther points skip the cell. Face
@@ -184,6 +192,11 @@ pub fn build(
                 "BLOCK_REACH",
                 face.reach(&solid.graph, &solid.ranges, cells, BLOCK_CELLS),
             ),
+            // A cell's quarters are the cells of a grid twice as fine.
+            (
+                "QUARTER_REACH",
+                face.reach(&solid.graph, &solid.ranges, cells.map(|c| 2 * c), 1),
+            ),
             ("PX", plane.0[0]),
             ("PY", plane.0[1]),
             ("PZ", plane.0[2]),
@@ -313,6 +326,7 @@ fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
         ("CELL_REACH", CELL_REACH),
         ("MAX_STEPS", MAX_STEPS as f64),
         ("PATIENCE", PATIENCE as f64),
+        ("GRAZING", GRAZING),
         ("EDGE_TOLERANCE", EDGE_TOLERANCE),
         ("CONVERGENCE", CONVERGENCE),
         ("SINGULAR", SINGULAR),
