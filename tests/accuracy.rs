@@ -1,5 +1,6 @@
 //! The accuracy harness over every example: the exact method, on the GPU and
-//! the CPU, draws the reference's hit mask from eight viewpoints; the paper
+//! the CPU, draws the reference's hit mask and faces from eight viewpoints
+//! (no hole, no speck, no face behind another on a silhouette); the paper
 //! method's count is printed, not hidden (`cargo bench --bench accuracy`
 //! prints the table at a larger size).
 
@@ -19,10 +20,16 @@ fn exact_method_matches_the_reference_everywhere() {
         let paper = tpps::compile_with(&source, Method::Paper).unwrap();
         let a = measure(&gpu, &exact, &paper, 48, 36).unwrap();
         report.push_str(&format!(
-            "{name:<16} exact gpu {:>4}  exact cpu {:>4}  paper gpu {:>5}  of {}\n",
-            a.exact_gpu, a.exact_cpu, a.paper_gpu, a.pixels
+            "{name:<16} exact gpu {:>4} / {:>4}  exact cpu {:>4} / {:>4}  paper gpu {:>5} / {:>5}  of {} (mask / face)\n",
+            a.exact_gpu.mask,
+            a.exact_gpu.face,
+            a.exact_cpu.mask,
+            a.exact_cpu.face,
+            a.paper_gpu.mask,
+            a.paper_gpu.face,
+            a.pixels
         ));
-        if a.exact_cpu > 0 || a.exact_gpu > 0 {
+        if a.exact_cpu != Default::default() || a.exact_gpu != Default::default() {
             failures.push(name);
         }
     }

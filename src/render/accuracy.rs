@@ -23,27 +23,53 @@ pub fn views() -> [View; 8] {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Accuracy {
     pub pixels: usize,
-    pub exact_gpu: usize,
-    pub exact_cpu: usize,
-    pub paper_gpu: usize,
+    pub exact_gpu: Wrong,
+    pub exact_cpu: Wrong,
+    pub paper_gpu: Wrong,
 }
 
-/// Which pixels show the solid.
-fn mask(image: &Image) -> Vec<bool> {
-    let bg = RenderOptions::default()
-        .style
-        .background
-        .map(super::to_byte);
-    image.rgba.chunks(4).map(|p| p[..3] != bg).collect()
+/// One renderer's wrong pixels against the reference.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Wrong {
+    /// Pixels whose hit mask (solid or background) differs.
+    pub mask: usize,
+    /// Pixels on the solid in both that show another face: the ray kept a
+    /// farther root (on a silhouette, the face behind). A ray through an
+    /// edge that two faces share may take either; such ties count too.
+    pub face: usize,
 }
 
-fn wrong(a: &[bool], reference: &[bool]) -> usize {
-    a.iter().zip(reference).filter(|(x, y)| x != y).count()
+impl Wrong {
+    /// Compares two renders in face colours (`ShadeMode::Faces`).
+    fn of(image: &Image, reference: &Image) -> Wrong {
+        let background = RenderOptions::default()
+            .style
+            .background
+            .map(super::to_byte);
+        let mut wrong = Wrong::default();
+        for (p, q) in image.rgba.chunks(4).zip(reference.rgba.chunks(4)) {
+            let (p, q) = (&p[..3], &q[..3]);
+            if (p == background) != (q == background) {
+                wrong.mask += 1;
+            } else if p
+                .iter()
+                .zip(q)
+                .any(|(x, y)| x.abs_diff(*y) > FACE_COLOUR_SLACK)
+            {
+                wrong.face += 1;
+            }
+        }
+        wrong
+    }
 }
+
+/// The face colours are far apart; a unorm target may round a channel of
+/// the same colour one way or the other.
+const FACE_COLOUR_SLACK: u8 = 8;
 
 /// Renders `exact` and `paper` (one solid, both methods) from every view at
-/// `width`×`height` and counts the pixels whose coverage differs from the
-/// reference.
+/// `width`×`height` and counts the pixels whose coverage, or face, differs
+/// from the reference's.
 pub fn measure(
     gpu: &GpuRenderer,
     exact: &Compiled,
@@ -61,23 +87,30 @@ pub fn measure(
     let hidden = Progress::hidden();
     let mut result = Accuracy {
         pixels: 0,
-        exact_gpu: 0,
-        exact_cpu: 0,
-        paper_gpu: 0,
+        exact_gpu: Wrong::default(),
+        exact_cpu: Wrong::default(),
+        paper_gpu: Wrong::default(),
     };
     for view in views() {
         let camera = view.camera(&bounds, width, height);
-        let truth = mask(&reference.render(&camera, &options, &hidden));
+        let truth = reference.render(&camera, &options, &hidden);
         let gpu_exact = gpu
             .render(exact, &camera, &options, &hidden)
             .map_err(|e| e.to_string())?;
         let gpu_paper = gpu
             .render(paper, &camera, &options, &hidden)
             .map_err(|e| e.to_string())?;
-        result.pixels += truth.len();
-        result.exact_gpu += wrong(&mask(&gpu_exact), &truth);
-        result.exact_cpu += wrong(&mask(&cpu.render(&camera, &options, &hidden)), &truth);
-        result.paper_gpu += wrong(&mask(&gpu_paper), &truth);
+        let cpu_exact = cpu.render(&camera, &options, &hidden);
+        result.pixels += (width * height) as usize;
+        for (total, image) in [
+            (&mut result.exact_gpu, &gpu_exact),
+            (&mut result.exact_cpu, &cpu_exact),
+            (&mut result.paper_gpu, &gpu_paper),
+        ] {
+            let wrong = Wrong::of(image, &truth);
+            total.mask += wrong.mask;
+            total.face += wrong.face;
+        }
     }
     Ok(result)
 }
