@@ -25,12 +25,15 @@ pub struct Camera {
     pub height: u32,
 }
 
-/// The camera's orthonormal frame.
+/// The camera's orthonormal frame, and the light it carries.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
     pub right: V3,
     pub up: V3,
     pub forward: V3,
+    /// Towards the light: above, to the left and behind the viewer (as in
+    /// the shader), found once per frame rather than per pixel.
+    pub light: V3,
 }
 
 /// Where the eye sits on the paper's orbit around `target`.
@@ -130,7 +133,13 @@ impl Camera {
         }
         let right = normalize(right);
         let up = cross(right, forward);
-        Frame { right, up, forward }
+        let light = normalize([0, 1, 2].map(|k| up[k] * 0.6 - right[k] * 0.4 - forward[k]));
+        Frame {
+            right,
+            up,
+            forward,
+            light,
+        }
     }
 
     /// The ray direction through a position in pixel coordinates (the

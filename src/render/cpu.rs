@@ -993,15 +993,16 @@ fn solve3(c0: V3, c1: V3, c2: V3, f: V3) -> Option<V3> {
 }
 
 /// A convex polygon face (`FaceKind::Plane`), as `polygon_hit` in the
-/// shader: its plane, and each edge moved out to where the parameter across
-/// it exceeds its range by the edge tolerance, as a point on it and the
-/// direction into the face (zero for a collapsed edge, an apex: moved out,
-/// it would turn round, so every point is inside it).
+/// shader: its plane n · x = d, and each edge moved out to where the
+/// parameter across it exceeds its range by the edge tolerance, as the
+/// direction into the face and that direction's dot product with a point on
+/// the edge (both zero for a collapsed edge, an apex: moved out, it would
+/// turn round, so every point is inside it).
 #[derive(Clone, Copy)]
 struct Polygon {
     normal: V3,
-    corner: V3,
-    edges: [(V3, V3); 4],
+    offset: f64,
+    edges: [(V3, f64); 4],
 }
 
 impl Polygon {
@@ -1030,23 +1031,23 @@ impl Polygon {
                 true => [0.0; 3],
                 false => cross(normal, sub(q, p)),
             };
-            (p, inward)
+            (inward, dot(inward, p))
         });
         Polygon {
             normal,
-            corner: p00,
+            offset: dot(normal, p00),
             edges,
         }
     }
 
     /// t where the ray meets the plane, when that point is on the face.
     fn hit(&self, origin: V3, dir: V3) -> Option<f64> {
-        let t = dot(self.normal, sub(self.corner, origin)) / dot(self.normal, dir);
+        let t = (self.offset - dot(self.normal, origin)) / dot(self.normal, dir);
         let x = ray_at(origin, dir, t);
         let inside = self
             .edges
             .iter()
-            .all(|&(p, inward)| dot(sub(x, p), inward) >= 0.0);
+            .all(|&(inward, offset)| dot(x, inward) >= offset);
         (inside && t.is_finite()).then_some(t)
     }
 }

@@ -1,7 +1,7 @@
 //! Shading, as `shade` in `shaders/raycast.wgsl` does it, for the CPU renderer.
 
 use super::camera::Frame;
-use crate::intersect::{dot, normalize, V3};
+use crate::intersect::{dot, V3};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ShadeMode {
@@ -101,10 +101,8 @@ pub fn shade(hit: &Hit, frame: &Frame, mode: ShadeMode, style: &Style) -> V3 {
         ShadeMode::Normals => hit.normal.map(|c| c * 0.5 + 0.5),
         ShadeMode::Faces => FACE_COLORS[face],
         _ => {
-            let light = normalize(
-                [0, 1, 2].map(|k| frame.up[k] * 0.6 - frame.right[k] * 0.4 - frame.forward[k]),
-            );
-            let intensity = style.ambient + (1.0 - style.ambient) * dot(hit.normal, light).max(0.0);
+            let intensity =
+                style.ambient + (1.0 - style.ambient) * dot(hit.normal, frame.light).max(0.0);
             style.color.map(|c| c * intensity.powf(GAMMA))
         }
     }
