@@ -4,7 +4,8 @@
 //! Times are submit-to-readback, the median of `FRAMES` frames after one
 //! warm-up frame (for the analytic tetrahedron and the exact one beside
 //! it, `INTERLEAVED_FRAMES` frames taken in turn); the CPU renderer's, the
-//! median of `FRAMES` frames.
+//! median of `FRAMES` frames taken in turn with the exact GPU frame, which
+//! its ratio is to.
 //! `cargo bench --bench render [-- SIZE] [NAME ...]` (names pick examples;
 //! all by default).
 
@@ -16,7 +17,7 @@ use tpps::render::gpu::{GpuRenderer, SolidPipeline, FORMAT};
 use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
 use tpps::Method;
 
-const FRAMES: usize = 3;
+const FRAMES: usize = 5;
 const INTERLEAVED_FRAMES: usize = 15;
 
 fn median(mut times: Vec<Duration>) -> f64 {
@@ -41,16 +42,14 @@ fn gpu_ms(gpu: &GpuRenderer, pipeline: &SolidPipeline, camera: &Camera) -> f64 {
     )
 }
 
-/// Medians of `INTERLEAVED_FRAMES` frames of each pipeline, taken in turn.
-fn interleaved_ms(gpu: &GpuRenderer, pipelines: [&SolidPipeline; 2], camera: &Camera) -> [f64; 2] {
-    let options = RenderOptions::default();
-    let hidden = Progress::hidden();
+/// Medians of `frames` frames of each renderer, taken in turn, so that the
+/// machine's drift falls on both alike.
+fn interleaved_ms(renders: [&dyn Fn(); 2], frames: usize) -> [f64; 2] {
     let mut times = [Vec::new(), Vec::new()];
-    for frame in 0..=INTERLEAVED_FRAMES {
-        for (k, pipeline) in pipelines.iter().enumerate() {
+    for frame in 0..=frames {
+        for (k, render) in renders.iter().enumerate() {
             let start = Instant::now();
-            gpu.render_with(pipeline, camera, &options, &hidden)
-                .unwrap();
+            render();
             // The first round warms up.
             if frame > 0 {
                 times[k].push(start.elapsed());
@@ -58,6 +57,23 @@ fn interleaved_ms(gpu: &GpuRenderer, pipelines: [&SolidPipeline; 2], camera: &Ca
         }
     }
     times.map(median)
+}
+
+/// One frame of a GPU pipeline.
+fn gpu_frame<'a>(
+    gpu: &'a GpuRenderer,
+    pipeline: &'a SolidPipeline,
+    camera: &'a Camera,
+) -> impl Fn() + 'a {
+    move || {
+        gpu.render_with(
+            pipeline,
+            camera,
+            &RenderOptions::default(),
+            &Progress::hidden(),
+        )
+        .unwrap();
+    }
 }
 
 /// Mean Newton steps per face solve (a closed-form solve counts one step),
@@ -83,8 +99,8 @@ fn main() {
         "adapter: {}; {size}×{size}, default camera, median of {FRAMES} frames after a warm-up",
         gpu.adapter_name()
     );
-    println!("| solid | exact ms | paper ms | paper / exact | exact steps/solve | paper steps/solve | CPU exact ms |");
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| solid | exact ms | paper ms | paper / exact | exact steps/solve | paper steps/solve | CPU exact ms | CPU / GPU |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     let counts = RenderOptions {
         shade: ShadeMode::Counts,
         ..RenderOptions::default()
@@ -105,18 +121,14 @@ fn main() {
         let se = steps_per_solve(&gpu.render(&exact, &camera, &counts, &hidden).unwrap());
         let sp = steps_per_solve(&gpu.render(&paper, &camera, &counts, &hidden).unwrap());
         let cpu = CpuRenderer::new(&exact.solid);
-        let tc = median(
-            (0..FRAMES)
-                .map(|_| {
-                    let start = Instant::now();
-                    cpu.render(&camera, &RenderOptions::default(), &hidden);
-                    start.elapsed()
-                })
-                .collect(),
-        );
+        let cpu_frame = || {
+            cpu.render(&camera, &RenderOptions::default(), &hidden);
+        };
+        let [tg, tc] = interleaved_ms([&gpu_frame(&gpu, &pe, &camera), &cpu_frame], FRAMES);
         println!(
-            "| {name} | {te:.1} | {tp:.1} | {:.1}× | {se:.2} | {sp:.2} | {tc:.1} |",
-            tp / te
+            "| {name} | {te:.1} | {tp:.1} | {:.1}× | {se:.2} | {sp:.2} | {tc:.1} | {:.2}× |",
+            tp / te,
+            tc / tg
         );
         if name == "tetrahedron" {
             let analytic =
@@ -124,9 +136,13 @@ fn main() {
             let pa = gpu.pipeline(&analytic, FORMAT).unwrap();
             // Frames of a few ms each: alternate the two shaders over many
             // frames, so the machine's drift falls on both alike.
-            let [te, ta] = interleaved_ms(&gpu, [&pe, &pa], &camera);
+            let renders: [&dyn Fn(); 2] = [
+                &gpu_frame(&gpu, &pe, &camera),
+                &gpu_frame(&gpu, &pa, &camera),
+            ];
+            let [te, ta] = interleaved_ms(renders, INTERLEAVED_FRAMES);
             println!(
-                "| tetrahedron, analytic shader | {ta:.1} | | exact / analytic {:.2}× (exact {te:.1} ms, alternating) | | | |",
+                "| tetrahedron, analytic shader | {ta:.1} | | exact / analytic {:.2}× (exact {te:.1} ms, alternating) | | | | |",
                 te / ta
             );
         }
