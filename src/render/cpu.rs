@@ -465,9 +465,8 @@ impl CpuRenderer {
             let face = &self.faces[index];
             // No face whose sphere the ray misses, or enters beyond the best
             // hit, can hold a nearer one.
-            match sphere_span(origin, dir, &face.sphere) {
-                Some((enter, _)) if enter < best.t => {}
-                _ => continue,
+            if !enters_before(origin, dir, &face.sphere, best.t) {
+                continue;
             }
             let fbox = self.face_box(face);
             match self.kind(face) {
@@ -978,6 +977,17 @@ fn sphere_span(origin: V3, dir: V3, sphere: &Bounds) -> Option<(f64, f64)> {
     }
     let s = disc.sqrt();
     Some(((-b - s).max(0.0), -b + s))
+}
+
+/// Whether the ray meets the sphere and enters it (or starts inside) before
+/// `limit` > 0: as `sphere_span`, without its square root.
+fn enters_before(origin: V3, dir: V3, sphere: &Bounds, limit: f64) -> bool {
+    let oc = sub(origin, sphere.center);
+    let b = dot(oc, dir);
+    let disc = b * b - (dot(oc, oc) - sphere.radius * sphere.radius);
+    // Enters at -b - √disc: before the limit when √disc > -b - limit.
+    let margin = -b - limit;
+    disc >= 0.0 && (margin < 0.0 || disc > margin * margin)
 }
 
 /// Cramer's rule on [c0, c1, c2] x = f, as `solve3` in the shader; None when
