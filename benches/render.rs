@@ -25,55 +25,47 @@ fn median(mut times: Vec<Duration>) -> f64 {
     times[times.len() / 2].as_secs_f64() * 1e3
 }
 
-fn gpu_ms(gpu: &GpuRenderer, pipeline: &SolidPipeline, camera: &Camera) -> f64 {
+/// The time of one frame of a GPU pipeline: the GPU's own, from timestamp
+/// queries, where the device has them; else submit to readback.
+fn gpu_frame_time(gpu: &GpuRenderer, pipeline: &SolidPipeline, camera: &Camera) -> Duration {
     let options = RenderOptions::default();
-    let hidden = Progress::hidden();
-    gpu.render_with(pipeline, camera, &options, &hidden)
+    gpu.set_view(pipeline, camera, &options);
+    if let Some(time) = gpu
+        .draw_time(pipeline, camera.width, camera.height)
+        .unwrap()
+    {
+        return time;
+    }
+    let start = Instant::now();
+    gpu.render_with(pipeline, camera, &options, &Progress::hidden())
         .unwrap();
+    start.elapsed()
+}
+
+fn gpu_ms(gpu: &GpuRenderer, pipeline: &SolidPipeline, camera: &Camera) -> f64 {
+    gpu_frame_time(gpu, pipeline, camera);
     median(
         (0..FRAMES)
-            .map(|_| {
-                let start = Instant::now();
-                gpu.render_with(pipeline, camera, &options, &hidden)
-                    .unwrap();
-                start.elapsed()
-            })
+            .map(|_| gpu_frame_time(gpu, pipeline, camera))
             .collect(),
     )
 }
 
-/// Medians of `frames` frames of each renderer, taken in turn, so that the
-/// machine's drift falls on both alike.
-fn interleaved_ms(renders: [&dyn Fn(); 2], frames: usize) -> [f64; 2] {
+/// Medians of `frames` frames of each renderer (each call renders one and
+/// returns its time), taken in turn, so that the machine's drift falls on
+/// both alike.
+fn interleaved_ms(renders: [&dyn Fn() -> Duration; 2], frames: usize) -> [f64; 2] {
     let mut times = [Vec::new(), Vec::new()];
     for frame in 0..=frames {
         for (k, render) in renders.iter().enumerate() {
-            let start = Instant::now();
-            render();
+            let time = render();
             // The first round warms up.
             if frame > 0 {
-                times[k].push(start.elapsed());
+                times[k].push(time);
             }
         }
     }
     times.map(median)
-}
-
-/// One frame of a GPU pipeline.
-fn gpu_frame<'a>(
-    gpu: &'a GpuRenderer,
-    pipeline: &'a SolidPipeline,
-    camera: &'a Camera,
-) -> impl Fn() + 'a {
-    move || {
-        gpu.render_with(
-            pipeline,
-            camera,
-            &RenderOptions::default(),
-            &Progress::hidden(),
-        )
-        .unwrap();
-    }
 }
 
 /// Mean Newton steps per face solve (a closed-form solve counts one step),
@@ -96,8 +88,12 @@ fn main() {
     let names: Vec<&String> = args.iter().filter(|a| a.parse::<u32>().is_err()).collect();
     let gpu = GpuRenderer::new().expect("a GPU adapter");
     println!(
-        "adapter: {}; {size}×{size}, default camera, median of {FRAMES} frames after a warm-up",
-        gpu.adapter_name()
+        "adapter: {}; {size}×{size}, default camera, median of {FRAMES} frames after a warm-up; GPU times {}",
+        gpu.adapter_name(),
+        match gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY) {
+            true => "from timestamp queries",
+            false => "from submit to readback",
+        }
     );
     println!("| solid | exact ms | paper ms | paper / exact | exact steps/solve | paper steps/solve | CPU exact ms | CPU / GPU |");
     println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
@@ -122,9 +118,12 @@ fn main() {
         let sp = steps_per_solve(&gpu.render(&paper, &camera, &counts, &hidden).unwrap());
         let cpu = CpuRenderer::new(&exact.solid);
         let cpu_frame = || {
+            let start = Instant::now();
             cpu.render(&camera, &RenderOptions::default(), &hidden);
+            start.elapsed()
         };
-        let [tg, tc] = interleaved_ms([&gpu_frame(&gpu, &pe, &camera), &cpu_frame], FRAMES);
+        let gpu_frame = || gpu_frame_time(&gpu, &pe, &camera);
+        let [tg, tc] = interleaved_ms([&gpu_frame, &cpu_frame], FRAMES);
         println!(
             "| {name} | {te:.1} | {tp:.1} | {:.1}× | {se:.2} | {sp:.2} | {tc:.1} | {:.2}× |",
             tp / te,
@@ -136,10 +135,9 @@ fn main() {
             let pa = gpu.pipeline(&analytic, FORMAT).unwrap();
             // Frames of a few ms each: alternate the two shaders over many
             // frames, so the machine's drift falls on both alike.
-            let renders: [&dyn Fn(); 2] = [
-                &gpu_frame(&gpu, &pe, &camera),
-                &gpu_frame(&gpu, &pa, &camera),
-            ];
+            let exact_frame = || gpu_frame_time(&gpu, &pe, &camera);
+            let analytic_frame = || gpu_frame_time(&gpu, &pa, &camera);
+            let renders: [&dyn Fn() -> Duration; 2] = [&exact_frame, &analytic_frame];
             let [te, ta] = interleaved_ms(renders, INTERLEAVED_FRAMES);
             println!(
                 "| tetrahedron, analytic shader | {ta:.1} | | exact / analytic {:.2}× (exact {te:.1} ms, alternating) | | | | |",

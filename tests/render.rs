@@ -199,6 +199,39 @@ fn every_shading_mode_and_the_paper_method_render() {
     }
 }
 
+/// The benchmarks' GPU frame time: timestamps around every band's pass
+/// where the device has them (lavapipe does), and more time for a frame with
+/// more work.
+#[test]
+fn timestamps_time_the_frame_where_the_device_has_them() {
+    let gpu = gpu();
+    let source = std::fs::read_to_string(common::root().join("examples/cone.tpps")).unwrap();
+    let compiled = compile("cone", &source, Method::Exact);
+    let pipeline = gpu
+        .pipeline(compiled.naga_module(), tpps::render::gpu::FORMAT)
+        .unwrap();
+    let has = gpu
+        .device
+        .features()
+        .contains(wgpu::Features::TIMESTAMP_QUERY);
+    let mut times = Vec::new();
+    for size in [32, 512] {
+        let camera = Camera::default_for(&compiled.solid.bounds(), size, size);
+        gpu.set_view(&pipeline, &camera, &RenderOptions::default());
+        // The first draw of a pipeline also compiles it.
+        gpu.draw_time(&pipeline, size, size).unwrap();
+        times.push(gpu.draw_time(&pipeline, size, size).unwrap());
+    }
+    match (has, times[0], times[1]) {
+        (true, Some(small), Some(large)) => assert!(
+            small > std::time::Duration::ZERO && large > small,
+            "32² took {small:?}, 512² {large:?}"
+        ),
+        (false, None, None) => {}
+        other => panic!("timestamps {} but {other:?}", has),
+    }
+}
+
 #[test]
 fn supersampling_smooths_the_silhouette() {
     let gpu = gpu();

@@ -98,6 +98,9 @@ impl GpuRenderer {
             let (device, queue) = adapter
                 .request_device(&wgpu::DeviceDescriptor {
                     label: Some("tpps"),
+                    // Timestamps, where the adapter has them, time frames
+                    // for the benchmarks (`draw_time`).
+                    required_features: adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
                     required_limits: adapter.limits(),
                     ..Default::default()
                 })
@@ -218,7 +221,9 @@ impl GpuRenderer {
         self.queue.write_buffer(&pipeline.uniforms, 0, bytes);
     }
 
-    /// Records the full-screen draw of rows `rows` into `view`.
+    /// Records the full-screen draw of rows `rows` into `view`, with the
+    /// pass's timestamps written where asked.
+    #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -227,6 +232,7 @@ impl GpuRenderer {
         width: u32,
         rows: std::ops::Range<u32>,
         clear: bool,
+        timestamps: Option<wgpu::RenderPassTimestampWrites>,
     ) {
         let load = if clear {
             wgpu::LoadOp::Clear(wgpu::Color::BLACK)
@@ -245,7 +251,7 @@ impl GpuRenderer {
                 },
             })],
             depth_stencil_attachment: None,
-            timestamp_writes: None,
+            timestamp_writes: timestamps,
             occlusion_query_set: None,
             multiview_mask: None,
         });
@@ -299,20 +305,7 @@ impl GpuRenderer {
             return Err(GpuError::TooLarge { width, height, max });
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("tpps image"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let texture = self.target(width, height);
         let row_bytes = (4 * width).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
             * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
@@ -329,7 +322,16 @@ impl GpuRenderer {
         while start < height {
             let end = (start + BAND_ROWS).min(height);
             let mut encoder = self.device.create_command_encoder(&Default::default());
-            self.draw(&mut encoder, pipeline, &view, width, start..end, start == 0);
+            let clear = start == 0;
+            self.draw(
+                &mut encoder,
+                pipeline,
+                &view,
+                width,
+                start..end,
+                clear,
+                None,
+            );
             self.queue.submit([encoder.finish()]);
             self.wait()?;
             progress.advance((end - start) as u64);
@@ -353,7 +355,112 @@ impl GpuRenderer {
             },
         );
         self.queue.submit([encoder.finish()]);
-        let slice = readback.slice(..);
+        let rgba = self.read(&readback, |data| {
+            let mut rgba = Vec::with_capacity((4 * width * height) as usize);
+            for row in data.chunks(row_bytes as usize) {
+                rgba.extend_from_slice(&row[..(4 * width) as usize]);
+            }
+            rgba
+        })?;
+        Ok(Image {
+            width,
+            height,
+            rgba,
+        })
+    }
+
+    /// An image to draw into, and to copy from.
+    fn target(&self, width: u32, height: u32) -> wgpu::Texture {
+        self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("tpps image"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        })
+    }
+
+    /// The GPU's own time for drawing a pipeline (with the uniforms it was
+    /// last given) over an image of this size, band by band as
+    /// `draw_image` does: the sum of each band's pass, from timestamp
+    /// queries. None when the device has no timestamps.
+    pub fn draw_time(
+        &self,
+        pipeline: &SolidPipeline,
+        width: u32,
+        height: u32,
+    ) -> Result<Option<std::time::Duration>, GpuError> {
+        if !self
+            .device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+        {
+            return Ok(None);
+        }
+        let bands = height.div_ceil(BAND_ROWS);
+        let queries = self.device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("tpps timestamps"),
+            ty: wgpu::QueryType::Timestamp,
+            count: 2 * bands,
+        });
+        let bytes = 16 * bands as u64;
+        let buffer = |usage| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("tpps timestamps"),
+                size: bytes,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let resolved = buffer(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC);
+        let readback = buffer(wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
+        let texture = self.target(width, height);
+        let view = texture.create_view(&Default::default());
+        for band in 0..bands {
+            let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
+            let timestamps = wgpu::RenderPassTimestampWrites {
+                query_set: &queries,
+                beginning_of_pass_write_index: Some(2 * band),
+                end_of_pass_write_index: Some(2 * band + 1),
+            };
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            self.draw(
+                &mut encoder,
+                pipeline,
+                &view,
+                width,
+                rows,
+                band == 0,
+                Some(timestamps),
+            );
+            self.queue.submit([encoder.finish()]);
+            self.wait()?;
+        }
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        encoder.resolve_query_set(&queries, 0..2 * bands, &resolved, 0);
+        encoder.copy_buffer_to_buffer(&resolved, 0, &readback, 0, bytes);
+        self.queue.submit([encoder.finish()]);
+        let ticks: Vec<u64> = self.read(&readback, |data| {
+            data.chunks(8)
+                .map(|c| u64::from_le_bytes(c.try_into().expect("8 bytes a timestamp")))
+                .collect()
+        })?;
+        let total: u64 = ticks.chunks(2).map(|t| t[1].saturating_sub(t[0])).sum();
+        let nanoseconds = total as f64 * self.queue.get_timestamp_period() as f64;
+        Ok(Some(std::time::Duration::from_secs_f64(nanoseconds * 1e-9)))
+    }
+
+    /// Maps a readback buffer once the GPU is done with it and hands its
+    /// bytes to `f`.
+    fn read<T>(&self, buffer: &wgpu::Buffer, f: impl FnOnce(&[u8]) -> T) -> Result<T, GpuError> {
+        let slice = buffer.slice(..);
         let (sender, receiver) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = sender.send(r);
@@ -366,17 +473,10 @@ impl GpuRenderer {
         let data = slice
             .get_mapped_range()
             .map_err(|e| GpuError::Failed(e.to_string()))?;
-        let mut rgba = Vec::with_capacity((4 * width * height) as usize);
-        for row in data.chunks(row_bytes as usize) {
-            rgba.extend_from_slice(&row[..(4 * width) as usize]);
-        }
+        let result = f(&data);
         drop(data);
-        readback.unmap();
-        Ok(Image {
-            width,
-            height,
-            rgba,
-        })
+        buffer.unmap();
+        Ok(result)
     }
 
     /// Blocks until the GPU has finished what was submitted.

@@ -238,7 +238,7 @@ impl Viewer {
         let mut encoder = state.gpu.device.create_command_encoder(&Default::default());
         state
             .gpu
-            .draw(&mut encoder, &state.pipeline, &view, w, 0..h, true);
+            .draw(&mut encoder, &state.pipeline, &view, w, 0..h, true, None);
         state.gpu.queue.submit([encoder.finish()]);
         state.window.pre_present_notify();
         state.gpu.queue.present(frame);
