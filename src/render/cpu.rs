@@ -560,7 +560,7 @@ impl CpuRenderer {
                 }
                 None => {
                     let (root, n) = self.flat_root(
-                        face,
+                        index,
                         fbox,
                         origin,
                         dir,
@@ -663,14 +663,14 @@ impl CpuRenderer {
         })
     }
 
-    /// The root of a flat face, where the ray meets its plane at `t`, if
+    /// The root of flat face `index`, where the ray meets its plane at `t`, if
     /// that point is on the face. Only the point's parameters are solved for,
     /// cell by cell from the nearest to the point, with the plane's normal in
     /// place of the ray's direction. `cells` is working memory.
     #[allow(clippy::too_many_arguments)]
     fn flat_root(
         &self,
-        face: &FaceTape,
+        index: usize,
         fbox: FaceBox,
         origin: V3,
         dir: V3,
@@ -678,6 +678,7 @@ impl CpuRenderer {
         cells: &mut Vec<Candidate>,
         values: &mut Vec<f64>,
     ) -> (Option<Root>, u32) {
+        let face = &self.faces[index];
         let (normal, _) = face.plane.expect("a flat face has its plane");
         let x = ray_at(origin, dir, t);
         let near = |centre: V3, reach: f64| {
@@ -692,7 +693,7 @@ impl CpuRenderer {
             }
         };
         cells.clear();
-        face.near_cells(0, near, key, cells);
+        face.near_cells(index, near, key, cells);
         cells.sort_unstable_by(|p, q| p.along.total_cmp(&q.along));
         let mut steps = 0;
         for cell in cells.iter().filter_map(|candidate| candidate.cell) {
