@@ -59,43 +59,36 @@ struct Quarter {
 }
 
 impl FaceTape {
-    /// Fills `cell_centres` and `block_centres` for the parameter ranges
-    /// `ra` and `rb` of the free parameters.
-    fn evaluate_centres(&mut self, ra: Range, rb: Range, scratch: &mut Vec<f64>) {
+    /// Fills the tables of the cells (`cell_centres`, `boxes`, `quarters`)
+    /// and `block_centres` over the face's parameter box.
+    fn evaluate_centres(&mut self, fbox: FaceBox, scratch: &mut Vec<f64>) {
         let cells = self.cells;
-        let size = [
-            (ra.hi - ra.lo) / cells[0] as f64,
-            (rb.hi - rb.lo) / cells[1] as f64,
-        ];
-        let at = |i: f64, j: f64| [ra.lo + i * size[0], rb.lo + j * size[1]];
-        self.cell_centres = (0..cells[0] * cells[1])
-            .map(|c| {
-                let [a, b] = at((c % cells[0]) as f64 + 0.5, (c / cells[0]) as f64 + 0.5);
-                self.eval(a, b, scratch)
-            })
+        let regions: Vec<Region> = (0..(cells[0] * cells[1]) as usize)
+            .map(|c| cell_region(self, fbox, c))
             .collect();
+        let centre = |region: &Region, scratch: &mut Vec<f64>| {
+            let [a, b] = region.centre();
+            self.eval(a, b, scratch)
+        };
+        let cell_centres: Vec<FaceEval> = regions.iter().map(|r| centre(r, scratch)).collect();
         // The cell's samples, n × n with n odd: each quarter's are the
         // (n + 1) / 2 a side that it shares with the cell.
         let n = BOX_SAMPLES;
         let half = n.div_ceil(2);
-        (self.boxes, self.quarters) = (0..cells[0] * cells[1])
-            .map(|c| {
-                let corner = [(c % cells[0]) as f64, (c / cells[0]) as f64];
+        (self.boxes, self.quarters) = regions
+            .iter()
+            .zip(&cell_centres)
+            .map(|(region, cell_centre)| {
                 let points: Vec<V3> = (0..n * n)
                     .map(|s| {
-                        let x = (s % n) as f64 / (n - 1) as f64;
-                        let y = (s / n) as f64 / (n - 1) as f64;
-                        let [a, b] = at(corner[0] + x, corner[1] + y);
+                        let x = [s % n, s / n].map(|i| i as f64 / (n - 1) as f64);
+                        let [a, b] = [0, 1].map(|k| region.lo[k] + x[k] * region.size[k]);
                         self.point(a, b, scratch)
                     })
                     .collect();
                 let quarters = [0, 1, 2, 3].map(|q| {
                     let first = [q % 2, q / 2].map(|k| k * (half - 1));
-                    let [a, b] = at(
-                        corner[0] + 0.25 + 0.5 * (q % 2) as f64,
-                        corner[1] + 0.25 + 0.5 * (q / 2) as f64,
-                    );
-                    let centre = self.eval(a, b, scratch);
+                    let centre = centre(&region.quarter(q), scratch);
                     let own: Vec<V3> = (0..half * half)
                         .map(|s| points[(first[1] + s / half) * n + first[0] + s % half])
                         .collect();
@@ -104,21 +97,18 @@ impl FaceTape {
                         cell_box: CellBox::around(&centre, &own, half),
                     }
                 });
-                (
-                    CellBox::around(&self.cell_centres[c as usize], &points, n),
-                    quarters,
-                )
+                (CellBox::around(cell_centre, &points, n), quarters)
             })
             .unzip();
+        self.cell_centres = cell_centres;
+        let size = regions[0].size;
         let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
         self.block_centres = (0..blocks[0] * blocks[1])
             .map(|b| {
                 let first = [b % blocks[0], b / blocks[0]].map(|x| x * BLOCK_CELLS);
                 let last = [0, 1].map(|k| (first[k] + BLOCK_CELLS).min(cells[k]));
-                let [a, b] = at(
-                    0.5 * (first[0] + last[0]) as f64,
-                    0.5 * (first[1] + last[1]) as f64,
-                );
+                let [a, b] =
+                    [0, 1].map(|k| fbox.lo[k] + 0.5 * (first[k] + last[k]) as f64 * size[k]);
                 self.point(a, b, scratch)
             })
             .collect();
@@ -349,7 +339,11 @@ impl CpuRenderer {
                 ]
                 .map(|(a, b)| tape.eval(a, b, &mut scratch));
                 if matches!(kind, FaceKind::Curved | FaceKind::Flat) || !search.specialise {
-                    tape.evaluate_centres(ra, rb, &mut scratch);
+                    let fbox = FaceBox {
+                        lo: [ra.lo, rb.lo],
+                        hi: [ra.hi, rb.hi],
+                    };
+                    tape.evaluate_centres(fbox, &mut scratch);
                 }
                 tape.polygon = (kind == FaceKind::Plane)
                     .then(|| Polygon::new(tape.corners.map(|c| c.point), radius));
@@ -518,10 +512,7 @@ impl CpuRenderer {
                 }
                 FaceKind::Curved => {
                     let key = |cell: usize| match &face.boxes[cell] {
-                        Some(cell) => match cell.span(origin, dir) {
-                            Some((enter, _)) if enter < best.t => Some(enter),
-                            _ => None,
-                        },
+                        Some(cell) => cell.entry_before(origin, dir, best.t),
                         None => Some(
                             dot(sub(face.cell_centres[cell].point, origin), dir) - face.reach[cell],
                         ),
@@ -699,8 +690,8 @@ impl CpuRenderer {
         for cell in cells.iter().filter_map(|candidate| candidate.cell) {
             let aim = Aim::Plane { t, normal };
             let region = cell_region(face, fbox, cell);
-            let start = (region.centre, face.cell_centres[cell]);
-            let (root, n) = self.newton(face, region, start, origin, dir, aim, values);
+            let centre = face.cell_centres[cell];
+            let (root, n) = self.newton(face, region, centre, origin, dir, aim, values);
             steps += n;
             // The plane meets the ray once: a root on the face ends the
             // search.
@@ -731,8 +722,7 @@ impl CpuRenderer {
     ) -> u32 {
         let region = cell_region(face, fbox, cell);
         let centre = face.cell_centres[cell];
-        let start = (region.centre, centre);
-        let (root, mut steps) = self.newton(face, region, start, origin, dir, Aim::Ray, values);
+        let (root, mut steps) = self.newton(face, region, centre, origin, dir, Aim::Ray, values);
         let again = edge_on(cross(centre.d_a, centre.d_b), dir)
             || root.is_some_and(|root| edge_on(root.normal, dir));
         if let Some(root) = root {
@@ -743,14 +733,13 @@ impl CpuRenderer {
         }
         for (q, quarter) in face.quarters[cell].iter().enumerate() {
             if let Some(cell_box) = &quarter.cell_box {
-                match cell_box.span(origin, dir) {
-                    Some((enter, _)) if enter < limit => {}
-                    _ => continue,
+                if cell_box.entry_before(origin, dir, limit).is_none() {
+                    continue;
                 }
             }
             let region = region.quarter(q);
-            let start = (region.centre, quarter.centre);
-            let (root, n) = self.newton(face, region, start, origin, dir, Aim::Ray, values);
+            let (root, n) =
+                self.newton(face, region, quarter.centre, origin, dir, Aim::Ray, values);
             steps += n;
             if let Some(root) = root {
                 keep(root);
@@ -759,15 +748,15 @@ impl CpuRenderer {
         steps
     }
 
-    /// Newton from `start` (parameters, and the face there), kept inside the
-    /// widened `region`: the root it converges to, if any, and the steps it
-    /// took.
+    /// Newton from the centre of `region` (where the face is `centre`), kept
+    /// inside the widened region: the root it converges to, if any, and the
+    /// steps it took.
     #[allow(clippy::too_many_arguments)]
     fn newton(
         &self,
         face: &FaceTape,
         region: Region,
-        start: ([f64; 2], FaceEval),
+        centre: FaceEval,
         origin: V3,
         dir: V3,
         aim: Aim,
@@ -775,7 +764,7 @@ impl CpuRenderer {
     ) -> (Option<Root>, u32) {
         let tolerance = CONVERGENCE * self.bounds.radius;
         let (lo, hi) = region.widened();
-        let (mut ab, mut e) = start;
+        let (mut ab, mut e) = (region.centre(), centre);
         let (mut t, third) = match aim {
             Aim::Ray => (dot(sub(e.point, origin), dir), dir.map(|c| -c)),
             Aim::Plane { t, normal } => (t, normal),
@@ -914,29 +903,25 @@ impl CpuRenderer {
     }
 }
 
-/// A Newton cell's (or quarter's) part of the parameter box: its corner,
-/// size and centre.
+/// A Newton cell's (or quarter's) part of the parameter box: its corner
+/// and size.
 #[derive(Clone, Copy)]
 struct Region {
     lo: [f64; 2],
     size: [f64; 2],
-    centre: [f64; 2],
 }
 
 impl Region {
-    fn new(lo: [f64; 2], size: [f64; 2]) -> Region {
-        let centre = [0, 1].map(|k| lo[k] + 0.5 * size[k]);
-        Region { lo, size, centre }
+    fn centre(&self) -> [f64; 2] {
+        [0, 1].map(|k| self.lo[k] + 0.5 * self.size[k])
     }
 
     /// Quarter `q` (lo lo, hi lo, lo hi, hi hi).
     fn quarter(&self, q: usize) -> Region {
         let size = self.size.map(|s| 0.5 * s);
         let corner = [q % 2, q / 2];
-        Region::new(
-            [0, 1].map(|k| self.lo[k] + corner[k] as f64 * size[k]),
-            size,
-        )
+        let lo = [0, 1].map(|k| self.lo[k] + corner[k] as f64 * size[k]);
+        Region { lo, size }
     }
 
     /// The region widened by the cell margin on every side, where Newton
@@ -954,10 +939,8 @@ fn cell_region(face: &FaceTape, fbox: FaceBox, cell: usize) -> Region {
     let cells = face.cells;
     let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / cells[k] as f64);
     let corner = [cell as u32 % cells[0], cell as u32 / cells[0]];
-    Region::new(
-        [0, 1].map(|k| fbox.lo[k] + corner[k] as f64 * size[k]),
-        size,
-    )
+    let lo = [0, 1].map(|k| fbox.lo[k] + corner[k] as f64 * size[k]);
+    Region { lo, size }
 }
 
 /// Whether a face whose normal is `n` is within `GRAZING` of edge-on to the
@@ -1131,8 +1114,9 @@ impl CellBox {
         })
     }
 
-    /// Where the ray enters and leaves the box.
-    fn span(&self, origin: V3, dir: V3) -> Option<(f64, f64)> {
+    /// Where the ray enters the box, if it meets it and enters before
+    /// `limit`.
+    fn entry_before(&self, origin: V3, dir: V3, limit: f64) -> Option<f64> {
         let gap = sub(origin, self.centre);
         let (mut enter, mut leave) = (f64::NEG_INFINITY, f64::INFINITY);
         for k in 0..3 {
@@ -1142,7 +1126,7 @@ impl CellBox {
             enter = enter.max(t0.min(t1));
             leave = leave.min(t0.max(t1));
         }
-        (enter <= leave).then_some((enter, leave))
+        (enter <= leave && enter < limit).then_some(enter)
     }
 
     /// Whether the point is in the box.

@@ -317,26 +317,7 @@ impl GpuRenderer {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
-        let view = texture.create_view(&Default::default());
-        let mut start = 0;
-        while start < height {
-            let end = (start + BAND_ROWS).min(height);
-            let mut encoder = self.device.create_command_encoder(&Default::default());
-            let clear = start == 0;
-            self.draw(
-                &mut encoder,
-                pipeline,
-                &view,
-                width,
-                start..end,
-                clear,
-                None,
-            );
-            self.queue.submit([encoder.finish()]);
-            self.wait()?;
-            progress.advance((end - start) as u64);
-            start = end;
-        }
+        self.draw_bands(pipeline, &texture, None, progress)?;
         let mut encoder = self.device.create_command_encoder(&Default::default());
         encoder.copy_texture_to_buffer(
             texture.as_image_copy(),
@@ -367,6 +348,43 @@ impl GpuRenderer {
             height,
             rgba,
         })
+    }
+
+    /// Draws a pipeline into `texture` band by band (`BAND_ROWS` rows a
+    /// submission), band k writing timestamps 2k and 2k + 1 into `queries`
+    /// where given.
+    fn draw_bands(
+        &self,
+        pipeline: &SolidPipeline,
+        texture: &wgpu::Texture,
+        queries: Option<&wgpu::QuerySet>,
+        progress: &Progress,
+    ) -> Result<(), GpuError> {
+        let (width, height) = (texture.width(), texture.height());
+        let view = texture.create_view(&Default::default());
+        for band in 0..height.div_ceil(BAND_ROWS) {
+            let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
+            let timestamps = queries.map(|query_set| wgpu::RenderPassTimestampWrites {
+                query_set,
+                beginning_of_pass_write_index: Some(2 * band),
+                end_of_pass_write_index: Some(2 * band + 1),
+            });
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            let count = (rows.end - rows.start) as u64;
+            self.draw(
+                &mut encoder,
+                pipeline,
+                &view,
+                width,
+                rows,
+                band == 0,
+                timestamps,
+            );
+            self.queue.submit([encoder.finish()]);
+            self.wait()?;
+            progress.advance(count);
+        }
+        Ok(())
     }
 
     /// An image to draw into, and to copy from.
@@ -422,27 +440,7 @@ impl GpuRenderer {
         let resolved = buffer(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC);
         let readback = buffer(wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
         let texture = self.target(width, height);
-        let view = texture.create_view(&Default::default());
-        for band in 0..bands {
-            let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
-            let timestamps = wgpu::RenderPassTimestampWrites {
-                query_set: &queries,
-                beginning_of_pass_write_index: Some(2 * band),
-                end_of_pass_write_index: Some(2 * band + 1),
-            };
-            let mut encoder = self.device.create_command_encoder(&Default::default());
-            self.draw(
-                &mut encoder,
-                pipeline,
-                &view,
-                width,
-                rows,
-                band == 0,
-                Some(timestamps),
-            );
-            self.queue.submit([encoder.finish()]);
-            self.wait()?;
-        }
+        self.draw_bands(pipeline, &texture, Some(&queries), &Progress::hidden())?;
         let mut encoder = self.device.create_command_encoder(&Default::default());
         encoder.resolve_query_set(&queries, 0..2 * bands, &resolved, 0);
         encoder.copy_buffer_to_buffer(&resolved, 0, &readback, 0, bytes);
