@@ -20,13 +20,8 @@ struct FaceTape {
     value: f64,
     kind: FaceKind,
     sphere: Bounds,
-    /// Newton cells along a and b, and how far each one's points lie from
-    /// its centre at most (row by row along a). The shader, without cheap
-    /// tables, takes the largest for every cell.
-    cells: [u32; 2],
-    reach: Vec<f64>,
-    /// The same for blocks of `BLOCK_CELLS` × `BLOCK_CELLS` cells.
-    block_reach: Vec<f64>,
+    /// Newton cells along a and b.
+    grid: [u32; 2],
     /// The plane n · p = d of a flat face.
     plane: Option<(V3, f64)>,
     tape: Tape,
@@ -37,18 +32,33 @@ struct FaceTape {
     corners: [FaceEval; 4],
     /// A plane face's polygon, built once from the corners.
     polygon: Option<Polygon>,
-    /// M and its partials at each Newton cell's centre (row by row along
-    /// a), and M at each block's centre: the same for every ray, so
-    /// evaluated once (the shader, which has no cheap tables, evaluates
-    /// them per ray).
-    cell_centres: Vec<FaceEval>,
-    block_centres: Vec<V3>,
-    /// Each Newton cell's box in the frame of its centre (None where the
-    /// frame degenerates: the sphere of its reach stands alone there).
-    boxes: Vec<Option<CellBox>>,
-    /// The same for each cell's quarters (lo lo, hi lo, lo hi, hi hi), for
-    /// the rays that meet the cell nearly edge-on.
-    quarters: Vec<[Quarter; 4]>,
+    /// The Newton cells (row by row along a) and their blocks of
+    /// `BLOCK_CELLS` × `BLOCK_CELLS`, on curved and flat faces: what is the
+    /// same for every ray, found once (the shader, which has no cheap
+    /// tables, evaluates the centres per ray and takes the largest reach for
+    /// every cell).
+    cells: Vec<Cell>,
+    blocks: Vec<Block>,
+}
+
+/// A Newton cell: M and its partials at its centre, how far its points lie
+/// from the centre at most, its box in the frame of its centre (None where
+/// the frame degenerates: the sphere of its reach stands alone there), and
+/// its quarters (lo lo, hi lo, lo hi, hi hi), for the rays that meet the
+/// cell nearly edge-on.
+#[derive(Clone, Copy)]
+struct Cell {
+    centre: FaceEval,
+    reach: f64,
+    cell_box: Option<CellBox>,
+    quarters: [Quarter; 4],
+}
+
+/// A block of cells: M at its centre, and how far its points lie from it.
+#[derive(Clone, Copy)]
+struct Block {
+    centre: V3,
+    reach: f64,
 }
 
 /// A quarter of a Newton cell: M and its partials at its centre, and its box.
@@ -59,26 +69,29 @@ struct Quarter {
 }
 
 impl FaceTape {
-    /// Fills the tables of the cells (`cell_centres`, `boxes`, `quarters`)
-    /// and `block_centres` over the face's parameter box.
-    fn evaluate_centres(&mut self, fbox: FaceBox, scratch: &mut Vec<f64>) {
-        let cells = self.cells;
-        let regions: Vec<Region> = (0..(cells[0] * cells[1]) as usize)
-            .map(|c| cell_region(self, fbox, c))
-            .collect();
+    /// Fills `cells` and `blocks` over the face's parameter box, with the
+    /// sampled reach of each cell and each block.
+    fn evaluate_cells(
+        &mut self,
+        fbox: FaceBox,
+        reach: &[f64],
+        block_reach: &[f64],
+        scratch: &mut Vec<f64>,
+    ) {
+        let grid = self.grid;
         let centre = |region: &Region, scratch: &mut Vec<f64>| {
             let [a, b] = region.centre();
             self.eval(a, b, scratch)
         };
-        let cell_centres: Vec<FaceEval> = regions.iter().map(|r| centre(r, scratch)).collect();
         // The cell's samples, n × n with n odd: each quarter's are the
         // (n + 1) / 2 a side that it shares with the cell.
         let n = BOX_SAMPLES;
         let half = n.div_ceil(2);
-        (self.boxes, self.quarters) = regions
+        let cells = reach
             .iter()
-            .zip(&cell_centres)
-            .map(|(region, cell_centre)| {
+            .enumerate()
+            .map(|(c, &reach)| {
+                let region = cell_region(self, fbox, c);
                 let points: Vec<V3> = (0..n * n)
                     .map(|s| {
                         let x = [s % n, s / n].map(|i| i as f64 / (n - 1) as f64);
@@ -97,21 +110,33 @@ impl FaceTape {
                         cell_box: CellBox::around(&centre, &own, half),
                     }
                 });
-                (CellBox::around(cell_centre, &points, n), quarters)
-            })
-            .unzip();
-        self.cell_centres = cell_centres;
-        let size = regions[0].size;
-        let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
-        self.block_centres = (0..blocks[0] * blocks[1])
-            .map(|b| {
-                let first = [b % blocks[0], b / blocks[0]].map(|x| x * BLOCK_CELLS);
-                let last = [0, 1].map(|k| (first[k] + BLOCK_CELLS).min(cells[k]));
-                let [a, b] =
-                    [0, 1].map(|k| fbox.lo[k] + 0.5 * (first[k] + last[k]) as f64 * size[k]);
-                self.point(a, b, scratch)
+                let centre = centre(&region, scratch);
+                Cell {
+                    centre,
+                    reach,
+                    cell_box: CellBox::around(&centre, &points, n),
+                    quarters,
+                }
             })
             .collect();
+        let size = cell_region(self, fbox, 0).size;
+        let blocks = grid.map(|c| c.div_ceil(BLOCK_CELLS));
+        self.blocks = block_reach
+            .iter()
+            .enumerate()
+            .map(|(b, &reach)| {
+                let b = b as u32;
+                let first = [b % blocks[0], b / blocks[0]].map(|x| x * BLOCK_CELLS);
+                let last = [0, 1].map(|k| (first[k] + BLOCK_CELLS).min(grid[k]));
+                let [a, b] =
+                    [0, 1].map(|k| fbox.lo[k] + 0.5 * (first[k] + last[k]) as f64 * size[k]);
+                Block {
+                    centre: self.point(a, b, scratch),
+                    reach,
+                }
+            })
+            .collect();
+        self.cells = cells;
     }
 
     /// Pushes, as candidates of face `index`, the cells whose centre (and
@@ -124,18 +149,18 @@ impl FaceTape {
         key: impl Fn(usize) -> Option<f64>,
         out: &mut Vec<Candidate>,
     ) {
-        let cells = self.cells;
-        let blocks = cells.map(|c| c.div_ceil(BLOCK_CELLS));
-        for b in 0..blocks[0] * blocks[1] {
-            if !near(self.block_centres[b as usize], self.block_reach[b as usize]) {
+        let grid = self.grid;
+        let blocks = grid.map(|c| c.div_ceil(BLOCK_CELLS));
+        for (b, block) in (0..).zip(&self.blocks) {
+            if !near(block.centre, block.reach) {
                 continue;
             }
             let first = [b % blocks[0], b / blocks[0]].map(|x| x * BLOCK_CELLS);
-            let last = [0, 1].map(|k| (first[k] + BLOCK_CELLS).min(cells[k]));
+            let last = [0, 1].map(|k| (first[k] + BLOCK_CELLS).min(grid[k]));
             for j in first[1]..last[1] {
                 for i in first[0]..last[0] {
-                    let cell = (j * cells[0] + i) as usize;
-                    if !near(self.cell_centres[cell].point, self.reach[cell]) {
+                    let cell = (j * grid[0] + i) as usize;
+                    if !near(self.cells[cell].centre.point, self.cells[cell].reach) {
                         continue;
                     }
                     if let Some(along) = key(cell) {
@@ -303,7 +328,7 @@ impl CpuRenderer {
             .map(|(&id, kind)| {
                 let face = solid.face(id);
                 let [ra, rb] = id.free().map(|p| solid.ranges[p as usize]);
-                let cells = search
+                let grid = search
                     .cells
                     .map_or_else(|| face.cells(&solid.graph, &solid.ranges), |n| [n, n]);
                 let mut tape = FaceTape {
@@ -311,9 +336,7 @@ impl CpuRenderer {
                     value: face.value,
                     kind,
                     sphere: face.bounds(&solid.graph, &solid.ranges),
-                    cells,
-                    reach: face.reaches(&solid.graph, &solid.ranges, cells, 1),
-                    block_reach: face.reaches(&solid.graph, &solid.ranges, cells, BLOCK_CELLS),
+                    grid,
                     plane: (kind == FaceKind::Flat)
                         .then(|| face.plane(&solid.graph, &solid.ranges))
                         .flatten(),
@@ -325,10 +348,8 @@ impl CpuRenderer {
                         d_b: [0.0; 3],
                     }; 4],
                     polygon: None,
-                    cell_centres: Vec::new(),
-                    block_centres: Vec::new(),
-                    boxes: Vec::new(),
-                    quarters: Vec::new(),
+                    cells: Vec::new(),
+                    blocks: Vec::new(),
                 };
                 let mut scratch = Vec::new();
                 tape.corners = [
@@ -343,7 +364,9 @@ impl CpuRenderer {
                         lo: [ra.lo, rb.lo],
                         hi: [ra.hi, rb.hi],
                     };
-                    tape.evaluate_centres(fbox, &mut scratch);
+                    let reach = face.reaches(&solid.graph, &solid.ranges, grid, 1);
+                    let block_reach = face.reaches(&solid.graph, &solid.ranges, grid, BLOCK_CELLS);
+                    tape.evaluate_cells(fbox, &reach, &block_reach, &mut scratch);
                 }
                 tape.polygon = (kind == FaceKind::Plane)
                     .then(|| Polygon::new(tape.corners.map(|c| c.point), radius));
@@ -508,13 +531,14 @@ impl CpuRenderer {
                             cell: None,
                         });
                     }
-                    solves += face.cells[0] * face.cells[1];
+                    solves += face.grid[0] * face.grid[1];
                 }
                 FaceKind::Curved => {
-                    let key = |cell: usize| match &face.boxes[cell] {
+                    let key = |cell: usize| match &face.cells[cell].cell_box {
                         Some(cell) => cell.entry_before(origin, dir, best.t),
                         None => Some(
-                            dot(sub(face.cell_centres[cell].point, origin), dir) - face.reach[cell],
+                            dot(sub(face.cells[cell].centre.point, origin), dir)
+                                - face.cells[cell].reach,
                         ),
                     };
                     // The squared distance of the centre from the ray is
@@ -526,7 +550,7 @@ impl CpuRenderer {
                         dot(gap, gap) - t * t <= reach * reach && t - reach < best.t
                     };
                     face.near_cells(index, near, key, cells);
-                    solves += face.cells[0] * face.cells[1];
+                    solves += face.grid[0] * face.grid[1];
                 }
             }
         }
@@ -676,10 +700,10 @@ impl CpuRenderer {
             let gap = sub(centre, x);
             dot(gap, gap) <= reach * reach
         };
-        let key = |cell: usize| match &face.boxes[cell] {
+        let key = |cell: usize| match &face.cells[cell].cell_box {
             Some(cell) if !cell.holds(x) => None,
             _ => {
-                let gap = sub(face.cell_centres[cell].point, x);
+                let gap = sub(face.cells[cell].centre.point, x);
                 Some(dot(gap, gap))
             }
         };
@@ -690,7 +714,7 @@ impl CpuRenderer {
         for cell in cells.iter().filter_map(|candidate| candidate.cell) {
             let aim = Aim::Plane { t, normal };
             let region = cell_region(face, fbox, cell);
-            let centre = face.cell_centres[cell];
+            let centre = face.cells[cell].centre;
             let (root, n) = self.newton(face, region, centre, origin, dir, aim, values);
             steps += n;
             // The plane meets the ray once: a root on the face ends the
@@ -721,7 +745,7 @@ impl CpuRenderer {
         keep: &mut impl FnMut(Root),
     ) -> u32 {
         let region = cell_region(face, fbox, cell);
-        let centre = face.cell_centres[cell];
+        let centre = face.cells[cell].centre;
         let (root, mut steps) = self.newton(face, region, centre, origin, dir, Aim::Ray, values);
         let again = edge_on(cross(centre.d_a, centre.d_b), dir)
             || root.is_some_and(|root| edge_on(root.normal, dir));
@@ -731,7 +755,7 @@ impl CpuRenderer {
         if !again {
             return steps;
         }
-        for (q, quarter) in face.quarters[cell].iter().enumerate() {
+        for (q, quarter) in face.cells[cell].quarters.iter().enumerate() {
             if let Some(cell_box) = &quarter.cell_box {
                 if cell_box.entry_before(origin, dir, limit).is_none() {
                     continue;
@@ -936,9 +960,9 @@ impl Region {
 
 /// Cell `cell` of the face's grid (row by row along a).
 fn cell_region(face: &FaceTape, fbox: FaceBox, cell: usize) -> Region {
-    let cells = face.cells;
-    let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / cells[k] as f64);
-    let corner = [cell as u32 % cells[0], cell as u32 / cells[0]];
+    let grid = face.grid;
+    let size = [0, 1].map(|k| (fbox.hi[k] - fbox.lo[k]) / grid[k] as f64);
+    let corner = [cell as u32 % grid[0], cell as u32 / grid[0]];
     let lo = [0, 1].map(|k| fbox.lo[k] + corner[k] as f64 * size[k]);
     Region { lo, size }
 }
@@ -1193,12 +1217,12 @@ mod tests {
             let mut scratch = Vec::new();
             for face in &renderer.faces {
                 let fbox = renderer.face_box(face);
-                for (cell, cell_box) in face.boxes.iter().enumerate() {
-                    let region = cell_region(face, fbox, cell);
-                    let quarters = face.quarters[cell].iter().enumerate();
+                for (index, cell) in face.cells.iter().enumerate() {
+                    let region = cell_region(face, fbox, index);
+                    let quarters = cell.quarters.iter().enumerate();
                     let regions =
                         quarters.map(|(q, quarter)| (region.quarter(q), quarter.cell_box));
-                    for (region, cell_box) in regions.chain([(region, *cell_box)]) {
+                    for (region, cell_box) in regions.chain([(region, cell.cell_box)]) {
                         let Some(cell_box) = cell_box else { continue };
                         for s in 0..dense * dense {
                             let x = [s % dense, s / dense].map(|i| i as f64 / (dense - 1) as f64);
@@ -1206,7 +1230,7 @@ mod tests {
                             let point = face.point(a, b, &mut scratch);
                             assert!(
                                 cell_box.holds(point),
-                                "{}: face {:?}, cell {cell}: M({a}, {b}) outside its box",
+                                "{}: face {:?}, cell {index}: M({a}, {b}) outside its box",
                                 path.display(),
                                 face.id,
                             );
