@@ -35,12 +35,15 @@ pub enum Code {
     NameTooLong,
     GraphTooLarge,
     F32Overflow,
+    F32Range,
+    F32Resolution,
+    InvalidUtf8,
     InternalError,
     NotAffine,
 }
 
 impl Code {
-    pub const ALL: [Code; 25] = [
+    pub const ALL: [Code; 28] = [
         Code::Syntax,
         Code::UnknownName,
         Code::DuplicateDefinition,
@@ -64,6 +67,9 @@ impl Code {
         Code::NameTooLong,
         Code::GraphTooLarge,
         Code::F32Overflow,
+        Code::F32Range,
+        Code::F32Resolution,
+        Code::InvalidUtf8,
         Code::InternalError,
         Code::NotAffine,
     ];
@@ -94,6 +100,9 @@ impl Code {
             Code::NameTooLong => "E0021",
             Code::GraphTooLarge => "E0022",
             Code::F32Overflow => "E0023",
+            Code::F32Range => "E0024",
+            Code::F32Resolution => "E0025",
+            Code::InvalidUtf8 => "E0026",
             Code::InternalError => "E0100",
             Code::NotAffine => "W0001",
         }

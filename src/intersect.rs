@@ -202,43 +202,66 @@ impl Intersector {
 
     /// Whether M(u, v, w) = x for some parameters in range.
     pub fn contains(&self, x: V3) -> bool {
+        self.preimage(x).is_some()
+    }
+
+    /// Parameters in range with M(u, v, w) = x, if there are any: Newton
+    /// from a grid of starts, each step kept inside the parameter box and shortened
+    /// until the residual falls, so that no iterate leaves the domain the
+    /// solid is defined on (acos(w) past w = 1). Membership is the residual
+    /// |M − x| alone, relative to the size of x, whatever the ranges' widths.
+    pub fn preimage(&self, x: V3) -> Option<V3> {
         let mut scratch = Vec::new();
         let mut out = [0.0; 12];
-        let scale = 1.0 + norm(x);
-        let n = START_GRID;
+        let tolerance = 1e-10 * (1.0 + norm(x));
+        let n = CONTAINS_GRID;
+        let clamp =
+            |params: V3| [0, 1, 2].map(|k| params[k].clamp(self.ranges[k].lo, self.ranges[k].hi));
         for s in 0..n * n * n {
             let idx = [s % n, (s / n) % n, s / (n * n)];
             let mut params =
                 [0, 1, 2].map(|k| self.ranges[k].lerp((idx[k] as f64 + 0.5) / n as f64));
+            self.volume.eval_into(params, &mut scratch, &mut out);
+            let mut residual = norm([0, 1, 2].map(|k| out[k] - x[k]));
             for _ in 0..MAX_STEPS {
-                self.volume.eval_into(params, &mut scratch, &mut out);
-                let f = [0, 1, 2].map(|k| out[k] - x[k]);
-                if norm(f) <= 1e-10 * scale {
-                    if Param::ALL
-                        .iter()
-                        .all(|&p| self.in_range(p, params[p as usize]))
-                    {
-                        return true;
-                    }
-                    break;
+                if residual <= tolerance {
+                    return Some(params);
                 }
+                let f = [0, 1, 2].map(|k| out[k] - x[k]);
                 let cols = [
                     [out[3], out[4], out[5]],
                     [out[6], out[7], out[8]],
                     [out[9], out[10], out[11]],
                 ];
-                let Some(step) = solve3(cols, neg(f)) else {
+                let Some(step) = solve3(cols, neg(f)).filter(|s| s.iter().all(|c| c.is_finite()))
+                else {
                     break;
                 };
-                if !step.iter().all(|s| s.is_finite()) {
-                    break;
-                }
-                params = [0, 1, 2].map(|k| params[k] + step[k]);
+                // Halve the step until the residual falls (or give up).
+                let mut scale = 1.0;
+                let improved = loop {
+                    let next = clamp([0, 1, 2].map(|k| params[k] + scale * step[k]));
+                    self.volume.eval_into(next, &mut scratch, &mut out);
+                    let r = norm([0, 1, 2].map(|k| out[k] - x[k]));
+                    if r < residual {
+                        break Some((next, r));
+                    }
+                    scale *= 0.5;
+                    if scale < 1e-6 {
+                        break None;
+                    }
+                };
+                let Some((next, r)) = improved else { break };
+                params = next;
+                residual = r;
             }
         }
-        false
+        None
     }
 }
+
+/// Newton starts per parameter for [`Intersector::contains`].
+const CONTAINS_GRID: usize = 4;
 
 /// Solves [c0 c1 c2] x = rhs by Gaussian elimination with partial pivoting;
 /// None when the matrix is singular to working precision.

@@ -380,13 +380,45 @@ struct Source {
     text: String,
 }
 
+/// Reads a source file. Text that is not UTF-8 gets its diagnostic, shown
+/// against the text as far as it can be read.
 fn read(path: &Path) -> Result<Source, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-    Ok(Source {
-        name: path.display().to_string(),
-        text,
-    })
+    let bytes =
+        std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    let name = path.display().to_string();
+    match tpps::syntax::decode(&bytes) {
+        Ok(text) => Ok(Source {
+            name,
+            text: text.to_string(),
+        }),
+        Err(diagnostic) => {
+            let shown = Source {
+                name,
+                text: String::from_utf8_lossy(&bytes).into_owned(),
+            };
+            print_diagnostics(&shown, &Diagnostics(vec![diagnostic]));
+            Err(format!("{}: 1 error, not compiled", shown.name))
+        }
+    }
+}
+
+/// Writes to stdout. A reader that left early (a closed pipe, `| head`)
+/// ends the command quietly and successfully, as Unix tools do; any other
+/// failure is an error.
+fn write_stdout(bytes: &[u8]) -> Result<(), String> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(bytes).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        result => result.map_err(|e| format!("cannot write to stdout: {e}")),
+    }
+}
+
+/// `println!` through [`write_stdout`].
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        write_stdout(format!("{}\n", format_args!($($arg)*)).as_bytes())
+    };
 }
 
 fn print_diagnostics(source: &Source, diagnostics: &Diagnostics) {
@@ -437,20 +469,21 @@ fn check(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, Stri
         return Ok(ExitCode::FAILURE);
     };
     let warnings = checked.warnings.warning_count();
-    println!(
+    outln!(
         "{}: ok, {warnings} warning{}",
         source.name,
         if warnings == 1 { "" } else { "s" }
-    );
+    )?;
     if stats {
         let s = checked.solid.stats();
-        println!(
+        outln!(
             "nodes: M {}, M with ∂/∂u ∂/∂v ∂/∂w {}",
-            s.m_nodes, s.with_derivatives
-        );
+            s.m_nodes,
+            s.with_derivatives
+        )?;
         for (face, n) in FaceId::ALL.iter().zip(&s.face_nodes) {
             let name = checked.solid.face_name(*face);
-            println!("nodes: face {name} with both partials {n}");
+            outln!("nodes: face {name} with both partials {n}")?;
         }
     }
     Ok(if deny_warnings && warnings > 0 {
@@ -479,13 +512,17 @@ fn intersect(path: &Path, from: V3, to: V3, json: bool) -> Result<ExitCode, Stri
             })
             .collect();
         let out = serde_json::json!({ "hits": hits, "inside": result.inside });
-        println!("{out}");
+        outln!("{out}")?;
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    outln!(
         "{:<8} {:>12} {:>12} {:>12} {:>12}",
-        "face", "u", "v", "w", "t"
-    );
+        "face",
+        "u",
+        "v",
+        "w",
+        "t"
+    )?;
     for face in FaceId::ALL {
         let name = face_name(face);
         let mut any = false;
@@ -497,20 +534,26 @@ fn intersect(path: &Path, from: V3, to: V3, json: bool) -> Result<ExitCode, Stri
             } else {
                 "outside the ranges"
             };
-            println!(
+            outln!(
                 "{name:<8} {u:>12.6} {v:>12.6} {w:>12.6} {:>12.6}  {status}",
                 r.t
-            );
+            )?;
         }
         if !any {
-            println!("{name:<8} no solution");
+            outln!("{name:<8} no solution")?;
         }
     }
     if result.inside.is_empty() {
-        println!("inside: none (the segment misses the solid)");
+        let touches = result.hits().any(|r| (0.0..=1.0).contains(&r.t));
+        let why = if touches {
+            "the segment touches the boundary only"
+        } else {
+            "the segment misses the solid"
+        };
+        outln!("inside: none ({why})")?;
     }
     for [a, b] in &result.inside {
-        println!("inside: t in [{a:.6}, {b:.6}]");
+        outln!("inside: t in [{a:.6}, {b:.6}]")?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -579,12 +622,7 @@ fn compile(
         None if matches!(target, TargetArg::Spirv) => {
             return Err("SPIR-V is binary: give an output file with -o".to_string())
         }
-        None => {
-            use std::io::Write;
-            std::io::stdout()
-                .write_all(&bytes)
-                .map_err(|e| format!("cannot write to stdout: {e}"))?;
-        }
+        None => write_stdout(&bytes)?,
     }
     Ok(ExitCode::SUCCESS)
 }

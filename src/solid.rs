@@ -645,7 +645,7 @@ pub const MAX_INTERIOR_CELLS: u32 = 8;
 /// Samples per parameter of a Newton cell for [`Face::reach`].
 const CELL_SAMPLES: usize = 5;
 /// Samples per parameter for [`Solid::bounds`].
-const BOUNDS_SAMPLES: usize = 17;
+pub(crate) const BOUNDS_SAMPLES: usize = 17;
 /// Sampling misses bulges between samples: the sphere is this much larger.
 const BOUNDS_MARGIN: f64 = 1.05;
 

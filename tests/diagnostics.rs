@@ -6,22 +6,34 @@ mod common;
 
 use std::collections::BTreeSet;
 
+/// Each bad file's name and text (shown as `String::from_utf8_lossy` shows
+/// it: one is not UTF-8, and its diagnostic says so).
 fn bad_files() -> Vec<(String, String)> {
-    let mut files: Vec<(String, String)> =
+    let mut files: Vec<(String, Vec<u8>)> =
         std::fs::read_dir(common::root().join("tests/diagnostics"))
             .unwrap()
             .map(|e| e.unwrap().path())
             .filter(|p| p.extension().is_some_and(|x| x == "tpps"))
             .map(|p| {
                 let name = p.file_stem().unwrap().to_string_lossy().into_owned();
-                (name, std::fs::read_to_string(&p).unwrap())
+                (name, std::fs::read(&p).unwrap())
             })
             .collect();
     files.sort();
     files
+        .into_iter()
+        .map(|(name, bytes)| (name, String::from_utf8_lossy(&bytes).into_owned()))
+        .collect()
 }
 
-fn diagnostics_of(source: &str) -> tpps::diagnostic::Diagnostics {
+/// The diagnostics of a bad file's bytes, as `tpps check` finds them.
+fn diagnostics_of(name: &str) -> tpps::diagnostic::Diagnostics {
+    let path = common::root().join(format!("tests/diagnostics/{name}.tpps"));
+    let bytes = std::fs::read(path).unwrap();
+    let source = match tpps::syntax::decode(&bytes) {
+        Ok(source) => source,
+        Err(d) => return tpps::diagnostic::Diagnostics(vec![d]),
+    };
     match tpps::check_source(source) {
         Ok(checked) => checked.warnings,
         Err(diagnostics) => diagnostics,
@@ -30,9 +42,9 @@ fn diagnostics_of(source: &str) -> tpps::diagnostic::Diagnostics {
 
 #[test]
 fn each_bad_file_produces_exactly_its_code() {
-    for (name, source) in bad_files() {
+    for (name, _) in bad_files() {
         let expected = &name[..5];
-        let codes: BTreeSet<&str> = diagnostics_of(&source)
+        let codes: BTreeSet<&str> = diagnostics_of(&name)
             .iter()
             .map(|d| d.code.as_str())
             .collect();
@@ -43,7 +55,7 @@ fn each_bad_file_produces_exactly_its_code() {
 #[test]
 fn rendered_diagnostics() {
     for (name, source) in bad_files() {
-        let text = diagnostics_of(&source).render(&format!("{name}.tpps"), &source, false);
+        let text = diagnostics_of(&name).render(&format!("{name}.tpps"), &source, false);
         insta::assert_snapshot!(name, text);
     }
 }

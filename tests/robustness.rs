@@ -1,8 +1,13 @@
-//! Bad input never panics: grammar-shaped random sources end in diagnostics
-//! or in a module that naga validates; runtime NaN and infinity are not hits;
-//! over-large images are refused with a message.
+//! Bad input never panics, and every accepted program works end to end
+//! (`common/end_to_end.rs`): grammar-shaped random sources, wild solids and
+//! the inputs of an outside fuzz campaign end in diagnostics or in shaders
+//! every consumer accepts and pictures the GPU and CPU agree on; runtime
+//! NaN and infinity are not hits; over-large images are refused with a
+//! message.
 
 mod common;
+#[path = "common/end_to_end.rs"]
+mod end_to_end;
 
 use proptest::prelude::*;
 use tpps::render::cpu::CpuRenderer;
@@ -82,33 +87,115 @@ fn solid_source() -> impl Strategy<Value = String> {
         })
 }
 
+/// The end-to-end invariant without the GPU (the token soups are many).
 fn check_invariant(source: &str) -> Result<(), TestCaseError> {
-    let outcome = std::panic::catch_unwind(|| tpps::compile(source));
-    let result = outcome.map_err(|_| TestCaseError::fail(format!("panic on {source:?}")))?;
-    match result {
-        Ok(compiled) => {
-            let info = naga::valid::Validator::new(
-                naga::valid::ValidationFlags::all(),
-                naga::valid::Capabilities::empty(),
+    end_to_end::check(source, None).map_err(|e| TestCaseError::fail(format!("{e}: {source:?}")))
+}
+
+/// The GPU renderer, made once for all the cases of a run.
+fn gpu() -> &'static GpuRenderer {
+    static GPU: std::sync::OnceLock<GpuRenderer> = std::sync::OnceLock::new();
+    GPU.get_or_init(|| GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)"))
+}
+
+/// One scalar of a wild solid: a long chain, a deep nesting of
+/// definitions, a long flat sum or product, a value that leaves f32, or a
+/// function at the edge of its domain.
+fn wild_scalar() -> impl Strategy<Value = (String, String)> {
+    let step = prop::sample::select(
+        &[
+            "a*u",
+            "1/(a + 2)",
+            "a^u",
+            "pow(a, v)",
+            "sqrt(a) + u",
+            "sin(a)",
+            "a + u",
+            "a*a",
+            "(a + v)/2",
+        ][..],
+    );
+    let chain = (step, 1usize..400).prop_map(|(f, n)| {
+        let mut lines = String::from("a0 = u\n");
+        for i in 1..n {
+            lines += &format!("a{i} = {}\n", f.replace('a', &format!("a{}", i - 1)));
+        }
+        (lines, format!("a{}", n - 1))
+    });
+    let nested = (
+        prop::sample::select(&["sin", "sqrt", "exp", "atan", "abs", "cos"][..]),
+        1usize..60,
+    )
+        .prop_map(|(f, n)| {
+            (
+                String::new(),
+                format!("{}u{}", format!("{f}(").repeat(n), ")".repeat(n)),
             )
-            .validate(compiled.naga_module());
-            prop_assert!(info.is_ok(), "invalid module for {source:?}");
-            // Meshing never panics: a mesh or a message.
-            let mesh = std::panic::catch_unwind(|| tpps::mesh::tessellate(&compiled.solid, 8));
-            prop_assert!(mesh.is_ok(), "mesh export panics on {source:?}");
-        }
-        Err(diagnostics) => {
-            prop_assert!(diagnostics.has_errors(), "an error for {source:?}");
-            for d in diagnostics.iter() {
-                for label in &d.labels {
-                    prop_assert!(label.span.end <= source.len(), "label inside the source");
-                }
-            }
-            // Rendering the diagnostics never panics either.
-            let _ = diagnostics.render("fuzz.tpps", source, false);
-        }
-    }
-    Ok(())
+        });
+    let flat = (
+        prop::sample::select(&["u", "u*v", "u^2", "~u", "2*u", "u/3"][..]),
+        prop::sample::select(&["+", "-", "*"][..]),
+        1usize..500,
+    )
+        .prop_map(|(t, op, n)| (String::new(), format!("({})", vec![t; n].join(op))));
+    let distinct = (1usize..250).prop_map(|n| {
+        (
+            String::new(),
+            (1..=n)
+                .map(|k| format!("u^{k}/{k}"))
+                .collect::<Vec<_>>()
+                .join(" + "),
+        )
+    });
+    let large = prop::sample::select(
+        &[
+            "exp(100*u)",
+            "u^-32",
+            "u*3e38",
+            "exp(exp(5*u))",
+            "1e18 + u",
+            "1e10 + u",
+            "1/(u - 0.5)",
+            "u^66",
+            "(2*u - 1)^67",
+        ][..],
+    )
+    .prop_map(|e| (String::new(), e.to_string()));
+    let edge = prop::sample::select(
+        &[
+            "acos(w)",
+            "asin(2*w - 1)",
+            "ln(u)",
+            "sqrt(u - 0.5)",
+            "tan(pi*u/2)",
+            "atan2(u - 0.5, v - 0.5)",
+            "abs(u - 0.5)",
+            "pow(u - 0.5, 0.5)",
+            "exp(-1/u)",
+        ][..],
+    )
+    .prop_map(|e| (String::new(), e.to_string()));
+    prop_oneof![chain, nested, flat, distinct, large, edge]
+}
+
+/// A solid with one wild coordinate, sometimes over an extreme range.
+fn wild_solid() -> impl Strategy<Value = String> {
+    let range = prop::sample::select(
+        &[
+            "",
+            "param v in [0, 1e20]\n",
+            "param u in [0, 1e30]\n",
+            "param u in [1e8, 100000001]\n",
+            "param w in [-1e-30, 1e-30]\n",
+            "param v in [0, 2*pi]\n",
+            "param u in [-1, 1]\n",
+        ][..],
+    );
+    (wild_scalar(), range, 0usize..3).prop_map(|((lines, e), range, axis)| {
+        let mut xyz = ["u".to_string(), "v".to_string(), "w".to_string()];
+        xyz[axis] = format!("{} + 0.1*({e})", ["u", "v", "w"][axis]);
+        format!("{range}{lines}M = ({}, {}, {})\n", xyz[0], xyz[1], xyz[2])
+    })
 }
 
 proptest! {
@@ -127,6 +214,17 @@ proptest! {
     #[test]
     fn arbitrary_text_never_panics(source in "\\PC{0,80}") {
         check_invariant(&source)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Long chains, deep nesting, long sums and products, values past f32,
+    /// extreme ranges and functions at their domain edges, with the GPU.
+    #[test]
+    fn wild_solids_hold_end_to_end(source in wild_solid()) {
+        end_to_end::check(&source, Some(gpu())).map_err(|e| TestCaseError::fail(format!("{e}: {source:?}")))?;
     }
 }
 

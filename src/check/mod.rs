@@ -2,6 +2,7 @@
 //! the affine condition, lowered into the expression graph as it goes.
 
 mod names;
+mod numeric;
 
 use crate::diagnostic::{Code, Diagnostic, Diagnostics, Span};
 use crate::expr::{BinaryFn, Graph, NodeId, Param, Vec3};
@@ -191,7 +192,12 @@ impl<'a> Checker<'a> {
             );
             return;
         }
-        self.ranges[p as usize] = Some((Range { lo: l, hi: h }, span.clone()));
+        let range = Range { lo: l, hi: h };
+        if let Some(d) = numeric::check_range(&name.name, range, &(lo.span.start..hi.span.end)) {
+            self.error(d);
+            return;
+        }
+        self.ranges[p as usize] = Some((range, span.clone()));
     }
 
     fn constant_bound(&mut self, e: &'a Expr) -> Option<f64> {
@@ -254,7 +260,14 @@ impl<'a> Checker<'a> {
         };
         let (point, weight, span) = solid?;
         let ranges = [0, 1, 2].map(|i| self.ranges[i].as_ref().map_or(Range::UNIT, |r| r.0));
-        self.check_affine(weight, &ranges, file, span);
+        self.check_affine(weight, &ranges, file, span.clone());
+        if self.diagnostics.has_errors() {
+            return None;
+        }
+        let value_span = value_span(file, span);
+        for d in numeric::check_point(&self.graph, &point, &ranges, &value_span) {
+            self.error(d);
+        }
         if self.diagnostics.has_errors() {
             return None;
         }
@@ -288,14 +301,7 @@ impl<'a> Checker<'a> {
             }
         }
         let Some((at, sum)) = worst else { return };
-        let span = file
-            .statements
-            .iter()
-            .find_map(|s| match s {
-                Statement::Binding { name: n, value } if n.span == name => Some(value.span.clone()),
-                _ => None,
-            })
-            .unwrap_or(name);
+        let span = value_span(file, name);
         let formula = self.graph.display(weight);
         self.diagnostics.push(
             Diagnostic::new(
@@ -578,4 +584,16 @@ impl<'a> Checker<'a> {
             Function::Binary(b) => g.binary(b, scalars[0], scalars[1]),
         })
     }
+}
+
+/// The span of the value bound to the name at `name` (the name's own span
+/// when there is none).
+fn value_span(file: &File, name: Span) -> Span {
+    file.statements
+        .iter()
+        .find_map(|s| match s {
+            Statement::Binding { name: n, value } if n.span == name => Some(value.span.clone()),
+            _ => None,
+        })
+        .unwrap_or(name)
 }

@@ -114,13 +114,22 @@ impl BinaryFn {
 }
 
 /// `a^b` with an exact integer exponent where `b` is an integer, so that a
-/// negative base with an integer power is defined (as it is in the shaders).
+/// negative base with an integer power is defined (as it is in the shaders);
+/// any other power of a negative base is NaN (the shaders' too).
 pub fn pow(a: f64, b: f64) -> f64 {
-    if b.fract() == 0.0 && b.abs() <= i32::MAX as f64 {
+    if is_integer_exponent(b) {
         a.powi(b as i32)
+    } else if a < 0.0 {
+        f64::NAN
     } else {
         a.powf(b)
     }
+}
+
+/// Whether `a^n` is an integer power: computed by repeated multiplication
+/// on every target.
+pub fn is_integer_exponent(n: f64) -> bool {
+    n.fract() == 0.0 && n.abs() <= i32::MAX as f64
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -272,6 +281,11 @@ impl Graph {
         if cb.is_some() {
             return self.add(b, a);
         }
+        if ca.is_none() && cb.is_none() {
+            if let Some(sum) = self.collect_terms(a, b, 1.0) {
+                return sum;
+            }
+        }
         if let Node::Unary(UnaryFn::Neg, y) = self.node(b) {
             return self.sub(a, y);
         }
@@ -306,6 +320,11 @@ impl Graph {
             let c = self.constant(-y);
             return self.add(c, a);
         }
+        if ca.is_none() {
+            if let Some(difference) = self.collect_terms(a, b, -1.0) {
+                return difference;
+            }
+        }
         if let Node::Unary(UnaryFn::Neg, y) = self.node(b) {
             return self.add(a, y);
         }
@@ -317,6 +336,94 @@ impl Graph {
             }
         }
         self.intern(Node::Binary(BinaryFn::Sub, a, b))
+    }
+
+    /// A node as `c*x`: its constant factor (1 where it has none) and the
+    /// rest.
+    fn term(&self, id: NodeId) -> (f64, NodeId) {
+        match self.node(id) {
+            Node::Binary(BinaryFn::Mul, c, x) if self.as_const(c).is_some() => {
+                (self.as_const(c).expect("matched"), x)
+            }
+            Node::Unary(UnaryFn::Neg, x) => (-1.0, x),
+            _ => (1.0, id),
+        }
+    }
+
+    /// `a + sign*b` with like terms collected, `c1*x ± c2*x = (c1 ± c2)*x`,
+    /// where `b` is like `a` or like an operand of the sum or difference `a`
+    /// (or, for a sum, the other way round): `u + u + … + u` is `n*u`, not a
+    /// chain n deep. None when there is nothing to collect.
+    fn collect_terms(&mut self, a: NodeId, b: NodeId, sign: f64) -> Option<NodeId> {
+        let ((c1, x), (c2, y)) = (self.term(a), self.term(b));
+        if x == y {
+            let c = self.constant(c1 + sign * c2);
+            return Some(self.mul(c, x));
+        }
+        let sides: &[(NodeId, NodeId)] = if sign > 0.0 {
+            &[(a, b), (b, a)]
+        } else {
+            &[(a, b)]
+        };
+        for &(sum, other) in sides {
+            let (f, p, q) = match self.node(sum) {
+                Node::Binary(f @ (BinaryFn::Add | BinaryFn::Sub), p, q) => (f, p, q),
+                _ => continue,
+            };
+            // The sign `other` enters with, relative to the operand it joins.
+            let s = if sum == a { sign } else { 1.0 };
+            let like = |g: &Graph, n: NodeId| g.term(n).1 == g.term(other).1;
+            if like(self, p) {
+                let merged = self.collect_terms(p, other, s)?;
+                return Some(self.binary(f, merged, q));
+            }
+            if like(self, q) {
+                let s = if f == BinaryFn::Sub { -s } else { s };
+                let merged = self.collect_terms(q, other, s)?;
+                return Some(self.binary(f, p, merged));
+            }
+        }
+        None
+    }
+
+    /// A node as `x^n`: its base and constant integer exponent (1 where it
+    /// is no such power).
+    fn factor(&self, id: NodeId) -> (NodeId, f64) {
+        match self.node(id) {
+            Node::Binary(BinaryFn::Pow, x, n)
+                if self.as_const(n).is_some_and(is_integer_exponent) =>
+            {
+                (x, self.as_const(n).expect("matched"))
+            }
+            _ => (id, 1.0),
+        }
+    }
+
+    /// `a*b` with like factors collected, `x^m * x^n = x^(m+n)` for integer
+    /// exponents, where `b` is like `a` or like a factor of the product `a`
+    /// (or the other way round): `u*u*…*u` is `u^n`. None when there is
+    /// nothing to collect.
+    fn collect_factors(&mut self, a: NodeId, b: NodeId) -> Option<NodeId> {
+        let ((x, m), (y, n)) = (self.factor(a), self.factor(b));
+        if x == y {
+            let mn = self.constant(m + n);
+            return Some(self.binary(BinaryFn::Pow, x, mn));
+        }
+        for (product, other) in [(a, b), (b, a)] {
+            let Node::Binary(BinaryFn::Mul, p, q) = self.node(product) else {
+                continue;
+            };
+            let like = |g: &Graph, f: NodeId| g.factor(f).0 == g.factor(other).0;
+            if like(self, p) {
+                let merged = self.collect_factors(p, other)?;
+                return Some(self.mul(merged, q));
+            }
+            if like(self, q) {
+                let merged = self.collect_factors(q, other)?;
+                return Some(self.mul(p, merged));
+            }
+        }
+        None
     }
 
     /// Matches `c + x` (sign true) or `c - x` (sign false) with a constant c.
@@ -351,6 +458,9 @@ impl Graph {
             None => {}
         }
         if ca.is_none() {
+            if let Some(product) = self.collect_factors(a, b) {
+                return product;
+            }
             // Pull a constant factor of either side to the front.
             for (x, y) in [(a, b), (b, a)] {
                 if let Node::Binary(BinaryFn::Mul, c, z) = self.node(x) {

@@ -5,6 +5,13 @@
 //! graph's topological order. Literals and arguments come first, since naga
 //! treats them as emitted at the start of the function; everything computed
 //! is covered by a single `Emit` range, followed by the `Return`.
+//!
+//! The back ends write an unnamed expression used once inline, so a deep
+//! graph would become one deeply nested expression: naga's writers recurse
+//! on it (a stack overflow at a few thousand levels), and the parsers of
+//! WGSL and GLSL (naga's, a browser's, glslang) refuse it far sooner. Every
+//! expression shared or nested [`MAX_INLINE_DEPTH`] deep is therefore named,
+//! and the text holds a `let` for it.
 
 use crate::expr::{BinaryFn, Graph, Node, NodeId, Param, UnaryFn};
 use naga::{
@@ -13,9 +20,11 @@ use naga::{
 };
 use std::collections::HashMap;
 
-/// Integer powers up to this size become multiplications (exact, and defined
-/// for a negative base, where WGSL's `pow` is not).
-const MAX_EXPANDED_POWER: f64 = 64.0;
+/// How deep an expression of the generated code may nest before it is
+/// named: far below the parsers' limits (naga's WGSL front end gives up near
+/// 190 nested sums, browsers' sooner), and deep enough that a short
+/// formula is still written as one line.
+pub const MAX_INLINE_DEPTH: usize = 16;
 
 /// Sizes of one generated function, for `tpps compile --stats`.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,7 +50,6 @@ pub fn lower(
 ) -> FunctionStats {
     let result_ty = function.result.as_ref().expect("stub has a result").ty;
     let order = graph.reachable(outputs);
-    let uses = use_counts(graph, &order, outputs);
 
     function.expressions.clear();
     function.named_expressions.clear();
@@ -81,11 +89,16 @@ pub fn lower(
     }
     // 1.0, for x^-n = 1/x^n and ±inf = ±1/0, only where needed.
     let one = (non_finite
-        || order.iter().any(|&id| matches!(graph.node(id), Node::Binary(BinaryFn::Pow, _, b) if expanded_power(graph, b).is_some_and(|n| n < 0))))
+        || order.iter().any(|&id| matches!(graph.node(id), Node::Binary(BinaryFn::Pow, _, b) if integer_exponent(graph, b).is_some_and(|n| n < 0))))
     .then(|| exprs.append(Expression::Literal(Literal::F32(1.0)), Span::UNDEFINED));
 
+    // 0.0, for the sign test of a real power's base, only where needed.
+    let zero = order
+        .iter()
+        .any(|&id| matches!(graph.node(id), Node::Binary(BinaryFn::Pow, a, b) if integer_exponent(graph, b).is_none() && !graph.as_const(a).is_some_and(|c| c >= 0.0)))
+        .then(|| exprs.append(Expression::Literal(Literal::F32(0.0)), Span::UNDEFINED));
+
     let start = exprs.len();
-    let mut shared = 0;
     for &id in &order {
         let h = match graph.node(id) {
             Node::Const(bits) if !(f64::from_bits(bits) as f32).is_finite() => {
@@ -97,16 +110,24 @@ pub fn lower(
             }
             Node::Const(_) | Node::Param(_) => continue,
             Node::Unary(f, a) => unary(exprs, f, handle[&a]),
-            Node::Binary(BinaryFn::Pow, a, b) => match expanded_power(graph, b) {
+            Node::Binary(BinaryFn::Pow, a, b) => match integer_exponent(graph, b) {
                 Some(n) => integer_power(exprs, handle[&a], n, one),
-                None => math(exprs, MathFunction::Pow, handle[&a], Some(handle[&b])),
+                None => match graph.as_const(a) {
+                    // A positive constant base needs no sign test.
+                    Some(c) if c >= 0.0 => {
+                        math(exprs, MathFunction::Pow, handle[&a], Some(handle[&b]))
+                    }
+                    _ => real_power(
+                        exprs,
+                        handle[&a],
+                        handle[&b],
+                        zero.expect("made above"),
+                        graph.as_const(a).is_some(),
+                    ),
+                },
             },
             Node::Binary(f, a, b) => binary(exprs, f, handle[&a], handle[&b]),
         };
-        if uses[&id] > 1 {
-            function.named_expressions.insert(h, format!("s{shared}"));
-            shared += 1;
-        }
         handle.insert(id, h);
     }
     let mut next = outputs.iter().map(|o| handle[o]);
@@ -114,6 +135,7 @@ pub fn lower(
     body.push(Statement::Emit(exprs.range_from(start)), Span::UNDEFINED);
     body.push(Statement::Return { value: Some(value) }, Span::UNDEFINED);
     function.body = body;
+    name_shared_and_deep(function, start, value);
 
     FunctionStats {
         name: function.name.clone().unwrap_or_default(),
@@ -246,12 +268,48 @@ fn non_finite_value(
     }
 }
 
-/// The exponent of a power that is written out as multiplications.
-fn expanded_power(graph: &Graph, exponent: NodeId) -> Option<i32> {
+/// The exponent of a power that is written out as multiplications: every
+/// constant integer one, so that an integer power means what it means on
+/// the CPU (`powi`), for a negative base too, where WGSL's `pow` is
+/// undefined. Repeated squaring keeps it to at most 62 products.
+fn integer_exponent(graph: &Graph, exponent: NodeId) -> Option<i32> {
     graph
         .as_const(exponent)
-        .filter(|n| n.fract() == 0.0 && n.abs() <= MAX_EXPANDED_POWER)
+        .filter(|&n| crate::expr::is_integer_exponent(n))
         .map(|n| n as i32)
+}
+
+/// x^y for a y that is not a constant integer: NaN for a negative x, as on
+/// the CPU ([`crate::expr::pow`]), where WGSL leaves `pow` undefined. The
+/// NaN is (z − z)/(z − z) of an operand z that is not constant (x, or y
+/// where x is a constant), since a constant expression may not be NaN.
+fn real_power(
+    exprs: &mut naga::Arena<Expression>,
+    x: Handle<Expression>,
+    y: Handle<Expression>,
+    zero: Handle<Expression>,
+    constant_base: bool,
+) -> Handle<Expression> {
+    let power = math(exprs, MathFunction::Pow, x, Some(y));
+    let z = if constant_base { y } else { x };
+    let negative = exprs.append(
+        Expression::Binary {
+            op: BinaryOperator::Less,
+            left: x,
+            right: zero,
+        },
+        Span::UNDEFINED,
+    );
+    let z_minus_z = binary(exprs, BinaryFn::Sub, z, z);
+    let nan = binary(exprs, BinaryFn::Div, z_minus_z, z_minus_z);
+    exprs.append(
+        Expression::Select {
+            condition: negative,
+            accept: nan,
+            reject: power,
+        },
+        Span::UNDEFINED,
+    )
 }
 
 /// x^n by repeated squaring; a negative n divides `one` by x^|n|.
@@ -284,23 +342,54 @@ fn integer_power(
     }
 }
 
-/// How often each node is used by the others and by the outputs.
-fn use_counts(graph: &Graph, order: &[NodeId], outputs: &[NodeId]) -> HashMap<NodeId, usize> {
-    let mut uses: HashMap<NodeId, usize> = order.iter().map(|&id| (id, 0)).collect();
-    for &id in order {
-        match graph.node(id) {
-            Node::Unary(_, a) => *uses.get_mut(&a).unwrap() += 1,
-            Node::Binary(_, a, b) => {
-                *uses.get_mut(&a).unwrap() += 1;
-                *uses.get_mut(&b).unwrap() += 1;
-            }
-            _ => {}
+/// Names every computed expression from `start` on that is used more than
+/// once (computed once, then read) or that would nest [`MAX_INLINE_DEPTH`]
+/// deep inline, `s0`, `s1`, … in order. Arena order is topological, so one
+/// pass finds each expression's inline depth from its operands'.
+fn name_shared_and_deep(function: &mut Function, start: usize, result: Handle<Expression>) {
+    let exprs = &function.expressions;
+    let mut uses = vec![0usize; exprs.len()];
+    uses[result.index()] += 1;
+    for (_, e) in exprs.iter() {
+        for operand in operands(e) {
+            uses[operand.index()] += 1;
         }
     }
-    for o in outputs {
-        *uses.get_mut(o).unwrap() += 1;
+    // How deep each expression nests where it is written; 0 for a name.
+    let mut depth = vec![0usize; exprs.len()];
+    let mut named = Vec::new();
+    for (h, e) in exprs.iter().skip(start) {
+        let d = 1 + operands(e)
+            .into_iter()
+            .map(|o| depth[o.index()])
+            .max()
+            .unwrap_or(0);
+        let is_result = h == result;
+        if !is_result && (uses[h.index()] > 1 || d >= MAX_INLINE_DEPTH) {
+            named.push(h);
+        } else {
+            depth[h.index()] = d;
+        }
     }
-    uses
+    for (k, h) in named.into_iter().enumerate() {
+        function.named_expressions.insert(h, format!("s{k}"));
+    }
+}
+
+/// The expressions an expression of the lowered code reads.
+fn operands(e: &Expression) -> Vec<Handle<Expression>> {
+    match e {
+        Expression::Unary { expr, .. } => vec![*expr],
+        Expression::Binary { left, right, .. } => vec![*left, *right],
+        Expression::Math { arg, arg1, .. } => std::iter::once(*arg).chain(*arg1).collect(),
+        Expression::Compose { components, .. } => components.clone(),
+        Expression::Select {
+            condition,
+            accept,
+            reject,
+        } => vec![*condition, *accept, *reject],
+        _ => Vec::new(),
+    }
 }
 
 /// The node count of the outputs written out as trees, without sharing.

@@ -247,6 +247,21 @@ pub fn build(
         .with_primary(0..0, "in this solid")
         .with_help("simplify the solid; shared parts count once, so name repeated pieces"));
     }
+    // The check samples M where the bounds are sampled; a cell's reach is
+    // sampled between those points, and a pole there can still leave f32.
+    let mut beyond_f32: Vec<_> = constants
+        .iter()
+        .filter(|(_, v)| !(v.abs() <= f32::MAX as f64))
+        .collect();
+    beyond_f32.sort_by(|a, b| a.0.cmp(b.0));
+    if let Some((name, value)) = beyond_f32.first() {
+        return Err(Diagnostic::new(
+            Code::F32Range,
+            "the solid's values leave the range of 32-bit floats",
+        )
+        .with_primary(0..0, format!("in this solid, its {name} is {value:e}"))
+        .with_help("scale the solid's units down, or keep its values away from poles"));
+    }
     let info = validate(&module)?;
     let (baked, _) =
         naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants)

@@ -1,5 +1,6 @@
 //! A small interpreter for the IR functions tpps generates: straight-line
-//! f32 arithmetic, math functions, and `Compose` into vectors and structs.
+//! f32 arithmetic, math functions, `Select` on a comparison, and `Compose`
+//! into vectors and structs.
 //! It evaluates the naga IR itself, not the WGSL printed from it.
 
 use naga::{BinaryOperator, Expression, Function, Literal, MathFunction, Statement, UnaryOperator};
@@ -24,6 +25,8 @@ pub fn eval_function(function: &Function, args: &[f32]) -> Vec<f32> {
                     BinaryOperator::Subtract => a - b,
                     BinaryOperator::Multiply => a * b,
                     BinaryOperator::Divide => a / b,
+                    // Booleans as 1 and 0.
+                    BinaryOperator::Less => f32::from(u8::from(a < b)),
                     other => panic!("unexpected operator {other:?}"),
                 }]
             }
@@ -47,6 +50,11 @@ pub fn eval_function(function: &Function, args: &[f32]) -> Vec<f32> {
                     other => panic!("unexpected math function {other:?}"),
                 }]
             }
+            Expression::Select {
+                condition,
+                accept,
+                reject,
+            } => v(if s(condition) != 0.0 { accept } else { reject }),
             Expression::Compose { ref components, .. } => {
                 components.iter().flat_map(|&c| v(c)).collect()
             }

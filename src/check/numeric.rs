@@ -1,0 +1,169 @@
+//! Whether the shaders' 32-bit floats can hold and resolve a solid. The
+//! renderers' shaders compute in f32; a solid whose values leave its range
+//! would come out as infinities (or fail to compile), and one too small for
+//! where it lies would come out as a coarse, wrong picture. Both are the
+//! user's to fix, so each is a located error, found by sampling M on the
+//! grid that the bounds are sampled on.
+
+use crate::diagnostic::{Code, Diagnostic, Span};
+use crate::expr::{Graph, Tape, Vec3};
+use crate::shader::exact_method::EDGE_TOLERANCE;
+use crate::solid::{Range, BOUNDS_SAMPLES};
+
+/// The largest coordinate a solid may reach: squared distances and dot
+/// products of positions (the ray caster's sphere tests) stay inside f32.
+pub const MAX_COORDINATE: f64 = 1e18;
+
+/// The relative spacing of f32 values (2^-23).
+const F32_SPACING: f64 = f32::EPSILON as f64;
+
+/// The smallest feature that must be resolved, as a fraction of the
+/// solid's thinnest extent: the f32 spacing where the solid and the camera
+/// lie may be no coarser (the camera sits 2.5 bounding radii out).
+const RESOLVED_FRACTION: f64 = 1e-2;
+
+/// The errors for M (written at `span`) over `ranges`: a value of M or of a
+/// step computing it beyond f32, a coordinate past [`MAX_COORDINATE`], or
+/// a solid thinner than f32 resolves where it lies.
+pub fn check_point(
+    graph: &Graph,
+    point: &Vec3,
+    ranges: &[Range; 3],
+    span: &Span,
+) -> Vec<Diagnostic> {
+    let tape = Tape::new(graph, point);
+    let n = BOUNDS_SAMPLES;
+    let (mut scratch, mut out) = (Vec::new(), [0.0; 3]);
+    let (mut min, mut max) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    let mut largest = 0.0f64;
+    for i in 0..n * n * n {
+        let idx = [i % n, (i / n) % n, i / (n * n)];
+        let at = [0, 1, 2].map(|k| ranges[k].lerp(idx[k] as f64 / (n - 1) as f64));
+        tape.eval_into(at, &mut scratch, &mut out);
+        // Every step of the computation, not only M: exp(100*u)*0 is fine
+        // in f64 and infinity times zero in f32.
+        if let Some(step) = scratch
+            .iter()
+            .find(|x| x.is_finite() && x.abs() > f32::MAX as f64)
+        {
+            return vec![out_of_range(
+                span,
+                at,
+                *step,
+                "a value computed in `M`",
+                f32::MAX as f64,
+            )];
+        }
+        if let Some(c) = out
+            .iter()
+            .find(|c| c.is_finite() && c.abs() > MAX_COORDINATE)
+        {
+            return vec![out_of_range(
+                span,
+                at,
+                *c,
+                "a coordinate of `M`",
+                MAX_COORDINATE,
+            )];
+        }
+        if out.iter().all(|c| c.is_finite()) {
+            for k in 0..3 {
+                min[k] = min[k].min(out[k]);
+                max[k] = max[k].max(out[k]);
+                largest = largest.max(out[k].abs());
+            }
+        }
+    }
+    let Some(axis) = (0..3)
+        .filter(|&k| max[k] > min[k])
+        .min_by(|&a, &b| (max[a] - min[a]).total_cmp(&(max[b] - min[b])))
+    else {
+        return Vec::new();
+    };
+    let thinnest = max[axis] - min[axis];
+    let radius = (0..3)
+        .map(|k| (max[k] - min[k]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+        / 2.0;
+    let spacing = (largest + 2.5 * radius) * F32_SPACING;
+    if spacing <= RESOLVED_FRACTION * thinnest {
+        return Vec::new();
+    }
+    vec![Diagnostic::new(
+        Code::F32Resolution,
+        "the solid is too thin for 32-bit floats where it lies",
+    )
+    .with_primary(
+        span.clone(),
+        format!(
+            "{} thick along {}, {} from the origin",
+            short(thinnest),
+            ["x", "y", "z"][axis],
+            short(largest)
+        ),
+    )
+    .with_help(format!(
+        "shaders compute in f32, which resolves steps of {} there: \
+         the picture would show those steps, not the solid",
+        short(spacing)
+    ))
+    .with_help("move the solid towards the origin, or scale it so that its extents are closer")]
+}
+
+/// The error for a parameter range (written at `span`) too narrow for f32
+/// to resolve where it lies: Newton's steps and the edge tolerance
+/// (`EDGE_TOLERANCE` of the width) would be lost in rounding.
+pub fn check_range(name: &str, range: Range, span: &Span) -> Option<Diagnostic> {
+    let spacing = range.lo.abs().max(range.hi.abs()) * F32_SPACING;
+    (spacing > EDGE_TOLERANCE * range.width()).then(|| {
+        Diagnostic::new(
+            Code::F32Resolution,
+            format!("the range of `{name}` is too narrow for 32-bit floats where it lies"),
+        )
+        .with_primary(span.clone(), format!("{} wide", short(range.width())))
+        .with_help(format!(
+            "shaders compute in f32, which resolves steps of {} there, more than \
+             {EDGE_TOLERANCE:e} of the width",
+            short(spacing)
+        ))
+        .with_help(format!(
+            "shift the parameter: `param {name} in [0, {}]`, with `{name}` replaced by \
+             `{name} + {}` in the solid",
+            short(range.width()),
+            short(range.lo)
+        ))
+    })
+}
+
+fn out_of_range(span: &Span, at: [f64; 3], value: f64, what: &str, limit: f64) -> Diagnostic {
+    Diagnostic::new(
+        Code::F32Range,
+        "the solid's values leave the range of 32-bit floats",
+    )
+    .with_primary(span.clone(), format!("{what} reaches {}", short(value)))
+    .with_help(format!(
+        "at u={}, v={}, w={}; the shaders compute in f32 and need magnitudes up to {}",
+        short(at[0]),
+        short(at[1]),
+        short(at[2]),
+        short(limit)
+    ))
+    .with_help("scale the solid's units down, or narrow the parameter ranges")
+}
+
+/// A number as a person reads it in a message: six significant digits,
+/// with an exponent when it is very large or very small.
+fn short(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:.3e}")
+    } else {
+        let decimals = (5.0 - x.abs().log10().floor()).clamp(0.0, 9.0) as usize;
+        let text = format!("{x:.decimals$}");
+        if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            text
+        }
+    }
+}
