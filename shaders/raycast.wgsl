@@ -503,10 +503,12 @@ fn consider(best: ptr<function, Hit>, face: u32, box_: FaceBox, root: vec4<f32>,
     }
 }
 
-// Whether a face with normal n is within GRAZING of edge-on to the ray.
+// Whether a face with normal n is within GRAZING of edge-on to the ray. A
+// normal that is not a number (the face undefined or singular there) counts
+// as edge-on: a cell's quarters are searched when its centre is no start.
 fn edge_on(n: vec3<f32>, dir: vec3<f32>) -> bool {
     let c = dot(n, dir);
-    return c * c < GRAZING * GRAZING * dot(n, n);
+    return !(c * c >= GRAZING * GRAZING * dot(n, n));
 }
 
 // The stages of `curved_hit`'s search: what a pass does with its one face

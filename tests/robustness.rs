@@ -294,3 +294,244 @@ fn oversized_images_are_refused_with_a_message() {
         assert!(stderr.contains("larger than"), "{stderr}");
     }
 }
+
+/// The outside fuzz campaign's inputs, each with what a user should get.
+mod fuzz_campaign {
+    use super::{common, end_to_end, gpu};
+    use tpps::render::cpu::CpuRenderer;
+    use tpps::render::{Camera, Progress, RenderOptions};
+
+    /// `a0 = u`, then `a{i} = step(a{i-1})`, and M = (u + a{n-1}/10, v, w)
+    /// (a chain may converge to a constant; the solid keeps its thickness).
+    fn chain(n: usize, step: &str) -> String {
+        let mut source = String::from("a0 = u\n");
+        for i in 1..n {
+            let previous = format!("a{}", i - 1);
+            source += &format!("a{i} = {}\n", step.replace('a', &previous));
+        }
+        source + &format!("M = (u + 0.1*a{}, v, w)\n", n - 1)
+    }
+
+    /// How deep the brackets of a text nest.
+    fn bracket_depth(text: &str) -> usize {
+        let mut depth = 0usize;
+        let mut deepest = 0;
+        for c in text.chars() {
+            match c {
+                '(' => {
+                    depth += 1;
+                    deepest = deepest.max(depth);
+                }
+                ')' => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+        }
+        deepest
+    }
+
+    /// Compiles, and checks that every consumer reads the shaders and that
+    /// no expression nests deeper than the bound, whatever the source's
+    /// depth.
+    fn shaders_are_read_back(source: &str) -> tpps::Compiled {
+        let compiled =
+            tpps::compile(source).unwrap_or_else(|d| panic!("{}", d.render("t", source, false)));
+        end_to_end::shaders(&compiled).unwrap();
+        let wgsl = compiled.wgsl().unwrap();
+        // The skeleton's own code nests a few levels; generated code at most
+        // the lowering's bound on top of a call.
+        let deepest = bracket_depth(&wgsl);
+        assert!(
+            deepest <= tpps::shader::MAX_INLINE_DEPTH + 4,
+            "brackets {deepest} deep"
+        );
+        compiled
+    }
+
+    #[test]
+    fn long_chains_compile_without_overflowing_the_stack() {
+        // 9,989 products of u aborted `compile`; like factors make it u^9990.
+        let source = chain(9990, "a*u");
+        let solid = common::solid(&source);
+        let nodes = solid.graph.reachable(&solid.point).len();
+        assert!(nodes < 10, "u*u*…*u is u^9990, not {nodes} nodes");
+        end_to_end::check(&source, Some(gpu())).unwrap();
+        // Chains that collect into nothing shorter, 2,000 deep.
+        for step in ["sqrt(a) + u", "1/(a + 2)", "a^u", "pow(a, v)"] {
+            shaders_are_read_back(&chain(2000, step));
+        }
+    }
+
+    #[test]
+    fn long_sums_are_collected_and_nest_shallowly() {
+        // 200 terms of u overran naga's parser; they are 200*u.
+        let terms = |n: usize, t: &str| vec![t; n].join(" + ");
+        let source = format!("M = ({}, v, w)\n", terms(200, "u"));
+        let mut solid = common::solid(&source);
+        let x = solid.point[0];
+        let u = solid.graph.param(tpps::expr::Param::U);
+        let two_hundred_u = {
+            let c = solid.graph.constant(200.0);
+            solid.graph.mul(c, u)
+        };
+        assert_eq!(x, two_hundred_u, "u + … + u is 200*u");
+        end_to_end::check(&source, Some(gpu())).unwrap();
+        // 2,000 terms took 15.7 s and 3.4 GB on the GPU path.
+        let start = std::time::Instant::now();
+        end_to_end::check(&format!("M = ({}, v, w)\n", terms(2000, "u")), Some(gpu())).unwrap();
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(20),
+            "{:?}",
+            start.elapsed()
+        );
+        // A Bezier-like volume of 200 distinct terms: nothing to collect.
+        let distinct: Vec<String> = (1..=200).map(|k| format!("u^{k}/{k}")).collect();
+        shaders_are_read_back(&format!(
+            "M = (u + 0.01*({}), v, w)\n",
+            distinct.join(" + ")
+        ));
+    }
+
+    #[test]
+    fn values_past_f32_are_located_errors() {
+        for source in [
+            "M = (exp(100*u), v, w)",
+            "M = (u^-32, v, w)",
+            "param u in [0, 1e30]\nM = (u*u, v, w)",
+            "M = (u*3e38, v, w)",
+            "param v in [0, 1e20]\nM = (u*v, ~v + 0.01*w, w + 0.3*w)",
+            "M = (u + 1e29, v, w)",
+        ] {
+            let diagnostics = tpps::compile(source)
+                .err()
+                .unwrap_or_else(|| panic!("{source} compiles"));
+            let codes: Vec<&str> = diagnostics.iter().map(|d| d.code.as_str()).collect();
+            assert_eq!(codes, ["E0024"], "{source}");
+            let label = &diagnostics.iter().next().unwrap().labels[0];
+            assert!(
+                label.span.start > 0 || source.starts_with("M = "),
+                "{source}: located at M"
+            );
+            assert!(
+                source[label.span.clone()].starts_with('('),
+                "{source}: points at M's value"
+            );
+        }
+        // Too fine for f32 where it lies: refused with the reason.
+        for (source, code) in [
+            ("M = (1e10 + u, v, w)", "E0025"),
+            ("param u in [20000000, 20000000.1]\nM = (u, v, w)", "E0025"),
+        ] {
+            let diagnostics = tpps::compile(source).err().unwrap();
+            assert_eq!(
+                diagnostics.iter().next().unwrap().code.as_str(),
+                code,
+                "{source}"
+            );
+        }
+    }
+
+    #[test]
+    fn integer_powers_above_64_agree_on_gpu_and_cpu() {
+        // ^66 went through WGSL's `pow`, undefined for a negative base.
+        for source in [
+            "M = (u, v, w + 0.01*(2*u - 1)^66)",
+            "M = (u, v, w + 0.01*(2*u - 1)^67)",
+        ] {
+            let compiled = tpps::compile(source).unwrap();
+            let camera = Camera::default_for(&compiled.solid.bounds(), 120, 90);
+            let options = RenderOptions::default();
+            let on_gpu = gpu()
+                .render(&compiled, &camera, &options, &Progress::hidden())
+                .unwrap();
+            let on_cpu =
+                CpuRenderer::new(&compiled.solid).render(&camera, &options, &Progress::hidden());
+            let background = options.style.background.map(tpps::render::to_byte);
+            let differ = end_to_end::mask_differences(&on_gpu, &on_cpu, background);
+            assert!(differ <= 10, "{source}: {differ} of 10800 pixels differ");
+        }
+    }
+
+    #[test]
+    fn intersect_finds_what_is_inside() {
+        let file = std::env::temp_dir().join("tpps-acos-inside.tpps");
+        std::fs::write(
+            &file,
+            "O2 = acos(w)\nM = (v, w, O2) + ((u, O2, 1.5) - (w, 4.6068, v))\n",
+        )
+        .unwrap();
+        let out = common::tpps(&[
+            "intersect",
+            file.to_str().unwrap(),
+            "--from",
+            "3.445059,-1.268137,2.966541",
+            "--to",
+            "-1.951618,-4.676565,0.694255",
+            "--json",
+        ]);
+        common::assert_succeeded(&out);
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let inside = json["inside"].as_array().unwrap();
+        // M(0.888491, 0.243832, 0.942895) is the point at t = 0.6033.
+        assert!(
+            inside
+                .iter()
+                .any(|i| i[0].as_f64().unwrap() <= 0.6033 && 0.6033 <= i[1].as_f64().unwrap()),
+            "{json}"
+        );
+    }
+
+    #[test]
+    fn a_closed_stdout_ends_quietly() {
+        let commands: [&[&str]; 4] = [
+            &["check", "examples/tetrahedron.tpps"],
+            &[
+                "intersect",
+                "examples/tetrahedron.tpps",
+                "--from",
+                "-1,-1,-1",
+                "--to",
+                "9,9,9",
+            ],
+            &[
+                "intersect",
+                "examples/tetrahedron.tpps",
+                "--from",
+                "-1,-1,-1",
+                "--to",
+                "9,9,9",
+                "--json",
+            ],
+            &["compile", "examples/tetrahedron.tpps"],
+        ];
+        for args in commands {
+            let (reader, writer) = std::io::pipe().unwrap();
+            drop(reader);
+            let out = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+                .args(args)
+                .current_dir(common::root())
+                .stdout(writer)
+                .output()
+                .unwrap();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(out.status.success(), "{args:?}: {:?} {stderr}", out.status);
+            assert!(stderr.is_empty(), "{args:?}: {stderr}");
+        }
+    }
+
+    #[test]
+    fn invalid_utf8_gets_its_code_from_every_command() {
+        for command in ["check", "compile", "render"] {
+            let mut args = vec![command, "tests/diagnostics/E0026-invalid-utf8.tpps"];
+            if command == "render" {
+                args.extend(["-o", "/tmp/tpps-never.png"]);
+            }
+            let out = common::tpps(&args);
+            assert_eq!(out.status.code(), Some(1), "{command}");
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                stderr.contains("error[E0026]") && stderr.contains("E0026-invalid-utf8.tpps:2:6"),
+                "{command}: {stderr}"
+            );
+        }
+    }
+}

@@ -1,20 +1,24 @@
-//! Arbitrary bytes through parse → check → codegen → validate: either
-//! diagnostics, or a module that naga validates; never a panic.
+//! Arbitrary bytes through the whole of tpps: either diagnostics, or shaders
+//! that every consumer reads back and pictures the GPU and the CPU agree on
+//! (the invariant of `tests/common/end_to_end.rs`, shared with the
+//! proptests); never a panic, an abort or a blow-up.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
+use std::sync::OnceLock;
+use tpps::render::gpu::GpuRenderer;
+
+#[path = "../../tests/common/end_to_end.rs"]
+mod end_to_end;
 
 fuzz_target!(|data: &[u8]| {
-    let source = String::from_utf8_lossy(data);
-    match tpps::compile(&source) {
-        Ok(compiled) => {
-            naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
-                .validate(compiled.naga_module())
-                .expect("tpps::compile returns validated modules");
-        }
-        Err(diagnostics) => {
-            assert!(diagnostics.has_errors());
-            let _ = diagnostics.render("fuzz.tpps", &source, false);
-        }
+    static GPU: OnceLock<GpuRenderer> = OnceLock::new();
+    let gpu = GPU.get_or_init(|| GpuRenderer::new().expect("a GPU adapter (lavapipe)"));
+    // Text that is not UTF-8 gets its diagnostic before anything else.
+    let Ok(source) = tpps::syntax::decode(data) else {
+        return;
+    };
+    if let Err(broken) = end_to_end::check(source, Some(gpu)) {
+        panic!("{broken}: {source:?}");
     }
 });

@@ -968,10 +968,12 @@ fn cell_region(face: &FaceTape, fbox: FaceBox, cell: usize) -> Region {
 }
 
 /// Whether a face whose normal is `n` is within `GRAZING` of edge-on to the
-/// ray.
+/// ray. A normal that is not a number (the face undefined or singular
+/// there) counts as edge-on: a cell's quarters are searched when its centre
+/// is no start.
 fn edge_on(n: V3, dir: V3) -> bool {
     let c = dot(n, dir);
-    c * c < GRAZING * GRAZING * dot(n, n)
+    !(c * c >= GRAZING * GRAZING * dot(n, n))
 }
 
 /// Where the ray enters and leaves a sphere.

@@ -99,6 +99,7 @@ pub fn lower(
         .then(|| exprs.append(Expression::Literal(Literal::F32(0.0)), Span::UNDEFINED));
 
     let start = exprs.len();
+    let mut squares = HashMap::new();
     for &id in &order {
         let h = match graph.node(id) {
             Node::Const(bits) if !(f64::from_bits(bits) as f32).is_finite() => {
@@ -111,7 +112,7 @@ pub fn lower(
             Node::Const(_) | Node::Param(_) => continue,
             Node::Unary(f, a) => unary(exprs, f, handle[&a]),
             Node::Binary(BinaryFn::Pow, a, b) => match integer_exponent(graph, b) {
-                Some(n) => integer_power(exprs, handle[&a], n, one),
+                Some(n) => integer_power(exprs, &mut squares, handle[&a], n, one),
                 None => match graph.as_const(a) {
                     // A positive constant base needs no sign test.
                     Some(c) if c >= 0.0 => {
@@ -312,27 +313,35 @@ fn real_power(
     )
 }
 
-/// x^n by repeated squaring; a negative n divides `one` by x^|n|.
+/// x^n by repeated squaring; a negative n divides `one` by x^|n|. The
+/// squares x², x⁴, … of each base are kept in `squares` and shared by all
+/// its powers: a polynomial's u, u², …, u²⁴⁹ cost one square each, not one
+/// chain each.
 fn integer_power(
     exprs: &mut naga::Arena<Expression>,
+    squares: &mut HashMap<Handle<Expression>, Vec<Handle<Expression>>>,
     x: Handle<Expression>,
     n: i32,
     one: Option<Handle<Expression>>,
 ) -> Handle<Expression> {
+    let known = squares.entry(x).or_insert_with(|| vec![x]);
     let mut result: Option<Handle<Expression>> = None;
-    let mut square = x;
     let mut k = n.unsigned_abs();
+    let mut bit = 0;
     while k > 0 {
+        if bit == known.len() {
+            let last = *known.last().expect("holds x");
+            known.push(mul(exprs, last, last));
+        }
         if k & 1 == 1 {
+            let square = known[bit];
             result = Some(match result {
                 None => square,
                 Some(r) => mul(exprs, r, square),
             });
         }
         k >>= 1;
-        if k > 0 {
-            square = mul(exprs, square, square);
-        }
+        bit += 1;
     }
     // x^0 never reaches here: the graph folds it to 1.
     let positive = result.expect("the exponent is not zero");

@@ -10,7 +10,7 @@
 
 mod lower;
 
-pub use lower::FunctionStats;
+pub use lower::{FunctionStats, MAX_INLINE_DEPTH};
 
 use crate::diagnostic::{Code, Diagnostic};
 use crate::expr::NodeId;
