@@ -973,7 +973,8 @@ fn cell_region(face: &FaceTape, fbox: FaceBox, cell: usize) -> Region {
 /// is no start.
 fn edge_on(n: V3, dir: V3) -> bool {
     let c = dot(n, dir);
-    !(c * c >= GRAZING * GRAZING * dot(n, n))
+    let (square, limit) = (c * c, GRAZING * GRAZING * dot(n, n));
+    square < limit || square.is_nan() || limit.is_nan()
 }
 
 /// Where the ray enters and leaves a sphere.

@@ -251,7 +251,7 @@ pub fn build(
     // sampled between those points, and a pole there can still leave f32.
     let mut beyond_f32: Vec<_> = constants
         .iter()
-        .filter(|(_, v)| !(v.abs() <= f32::MAX as f64))
+        .filter(|(_, v)| !v.is_finite() || v.abs() > f32::MAX as f64)
         .collect();
     beyond_f32.sort_by(|a, b| a.0.cmp(b.0));
     if let Some((name, value)) = beyond_f32.first() {

@@ -138,7 +138,7 @@ fn intersections(solid: &tpps::solid::Solid) -> Result<(), String> {
     let on_segment = |t: f64| [0, 1, 2].map(|k| p[k] + t * (q[k] - p[k]));
     for hit in result.hits() {
         let d = off_m(hit.params, on_segment(hit.t));
-        if !(d <= 1e-6 * scale) {
+        if d.is_nan() || d > 1e-6 * scale {
             return Err(format!("a hit at t = {} lies {d:e} off M", hit.t));
         }
     }
@@ -150,7 +150,7 @@ fn intersections(solid: &tpps::solid::Solid) -> Result<(), String> {
         };
         let in_range = (0..3).all(|k| ranges[k].lo <= params[k] && params[k] <= ranges[k].hi);
         let d = off_m(params, x);
-        if !in_range || !(d <= 1e-6 * scale) {
+        if !in_range || d.is_nan() || d > 1e-6 * scale {
             return Err(format!(
                 "inside [{a}, {b}]: its preimage {params:?} is off ({d:e})"
             ));
