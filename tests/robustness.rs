@@ -98,6 +98,16 @@ fn gpu() -> &'static GpuRenderer {
     GPU.get_or_init(|| GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)"))
 }
 
+/// `a0 = u`, then `a{i} = step(a{i-1})` for i < n (`a` in `step` stands for
+/// the previous link): the lines, and the last link's name.
+fn chain(n: usize, step: &str) -> (String, String) {
+    let mut lines = String::from("a0 = u\n");
+    for i in 1..n {
+        lines += &format!("a{i} = {}\n", step.replace('a', &format!("a{}", i - 1)));
+    }
+    (lines, format!("a{}", n - 1))
+}
+
 /// One scalar of a wild solid: a long chain, a deep nesting of
 /// definitions, a long flat sum or product, a value that leaves f32, or a
 /// function at the edge of its domain.
@@ -115,13 +125,7 @@ fn wild_scalar() -> impl Strategy<Value = (String, String)> {
             "(a + v)/2",
         ][..],
     );
-    let chain = (step, 1usize..400).prop_map(|(f, n)| {
-        let mut lines = String::from("a0 = u\n");
-        for i in 1..n {
-            lines += &format!("a{i} = {}\n", f.replace('a', &format!("a{}", i - 1)));
-        }
-        (lines, format!("a{}", n - 1))
-    });
+    let chain = (step, 1usize..400).prop_map(|(f, n)| chain(n, f));
     let nested = (
         prop::sample::select(&["sin", "sqrt", "exp", "atan", "abs", "cos"][..]),
         1usize..60,
@@ -301,15 +305,11 @@ mod fuzz_campaign {
     use tpps::render::cpu::CpuRenderer;
     use tpps::render::{Camera, Progress, RenderOptions};
 
-    /// `a0 = u`, then `a{i} = step(a{i-1})`, and M = (u + a{n-1}/10, v, w)
-    /// (a chain may converge to a constant; the solid keeps its thickness).
+    /// The chain as a solid, M = (u + a{n-1}/10, v, w) (a chain may
+    /// converge to a constant; the solid keeps its thickness).
     fn chain(n: usize, step: &str) -> String {
-        let mut source = String::from("a0 = u\n");
-        for i in 1..n {
-            let previous = format!("a{}", i - 1);
-            source += &format!("a{i} = {}\n", step.replace('a', &previous));
-        }
-        source + &format!("M = (u + 0.1*a{}, v, w)\n", n - 1)
+        let (lines, last) = super::chain(n, step);
+        lines + &format!("M = (u + 0.1*{last}, v, w)\n")
     }
 
     /// How deep the brackets of a text nest.
