@@ -398,32 +398,54 @@ fn inside_edge(edge: vec3<f32>, p: vec3<f32>, q: vec3<f32>, n: vec3<f32>, x: vec
 // keeps. With the face known the corners are constants: per pixel there
 // are only the dot products.
 fn polygon_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    let lo = box_.lo;
-    let hi = box_.hi;
-    let out = EDGE_TOLERANCE * (hi - lo);
-    let p00 = eval_face(face, lo.x, lo.y).point;
-    let p10 = eval_face(face, hi.x, lo.y).point;
-    let p11 = eval_face(face, hi.x, hi.y).point;
-    let p01 = eval_face(face, lo.x, hi.y).point;
-    let n = cross(p11 - p00, p01 - p10);
-    let t = dot(n, p00 - origin) / dot(n, dir);
+    let p = box_points(face, box_, 12u);
+    let n = cross(p[2] - p[0], p[3] - p[1]);
+    let t = dot(n, p[0] - origin) / dot(n, dir);
     let x = origin + dir * t;
-    let inside = inside_edge(p10 - p00, eval_face(face, lo.x, lo.y - out.y).point, eval_face(face, hi.x, lo.y - out.y).point, n, x)
-        && inside_edge(p11 - p10, eval_face(face, hi.x + out.x, lo.y).point, eval_face(face, hi.x + out.x, hi.y).point, n, x)
-        && inside_edge(p01 - p11, eval_face(face, hi.x, hi.y + out.y).point, eval_face(face, lo.x, hi.y + out.y).point, n, x)
-        && inside_edge(p00 - p01, eval_face(face, lo.x - out.x, hi.y).point, eval_face(face, lo.x - out.x, lo.y).point, n, x);
+    let inside = inside_edge(p[1] - p[0], p[4], p[5], n, x)
+        && inside_edge(p[2] - p[1], p[6], p[7], n, x)
+        && inside_edge(p[3] - p[2], p[8], p[9], n, x)
+        && inside_edge(p[0] - p[3], p[10], p[11], n, x);
     if inside && t >= t_near && t < (*best).t {
         hit_at(best, face, t, n, dir);
     }
 }
 
+// The points of a face's box that the closed forms read, the first `count`
+// of BOX_POINTS, from one call of eval_face in a loop: a driver that inlines
+// eval_face (lavapipe does) copies the solid once here, not once a point.
+fn box_points(face: u32, box_: FaceBox, count: u32) -> array<vec3<f32>, 12> {
+    var points: array<vec3<f32>, 12>;
+    let out = EDGE_TOLERANCE * (box_.hi - box_.lo);
+    for (var i = 0u; i < count; i++) {
+        let at = BOX_POINTS[i];
+        let ab = mix(box_.lo, box_.hi, at.xy) + out * at.zw;
+        points[i] = eval_face(face, ab.x, ab.y).point;
+    }
+    return points;
+}
+
+// BOX_POINTS[i].xy picks lo (0) or hi (1) of each parameter, .zw moves the
+// point by EDGE_TOLERANCE of the widths: the corners in winding order
+// (lo, lo), (hi, lo), (hi, hi), (lo, hi), then for each edge in that order
+// its two ends moved out of the box across it.
+const BOX_POINTS = array<vec4<f32>, 12>(
+    vec4<f32>(0.0, 0.0, 0.0, 0.0), vec4<f32>(1.0, 0.0, 0.0, 0.0),
+    vec4<f32>(1.0, 1.0, 0.0, 0.0), vec4<f32>(0.0, 1.0, 0.0, 0.0),
+    vec4<f32>(0.0, 0.0, 0.0, -1.0), vec4<f32>(1.0, 0.0, 0.0, -1.0),
+    vec4<f32>(1.0, 0.0, 1.0, 0.0), vec4<f32>(1.0, 1.0, 1.0, 0.0),
+    vec4<f32>(1.0, 1.0, 0.0, 1.0), vec4<f32>(0.0, 1.0, 0.0, 1.0),
+    vec4<f32>(0.0, 1.0, -1.0, 0.0), vec4<f32>(0.0, 0.0, -1.0, 0.0),
+);
+
 // A bilinear patch M = P + s A + r B + s r C over s, r in [0, 1]: projected
 // on two axes across the ray it is a quadratic in s.
 fn bilinear_roots(face: u32, box_: FaceBox, origin: vec3<f32>, dir: vec3<f32>) -> FaceRoots {
-    let p00 = eval_face(face, box_.lo.x, box_.lo.y).point;
-    let p10 = eval_face(face, box_.hi.x, box_.lo.y).point;
-    let p01 = eval_face(face, box_.lo.x, box_.hi.y).point;
-    let p11 = eval_face(face, box_.hi.x, box_.hi.y).point;
+    let corners = box_points(face, box_, 4u);
+    let p00 = corners[0];
+    let p10 = corners[1];
+    let p11 = corners[2];
+    let p01 = corners[3];
     let a = p10 - p00;
     let b = p01 - p00;
     let c = p11 - p10 - p01 + p00;
