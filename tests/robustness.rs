@@ -355,6 +355,8 @@ mod fuzz_campaign {
         let nodes = solid.graph.reachable(&solid.point).len();
         assert!(nodes < 10, "u*u*…*u is u^9990, not {nodes} nodes");
         end_to_end::check(&source, Some(gpu())).unwrap();
+        // A 300-deep chain of `sin` made `intersect` miss what is inside.
+        end_to_end::check(&chain(300, "sin(a)"), Some(gpu())).unwrap();
         // Chains that collect into nothing shorter, 2,000 deep.
         for step in ["sqrt(a) + u", "1/(a + 2)", "a^u", "pow(a, v)"] {
             shaders_are_read_back(&chain(2000, step));
