@@ -225,8 +225,23 @@ impl Face {
             turn[0] = turn[0].max(along_a);
             turn[1] = turn[1].max(along_b);
         }
+        // Where the face is defined on part of a line only (sqrt(u) over
+        // u in [-1, 1]), a cell's centre may be where it is not, or where
+        // its derivative is infinite: no start for Newton. The most cells
+        // along that parameter put centres inside the defined part.
+        let partial = |frames: &mut dyn Iterator<Item = &Frame>| {
+            let defined: Vec<bool> = frames.map(|f| f.normal.is_some()).collect();
+            defined.windows(2).any(|w| w[0] != w[1])
+        };
+        let partial_a = (0..n).any(|j| partial(&mut (0..n).map(|i| &frames[i][j])));
+        let partial_b = frames.iter().any(|row| partial(&mut row.iter()));
         // A full turn is 8 cells, not 9 from rounding in the angles' sum.
-        turn.map(|t| ((t / CELL_TURN.to_radians() - 1e-6).ceil() as u32).clamp(1, MAX_CELLS))
+        let cells =
+            turn.map(|t| ((t / CELL_TURN.to_radians() - 1e-6).ceil() as u32).clamp(1, MAX_CELLS));
+        [
+            if partial_a { MAX_CELLS } else { cells[0] },
+            if partial_b { MAX_CELLS } else { cells[1] },
+        ]
     }
 
     /// ∂M/∂a × ∂M/∂b on the grid of `frames`.

@@ -259,6 +259,10 @@ fn nan_and_infinity_are_not_hits() {
     for source in [
         "A = (0, 0, 0)\nB = (2, 0, 0)\nC = (0, 2, 0)\nD = (0, 0, 2)\nM = A*~u + B*u*~v + C*v*~w*sqrt(u - 0.5) + D*w + C*(v - v*~w*sqrt(u - 0.5))",
         "M = (2*u, 2*v, 2*w + 0.1/(u - 0.5))",
+        // Defined on half its box, with an infinite derivative at u = 0
+        // (the middle of a face's one cell, before partial faces got the
+        // most cells): GPU and CPU drew different faces.
+        "param u in [-1, 1]\nM = (u, v + 0.1*sqrt(u), w)",
     ] {
         let compiled = tpps::compile(source).unwrap();
         let camera = Camera::default_for(&compiled.solid.bounds(), 64, 48);

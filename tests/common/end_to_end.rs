@@ -8,8 +8,7 @@
 //!   validates again, SPIR-V that `spirv-val` passes, GLSL (both stages)
 //!   that `glslangValidator` passes;
 //! - a tiny CPU render finishes within [`CPU_RENDER_TIME`] and
-//!   [`PEAK_MEMORY`], the GPU renders too, and where M is defined on its
-//!   whole parameter box the two pictures agree;
+//!   [`PEAK_MEMORY`], and the GPU's picture agrees with it;
 //! - `intersect`'s hits lie on M, and the midpoint of every part it calls
 //!   inside has parameters in range that M maps onto it;
 //! - meshing returns.
@@ -74,11 +73,7 @@ pub fn check(source: &str, gpu: Option<&GpuRenderer>) -> Result<(), String> {
             .map_err(|e| format!("the GPU render failed: {e}"))?;
         let background = options.style.background.map(tpps::render::to_byte);
         let differ = mask_differences(&on_gpu, &on_cpu, background);
-        // Where M is undefined (NaN) on part of its box, the solid ends
-        // where no face is, and the renderers' searches meet that edge
-        // differently (the true boundary is the next issue's): there both
-        // must render, but need not agree.
-        if differ > MASK_DIFFERENCES && defined_everywhere(&compiled.solid) {
+        if differ > MASK_DIFFERENCES {
             return Err(format!("GPU and CPU disagree on {differ} pixels' hits"));
         }
     }
@@ -157,17 +152,6 @@ fn intersections(solid: &tpps::solid::Solid) -> Result<(), String> {
         }
     }
     Ok(())
-}
-
-/// Whether M is finite at every point of a grid over its parameter box.
-fn defined_everywhere(solid: &tpps::solid::Solid) -> bool {
-    let tape = solid.point_tape();
-    let n = 9;
-    (0..n * n * n).all(|i| {
-        let idx = [i % n, (i / n) % n, i / (n * n)];
-        let at = [0, 1, 2].map(|k| solid.ranges[k].lerp(idx[k] as f64 / (n - 1) as f64));
-        tape.eval(at).iter().all(|c| c.is_finite())
-    })
 }
 
 /// Pixels that are background in one image and not in the other.
