@@ -45,8 +45,31 @@ pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Rows drawn per submission: keeps each submission short (software
 /// rasterisers and watchdogs) and lets a progress bar move.
 const BAND_ROWS: u32 = 64;
-/// The size of the `Camera` uniform in `shaders/raycast.wgsl`: 8 vec4s.
-const CAMERA_BYTES: u64 = 8 * 16;
+/// The `Camera` uniform of `shaders/raycast.wgsl`, field for field (a test
+/// holds its size and offsets to naga's layout of the parsed skeleton).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct CameraUniform {
+    /// xyz: the eye; w: the focal length.
+    pub eye: [f32; 4],
+    /// xyz: right; w: the image width in pixels.
+    pub right: [f32; 4],
+    /// xyz: up; w: the image height in pixels.
+    pub up: [f32; 4],
+    /// xyz: forward; w: the ambient light.
+    pub forward: [f32; 4],
+    /// rgb of the solid.
+    pub color: [f32; 4],
+    pub background: [f32; 4],
+    /// The section plane xyz · p = w, |xyz| = 1.
+    pub section: [f32; 4],
+    /// The shading mode, the samples per pixel side, 1 to cut by the
+    /// section plane, and padding.
+    pub mode: [u32; 4],
+}
+
+/// The size of the `Camera` uniform.
+const CAMERA_BYTES: u64 = std::mem::size_of::<CameraUniform>() as u64;
 
 pub struct GpuRenderer {
     pub adapter: wgpu::Adapter,
@@ -213,7 +236,8 @@ impl GpuRenderer {
 
     /// Writes the camera, style and section for the next draw.
     pub fn set_view(&self, pipeline: &SolidPipeline, camera: &Camera, options: &RenderOptions) {
-        self.write_uniforms(pipeline, &camera_bytes(camera, options));
+        let uniform = CameraUniform::new(camera, options);
+        self.write_uniforms(pipeline, bytemuck::bytes_of(&uniform));
     }
 
     /// Writes a pipeline's uniform buffer as it is.
@@ -486,33 +510,66 @@ impl GpuRenderer {
     }
 }
 
-/// The `Camera` uniform of `shaders/raycast.wgsl`, byte for byte.
-fn camera_bytes(camera: &Camera, options: &RenderOptions) -> Vec<u8> {
-    let frame = camera.frame();
-    let style = &options.style;
-    let section = options.section.map_or([0.0; 4], |p| {
-        let [a, b, c] = p.normal;
-        [a, b, c, p.offset]
-    });
-    let v4 = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
-    let floats = [
-        v4(camera.eye, camera.focal),
-        v4(frame.right, camera.width as f64),
-        v4(frame.up, camera.height as f64),
-        v4(frame.forward, style.ambient),
-        v4(style.color, 1.0),
-        v4(style.background, 1.0),
-        section.map(|x| x as f32),
-    ];
-    let mut bytes: Vec<u8> = floats
-        .iter()
-        .flatten()
-        .flat_map(|f| f.to_le_bytes())
-        .collect();
-    let cut = options.section.is_some() as u32;
-    for u in [options.shade as u32, options.samples.max(1), cut, 0] {
-        bytes.extend(u.to_le_bytes());
+impl CameraUniform {
+    /// The uniform for a camera and the look of `options`.
+    pub fn new(camera: &Camera, options: &RenderOptions) -> CameraUniform {
+        let frame = camera.frame();
+        let style = &options.style;
+        let v4 = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
+        CameraUniform {
+            eye: v4(camera.eye, camera.focal),
+            right: v4(frame.right, camera.width as f64),
+            up: v4(frame.up, camera.height as f64),
+            forward: v4(frame.forward, style.ambient),
+            color: v4(style.color, 1.0),
+            background: v4(style.background, 1.0),
+            section: options.section.map_or([0.0; 4], |p| v4(p.normal, p.offset)),
+            mode: [
+                options.shade as u32,
+                options.samples.max(1),
+                options.section.is_some() as u32,
+                0,
+            ],
+        }
     }
-    debug_assert_eq!(bytes.len() as u64, CAMERA_BYTES);
-    bytes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CameraUniform;
+    use std::mem::{offset_of, size_of};
+
+    /// The Rust struct and the skeleton's WGSL struct, laid out by naga as
+    /// a uniform: the same size, each member at the same offset.
+    #[test]
+    fn camera_uniform_matches_the_skeleton() {
+        let module = naga::front::wgsl::parse_str(crate::shader::SKELETON).unwrap();
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).unwrap();
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some("Camera"))
+            .expect("the skeleton declares `Camera`");
+        let naga::TypeInner::Struct { members, span } = &ty.inner else {
+            panic!("`Camera` is a struct");
+        };
+        assert_eq!(*span as usize, size_of::<CameraUniform>());
+        assert_eq!(layouter[handle].size as usize, size_of::<CameraUniform>());
+        let offsets = [
+            ("eye", offset_of!(CameraUniform, eye)),
+            ("right", offset_of!(CameraUniform, right)),
+            ("up", offset_of!(CameraUniform, up)),
+            ("forward", offset_of!(CameraUniform, forward)),
+            ("color", offset_of!(CameraUniform, color)),
+            ("background", offset_of!(CameraUniform, background)),
+            ("section", offset_of!(CameraUniform, section)),
+            ("mode", offset_of!(CameraUniform, mode)),
+        ];
+        assert_eq!(members.len(), offsets.len());
+        for (member, (name, offset)) in members.iter().zip(offsets) {
+            assert_eq!(member.name.as_deref(), Some(name));
+            assert_eq!(member.offset as usize, offset, "{name}");
+        }
+    }
 }

@@ -17,7 +17,7 @@ use crate::expr::NodeId;
 use crate::solid::{FaceId, FaceKind, Solid, BLOCK_CELLS};
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 
-const SKELETON: &str = include_str!("../../shaders/raycast.wgsl");
+pub(crate) const SKELETON: &str = include_str!("../../shaders/raycast.wgsl");
 
 /// The exact method's tuning. The compiler bakes these into the shader and
 /// the CPU renderer reads them, so both run one algorithm.
