@@ -128,10 +128,9 @@ pub fn check_range(name: &str, range: Range, span: &Span) -> Option<Diagnostic> 
             short(spacing)
         ))
         .with_help(format!(
-            "shift the parameter: `param {name} in [0, {}]`, with `{name}` replaced by \
-             `{name} + {}` in the solid",
-            short(range.width()),
-            short(range.lo)
+            "give `{name}` a range near zero, such as [0, {}], and write the solid for it: \
+             adding the offset back inside M loses the same precision",
+            short(range.width())
         ))
     })
 }

@@ -11,6 +11,8 @@ enum Op {
     Add(u32, u32),
     Sub(u32, u32),
     Mul(u32, u32),
+    /// A power whose exponent is not a constant: [`super::real_pow`].
+    RealPow(u32, u32),
     Unary(super::UnaryFn, u32),
     Binary(super::BinaryFn, u32, u32),
 }
@@ -41,6 +43,7 @@ impl Tape {
                 Node::Param(p) => params.push((i, p)),
                 Node::Unary(f, a) => ops.push((i, Op::Unary(f, slot[a.index()]))),
                 Node::Binary(f, a, b) => {
+                    let constant_exponent = graph.as_const(b).is_some();
                     let (a, b) = (slot[a.index()], slot[b.index()]);
                     ops.push((
                         i,
@@ -48,6 +51,7 @@ impl Tape {
                             BinaryFn::Add => Op::Add(a, b),
                             BinaryFn::Sub => Op::Sub(a, b),
                             BinaryFn::Mul => Op::Mul(a, b),
+                            BinaryFn::Pow if !constant_exponent => Op::RealPow(a, b),
                             _ => Op::Binary(f, a, b),
                         },
                     ));
@@ -87,6 +91,7 @@ impl Tape {
                 Op::Sub(a, b) => v[a as usize] - v[b as usize],
                 Op::Mul(a, b) => v[a as usize] * v[b as usize],
                 Op::Unary(f, a) => f.apply(v[a as usize]),
+                Op::RealPow(a, b) => super::real_pow(v[a as usize], v[b as usize]),
                 Op::Binary(f, a, b) => f.apply(v[a as usize], v[b as usize]),
             };
         }

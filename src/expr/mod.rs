@@ -113,13 +113,22 @@ impl BinaryFn {
     }
 }
 
-/// `a^b` with an exact integer exponent where `b` is an integer, so that a
-/// negative base with an integer power is defined (as it is in the shaders);
-/// any other power of a negative base is NaN (the shaders' too).
+/// `a^b` for a constant exponent `b`: exact repeated multiplication where
+/// `b` is an integer, so that a negative base with an integer power is
+/// defined (as it is in the shaders); otherwise [`real_pow`].
 pub fn pow(a: f64, b: f64) -> f64 {
     if is_integer_exponent(b) {
         a.powi(b as i32)
-    } else if a < 0.0 {
+    } else {
+        real_pow(a, b)
+    }
+}
+
+/// `a^b` for an exponent that is not a constant integer: NaN for a negative
+/// base, whatever the exponent's value, as in the shaders (which decide
+/// when they are compiled, not per value).
+pub fn real_pow(a: f64, b: f64) -> f64 {
+    if a < 0.0 {
         f64::NAN
     } else {
         a.powf(b)
@@ -255,10 +264,16 @@ impl Graph {
                 (_, Some(0.0)) | (Some(1.0), _) => self.constant(1.0),
                 (_, Some(1.0)) => a,
                 _ => match self.node(a) {
-                    // (x^c)^d = x^(c*d) holds for integer c and d.
+                    // (x^c)^d = x^(c*d) holds for integer powers c, d and
+                    // c*d.
                     Node::Binary(BinaryFn::Pow, x, c)
-                        if cb.is_some_and(|d| d.fract() == 0.0)
-                            && self.as_const(c).is_some_and(|c| c.fract() == 0.0) =>
+                        if cb.is_some_and(|d| {
+                            self.as_const(c).is_some_and(|c| {
+                                is_integer_exponent(c)
+                                    && is_integer_exponent(d)
+                                    && is_integer_exponent(c * d)
+                            })
+                        }) =>
                     {
                         let cd = self.mul(c, b);
                         self.binary(BinaryFn::Pow, x, cd)
@@ -405,7 +420,7 @@ impl Graph {
     /// nothing to collect.
     fn collect_factors(&mut self, a: NodeId, b: NodeId) -> Option<NodeId> {
         let ((x, m), (y, n)) = (self.factor(a), self.factor(b));
-        if x == y {
+        if x == y && is_integer_exponent(m + n) {
             let mn = self.constant(m + n);
             return Some(self.binary(BinaryFn::Pow, x, mn));
         }
@@ -571,6 +586,58 @@ mod tests {
         let d = g.mul(v, two);
         let d = g.mul(u, d);
         assert_eq!(c, d);
+    }
+
+    #[test]
+    fn like_terms_and_factors_collect() {
+        let mut g = Graph::new();
+        let u = g.param(Param::U);
+        let mut sum = u;
+        for _ in 1..200 {
+            sum = g.add(sum, u);
+        }
+        let c = g.constant(200.0);
+        assert_eq!(sum, g.mul(c, u), "u + … + u = 200*u");
+        let uu = g.mul(u, u);
+        let u3 = g.mul(uu, u);
+        let three = g.constant(3.0);
+        assert_eq!(u3, g.binary(BinaryFn::Pow, u, three), "u*u*u = u^3");
+        let two = g.constant(2.0);
+        let two_u = g.mul(two, u);
+        let cu = g.complement(u);
+        let s = g.add(cu, two_u);
+        let one = g.constant(1.0);
+        assert_eq!(s, g.add(one, u), "(1 - u) + 2u = 1 + u");
+    }
+
+    #[test]
+    fn powers_past_i32_are_not_merged() {
+        // (u^2)^(2e9) is 1 at u = -1; u^(4e9) would be a real power, NaN.
+        let mut g = Graph::new();
+        let u = g.param(Param::U);
+        let two = g.constant(2.0);
+        let big = g.constant(2e9);
+        let square = g.binary(BinaryFn::Pow, u, two);
+        let tower = g.binary(BinaryFn::Pow, square, big);
+        assert_eq!(g.eval(tower, [-1.0, 0.0, 0.0]), 1.0);
+        let huge = g.binary(BinaryFn::Pow, u, big);
+        let product = g.mul(huge, huge);
+        assert_eq!(g.eval(product, [-1.0, 0.0, 0.0]), 1.0);
+    }
+
+    #[test]
+    fn a_power_with_a_varying_exponent_is_real() {
+        // As in the shaders: NaN for a negative base, also where the
+        // exponent happens to be an integer.
+        let mut g = Graph::new();
+        let (u, v) = (g.param(Param::U), g.param(Param::V));
+        let half = g.constant(0.5);
+        let base = g.sub(u, half);
+        let two = g.constant(2.0);
+        let exponent = g.mul(two, v);
+        let p = g.binary(BinaryFn::Pow, base, exponent);
+        assert!(g.eval(p, [0.0, 0.5, 0.0]).is_nan());
+        assert_eq!(g.eval(p, [1.0, 0.5, 0.0]), 0.5);
     }
 
     #[test]

@@ -281,7 +281,7 @@ fn integer_exponent(graph: &Graph, exponent: NodeId) -> Option<i32> {
 }
 
 /// x^y for a y that is not a constant integer: NaN for a negative x, as on
-/// the CPU ([`crate::expr::pow`]), where WGSL leaves `pow` undefined. The
+/// the CPU ([`crate::expr::real_pow`]), where WGSL leaves `pow` undefined. The
 /// NaN is (z − z)/(z − z) of an operand z that is not constant (x, or y
 /// where x is a constant), since a constant expression may not be NaN.
 fn real_power(
