@@ -711,16 +711,16 @@ fn render(
     let renderer = Renderer::new(&compiled, cpu)?;
     let bounds = compiled.solid.bounds();
     let options = look.options();
-    let terminal = std::io::stderr().is_terminal();
     let Some((turntable, format)) = animation else {
         let camera = look.view().camera(&bounds, width, height);
-        let progress = render::Progress::new(height as u64, "rows", terminal);
-        let image = renderer.render(&camera, &options, &progress)?;
-        progress.finish();
+        let bar = Bar::new("rows");
+        let image = renderer.render(&camera, &options, &bar.progress(height as u64))?;
+        bar.finish();
         image.save_png(output)?;
         return Ok(ExitCode::SUCCESS);
     };
-    let progress = render::Progress::new(turntable.frames as u64, "frames", terminal);
+    let bar = Bar::new("frames");
+    let progress = bar.progress(turntable.frames as u64);
     let mut frames = Vec::with_capacity(turntable.frames as usize);
     for k in 0..turntable.frames {
         let mut view = look.view();
@@ -729,12 +729,57 @@ fn render(
         frames.push(renderer.render(&camera, &options, &render::Progress::hidden())?);
         progress.advance(1);
     }
-    progress.finish();
+    bar.finish();
     let delay_ms = (1000.0 / turntable.fps).round().clamp(1.0, u16::MAX as f64) as u16;
     let bytes = render::animation::encode(&frames, delay_ms, format)?;
     std::fs::write(output, bytes)
         .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// A progress bar on stderr for a long render: drawn on a terminal once the
+/// render has taken a second, never elsewhere.
+struct Bar {
+    bar: std::sync::Arc<std::sync::Mutex<Option<indicatif::ProgressBar>>>,
+    unit: &'static str,
+}
+
+impl Bar {
+    fn new(unit: &'static str) -> Bar {
+        Bar {
+            bar: Default::default(),
+            unit,
+        }
+    }
+
+    /// The render's progress, `total` steps, reported to this bar.
+    fn progress(&self, total: u64) -> render::Progress {
+        let (bar, unit) = (self.bar.clone(), self.unit);
+        let start = std::time::Instant::now();
+        let terminal = std::io::stderr().is_terminal();
+        render::Progress::new(total, move |done, total| {
+            if !terminal || start.elapsed() < std::time::Duration::from_secs(1) {
+                return;
+            }
+            let mut bar = bar.lock().unwrap_or_else(|e| e.into_inner());
+            let bar = bar.get_or_insert_with(|| {
+                let style = indicatif::ProgressStyle::with_template(&format!(
+                    "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{eta}} left"
+                ))
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> ");
+                indicatif::ProgressBar::new(total).with_style(style)
+            });
+            bar.set_position(done);
+        })
+    }
+
+    /// Clears the bar, if one was drawn.
+    fn finish(&self) {
+        if let Some(bar) = self.bar.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// A full turn of the eye around the vertical axis.

@@ -2,6 +2,7 @@
 //! renderer and a CPU renderer of the same algorithm.
 
 pub mod accuracy;
+#[cfg(feature = "animation")]
 pub mod animation;
 pub mod camera;
 pub mod cpu;
@@ -9,14 +10,13 @@ pub mod gpu;
 pub mod mesh;
 pub mod section;
 pub mod shading;
+#[cfg(feature = "viewer")]
 pub mod window;
 
 pub use camera::Camera;
 pub use shading::{ShadeMode, Style};
 
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Mutex;
-use std::time::{Duration, Instant};
 
 /// The largest image side tpps renders (a GPU may allow less): 16384² RGBA
 /// is 1 GiB.
@@ -109,61 +109,39 @@ pub fn to_byte(x: f64) -> u8 {
     (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
-/// Progress of a long render: a bar on a terminal once the render has taken
-/// more than a second, nothing otherwise. Safe to share between threads.
+/// Progress of a long render: each step counted, and the count (done,
+/// total) handed to a callback, which may draw a bar (the binary's does).
+/// Safe to share between threads.
 pub struct Progress {
     total: u64,
-    /// What is counted: "rows", "frames".
-    unit: &'static str,
     done: AtomicU64,
-    start: Instant,
-    show: bool,
-    bar: Mutex<Option<indicatif::ProgressBar>>,
+    report: Option<Box<dyn Fn(u64, u64) + Send + Sync>>,
 }
 
 impl Progress {
-    /// `total` things called `unit` to do; `show` is whether output goes to
-    /// a terminal.
-    pub fn new(total: u64, unit: &'static str, show: bool) -> Progress {
+    /// `total` steps to do, each reported to `report` as (done, total).
+    pub fn new(total: u64, report: impl Fn(u64, u64) + Send + Sync + 'static) -> Progress {
         Progress {
             total,
-            unit,
             done: AtomicU64::new(0),
-            start: Instant::now(),
-            show,
-            bar: Mutex::new(None),
+            report: Some(Box::new(report)),
         }
     }
 
-    /// A progress that never draws (tests, benchmarks, the viewer).
+    /// A progress that reports to no one (tests, benchmarks, the viewer).
     pub fn hidden() -> Progress {
-        Progress::new(0, "", false)
+        Progress {
+            total: 0,
+            done: AtomicU64::new(0),
+            report: None,
+        }
     }
 
+    /// `n` more steps are done.
     pub fn advance(&self, n: u64) {
         let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
-        if !self.show || self.start.elapsed() < Duration::from_secs(1) {
-            return;
-        }
-        let mut bar = self.bar.lock().unwrap_or_else(|e| e.into_inner());
-        let bar = bar.get_or_insert_with(|| {
-            let b = indicatif::ProgressBar::new(self.total);
-            b.set_style(
-                indicatif::ProgressStyle::with_template(&format!(
-                    "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {}, {{eta}} left",
-                    self.unit
-                ))
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                .progress_chars("=> "),
-            );
-            b
-        });
-        bar.set_position(done);
-    }
-
-    pub fn finish(&self) {
-        if let Some(bar) = self.bar.lock().unwrap_or_else(|e| e.into_inner()).take() {
-            bar.finish_and_clear();
+        if let Some(report) = &self.report {
+            report(done, self.total);
         }
     }
 }
