@@ -1,6 +1,6 @@
 //! Arbitrary bytes through the whole of tpps: either diagnostics, or shaders
 //! that every consumer reads back and pictures the GPU and the CPU agree on
-//! (the invariant of `tests/common/end_to_end.rs`, shared with the
+//! (the invariant of `tests/integration/common/end_to_end.rs`, shared with the
 //! proptests); never a panic, an abort or a blow-up.
 #![no_main]
 
@@ -8,7 +8,7 @@ use libfuzzer_sys::fuzz_target;
 use std::sync::OnceLock;
 use tpps::render::gpu::GpuRenderer;
 
-#[path = "../../tests/common/end_to_end.rs"]
+#[path = "../../tests/integration/common/end_to_end.rs"]
 mod end_to_end;
 
 fuzz_target!(|data: &[u8]| {

@@ -3,7 +3,7 @@
 //! is parameters that M maps back onto the plane at that pixel; the cut face
 //! of the tetrahedron is exactly where its closed form says.
 
-mod common;
+use crate::common;
 
 use tpps::intersect::V3;
 use tpps::render::camera::View;

@@ -1,6 +1,6 @@
 //! The end-to-end invariant: what a user does with tpps's output must work
 //! for every program tpps accepts. Shared by the proptests
-//! (`tests/robustness.rs`) and the fuzz target (`fuzz/`, which includes this
+//! (`tests/integration/robustness.rs`) and the fuzz target (`fuzz/`, which includes this
 //! file by path), so both hold the same contract:
 //!
 //! - a program with errors gets diagnostics whose labels lie in the source;

@@ -2,7 +2,7 @@
 //! independently of the exporter, are closed, consistently oriented
 //! outward, and enclose the solid's volume.
 
-mod common;
+use crate::common;
 
 use std::collections::HashMap;
 

@@ -5,9 +5,8 @@
 //! NaN and infinity are not hits; over-large images are refused with a
 //! message.
 
-mod common;
-#[path = "common/end_to_end.rs"]
-mod end_to_end;
+use crate::common;
+use crate::common::end_to_end;
 
 use proptest::prelude::*;
 use tpps::render::cpu::CpuRenderer;

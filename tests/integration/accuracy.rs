@@ -4,7 +4,7 @@
 //! method's count is printed, not hidden (`cargo bench --bench accuracy`
 //! prints the table at a larger size).
 
-mod common;
+use crate::common;
 
 use tpps::render::accuracy::measure;
 use tpps::render::gpu::GpuRenderer;

@@ -29,6 +29,7 @@ pub fn solid(source: &str) -> tpps::solid::Solid {
     }
 }
 
+pub mod end_to_end;
 pub mod ir_eval;
 
 /// Runs the `tpps` binary in the project root.

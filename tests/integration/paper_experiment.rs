@@ -1,7 +1,7 @@
 //! The paper's computational experiment (section 3): the tetrahedron ABCD and
 //! the segment P(7,5,4) → Q(0,1,2).
 
-mod common;
+use crate::common;
 
 use tpps::expr::Param;
 use tpps::intersect::Intersector;

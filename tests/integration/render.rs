@@ -1,7 +1,7 @@
 //! The renderers: the camera formula, GPU against the CPU oracle on every
 //! example from several viewpoints, and reference pictures.
 
-mod common;
+use crate::common;
 
 use tpps::render::camera::View;
 use tpps::render::cpu::CpuRenderer;

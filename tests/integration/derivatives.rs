@@ -1,7 +1,7 @@
 //! Symbolic derivatives agree with central differences at random points, for
 //! every operation of the language and for every example solid.
 
-mod common;
+use crate::common;
 
 use proptest::prelude::*;
 use tpps::expr::{NodeId, Param};

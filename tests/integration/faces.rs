@@ -1,7 +1,7 @@
 //! How the compiler intersects each face of every example, from the face's
 //! symbolic derivatives and samples: the path `tpps compile --stats` shows.
 
-mod common;
+use crate::common;
 
 use tpps::solid::FaceKind::{self, Bilinear, Curved, Degenerate, Flat, Plane, Seam};
 

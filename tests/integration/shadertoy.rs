@@ -4,7 +4,7 @@
 //! it draws what `tpps render` draws, for the baked view and for a mouse
 //! position.
 
-mod common;
+use crate::common;
 
 use tpps::render::camera::View;
 use tpps::render::gpu::{GpuRenderer, FORMAT};

@@ -2,7 +2,7 @@
 //! code it must produce. Each produces exactly that code, and its rendered
 //! text is snapshot-tested.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 

@@ -1,7 +1,7 @@
 //! `tpps view` opens and draws under Xvfb (CI installs it), saves a
 //! screenshot, and reloads its file on change, keeping the last good solid.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

@@ -2,7 +2,7 @@
 //! validation of every backend's output, and an IR-level check that the
 //! generated functions compute what the symbolic core computes.
 
-mod common;
+use crate::common;
 
 use tpps::solid::FaceId;
 use tpps::{Method, Stage};

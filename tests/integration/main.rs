@@ -1,0 +1,17 @@
+//! The integration tests, one binary: each module was a test target of its
+//! own, and each linked wgpu. `common` holds the helpers they share.
+
+mod common;
+
+mod accuracy;
+mod derivatives;
+mod diagnostics;
+mod export;
+mod faces;
+mod paper_experiment;
+mod render;
+mod robustness;
+mod section;
+mod shaders;
+mod shadertoy;
+mod viewer;
