@@ -268,6 +268,19 @@ impl<'a> Checker<'a> {
         for d in numeric::check_point(&self.graph, &point, &ranges, &value_span) {
             self.error(d);
         }
+        if !self.diagnostics.has_errors() {
+            // Memoised in the graph: the Jacobian that sections, the volume
+            // and intersect build later reuses them.
+            let derivatives: Vec<NodeId> = Param::ALL
+                .iter()
+                .flat_map(|&p| point.map(|c| self.graph.derivative(c, p)))
+                .collect();
+            if let Some(d) =
+                numeric::check_derivatives(&self.graph, &derivatives, &ranges, &value_span)
+            {
+                self.error(d);
+            }
+        }
         if self.diagnostics.has_errors() {
             return None;
         }

@@ -6,7 +6,7 @@
 //! grid that the bounds are sampled on.
 
 use crate::diagnostic::{Code, Diagnostic, Span};
-use crate::expr::{Graph, Tape, Vec3};
+use crate::expr::{Graph, NodeId, Tape, Vec3};
 use crate::shader::exact_method::EDGE_TOLERANCE;
 use crate::solid::{Range, BOUNDS_SAMPLES};
 
@@ -32,13 +32,10 @@ pub fn check_point(
     span: &Span,
 ) -> Vec<Diagnostic> {
     let tape = Tape::new(graph, point);
-    let n = BOUNDS_SAMPLES;
     let (mut scratch, mut out) = (Vec::new(), [0.0; 3]);
     let (mut min, mut max) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     let mut largest = 0.0f64;
-    for i in 0..n * n * n {
-        let idx = [i % n, (i / n) % n, i / (n * n)];
-        let at = [0, 1, 2].map(|k| ranges[k].lerp(idx[k] as f64 / (n - 1) as f64));
+    for at in grid(ranges, BOUNDS_SAMPLES) {
         tape.eval_into(at, &mut scratch, &mut out);
         // Every step of the computation, not only M: exp(100*u)*0 is fine
         // in f64 and infinity times zero in f32.
@@ -109,6 +106,67 @@ pub fn check_point(
         short(spacing)
     ))
     .with_help("move the solid towards the origin, or scale it so that its extents are closer")]
+}
+
+/// The error for M's partial derivatives (the nodes `derivatives`, which
+/// the shaders compute exactly, in f32) leaving f32: a constant of theirs
+/// past it (d/du u^(2^132) holds 2^132), or a step's value past it on a
+/// grid of [`DERIVATIVE_SAMPLES`] per parameter.
+pub fn check_derivatives(
+    graph: &Graph,
+    derivatives: &[NodeId],
+    ranges: &[Range; 3],
+    span: &Span,
+) -> Option<Diagnostic> {
+    let limit = f32::MAX as f64;
+    let past = |x: f64| x.is_finite() && x.abs() > limit;
+    if let Some(c) = graph
+        .reachable(derivatives)
+        .into_iter()
+        .filter_map(|id| graph.as_const(id))
+        .find(|&c| past(c))
+    {
+        return Some(
+            Diagnostic::new(
+                Code::F32Range,
+                "the solid's derivatives leave the range of 32-bit floats",
+            )
+            .with_primary(
+                span.clone(),
+                format!("a constant in the derivatives of `M` is {}", short(c)),
+            )
+            .with_help(format!(
+                "the shaders compute M's derivatives exactly, in f32, up to {}",
+                short(limit)
+            ))
+            .with_help("use a lower power, or scale the solid's units down"),
+        );
+    }
+    let tape = Tape::new(graph, derivatives);
+    let (mut scratch, mut out) = (Vec::new(), vec![0.0; derivatives.len()]);
+    grid(ranges, DERIVATIVE_SAMPLES).find_map(|at| {
+        tape.eval_into(at, &mut scratch, &mut out);
+        let step = scratch.iter().copied().find(|&x| past(x))?;
+        Some(out_of_range(
+            span,
+            at,
+            step,
+            "a value computed in the derivatives of `M`",
+            limit,
+        ))
+    })
+}
+
+/// Samples per parameter for [`check_derivatives`]: the derivatives' tape
+/// is a few times M's, so a coarser grid than the bounds'.
+const DERIVATIVE_SAMPLES: usize = 9;
+
+/// The points of an n×n×n grid over the parameter box, ends included.
+fn grid(ranges: &[Range; 3], n: usize) -> impl Iterator<Item = [f64; 3]> + '_ {
+    (0..n * n * n).map(move |i| {
+        let idx = [i % n, (i / n) % n, i / (n * n)];
+        [0, 1, 2].map(|k| ranges[k].lerp(idx[k] as f64 / (n - 1) as f64))
+    })
 }
 
 /// The error for a parameter range (written at `span`) too narrow for f32

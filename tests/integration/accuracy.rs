@@ -7,18 +7,17 @@
 use crate::common;
 
 use tpps::render::accuracy::measure;
-use tpps::render::gpu::GpuRenderer;
 use tpps::Method;
 
 #[test]
 fn exact_method_matches_the_reference_everywhere() {
-    let gpu = GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)");
+    let gpu = common::gpu();
     let mut report = String::new();
     let mut failures = Vec::new();
     for (name, source) in common::examples() {
         let exact = tpps::compile_with(&source, Method::Exact).unwrap();
         let paper = tpps::compile_with(&source, Method::Paper).unwrap();
-        let a = measure(&gpu, &exact, &paper, 48, 36).unwrap();
+        let a = measure(gpu, &exact, &paper, 48, 36).unwrap();
         report.push_str(&format!(
             "{name:<16} exact gpu {:>4} / {:>4}  exact cpu {:>4} / {:>4}  paper gpu {:>5} / {:>5}  of {} (mask / face)\n",
             a.exact_gpu.mask,

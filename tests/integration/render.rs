@@ -5,18 +5,10 @@ use crate::common;
 
 use tpps::render::camera::View;
 use tpps::render::cpu::CpuRenderer;
-use tpps::render::gpu::GpuRenderer;
 use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
 use tpps::Method;
 
-fn gpu() -> GpuRenderer {
-    GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe, mesa-vulkan-drivers)")
-}
-
-fn compile(name: &str, source: &str, method: Method) -> tpps::Compiled {
-    tpps::compile_with(source, method)
-        .unwrap_or_else(|d| panic!("{name}: {}", d.render(name, source, false)))
-}
+use common::{compiled as compile, gpu};
 
 fn background(options: &RenderOptions) -> [u8; 3] {
     options.style.background.map(tpps::render::to_byte)

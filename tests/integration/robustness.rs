@@ -10,7 +10,6 @@ use crate::common::end_to_end;
 
 use proptest::prelude::*;
 use tpps::render::cpu::CpuRenderer;
-use tpps::render::gpu::GpuRenderer;
 use tpps::render::{Camera, Progress, RenderOptions};
 
 /// Pieces of the language, good and bad, for random sources.
@@ -91,11 +90,7 @@ fn check_invariant(source: &str) -> Result<(), TestCaseError> {
     end_to_end::check(source, None).map_err(|e| TestCaseError::fail(format!("{e}: {source:?}")))
 }
 
-/// The GPU renderer, made once for all the cases of a run.
-fn gpu() -> &'static GpuRenderer {
-    static GPU: std::sync::OnceLock<GpuRenderer> = std::sync::OnceLock::new();
-    GPU.get_or_init(|| GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)"))
-}
+use common::gpu;
 
 /// `a0 = u`, then `a{i} = step(a{i-1})` for i < n (`a` in `step` stands for
 /// the previous link): the lines, and the last link's name.
@@ -252,7 +247,7 @@ fn fuzz_regressions() {
 
 #[test]
 fn nan_and_infinity_are_not_hits() {
-    let gpu = GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)");
+    let gpu = gpu();
     let options = RenderOptions::default();
     let bg = options.style.background.map(tpps::render::to_byte);
     for source in [
@@ -421,6 +416,13 @@ mod fuzz_campaign {
                 "{source}: points at M's value"
             );
         }
+        // u^(2^132): its value is in f32, its derivative's 2^132 is not (the
+        // GPU's Newton got NaN where the CPU's converged).
+        let source = format!("param u in [-1, 1]\n{}", chain(133, "a*a"));
+        let diagnostics = tpps::compile(&source).expect_err("refused");
+        let d = diagnostics.iter().next().unwrap();
+        assert_eq!(d.code.as_str(), "E0024");
+        assert!(d.message.contains("derivatives"), "{}", d.message);
         // Too fine for f32 where it lies: refused with the reason.
         for (source, code) in [
             ("M = (1e10 + u, v, w)", "E0025"),

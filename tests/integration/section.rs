@@ -18,9 +18,7 @@ const SECTIONED: Variant = Variant {
     section: true,
 };
 
-fn gpu() -> GpuRenderer {
-    GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)")
-}
+use common::gpu;
 
 fn compile(name: &str) -> tpps::Compiled {
     let source =
@@ -128,7 +126,7 @@ fn cut_face_colours_are_parameters_of_the_point_seen() {
     for name in ["ball", "torus-sector", "twisted-prism", "pillow", "cone"] {
         let mut compiled = compile(name);
         let plane = middle_plane(&compiled);
-        let (camera, cut) = cut_face(&gpu, &compiled, plane);
+        let (camera, cut) = cut_face(gpu, &compiled, plane);
         assert!(
             cut.len() > 100,
             "{name}: {} pixels on the cut face",
@@ -177,7 +175,7 @@ fn the_tetrahedron_is_cut_where_its_closed_form_says() {
         [4.0, 2.0, 7.0],
     ];
     let plane = Plane::new([0.0, 1.0, 0.0], 2.5).unwrap();
-    let (camera, cut) = cut_face(&gpu, &compiled, plane);
+    let (camera, cut) = cut_face(gpu, &compiled, plane);
     let cut: std::collections::HashSet<(u32, u32)> =
         cut.into_iter().map(|(c, r, _)| (c, r)).collect();
     let sub = |p: V3, q: V3| [p[0] - q[0], p[1] - q[1], p[2] - q[2]];

@@ -9,10 +9,7 @@ use tpps::{Method, Stage};
 
 const METHODS: [Method; 2] = [Method::Exact, Method::Paper];
 
-fn compiled(name: &str, source: &str, method: Method) -> tpps::Compiled {
-    tpps::compile_with(source, method)
-        .unwrap_or_else(|d| panic!("{name}: {}", d.render(name, source, false)))
-}
+use common::compiled;
 
 /// The solid-specific part of a WGSL module: the baked constants and the
 /// generated face functions (the skeleton around them has its own snapshot).

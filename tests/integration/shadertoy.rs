@@ -136,7 +136,7 @@ fn differing(a: &Image, b: &Image) -> usize {
 
 #[test]
 fn the_exported_shader_draws_what_tpps_render_draws() {
-    let gpu = GpuRenderer::new().expect("a GPU adapter (CI installs lavapipe)");
+    let gpu = common::gpu();
     let size = (96, 72);
     for name in ["tetrahedron", "ball", "torus-sector"] {
         let source =
@@ -164,7 +164,7 @@ fn the_exported_shader_draws_what_tpps_render_draws() {
                     &Progress::hidden(),
                 )
                 .unwrap();
-            let exported = render_exported(&gpu, &compiled, size, mouse);
+            let exported = render_exported(gpu, &compiled, size, mouse);
             let hits = expected
                 .rgba
                 .chunks(4)

@@ -22,6 +22,21 @@ pub fn examples() -> Vec<(String, String)> {
     out
 }
 
+/// The GPU renderer (lavapipe in CI), made once for the whole test binary.
+pub fn gpu() -> &'static tpps::render::gpu::GpuRenderer {
+    static GPU: std::sync::OnceLock<tpps::render::gpu::GpuRenderer> = std::sync::OnceLock::new();
+    GPU.get_or_init(|| {
+        tpps::render::gpu::GpuRenderer::new()
+            .expect("a GPU adapter (CI installs lavapipe, mesa-vulkan-drivers)")
+    })
+}
+
+/// Compiles a source with a method, or fails with its diagnostics.
+pub fn compiled(name: &str, source: &str, method: tpps::Method) -> tpps::Compiled {
+    tpps::compile_with(source, method)
+        .unwrap_or_else(|d| panic!("{name}: {}", d.render(name, source, false)))
+}
+
 pub fn solid(source: &str) -> tpps::solid::Solid {
     match tpps::check_source(source) {
         Ok(c) => c.solid,
