@@ -268,7 +268,7 @@ fn nan_and_infinity_are_not_hits() {
         }
         let hits = |i: &tpps::render::Image| i.rgba.chunks(4).filter(|p| p[..3] != bg).count();
         assert!(hits(&on_cpu) > 50, "{source}: the defined part is drawn");
-        let differ = on_gpu.rgba.chunks(4).zip(on_cpu.rgba.chunks(4)).filter(|(a, b)| (a[..3] == bg) != (b[..3] == bg)).count();
+        let differ = end_to_end::mask_differences(&on_gpu, &on_cpu, bg);
         assert!(differ <= 12, "{source}: GPU and CPU agree on what is hit ({differ} pixels differ)");
     }
 }
