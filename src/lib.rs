@@ -18,8 +18,10 @@ pub mod backend;
 pub mod check;
 pub mod diagnostic;
 pub mod expr;
+pub mod geom;
 pub mod intersect;
 pub mod mesh;
+pub mod plan;
 pub mod render;
 pub mod shader;
 pub mod solid;
@@ -106,8 +108,8 @@ impl Compiled {
 
     /// How the exact method intersects each face (the paper's method always
     /// runs Newton).
-    pub fn face_kinds(&self) -> [solid::FaceKind; 6] {
-        self.shader.face_kinds
+    pub fn face_kinds(&self) -> &[plan::FaceKind] {
+        &self.shader.face_kinds
     }
 
     /// WGSL, both stages.

@@ -5,11 +5,12 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use tpps::diagnostic::Diagnostics;
-use tpps::intersect::{Intersector, V3};
+use tpps::geom::DVec3;
+use tpps::intersect::Intersector;
 use tpps::render::animation::AnimationFormat;
 use tpps::render::camera::View;
 use tpps::render::section::Plane;
-use tpps::render::{self, Camera, RenderOptions, ShadeMode, Style};
+use tpps::render::{self, Backend, Camera, RenderOptions, Renderer, ShadeMode, Style};
 use tpps::solid::FaceId;
 use tpps::{Method, Stage, Variant};
 
@@ -40,11 +41,11 @@ enum Command {
     Intersect {
         file: PathBuf,
         /// Segment start P, as X,Y,Z.
-        #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
-        from: V3,
+        #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+        from: DVec3,
         /// Segment end Q, as X,Y,Z.
-        #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
-        to: V3,
+        #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+        to: DVec3,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -148,16 +149,16 @@ struct LookArgs {
     samples: u32,
     /// Background colour, R,G,B in 0..255.
     #[arg(long, value_parser = parse_color, default_value = "204,204,204")]
-    background: V3,
+    background: [f64; 3],
     /// Colour of the solid, R,G,B in 0..255 (the paper's copper by default).
     #[arg(long, value_parser = parse_color, default_value = "205,127,50")]
-    color: V3,
+    color: [f64; 3],
     /// Eye position (default: on the orbit around the target).
-    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
-    eye: Option<V3>,
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    eye: Option<DVec3>,
     /// The point looked at (default: the centre of the bounding box).
-    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
-    target: Option<V3>,
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    target: Option<DVec3>,
     /// Orbit angle around the vertical axis, degrees.
     #[arg(long, default_value_t = 45.0, allow_hyphen_values = true)]
     theta: f64,
@@ -206,14 +207,8 @@ impl LookArgs {
 
     /// What to compile for this look: its method, with sections when cut.
     fn variant(&self) -> Result<Variant, String> {
-        let method: Method = self.method.into();
-        if self.section.is_some() && method == Method::Paper {
-            return Err("--section needs the exact method; the paper's cannot cut".to_string());
-        }
-        Ok(Variant {
-            method,
-            section: self.section.is_some(),
-        })
+        Variant::new(self.method.into(), self.section.is_some())
+            .map_err(|e| format!("--section: {e}"))
     }
 }
 
@@ -272,7 +267,7 @@ enum StageArg {
 }
 
 /// Parses `R,G,B` in 0..255 into [0, 1] components.
-fn parse_color(s: &str) -> Result<V3, String> {
+fn parse_color(s: &str) -> Result<[f64; 3], String> {
     let c = parse_vec3(s)?;
     if c.iter().any(|x| !(0.0..=255.0).contains(x)) {
         return Err(format!("colour components must lie in 0..255, got `{s}`"));
@@ -289,8 +284,13 @@ fn parse_fps(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Parses a point `X,Y,Z`.
+fn parse_point(s: &str) -> Result<DVec3, String> {
+    parse_vec3(s).map(DVec3::from)
+}
+
 /// Parses `X,Y,Z` (components may be negative).
-fn parse_vec3(s: &str) -> Result<V3, String> {
+fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     let [x, y, z] = parts.as_slice() else {
         return Err(format!("expected X,Y,Z with three numbers, got `{s}`"));
@@ -465,7 +465,7 @@ fn compile_source(source: &Source, variant: Variant) -> Option<tpps::Compiled> {
 
 fn check(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, String> {
     let source = read(path)?;
-    let Some(mut checked) = load(&source) else {
+    let Some(checked) = load(&source) else {
         return Ok(ExitCode::FAILURE);
     };
     let warnings = checked.warnings.warning_count();
@@ -493,7 +493,7 @@ fn check(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, Stri
     })
 }
 
-fn intersect(path: &Path, from: V3, to: V3, json: bool) -> Result<ExitCode, String> {
+fn intersect(path: &Path, from: DVec3, to: DVec3, json: bool) -> Result<ExitCode, String> {
     let source = read(path)?;
     let Some(checked) = load(&source) else {
         return Ok(ExitCode::FAILURE);
@@ -636,7 +636,7 @@ fn export(
 ) -> Result<ExitCode, String> {
     let format = tpps::mesh::Format::from_path(output)?;
     let source = read(path)?;
-    let Some(mut checked) = load(&source) else {
+    let Some(checked) = load(&source) else {
         return Ok(ExitCode::FAILURE);
     };
     let (mesh, report) = tpps::mesh::tessellate(&checked.solid, resolution)
@@ -708,13 +708,19 @@ fn render(
     let Some(compiled) = compile_source(&source, variant) else {
         return Ok(ExitCode::FAILURE);
     };
-    let renderer = Renderer::new(&compiled, cpu)?;
+    let backend = if cpu { Backend::Cpu } else { Backend::Auto };
+    let renderer = Renderer::new(&compiled, backend).map_err(|e| e.to_string())?;
+    if let Some(why) = renderer.fallback() {
+        eprintln!("note: no GPU adapter ({why}); rendering on the CPU");
+    }
     let bounds = compiled.solid.bounds();
     let options = look.options();
     let Some((turntable, format)) = animation else {
         let camera = look.view().camera(&bounds, width, height);
         let bar = Bar::new("rows");
-        let image = renderer.render(&camera, &options, &bar.progress(height as u64))?;
+        let image = renderer
+            .render(&camera, &options, &bar.progress(height as u64))
+            .map_err(|e| e.to_string())?;
         bar.finish();
         image.save_png(output)?;
         return Ok(ExitCode::SUCCESS);
@@ -722,11 +728,10 @@ fn render(
     let bar = Bar::new("frames");
     let progress = bar.progress(turntable.frames as u64);
     let mut frames = Vec::with_capacity(turntable.frames as usize);
-    for k in 0..turntable.frames {
-        let mut view = look.view();
-        view.theta_deg += 360.0 * k as f64 / turntable.frames as f64;
+    for view in render::turntable(&look.view(), turntable.frames) {
         let camera = view.camera(&bounds, width, height);
-        frames.push(renderer.render(&camera, &options, &render::Progress::hidden())?);
+        let frame = renderer.render(&camera, &options, &render::Progress::hidden());
+        frames.push(frame.map_err(|e| e.to_string())?);
         progress.advance(1);
     }
     bar.finish();
@@ -787,55 +792,6 @@ impl Bar {
 struct Turntable {
     frames: u32,
     fps: f64,
-}
-
-/// The GPU with the solid's pipeline, or the CPU renderer when asked or when
-/// there is no GPU.
-enum Renderer {
-    Gpu(Box<(render::gpu::GpuRenderer, render::gpu::SolidPipeline)>),
-    Cpu(Box<render::cpu::CpuRenderer>),
-}
-
-impl Renderer {
-    fn new(compiled: &tpps::Compiled, cpu: bool) -> Result<Renderer, String> {
-        if !cpu {
-            match render::gpu::GpuRenderer::new() {
-                Ok(gpu) => {
-                    let pipeline = gpu
-                        .pipeline(compiled.naga_module(), render::gpu::FORMAT)
-                        .map_err(|e| e.to_string())?;
-                    return Ok(Renderer::Gpu(Box::new((gpu, pipeline))));
-                }
-                Err(render::gpu::GpuError::NoAdapter(why)) => {
-                    eprintln!("note: no GPU adapter ({why}); rendering on the CPU");
-                }
-                Err(e) => return Err(e.to_string()),
-            }
-        }
-        if compiled.method == Method::Paper {
-            return Err(
-                "the CPU renderer runs the exact method only; the paper's method needs a GPU"
-                    .to_string(),
-            );
-        }
-        let cpu = render::cpu::CpuRenderer::new(&compiled.solid);
-        Ok(Renderer::Cpu(Box::new(cpu)))
-    }
-
-    fn render(
-        &self,
-        camera: &Camera,
-        options: &RenderOptions,
-        progress: &render::Progress,
-    ) -> Result<render::Image, String> {
-        match self {
-            Renderer::Gpu(gpu) => gpu
-                .0
-                .render_with(&gpu.1, camera, options, progress)
-                .map_err(|e| e.to_string()),
-            Renderer::Cpu(cpu) => Ok(cpu.render(camera, options, progress)),
-        }
-    }
 }
 
 fn view(

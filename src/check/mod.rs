@@ -284,11 +284,7 @@ impl<'a> Checker<'a> {
         if self.diagnostics.has_errors() {
             return None;
         }
-        Some(Solid {
-            graph: std::mem::take(&mut self.graph),
-            point,
-            ranges,
-        })
+        Some(Solid::new(std::mem::take(&mut self.graph), point, ranges))
     }
 
     /// Warns when the weights of the points in M do not sum to 1 everywhere.

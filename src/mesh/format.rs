@@ -2,7 +2,6 @@
 //! printing) and Wavefront OBJ with normals.
 
 use super::Mesh;
-use crate::intersect::{cross, norm, sub};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -49,15 +48,9 @@ pub fn write_stl(mesh: &Mesh) -> Vec<u8> {
     out.extend_from_slice(&(mesh.triangles.len() as u32).to_le_bytes());
     for t in &mesh.triangles {
         let p = t.vertices.map(|v| mesh.positions[v as usize]);
-        let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-        let len = norm(n);
-        let n = if len > 0.0 {
-            n.map(|x| x / len)
-        } else {
-            [0.0; 3]
-        };
+        let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
         for v in std::iter::once(n).chain(p) {
-            for c in v {
+            for c in v.to_array() {
                 out.extend_from_slice(&(c as f32).to_le_bytes());
             }
         }

@@ -11,9 +11,10 @@ mod format;
 
 pub use format::{write_obj, write_stl, Format};
 
-use crate::expr::{Param, Tape};
-use crate::intersect::{cross, dot, norm, sub, V3};
-use crate::solid::{FaceKind, Solid};
+use crate::expr::Param;
+use crate::geom::{unit, DVec3};
+use crate::plan::Surface;
+use crate::solid::Solid;
 use std::collections::{HashMap, VecDeque};
 
 /// Segments along a parameter whose faces turn a full circle, by default.
@@ -26,10 +27,10 @@ const TURN_SAMPLES: usize = 33;
 /// A triangle mesh: welded positions, per-corner normals.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
-    pub positions: Vec<V3>,
+    pub positions: Vec<DVec3>,
     /// Unit normals, the exact ∂M/∂a × ∂M/∂b where the face has a tangent
     /// plane (the triangle's own normal at apexes and poles).
-    pub normals: Vec<V3>,
+    pub normals: Vec<DVec3>,
     pub triangles: Vec<Triangle>,
 }
 
@@ -57,46 +58,36 @@ pub struct MeshReport {
 /// they turn less, one where they are flat). A boundary point where M is
 /// not finite is an error: the mesh would have a hole there.
 pub fn tessellate(solid: &Solid, resolution: u32) -> Result<(Mesh, MeshReport), String> {
-    let mut solid = solid.clone();
-    let kinds = solid.face_kinds();
-    let jacobian = solid.jacobian();
-    let mut outputs = solid.point.to_vec();
-    outputs.extend(jacobian.iter().flatten());
-    let tape = Tape::new(&solid.graph, &outputs);
-    let boundary: Vec<usize> = (0..6)
-        .filter(|&k| !matches!(kinds[k], FaceKind::Seam | FaceKind::Degenerate))
-        .collect();
-    let segments = segments(&solid, &tape, &boundary, resolution.max(1));
+    let boundary: Vec<&Surface> = solid.plan().boundary().collect();
+    let segments = segments(&boundary, resolution.max(1));
 
     let mut welder = Welder::new(1e-9 * solid.bounds().radius);
     let mut mesh = Mesh::default();
-    let mut grid_normals: Vec<Option<V3>> = Vec::new();
+    let mut grid_normals: Vec<Option<DVec3>> = Vec::new();
     let mut corner_normals: Vec<[u32; 3]> = Vec::new();
-    for &k in &boundary {
-        let id = crate::solid::FaceId::ALL[k];
-        let [pa, pb] = id.free();
+    let mut scratch = Vec::new();
+    for surface in &boundary {
+        let [pa, pb] = surface.map.free;
         let (na, nb) = (segments[pa as usize], segments[pb as usize]);
         let first = grid_normals.len() as u32;
         let mut vertex = Vec::with_capacity(((na + 1) * (nb + 1)) as usize);
         for j in 0..=nb {
             for i in 0..=na {
-                let mut at = [0.0; 3];
-                at[id.fixed as usize] = solid.face_value(id);
-                at[pa as usize] = solid.range(pa).lerp(i as f64 / na as f64);
-                at[pb as usize] = solid.range(pb).lerp(j as f64 / nb as f64);
-                let e = tape.eval(at);
-                if !e[..3].iter().all(|c| c.is_finite()) {
+                let [a, b] = [(0, i, na), (1, j, nb)]
+                    .map(|(k, i, n)| surface.map.ranges[k].lerp(i as f64 / n as f64));
+                let e = surface.eval(a, b, &mut scratch);
+                if !e.point.is_finite() {
+                    let at = surface.map.params(a, b);
                     return Err(format!(
                         "M is not finite at u={}, v={}, w={} on the face {}: a mesh needs a finite boundary",
                         at[0],
                         at[1],
                         at[2],
-                        solid.face_name(id)
+                        solid.face_name(surface.face)
                     ));
                 }
-                let column = |p: Param| [0, 1, 2].map(|c| e[3 + 3 * p as usize + c]);
-                vertex.push(welder.insert([e[0], e[1], e[2]], &mut mesh.positions));
-                grid_normals.push(unit(cross(column(pa), column(pb))));
+                vertex.push(welder.insert(e.point, &mut mesh.positions));
+                grid_normals.push(finite_unit(e.d_a.cross(e.d_b)));
             }
         }
         let at = |i: u32, j: u32| (j * (na + 1) + i) as usize;
@@ -131,30 +122,28 @@ pub fn tessellate(solid: &Solid, resolution: u32) -> Result<(Mesh, MeshReport), 
 /// Segments along each parameter: one per 1/resolution of a full turn of
 /// the faces' normals or of the parameter's lines, the most over every
 /// boundary face with that parameter free and every line of a sample grid.
-fn segments(solid: &Solid, tape: &Tape, boundary: &[usize], resolution: u32) -> [u32; 3] {
+fn segments(boundary: &[&Surface], resolution: u32) -> [u32; 3] {
     let step = std::f64::consts::TAU / resolution as f64;
     let n = TURN_SAMPLES;
+    let mut scratch = Vec::new();
     Param::ALL.map(|p| {
         let mut turn = 0.0f64;
-        for &k in boundary {
-            let id = crate::solid::FaceId::ALL[k];
-            let [pa, pb] = id.free();
-            let other = match p {
-                _ if p == pa => pb,
-                _ if p == pb => pa,
-                _ => continue,
+        for surface in boundary {
+            // Lines along p: p is free parameter `along`, the other one
+            // takes n values.
+            let Some(along) = surface.map.free.iter().position(|&q| q == p) else {
+                continue;
             };
             for line in 0..n {
-                let mut previous: Option<(Option<V3>, Option<V3>)> = None;
+                let mut previous: Option<(Option<DVec3>, Option<DVec3>)> = None;
                 let (mut normal_turn, mut tangent_turn) = (0.0, 0.0);
                 for s in 0..n {
-                    let mut at = [0.0; 3];
-                    at[id.fixed as usize] = solid.face_value(id);
-                    at[other as usize] = solid.range(other).lerp(line as f64 / (n - 1) as f64);
-                    at[p as usize] = solid.range(p).lerp(s as f64 / (n - 1) as f64);
-                    let e = tape.eval(at);
-                    let column = |q: Param| [0, 1, 2].map(|c| e[3 + 3 * q as usize + c]);
-                    let here = (unit(cross(column(pa), column(pb))), unit(column(p)));
+                    let mut sr = [line as f64 / (n - 1) as f64; 2];
+                    sr[along] = s as f64 / (n - 1) as f64;
+                    let [a, b] = [0, 1].map(|k| surface.map.ranges[k].lerp(sr[k]));
+                    let e = surface.eval(a, b, &mut scratch);
+                    let tangent = [e.d_a, e.d_b][along];
+                    let here = (finite_unit(e.d_a.cross(e.d_b)), finite_unit(tangent));
                     if let Some((normal, tangent)) = previous {
                         normal_turn += angle(normal, here.0);
                         tangent_turn += angle(tangent, here.1);
@@ -183,14 +172,14 @@ impl Welder {
         }
     }
 
-    fn insert(&mut self, p: V3, positions: &mut Vec<V3>) -> u32 {
-        let cell = p.map(|c| (c / self.tolerance).floor() as i64);
+    fn insert(&mut self, p: DVec3, positions: &mut Vec<DVec3>) -> u32 {
+        let cell = p.to_array().map(|c| (c / self.tolerance).floor() as i64);
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
                     let key = [cell[0] + dx, cell[1] + dy, cell[2] + dz];
                     for &i in self.cells.get(&key).into_iter().flatten() {
-                        if norm(sub(positions[i as usize], p)) <= self.tolerance {
+                        if positions[i as usize].distance(p) <= self.tolerance {
                             return i;
                         }
                     }
@@ -266,17 +255,17 @@ fn orient(mesh: &mut Mesh, corner_normals: &mut [[u32; 3]]) {
 
 /// Per-corner normals on the outer side of each triangle: the face's exact
 /// normal where it has one, else the triangle's.
-fn assign_normals(mesh: &mut Mesh, grid_normals: &[Option<V3>], corner_normals: &[[u32; 3]]) {
+fn assign_normals(mesh: &mut Mesh, grid_normals: &[Option<DVec3>], corner_normals: &[[u32; 3]]) {
     let mut index: HashMap<(u32, bool), u32> = HashMap::new();
     for (t, corners) in mesh.triangles.iter_mut().zip(corner_normals) {
         let p = t.vertices.map(|v| mesh.positions[v as usize]);
-        let own = unit(cross(sub(p[1], p[0]), sub(p[2], p[0]))).unwrap_or([0.0, 0.0, 1.0]);
+        let own = finite_unit((p[1] - p[0]).cross(p[2] - p[0])).unwrap_or(DVec3::Z);
         for (slot, &c) in t.normals.iter_mut().zip(corners) {
             *slot = match grid_normals[c as usize] {
                 Some(n) => {
-                    let outward = dot(n, own) >= 0.0;
+                    let outward = n.dot(own) >= 0.0;
                     *index.entry((c, outward)).or_insert_with(|| {
-                        mesh.normals.push(if outward { n } else { n.map(|x| -x) });
+                        mesh.normals.push(if outward { n } else { -n });
                         mesh.normals.len() as u32 - 1
                     })
                 }
@@ -326,19 +315,19 @@ pub fn signed_volume(mesh: &Mesh, triangles: &[Triangle]) -> f64 {
         .sum()
 }
 
-fn tetra_volume(positions: &[V3], v: [u32; 3]) -> f64 {
+fn tetra_volume(positions: &[DVec3], v: [u32; 3]) -> f64 {
     let p = v.map(|i| positions[i as usize]);
-    dot(p[0], cross(p[1], p[2])) / 6.0
+    p[0].dot(p[1].cross(p[2])) / 6.0
 }
 
-fn angle(x: Option<V3>, y: Option<V3>) -> f64 {
+fn angle(x: Option<DVec3>, y: Option<DVec3>) -> f64 {
     match (x, y) {
-        (Some(x), Some(y)) => dot(x, y).clamp(-1.0, 1.0).acos(),
+        (Some(x), Some(y)) => x.dot(y).clamp(-1.0, 1.0).acos(),
         _ => 0.0,
     }
 }
 
-fn unit(c: V3) -> Option<V3> {
-    let len = norm(c);
-    (len > 1e-12 && len.is_finite()).then(|| c.map(|x| x / len))
+/// The unit vector along `c`, if it has a finite direction.
+fn finite_unit(c: DVec3) -> Option<DVec3> {
+    unit(c).filter(|u| u.is_finite())
 }

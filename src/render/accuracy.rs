@@ -6,7 +6,7 @@
 use super::camera::View;
 use super::cpu::{CpuRenderer, Search};
 use super::gpu::GpuRenderer;
-use super::{Image, Progress, RenderOptions, ShadeMode};
+use super::{Image, Progress, RenderOptions, Renderer, ShadeMode};
 use crate::Compiled;
 
 /// Eight views around the solid: every 45° of θ, alternately from above and
@@ -83,6 +83,8 @@ pub fn measure(
     };
     let bounds = exact.solid.bounds();
     let cpu = CpuRenderer::new(&exact.solid);
+    let exact_on_gpu = Renderer::on_gpu(gpu, exact).map_err(|e| e.to_string())?;
+    let paper_on_gpu = Renderer::on_gpu(gpu, paper).map_err(|e| e.to_string())?;
     let reference = CpuRenderer::with_search(&exact.solid, Search::REFERENCE);
     let hidden = Progress::hidden();
     let mut result = Accuracy {
@@ -94,11 +96,11 @@ pub fn measure(
     for view in views() {
         let camera = view.camera(&bounds, width, height);
         let truth = reference.render(&camera, &options, &hidden);
-        let gpu_exact = gpu
-            .render(exact, &camera, &options, &hidden)
+        let gpu_exact = exact_on_gpu
+            .render(&camera, &options, &hidden)
             .map_err(|e| e.to_string())?;
-        let gpu_paper = gpu
-            .render(paper, &camera, &options, &hidden)
+        let gpu_paper = paper_on_gpu
+            .render(&camera, &options, &hidden)
             .map_err(|e| e.to_string())?;
         let cpu_exact = cpu.render(&camera, &options, &hidden);
         result.pixels += (width * height) as usize;

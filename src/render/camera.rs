@@ -6,7 +6,7 @@
 //! y = (H/2 − r − 0.5)/H. The paper takes i = up × k, which mirrors the
 //! image; this keeps the solid's handedness.
 
-use crate::intersect::{cross, dot, norm, normalize, sub, V3};
+use crate::geom::DVec3;
 use crate::solid::Bounds;
 
 /// The paper's focal length: a vertical field of view of 2·atan(1/2).
@@ -18,8 +18,8 @@ pub const DEFAULT_DISTANCE_FACTOR: f64 = 2.5;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
-    pub eye: V3,
-    pub target: V3,
+    pub eye: DVec3,
+    pub target: DVec3,
     pub focal: f64,
     pub width: u32,
     pub height: u32,
@@ -28,19 +28,18 @@ pub struct Camera {
 /// The camera's orthonormal frame, and the light it carries.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
-    pub right: V3,
-    pub up: V3,
-    pub forward: V3,
+    pub right: DVec3,
+    pub up: DVec3,
+    pub forward: DVec3,
     /// Towards the light: above, to the left and behind the viewer (as in
     /// the shader), found once per frame rather than per pixel.
-    pub light: V3,
+    pub light: DVec3,
 }
 
 /// Where the eye sits on the paper's orbit around `target`.
-pub fn orbit_eye(target: V3, theta_deg: f64, phi_deg: f64, distance: f64) -> V3 {
+pub fn orbit_eye(target: DVec3, theta_deg: f64, phi_deg: f64, distance: f64) -> DVec3 {
     let (t, p) = (theta_deg.to_radians(), phi_deg.to_radians());
-    let offset = [t.sin() * p.sin(), p.cos(), t.cos() * p.sin()];
-    [0, 1, 2].map(|k| target[k] + distance * offset[k])
+    target + distance * DVec3::new(t.sin() * p.sin(), p.cos(), t.cos() * p.sin())
 }
 
 /// The focal length for a vertical field of view in degrees.
@@ -51,8 +50,8 @@ pub fn focal_for_fov(fov_deg: f64) -> f64 {
 /// A view as a user asks for it: every part left out takes the default.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
-    pub eye: Option<V3>,
-    pub target: Option<V3>,
+    pub eye: Option<DVec3>,
+    pub target: Option<DVec3>,
     pub theta_deg: f64,
     pub phi_deg: f64,
     /// Orbit radius; 2.5 bounding radii when absent.
@@ -125,15 +124,15 @@ impl Camera {
     }
 
     pub fn frame(&self) -> Frame {
-        let forward = normalize(sub(self.target, self.eye));
-        let mut right = cross(forward, [0.0, 1.0, 0.0]);
-        if norm(right) < 1e-12 {
+        let forward = (self.target - self.eye).normalize();
+        let mut right = forward.cross(DVec3::Y);
+        if right.length() < 1e-12 {
             // Looking straight up or down: any horizontal right will do.
-            right = [1.0, 0.0, 0.0];
+            right = DVec3::X;
         }
-        let right = normalize(right);
-        let up = cross(right, forward);
-        let light = normalize([0, 1, 2].map(|k| up[k] * 0.6 - right[k] * 0.4 - forward[k]));
+        let right = right.normalize();
+        let up = right.cross(forward);
+        let light = (up * 0.6 - right * 0.4 - forward).normalize();
         Frame {
             right,
             up,
@@ -144,26 +143,24 @@ impl Camera {
 
     /// The ray direction through a position in pixel coordinates (the
     /// centre of pixel (c, r) is (c + 0.5, r + 0.5)).
-    pub fn direction(&self, frame: &Frame, px: f64, py: f64) -> V3 {
+    pub fn direction(&self, frame: &Frame, px: f64, py: f64) -> DVec3 {
         let h = self.height as f64;
         let x = (px - 0.5 * self.width as f64) / h;
         let y = (0.5 * h - py) / h;
-        normalize(
-            [0, 1, 2].map(|k| frame.right[k] * x + frame.up[k] * y + frame.forward[k] * self.focal),
-        )
+        (frame.right * x + frame.up * y + frame.forward * self.focal).normalize()
     }
 
     /// The pixel position a point projects to, if it is in front of the eye.
-    pub fn project(&self, point: V3) -> Option<(f64, f64)> {
+    pub fn project(&self, point: DVec3) -> Option<(f64, f64)> {
         let frame = self.frame();
-        let d = sub(point, self.eye);
-        let z = dot(d, frame.forward);
+        let d = point - self.eye;
+        let z = d.dot(frame.forward);
         if z <= 0.0 {
             return None;
         }
         let (x, y) = (
-            dot(d, frame.right) * self.focal / z,
-            dot(d, frame.up) * self.focal / z,
+            d.dot(frame.right) * self.focal / z,
+            d.dot(frame.up) * self.focal / z,
         );
         let h = self.height as f64;
         Some((x * h + 0.5 * self.width as f64, 0.5 * h - y * h))
@@ -177,16 +174,16 @@ mod tests {
     #[test]
     fn frame_is_right_handed_with_x_to_the_right() {
         let cam = Camera {
-            eye: [0.0, 0.0, 5.0],
-            target: [0.0, 0.0, 0.0],
+            eye: DVec3::new(0.0, 0.0, 5.0),
+            target: DVec3::ZERO,
             focal: 1.0,
             width: 100,
             height: 100,
         };
         let f = cam.frame();
-        assert_eq!(f.right, [1.0, 0.0, 0.0]);
-        assert_eq!(f.up, [0.0, 1.0, 0.0]);
-        assert_eq!(f.forward, [0.0, 0.0, -1.0]);
+        assert_eq!(f.right, DVec3::X);
+        assert_eq!(f.up, DVec3::Y);
+        assert_eq!(f.forward, DVec3::NEG_Z);
     }
 
     #[test]

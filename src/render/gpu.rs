@@ -3,49 +3,33 @@
 
 use super::camera::Camera;
 use super::{Image, Progress, RenderOptions};
+use crate::geom::DVec3;
 use crate::Compiled;
 use std::borrow::Cow;
-use std::fmt;
 
 /// Why the GPU could not render.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GpuError {
     /// No adapter (no GPU and no software Vulkan): the caller may fall back
     /// to the CPU renderer.
+    #[error("no GPU adapter found ({0})")]
     NoAdapter(String),
+    #[error("cannot open the GPU device: {0}")]
     Device(String),
     /// The image is larger than the device's largest texture.
-    TooLarge {
-        width: u32,
-        height: u32,
-        max: u32,
-    },
+    #[error("{width}×{height} is larger than this GPU's largest texture ({max}×{max})")]
+    TooLarge { width: u32, height: u32, max: u32 },
     /// The device reported an error (out of memory, lost, invalid use).
+    #[error("the GPU failed: {0}")]
     Failed(String),
 }
-
-impl fmt::Display for GpuError {
-    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        match self {
-            GpuError::NoAdapter(why) => write!(f, "no GPU adapter found ({why})"),
-            GpuError::Device(why) => write!(f, "cannot open the GPU device: {why}"),
-            GpuError::TooLarge { width, height, max } => write!(
-                f,
-                "{width}×{height} is larger than this GPU's largest texture ({max}×{max})"
-            ),
-            GpuError::Failed(why) => write!(f, "the GPU failed: {why}"),
-        }
-    }
-}
-
-impl std::error::Error for GpuError {}
 
 /// The offscreen format: unorm, since the shader applies gamma itself.
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Rows drawn per submission: keeps each submission short (software
 /// rasterisers and watchdogs) and lets a progress bar move.
 const BAND_ROWS: u32 = 64;
-/// The `Camera` uniform of `shaders/raycast.wgsl`, field for field (a test
+/// The `Camera` uniform of `shaders/common.wgsl`, field for field (a test
 /// holds its size and offsets to naga's layout of the parsed skeleton).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -71,6 +55,7 @@ pub struct CameraUniform {
 /// The size of the `Camera` uniform.
 const CAMERA_BYTES: u64 = std::mem::size_of::<CameraUniform>() as u64;
 
+#[derive(Clone)]
 pub struct GpuRenderer {
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
@@ -515,14 +500,14 @@ impl CameraUniform {
     pub fn new(camera: &Camera, options: &RenderOptions) -> CameraUniform {
         let frame = camera.frame();
         let style = &options.style;
-        let v4 = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
+        let v4 = |v: DVec3, w: f64| v.as_vec3().extend(w as f32).to_array();
         CameraUniform {
             eye: v4(camera.eye, camera.focal),
             right: v4(frame.right, camera.width as f64),
             up: v4(frame.up, camera.height as f64),
             forward: v4(frame.forward, style.ambient),
-            color: v4(style.color, 1.0),
-            background: v4(style.background, 1.0),
+            color: v4(DVec3::from(style.color), 1.0),
+            background: v4(DVec3::from(style.background), 1.0),
             section: options.section.map_or([0.0; 4], |p| v4(p.normal, p.offset)),
             mode: [
                 options.shade as u32,

@@ -5,7 +5,7 @@
 use super::camera::Camera;
 use super::shading::{shade, Hit, ShadeMode, Style};
 use super::{to_byte, Image};
-use crate::intersect::{cross, dot, normalize, sub};
+use crate::geom::DVec3;
 use crate::mesh::Mesh;
 
 /// How dark an edge line is, as a fraction of the face's colour.
@@ -18,14 +18,14 @@ pub fn rasterize(mesh: &Mesh, camera: &Camera, style: &Style, edges: bool) -> Im
     let (w, h) = (camera.width as usize, camera.height as usize);
     let frame = camera.frame();
     let mut depth = vec![f64::INFINITY; w * h];
-    let mut rgb = vec![style.background; w * h];
+    let mut rgb = vec![DVec3::from(style.background); w * h];
     // Screen position and 1/z of every vertex (None behind the eye).
     let screen: Vec<Option<(f64, f64, f64)>> = mesh
         .positions
         .iter()
         .map(|&p| {
             let (x, y) = camera.project(p)?;
-            Some((x, y, 1.0 / dot(sub(p, camera.eye), frame.forward)))
+            Some((x, y, 1.0 / (p - camera.eye).dot(frame.forward)))
         })
         .collect();
     for t in &mesh.triangles {
@@ -37,10 +37,9 @@ pub fn rasterize(mesh: &Mesh, camera: &Camera, style: &Style, edges: bool) -> Im
             continue;
         }
         let p = t.vertices.map(|v| mesh.positions[v as usize]);
-        let mut normal = normalize(cross(sub(p[1], p[0]), sub(p[2], p[0])));
-        let toward = sub(p[0], camera.eye);
-        if dot(normal, toward) > 0.0 {
-            normal = normal.map(|x| -x);
+        let mut normal = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+        if normal.dot(p[0] - camera.eye) > 0.0 {
+            normal = -normal;
         }
         let hit = Hit {
             face: Some(0),
@@ -77,7 +76,7 @@ pub fn rasterize(mesh: &Mesh, camera: &Camera, style: &Style, edges: bool) -> Im
                 // triangle's height over that edge.
                 let near_edge = (0..3).any(|k| bary[k] * area.abs() / lengths[k] < EDGE_WIDTH);
                 rgb[i] = if edges && near_edge {
-                    color.map(|x| x * EDGE_SHADE)
+                    color * EDGE_SHADE
                 } else {
                     color
                 };
@@ -86,7 +85,7 @@ pub fn rasterize(mesh: &Mesh, camera: &Camera, style: &Style, edges: bool) -> Im
     }
     let rgba = rgb
         .iter()
-        .flat_map(|c| [to_byte(c[0]), to_byte(c[1]), to_byte(c[2]), 255])
+        .flat_map(|c| [to_byte(c.x), to_byte(c.y), to_byte(c.z), 255])
         .collect();
     Image {
         width: camera.width,

@@ -8,12 +8,14 @@ pub mod camera;
 pub mod cpu;
 pub mod gpu;
 pub mod mesh;
+mod renderer;
 pub mod section;
 pub mod shading;
 #[cfg(feature = "viewer")]
 pub mod window;
 
 pub use camera::Camera;
+pub use renderer::{turntable, Backend, RenderError, Renderer};
 pub use shading::{ShadeMode, Style};
 
 use std::sync::atomic::{AtomicU64, Ordering};

@@ -1,36 +1,11 @@
 //! The plane a section cuts the solid by, as the user writes it:
 //! `a*x + b*y + c*z = d` (terms on either side, in any order).
 
-use crate::intersect::{dot, norm, V3};
+use crate::geom::DVec3;
+pub use crate::geom::Plane;
 
-/// n · p = d with |n| = 1; a section keeps the solid where n · p <= d.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Plane {
-    pub normal: V3,
-    pub offset: f64,
-}
-
+/// The section syntax lives with the sections; the plane is geometry's.
 impl Plane {
-    /// The plane a·p = d, scaled to a unit normal.
-    pub fn new(a: V3, d: f64) -> Result<Plane, String> {
-        let len = norm(a);
-        if !(len.is_finite() && d.is_finite()) {
-            return Err("the plane's coefficients must be finite".to_string());
-        }
-        if len == 0.0 {
-            return Err("the plane needs x, y or z with a coefficient that is not 0".to_string());
-        }
-        Ok(Plane {
-            normal: a.map(|c| c / len),
-            offset: d / len,
-        })
-    }
-
-    /// n · p − d: positive on the side a section cuts away.
-    pub fn side(&self, p: V3) -> f64 {
-        dot(self.normal, p) - self.offset
-    }
-
     /// Parses `a*x + b*y + c*z = d`: sums of terms `k`, `k*x`, `kx` or `x`
     /// (x, y or z) on both sides of one `=`.
     pub fn parse(text: &str) -> Result<Plane, String> {
@@ -49,13 +24,13 @@ impl Plane {
             linear(right, left.len() + 1).map_err(|e| format!("{e} in `{text}`"))?,
         );
         // a·p + k = b·p + m  ⇔  (a − b)·p = m − k
-        Plane::new([0, 1, 2].map(|i| l.0[i] - r.0[i]), r.1 - l.1)
+        Plane::new(l.0 - r.0, r.1 - l.1)
     }
 }
 
 /// A sum of terms: the coefficients of x, y, z and the constant. `base` is
 /// where the side starts in the whole text, for messages.
-fn linear(side: &str, base: usize) -> Result<(V3, f64), String> {
+fn linear(side: &str, base: usize) -> Result<(DVec3, f64), String> {
     let chars: Vec<(usize, char)> = side.char_indices().collect();
     let mut i = 0;
     let skip = |i: &mut usize| {
@@ -64,7 +39,7 @@ fn linear(side: &str, base: usize) -> Result<(V3, f64), String> {
         }
     };
     let at = |i: usize| base + chars.get(i).map_or(side.len(), |c| c.0) + 1;
-    let (mut coefficients, mut constant) = ([0.0; 3], 0.0);
+    let (mut coefficients, mut constant) = (DVec3::ZERO, 0.0);
     let mut terms = 0;
     loop {
         skip(&mut i);
@@ -133,19 +108,20 @@ fn linear(side: &str, base: usize) -> Result<(V3, f64), String> {
 #[cfg(test)]
 mod tests {
     use super::Plane;
+    use crate::geom::DVec3;
 
     #[test]
     fn planes_parse_to_unit_normals() {
         let p = Plane::parse("z = 0.3").unwrap();
-        assert_eq!((p.normal, p.offset), ([0.0, 0.0, 1.0], 0.3));
+        assert_eq!((p.normal, p.offset), (DVec3::Z, 0.3));
         let p = Plane::parse(" 3*x + 4y = 10 ").unwrap();
-        assert_eq!((p.normal, p.offset), ([0.6, 0.8, 0.0], 2.0));
+        assert_eq!((p.normal, p.offset), (DVec3::new(0.6, 0.8, 0.0), 2.0));
         // Terms on both sides, a constant on the left, a bare minus.
         let p = Plane::parse("1 - y = x + 2.5e-1").unwrap();
         let s = 0.5f64.sqrt();
         assert!((p.normal[0] + s).abs() < 1e-12 && (p.normal[1] + s).abs() < 1e-12);
         assert!((p.offset + 0.75 * s).abs() < 1e-12);
-        assert_eq!(Plane::parse("-z = -1").unwrap().side([0.0, 0.0, 2.0]), -1.0);
+        assert_eq!(Plane::parse("-z = -1").unwrap().side(DVec3::Z * 2.0), -1.0);
     }
 
     #[test]

@@ -6,6 +6,7 @@
 use super::camera::{orbit_eye, Camera, View, DEFAULT_DISTANCE_FACTOR};
 use super::gpu::{GpuRenderer, SolidPipeline};
 use super::{Progress, RenderOptions, ShadeMode};
+use crate::geom::DVec3;
 use crate::{Compiled, Method};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver};
@@ -87,7 +88,7 @@ pub fn run(options: ViewerOptions, first: Compiled, reload: Reload) -> Result<()
 /// The camera as the mouse moves it.
 #[derive(Clone, Copy)]
 struct Orbit {
-    target: [f64; 3],
+    target: DVec3,
     theta: f64,
     phi: f64,
     distance: f64,

@@ -1,23 +1,41 @@
 //! Checked solid → a validated naga IR module of the whole ray caster.
 //!
-//! The fixed parts are hand-written WGSL, `shaders/raycast.wgsl`, parsed by
-//! naga's WGSL front end. It holds both methods; the chosen method's stub
-//! functions get bodies built as IR from the expression graph, the `trace`
-//! dispatcher's call is pointed at that method, the parameter ranges, the
-//! bounding sphere and the method's tuning (declared as overrides) are baked
-//! into constants by naga's pipeline-constant pass, and naga's compaction
-//! drops everything the entry points no longer reach.
+//! The fixed parts are hand-written WGSL, the skeleton in `shaders/` (six
+//! files joined in the order of [`SKELETON`]), parsed by naga's WGSL front
+//! end. It holds both methods. The compiler makes one function per surface
+//! of the boundary plan from the chosen method's template, with a body built
+//! as IR from the expression graph, and the dispatchers' cases and calls per
+//! surface (`edit`); writes the plan's surface table and the constants whose
+//! source is Rust (`generated`); points the `trace` dispatcher at the
+//! method; bakes the solid's ranges, bounds and the method's tuning (the
+//! skeleton's overrides, none with a default) into constants with naga's
+//! pipeline-constant pass; and drops with naga's compaction everything the
+//! entry points no longer reach.
 
+mod edit;
+mod generated;
 mod lower;
 
 pub use lower::{FunctionStats, MAX_INLINE_DEPTH};
 
+pub mod look;
+
 use crate::diagnostic::{Code, Diagnostic};
 use crate::expr::NodeId;
-use crate::solid::{FaceId, FaceKind, Solid, BLOCK_CELLS};
+use crate::plan::{FaceKind, BLOCK_CELLS};
+use crate::solid::Solid;
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 
-pub(crate) const SKELETON: &str = include_str!("../../shaders/raycast.wgsl");
+/// The skeleton: its files joined in this order, each using what the
+/// earlier ones declare.
+pub(crate) const SKELETON: &str = concat!(
+    include_str!("../../shaders/common.wgsl"),
+    include_str!("../../shaders/exact.wgsl"),
+    include_str!("../../shaders/section.wgsl"),
+    include_str!("../../shaders/paper.wgsl"),
+    include_str!("../../shaders/entry.wgsl"),
+    include_str!("../../shaders/standalone.wgsl"),
+);
 
 /// The exact method's tuning. The compiler bakes these into the shader and
 /// the CPU renderer reads them, so both run one algorithm.
@@ -51,6 +69,14 @@ pub mod exact_method {
     pub const SINGULAR: f64 = 1e-20;
 }
 
+/// The paper's method as its authors' shader runs it.
+pub mod paper_method {
+    /// The step of its central differences (and of its normals' extra rays).
+    pub const DELTA: f64 = 1e-3;
+    /// Newton steps per face, at most.
+    pub const MAX_STEPS: u32 = 100;
+}
+
 /// Expression nodes a solid may have once its six faces and their
 /// derivatives are built (a bound on the shader's size and compile time).
 pub const MAX_COMPILED_NODES: usize = 8 * crate::check::MAX_GRAPH_NODES;
@@ -75,26 +101,56 @@ pub struct Variant {
     pub section: bool,
 }
 
+/// A variant that cannot be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum VariantError {
+    #[error("sections need the exact method; the paper's cannot cut")]
+    SectionNeedsExact,
+}
+
 impl Variant {
+    /// `method`, with sections where `section`: the paper's method has
+    /// none.
+    pub fn new(method: Method, section: bool) -> Result<Variant, VariantError> {
+        match (method, section) {
+            (Method::Paper, true) => Err(VariantError::SectionNeedsExact),
+            _ => Ok(Variant { method, section }),
+        }
+    }
+
     /// The skeleton function that traces a ray.
     fn trace_function(self) -> Result<&'static str, Diagnostic> {
-        match (self.method, self.section) {
-            (Method::Exact, false) => Ok("trace_exact"),
-            (Method::Exact, true) => Ok("trace_section"),
-            (Method::Paper, false) => Ok("trace_paper"),
-            (Method::Paper, true) => Err(internal(
-                "sections need the exact method; the paper's has none".to_string(),
-            )),
-        }
+        Variant::new(self.method, self.section).map_err(|e| internal(e.to_string()))?;
+        Ok(match (self.method, self.section) {
+            (Method::Exact, false) => "trace_exact",
+            (Method::Exact, true) => "trace_section",
+            (Method::Paper, _) => "trace_paper",
+        })
     }
 }
 
 impl Method {
-    /// The stub filled in for face `k`.
-    fn stub_name(self, face: usize) -> String {
+    /// The skeleton function the method's surface functions are made from.
+    fn template(self) -> &'static str {
         match self {
-            Method::Exact => format!("face_{face}"),
-            Method::Paper => format!("face_point_{face}"),
+            Method::Exact => "face_eval",
+            Method::Paper => "face_point",
+        }
+    }
+
+    /// The function made for surface `k`.
+    fn surface_function(self, k: usize) -> String {
+        match self {
+            Method::Exact => format!("face_{k}"),
+            Method::Paper => format!("face_point_{k}"),
+        }
+    }
+
+    /// The skeleton function that dispatches to the surface functions.
+    fn dispatcher(self) -> &'static str {
+        match self {
+            Method::Exact => "eval_face",
+            Method::Paper => "eval_face_point",
         }
     }
 }
@@ -142,8 +198,8 @@ pub struct ShaderModule {
     pub module: naga::Module,
     pub info: ModuleInfo,
     pub functions: Vec<FunctionStats>,
-    /// How the exact method intersects each face, in the paper's order.
-    pub face_kinds: [FaceKind; 6],
+    /// How the exact method intersects each surface of the plan.
+    pub face_kinds: Vec<FaceKind>,
 }
 
 /// Builds and validates the ray-casting module for `solid`. A failure here is
@@ -154,7 +210,8 @@ pub fn build(
     interface: Interface,
 ) -> Result<ShaderModule, Diagnostic> {
     let method = variant.method;
-    let mut solid = solid.clone();
+    let plan = solid.plan();
+    let graph = solid.graph();
     let mut module = naga::front::wgsl::parse_str(SKELETON)
         .map_err(|e| internal(format!("the shader skeleton does not parse: {e}")))?;
     select_trace(&mut module, variant.trace_function()?)?;
@@ -164,84 +221,60 @@ pub fn build(
     module
         .entry_points
         .retain(|e| keep.contains(&e.name.as_str()));
-    let mut functions = Vec::new();
-    let mut constants = baked_constants(&solid);
+    let mut constants = baked_constants(solid);
     if let Interface::Standalone(look) = interface {
         bake_look(&mut constants, &look);
     }
-    let face_kinds = solid.face_kinds();
-    for (k, &id) in FaceId::ALL.iter().enumerate() {
-        let face = solid.face(id);
-        let sphere = face.bounds(&solid.graph, &solid.ranges);
-        let cells = face.cells(&solid.graph, &solid.ranges);
-        let plane = match face_kinds[k] {
-            FaceKind::Flat => face.plane(&solid.graph, &solid.ranges),
-            _ => None,
-        }
-        .unwrap_or(([0.0; 3], 0.0));
-        for (suffix, value) in [
-            ("NA", cells[0] as f64),
-            ("NB", cells[1] as f64),
-            ("KIND", face_kinds[k] as u32 as f64),
-            ("X", sphere.center[0]),
-            ("Y", sphere.center[1]),
-            ("Z", sphere.center[2]),
-            ("R", sphere.radius),
-            ("REACH", face.reach(&solid.graph, &solid.ranges, cells, 1)),
-            (
-                "BLOCK_REACH",
-                face.reach(&solid.graph, &solid.ranges, cells, BLOCK_CELLS),
-            ),
-            // A cell's quarters are the cells of a grid twice as fine.
-            (
-                "QUARTER_REACH",
-                face.reach(&solid.graph, &solid.ranges, cells.map(|c| 2 * c), 1),
-            ),
-            ("PX", plane.0[0]),
-            ("PY", plane.0[1]),
-            ("PZ", plane.0[2]),
-            ("PD", plane.1),
-        ] {
-            constants.insert(format!("FACE_{k}_{suffix}"), value);
-        }
+    generated::write(&mut module, plan).map_err(internal)?;
+    // One function per surface from the method's template, in its place.
+    let mut functions = Vec::new();
+    let template = find_function(&module, method.template())?;
+    let mut generated = Vec::with_capacity(plan.surfaces.len());
+    for (k, surface) in plan.surfaces.iter().enumerate() {
+        let face = solid.face(surface.face);
         let outputs: Vec<NodeId> = match method {
             Method::Exact => face.outputs().to_vec(),
             Method::Paper => face.point.to_vec(),
         };
-        let stub = find_function(&module, &method.stub_name(k))?;
+        let mut function = module.functions[template].clone();
+        function.name = Some(method.surface_function(k));
         functions.push(lower::lower(
-            &solid.graph,
+            graph,
             &outputs,
-            &id.free(),
-            &mut module.functions[stub],
+            &surface.map.free,
+            &mut function,
             &module.types,
         ));
+        generated.push(function);
     }
+    let handles = edit::insert_functions(&mut module, template, generated);
+    edit::dispatch(&mut module, method.dispatcher(), &handles).map_err(internal)?;
+    let boundary: Vec<u32> = (0..plan.surfaces.len() as u32)
+        .filter(|&k| plan.surfaces[k as usize].kind.is_boundary())
+        .collect();
+    edit::repeat_call(&mut module, "trace_faces", "trace_face", &boundary).map_err(internal)?;
     if variant.section {
-        let jacobian = solid.jacobian();
-        let mut outputs = solid.point.to_vec();
-        outputs.extend(jacobian.iter().flatten());
         let stub = find_function(&module, "solid_eval")?;
         functions.push(lower::lower(
-            &solid.graph,
-            &outputs,
+            graph,
+            &solid.point_and_jacobian(),
             &crate::expr::Param::ALL,
             &mut module.functions[stub],
             &module.types,
         ));
         for (name, n) in ["SECTION_NU", "SECTION_NV", "SECTION_NW"]
             .into_iter()
-            .zip(solid.interior_cells())
+            .zip(plan.interior_cells)
         {
             constants.insert(name.to_string(), n as f64);
         }
     }
-    if solid.graph.len() > MAX_COMPILED_NODES {
+    if graph.len() > MAX_COMPILED_NODES {
         return Err(Diagnostic::new(
             Code::GraphTooLarge,
             format!(
                 "with its faces and derivatives the solid has {} expression nodes, more than {MAX_COMPILED_NODES}",
-                solid.graph.len()
+                graph.len()
             ),
         )
         .with_primary(0..0, "in this solid")
@@ -249,12 +282,16 @@ pub fn build(
     }
     // The check samples M where the bounds are sampled; a cell's reach is
     // sampled between those points, and a pole there can still leave f32.
-    let mut beyond_f32: Vec<_> = constants
-        .iter()
-        .filter(|(_, v)| !v.is_finite() || v.abs() > f32::MAX as f64)
-        .collect();
-    beyond_f32.sort_by(|a, b| a.0.cmp(b.0));
-    if let Some((name, value)) = beyond_f32.first() {
+    let beyond_f32 = generated::beyond_f32(plan).or_else(|| {
+        let mut beyond: Vec<_> = constants
+            .iter()
+            .filter(|(_, v)| !v.is_finite() || v.abs() > f32::MAX as f64)
+            .map(|(name, value)| (name.clone(), *value))
+            .collect();
+        beyond.sort_by(|a, b| a.0.cmp(&b.0));
+        beyond.into_iter().next()
+    });
+    if let Some((name, value)) = beyond_f32 {
         return Err(Diagnostic::new(
             Code::F32Range,
             "the solid's values leave the range of 32-bit floats",
@@ -276,7 +313,7 @@ pub fn build(
         module,
         info,
         functions,
-        face_kinds,
+        face_kinds: plan.kinds(),
     })
 }
 
@@ -284,12 +321,7 @@ fn find_function(
     module: &naga::Module,
     name: &str,
 ) -> Result<naga::Handle<naga::Function>, Diagnostic> {
-    module
-        .functions
-        .iter()
-        .find(|(_, f)| f.name.as_deref() == Some(name))
-        .map(|(h, _)| h)
-        .ok_or_else(|| internal(format!("the skeleton has no function `{name}`")))
+    edit::find_function(module, name).map_err(internal)
 }
 
 /// Points the skeleton's `trace` dispatcher at the variant's trace function.
@@ -322,15 +354,19 @@ fn validate(module: &naga::Module) -> Result<ModuleInfo, Diagnostic> {
     Validator::new(ValidationFlags::all(), Capabilities::empty())
         .validate(module)
         .map_err(|e| {
-            internal(format!(
-                "the generated shader fails validation: {}",
-                e.as_inner()
-            ))
+            // The whole chain: the inner errors say which expression.
+            let mut message = e.as_inner().to_string();
+            let mut source = std::error::Error::source(e.as_inner());
+            while let Some(cause) = source {
+                message = format!("{message}: {cause}");
+                source = cause.source();
+            }
+            internal(format!("the generated shader fails validation: {message}"))
         })
 }
 
-/// Values of the skeleton's solid-wide overrides (the per-face ones are
-/// added as the faces are built).
+/// Values of the skeleton's overrides for a solid (sections add their
+/// cells, a standalone shader its look).
 fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
     use exact_method::*;
     let bounds = solid.bounds();
@@ -345,15 +381,17 @@ fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
         ("EDGE_TOLERANCE", EDGE_TOLERANCE),
         ("CONVERGENCE", CONVERGENCE),
         ("SINGULAR", SINGULAR),
-        ("U_LO", solid.ranges[0].lo),
-        ("U_HI", solid.ranges[0].hi),
-        ("V_LO", solid.ranges[1].lo),
-        ("V_HI", solid.ranges[1].hi),
-        ("W_LO", solid.ranges[2].lo),
-        ("W_HI", solid.ranges[2].hi),
-        ("CENTER_X", bounds.center[0]),
-        ("CENTER_Y", bounds.center[1]),
-        ("CENTER_Z", bounds.center[2]),
+        ("DELTA", paper_method::DELTA),
+        ("PAPER_MAX_STEPS", paper_method::MAX_STEPS as f64),
+        ("U_LO", solid.ranges()[0].lo),
+        ("U_HI", solid.ranges()[0].hi),
+        ("V_LO", solid.ranges()[1].lo),
+        ("V_HI", solid.ranges()[1].hi),
+        ("W_LO", solid.ranges()[2].lo),
+        ("W_HI", solid.ranges()[2].hi),
+        ("CENTER_X", bounds.center.x),
+        ("CENTER_Y", bounds.center.y),
+        ("CENTER_Z", bounds.center.z),
         ("RADIUS", bounds.radius),
     ] {
         constants.insert(name.to_string(), value);

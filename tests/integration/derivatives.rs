@@ -4,7 +4,7 @@
 use crate::common;
 
 use proptest::prelude::*;
-use tpps::expr::{NodeId, Param};
+use tpps::expr::{Graph, NodeId, Param};
 use tpps::solid::Solid;
 
 /// One expression per operation, written to stay inside each function's
@@ -36,26 +36,26 @@ const OPERATIONS: [&str; 22] = [
 
 fn scalar_solid(expr: &str) -> (Solid, NodeId) {
     let solid = common::solid(&format!("M = ({expr}, 0, 0)"));
-    let x = solid.point[0];
+    let x = solid.point()[0];
     (solid, x)
 }
 
 /// Compares ∂f/∂p with a central difference; `f` is evaluated through the graph.
-fn check_derivative(solid: &mut Solid, f: NodeId, at: [f64; 3]) -> Result<(), TestCaseError> {
+fn check_derivative(graph: &mut Graph, f: NodeId, at: [f64; 3]) -> Result<(), TestCaseError> {
     for p in Param::ALL {
-        let d = solid.graph.derivative(f, p);
-        let exact = solid.graph.eval(d, at);
+        let d = graph.derivative(f, p);
+        let exact = graph.eval(d, at);
         let h = 1e-6;
         let (mut lo, mut hi) = (at, at);
         lo[p as usize] -= h;
         hi[p as usize] += h;
-        let numeric = (solid.graph.eval(f, hi) - solid.graph.eval(f, lo)) / (2.0 * h);
+        let numeric = (graph.eval(f, hi) - graph.eval(f, lo)) / (2.0 * h);
         let tolerance = 1e-5 * (1.0 + exact.abs());
         prop_assert!(
             (exact - numeric).abs() <= tolerance,
             "d/d{} of {} at {at:?}: exact {exact}, numeric {numeric}",
             p.name(),
-            solid.graph.display(f)
+            graph.display(f)
         );
     }
     Ok(())
@@ -71,19 +71,20 @@ proptest! {
         let expr = OPERATIONS[which];
         // abs has a kink at u = 0.5 where no difference quotient converges.
         prop_assume!(!expr.starts_with("abs") || (at[0] - 0.5).abs() > 1e-3);
-        let (mut solid, f) = scalar_solid(expr);
-        check_derivative(&mut solid, f, at)?;
+        let (solid, f) = scalar_solid(expr);
+        check_derivative(&mut solid.graph().clone(), f, at)?;
     }
 
     #[test]
     fn every_example_solid(s in 0.0..1.0f64, t in 0.0..1.0f64, r in 0.0..1.0f64) {
         for (name, source) in common::examples() {
-            let mut solid = common::solid(&source);
+            let solid = common::solid(&source);
+            let mut graph = solid.graph().clone();
             // Sample inside each parameter's own range.
             let at = [s, t, r];
-            let at = [0, 1, 2].map(|k| solid.ranges[k].lerp(0.02 + 0.96 * at[k]));
-            for c in solid.point {
-                check_derivative(&mut solid, c, at).map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
+            let at = [0, 1, 2].map(|k| solid.ranges()[k].lerp(0.02 + 0.96 * at[k]));
+            for c in solid.point() {
+                check_derivative(&mut graph, c, at).map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
             }
         }
     }
@@ -92,7 +93,7 @@ proptest! {
 #[test]
 fn derivative_graphs_stay_small() {
     for (name, source) in common::examples() {
-        let mut solid = common::solid(&source);
+        let solid = common::solid(&source);
         let stats = solid.stats();
         assert!(
             stats.with_derivatives <= 4 * stats.m_nodes,

@@ -3,7 +3,7 @@
 
 use crate::common;
 
-use tpps::solid::FaceKind::{self, Bilinear, Curved, Degenerate, Flat, Plane, Seam};
+use tpps::plan::FaceKind::{self, Bilinear, Curved, Degenerate, Flat, Plane, Seam};
 
 #[test]
 fn every_example_face_takes_its_path() {
@@ -48,16 +48,18 @@ fn every_example_face_takes_its_path() {
 #[test]
 fn flat_faces_hold_their_plane_and_curved_ones_do_not() {
     let pillow = std::fs::read_to_string(common::root().join("examples/pillow.tpps")).unwrap();
-    let mut solid = common::solid(&pillow);
-    let faces = solid.faces();
+    let solid = common::solid(&pillow);
+    let faces = &solid.plan().surfaces;
     // v = 0 and v = 1 are the planes y = -1.2 and y = 1.2, parameterised
     // quadratically; u = 0 bends.
     for (face, y) in [(&faces[2], -1.2), (&faces[3], 1.2)] {
-        let (n, d) = face.plane(&solid.graph, &solid.ranges).expect("a plane");
-        assert!((n[1].abs() - 1.0).abs() < 1e-12, "{n:?}");
-        assert!((d * n[1] - y).abs() < 1e-12, "{d}");
+        let plane = face.plane.expect("a plane");
+        let (n, d) = (plane.normal, plane.offset);
+        assert!((n.y.abs() - 1.0).abs() < 1e-12, "{n:?}");
+        assert!((d * n.y - y).abs() < 1e-12, "{d}");
     }
-    assert_eq!(faces[0].plane(&solid.graph, &solid.ranges), None);
+    assert_eq!(faces[0].kind, Curved);
+    assert_eq!(faces[0].plane, None);
 }
 
 /// A slab whose bottom and top (w = 0, 1) are one planar quadrilateral,

@@ -4,6 +4,7 @@
 use crate::common;
 
 use tpps::expr::Param;
+use tpps::geom::DVec3;
 use tpps::intersect::Intersector;
 use tpps::solid::{End, FaceId};
 
@@ -20,7 +21,8 @@ fn roots_on(result: &tpps::intersect::Intersection, face: FaceId) -> Vec<tpps::i
 fn tetrahedron_segment_matches_the_paper() {
     let source = std::fs::read_to_string(common::root().join("examples/tetrahedron.tpps")).unwrap();
     let solid = common::solid(&source);
-    let result = Intersector::new(&solid).intersect([7.0, 5.0, 4.0], [0.0, 1.0, 2.0]);
+    let result =
+        Intersector::new(&solid).intersect(DVec3::new(7.0, 5.0, 4.0), DVec3::new(0.0, 1.0, 2.0));
     let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
 
     let u0 = roots_on(&result, FaceId::new(Param::U, End::Lo));
@@ -107,11 +109,10 @@ fn curved_solid_hits_lie_on_the_walls() {
     let source =
         std::fs::read_to_string(common::root().join("examples/cylinder-sector.tpps")).unwrap();
     let solid = common::solid(&source);
-    let (p, q) = ([-3.0, 0.5, 1.0], [3.0, 0.5, 1.5]);
+    let (p, q) = (DVec3::new(-3.0, 0.5, 1.0), DVec3::new(3.0, 0.5, 1.5));
     let result = Intersector::new(&solid).intersect(p, q);
     for hit in result.hits() {
-        let x = tpps::intersect::lerp3(p, q, hit.t);
-        let radius = (x[0] * x[0] + x[1] * x[1]).sqrt();
+        let radius = p.lerp(q, hit.t).truncate().length();
         let expected = if hit.face.end == End::Lo { 1.0 } else { 2.0 };
         assert!(
             (radius - expected).abs() < 1e-9,

@@ -3,6 +3,7 @@
 
 use crate::common;
 
+use tpps::geom::DVec3;
 use tpps::render::camera::View;
 use tpps::render::cpu::CpuRenderer;
 use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
@@ -81,14 +82,14 @@ fn gpu_agrees_with_cpu_on_every_example() {
 #[test]
 fn camera_projects_to_the_formula_pixel() {
     let camera = Camera {
-        eye: [0.0, 0.0, 5.0],
-        target: [0.0, 0.0, 0.0],
+        eye: DVec3::new(0.0, 0.0, 5.0),
+        target: DVec3::ZERO,
         focal: 1.0,
         width: 100,
         height: 80,
     };
     // x = 1/5, y = 0.5/5: column 0.2·80 + 50 = 66, row 40 − 0.1·80 = 32.
-    let (px, py) = camera.project([1.0, 0.5, 0.0]).unwrap();
+    let (px, py) = camera.project(DVec3::new(1.0, 0.5, 0.0)).unwrap();
     assert!(
         (px - 66.0).abs() < 1e-9 && (py - 32.0).abs() < 1e-9,
         "({px}, {py})"

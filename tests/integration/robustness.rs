@@ -350,7 +350,7 @@ mod fuzz_campaign {
         // 9,989 products of u aborted `compile`; like factors make it u^9990.
         let source = chain(9990, "a*u");
         let solid = common::solid(&source);
-        let nodes = solid.graph.reachable(&solid.point).len();
+        let nodes = solid.graph().reachable(&solid.point()).len();
         assert!(nodes < 10, "u*u*…*u is u^9990, not {nodes} nodes");
         end_to_end::check(&source, Some(gpu())).unwrap();
         // A 300-deep chain of `sin` made `intersect` miss what is inside.
@@ -366,12 +366,13 @@ mod fuzz_campaign {
         // 200 terms of u overran naga's parser; they are 200*u.
         let terms = |n: usize, t: &str| vec![t; n].join(" + ");
         let source = format!("M = ({}, v, w)\n", terms(200, "u"));
-        let mut solid = common::solid(&source);
-        let x = solid.point[0];
-        let u = solid.graph.param(tpps::expr::Param::U);
+        let solid = common::solid(&source);
+        let x = solid.point()[0];
+        let mut graph = solid.graph().clone();
+        let u = graph.param(tpps::expr::Param::U);
         let two_hundred_u = {
-            let c = solid.graph.constant(200.0);
-            solid.graph.mul(c, u)
+            let c = graph.constant(200.0);
+            graph.mul(c, u)
         };
         assert_eq!(x, two_hundred_u, "u + … + u is 200*u");
         end_to_end::check(&source, Some(gpu())).unwrap();

@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use tpps::intersect::V3;
+use tpps::geom::DVec3;
 use tpps::render::camera::View;
 use tpps::render::cpu::CpuRenderer;
 use tpps::render::gpu::GpuRenderer;
@@ -29,7 +29,7 @@ fn compile(name: &str) -> tpps::Compiled {
 /// A horizontal plane through the middle of the solid's box.
 fn middle_plane(compiled: &tpps::Compiled) -> Plane {
     let b = compiled.solid.bounds();
-    Plane::new([0.0, 1.0, 0.0], 0.5 * (b.min[1] + b.max[1])).unwrap()
+    Plane::new(DVec3::Y, 0.5 * (b.min.y + b.max.y)).unwrap()
 }
 
 fn options(section: Plane, shade: ShadeMode) -> RenderOptions {
@@ -85,7 +85,7 @@ fn gpu_and_cpu_cut_every_example_alike() {
         let planes = [
             middle_plane(&compiled),
             // A slanted one through the centre.
-            Plane::new([1.0, 1.0, 1.0], b.center.iter().sum()).unwrap(),
+            Plane::new(DVec3::ONE, b.center.element_sum()).unwrap(),
         ];
         for plane in planes {
             for (theta, phi) in [(45.0, 60.0), (200.0, 40.0)] {
@@ -116,15 +116,15 @@ fn gpu_and_cpu_cut_every_example_alike() {
 }
 
 /// Parameters shown as a colour, back in their ranges.
-fn params_of(rgb: [u8; 3], solid: &tpps::solid::Solid) -> V3 {
-    [0, 1, 2].map(|k| solid.ranges[k].lerp(rgb[k] as f64 / 255.0))
+fn params_of(rgb: [u8; 3], solid: &tpps::solid::Solid) -> [f64; 3] {
+    [0, 1, 2].map(|k| solid.ranges()[k].lerp(rgb[k] as f64 / 255.0))
 }
 
 #[test]
 fn cut_face_colours_are_parameters_of_the_point_seen() {
     let gpu = gpu();
     for name in ["ball", "torus-sector", "twisted-prism", "pillow", "cone"] {
-        let mut compiled = compile(name);
+        let compiled = compile(name);
         let plane = middle_plane(&compiled);
         let (camera, cut) = cut_face(gpu, &compiled, plane);
         assert!(
@@ -133,28 +133,25 @@ fn cut_face_colours_are_parameters_of_the_point_seen() {
             cut.len()
         );
 
-        let jacobian = compiled.solid.jacobian();
-        let mut outputs = compiled.solid.point.to_vec();
-        outputs.extend(jacobian.iter().flatten());
-        let tape = tpps::expr::Tape::new(&compiled.solid.graph, &outputs);
+        let tape =
+            tpps::expr::Tape::new(compiled.solid.graph(), &compiled.solid.point_and_jacobian());
         let frame = camera.frame();
         let radius = compiled.solid.bounds().radius;
         for (c, r, rgb) in cut {
             let e = tape.eval(params_of(rgb, &compiled.solid));
-            let m = [e[0], e[1], e[2]];
+            let m = DVec3::from_slice(&e[0..3]);
             // The point the pixel's ray meets the plane at.
             let dir = camera.direction(&frame, c as f64 + 0.5, r as f64 + 0.5);
-            let t = -plane.side(camera.eye) / (0..3).map(|k| plane.normal[k] * dir[k]).sum::<f64>();
-            let seen: V3 = [0, 1, 2].map(|k| camera.eye[k] + t * dir[k]);
+            let t = -plane.side(camera.eye) / plane.normal.dot(dir);
+            let seen = camera.eye + t * dir;
             // One colour step in each parameter moves M this far.
             let step: f64 = (0..3)
                 .map(|k| {
-                    let column =
-                        (e[3 + 3 * k].powi(2) + e[4 + 3 * k].powi(2) + e[5 + 3 * k].powi(2)).sqrt();
-                    column * compiled.solid.ranges[k].width() / 255.0
+                    let column = DVec3::from_slice(&e[3 + 3 * k..6 + 3 * k]).length();
+                    column * compiled.solid.ranges()[k].width() / 255.0
                 })
                 .sum();
-            let off = (0..3).map(|k| (m[k] - seen[k]).powi(2)).sum::<f64>().sqrt();
+            let off = m.distance(seen);
             assert!(
                 off <= step + 1e-3 * radius,
                 "{name}: pixel ({c}, {r}) shows {rgb:?}, whose point is {off} from the one seen (step {step})"
@@ -168,35 +165,31 @@ fn the_tetrahedron_is_cut_where_its_closed_form_says() {
     let gpu = gpu();
     let compiled = compile("tetrahedron");
     // The example's corners.
-    let [a, b, c, d]: [V3; 4] = [
-        [0.0, 0.0, 0.0],
-        [3.0, 5.0, 0.0],
-        [8.0, 3.0, 0.0],
-        [4.0, 2.0, 7.0],
+    let [a, b, c, d] = [
+        DVec3::ZERO,
+        DVec3::new(3.0, 5.0, 0.0),
+        DVec3::new(8.0, 3.0, 0.0),
+        DVec3::new(4.0, 2.0, 7.0),
     ];
-    let plane = Plane::new([0.0, 1.0, 0.0], 2.5).unwrap();
+    let plane = Plane::new(DVec3::Y, 2.5).unwrap();
     let (camera, cut) = cut_face(gpu, &compiled, plane);
     let cut: std::collections::HashSet<(u32, u32)> =
         cut.into_iter().map(|(c, r, _)| (c, r)).collect();
-    let sub = |p: V3, q: V3| [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
-    let det = |x: V3, y: V3, z: V3| {
-        x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0])
-            + x[2] * (y[0] * z[1] - y[1] * z[0])
-    };
+    let det = |x: DVec3, y: DVec3, z: DVec3| x.dot(y.cross(z));
     let frame = camera.frame();
     let (mut inside, mut wrong) = (0, 0);
     for r in 0..72 {
         for col in 0..96 {
             let dir = camera.direction(&frame, col as f64 + 0.5, r as f64 + 0.5);
             let t = -plane.side(camera.eye) / dir[1];
-            let p: V3 = [0, 1, 2].map(|k| camera.eye[k] + t * dir[k]);
+            let p = camera.eye + t * dir;
             // Barycentric coordinates of p in ABCD.
-            let whole = det(sub(b, a), sub(c, a), sub(d, a));
+            let whole = det(b - a, c - a, d - a);
             let bary = [
-                det(sub(b, p), sub(c, p), sub(d, p)) / whole,
-                det(sub(p, a), sub(c, a), sub(d, a)) / whole,
-                det(sub(b, a), sub(p, a), sub(d, a)) / whole,
-                det(sub(b, a), sub(c, a), sub(p, a)) / whole,
+                det(b - p, c - p, d - p) / whole,
+                det(p - a, c - a, d - a) / whole,
+                det(b - a, p - a, d - a) / whole,
+                det(b - a, c - a, p - a) / whole,
             ];
             let min = bary.iter().cloned().fold(f64::INFINITY, f64::min);
             // Pixels within a hair of an edge may go either way.

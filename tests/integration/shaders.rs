@@ -185,7 +185,7 @@ fn generated_functions_compute_the_symbolic_values() {
     ));
     for (name, source) in sources {
         let c = compiled(&name, &source, Method::Exact);
-        let mut solid = c.solid.clone();
+        let solid = &c.solid;
         for (k, &id) in FaceId::ALL.iter().enumerate() {
             let face = solid.face(id);
             let function = c
@@ -197,14 +197,14 @@ fn generated_functions_compute_the_symbolic_values() {
                 .expect("generated face function");
             let [pa, pb] = id.free();
             for (sa, sb) in [(0.13, 0.71), (0.5, 0.5), (0.87, 0.29), (0.02, 0.98)] {
-                let a = solid.ranges[pa as usize].lerp(sa);
-                let b = solid.ranges[pb as usize].lerp(sb);
+                let a = solid.ranges()[pa as usize].lerp(sa);
+                let b = solid.ranges()[pb as usize].lerp(sb);
                 let ir = common::ir_eval::eval_function(function, &[a as f32, b as f32]);
                 let mut params = [0.0; 3];
                 params[id.fixed as usize] = solid.face_value(id);
                 params[pa as usize] = a;
                 params[pb as usize] = b;
-                let exact = tpps::expr::Tape::new(&solid.graph, &face.outputs()).eval(params);
+                let exact = tpps::expr::Tape::new(solid.graph(), &face.outputs()).eval(params);
                 for (i, (x, y)) in ir.iter().zip(&exact).enumerate() {
                     let tolerance = 1e-4 * (1.0 + y.abs());
                     assert!(
@@ -227,12 +227,9 @@ fn generated_functions_compute_the_symbolic_values() {
             .find(|(_, f)| f.name.as_deref() == Some("solid_eval"))
             .map(|(_, f)| f)
             .expect("generated solid_eval");
-        let jacobian = solid.jacobian();
-        let mut outputs = solid.point.to_vec();
-        outputs.extend(jacobian.iter().flatten());
-        let tape = tpps::expr::Tape::new(&solid.graph, &outputs);
+        let tape = tpps::expr::Tape::new(solid.graph(), &solid.point_and_jacobian());
         for s in [[0.13, 0.71, 0.4], [0.5, 0.5, 0.5], [0.87, 0.29, 0.93]] {
-            let at = [0, 1, 2].map(|k| solid.ranges[k].lerp(s[k]));
+            let at = [0, 1, 2].map(|k| solid.ranges()[k].lerp(s[k]));
             let ir = common::ir_eval::eval_function(function, &at.map(|x| x as f32));
             for (i, (x, y)) in ir.iter().zip(tape.eval(at)).enumerate() {
                 let tolerance = 1e-4 * (1.0 + y.abs());

@@ -17,6 +17,7 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
+use tpps::geom::DVec3;
 use tpps::intersect::Intersector;
 use tpps::render::cpu::CpuRenderer;
 use tpps::render::gpu::GpuRenderer;
@@ -119,25 +120,22 @@ pub fn shaders(compiled: &tpps::Compiled) -> Result<(), String> {
 fn intersections(solid: &tpps::solid::Solid) -> Result<(), String> {
     let bounds = solid.bounds();
     let (c, r) = (bounds.center, bounds.radius);
-    let offset = [0.83, 0.47, 0.31].map(|x| x * 2.0 * r);
-    let p = [0, 1, 2].map(|k| c[k] + offset[k] + 0.013 * r);
-    let q = [0, 1, 2].map(|k| c[k] - offset[k]);
+    let offset = DVec3::new(0.83, 0.47, 0.31) * 2.0 * r;
+    let p = c + offset + 0.013 * r;
+    let q = c - offset;
     let intersector = Intersector::new(solid);
     let result = intersector.intersect(p, q);
     let tape = solid.point_tape();
-    let scale = 1.0 + r + c.iter().map(|x| x.abs()).fold(0.0, f64::max);
-    let off_m = |params: [f64; 3], x: [f64; 3]| {
-        let m = tape.eval(params);
-        (0..3).map(|k| (m[k] - x[k]).powi(2)).sum::<f64>().sqrt()
-    };
-    let on_segment = |t: f64| [0, 1, 2].map(|k| p[k] + t * (q[k] - p[k]));
+    let scale = 1.0 + r + c.abs().max_element();
+    let off_m = |params: [f64; 3], x: DVec3| DVec3::from_slice(&tape.eval(params)).distance(x);
+    let on_segment = |t: f64| p.lerp(q, t);
     for hit in result.hits() {
         let d = off_m(hit.params, on_segment(hit.t));
         if d.is_nan() || d > 1e-6 * scale {
             return Err(format!("a hit at t = {} lies {d:e} off M", hit.t));
         }
     }
-    let ranges = solid.ranges;
+    let ranges = solid.ranges();
     for [a, b] in &result.inside {
         let x = on_segment(0.5 * (a + b));
         let Some(params) = intersector.preimage(x) else {

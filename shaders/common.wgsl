@@ -1,0 +1,192 @@
+// The skeleton of every tpps ray-casting shader, in six files joined in
+// this order (`shader::SKELETON`): common.wgsl (the camera, the uniform,
+// shading), exact.wgsl (tpps's method), section.wgsl (sections),
+// paper.wgsl (the paper's method), entry.wgsl (the method's dispatcher and
+// the entry points), standalone.wgsl (the ShaderToy form). The compiler
+// fills in the solid-specific stubs of one method, writes the generated
+// constants and the surface table, points `trace` at the method, bakes the
+// overrides (every one set by the compiler; none has a default) and drops
+// what is left unused.
+
+// Parameter ranges of u, v, w.
+override U_LO: f32;
+override U_HI: f32;
+override V_LO: f32;
+override V_HI: f32;
+override W_LO: f32;
+override W_HI: f32;
+// Bounding sphere of the solid, sampled from M.
+override CENTER_X: f32;
+override CENTER_Y: f32;
+override CENTER_Z: f32;
+override RADIUS: f32;
+
+// Generated: the compiler writes the values of the constants marked so
+// from their Rust definitions (`shader::generated`); the values here are
+// placeholders. The shading modes (`render::ShadeMode`).
+const SHADE_LAMBERT: u32 = 0u;
+const SHADE_NORMALS: u32 = 0u;
+const SHADE_ITERATIONS: u32 = 0u;
+const SHADE_FACES: u32 = 0u;
+// For benchmarks: Newton steps in red and green (low, high byte), face
+// solves in blue, exactly (no supersampling).
+const SHADE_COUNTS: u32 = 0u;
+// Generated: the gamma of Lambert shading.
+const GAMMA: f32 = 0.0;
+// Generated: iteration counts at or above this are the hottest colour of
+// the heat map.
+const HEAT_MAX: f32 = 1.0;
+// Generated: the colour of each surface in `SHADE_FACES`.
+const FACE_COLORS = array<vec3<f32>, 1>(vec3<f32>(0.0));
+
+struct Camera {
+    // xyz: eye E; w: focal length f.
+    eye: vec4<f32>,
+    // xyz: i (right); w: image width in pixels.
+    right: vec4<f32>,
+    // xyz: j (up); w: image height in pixels.
+    up: vec4<f32>,
+    // xyz: k (forward); w: ambient light.
+    forward: vec4<f32>,
+    // rgb of the solid, in [0, 1].
+    color: vec4<f32>,
+    background: vec4<f32>,
+    // The section plane: xyz · p = w with |xyz| = 1; the solid is kept
+    // where xyz · p <= w.
+    section: vec4<f32>,
+    // x: shading mode; y: samples per pixel side (supersampling); z: 1 to
+    // cut the solid by the section plane.
+    mode: vec4<u32>,
+}
+
+// The camera and style as the renderer sets them.
+@group(0) @binding(0) var<uniform> view: Camera;
+// What everything below reads: a copy of `view` in the renderer's pipeline,
+// or the camera a standalone shader makes for itself (`shadertoy_image`).
+var<private> camera: Camera;
+
+// What a ray found: `face` is -1 on a miss, SECTION_FACE on the cut face
+// of a section, whose `params` are u, v, w scaled to [0, 1]. `iterations`
+// counts the Newton steps (a closed-form solve counts one) of the `solves`
+// systems tried.
+struct Hit {
+    t: f32,
+    face: i32,
+    normal: vec3<f32>,
+    params: vec3<f32>,
+    iterations: u32,
+    solves: u32,
+}
+
+// Generated.
+const SECTION_FACE: i32 = 0;
+
+fn no_hit() -> Hit {
+    return Hit(1e30, -1, vec3<f32>(0.0), vec3<f32>(0.0), 0u, 0u);
+}
+
+// The full-screen triangle.
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+    let corner = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    return vec4<f32>(corner * 2.0 - 1.0, 0.0, 1.0);
+}
+
+// One surface of the boundary, as the compiler's plan has it
+// (`plan::Surface`).
+struct Surface {
+    // xyz: the centre, w: the radius of the sphere around the surface.
+    sphere: vec4<f32>,
+    // xyz · p = w: the plane of a flat face.
+    plane: vec4<f32>,
+    // The largest reach of a Newton cell, a block of cells and a quarter
+    // of a cell.
+    reach: vec3<f32>,
+    // How the surface is intersected (KIND_*).
+    kind: u32,
+    // Newton cells along a and b.
+    cells: vec2<u32>,
+    // The ranges of the free parameters a and b: lo, hi.
+    lo: vec2<f32>,
+    hi: vec2<f32>,
+}
+
+// Generated: the plan's surfaces, in its order (a placeholder here).
+const SURFACES = array<Surface, 1>(
+    Surface(vec4<f32>(0.0), vec4<f32>(0.0), vec3<f32>(0.0), 0u, vec2<u32>(1u), vec2<f32>(0.0), vec2<f32>(1.0)),
+);
+// Generated: how many surfaces SURFACES holds.
+const SURFACE_COUNT: u32 = 1u;
+
+// A surface's parameter box: lo, hi of the two free parameters.
+struct FaceBox {
+    lo: vec2<f32>,
+    hi: vec2<f32>,
+}
+
+fn face_box(face: u32) -> FaceBox {
+    let surface = SURFACES[face];
+    return FaceBox(surface.lo, surface.hi);
+}
+
+// The ray through a pixel position (frag coordinates: row 0 at the top).
+fn ray_direction(pixel: vec2<f32>) -> vec3<f32> {
+    let width = camera.right.w;
+    let height = camera.up.w;
+    let x = (pixel.x - 0.5 * width) / height;
+    let y = (0.5 * height - pixel.y) / height;
+    return normalize(camera.right.xyz * x + camera.up.xyz * y + camera.forward.xyz * camera.eye.w);
+}
+
+// Where the ray enters and leaves a sphere; x > y on a miss.
+fn sphere_span(origin: vec3<f32>, dir: vec3<f32>, center: vec3<f32>, radius: f32) -> vec2<f32> {
+    let oc = origin - center;
+    let b = dot(oc, dir);
+    let c = dot(oc, oc) - radius * radius;
+    let disc = b * b - c;
+    if disc < 0.0 {
+        return vec2<f32>(1.0, 0.0);
+    }
+    let s = sqrt(disc);
+    return vec2<f32>(max(-b - s, 0.0), -b + s);
+}
+
+fn heat(x: f32) -> vec3<f32> {
+    let s = clamp(x, 0.0, 1.0);
+    return clamp(vec3<f32>(3.0 * s, 3.0 * s - 1.0, 3.0 * s - 2.0), vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+fn face_color(face: i32) -> vec3<f32> {
+    return FACE_COLORS[face];
+}
+
+fn shade(hit: Hit, dir: vec3<f32>) -> vec3<f32> {
+    let mode = camera.mode.x;
+    if mode == SHADE_ITERATIONS {
+        return heat(f32(hit.iterations) / HEAT_MAX);
+    }
+    if mode == SHADE_COUNTS {
+        let steps = min(hit.iterations, 65535u);
+        return vec3<f32>(f32(steps & 255u), f32(steps >> 8u), f32(min(hit.solves, 255u))) / 255.0;
+    }
+    if hit.face < 0 {
+        return camera.background.rgb;
+    }
+    // The cut face shows the parameters of its points, unlit.
+    if hit.face == SECTION_FACE && mode != SHADE_NORMALS {
+        return hit.params;
+    }
+    if mode == SHADE_NORMALS {
+        return hit.normal * 0.5 + 0.5;
+    }
+    if mode == SHADE_FACES {
+        return face_color(hit.face);
+    }
+    // A light above and to the left of the viewer.
+    let light = normalize(camera.up.xyz * 0.6 - camera.right.xyz * 0.4 - camera.forward.xyz);
+    let ambient = camera.forward.w;
+    let intensity = ambient + (1.0 - ambient) * max(dot(hit.normal, light), 0.0);
+    return camera.color.rgb * pow(intensity, GAMMA);
+}
+
+

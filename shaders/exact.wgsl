@@ -1,0 +1,450 @@
+// ---------------------------------------------------------------------------
+// tpps's method: Newton's method on each face with the exact Jacobian
+// [dM/da, dM/db, -dir] from the symbolic derivatives, started from a grid of
+// points over the face, keeping the nearest solution in range. Normals are
+// exact: dM/da x dM/db at the hit.
+
+struct FaceEval {
+    point: vec3<f32>,
+    d_a: vec3<f32>,
+    d_b: vec3<f32>,
+}
+
+// Generated: the template of M on one surface (a face: its fixed
+// parameter substituted) and its partials. The compiler makes one function
+// from it per surface of the plan, `face_k`, in its place.
+fn face_eval(a: f32, b: f32) -> FaceEval { return FaceEval(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0)); }
+
+// Generated: one case per surface, `case k: { return face_k(a, b); }`, the
+// last one the default; made from the template case here.
+fn eval_face(face: u32, a: f32, b: f32) -> FaceEval {
+    switch face {
+        default: { return face_eval(a, b); }
+    }
+}
+
+// The method's tuning, baked by the compiler from the same constants the CPU
+// renderer uses (src/shader/mod.rs, `exact_method`).
+override MAX_STEPS: u32;
+// Newton gives up on a cell after this many steps in a row that want to
+// leave it (the widened cell): its root, if any, is a neighbour's.
+override PATIENCE: u32;
+// Newton stays in its cell, widened by this fraction of the cell on each
+// side, so a root on a cell border is found from either side.
+override CELL_MARGIN: f32;
+// A ray meets a face edge-on when |n · d| < GRAZING |n| (sin 22.5°: the
+// normal turns by up to 45° across a cell). A cell met so at its centre or
+// at its root is searched again in its four quarters.
+override GRAZING: f32;
+// A cell inside the solid (sections) holds points within CELL_REACH ·
+// (|dM/du| du + |dM/dv| dv + |dM/dw| dw) of its centre: 0.5 for an affine
+// cell, more for curvature. (Face cells have sampled bounds, `Surface::reach`.)
+override CELL_REACH: f32;
+// A hit's free parameters may exceed their range by this fraction of its
+// width, so a ray through an edge shared by two faces finds one of them.
+override EDGE_TOLERANCE: f32;
+// Converged when |M(a, b) - ray(t)| < CONVERGENCE * RADIUS.
+override CONVERGENCE: f32;
+// A face Jacobian with |det| below this is singular: that start is dropped.
+override SINGULAR: f32;
+
+// Generated: how each surface is intersected, decided by the compiler from
+// its symbolic derivatives (`plan::FaceKind`).
+const KIND_PLANE: u32 = 0u;
+const KIND_BILINEAR: u32 = 0u;
+const KIND_CURVED: u32 = 0u;
+// One of two coinciding faces (a full turn of an angle): not boundary.
+const KIND_SEAM: u32 = 0u;
+// No area (an edge, an apex, an axis): never hit.
+const KIND_DEGENERATE: u32 = 0u;
+// In one plane, not affine: one ray–plane division, then Newton for the
+// parameters of that point.
+const KIND_FLAT: u32 = 0u;
+// Newton cells per side of a block (`plan::BLOCK_CELLS`).
+override BLOCK_CELLS: u32;
+
+// Solutions of one face: up to two (a bilinear patch), x y: a b, z: t,
+// w: 1 when present.
+struct FaceRoots {
+    first: vec4<f32>,
+    second: vec4<f32>,
+    steps: u32,
+    solves: u32,
+}
+
+// Cramer's rule on [c0, c1, c2] x = f; w is 0 when singular.
+fn solve3(c0: vec3<f32>, c1: vec3<f32>, c2: vec3<f32>, f: vec3<f32>) -> vec4<f32> {
+    let c12 = cross(c1, c2);
+    let det = dot(c0, c12);
+    if abs(det) < SINGULAR {
+        return vec4<f32>(0.0);
+    }
+    return vec4<f32>(dot(f, c12), dot(c0, cross(f, c2)), dot(c0, cross(c1, f)), det * det) / vec4<f32>(det, det, det, det * det);
+}
+
+// Whether `x` in the plane with normal `n` is inside the edge from `p` to
+// `q` (the edge `edge` moved out by the edge tolerance) when the polygon
+// winds anticlockwise about `n`. A collapsed edge (an apex) has every point
+// inside: moved out, it would turn round.
+fn inside_edge(edge: vec3<f32>, p: vec3<f32>, q: vec3<f32>, n: vec3<f32>, x: vec3<f32>) -> bool {
+    return length(edge) <= 1e-6 * RADIUS || dot(x - p, cross(n, q - p)) >= 0.0;
+}
+
+// A convex polygon: the ray meets its plane in one division, and the point
+// is on the face when it is inside every edge. Each edge is the line where
+// the parameter across it exceeds its range by EDGE_TOLERANCE (straight on
+// a bilinear face), so this keeps what the other paths' parameter test
+// keeps. With the face known the corners are constants: per pixel there
+// are only the dot products.
+fn polygon_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    let p = box_points(face, box_, 12u);
+    let n = cross(p[2] - p[0], p[3] - p[1]);
+    let t = dot(n, p[0] - origin) / dot(n, dir);
+    let x = origin + dir * t;
+    let inside = inside_edge(p[1] - p[0], p[4], p[5], n, x)
+        && inside_edge(p[2] - p[1], p[6], p[7], n, x)
+        && inside_edge(p[3] - p[2], p[8], p[9], n, x)
+        && inside_edge(p[0] - p[3], p[10], p[11], n, x);
+    if inside && t >= t_near && t < (*best).t {
+        hit_at(best, face, t, n, dir);
+    }
+}
+
+// The points of a face's box that the closed forms read, the first `count`
+// of BOX_POINTS, from one call of eval_face in a loop: a driver that inlines
+// eval_face (lavapipe does) copies the solid once here, not once a point.
+fn box_points(face: u32, box_: FaceBox, count: u32) -> array<vec3<f32>, 12> {
+    var points: array<vec3<f32>, 12>;
+    let out = EDGE_TOLERANCE * (box_.hi - box_.lo);
+    for (var i = 0u; i < count; i++) {
+        let at = BOX_POINTS[i];
+        let ab = mix(box_.lo, box_.hi, at.xy) + out * at.zw;
+        points[i] = eval_face(face, ab.x, ab.y).point;
+    }
+    return points;
+}
+
+// BOX_POINTS[i].xy picks lo (0) or hi (1) of each parameter, .zw moves the
+// point by EDGE_TOLERANCE of the widths: the corners in winding order
+// (lo, lo), (hi, lo), (hi, hi), (lo, hi), then for each edge in that order
+// its two ends moved out of the box across it.
+const BOX_POINTS = array<vec4<f32>, 12>(
+    vec4<f32>(0.0, 0.0, 0.0, 0.0), vec4<f32>(1.0, 0.0, 0.0, 0.0),
+    vec4<f32>(1.0, 1.0, 0.0, 0.0), vec4<f32>(0.0, 1.0, 0.0, 0.0),
+    vec4<f32>(0.0, 0.0, 0.0, -1.0), vec4<f32>(1.0, 0.0, 0.0, -1.0),
+    vec4<f32>(1.0, 0.0, 1.0, 0.0), vec4<f32>(1.0, 1.0, 1.0, 0.0),
+    vec4<f32>(1.0, 1.0, 0.0, 1.0), vec4<f32>(0.0, 1.0, 0.0, 1.0),
+    vec4<f32>(0.0, 1.0, -1.0, 0.0), vec4<f32>(0.0, 0.0, -1.0, 0.0),
+);
+
+// A bilinear patch M = P + s A + r B + s r C over s, r in [0, 1]: projected
+// on two axes across the ray it is a quadratic in s.
+fn bilinear_roots(face: u32, box_: FaceBox, origin: vec3<f32>, dir: vec3<f32>) -> FaceRoots {
+    let corners = box_points(face, box_, 4u);
+    let p00 = corners[0];
+    let p10 = corners[1];
+    let p11 = corners[2];
+    let p01 = corners[3];
+    let a = p10 - p00;
+    let b = p01 - p00;
+    let c = p11 - p10 - p01 + p00;
+    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(dir.x) > 0.7);
+    let e1 = normalize(cross(dir, helper));
+    let e2 = cross(dir, e1);
+    let o = p00 - origin;
+    let k = vec4<f32>(dot(e1, o), dot(e1, a), dot(e1, b), dot(e1, c));
+    let l = vec4<f32>(dot(e2, o), dot(e2, a), dot(e2, b), dot(e2, c));
+    // (k0 + k1 s)(l2 + l3 s) - (l0 + l1 s)(k2 + k3 s) = 0
+    let q2 = k.y * l.w - l.y * k.w;
+    let q1 = k.x * l.w + k.y * l.z - l.x * k.w - l.y * k.z;
+    let q0 = k.x * l.z - l.x * k.z;
+    var s = vec2<f32>(0.0);
+    var count = 0u;
+    let scale = max(max(abs(q0), abs(q1)), abs(q2));
+    if abs(q2) <= 1e-6 * scale {
+        if abs(q1) > 0.0 {
+            s.x = -q0 / q1;
+            count = 1u;
+        }
+    } else {
+        let disc = q1 * q1 - 4.0 * q2 * q0;
+        if disc >= 0.0 {
+            // The stable pair of roots.
+            let q = -0.5 * (q1 + select(-sqrt(disc), sqrt(disc), q1 >= 0.0));
+            s = vec2<f32>(q / q2, select(q0 / q, s.x, q == 0.0));
+            count = select(2u, 1u, q == 0.0);
+        }
+    }
+    var roots = FaceRoots(vec4<f32>(0.0), vec4<f32>(0.0), 1u, 1u);
+    for (var i = 0u; i < count; i++) {
+        let si = s[i];
+        // r from the better-conditioned of the two equations.
+        let dk = k.z + k.w * si;
+        let dl = l.z + l.w * si;
+        let r = select(-(l.x + l.y * si) / dl, -(k.x + k.y * si) / dk, abs(dk) >= abs(dl));
+        let point = p00 + a * si + b * r + c * (si * r);
+        let root = vec4<f32>(box_.lo + vec2<f32>(si, r) * (box_.hi - box_.lo), dot(point - origin, dir), 1.0);
+        if i == 0u {
+            roots.first = root;
+        } else {
+            roots.second = root;
+        }
+    }
+    return roots;
+}
+
+// Whether `root` is on the face, in front and nearer than the best.
+fn improves(best: ptr<function, Hit>, box_: FaceBox, root: vec4<f32>, t_near: f32) -> bool {
+    let slack = EDGE_TOLERANCE * (box_.hi - box_.lo);
+    let inside = all(root.xy >= box_.lo - slack) && all(root.xy <= box_.hi + slack);
+    return root.w > 0.0 && inside && root.z >= t_near && root.z < (*best).t;
+}
+
+// Makes the point at `t` on `face`, with normal `n`, the best hit.
+fn hit_at(best: ptr<function, Hit>, face: u32, t: f32, n: vec3<f32>, dir: vec3<f32>) {
+    let len = length(n);
+    // A degenerate point (an apex, a collapsed edge) has no tangent plane:
+    // light it as if it faced the viewer.
+    let unit = select(-dir, n / len, len > 1e-12);
+    (*best).t = t;
+    (*best).face = i32(face);
+    (*best).normal = select(unit, -unit, dot(unit, dir) > 0.0);
+}
+
+// Makes `root` the best hit, with the exact normal there.
+fn take(best: ptr<function, Hit>, face: u32, root: vec4<f32>, dir: vec3<f32>) {
+    let e = eval_face(face, root.x, root.y);
+    hit_at(best, face, root.z, cross(e.d_a, e.d_b), dir);
+}
+
+// Keeps `root` when it is on the face, in front and nearer than the best.
+fn consider(best: ptr<function, Hit>, face: u32, box_: FaceBox, root: vec4<f32>, t_near: f32, dir: vec3<f32>) {
+    if improves(best, box_, root, t_near) {
+        take(best, face, root, dir);
+    }
+}
+
+// Whether a face with normal n is within GRAZING of edge-on to the ray. A
+// normal that is not a number (the face undefined or singular there) counts
+// as edge-on: a cell's quarters are searched when its centre is no start.
+fn edge_on(n: vec3<f32>, dir: vec3<f32>) -> bool {
+    let c = dot(n, dir);
+    return !(c * c >= GRAZING * GRAZING * dot(n, n));
+}
+
+// The stages of `curved_hit`'s search: what a pass does with its one face
+// evaluation.
+const STAGE_BLOCK: u32 = 0u;
+const STAGE_CELL: u32 = 1u;
+const STAGE_NEWTON: u32 = 2u;
+
+// Newton in each cell of a grid over the face, started at the cell's centre
+// and kept inside the (widened) cell: every converged root is considered.
+// Blocks of cells come first: a ray that passes clear of a block (by the
+// block's sampled reach) skips its cells, one that passes clear of a cell
+// skips its Newton. Newton gives up on a cell after PATIENCE steps in a row
+// that want to leave it. A cell that the ray meets nearly edge-on (at its
+// centre, or at the root found) is searched again in its four quarters,
+// each from its own centre and kept inside it: near a tangency the ray may
+// cross the cell twice, and Newton from a centre turned away from the ray
+// finds one of the roots, or none.
+// A flat face first meets the ray at its plane: then only the point's
+// parameters are solved for (the plane's normal in place of the ray's
+// direction), and a face whose plane is met behind the best hit is skipped.
+//
+// The search is one loop of passes, each with one face evaluation that
+// tests a block, tests a cell or takes a Newton step. Software rasterisers
+// run neighbouring pixels in lock-step: with nested loops a group pays for
+// every cell where any of its pixels runs Newton, here only for its longest
+// pixel. Like the other loops here it tests at its end, which software
+// rasterisers also run faster.
+fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>, flat: bool) -> vec2<u32> {
+    let tolerance = CONVERGENCE * RADIUS;
+    let surface = SURFACES[face];
+    let cells = surface.cells;
+    let plane = surface.plane;
+    let t_plane = (plane.w - dot(plane.xyz, origin)) / dot(plane.xyz, dir);
+    if flat && !(t_plane >= t_near && t_plane < (*best).t) {
+        return vec2<u32>(0u, cells.x * cells.y);
+    }
+    let x = origin + dir * t_plane;
+    let third = select(-dir, plane.xyz, flat);
+    let reach = surface.reach;
+    let size = (box_.hi - box_.lo) / vec2<f32>(cells);
+    let blocks = (cells + BLOCK_CELLS - 1u) / BLOCK_CELLS;
+    var stage = STAGE_BLOCK;
+    var b = 0u;
+    var first = vec2<u32>(0u);
+    var last = vec2<u32>(0u);
+    var cell = vec2<u32>(0u);
+    var ab = vec2<f32>(0.0);
+    var cell_lo = vec2<f32>(0.0);
+    var cell_hi = vec2<f32>(0.0);
+    var t = 0.0;
+    var k = 0u;
+    var outward = 0u;
+    var steps = 0u;
+    var nearest = vec4<f32>(0.0);
+    // Whether the cell's quarters are searched after it, and which is (0:
+    // the cell itself; 1 to 4: a quarter), with its corner and size.
+    var again = false;
+    var quarter = 0u;
+    var region_lo = vec2<f32>(0.0);
+    var region_size = size;
+    loop {
+        if stage == STAGE_BLOCK {
+            first = vec2<u32>(b % blocks.x, b / blocks.x) * BLOCK_CELLS;
+            last = min(first + BLOCK_CELLS, cells);
+            ab = box_.lo + 0.5 * vec2<f32>(first + last) * size;
+        } else if stage == STAGE_CELL {
+            // The cell, or its quarter `quarter` - 1.
+            let q = max(quarter, 1u) - 1u;
+            let scale = select(1.0, 0.5, quarter > 0u);
+            region_size = scale * size;
+            region_lo = box_.lo + vec2<f32>(cell) * size + select(vec2<f32>(0.0), vec2<f32>(f32(q % 2u), f32(q / 2u)), quarter > 0u) * region_size;
+            ab = region_lo + 0.5 * region_size;
+        }
+        let e = eval_face(face, ab.x, ab.y);
+        var cell_done = false;
+        if stage == STAGE_NEWTON {
+            if length(e.point - (origin + dir * t)) < tolerance {
+                // The normal waits for the end: one evaluation for the face.
+                let root = vec4<f32>(ab, t, 1.0);
+                if improves(best, box_, root, t_near) {
+                    (*best).t = t;
+                    nearest = root;
+                }
+                again = again || (!flat && edge_on(cross(e.d_a, e.d_b), dir));
+                cell_done = true;
+            } else {
+                cell_done = k >= MAX_STEPS;
+            }
+        } else {
+            // Whether the ray passes within reach of the point, in front of
+            // the best hit; on a flat face, whether its point on the plane
+            // does.
+            let r = select(select(reach.x, reach.z, quarter > 0u), reach.y, stage == STAGE_BLOCK);
+            let along = dot(e.point - origin, dir);
+            let miss = select(length(e.point - (origin + dir * along)), length(e.point - x), flat);
+            let near = miss <= r && (flat || along - r < (*best).t);
+            if stage == STAGE_BLOCK {
+                if near {
+                    stage = STAGE_CELL;
+                    cell = first;
+                } else {
+                    b += 1u;
+                }
+            } else if near {
+                stage = STAGE_NEWTON;
+                cell_lo = region_lo - CELL_MARGIN * region_size;
+                cell_hi = region_lo + (1.0 + CELL_MARGIN) * region_size;
+                t = select(along, t_plane, flat);
+                k = 0u;
+                outward = 0u;
+                again = again || (!flat && edge_on(cross(e.d_a, e.d_b), dir));
+            } else {
+                cell_done = true;
+            }
+        }
+        if stage == STAGE_NEWTON && !cell_done {
+            steps += 1u;
+            k += 1u;
+            let step = solve3(e.d_a, e.d_b, third, e.point - (origin + dir * t));
+            let wanted = ab - step.xy;
+            let kept = clamp(wanted, cell_lo, cell_hi);
+            let outside = any(wanted != kept);
+            outward = select(0u, outward + 1u, outside);
+            cell_done = step.w == 0.0 || outward >= PATIENCE;
+            ab = kept;
+            t = select(t - step.z, t_plane, flat);
+        }
+        if cell_done && again && quarter < 4u {
+            // The next quarter's test.
+            stage = STAGE_CELL;
+            quarter += 1u;
+        } else if cell_done {
+            stage = STAGE_CELL;
+            quarter = 0u;
+            again = false;
+            cell.x += 1u;
+            if cell.x >= last.x {
+                cell = vec2<u32>(first.x, cell.y + 1u);
+                if cell.y >= last.y {
+                    stage = STAGE_BLOCK;
+                    b += 1u;
+                }
+            }
+        }
+        continuing {
+            // A flat face has one point where the plane meets the ray: once
+            // it is the best hit, the face is done.
+            break if (stage == STAGE_BLOCK && b >= blocks.x * blocks.y) || (flat && (*best).t <= t_plane);
+        }
+    }
+    if nearest.w > 0.0 {
+        take(best, face, nearest, dir);
+    }
+    return vec2<u32>(steps, cells.x * cells.y);
+}
+
+// One face: skipped when the ray misses its sphere or enters it behind the
+// best hit (no nearer hit can be on it) or when it is a seam or has no
+// area, or when its path is not of the sweep asked for (`closed_form`),
+// else intersected by its path. `face` and `closed_form` are constants at
+// every call, and so is the surface's table entry, so once inlined only
+// that face's own path and function remain.
+fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_form: bool, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    let surface = SURFACES[face];
+    let kind = surface.kind;
+    let near = sphere_span(origin, dir, surface.sphere.xyz, surface.sphere.w);
+    let solved = kind == KIND_PLANE || kind == KIND_BILINEAR;
+    if solved != closed_form || kind == KIND_SEAM || kind == KIND_DEGENERATE || near.x > near.y || near.x >= (*best).t {
+        return;
+    }
+    let box_ = face_box(face);
+    if kind == KIND_CURVED || kind == KIND_FLAT {
+        *work += curved_hit(best, face, box_, t_near, origin, dir, kind == KIND_FLAT);
+        return;
+    }
+    if kind == KIND_PLANE {
+        polygon_hit(best, face, box_, t_near, origin, dir);
+        *work += vec2<u32>(1u);
+        return;
+    }
+    let roots = bilinear_roots(face, box_, origin, dir);
+    *work += vec2<u32>(roots.steps, roots.solves);
+    consider(best, face, box_, roots.first, t_near, dir);
+    consider(best, face, box_, roots.second, t_near, dir);
+}
+
+// The surfaces whose path is a closed form (plane, bilinear) or, without
+// `closed_form`, those whose path is a search (curved, flat). Generated: one
+// call of the template call here per boundary surface of the plan, each
+// with its own index in place of the 0u.
+fn trace_faces(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_form: bool, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    trace_face(best, work, closed_form, 0u, t_near, origin, dir);
+}
+
+fn trace_exact(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
+    return trace_between(origin, dir, 0.0, 1e30);
+}
+
+// The nearest hit with t in [t_lo, t_hi).
+fn trace_between(origin: vec3<f32>, dir: vec3<f32>, t_lo: f32, t_hi: f32) -> Hit {
+    var best = no_hit();
+    best.t = t_hi;
+    let sphere = sphere_span(origin, dir, vec3<f32>(CENTER_X, CENTER_Y, CENTER_Z), RADIUS);
+    let span = vec2<f32>(max(sphere.x, t_lo), sphere.y);
+    if span.x > span.y || span.x >= t_hi {
+        return no_hit();
+    }
+    // Steps and solves.
+    var work = vec2<u32>(0u);
+    // The faces with closed forms first: their hit culls the searches.
+    trace_faces(&best, &work, true, span.x, origin, dir);
+    trace_faces(&best, &work, false, span.x, origin, dir);
+    best.iterations = work.x;
+    best.solves = work.y;
+    return best;
+}
+

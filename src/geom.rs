@@ -1,0 +1,171 @@
+//! The geometry every stage shares, on glam's f64 vectors: rays, spheres,
+//! planes and one 3×3 solve. Points and directions are [`DVec3`]; the
+//! renderers' f32 side is the GPU's.
+
+pub use glam::{DVec2, DVec3};
+
+/// A ray `origin + t dir`; `dir` is a unit vector where a renderer made it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    pub origin: DVec3,
+    pub dir: DVec3,
+}
+
+impl Ray {
+    pub fn new(origin: DVec3, dir: DVec3) -> Ray {
+        Ray { origin, dir }
+    }
+
+    /// The point at `t`.
+    pub fn at(&self, t: f64) -> DVec3 {
+        self.origin + self.dir * t
+    }
+}
+
+/// A ball: what bounds a solid or a part of its boundary.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    pub center: DVec3,
+    pub radius: f64,
+}
+
+impl Sphere {
+    /// Where a ray with a unit direction enters (0 when it starts inside)
+    /// and leaves the sphere, if it meets it.
+    pub fn span(&self, ray: &Ray) -> Option<(f64, f64)> {
+        let oc = ray.origin - self.center;
+        let b = oc.dot(ray.dir);
+        let disc = b * b - (oc.length_squared() - self.radius * self.radius);
+        if disc < 0.0 {
+            return None;
+        }
+        let s = disc.sqrt();
+        Some(((-b - s).max(0.0), -b + s))
+    }
+
+    /// Whether a ray with a unit direction meets the sphere and enters it
+    /// (or starts inside) before `limit` > 0: as [`Sphere::span`], without
+    /// its square root (the CPU renderer asks this of every face per ray).
+    pub fn entered_before(&self, ray: &Ray, limit: f64) -> bool {
+        let oc = ray.origin - self.center;
+        let b = oc.dot(ray.dir);
+        let disc = b * b - (oc.length_squared() - self.radius * self.radius);
+        // Enters at -b - √disc: before the limit when √disc > -b - limit.
+        let margin = -b - limit;
+        disc >= 0.0 && (margin < 0.0 || disc > margin * margin)
+    }
+}
+
+/// The plane n · p = d with |n| = 1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    pub normal: DVec3,
+    pub offset: f64,
+}
+
+impl Plane {
+    /// The plane a · p = d, scaled to a unit normal.
+    pub fn new(a: DVec3, d: f64) -> Result<Plane, String> {
+        let len = a.length();
+        if !(len.is_finite() && d.is_finite()) {
+            return Err("the plane's coefficients must be finite".to_string());
+        }
+        if len == 0.0 {
+            return Err("the plane needs x, y or z with a coefficient that is not 0".to_string());
+        }
+        Ok(Plane {
+            normal: a / len,
+            offset: d / len,
+        })
+    }
+
+    /// n · p − d: positive on the side the normal points to.
+    pub fn side(&self, p: DVec3) -> f64 {
+        self.normal.dot(p) - self.offset
+    }
+
+    /// t where a ray meets the plane (not finite when it runs along it).
+    pub fn crossing(&self, ray: &Ray) -> f64 {
+        -self.side(ray.origin) / self.normal.dot(ray.dir)
+    }
+}
+
+/// The unit vector along `v`, if it has a direction (longer than 1e-12).
+pub fn unit(v: DVec3) -> Option<DVec3> {
+    let len = v.length();
+    (len > 1e-12).then(|| v / len)
+}
+
+/// Solves [c0 c1 c2] x = rhs by Gaussian elimination with partial pivoting;
+/// None when the matrix is singular to working precision (a pivot below
+/// 1e-12 of its largest entry) or the solution is not finite.
+pub fn solve3(cols: [DVec3; 3], rhs: DVec3) -> Option<DVec3> {
+    let mut m = [[0.0; 4]; 3];
+    for (r, row) in m.iter_mut().enumerate() {
+        *row = [cols[0][r], cols[1][r], cols[2][r], rhs[r]];
+    }
+    let size = m
+        .iter()
+        .flat_map(|r| r[..3].iter())
+        .fold(0.0f64, |a, &b| a.max(b.abs()));
+    if size == 0.0 || size.is_nan() {
+        return None;
+    }
+    for c in 0..3 {
+        let pivot = (c..3).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
+        if m[pivot][c].abs() <= 1e-12 * size {
+            return None;
+        }
+        m.swap(c, pivot);
+        let pivot_row = m[c];
+        for row in m.iter_mut().skip(c + 1) {
+            let f = row[c] / pivot_row[c];
+            for (x, p) in row.iter_mut().zip(pivot_row).skip(c) {
+                *x -= f * p;
+            }
+        }
+    }
+    let mut x = [0.0; 3];
+    for r in (0..3).rev() {
+        let s: f64 = (r + 1..3).map(|k| m[r][k] * x[k]).sum();
+        x[r] = (m[r][3] - s) / m[r][r];
+    }
+    let x = DVec3::from(x);
+    x.is_finite().then_some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solve3_pivots_past_a_zero_diagonal() {
+        // The first column's first entry is 0: without pivoting the
+        // elimination divides by it.
+        let cols = [DVec3::new(0.0, 1.0, 0.0), DVec3::X, DVec3::Z * 2.0];
+        let x = solve3(cols, DVec3::new(3.0, 5.0, 4.0)).unwrap();
+        assert_eq!(x, DVec3::new(5.0, 3.0, 2.0));
+        assert_eq!(solve3([DVec3::X, DVec3::X, DVec3::Z], DVec3::ONE), None);
+    }
+
+    #[test]
+    fn a_ray_enters_a_sphere_where_its_span_begins() {
+        let sphere = Sphere {
+            center: DVec3::new(0.0, 0.0, 5.0),
+            radius: 1.0,
+        };
+        let ray = Ray::new(DVec3::ZERO, DVec3::Z);
+        assert_eq!(sphere.span(&ray), Some((4.0, 6.0)));
+        assert!(sphere.entered_before(&ray, 4.5));
+        assert!(!sphere.entered_before(&ray, 3.5));
+        assert_eq!(sphere.span(&Ray::new(DVec3::X * 2.0, DVec3::Z)), None);
+    }
+
+    #[test]
+    fn planes_have_unit_normals() {
+        let p = Plane::new(DVec3::new(3.0, 4.0, 0.0), 10.0).unwrap();
+        assert_eq!((p.normal, p.offset), (DVec3::new(0.6, 0.8, 0.0), 2.0));
+        assert_eq!(p.crossing(&Ray::new(DVec3::ZERO, DVec3::X)), 2.0 / 0.6);
+        assert!(Plane::new(DVec3::ZERO, 1.0).is_err());
+    }
+}

@@ -1,0 +1,375 @@
+//! One ray through the CPU renderer's tables: the exact method of the
+//! shader's `trace_between`, step for step, with the candidates ordered by
+//! tables the shader has no cheap room for.
+
+use super::closed::{across, bilinear_roots};
+use super::tables::{FaceBox, Region, SurfaceTable};
+use super::CpuRenderer;
+use crate::geom::{solve3, DVec2, DVec3, Ray};
+use crate::plan::{FaceKind, SurfacePoint};
+use crate::render::shading::Hit;
+use crate::shader::exact_method::{CONVERGENCE, GRAZING};
+
+/// One thread's working memory for its rays.
+#[derive(Default)]
+pub(super) struct Scratch {
+    values: Vec<f64>,
+    cells: Vec<Candidate>,
+    flat_cells: Vec<Candidate>,
+}
+
+impl Scratch {
+    /// Working memory for tape evaluations.
+    pub fn values(&mut self) -> &mut Vec<f64> {
+        &mut self.values
+    }
+}
+
+/// What a ray may meet: a Newton cell of a surface, or a whole flat face (no
+/// cell) at t = `along`. `along` orders the search: where the ray enters the
+/// cell's box, or meets the plane; among a flat face's cells, the squared
+/// distance of the cell's centre from the ray's point on the plane.
+struct Candidate {
+    along: f64,
+    surface: usize,
+    cell: Option<usize>,
+}
+
+/// What Newton solves for besides the free parameters: t along the ray, or
+/// nothing on a flat face, where t is the plane's and the plane's normal
+/// takes the ray's place in the Jacobian.
+#[derive(Clone, Copy, PartialEq)]
+enum Aim {
+    Ray,
+    Plane { t: f64, normal: DVec3 },
+}
+
+/// A candidate solution: free parameters, t, and the face's normal there
+/// (∂M/∂a × ∂M/∂b, unnormalised).
+#[derive(Clone, Copy)]
+pub(super) struct Root {
+    pub ab: DVec2,
+    pub t: f64,
+    pub normal: DVec3,
+}
+
+/// A ray being traced: the nearest hit so far and the work done.
+pub(super) struct Tracer<'a> {
+    renderer: &'a CpuRenderer,
+    ray: Ray,
+    /// Hits before this t do not count.
+    t_near: f64,
+    best: Hit,
+    steps: u32,
+    solves: u32,
+    values: &'a mut Vec<f64>,
+}
+
+impl<'a> Tracer<'a> {
+    /// The nearest hit with t in [t_lo, t_hi): as `trace_between` in the
+    /// shader.
+    pub fn trace_between(
+        renderer: &'a CpuRenderer,
+        ray: &Ray,
+        (t_lo, t_hi): (f64, f64),
+        scratch: &'a mut Scratch,
+    ) -> Hit {
+        let Some((enter, leave)) = renderer.bounds.sphere().span(ray) else {
+            return Hit::MISS;
+        };
+        let t_near = enter.max(t_lo);
+        if t_near > leave || t_near >= t_hi {
+            return Hit::MISS;
+        }
+        let Scratch {
+            values,
+            cells,
+            flat_cells,
+        } = scratch;
+        let mut tracer = Tracer {
+            renderer,
+            ray: *ray,
+            t_near,
+            best: Hit {
+                t: t_hi,
+                ..Hit::MISS
+            },
+            steps: 0,
+            solves: 0,
+            values,
+        };
+        tracer.gather(cells);
+        tracer.search(cells, flat_cells);
+        Hit {
+            iterations: tracer.steps,
+            solves: tracer.solves,
+            ..tracer.best
+        }
+    }
+
+    /// Tries the closed forms, and gathers the cells of the curved faces
+    /// that the ray nears and the flat faces it meets.
+    fn gather(&mut self, cells: &mut Vec<Candidate>) {
+        let ray = self.ray;
+        // Found at the first bilinear face, if any.
+        let mut across_ray = None;
+        cells.clear();
+        for &index in &self.renderer.order {
+            let table = &self.renderer.surfaces[index];
+            // No face whose sphere the ray misses, or enters beyond the best
+            // hit, can hold a nearer one.
+            if !table.surface.sphere.entered_before(&ray, self.best.t) {
+                continue;
+            }
+            let fbox = table.face_box();
+            match self.renderer.kind(table) {
+                // Not boundary, or no area: never hit (as in the shader).
+                FaceKind::Seam | FaceKind::Degenerate => {}
+                FaceKind::Plane => {
+                    let polygon = table
+                        .polygon
+                        .as_ref()
+                        .expect("a plane face has its polygon");
+                    match polygon.hit(&ray) {
+                        Some(t) if t >= self.t_near && t < self.best.t => {
+                            self.take(index, t, polygon.normal);
+                        }
+                        _ => {}
+                    }
+                    self.count(1, 1);
+                }
+                FaceKind::Bilinear => {
+                    let across = *across_ray.get_or_insert_with(|| across(ray.dir));
+                    for root in bilinear_roots(table.surface.corners, fbox, &ray, across)
+                        .into_iter()
+                        .flatten()
+                    {
+                        self.consider(index, fbox, root);
+                    }
+                    self.count(1, 1);
+                }
+                // A flat face meets the ray once, at its plane: it is
+                // searched in turn with the curved faces' cells.
+                FaceKind::Flat => {
+                    let plane = table.surface.plane.expect("a flat face has its plane");
+                    let t = plane.crossing(&ray);
+                    if t >= self.t_near && t < self.best.t {
+                        cells.push(Candidate {
+                            along: t,
+                            surface: index,
+                            cell: None,
+                        });
+                    }
+                    self.solves += table.surface.cells[0] * table.surface.cells[1];
+                }
+                FaceKind::Curved => {
+                    let limit = self.best.t;
+                    // The squared distance of the centre from the ray is
+                    // its squared distance from the origin less t² (the
+                    // direction is a unit vector).
+                    let near = |centre: DVec3, reach: f64| {
+                        let gap = centre - ray.origin;
+                        let t = gap.dot(ray.dir);
+                        gap.length_squared() - t * t <= reach * reach && t - reach < limit
+                    };
+                    table.near_cells(near, |cell| {
+                        let entry = match &table.cells[cell].cell_box {
+                            Some(cell_box) => cell_box.entry_before(&ray, limit),
+                            None => Some(
+                                (table.cells[cell].centre.point - ray.origin).dot(ray.dir)
+                                    - table.cells[cell].reach,
+                            ),
+                        };
+                        if let Some(along) = entry {
+                            cells.push(Candidate {
+                                along,
+                                surface: index,
+                                cell: Some(cell),
+                            });
+                        }
+                    });
+                    self.solves += table.surface.cells[0] * table.surface.cells[1];
+                }
+            }
+        }
+    }
+
+    /// Searches the gathered candidates nearest first over all of them (by
+    /// where the ray enters a cell's box, or meets the plane), so that a
+    /// root found early culls what lies behind it on every face. (The
+    /// shader, without cheap arrays, searches them face by face.)
+    fn search(&mut self, cells: &mut [Candidate], flat_cells: &mut Vec<Candidate>) {
+        cells.sort_unstable_by(|p, q| p.along.total_cmp(&q.along));
+        for candidate in cells.iter() {
+            if candidate.along >= self.best.t {
+                break;
+            }
+            let index = candidate.surface;
+            match candidate.cell {
+                Some(cell) => self.cell_roots(index, cell),
+                None => self.flat_root(index, candidate.along, flat_cells),
+            }
+        }
+    }
+
+    /// Adds to the Newton steps and the solves.
+    fn count(&mut self, steps: u32, solves: u32) {
+        self.steps += steps;
+        self.solves += solves;
+    }
+
+    /// Makes the point at `t` on surface `index`, with normal `n`, the best
+    /// hit.
+    fn take(&mut self, index: usize, t: f64, n: DVec3) {
+        self.best.t = t;
+        self.best.face = Some(index);
+        self.best.normal = facing_normal(n, self.ray.dir);
+    }
+
+    /// Keeps `root` when it is on the face, in front and nearer than the best.
+    fn consider(&mut self, index: usize, fbox: FaceBox, root: Root) {
+        if fbox.holds(root.ab) && root.t >= self.t_near && root.t < self.best.t {
+            self.take(index, root.t, root.normal);
+        }
+    }
+
+    /// The root of flat face `index`, where the ray meets its plane at `t`,
+    /// if that point is on the face. Only the point's parameters are solved
+    /// for, cell by cell from the nearest to the point, with the plane's
+    /// normal in place of the ray's direction. `cells` is working memory.
+    fn flat_root(&mut self, index: usize, t: f64, cells: &mut Vec<Candidate>) {
+        let table = &self.renderer.surfaces[index];
+        let normal = table
+            .surface
+            .plane
+            .expect("a flat face has its plane")
+            .normal;
+        let fbox = table.face_box();
+        let x = self.ray.at(t);
+        let near = |centre: DVec3, reach: f64| (centre - x).length_squared() <= reach * reach;
+        cells.clear();
+        table.near_cells(near, |cell| {
+            let key = match &table.cells[cell].cell_box {
+                Some(cell_box) if !cell_box.holds(x) => None,
+                _ => Some((table.cells[cell].centre.point - x).length_squared()),
+            };
+            if let Some(along) = key {
+                cells.push(Candidate {
+                    along,
+                    surface: index,
+                    cell: Some(cell),
+                });
+            }
+        });
+        cells.sort_unstable_by(|p, q| p.along.total_cmp(&q.along));
+        for cell in cells.iter().filter_map(|candidate| candidate.cell) {
+            let aim = Aim::Plane { t, normal };
+            let region = table.cell_region(cell);
+            let root = self.newton(table, region, table.cells[cell].centre, aim);
+            // The plane meets the ray once: a root on the face ends the
+            // search.
+            if let Some(root) = root.filter(|root| fbox.holds(root.ab)) {
+                self.consider(index, fbox, root);
+                return;
+            }
+        }
+    }
+
+    /// Newton along the ray in one cell, from its centre; and again in each
+    /// of its quarters whose box the ray enters before the best hit when
+    /// the ray meets the cell nearly edge-on (at its centre or at the root):
+    /// there the ray may cross the cell twice, and Newton from a centre
+    /// turned away from the ray finds one of the roots, or none.
+    fn cell_roots(&mut self, index: usize, cell: usize) {
+        let table = &self.renderer.surfaces[index];
+        let fbox = table.face_box();
+        let limit = self.best.t;
+        let region = table.cell_region(cell);
+        let centre = table.cells[cell].centre;
+        let root = self.newton(table, region, centre, Aim::Ray);
+        let again = edge_on(centre.d_a.cross(centre.d_b), self.ray.dir)
+            || root.is_some_and(|root| edge_on(root.normal, self.ray.dir));
+        if let Some(root) = root {
+            self.consider(index, fbox, root);
+        }
+        if !again {
+            return;
+        }
+        for (q, quarter) in table.cells[cell].quarters.iter().enumerate() {
+            if let Some(cell_box) = &quarter.cell_box {
+                if cell_box.entry_before(&self.ray, limit).is_none() {
+                    continue;
+                }
+            }
+            if let Some(root) = self.newton(table, region.quarter(q), quarter.centre, Aim::Ray) {
+                self.consider(index, fbox, root);
+            }
+        }
+    }
+
+    /// Newton from the centre of `region` (where the face is `centre`), kept
+    /// inside the widened region: the root it converges to, if any.
+    fn newton(
+        &mut self,
+        table: &SurfaceTable,
+        region: Region,
+        centre: SurfacePoint,
+        aim: Aim,
+    ) -> Option<Root> {
+        let ray = self.ray;
+        let search = &self.renderer.search;
+        let tolerance = CONVERGENCE * self.renderer.bounds.radius;
+        let (lo, hi) = region.widened();
+        let (mut ab, mut e) = (region.centre(), centre);
+        let (mut t, third) = match aim {
+            Aim::Ray => ((e.point - ray.origin).dot(ray.dir), -ray.dir),
+            Aim::Plane { t, normal } => (t, normal),
+        };
+        let mut outward = 0;
+        for _ in 0..search.max_steps {
+            self.steps += 1;
+            let step = solve3([e.d_a, e.d_b, third], e.point - ray.at(t))?;
+            let wanted = ab - step.truncate();
+            ab = wanted.clamp(lo, hi);
+            outward = if wanted == ab { 0 } else { outward + 1 };
+            if outward >= search.patience {
+                return None;
+            }
+            if aim == Aim::Ray {
+                t -= step.z;
+            }
+            e = table.surface.eval(ab.x, ab.y, self.values);
+            if (e.point - ray.at(t)).length_squared() < tolerance * tolerance {
+                let normal = e.d_a.cross(e.d_b);
+                return Some(Root { ab, t, normal });
+            }
+        }
+        None
+    }
+}
+
+/// Whether a face whose normal is `n` is within `GRAZING` of edge-on to the
+/// ray. A normal that is not a number (the face undefined or singular
+/// there) counts as edge-on: a cell's quarters are searched when its centre
+/// is no start.
+fn edge_on(n: DVec3, dir: DVec3) -> bool {
+    let c = n.dot(dir);
+    let (square, limit) = (c * c, GRAZING * GRAZING * n.length_squared());
+    square < limit || square.is_nan() || limit.is_nan()
+}
+
+/// `n` (∂M/∂a × ∂M/∂b, or a plane's normal) as a unit normal turned
+/// towards the viewer (the viewer's direction where it has none: an apex,
+/// a collapsed edge).
+pub(super) fn facing_normal(n: DVec3, dir: DVec3) -> DVec3 {
+    let len = n.length();
+    if len.is_nan() || len <= 1e-12 {
+        return -dir;
+    }
+    let n = n * (1.0 / len);
+    if n.dot(dir) > 0.0 {
+        -n
+    } else {
+        n
+    }
+}

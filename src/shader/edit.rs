@@ -1,0 +1,320 @@
+//! Edits of the skeleton's IR: the generated functions put in their
+//! template's place, the dispatchers' template cases and calls repeated per
+//! surface, and named constants given values from Rust. Every edit names
+//! what it edits, and fails (an internal error) when the skeleton has no
+//! such thing.
+
+use naga::{
+    ArraySize, Block, Expression, Function, Handle, Literal, Module, Scalar, ScalarKind, Span,
+    Statement, SwitchCase, SwitchValue, Type, TypeInner,
+};
+
+/// A value for a skeleton constant, shaped as its type: numbers go into
+/// the scalar kind the type has, struct fields are matched by name.
+#[derive(Clone, Debug)]
+pub enum Value {
+    Number(f64),
+    Vector(Vec<f64>),
+    Struct(Vec<(&'static str, Value)>),
+    /// Its length replaces the skeleton's.
+    Array(Vec<Value>),
+}
+
+/// The function named `name`.
+pub fn find_function(module: &Module, name: &str) -> Result<Handle<Function>, String> {
+    module
+        .functions
+        .iter()
+        .find(|(_, f)| f.name.as_deref() == Some(name))
+        .map(|(h, _)| h)
+        .ok_or_else(|| format!("the skeleton has no function `{name}`"))
+}
+
+/// Puts `functions` into the arena just before `at` (callees must precede
+/// their callers), and points every call at the functions' new handles.
+/// Returns the handles of the inserted functions, in order.
+pub fn insert_functions(
+    module: &mut Module,
+    at: Handle<Function>,
+    functions: Vec<Function>,
+) -> Vec<Handle<Function>> {
+    let old: Vec<_> = module.functions.drain().collect();
+    let mut moved = Vec::with_capacity(old.len());
+    let mut inserted = Vec::new();
+    let mut functions = Some(functions);
+    for (handle, function, span) in old {
+        if handle == at {
+            for f in functions.take().into_iter().flatten() {
+                inserted.push(module.functions.append(f, span));
+            }
+        }
+        moved.push(module.functions.append(function, span));
+    }
+    let remap = |h: &mut Handle<Function>| *h = moved[h.index()];
+    let bodies = module
+        .functions
+        .iter_mut()
+        .map(|(_, f)| f)
+        .chain(module.entry_points.iter_mut().map(|e| &mut e.function));
+    for function in bodies {
+        for (_, expression) in function.expressions.iter_mut() {
+            if let Expression::CallResult(f) = expression {
+                remap(f);
+            }
+        }
+        visit_calls(&mut function.body, &mut |f| remap(f));
+    }
+    inserted
+}
+
+/// Calls `f` with the callee of every call in `block`, nested ones too.
+fn visit_calls(block: &mut Block, f: &mut impl FnMut(&mut Handle<Function>)) {
+    for statement in block.iter_mut() {
+        match statement {
+            Statement::Call { function, .. } => f(function),
+            Statement::Block(b) => visit_calls(b, f),
+            Statement::If { accept, reject, .. } => {
+                visit_calls(accept, f);
+                visit_calls(reject, f);
+            }
+            Statement::Switch { cases, .. } => {
+                for case in cases {
+                    visit_calls(&mut case.body, f);
+                }
+            }
+            Statement::Loop {
+                body, continuing, ..
+            } => {
+                visit_calls(body, f);
+                visit_calls(continuing, f);
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Makes the one `switch` of `dispatcher` (whose only case is the default,
+/// returning the template's call) a case per callee: `case k` calls
+/// `callees[k]`, the last one being the default.
+pub fn dispatch(
+    module: &mut Module,
+    dispatcher: &str,
+    callees: &[Handle<Function>],
+) -> Result<(), String> {
+    let handle = find_function(module, dispatcher)?;
+    let function = &mut module.functions[handle];
+    let Some(Statement::Switch { cases, .. }) = function
+        .body
+        .iter_mut()
+        .find(|s| matches!(s, Statement::Switch { .. }))
+    else {
+        return Err(format!("`{dispatcher}` has no switch"));
+    };
+    let [template] = cases.as_slice() else {
+        return Err(format!("`{dispatcher}`'s switch is not one template case"));
+    };
+    let template = template.body.clone();
+    let mut generated = Vec::with_capacity(callees.len());
+    for (k, &callee) in callees.iter().enumerate() {
+        let mut body = Block::new();
+        let mut result = None;
+        for statement in template.iter() {
+            body.push(
+                match statement {
+                    Statement::Call {
+                        arguments,
+                        result: Some(template_result),
+                        ..
+                    } => {
+                        // Every call result must be some call's: the
+                        // template's becomes the first case's.
+                        let r = match k {
+                            0 => *template_result,
+                            _ => function
+                                .expressions
+                                .append(Expression::CallResult(callee), Span::UNDEFINED),
+                        };
+                        function.expressions[r] = Expression::CallResult(callee);
+                        result = Some(r);
+                        Statement::Call {
+                            function: callee,
+                            arguments: arguments.clone(),
+                            result: Some(r),
+                        }
+                    }
+                    Statement::Return { value: Some(_) } => Statement::Return { value: result },
+                    other => other.clone(),
+                },
+                Span::UNDEFINED,
+            );
+        }
+        if result.is_none() {
+            return Err(format!("`{dispatcher}`'s template case calls nothing"));
+        }
+        let last = k + 1 == callees.len();
+        generated.push(SwitchCase {
+            value: if last {
+                SwitchValue::Default
+            } else {
+                SwitchValue::U32(k as u32)
+            },
+            body,
+            fall_through: false,
+        });
+    }
+    *cases = generated;
+    Ok(())
+}
+
+/// Repeats the one call of `function` to `callee` once per index in
+/// `indices`, each with that index (a `u32` literal) in place of the
+/// template's `0u` argument.
+pub fn repeat_call(
+    module: &mut Module,
+    function: &str,
+    callee: &str,
+    indices: &[u32],
+) -> Result<(), String> {
+    let callee = find_function(module, callee)?;
+    let handle = find_function(module, function)?;
+    let f = &mut module.functions[handle];
+    let position = f
+        .body
+        .iter()
+        .position(|s| matches!(s, Statement::Call { function, .. } if *function == callee))
+        .ok_or_else(|| format!("`{function}` has no template call"))?;
+    let Statement::Call { arguments, .. } = f.body[position].clone() else {
+        unreachable!("found as a call")
+    };
+    let slot = arguments
+        .iter()
+        .position(|&a| matches!(f.expressions[a], Expression::Literal(Literal::U32(0))))
+        .ok_or_else(|| format!("`{function}`'s template call has no 0u argument"))?;
+    let span = f
+        .body
+        .span_iter()
+        .nth(position)
+        .map_or(Span::UNDEFINED, |(_, s)| *s);
+    let mut calls = Block::with_capacity(indices.len());
+    for &k in indices {
+        let mut arguments = arguments.clone();
+        arguments[slot] = f
+            .expressions
+            .append(Expression::Literal(Literal::U32(k)), span);
+        let call = Statement::Call {
+            function: callee,
+            arguments,
+            result: None,
+        };
+        calls.push(call, span);
+    }
+    f.body.splice(position..position + 1, calls);
+    Ok(())
+}
+
+/// Gives the constant `name` the value `value` (an array constant takes
+/// the value's length).
+pub fn set_constant(module: &mut Module, name: &str, value: &Value) -> Result<(), String> {
+    let (handle, constant) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .ok_or_else(|| format!("the skeleton has no constant `{name}`"))?;
+    let ty = constant.ty;
+    let (ty, init) = build(module, ty, value).map_err(|e| format!("`{name}`: {e}"))?;
+    let constant = &mut module.constants[handle];
+    constant.ty = ty;
+    constant.init = init;
+    Ok(())
+}
+
+/// The global expression of `value` as type `ty`, and that type (an
+/// array's resized to the value's length).
+fn build(
+    module: &mut Module,
+    ty: Handle<Type>,
+    value: &Value,
+) -> Result<(Handle<Type>, Handle<Expression>), String> {
+    let inner = module.types[ty].inner.clone();
+    let append =
+        |module: &mut Module, e: Expression| module.global_expressions.append(e, Span::UNDEFINED);
+    match (&inner, value) {
+        (TypeInner::Scalar(scalar), Value::Number(x)) => Ok((
+            ty,
+            append(module, Expression::Literal(literal(*scalar, *x)?)),
+        )),
+        (TypeInner::Vector { size, scalar }, Value::Vector(xs)) => {
+            if xs.len() != *size as usize {
+                return Err(format!(
+                    "{} components for a vector of {}",
+                    xs.len(),
+                    *size as u8
+                ));
+            }
+            let mut components = Vec::with_capacity(xs.len());
+            for &x in xs {
+                components.push(append(module, Expression::Literal(literal(*scalar, x)?)));
+            }
+            Ok((ty, append(module, Expression::Compose { ty, components })))
+        }
+        (TypeInner::Struct { members, .. }, Value::Struct(fields)) => {
+            for (field, _) in fields {
+                if !members.iter().any(|m| m.name.as_deref() == Some(field)) {
+                    return Err(format!("the struct has no field `{field}`"));
+                }
+            }
+            let mut components = Vec::with_capacity(members.len());
+            for member in members {
+                let name = member.name.as_deref().unwrap_or_default();
+                let (_, field) = fields
+                    .iter()
+                    .find(|(f, _)| *f == name)
+                    .ok_or_else(|| format!("no value for the field `{name}`"))?;
+                components.push(build(module, member.ty, field)?.1);
+            }
+            Ok((ty, append(module, Expression::Compose { ty, components })))
+        }
+        (TypeInner::Array { base, stride, .. }, Value::Array(items)) => {
+            let length = std::num::NonZeroU32::new(items.len() as u32)
+                .ok_or_else(|| "an empty array".to_string())?;
+            let resized = module.types.insert(
+                Type {
+                    name: None,
+                    inner: TypeInner::Array {
+                        base: *base,
+                        size: ArraySize::Constant(length),
+                        stride: *stride,
+                    },
+                },
+                Span::UNDEFINED,
+            );
+            let mut components = Vec::with_capacity(items.len());
+            for item in items {
+                components.push(build(module, *base, item)?.1);
+            }
+            let compose = Expression::Compose {
+                ty: resized,
+                components,
+            };
+            Ok((resized, append(module, compose)))
+        }
+        _ => Err(format!("a value of the wrong shape for {inner:?}")),
+    }
+}
+
+/// `x` as a literal of `scalar`'s kind.
+fn literal(scalar: Scalar, x: f64) -> Result<Literal, String> {
+    let integer = |lo: f64, hi: f64| {
+        (x.fract() == 0.0 && x >= lo && x <= hi)
+            .then_some(x)
+            .ok_or_else(|| format!("{x} is not an integer of the constant's type"))
+    };
+    match (scalar.kind, scalar.width) {
+        (ScalarKind::Float, 4) => Ok(Literal::F32(x as f32)),
+        (ScalarKind::Uint, 4) => Ok(Literal::U32(integer(0.0, u32::MAX as f64)? as u32)),
+        (ScalarKind::Sint, 4) => Ok(Literal::I32(
+            integer(i32::MIN as f64, i32::MAX as f64)? as i32
+        )),
+        _ => Err(format!("no literal of {scalar:?}")),
+    }
+}
