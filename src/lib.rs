@@ -1,11 +1,14 @@
 //! tpps compiles solids written as point-calculus equations into GPU
 //! ray-casting shaders, and renders them.
 //!
-//! The stages, each a module: [`syntax`] (source → syntax tree), [`check`]
-//! (syntax tree → [`solid::Solid`] in the [`expr`] graph), [`shader`]
-//! (solid → validated naga IR module), [`backend`] (IR → WGSL, SPIR-V, GLSL,
-//! MSL, HLSL), [`intersect`] (exact ray–solid intersection on the CPU) and
-//! [`mesh`] (solid → watertight triangle mesh, STL and OBJ).
+//! The stages: [`syntax`] (source → syntax tree), the check (syntax tree →
+//! [`solid::Solid`] in the [`expr`] graph: [`check_source`]), [`plan`]
+//! (solid → the boundary as a list of surfaces), [`shader`] (plan → validated
+//! naga IR module), the backends (IR → WGSL, SPIR-V, GLSL, MSL, HLSL, on
+//! [`Compiled`]), and from a compiled solid [`render`] (GPU and CPU
+//! renderers of one algorithm), [`mesh`] (watertight triangle mesh, STL and
+//! OBJ) and [`intersect`] (exact segment intersection on the CPU). [`geom`]
+//! is the geometry they share, [`diagnostic`] what every stage reports.
 //!
 //! ```
 //! let source = "A = (0,0,0); B = (1,0,0); C = (0,1,0); D = (0,0,1)
@@ -14,8 +17,10 @@
 //! assert!(compiled.wgsl().unwrap().contains("fn face_0"));
 //! ```
 
-pub mod backend;
-pub mod check;
+#![warn(missing_docs)]
+
+mod backend;
+mod check;
 pub mod diagnostic;
 pub mod expr;
 pub mod geom;
@@ -32,7 +37,9 @@ use diagnostic::Diagnostics;
 /// A solid that passed every check, with the warnings it produced.
 #[derive(Clone, Debug)]
 pub struct Checked {
+    /// The solid.
     pub solid: solid::Solid,
+    /// What the check warned of.
     pub warnings: Diagnostics,
 }
 
@@ -47,13 +54,16 @@ pub fn check_source(source: &str) -> Result<Checked, Diagnostics> {
 }
 
 pub use backend::{BackendError, Stage, Target};
-pub use shader::{Method, Variant};
+pub use shader::{Method, Variant, VariantError};
 
 /// A solid compiled to a validated ray-casting shader module.
 #[derive(Clone, Debug)]
 pub struct Compiled {
+    /// The solid compiled.
     pub solid: solid::Solid,
+    /// What the check warned of.
     pub warnings: Diagnostics,
+    /// The ray–surface method of the module.
     pub method: Method,
     /// Whether the module can cut the solid by a section plane.
     pub section: bool,

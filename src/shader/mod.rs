@@ -104,7 +104,7 @@ pub struct Variant {
 /// A variant that cannot be built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum VariantError {
-    #[error("sections need the exact method; the paper's cannot cut")]
+    #[error("a section needs the exact method; the paper's cannot cut")]
     SectionNeedsExact,
 }
 
@@ -157,7 +157,7 @@ impl Method {
 
 /// Which entry points a module keeps, and so what it reads.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Interface {
+pub(crate) enum Interface {
     /// `vs_main` and `fs_main`, reading the camera and style from the
     /// uniform the renderers write.
     Pipeline,
@@ -194,7 +194,7 @@ impl Interface {
 /// A validated module with overrides baked in, and the sizes of what was
 /// generated.
 #[derive(Clone, Debug)]
-pub struct ShaderModule {
+pub(crate) struct ShaderModule {
     pub module: naga::Module,
     pub info: ModuleInfo,
     pub functions: Vec<FunctionStats>,
@@ -204,7 +204,7 @@ pub struct ShaderModule {
 
 /// Builds and validates the ray-casting module for `solid`. A failure here is
 /// a compiler bug, reported as an internal error.
-pub fn build(
+pub(crate) fn build(
     solid: &Solid,
     variant: Variant,
     interface: Interface,

@@ -1,9 +1,10 @@
 //! Source text → syntax tree. The grammar is `grammar/tpps.pest`.
 
-pub mod ast;
+pub(crate) mod ast;
 mod parser;
 
-pub use parser::{parse, MAX_NAME, MAX_NESTING, MAX_OPERATORS, MAX_SOURCE_BYTES, MAX_STATEMENTS};
+pub(crate) use parser::parse;
+pub use parser::{MAX_NAME, MAX_NESTING, MAX_OPERATORS, MAX_SOURCE_BYTES, MAX_STATEMENTS};
 
 use crate::diagnostic::{Code, Diagnostic};
 
