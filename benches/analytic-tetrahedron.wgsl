@@ -1,7 +1,7 @@
 // The analytic limit for the tetrahedron benchmark: the paper's tetrahedron
 // ABCD written by hand as four triangles, intersected in closed form
 // (Möller–Trumbore), with the camera uniform and Lambert shading of
-// shaders/raycast.wgsl. Not generated: the bound tpps's output is held to.
+// shaders/common.wgsl. Not generated: the bound tpps's output is held to.
 
 struct Camera {
     eye: vec4<f32>,

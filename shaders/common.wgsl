@@ -23,7 +23,7 @@ override RADIUS: f32;
 
 // Generated: the compiler writes the values of the constants marked so
 // from their Rust definitions (`shader::generated`); the values here are
-// placeholders. The shading modes (`render::ShadeMode`).
+// placeholders. The shading modes (`shader::look::ShadeMode`).
 const SHADE_LAMBERT: u32 = 0u;
 const SHADE_NORMALS: u32 = 0u;
 const SHADE_ITERATIONS: u32 = 0u;

@@ -8,7 +8,9 @@ use std::fmt;
 /// Shader languages tpps writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Target {
+    /// WGSL, for WebGPU.
     Wgsl,
+    /// SPIR-V 1.0 words, for Vulkan.
     Spirv,
     /// Desktop GLSL 4.50.
     Glsl,
@@ -16,14 +18,18 @@ pub enum Target {
     GlslEs,
     /// One GLSL ES 3.00 fragment file with ShaderToy's `mainImage`.
     ShaderToy,
+    /// Metal Shading Language 2.0.
     Msl,
+    /// HLSL for shader model 5.1.
     Hlsl,
 }
 
 /// The pipeline stage, for targets that write one stage per file.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Stage {
+    /// The vertex stage, `vs_main`.
     Vertex,
+    /// The fragment stage, `fs_main` (the default).
     #[default]
     Fragment,
 }
@@ -40,7 +46,9 @@ impl Stage {
 /// A naga back end refused the module: a compiler bug.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BackendError {
+    /// The target whose back end failed.
     pub target: Target,
+    /// The back end's error message.
     pub message: String,
 }
 
@@ -63,6 +71,7 @@ fn failed(target: Target) -> impl Fn(&dyn fmt::Display) -> BackendError {
     }
 }
 
+/// WGSL, for WebGPU.
 pub fn wgsl(m: &ShaderModule) -> Result<String, BackendError> {
     back::wgsl::write_string(&m.module, &m.info, back::wgsl::WriterFlags::empty())
         .map_err(|e| failed(Target::Wgsl)(&e))

@@ -12,37 +12,66 @@ pub type Span = Range<usize>;
 /// Stable diagnostic codes; `grammar/README.md` lists each with an example.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Code {
+    /// Text that does not parse: an unexpected token or an unclosed bracket.
     Syntax,
+    /// A name used but never defined.
     UnknownName,
+    /// A name defined twice.
     DuplicateDefinition,
+    /// A name used above the statement that defines it.
     UseBeforeDefinition,
+    /// A definition of a reserved name: `u`, `v`, `w`, `pi` or a function.
     ReservedName,
+    /// A point where only a scalar may stand: in `*`, `/`, `^` or a coordinate.
     PointOperandType,
+    /// A scalar and a point added or subtracted, or `~` of a point.
     MixedScalarPoint,
+    /// A function applied to a point.
     PointFunctionArgument,
+    /// A call of a function that does not exist.
     UnknownFunction,
+    /// A function called with the wrong number of arguments.
     Arity,
+    /// A file that does not define the solid `M`.
     MissingSolid,
+    /// An `M` that is a scalar, not a point.
     SolidNotPoint,
+    /// A `param` bound that is not a constant scalar.
     NonConstantRange,
+    /// A `param` range that is empty or inverted.
     EmptyRange,
+    /// A second `param` range for the same parameter.
     DuplicateRange,
+    /// A `param` range for a name other than `u`, `v` or `w`.
     NotAParameter,
+    /// A division by a constant zero.
     DivisionByZero,
+    /// A constant that is not finite, such as `ln(0)`.
     NonFiniteConstant,
+    /// Brackets nested too deep, or too many operators in one statement.
     TooDeep,
+    /// A source too long in bytes or in statements.
     TooLarge,
+    /// A name longer than 64 characters.
     NameTooLong,
+    /// An expression graph past its node limit, while checking or with the derivatives.
     GraphTooLarge,
+    /// A constant too large for the shaders' 32-bit floats.
     F32Overflow,
+    /// A value of the solid or its derivatives past 32-bit floats, or a coordinate past 1e18.
     F32Range,
+    /// A solid too thin, or a range too narrow, for 32-bit floats to resolve where it lies.
     F32Resolution,
+    /// A source file that is not valid UTF-8.
     InvalidUtf8,
+    /// A bug in the compiler, not a mistake in the source.
     InternalError,
+    /// Coefficients of the points in `M` that do not sum to 1.
     NotAffine,
 }
 
 impl Code {
+    /// Every code, in order of its number.
     pub const ALL: [Code; 28] = [
         Code::Syntax,
         Code::UnknownName,
@@ -108,6 +137,7 @@ impl Code {
         }
     }
 
+    /// Whether the code reports an error or a warning: only `NotAffine` warns.
     pub fn severity(self) -> Severity {
         match self {
             Code::NotAffine => Severity::Warning,
@@ -116,28 +146,41 @@ impl Code {
     }
 }
 
+/// How serious a diagnostic is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Severity {
+    /// A mistake that stops the solid from being compiled.
     Error,
+    /// A likely mistake that is reported while the solid is still compiled.
     Warning,
 }
 
+/// A message attached to a span of the source.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Label {
+    /// The bytes of the source the label points at.
     pub span: Span,
+    /// The text shown at the span.
     pub message: String,
+    /// Whether this is the span the diagnostic is about, not a related one.
     pub primary: bool,
 }
 
+/// One reported mistake: its code, a message, labelled spans and help lines.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Diagnostic {
+    /// Which mistake this is; it also decides the severity.
     pub code: Code,
+    /// The headline, shown next to the code.
     pub message: String,
+    /// The spans to show in the source, each with its message.
     pub labels: Vec<Label>,
+    /// Hints on fixing the mistake, shown as `help:` notes after the source.
     pub help: Vec<String>,
 }
 
 impl Diagnostic {
+    /// A diagnostic with no labels or help yet.
     pub fn new(code: Code, message: impl Into<String>) -> Self {
         Diagnostic {
             code,
@@ -167,15 +210,18 @@ impl Diagnostic {
         self
     }
 
+    /// A help line, hinting at a fix.
     pub fn with_help(mut self, help: impl Into<String>) -> Self {
         self.help.push(help.into());
         self
     }
 
+    /// The severity of its code.
     pub fn severity(&self) -> Severity {
         self.code.severity()
     }
 
+    /// Whether it is an error, not a warning.
     pub fn is_error(&self) -> bool {
         self.severity() == Severity::Error
     }
@@ -209,26 +255,32 @@ impl Diagnostic {
 pub struct Diagnostics(pub Vec<Diagnostic>);
 
 impl Diagnostics {
+    /// Adds a diagnostic after the others.
     pub fn push(&mut self, diagnostic: Diagnostic) {
         self.0.push(diagnostic);
     }
 
+    /// Whether any diagnostic is an error, which means the stage failed.
     pub fn has_errors(&self) -> bool {
         self.0.iter().any(Diagnostic::is_error)
     }
 
+    /// Number of errors.
     pub fn error_count(&self) -> usize {
         self.0.iter().filter(|d| d.is_error()).count()
     }
 
+    /// Number of warnings.
     pub fn warning_count(&self) -> usize {
         self.0.len() - self.error_count()
     }
 
+    /// Whether there are no diagnostics, errors or warnings.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
 
+    /// The diagnostics in the order they were pushed.
     pub fn iter(&self) -> impl Iterator<Item = &Diagnostic> {
         self.0.iter()
     }

@@ -7,11 +7,14 @@ pub use glam::{DVec2, DVec3};
 /// A ray `origin + t dir`; `dir` is a unit vector where a renderer made it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
+    /// Where the ray starts (t = 0).
     pub origin: DVec3,
+    /// The direction: the step per unit of t.
     pub dir: DVec3,
 }
 
 impl Ray {
+    /// The ray from `origin` along `dir`.
     pub fn new(origin: DVec3, dir: DVec3) -> Ray {
         Ray { origin, dir }
     }
@@ -25,7 +28,9 @@ impl Ray {
 /// A ball: what bounds a solid or a part of its boundary.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphere {
+    /// The centre.
     pub center: DVec3,
+    /// The radius.
     pub radius: f64,
 }
 
@@ -59,7 +64,9 @@ impl Sphere {
 /// The plane n · p = d with |n| = 1.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plane {
+    /// The unit normal n.
     pub normal: DVec3,
+    /// d: the plane's signed distance from the origin along n.
     pub offset: f64,
 }
 

@@ -22,6 +22,7 @@ const MAX_STEPS: usize = 60;
 /// One solution of a face system.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Root {
+    /// The face whose system it solves.
     pub face: FaceId,
     /// u, v, w at the solution (the fixed one at its end).
     pub params: [f64; 3],
@@ -31,6 +32,8 @@ pub struct Root {
     pub in_range: bool,
 }
 
+/// What a segment meets: the roots of every face system, and the parts
+/// of it inside the solid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Intersection {
     /// Every distinct solution, per face in the paper's order, nearest first.
@@ -66,6 +69,7 @@ impl Intersector {
         }
     }
 
+    /// The ranges of u, v, w.
     pub fn ranges(&self) -> [Range; 3] {
         self.ranges
     }

@@ -107,9 +107,13 @@ impl FaceKind {
 /// and the two free parameters (a and b) with their ranges.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FaceMap {
+    /// The parameter held fixed on the surface.
     pub fixed: Param,
+    /// The value it is held at.
     pub value: f64,
+    /// The free parameters a and b, in u, v, w order.
     pub free: [Param; 2],
+    /// The ranges of a and b.
     pub ranges: [Range; 2],
 }
 
@@ -149,8 +153,11 @@ impl FaceMap {
 /// M and its partials along a surface's free parameters at one point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfacePoint {
+    /// M at the point.
     pub point: DVec3,
+    /// ∂M/∂a there.
     pub d_a: DVec3,
+    /// ∂M/∂b there.
     pub d_b: DVec3,
 }
 
@@ -160,7 +167,10 @@ pub struct SurfacePoint {
 /// spheres). A ray farther than that from the centre misses it.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Reach {
+    /// The reach of each cell.
     pub cells: Vec<f64>,
+    /// The reach of each block of `BLOCK_CELLS` × `BLOCK_CELLS` cells (fewer
+    /// at the far edges).
     pub blocks: Vec<f64>,
     /// The cells of the grid twice as fine.
     pub quarters: Vec<f64>,
@@ -176,12 +186,15 @@ pub fn largest(reaches: &[f64]) -> f64 {
 pub struct Surface {
     /// The face of the parameter box it is.
     pub face: FaceId,
+    /// How a ray is intersected with it.
     pub kind: FaceKind,
+    /// How its parameters a and b map to u, v, w.
     pub map: FaceMap,
     /// Around every sampled point of the surface.
     pub sphere: Sphere,
     /// Newton cells along a and b.
     pub cells: [u32; 2],
+    /// How far its cells, blocks and quarters reach from their centres.
     pub reach: Reach,
     /// The plane of a flat or polygon face.
     pub plane: Option<Plane>,

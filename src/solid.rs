@@ -13,7 +13,9 @@ use std::sync::OnceLock;
 /// A parameter's range.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Range {
+    /// The start of the range.
     pub lo: f64,
+    /// The end of the range.
     pub hi: f64,
 }
 
@@ -48,7 +50,9 @@ pub struct Solid {
 /// Which end of its range a face's fixed parameter sits at.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum End {
+    /// The start of the range, `lo`.
     Lo,
+    /// The end of the range, `hi`.
     Hi,
 }
 
@@ -56,7 +60,9 @@ pub enum End {
 /// of its range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct FaceId {
+    /// The parameter held fixed.
     pub fixed: Param,
+    /// The end of its range it is held at.
     pub end: End,
 }
 
@@ -96,11 +102,15 @@ impl FaceId {
 /// parameters (a and b, in u, v, w order).
 #[derive(Clone, Debug)]
 pub struct Face {
+    /// Which face of the parameter box this is.
     pub id: FaceId,
     /// The fixed parameter's value.
     pub value: f64,
+    /// M on the face, a function of the two free parameters.
     pub point: Vec3,
+    /// ∂M/∂a on the face.
     pub d_a: Vec3,
+    /// ∂M/∂b on the face.
     pub d_b: Vec3,
 }
 
@@ -301,9 +311,14 @@ pub struct SolidStats {
 /// An axis-aligned box and the sphere around it, sampled from M.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bounds {
+    /// The box's corner with the smallest x, y and z.
     pub min: DVec3,
+    /// The box's corner with the largest x, y and z.
     pub max: DVec3,
+    /// The centre of the box, and of the sphere.
     pub center: DVec3,
+    /// The sphere's radius: half the box's diagonal, 5% larger for bulges
+    /// between samples.
     pub radius: f64,
 }
 

@@ -7,6 +7,8 @@ use super::{BinaryFn, Graph, Node, NodeId, UnaryFn};
 const MAX_CHARS: usize = 200;
 
 impl Graph {
+    /// The node as infix text with only the parentheses it needs, cut after
+    /// 200 characters.
     pub fn display(&self, id: NodeId) -> String {
         let mut s = String::new();
         self.write(id, 0, &mut s);

@@ -17,6 +17,8 @@ enum Op {
     Binary(super::BinaryFn, u32, u32),
 }
 
+/// The outputs of a graph flattened into a list of operations, for evaluating
+/// them many times.
 #[derive(Clone, Debug)]
 pub struct Tape {
     /// Every slot's starting value: constants in place, parameters and
@@ -29,6 +31,7 @@ pub struct Tape {
 }
 
 impl Tape {
+    /// Flattens the part of `graph` that `outputs` depend on, in arena order.
     pub fn new(graph: &Graph, outputs: &[NodeId]) -> Tape {
         let order = graph.reachable(outputs);
         let mut slot = vec![u32::MAX; graph.len()];
@@ -72,6 +75,7 @@ impl Tape {
         self.init.len()
     }
 
+    /// Whether the tape has no nodes, which happens only without outputs.
     pub fn is_empty(&self) -> bool {
         self.init.is_empty()
     }
@@ -100,6 +104,8 @@ impl Tape {
         }
     }
 
+    /// Evaluates at `params` (u, v, w), one value per output; allocates, unlike
+    /// [`Tape::eval_into`].
     pub fn eval(&self, params: [f64; 3]) -> Vec<f64> {
         let mut out = vec![0.0; self.outputs.len()];
         self.eval_into(params, &mut Vec::with_capacity(self.init.len()), &mut out);

@@ -18,6 +18,7 @@ use std::collections::HashMap;
 pub struct NodeId(u32);
 
 impl NodeId {
+    /// The node's position in the arena, for indexing per-node tables.
     pub fn index(self) -> usize {
         self.0 as usize
     }
@@ -29,51 +30,77 @@ pub type Vec3 = [NodeId; 3];
 /// The solid's three parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Param {
+    /// The first parameter, `u`.
     U = 0,
+    /// The second parameter, `v`.
     V = 1,
+    /// The third parameter, `w`.
     W = 2,
 }
 
 impl Param {
+    /// The three parameters in order: u, v, w.
     pub const ALL: [Param; 3] = [Param::U, Param::V, Param::W];
 
+    /// The parameter's name in the source.
     pub fn name(self) -> &'static str {
         ["u", "v", "w"][self as usize]
     }
 
+    /// The parameter a source name stands for, if it is one.
     pub fn from_name(name: &str) -> Option<Param> {
         Param::ALL.into_iter().find(|p| p.name() == name)
     }
 }
 
+/// A function of one scalar.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum UnaryFn {
+    /// Negation, `-x`.
     Neg,
+    /// Square root.
     Sqrt,
+    /// The exponential, `e^x`.
     Exp,
+    /// Natural logarithm.
     Ln,
+    /// Sine, in radians.
     Sin,
+    /// Cosine, in radians.
     Cos,
+    /// Tangent, in radians.
     Tan,
+    /// Arcsine, in radians.
     Asin,
+    /// Arccosine, in radians.
     Acos,
+    /// Arctangent, in radians.
     Atan,
+    /// Absolute value.
     Abs,
     /// Only produced by differentiating `abs`.
     Sign,
 }
 
+/// A function of two scalars.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BinaryFn {
+    /// Sum, `a + b`.
     Add,
+    /// Difference, `a - b`.
     Sub,
+    /// Product, `a * b`.
     Mul,
+    /// Quotient, `a / b`.
     Div,
+    /// Power, `a^b`: see [`pow`] and [`real_pow`].
     Pow,
+    /// `atan2(y, x)`, the angle of the point (x, y), in radians.
     Atan2,
 }
 
 impl UnaryFn {
+    /// Evaluates the function at `x` in f64; `Sign` is 0 at 0.
     pub fn apply(self, x: f64) -> f64 {
         match self {
             UnaryFn::Neg => -x,
@@ -101,6 +128,8 @@ impl UnaryFn {
 }
 
 impl BinaryFn {
+    /// Evaluates the function at `(a, b)` in f64, `Pow` as [`pow`]: right for a
+    /// constant exponent only (a varying one is a [`real_pow`]).
     pub fn apply(self, a: f64, b: f64) -> f64 {
         match self {
             BinaryFn::Add => a + b,
@@ -141,12 +170,16 @@ pub fn is_integer_exponent(n: f64) -> bool {
     n.fract() == 0.0 && n.abs() <= i32::MAX as f64
 }
 
+/// One node: a constant, a parameter, or a function of earlier nodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Node {
     /// The bits of an `f64` (never `-0.0`), so nodes can be hashed.
     Const(u64),
+    /// One of the solid's parameters.
     Param(Param),
+    /// A function of one earlier node.
     Unary(UnaryFn, NodeId),
+    /// A function of two earlier nodes, in operand order.
     Binary(BinaryFn, NodeId, NodeId),
 }
 
@@ -159,18 +192,22 @@ pub struct Graph {
 }
 
 impl Graph {
+    /// An empty graph.
     pub fn new() -> Self {
         Self::default()
     }
 
+    /// Number of nodes in the arena.
     pub fn len(&self) -> usize {
         self.nodes.len()
     }
 
+    /// Whether the graph has no nodes.
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }
 
+    /// The node `id` stands for; `id` must come from this graph.
     pub fn node(&self, id: NodeId) -> Node {
         self.nodes[id.index()]
     }
@@ -193,28 +230,41 @@ impl Graph {
         id
     }
 
+    /// The node of a constant, one per value: `-0.0` is `0.0`.
     pub fn constant(&mut self, value: f64) -> NodeId {
         // -0.0 and 0.0 are one node: nothing tpps computes tells them apart.
         let value = if value == 0.0 { 0.0 } else { value };
         self.intern(Node::Const(value.to_bits()))
     }
 
+    /// The node of parameter `p`.
     pub fn param(&mut self, p: Param) -> NodeId {
         self.intern(Node::Param(p))
     }
 
+    /// `a + b`, folded and simplified: zeros dropped, like terms collected
+    /// (`u + u` is `2*u`), constants first and other operands ordered, so that
+    /// `a + b` and `b + a` are one node.
     pub fn add(&mut self, a: NodeId, b: NodeId) -> NodeId {
         self.binary(BinaryFn::Add, a, b)
     }
+    /// `a - b`, folded and simplified: `x - x` is 0, `x - c` is `-c + x`, like
+    /// terms collected, and `c1 - (c2 - x)` is `(c1 - c2) + x`.
     pub fn sub(&mut self, a: NodeId, b: NodeId) -> NodeId {
         self.binary(BinaryFn::Sub, a, b)
     }
+    /// `a * b`, folded and simplified: factors 0 and 1 absorbed, constant factors
+    /// merged in front, like factors collected (`u*u` is `u^2`) and other operands
+    /// ordered, so that `a*b` and `b*a` are one node.
     pub fn mul(&mut self, a: NodeId, b: NodeId) -> NodeId {
         self.binary(BinaryFn::Mul, a, b)
     }
+    /// `a / b`, folded and simplified: `x/1` is `x`, `0/x` is 0, `x/x` is 1, and
+    /// dividing by a constant is multiplying by its reciprocal.
     pub fn div(&mut self, a: NodeId, b: NodeId) -> NodeId {
         self.binary(BinaryFn::Div, a, b)
     }
+    /// `-a`, folded and simplified: `-(-x)` is `x` and `-(x - y)` is `y - x`.
     pub fn neg(&mut self, a: NodeId) -> NodeId {
         self.unary(UnaryFn::Neg, a)
     }
@@ -225,6 +275,8 @@ impl Graph {
         self.sub(one, a)
     }
 
+    /// `f(a)`, folded where `a` is a constant; `-(-x)`, `-(x - y)`, `abs(abs(x))`
+    /// and `abs(-x)` are simplified.
     pub fn unary(&mut self, f: UnaryFn, a: NodeId) -> NodeId {
         if let Some(x) = self.as_const(a) {
             return self.constant(f.apply(x));
@@ -237,6 +289,10 @@ impl Graph {
         }
     }
 
+    /// `f(a, b)`, folded where both are constants and simplified otherwise: the
+    /// rules of [`Graph::add`], [`Graph::sub`], [`Graph::mul`] and [`Graph::div`],
+    /// and for powers `x^0` and `1^x` are 1, `x^1` is `x`, and `(x^c)^d` is
+    /// `x^(c*d)` where `c`, `d` and `c*d` are integers.
     pub fn binary(&mut self, f: BinaryFn, a: NodeId, b: NodeId) -> NodeId {
         let (ca, cb) = (self.as_const(a), self.as_const(b));
         if let (Some(x), Some(y)) = (ca, cb) {

@@ -8,11 +8,15 @@ use std::path::Path;
 /// A mesh file format, chosen by the output file's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
+    /// Binary STL (`*.stl`).
     Stl,
+    /// Wavefront OBJ with normals (`*.obj`).
     Obj,
 }
 
 impl Format {
+    /// The format named by the extension of `path` (`stl` or `obj`, in any
+    /// case); an error for any other.
     pub fn from_path(path: &Path) -> Result<Format, String> {
         let ext = path
             .extension()
@@ -28,6 +32,7 @@ impl Format {
         }
     }
 
+    /// The file's bytes for `mesh` in this format.
     pub fn write(self, mesh: &Mesh) -> Vec<u8> {
         match self {
             Format::Stl => write_stl(mesh),

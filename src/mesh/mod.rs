@@ -27,17 +27,22 @@ const TURN_SAMPLES: usize = 33;
 /// A triangle mesh: welded positions, per-corner normals.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
+    /// Vertex positions, coinciding points welded into one.
     pub positions: Vec<DVec3>,
     /// Unit normals, the exact ∂M/∂a × ∂M/∂b where the face has a tangent
     /// plane (the triangle's own normal at apexes and poles).
     pub normals: Vec<DVec3>,
+    /// The triangles, indexing `positions` and `normals`.
     pub triangles: Vec<Triangle>,
 }
 
 /// Corners counter-clockwise seen from outside.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Triangle {
+    /// The corners, as indices into [`Mesh::positions`].
     pub vertices: [u32; 3],
+    /// The corners' normals, in the same order, as indices into
+    /// [`Mesh::normals`].
     pub normals: [u32; 3],
 }
 
@@ -50,6 +55,7 @@ pub struct MeshReport {
     pub open_edges: usize,
     /// Edges two triangles walk in the same direction (0: oriented).
     pub flipped_edges: usize,
+    /// The volume the triangles enclose (positive when they face outward).
     pub volume: f64,
 }
 

@@ -22,9 +22,13 @@ pub fn views() -> [View; 8] {
 /// Wrong pixels per renderer for one solid, summed over the views.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Accuracy {
+    /// The pixels each renderer drew, over all the views.
     pub pixels: usize,
+    /// The exact method on the GPU.
     pub exact_gpu: Wrong,
+    /// The exact method on the CPU renderer.
     pub exact_cpu: Wrong,
+    /// The paper's method on the GPU.
     pub paper_gpu: Wrong,
 }
 

@@ -7,11 +7,15 @@ use std::path::Path;
 /// An animation format, chosen by the output file's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AnimationFormat {
+    /// Animated PNG: lossless 8-bit RGBA.
     Apng,
+    /// GIF: at most 256 colours a frame.
     Gif,
 }
 
 impl AnimationFormat {
+    /// The format that the path's extension names (`png` or `apng`, `gif`,
+    /// in any case); any other is an error.
     pub fn from_path(path: &Path) -> Result<AnimationFormat, String> {
         let ext = path
             .extension()

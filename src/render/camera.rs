@@ -11,25 +11,39 @@ use crate::solid::Bounds;
 
 /// The paper's focal length: a vertical field of view of 2·atan(1/2).
 pub const DEFAULT_FOCAL: f64 = 1.0;
+/// The paper's default azimuth θ of the eye about the vertical axis, in
+/// degrees.
 pub const DEFAULT_THETA_DEG: f64 = 45.0;
+/// The paper's default angle φ of the eye down from the vertical (+y), in
+/// degrees.
 pub const DEFAULT_PHI_DEG: f64 = 60.0;
 /// The default orbit radius, in bounding radii.
 pub const DEFAULT_DISTANCE_FACTOR: f64 = 2.5;
 
+/// A pinhole camera: its eye, the point it looks at, its focal length and
+/// the image size.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// The eye's position, in the solid's coordinates.
     pub eye: DVec3,
+    /// The point the eye looks at, seen at the image's centre.
     pub target: DVec3,
+    /// The distance from the eye to the image plane, in image heights.
     pub focal: f64,
+    /// The image width in pixels.
     pub width: u32,
+    /// The image height in pixels.
     pub height: u32,
 }
 
 /// The camera's orthonormal frame, and the light it carries.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
+    /// Unit vector towards the image's right (i).
     pub right: DVec3,
+    /// Unit vector towards the image's top (j).
     pub up: DVec3,
+    /// Unit vector from the eye towards the target (k).
     pub forward: DVec3,
     /// Towards the light: above, to the left and behind the viewer (as in
     /// the shader), found once per frame rather than per pixel.
@@ -50,12 +64,19 @@ pub fn focal_for_fov(fov_deg: f64) -> f64 {
 /// A view as a user asks for it: every part left out takes the default.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
+    /// The eye's position; on the orbit when absent.
     pub eye: Option<DVec3>,
+    /// The point looked at; the centre of the solid's bounding box when
+    /// absent.
     pub target: Option<DVec3>,
+    /// The orbit's azimuth about the vertical axis through the target, in
+    /// degrees (0 on +z).
     pub theta_deg: f64,
+    /// The orbit's angle down from the vertical (+y), in degrees.
     pub phi_deg: f64,
     /// Orbit radius; 2.5 bounding radii when absent.
     pub distance: Option<f64>,
+    /// The focal length, in image heights.
     pub focal: f64,
 }
 
@@ -123,6 +144,8 @@ impl Camera {
         View::default().camera(bounds, width, height)
     }
 
+    /// The camera's orthonormal frame and light direction; looking straight
+    /// up or down, right is +x.
     pub fn frame(&self) -> Frame {
         let forward = (self.target - self.eye).normalize();
         let mut right = forward.cross(DVec3::Y);

@@ -14,11 +14,19 @@ pub enum GpuError {
     /// to the CPU renderer.
     #[error("no GPU adapter found ({0})")]
     NoAdapter(String),
+    /// An adapter was found but would not open a device.
     #[error("cannot open the GPU device: {0}")]
     Device(String),
     /// The image is larger than the device's largest texture.
     #[error("{width}×{height} is larger than this GPU's largest texture ({max}×{max})")]
-    TooLarge { width: u32, height: u32, max: u32 },
+    TooLarge {
+        /// The image width asked for, in pixels.
+        width: u32,
+        /// The image height asked for, in pixels.
+        height: u32,
+        /// The device's largest 2D texture side, in pixels.
+        max: u32,
+    },
     /// The device reported an error (out of memory, lost, invalid use).
     #[error("the GPU failed: {0}")]
     Failed(String),
@@ -44,6 +52,7 @@ pub struct CameraUniform {
     pub forward: [f32; 4],
     /// rgb of the solid.
     pub color: [f32; 4],
+    /// rgb of the background.
     pub background: [f32; 4],
     /// The section plane xyz · p = w, |xyz| = 1.
     pub section: [f32; 4],
@@ -55,10 +64,14 @@ pub struct CameraUniform {
 /// The size of the `Camera` uniform.
 const CAMERA_BYTES: u64 = std::mem::size_of::<CameraUniform>() as u64;
 
+/// An open GPU every draw goes through; a clone shares the same device.
 #[derive(Clone)]
 pub struct GpuRenderer {
+    /// The adapter the device was opened on.
     pub adapter: wgpu::Adapter,
+    /// The device that makes pipelines, buffers and textures.
     pub device: wgpu::Device,
+    /// The device's queue, which takes buffer writes and submissions.
     pub queue: wgpu::Queue,
 }
 
@@ -128,6 +141,8 @@ impl GpuRenderer {
         format!("{} ({:?})", info.name, info.backend)
     }
 
+    /// The largest texture side the device allows, in pixels: the largest
+    /// image it can render.
     pub fn max_texture_size(&self) -> u32 {
         self.device.limits().max_texture_dimension_2d
     }

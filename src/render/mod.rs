@@ -27,9 +27,11 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// What to draw, besides the camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderOptions {
+    /// How pixels are coloured.
     pub shade: ShadeMode,
     /// Samples per pixel side: n gives n×n samples a pixel.
     pub samples: u32,
+    /// The colours and ambient light.
     pub style: Style,
     /// Cut the solid by this plane (a solid compiled with sections).
     pub section: Option<section::Plane>,
@@ -49,12 +51,17 @@ impl Default for RenderOptions {
 /// An 8-bit RGBA image, rows from the top.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
+    /// The width in pixels.
     pub width: u32,
+    /// The height in pixels.
     pub height: u32,
+    /// Four bytes a pixel, row after row from the top, without padding.
     pub rgba: Vec<u8>,
 }
 
 impl Image {
+    /// The RGBA bytes of column `c`, row `r` (from the top); panics outside
+    /// the image.
     pub fn pixel(&self, c: u32, r: u32) -> [u8; 4] {
         let i = 4 * (r * self.width + c) as usize;
         [
@@ -65,6 +72,7 @@ impl Image {
         ]
     }
 
+    /// The image as the bytes of an 8-bit RGBA PNG file.
     pub fn encode_png(&self) -> Result<Vec<u8>, String> {
         let mut out = Vec::new();
         {
@@ -79,11 +87,14 @@ impl Image {
         Ok(out)
     }
 
+    /// Writes the image to `path` as an 8-bit RGBA PNG.
     pub fn save_png(&self, path: &std::path::Path) -> Result<(), String> {
         let bytes = self.encode_png()?;
         std::fs::write(path, bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
     }
 
+    /// Reads an 8-bit RGBA PNG file; any other colour type or depth is an
+    /// error.
     pub fn load_png(path: &std::path::Path) -> Result<Image, String> {
         let file = std::fs::File::open(path)
             .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;

@@ -15,17 +15,23 @@ pub enum Backend {
     /// The GPU, or the CPU where no GPU adapter is found.
     #[default]
     Auto,
+    /// The GPU only: no adapter is an error.
     Gpu,
+    /// The CPU renderer, without trying the GPU.
     Cpu,
 }
 
 /// Why a solid cannot be rendered as asked.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RenderError {
+    /// The GPU could not be opened or could not draw.
     #[error(transparent)]
     Gpu(#[from] GpuError),
+    /// The paper's method was asked of the CPU, which runs the exact method
+    /// only.
     #[error("the CPU renderer runs the exact method only; the paper's method needs a GPU")]
     PaperOnCpu,
+    /// A section plane was asked of a solid compiled without sections.
     #[error("a section needs a solid compiled with sections (tpps::compile_variant)")]
     NotSectioned,
 }

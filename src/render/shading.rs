@@ -8,8 +8,11 @@ pub use crate::shader::look::{ShadeMode, FACE_COLORS, GAMMA, HEAT_MAX, SECTION_F
 /// Colours and light, all in [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Style {
+    /// The solid's colour, RGB.
     pub color: [f64; 3],
+    /// The background's colour, RGB.
     pub background: [f64; 3],
+    /// The light a face turned away from the light still gets.
     pub ambient: f64,
 }
 
@@ -27,20 +30,25 @@ impl Default for Style {
 /// What a ray found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
+    /// The ray parameter of the hit (the distance from the eye, for a unit
+    /// direction); 1e30 on a miss.
     pub t: f64,
     /// The face index in the paper's order, `SECTION_FACE` on a section's
     /// cut face, or None on a miss.
     pub face: Option<usize>,
+    /// The unit normal at the hit, turned towards the viewer.
     pub normal: DVec3,
     /// On the cut face: u, v, w scaled to [0, 1].
     pub params: DVec3,
     /// Newton steps (a closed-form solve counts one) of the `solves` face
     /// systems tried.
     pub iterations: u32,
+    /// The face systems tried along the ray.
     pub solves: u32,
 }
 
 impl Hit {
+    /// No hit: no face, t at 1e30 and no work counted.
     pub const MISS: Hit = Hit {
         t: 1e30,
         face: None,
@@ -51,6 +59,8 @@ impl Hit {
     };
 }
 
+/// The colour, RGB in [0, 1], of what a ray found, in `mode`, lit by
+/// `frame`'s light in `style`'s colours.
 pub fn shade(hit: &Hit, frame: &Frame, mode: ShadeMode, style: &Style) -> DVec3 {
     if mode == ShadeMode::Iterations {
         let s = (hit.iterations as f64 / HEAT_MAX).clamp(0.0, 1.0);

@@ -26,12 +26,20 @@ pub const CONTROLS: &str = "drag: orbit · scroll: zoom · M: method · S: shadi
 /// caller reports them).
 pub type Reload = Box<dyn FnMut(Method) -> Option<Compiled>>;
 
+/// What the viewer opens: the watched file, the first view and look, and
+/// the window's size.
 pub struct ViewerOptions {
+    /// The solid's file, watched for saves.
     pub path: PathBuf,
+    /// The view to start from, and to return to on R.
     pub view: View,
+    /// The shading, samples, style and section to draw with.
     pub render: RenderOptions,
+    /// The method the solid is compiled with at first (M switches it).
     pub method: Method,
+    /// The window's width in pixels when it opens.
     pub width: u32,
+    /// The window's height in pixels when it opens.
     pub height: u32,
     /// Save the picture here after the last frame and quit.
     pub screenshot: Option<PathBuf>,

@@ -29,6 +29,7 @@ pub const MAX_INLINE_DEPTH: usize = 16;
 /// Sizes of one generated function, for `tpps compile --stats`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FunctionStats {
+    /// The function's name in the module.
     pub name: String,
     /// Nodes the outputs would have as separate trees (no sharing).
     pub tree_nodes: u64,

@@ -1,7 +1,7 @@
 //! Checked solid → a validated naga IR module of the whole ray caster.
 //!
 //! The fixed parts are hand-written WGSL, the skeleton in `shaders/` (six
-//! files joined in the order of [`SKELETON`]), parsed by naga's WGSL front
+//! files joined in the order of `SKELETON`), parsed by naga's WGSL front
 //! end. It holds both methods. The compiler makes one function per surface
 //! of the boundary plan from the chosen method's template, with a body built
 //! as IR from the expression graph, and the dispatchers' cases and calls per
@@ -40,6 +40,7 @@ pub(crate) const SKELETON: &str = concat!(
 /// The exact method's tuning. The compiler bakes these into the shader and
 /// the CPU renderer reads them, so both run one algorithm.
 pub mod exact_method {
+    /// Newton steps from one start, at most.
     pub const MAX_STEPS: u32 = 12;
     /// Newton gives up on a cell after this many steps in a row that want
     /// to leave it: its root, if any, is a neighbour's. (Two lost roots on
@@ -97,13 +98,16 @@ pub enum Method {
 /// only).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Variant {
+    /// The ray–face method.
     pub method: Method,
+    /// Whether the module can cut the solid by the section plane.
     pub section: bool,
 }
 
 /// A variant that cannot be built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum VariantError {
+    /// A section was asked of the paper's method.
     #[error("a section needs the exact method; the paper's cannot cut")]
     SectionNeedsExact,
 }
@@ -170,13 +174,20 @@ pub(crate) enum Interface {
 /// angles, radians) and the look.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StandaloneLook {
+    /// The eye's angle around the vertical (the y axis), in radians.
     pub theta: f64,
+    /// The eye's angle from the vertical (+y), in radians.
     pub phi: f64,
     /// From the centre of the bounding sphere.
     pub distance: f64,
+    /// The focal length, in image heights.
     pub focal: f64,
+    /// The ambient light: the brightness of a face turned away from the
+    /// light, in [0, 1].
     pub ambient: f64,
+    /// The solid's colour, rgb in [0, 1].
     pub color: [f64; 3],
+    /// The background's colour, rgb in [0, 1].
     pub background: [f64; 3],
     /// Samples per pixel side.
     pub samples: u32,

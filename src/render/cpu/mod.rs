@@ -31,6 +31,7 @@ pub struct Search {
     /// Newton cells per free parameter, in place of each face's own (which
     /// follow its curvature).
     pub cells: Option<u32>,
+    /// The most Newton steps one search of a cell takes.
     pub max_steps: u32,
     /// Newton gives up on a cell after this many steps in a row that want
     /// to leave it.
