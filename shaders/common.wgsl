@@ -21,21 +21,23 @@ override CENTER_Y: f32;
 override CENTER_Z: f32;
 override RADIUS: f32;
 
-// Generated: the compiler writes the values of the constants marked so
-// from their Rust definitions (`shader::generated`); the values here are
-// placeholders. The shading modes (`shader::look::ShadeMode`).
-const SHADE_LAMBERT: u32 = 0u;
-const SHADE_NORMALS: u32 = 0u;
-const SHADE_ITERATIONS: u32 = 0u;
-const SHADE_FACES: u32 = 0u;
+// Generated: the compiler gives the overrides and constants marked so
+// their values from the Rust definitions (`shader::generated`); scalars are
+// overrides (baked with the others, so no expression here folds a
+// placeholder), tables constants whose placeholder it replaces. The shading
+// modes (`shader::look::ShadeMode`).
+override SHADE_LAMBERT: u32;
+override SHADE_NORMALS: u32;
+override SHADE_ITERATIONS: u32;
+override SHADE_FACES: u32;
 // For benchmarks: Newton steps in red and green (low, high byte), face
 // solves in blue, exactly (no supersampling).
-const SHADE_COUNTS: u32 = 0u;
+override SHADE_COUNTS: u32;
 // Generated: the gamma of Lambert shading.
-const GAMMA: f32 = 0.0;
+override GAMMA: f32;
 // Generated: iteration counts at or above this are the hottest colour of
 // the heat map.
-const HEAT_MAX: f32 = 1.0;
+override HEAT_MAX: f32;
 // Generated: the colour of each surface in `SHADE_FACES`.
 const FACE_COLORS = array<vec3<f32>, 1>(vec3<f32>(0.0));
 
@@ -79,7 +81,7 @@ struct Hit {
 }
 
 // Generated.
-const SECTION_FACE: i32 = 0;
+override SECTION_FACE: i32;
 
 fn no_hit() -> Hit {
     return Hit(1e30, -1, vec3<f32>(0.0), vec3<f32>(0.0), 0u, 0u);
@@ -106,17 +108,17 @@ struct Surface {
     kind: u32,
     // Newton cells along a and b.
     cells: vec2<u32>,
-    // The ranges of the free parameters a and b: lo, hi.
-    lo: vec2<f32>,
-    hi: vec2<f32>,
 }
 
-// Generated: the plan's surfaces, in its order (a placeholder here).
+// Generated: the plan's surfaces, in its order (a placeholder here). The
+// exact method reads it at constant indices only (each surface's calls are
+// generated), where it folds away.
 const SURFACES = array<Surface, 1>(
-    Surface(vec4<f32>(0.0), vec4<f32>(0.0), vec3<f32>(0.0), 0u, vec2<u32>(1u), vec2<f32>(0.0), vec2<f32>(1.0)),
+    Surface(vec4<f32>(0.0), vec4<f32>(0.0), vec3<f32>(0.0), 0u, vec2<u32>(1u)),
 );
+
 // Generated: how many surfaces SURFACES holds.
-const SURFACE_COUNT: u32 = 1u;
+override SURFACE_COUNT: u32;
 
 // A surface's parameter box: lo, hi of the two free parameters.
 struct FaceBox {
@@ -124,9 +126,17 @@ struct FaceBox {
     hi: vec2<f32>,
 }
 
+const UNIT_BOX = FaceBox(vec2<f32>(0.0), vec2<f32>(1.0));
+
+// Generated: `case k` returns surface k's box, the last case the default
+// (the template case here). A switch, not a column of SURFACES: the
+// paper's loop asks at a varying index, and reading a constant array so
+// copies it first (that made the paper's method half as slow again on
+// lavapipe).
 fn face_box(face: u32) -> FaceBox {
-    let surface = SURFACES[face];
-    return FaceBox(surface.lo, surface.hi);
+    switch face {
+        default: { return UNIT_BOX; }
+    }
 }
 
 // The ray through a pixel position (frag coordinates: row 0 at the top).

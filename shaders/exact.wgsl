@@ -50,16 +50,16 @@ override SINGULAR: f32;
 
 // Generated: how each surface is intersected, decided by the compiler from
 // its symbolic derivatives (`plan::FaceKind`).
-const KIND_PLANE: u32 = 0u;
-const KIND_BILINEAR: u32 = 0u;
-const KIND_CURVED: u32 = 0u;
+override KIND_PLANE: u32;
+override KIND_BILINEAR: u32;
+override KIND_CURVED: u32;
 // One of two coinciding faces (a full turn of an angle): not boundary.
-const KIND_SEAM: u32 = 0u;
+override KIND_SEAM: u32;
 // No area (an edge, an apex, an axis): never hit.
-const KIND_DEGENERATE: u32 = 0u;
+override KIND_DEGENERATE: u32;
 // In one plane, not affine: one ray–plane division, then Newton for the
 // parameters of that point.
-const KIND_FLAT: u32 = 0u;
+override KIND_FLAT: u32;
 // Newton cells per side of a block (`plan::BLOCK_CELLS`).
 override BLOCK_CELLS: u32;
 

@@ -2,6 +2,7 @@
 //! planes and one 3×3 solve. Points and directions are [`DVec3`]; the
 //! renderers' f32 side is the GPU's.
 
+use glam::DVec4;
 pub use glam::{DVec2, DVec3};
 
 /// A ray `origin + t dir`; `dir` is a unit vector where a renderer made it.
@@ -103,41 +104,71 @@ pub fn unit(v: DVec3) -> Option<DVec3> {
     (len > 1e-12).then(|| v / len)
 }
 
-/// Solves [c0 c1 c2] x = rhs by Gaussian elimination with partial pivoting;
-/// None when the matrix is singular to working precision (a pivot below
-/// 1e-12 of its largest entry) or the solution is not finite.
+/// Solves [c0 c1 c2] x = rhs; None when the matrix is singular to working
+/// precision or the solution is not finite. A well-conditioned system (the
+/// columns' volume above 1e-6 of the product of their lengths: every step
+/// of a Newton that converges) takes Cramer's rule, fewest operations (the
+/// CPU renderer solves per Newton step and pixel); any other is eliminated
+/// with partial pivoting, where Cramer's rule loses digits.
+#[inline]
 pub fn solve3(cols: [DVec3; 3], rhs: DVec3) -> Option<DVec3> {
-    let mut m = [[0.0; 4]; 3];
-    for (r, row) in m.iter_mut().enumerate() {
-        *row = [cols[0][r], cols[1][r], cols[2][r], rhs[r]];
+    let [c0, c1, c2] = cols;
+    let c12 = c1.cross(c2);
+    let det = c0.dot(c12);
+    let scale = c0.length_squared() * c1.length_squared() * c2.length_squared();
+    if det * det > 1e-12 * scale {
+        let x = DVec3::new(rhs.dot(c12), c0.dot(rhs.cross(c2)), c0.dot(c1.cross(rhs))) / det;
+        return x.is_finite().then_some(x);
     }
-    let size = m
+    eliminate(cols, rhs)
+}
+
+/// [`solve3`] by Gaussian elimination with partial pivoting (a pivot below
+/// 1e-12 of the largest entry is singular), written out for three rows.
+fn eliminate(cols: [DVec3; 3], rhs: DVec3) -> Option<DVec3> {
+    // Rows [a, b, c | d].
+    let mut rows = [0, 1, 2].map(|r| DVec4::new(cols[0][r], cols[1][r], cols[2][r], rhs[r]));
+    let size = cols
         .iter()
-        .flat_map(|r| r[..3].iter())
-        .fold(0.0f64, |a, &b| a.max(b.abs()));
-    if size == 0.0 || size.is_nan() {
+        .map(|c| c.abs().max_element())
+        .fold(0.0f64, f64::max);
+    let tiny = 1e-12 * size;
+    if size == 0.0 {
         return None;
     }
-    for c in 0..3 {
-        let pivot = (c..3).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
-        if m[pivot][c].abs() <= 1e-12 * size {
-            return None;
-        }
-        m.swap(c, pivot);
-        let pivot_row = m[c];
-        for row in m.iter_mut().skip(c + 1) {
-            let f = row[c] / pivot_row[c];
-            for (x, p) in row.iter_mut().zip(pivot_row).skip(c) {
-                *x -= f * p;
-            }
-        }
+    let larger = |x: f64, y: f64| x.abs() > y.abs();
+    // False for a NaN pivot too.
+    let usable = |pivot: f64| pivot.abs() > tiny;
+    // Column 0: the largest of the three rows first.
+    if larger(rows[1].x, rows[0].x) && !larger(rows[2].x, rows[1].x) {
+        rows.swap(0, 1);
+    } else if larger(rows[2].x, rows[0].x) {
+        rows.swap(0, 2);
     }
-    let mut x = [0.0; 3];
-    for r in (0..3).rev() {
-        let s: f64 = (r + 1..3).map(|k| m[r][k] * x[k]).sum();
-        x[r] = (m[r][3] - s) / m[r][r];
+    if !usable(rows[0].x) {
+        return None;
     }
-    let x = DVec3::from(x);
+    // Three divisions in all: each pivot's inverse is reused.
+    let [r0, mut r1, mut r2] = rows;
+    let inv0 = 1.0 / r0.x;
+    r1 -= r0 * (r1.x * inv0);
+    r2 -= r0 * (r2.x * inv0);
+    // Column 1.
+    if larger(r2.y, r1.y) {
+        std::mem::swap(&mut r1, &mut r2);
+    }
+    if !usable(r1.y) {
+        return None;
+    }
+    let inv1 = 1.0 / r1.y;
+    r2 -= r1 * (r2.y * inv1);
+    if !usable(r2.z) {
+        return None;
+    }
+    let z = r2.w / r2.z;
+    let y = (r1.w - r1.z * z) * inv1;
+    let x = (r0.w - r0.y * y - r0.z * z) * inv0;
+    let x = DVec3::new(x, y, z);
     x.is_finite().then_some(x)
 }
 
@@ -147,6 +178,11 @@ mod tests {
 
     #[test]
     fn solve3_pivots_past_a_zero_diagonal() {
+        // Ill-conditioned (a column 1e-9 long) takes the elimination, and
+        // still solves it.
+        let cols = [DVec3::new(0.0, 1e-9, 0.0), DVec3::X, DVec3::Z];
+        let x = solve3(cols, DVec3::new(2.0, 3e-9, 5.0)).unwrap();
+        assert!((x - DVec3::new(3.0, 2.0, 5.0)).length() < 1e-6, "{x}");
         // The first column's first entry is 0: without pivoting the
         // elimination divides by it.
         let cols = [DVec3::new(0.0, 1.0, 0.0), DVec3::X, DVec3::Z * 2.0];

@@ -672,7 +672,9 @@ fn export(
     }
     if let Some(png) = preview {
         let camera = Camera::default_for(&checked.solid.bounds(), size.width, size.height);
-        render::mesh::rasterize(&mesh, &camera, &Style::default(), true).save_png(png)?;
+        render::mesh::rasterize(&mesh, &camera, &Style::default(), true)
+            .save_png(png)
+            .map_err(|e| e.to_string())?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -722,7 +724,7 @@ fn render(
             .render(&camera, &options, &bar.progress(height as u64))
             .map_err(|e| e.to_string())?;
         bar.finish();
-        image.save_png(output)?;
+        image.save_png(output).map_err(|e| e.to_string())?;
         return Ok(ExitCode::SUCCESS);
     };
     let bar = Bar::new("frames");
@@ -736,7 +738,7 @@ fn render(
     }
     bar.finish();
     let delay_ms = (1000.0 / turntable.fps).round().clamp(1.0, u16::MAX as f64) as u16;
-    let bytes = render::animation::encode(&frames, delay_ms, format)?;
+    let bytes = render::animation::encode(&frames, delay_ms, format).map_err(|e| e.to_string())?;
     std::fs::write(output, bytes)
         .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
     Ok(ExitCode::SUCCESS)

@@ -24,6 +24,20 @@ pub const MAX_SEGMENTS: u32 = 1024;
 /// Samples per parameter when measuring how much a face turns.
 const TURN_SAMPLES: usize = 33;
 
+/// Why a solid has no mesh.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    /// M is not finite at a point of the boundary: the mesh would have a
+    /// hole there.
+    #[error("M is not finite at u={}, v={}, w={} on the face {face}: a mesh needs a finite boundary", at[0], at[1], at[2])]
+    NotFinite {
+        /// u, v, w there.
+        at: [f64; 3],
+        /// The face, named by its fixed parameter.
+        face: String,
+    },
+}
+
 /// A triangle mesh: welded positions, per-corner normals.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
@@ -63,7 +77,7 @@ pub struct MeshReport {
 /// segments along a parameter whose faces turn a full circle (fewer where
 /// they turn less, one where they are flat). A boundary point where M is
 /// not finite is an error: the mesh would have a hole there.
-pub fn tessellate(solid: &Solid, resolution: u32) -> Result<(Mesh, MeshReport), String> {
+pub fn tessellate(solid: &Solid, resolution: u32) -> Result<(Mesh, MeshReport), MeshError> {
     let boundary: Vec<&Surface> = solid.plan().boundary().collect();
     let segments = segments(&boundary, resolution.max(1));
 
@@ -83,14 +97,10 @@ pub fn tessellate(solid: &Solid, resolution: u32) -> Result<(Mesh, MeshReport), 
                     .map(|(k, i, n)| surface.map.ranges[k].lerp(i as f64 / n as f64));
                 let e = surface.eval(a, b, &mut scratch);
                 if !e.point.is_finite() {
-                    let at = surface.map.params(a, b);
-                    return Err(format!(
-                        "M is not finite at u={}, v={}, w={} on the face {}: a mesh needs a finite boundary",
-                        at[0],
-                        at[1],
-                        at[2],
-                        solid.face_name(surface.face)
-                    ));
+                    return Err(MeshError::NotFinite {
+                        at: surface.map.params(a, b),
+                        face: solid.face_name(surface.face),
+                    });
                 }
                 vertex.push(welder.insert(e.point, &mut mesh.positions));
                 grid_normals.push(finite_unit(e.d_a.cross(e.d_b)));

@@ -32,15 +32,39 @@ impl AnimationFormat {
     }
 }
 
+/// Why frames could not be encoded.
+#[derive(Debug, thiserror::Error)]
+pub enum AnimationError {
+    /// No frames were given.
+    #[error("an animation needs frames")]
+    NoFrames,
+    /// The frames differ in size.
+    #[error("the frames of an animation must have one size")]
+    MixedSizes,
+    /// A GIF side is a 16-bit number.
+    #[error("a GIF is at most 65535 pixels a side, not {0}")]
+    TooLargeForGif(u32),
+    /// The APNG encoder failed.
+    #[error("cannot encode the APNG: {0}")]
+    Png(#[from] png::EncodingError),
+    /// The GIF encoder failed.
+    #[error("cannot encode the GIF: {0}")]
+    Gif(#[from] gif::EncodingError),
+}
+
 /// Encodes frames of one size, each shown for `delay_ms`.
-pub fn encode(frames: &[Image], delay_ms: u16, format: AnimationFormat) -> Result<Vec<u8>, String> {
-    let first = frames.first().ok_or("an animation needs frames")?;
+pub fn encode(
+    frames: &[Image],
+    delay_ms: u16,
+    format: AnimationFormat,
+) -> Result<Vec<u8>, AnimationError> {
+    let first = frames.first().ok_or(AnimationError::NoFrames)?;
     let (width, height) = (first.width, first.height);
     if frames
         .iter()
         .any(|f| (f.width, f.height) != (width, height))
     {
-        return Err("the frames of an animation must have one size".to_string());
+        return Err(AnimationError::MixedSizes);
     }
     let mut out = Vec::new();
     match format {
@@ -50,33 +74,25 @@ pub fn encode(frames: &[Image], delay_ms: u16, format: AnimationFormat) -> Resul
             encoder.set_depth(png::BitDepth::Eight);
             encoder
                 .set_animated(frames.len() as u32, 0)
-                .and_then(|_| encoder.set_frame_delay(delay_ms, 1000))
-                .map_err(|e| e.to_string())?;
-            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+                .and_then(|_| encoder.set_frame_delay(delay_ms, 1000))?;
+            let mut writer = encoder.write_header()?;
             for frame in frames {
-                writer
-                    .write_image_data(&frame.rgba)
-                    .map_err(|e| e.to_string())?;
+                writer.write_image_data(&frame.rgba)?;
             }
-            writer.finish().map_err(|e| e.to_string())?;
+            writer.finish()?;
         }
         AnimationFormat::Gif => {
-            let side = |s: u32| {
-                u16::try_from(s)
-                    .map_err(|_| format!("a GIF is at most 65535 pixels a side, not {s}"))
-            };
+            let side = |s: u32| u16::try_from(s).map_err(|_| AnimationError::TooLargeForGif(s));
             let (w, h) = (side(width)?, side(height)?);
-            let mut encoder = gif::Encoder::new(&mut out, w, h, &[]).map_err(|e| e.to_string())?;
-            encoder
-                .set_repeat(gif::Repeat::Infinite)
-                .map_err(|e| e.to_string())?;
+            let mut encoder = gif::Encoder::new(&mut out, w, h, &[])?;
+            encoder.set_repeat(gif::Repeat::Infinite)?;
             for frame in frames {
                 let mut rgba = frame.rgba.clone();
                 // Speed 10 of 1..30: NeuQuant's usual balance of palette
                 // quality and time.
                 let mut f = gif::Frame::from_rgba_speed(w, h, &mut rgba, 10);
                 f.delay = delay_ms.div_ceil(10);
-                encoder.write_frame(&f).map_err(|e| e.to_string())?;
+                encoder.write_frame(&f)?;
             }
         }
     }

@@ -2,7 +2,7 @@
 //! an offscreen texture (headless) or a window's surface (the viewer).
 
 use super::camera::Camera;
-use super::{Image, Progress, RenderOptions};
+use super::{Image, Progress, RenderError, RenderOptions, Renderer};
 use crate::geom::DVec3;
 use crate::Compiled;
 use std::borrow::Cow;
@@ -285,22 +285,16 @@ impl GpuRenderer {
         pass.draw(0..3, 0..1);
     }
 
-    /// Renders a compiled solid to an image.
+    /// Renders a compiled solid to an image, building its pipeline for
+    /// this one image (a [`Renderer`] keeps it for many).
     pub fn render(
         &self,
         compiled: &Compiled,
         camera: &Camera,
         options: &RenderOptions,
         progress: &Progress,
-    ) -> Result<Image, GpuError> {
-        if options.section.is_some() && !compiled.section {
-            return Err(GpuError::Failed(
-                "a section needs a solid compiled with sections (tpps::compile_variant)"
-                    .to_string(),
-            ));
-        }
-        let pipeline = self.pipeline(compiled.naga_module(), FORMAT)?;
-        self.render_with(&pipeline, camera, options, progress)
+    ) -> Result<Image, RenderError> {
+        Renderer::on_gpu(self, compiled)?.render(camera, options, progress)
     }
 
     /// Renders with a pipeline made earlier (benchmarks render many frames).

@@ -73,38 +73,51 @@ impl Image {
     }
 
     /// The image as the bytes of an 8-bit RGBA PNG file.
-    pub fn encode_png(&self) -> Result<Vec<u8>, String> {
+    pub fn encode_png(&self) -> Result<Vec<u8>, ImageError> {
         let mut out = Vec::new();
         {
             let mut encoder = png::Encoder::new(&mut out, self.width, self.height);
             encoder.set_color(png::ColorType::Rgba);
             encoder.set_depth(png::BitDepth::Eight);
-            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-            writer
-                .write_image_data(&self.rgba)
-                .map_err(|e| e.to_string())?;
+            let mut writer = encoder.write_header()?;
+            writer.write_image_data(&self.rgba)?;
         }
         Ok(out)
     }
 
     /// Writes the image to `path` as an 8-bit RGBA PNG.
-    pub fn save_png(&self, path: &std::path::Path) -> Result<(), String> {
+    pub fn save_png(&self, path: &std::path::Path) -> Result<(), ImageError> {
         let bytes = self.encode_png()?;
-        std::fs::write(path, bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+        std::fs::write(path, bytes).map_err(|source| ImageError::Write {
+            path: path.to_owned(),
+            source,
+        })
     }
 
     /// Reads an 8-bit RGBA PNG file; any other colour type or depth is an
     /// error.
-    pub fn load_png(path: &std::path::Path) -> Result<Image, String> {
-        let file = std::fs::File::open(path)
-            .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    pub fn load_png(path: &std::path::Path) -> Result<Image, ImageError> {
+        let file = std::fs::File::open(path).map_err(|source| ImageError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
         let mut reader = png::Decoder::new(std::io::BufReader::new(file))
             .read_info()
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| ImageError::Decode {
+                path: path.to_owned(),
+                why: e.to_string(),
+            })?;
         let mut buf = vec![0; reader.output_buffer_size()];
-        let info = reader.next_frame(&mut buf).map_err(|e| e.to_string())?;
+        let info = reader
+            .next_frame(&mut buf)
+            .map_err(|e| ImageError::Decode {
+                path: path.to_owned(),
+                why: e.to_string(),
+            })?;
         if info.color_type != png::ColorType::Rgba || info.bit_depth != png::BitDepth::Eight {
-            return Err(format!("`{}` is not an 8-bit RGBA PNG", path.display()));
+            return Err(ImageError::NotRgba8 {
+                path: path.to_owned(),
+            });
         }
         buf.truncate(info.buffer_size());
         Ok(Image {
@@ -113,6 +126,44 @@ impl Image {
             rgba: buf,
         })
     }
+}
+
+/// Why an image could not be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageError {
+    /// The PNG encoder refused the image.
+    #[error("cannot encode the image as PNG: {0}")]
+    Encode(#[from] png::EncodingError),
+    /// The file could not be written.
+    #[error("cannot write `{}`: {source}", path.display())]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// The file could not be opened.
+    #[error("cannot read `{}`: {source}", path.display())]
+    Read {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// The file is not a PNG the decoder reads.
+    #[error("`{}` is not a readable PNG: {why}", path.display())]
+    Decode {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What the decoder said.
+        why: String,
+    },
+    /// The PNG has another colour type or depth.
+    #[error("`{}` is not an 8-bit RGBA PNG", path.display())]
+    NotRgba8 {
+        /// The file.
+        path: std::path::PathBuf,
+    },
 }
 
 /// A [0, 1] colour channel as a byte, rounded as a unorm render target does.

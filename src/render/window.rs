@@ -283,7 +283,7 @@ impl Viewer {
                 &Progress::hidden(),
             )
             .map_err(|e| e.to_string())?;
-        image.save_png(path)?;
+        image.save_png(path).map_err(|e| e.to_string())?;
         eprintln!("saved {}", path.display());
         Ok(())
     }

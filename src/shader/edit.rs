@@ -212,6 +212,65 @@ pub fn repeat_call(
     Ok(())
 }
 
+/// Makes the one `switch` of `function` (whose only case is the default)
+/// a case per value: `case k` returns `values[k]` (as a constant named
+/// `{name}_{k}`), the last one being the default. A lookup by a varying
+/// index that stays in registers, where indexing a constant array copies
+/// it to memory first.
+pub fn switch_on_values(
+    module: &mut Module,
+    function: &str,
+    name: &str,
+    values: &[Value],
+) -> Result<(), String> {
+    let handle = find_function(module, function)?;
+    let ty = module.functions[handle]
+        .result
+        .as_ref()
+        .ok_or_else(|| format!("`{function}` returns nothing"))?
+        .ty;
+    let mut constants = Vec::with_capacity(values.len());
+    for (k, value) in values.iter().enumerate() {
+        let (ty, init) = build(module, ty, value).map_err(|e| format!("`{function}`: {e}"))?;
+        let constant = naga::Constant {
+            name: Some(format!("{name}_{k}")),
+            ty,
+            init,
+        };
+        constants.push(module.constants.append(constant, Span::UNDEFINED));
+    }
+    let f = &mut module.functions[handle];
+    let Some(Statement::Switch { cases, .. }) = f
+        .body
+        .iter_mut()
+        .find(|s| matches!(s, Statement::Switch { .. }))
+    else {
+        return Err(format!("`{function}` has no switch"));
+    };
+    if cases.len() != 1 {
+        return Err(format!("`{function}`'s switch is not one template case"));
+    }
+    let count = constants.len();
+    *cases = constants
+        .into_iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let value = f
+                .expressions
+                .append(Expression::Constant(c), Span::UNDEFINED);
+            SwitchCase {
+                value: match k + 1 == count {
+                    true => SwitchValue::Default,
+                    false => SwitchValue::U32(k as u32),
+                },
+                body: Block::from_vec(vec![Statement::Return { value: Some(value) }]),
+                fall_through: false,
+            }
+        })
+        .collect();
+    Ok(())
+}
+
 /// Gives the constant `name` the value `value` (an array constant takes
 /// the value's length).
 pub fn set_constant(module: &mut Module, name: &str, value: &Value) -> Result<(), String> {

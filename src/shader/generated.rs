@@ -1,40 +1,54 @@
-//! The values the compiler writes into the skeleton's constants: those whose
-//! source is Rust (the shading modes, the surface kinds, gamma, the heat
-//! map's scale, the surface colours, the cut face's index) and the plan's
-//! surface table.
+//! The values the compiler gives the skeleton besides the solid's own:
+//! those whose source is Rust (the shading modes, the surface kinds, gamma,
+//! the heat map's scale, the surface colours, the cut face's index) and the
+//! plan's surface table and its length. Scalars are overrides, baked with
+//! the rest; the tables are constants written into the IR.
 
-use super::edit::{set_constant, Value};
+use super::edit::{set_constant, switch_on_values, Value};
 use super::look::{ShadeMode, FACE_COLORS, GAMMA, HEAT_MAX, SECTION_FACE};
 use crate::plan::{largest, BoundaryPlan, FaceKind, Surface};
 
-/// Writes every generated constant into `module`.
-pub fn write(module: &mut naga::Module, plan: &BoundaryPlan) -> Result<(), String> {
+/// Writes the generated tables into `module` and the generated scalars
+/// into the overrides to bake, `overrides`.
+pub fn write(
+    module: &mut naga::Module,
+    plan: &BoundaryPlan,
+    overrides: &mut naga::back::PipelineConstants,
+) -> Result<(), String> {
+    let mut scalar = |name: &str, value: f64| overrides.insert(name.to_string(), value);
     for (mode, name) in ShadeMode::ALL {
-        set_constant(module, name, &Value::Number(mode as u32 as f64))?;
+        scalar(name, mode as u32 as f64);
     }
     for kind in FaceKind::ALL {
-        set_constant(
-            module,
-            kind.constant_name(),
-            &Value::Number(kind as u32 as f64),
-        )?;
+        scalar(kind.constant_name(), kind as u32 as f64);
     }
-    set_constant(module, "GAMMA", &Value::Number(GAMMA))?;
-    set_constant(module, "HEAT_MAX", &Value::Number(HEAT_MAX))?;
+    scalar("GAMMA", GAMMA);
+    scalar("HEAT_MAX", HEAT_MAX);
+    scalar("SECTION_FACE", SECTION_FACE as f64);
+    scalar("SURFACE_COUNT", plan.surfaces.len() as f64);
     let colors = FACE_COLORS
         .iter()
         .map(|c| Value::Vector(c.to_vec()))
         .collect();
     set_constant(module, "FACE_COLORS", &Value::Array(colors))?;
-    set_constant(module, "SECTION_FACE", &Value::Number(SECTION_FACE as f64))?;
-    let count = plan.surfaces.len() as f64;
-    set_constant(module, "SURFACE_COUNT", &Value::Number(count))?;
     let table = plan
         .surfaces
         .iter()
         .map(|s| Value::Struct(entry(s)))
         .collect();
-    set_constant(module, "SURFACES", &Value::Array(table))
+    set_constant(module, "SURFACES", &Value::Array(table))?;
+    let boxes = plan
+        .surfaces
+        .iter()
+        .map(|s| {
+            let [ra, rb] = s.map.ranges;
+            Value::Struct(vec![
+                ("lo", Value::Vector(vec![ra.lo, rb.lo])),
+                ("hi", Value::Vector(vec![ra.hi, rb.hi])),
+            ])
+        })
+        .collect::<Vec<_>>();
+    switch_on_values(module, "face_box", "FACE_BOX", &boxes)
 }
 
 /// A surface's entry of the table, field by field (the skeleton's
@@ -45,7 +59,6 @@ fn entry(surface: &Surface) -> Vec<(&'static str, Value)> {
         .plane
         .map_or((Default::default(), 0.0), |p| (p.normal, p.offset));
     let reach = &surface.reach;
-    let [ra, rb] = surface.map.ranges;
     vec![
         (
             "sphere",
@@ -68,8 +81,6 @@ fn entry(surface: &Surface) -> Vec<(&'static str, Value)> {
             "cells",
             Value::Vector(surface.cells.map(f64::from).to_vec()),
         ),
-        ("lo", Value::Vector(vec![ra.lo, rb.lo])),
-        ("hi", Value::Vector(vec![ra.hi, rb.hi])),
     ]
 }
 

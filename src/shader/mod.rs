@@ -236,7 +236,7 @@ pub(crate) fn build(
     if let Interface::Standalone(look) = interface {
         bake_look(&mut constants, &look);
     }
-    generated::write(&mut module, plan).map_err(internal)?;
+    generated::write(&mut module, plan, &mut constants).map_err(internal)?;
     // One function per surface from the method's template, in its place.
     let mut functions = Vec::new();
     let template = find_function(&module, method.template())?;
