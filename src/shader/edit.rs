@@ -103,17 +103,8 @@ pub fn dispatch(
 ) -> Result<(), String> {
     let handle = find_function(module, dispatcher)?;
     let function = &mut module.functions[handle];
-    let Some(Statement::Switch { cases, .. }) = function
-        .body
-        .iter_mut()
-        .find(|s| matches!(s, Statement::Switch { .. }))
-    else {
-        return Err(format!("`{dispatcher}` has no switch"));
-    };
-    let [template] = cases.as_slice() else {
-        return Err(format!("`{dispatcher}`'s switch is not one template case"));
-    };
-    let template = template.body.clone();
+    let cases = template_cases(&mut function.body, dispatcher)?;
+    let template = cases[0].body.clone();
     let mut generated = Vec::with_capacity(callees.len());
     for (k, &callee) in callees.iter().enumerate() {
         let mut body = Block::new();
@@ -151,19 +142,38 @@ pub fn dispatch(
         if result.is_none() {
             return Err(format!("`{dispatcher}`'s template case calls nothing"));
         }
-        let last = k + 1 == callees.len();
         generated.push(SwitchCase {
-            value: if last {
-                SwitchValue::Default
-            } else {
-                SwitchValue::U32(k as u32)
-            },
+            value: case_value(k, callees.len()),
             body,
             fall_through: false,
         });
     }
     *cases = generated;
     Ok(())
+}
+
+/// The cases of the one `switch` in `body` (of the function `name`), which
+/// must be the template case alone.
+fn template_cases<'a>(body: &'a mut Block, name: &str) -> Result<&'a mut Vec<SwitchCase>, String> {
+    let Some(Statement::Switch { cases, .. }) = body
+        .iter_mut()
+        .find(|s| matches!(s, Statement::Switch { .. }))
+    else {
+        return Err(format!("`{name}` has no switch"));
+    };
+    if cases.len() != 1 {
+        return Err(format!("`{name}`'s switch is not one template case"));
+    }
+    Ok(cases)
+}
+
+/// The value of case `k` of `count` generated cases: the last is the
+/// default, which naga requires.
+fn case_value(k: usize, count: usize) -> SwitchValue {
+    match k + 1 == count {
+        true => SwitchValue::Default,
+        false => SwitchValue::U32(k as u32),
+    }
 }
 
 /// Repeats the one call of `function` to `callee` once per index in
@@ -240,16 +250,7 @@ pub fn switch_on_values(
         constants.push(module.constants.append(constant, Span::UNDEFINED));
     }
     let f = &mut module.functions[handle];
-    let Some(Statement::Switch { cases, .. }) = f
-        .body
-        .iter_mut()
-        .find(|s| matches!(s, Statement::Switch { .. }))
-    else {
-        return Err(format!("`{function}` has no switch"));
-    };
-    if cases.len() != 1 {
-        return Err(format!("`{function}`'s switch is not one template case"));
-    }
+    let cases = template_cases(&mut f.body, function)?;
     let count = constants.len();
     *cases = constants
         .into_iter()
@@ -259,10 +260,7 @@ pub fn switch_on_values(
                 .expressions
                 .append(Expression::Constant(c), Span::UNDEFINED);
             SwitchCase {
-                value: match k + 1 == count {
-                    true => SwitchValue::Default,
-                    false => SwitchValue::U32(k as u32),
-                },
+                value: case_value(k, count),
                 body: Block::from_vec(vec![Statement::Return { value: Some(value) }]),
                 fall_through: false,
             }
