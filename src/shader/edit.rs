@@ -101,6 +101,9 @@ pub fn dispatch(
     dispatcher: &str,
     callees: &[Handle<Function>],
 ) -> Result<(), String> {
+    if callees.is_empty() {
+        return Err(format!("`{dispatcher}` has no surface to dispatch to"));
+    }
     let handle = find_function(module, dispatcher)?;
     let function = &mut module.functions[handle];
     let cases = template_cases(&mut function.body, dispatcher)?;
@@ -233,6 +236,9 @@ pub fn switch_on_values(
     name: &str,
     values: &[Value],
 ) -> Result<(), String> {
+    if values.is_empty() {
+        return Err(format!("`{function}` has no value to switch on"));
+    }
     let handle = find_function(module, function)?;
     let ty = module.functions[handle]
         .result
