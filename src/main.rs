@@ -697,6 +697,16 @@ fn render(
             "{width}×{height} is larger than tpps renders ({max}×{max})"
         ));
     }
+    writable(output)?;
+    let png = output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if turntable.is_none() && !png {
+        return Err(format!(
+            "`{}`: a still image is written as PNG: name it *.png (*.gif and *.apng are turntables, with --turntable)",
+            output.display()
+        ));
+    }
     let animation = match turntable {
         Some(_) if look.eye.is_some() => return Err(
             "--turntable orbits the eye: place it with --theta, --phi and --distance, not --eye"
@@ -742,6 +752,19 @@ fn render(
     std::fs::write(output, bytes)
         .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Refuses an output whose folder does not exist before any work is done
+/// (the write would fail after the render).
+fn writable(output: &Path) -> Result<(), String> {
+    match output.parent() {
+        Some(folder) if !folder.as_os_str().is_empty() && !folder.is_dir() => Err(format!(
+            "cannot write `{}`: the folder `{}` does not exist",
+            output.display(),
+            folder.display()
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// A progress bar on stderr for a long render: drawn on a terminal once the

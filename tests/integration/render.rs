@@ -283,7 +283,31 @@ fn cli_renders_png_and_reports_bad_output_paths() {
         "8",
     ]);
     assert_eq!(bad.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("cannot write"));
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(stderr.contains("cannot write"), "{stderr}");
+    // Said before the render, which would be lost.
+    assert!(stderr.contains("does not exist"), "{stderr}");
+
+    // A still image is a PNG: no PNG bytes under another format's name.
+    for name in ["x.jpg", "x.gif"] {
+        let other = std::env::temp_dir().join(format!("tpps-cli-{}-{name}", std::process::id()));
+        let run = common::tpps(&[
+            "render",
+            "examples/prism.tpps",
+            "-o",
+            other.to_str().unwrap(),
+            "--width",
+            "8",
+            "--height",
+            "8",
+        ]);
+        assert_eq!(run.status.code(), Some(1), "{name}");
+        assert!(
+            String::from_utf8_lossy(&run.stderr).contains("*.png"),
+            "{name}"
+        );
+        assert!(!other.exists(), "{name} written");
+    }
 
     let paper_cpu = common::tpps(&[
         "render",
