@@ -64,6 +64,9 @@ pub enum Code {
     F32Resolution,
     /// A source file that is not valid UTF-8.
     InvalidUtf8,
+    /// A solid without volume: M maps the parameter box to a surface, a
+    /// curve or a point.
+    NoVolume,
     /// A bug in the compiler, not a mistake in the source.
     InternalError,
     /// Coefficients of the points in `M` that do not sum to 1.
@@ -72,7 +75,7 @@ pub enum Code {
 
 impl Code {
     /// Every code, in order of its number.
-    pub const ALL: [Code; 28] = [
+    pub const ALL: [Code; 29] = [
         Code::Syntax,
         Code::UnknownName,
         Code::DuplicateDefinition,
@@ -99,6 +102,7 @@ impl Code {
         Code::F32Range,
         Code::F32Resolution,
         Code::InvalidUtf8,
+        Code::NoVolume,
         Code::InternalError,
         Code::NotAffine,
     ];
@@ -132,6 +136,7 @@ impl Code {
             Code::F32Range => "E0024",
             Code::F32Resolution => "E0025",
             Code::InvalidUtf8 => "E0026",
+            Code::NoVolume => "E0027",
             Code::InternalError => "E0100",
             Code::NotAffine => "W0001",
         }

@@ -157,6 +157,45 @@ pub fn check_derivatives(
     })
 }
 
+/// The error for a solid without volume (`M = A`, `M = (u, v, 0)`): det
+/// ∂M/∂(u, v, w) exactly 0 at every sample of the grid of
+/// [`DERIVATIVE_SAMPLES`] per parameter where it is finite (`derivatives`
+/// are the Jacobian's columns, u's first). Nothing of such a solid can be
+/// drawn: every face has no area. Exactly 0: a thin solid is still a solid
+/// (E0025 says when it is too thin for f32).
+pub fn check_volume(
+    graph: &Graph,
+    derivatives: &[NodeId],
+    ranges: &[Range; 3],
+    span: &Span,
+) -> Option<Diagnostic> {
+    let tape = Tape::new(graph, derivatives);
+    let (mut scratch, mut j) = (Vec::new(), [0.0; 9]);
+    let mut finite = 0;
+    for at in grid(ranges, DERIVATIVE_SAMPLES) {
+        tape.eval_into(at, &mut scratch, &mut j);
+        let det = j[0] * (j[4] * j[8] - j[5] * j[7]) - j[3] * (j[1] * j[8] - j[2] * j[7])
+            + j[6] * (j[1] * j[5] - j[2] * j[4]);
+        if det.is_finite() {
+            if det != 0.0 {
+                return None;
+            }
+            finite += 1;
+        }
+    }
+    (finite > 0).then(|| {
+        Diagnostic::new(Code::NoVolume, "the solid has no volume")
+            .with_primary(
+                span.clone(),
+                "det ∂M/∂(u, v, w) is 0 everywhere: M is a surface, a curve or a point",
+            )
+            .with_help(
+                "a solid needs M to move in three independent directions as u, v and w vary: \
+                 `M = (u, v, w)` is a cube, `M = (u, v, 0)` only its bottom",
+            )
+    })
+}
+
 /// Samples per parameter for [`check_derivatives`]: the derivatives' tape
 /// is a few times M's, so a coarser grid than the bounds'.
 const DERIVATIVE_SAMPLES: usize = 9;

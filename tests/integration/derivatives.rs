@@ -34,8 +34,10 @@ const OPERATIONS: [&str; 22] = [
     "pow(u - 2, 3)",
 ];
 
+/// A solid whose x is `expr` (y and z make it one with volume, E0027, for
+/// every operation: det ∂M/∂(u, v, w) is ∂x/∂u − 2 ∂x/∂v).
 fn scalar_solid(expr: &str) -> (Solid, NodeId) {
-    let solid = common::solid(&format!("M = ({expr}, 0, 0)"));
+    let solid = common::solid(&format!("M = ({expr}, v + 2*u, w)"));
     let x = solid.point()[0];
     (solid, x)
 }
