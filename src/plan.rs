@@ -299,8 +299,10 @@ struct Analysis<'a> {
     face: &'a Face,
     map: FaceMap,
     point_tape: Tape,
-    /// ∂M/∂a, ∂M/∂b.
-    partials: Tape,
+    /// ∂M/∂a, ∂M/∂b and their cross product on an n × n grid over the
+    /// face, n = BOUNDS_SAMPLES: frames[i * n + j] at the i-th a and the
+    /// j-th b sample (the kind, the cells and the plane all read them).
+    frames: Vec<Frame>,
 }
 
 /// A face's partials at a sample and their cross product (None where not
@@ -315,12 +317,13 @@ impl<'a> Analysis<'a> {
     fn new(graph: &'a Graph, face: &'a Face, ranges: [Range; 3]) -> Analysis<'a> {
         let mut partials = face.d_a.to_vec();
         partials.extend(face.d_b);
+        let map = FaceMap::new(face.id, face.value, ranges);
         Analysis {
             graph,
             face,
-            map: FaceMap::new(face.id, face.value, ranges),
+            frames: frames(&map, &Tape::new(graph, &partials)),
+            map,
             point_tape: Tape::new(graph, &face.point),
-            partials: Tape::new(graph, &partials),
         }
     }
 
@@ -360,7 +363,7 @@ impl<'a> Analysis<'a> {
         let (da_a, da_b) = (depends(&self.face.d_a, a), depends(&self.face.d_a, b));
         let (db_a, db_b) = (depends(&self.face.d_b, a), depends(&self.face.d_b, b));
         let no_area = self
-            .frames()
+            .frames
             .iter()
             .filter_map(|f| f.normal)
             .all(|n| n.length() <= 1e-9 * radius.powi(2));
@@ -419,28 +422,6 @@ impl<'a> Analysis<'a> {
         })
     }
 
-    /// ∂M/∂a, ∂M/∂b and their cross product on an n × n grid over the
-    /// face, n = BOUNDS_SAMPLES: frames[i * n + j] at the i-th a and the
-    /// j-th b sample.
-    fn frames(&self) -> Vec<Frame> {
-        let n = BOUNDS_SAMPLES;
-        let finite = |c: DVec3| c.is_finite().then_some(c);
-        (0..n * n)
-            .map(|k| {
-                let (i, j) = (k / n, k % n);
-                let at = self
-                    .map
-                    .at(i as f64 / (n - 1) as f64, j as f64 / (n - 1) as f64);
-                let d = self.partials.eval(at);
-                let (d_a, d_b) = (DVec3::from_slice(&d[0..3]), DVec3::from_slice(&d[3..6]));
-                Frame {
-                    normal: finite(d_a.cross(d_b)),
-                    tangents: [finite(d_a), finite(d_b)],
-                }
-            })
-            .collect()
-    }
-
     /// Newton cells along a and b for a curved or flat face: one per
     /// `CELL_TURN` of the turning of the normal or of the parameter line
     /// along that parameter (the most over the rows of a sample grid), at
@@ -451,7 +432,7 @@ impl<'a> Analysis<'a> {
     /// lines.)
     fn cells(&self) -> [u32; 2] {
         let n = BOUNDS_SAMPLES;
-        let all = self.frames();
+        let all = &self.frames;
         let frame = |i: usize, j: usize| &all[i * n + j];
         let angle = |x: Option<DVec3>, y: Option<DVec3>| match (x.and_then(unit), y.and_then(unit))
         {
@@ -537,7 +518,7 @@ impl<'a> Analysis<'a> {
     /// The plane the face lies in, if it lies in one: every sampled normal
     /// parallel to the largest and every sampled point on it.
     fn plane(&self) -> Option<Plane> {
-        let normals: Vec<DVec3> = self.frames().iter().filter_map(|f| f.normal).collect();
+        let normals: Vec<DVec3> = self.frames.iter().filter_map(|f| f.normal).collect();
         let largest = normals
             .iter()
             .max_by(|a, b| a.length().total_cmp(&b.length()))?;
@@ -570,4 +551,23 @@ impl<'a> Analysis<'a> {
             offset: d,
         })
     }
+}
+
+/// ∂M/∂a, ∂M/∂b (the tape `partials`) and their cross product on the
+/// grid of [`Analysis::frames`].
+fn frames(map: &FaceMap, partials: &Tape) -> Vec<Frame> {
+    let n = BOUNDS_SAMPLES;
+    let finite = |c: DVec3| c.is_finite().then_some(c);
+    (0..n * n)
+        .map(|k| {
+            let (i, j) = (k / n, k % n);
+            let at = map.at(i as f64 / (n - 1) as f64, j as f64 / (n - 1) as f64);
+            let d = partials.eval(at);
+            let (d_a, d_b) = (DVec3::from_slice(&d[0..3]), DVec3::from_slice(&d[3..6]));
+            Frame {
+                normal: finite(d_a.cross(d_b)),
+                tangents: [finite(d_a), finite(d_b)],
+            }
+        })
+        .collect()
 }

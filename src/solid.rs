@@ -6,7 +6,7 @@
 //! A solid is immutable: every query takes `&self`.
 
 use crate::expr::{Graph, NodeId, Param, Tape, Vec3};
-use crate::geom::{DVec3, Sphere};
+use crate::geom::{DMat3, DVec3, Sphere};
 use crate::plan::BoundaryPlan;
 use std::sync::OnceLock;
 
@@ -270,9 +270,7 @@ impl Solid {
             for &(v, wv) in &vs {
                 for &(w, ww) in &ws {
                     tape.eval_into([u, v, w], &mut scratch, &mut j);
-                    let det = j[0] * (j[4] * j[8] - j[5] * j[7])
-                        - j[3] * (j[1] * j[8] - j[2] * j[7])
-                        + j[6] * (j[1] * j[5] - j[2] * j[4]);
+                    let det = DMat3::from_cols_slice(&j).determinant();
                     if det.is_finite() {
                         sum += det.abs() * wu * wv * ww;
                     }

@@ -280,10 +280,6 @@ impl<'a> Checker<'a> {
             {
                 self.error(d);
             }
-            if let Some(d) = numeric::check_volume(&self.graph, &derivatives, &ranges, &value_span)
-            {
-                self.error(d);
-            }
         }
         if self.diagnostics.has_errors() {
             return None;

@@ -7,6 +7,7 @@
 
 use crate::diagnostic::{Code, Diagnostic, Span};
 use crate::expr::{Graph, NodeId, Tape, Vec3};
+use crate::geom::DMat3;
 use crate::shader::exact_method::EDGE_TOLERANCE;
 use crate::solid::{Range, BOUNDS_SAMPLES};
 
@@ -108,10 +109,15 @@ pub fn check_point(
     .with_help("move the solid towards the origin, or scale it so that its extents are closer")]
 }
 
-/// The error for M's partial derivatives (the nodes `derivatives`, which
-/// the shaders compute exactly, in f32) leaving f32: a constant of theirs
-/// past it (d/du u^(2^132) holds 2^132), or a step's value past it on a
-/// grid of [`DERIVATIVE_SAMPLES`] per parameter.
+/// The error for M's partial derivatives (the nodes `derivatives`: the
+/// Jacobian's columns, u's first, which the shaders compute exactly, in
+/// f32) leaving f32: a constant of theirs past it (d/du u^(2^132) holds
+/// 2^132), or a step's value past it on a grid of [`DERIVATIVE_SAMPLES`]
+/// per parameter (E0024); else the error for a solid without volume, `M =
+/// A` or `M = (u, v, 0)` (E0027): det ∂M/∂(u, v, w) exactly 0 at every
+/// sample where it is finite. Nothing of such a solid can be drawn (every
+/// face has no area); exactly 0, since a thin solid is still a solid (E0025
+/// says when it is too thin for f32).
 pub fn check_derivatives(
     graph: &Graph,
     derivatives: &[NodeId],
@@ -142,48 +148,21 @@ pub fn check_derivatives(
             .with_help("use a lower power, or scale the solid's units down"),
         );
     }
+    // One pass over the grid for both errors.
     let tape = Tape::new(graph, derivatives);
-    let (mut scratch, mut out) = (Vec::new(), vec![0.0; derivatives.len()]);
-    grid(ranges, DERIVATIVE_SAMPLES).find_map(|at| {
-        tape.eval_into(at, &mut scratch, &mut out);
-        let step = scratch.iter().copied().find(|&x| past(x))?;
-        Some(out_of_range(
-            span,
-            at,
-            step,
-            "a value computed in the derivatives of `M`",
-            limit,
-        ))
-    })
-}
-
-/// The error for a solid without volume (`M = A`, `M = (u, v, 0)`): det
-/// ∂M/∂(u, v, w) exactly 0 at every sample of the grid of
-/// [`DERIVATIVE_SAMPLES`] per parameter where it is finite (`derivatives`
-/// are the Jacobian's columns, u's first). Nothing of such a solid can be
-/// drawn: every face has no area. Exactly 0: a thin solid is still a solid
-/// (E0025 says when it is too thin for f32).
-pub fn check_volume(
-    graph: &Graph,
-    derivatives: &[NodeId],
-    ranges: &[Range; 3],
-    span: &Span,
-) -> Option<Diagnostic> {
-    let tape = Tape::new(graph, derivatives);
-    let (mut scratch, mut j) = (Vec::new(), [0.0; 9]);
-    let mut finite = 0;
+    let (mut scratch, mut jacobian) = (Vec::new(), [0.0; 9]);
+    let (mut finite, mut volume) = (false, false);
     for at in grid(ranges, DERIVATIVE_SAMPLES) {
-        tape.eval_into(at, &mut scratch, &mut j);
-        let det = j[0] * (j[4] * j[8] - j[5] * j[7]) - j[3] * (j[1] * j[8] - j[2] * j[7])
-            + j[6] * (j[1] * j[5] - j[2] * j[4]);
-        if det.is_finite() {
-            if det != 0.0 {
-                return None;
-            }
-            finite += 1;
+        tape.eval_into(at, &mut scratch, &mut jacobian);
+        if let Some(step) = scratch.iter().copied().find(|&x| past(x)) {
+            let what = "a value computed in the derivatives of `M`";
+            return Some(out_of_range(span, at, step, what, limit));
         }
+        let det = DMat3::from_cols_slice(&jacobian).determinant();
+        finite |= det.is_finite();
+        volume |= det.is_finite() && det != 0.0;
     }
-    (finite > 0).then(|| {
+    (finite && !volume).then(|| {
         Diagnostic::new(Code::NoVolume, "the solid has no volume")
             .with_primary(
                 span.clone(),
