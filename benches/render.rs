@@ -109,7 +109,7 @@ fn main() {
         let source = std::fs::read_to_string(&path).unwrap();
         let exact = tpps::compile_with(&source, Method::Exact).unwrap();
         let paper = tpps::compile_with(&source, Method::Paper).unwrap();
-        let camera = Camera::default_for(&exact.solid.bounds(), size, size);
+        let camera = Camera::default_for(&exact.solid, size, size);
         let pe = gpu.pipeline(exact.naga_module(), FORMAT).unwrap();
         let pp = gpu.pipeline(paper.naga_module(), FORMAT).unwrap();
         let (te, tp) = (gpu_ms(&gpu, &pe, &camera), gpu_ms(&gpu, &pp, &camera));

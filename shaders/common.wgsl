@@ -35,9 +35,9 @@ override SHADE_FACES: u32;
 override SHADE_COUNTS: u32;
 // Generated: the gamma of Lambert shading.
 override GAMMA: f32;
-// Generated: iteration counts at or above this are the hottest colour of
-// the heat map.
-override HEAT_MAX: f32;
+// Generated: the shares of the diffuse light the key and the fill give.
+override KEY_WEIGHT: f32;
+override FILL_WEIGHT: f32;
 // Generated: the colour of each surface in `SHADE_FACES`.
 const FACE_COLORS = array<vec3<f32>, 1>(vec3<f32>(0.0));
 
@@ -57,8 +57,13 @@ struct Camera {
     // where xyz · p <= w.
     section: vec4<f32>,
     // x: shading mode; y: samples per pixel side (supersampling); z: 1 to
-    // cut the solid by the section plane.
+    // cut the solid by the section plane; w: the Newton steps the heat map
+    // shows in its hottest colour.
     mode: vec4<u32>,
+    // xyz: towards the key light, unit (w unused).
+    key_light: vec4<f32>,
+    // xyz: towards the fill light, unit (w unused).
+    fill_light: vec4<f32>,
 }
 
 // The camera and style as the renderer sets them.
@@ -173,7 +178,7 @@ fn face_color(face: i32) -> vec3<f32> {
 fn shade(hit: Hit, dir: vec3<f32>) -> vec3<f32> {
     let mode = camera.mode.x;
     if mode == SHADE_ITERATIONS {
-        return heat(f32(hit.iterations) / HEAT_MAX);
+        return heat(f32(hit.iterations) / f32(camera.mode.w));
     }
     if mode == SHADE_COUNTS {
         let steps = min(hit.iterations, 65535u);
@@ -192,10 +197,10 @@ fn shade(hit: Hit, dir: vec3<f32>) -> vec3<f32> {
     if mode == SHADE_FACES {
         return face_color(hit.face);
     }
-    // A light above and to the left of the viewer.
-    let light = normalize(camera.up.xyz * 0.6 - camera.right.xyz * 0.4 - camera.forward.xyz);
+    let diffuse = KEY_WEIGHT * max(dot(hit.normal, camera.key_light.xyz), 0.0)
+        + FILL_WEIGHT * max(dot(hit.normal, camera.fill_light.xyz), 0.0);
     let ambient = camera.forward.w;
-    let intensity = ambient + (1.0 - ambient) * max(dot(hit.normal, light), 0.0);
+    let intensity = ambient + (1.0 - ambient) * min(diffuse, 1.0);
     return camera.color.rgb * pow(intensity, GAMMA);
 }
 

@@ -67,6 +67,9 @@ enum Command {
         /// generated function (to stderr).
         #[arg(long)]
         stats: bool,
+        /// For ShaderToy, the world's vertical X,Y,Z the mouse orbits about.
+        #[arg(long, value_parser = parse_direction, default_value = "0,0,1", allow_hyphen_values = true)]
+        up: DVec3,
     },
     /// Write the solid's boundary as a closed triangle mesh (STL or OBJ, by
     /// the output's extension).
@@ -97,9 +100,14 @@ enum Command {
         size: SizeArgs,
         #[command(flatten)]
         look: LookArgs,
-        /// Render on the CPU (the exact method in f64) instead of the GPU.
-        #[arg(long)]
+        /// Render on the CPU (the exact method in f64). By default tpps
+        /// renders on the GPU, or on the CPU where the only adapter is a
+        /// software rasteriser (faster there) or there is none.
+        #[arg(long, conflicts_with = "gpu")]
         cpu: bool,
+        /// Render on the GPU even where it is a software rasteriser.
+        #[arg(long)]
+        gpu: bool,
         /// Render N frames of a full turn around the vertical axis, from
         /// --theta on, into an animation (by the output's extension: *.gif,
         /// or APNG for *.png and *.apng).
@@ -153,36 +161,56 @@ struct LookArgs {
     /// Colour of the solid, R,G,B in 0..255 (the paper's copper by default).
     #[arg(long, value_parser = parse_color, default_value = "205,127,50")]
     color: [f64; 3],
-    /// Eye position (default: on the orbit around the target).
+    /// Eye position X,Y,Z (default: on the orbit around the look-at point).
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
     eye: Option<DVec3>,
-    /// The point looked at (default: the centre of the bounding box).
-    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
-    target: Option<DVec3>,
-    /// Orbit angle around the vertical axis, degrees.
-    #[arg(long, default_value_t = 45.0, allow_hyphen_values = true)]
-    theta: f64,
-    /// Orbit angle from the vertical axis, degrees.
-    #[arg(long, default_value_t = 60.0, allow_hyphen_values = true)]
+    /// The point X,Y,Z looked at, seen at the image's centre (default: the
+    /// point that centres the solid).
+    #[arg(long, alias = "target", value_parser = parse_point, allow_hyphen_values = true)]
+    look_at: Option<DVec3>,
+    /// The world's vertical X,Y,Z: the orbit turns about it and the image
+    /// shows it upright.
+    #[arg(long, value_parser = parse_direction, default_value = "0,0,1", allow_hyphen_values = true)]
+    up: DVec3,
+    /// Orbit angle around the vertical, degrees from the front (−y when z
+    /// is up) towards the right (+x) (default: 45 or −45, whichever shows
+    /// more faces, else from behind).
+    #[arg(long, value_parser = parse_finite, allow_hyphen_values = true)]
+    theta: Option<f64>,
+    /// Orbit angle down from the vertical, degrees.
+    #[arg(long, default_value_t = render::camera::DEFAULT_PHI_DEG,
+          value_parser = parse_finite, allow_hyphen_values = true)]
     phi: f64,
-    /// Orbit radius (default: 2.5 bounding radii).
-    #[arg(long)]
+    /// Orbit radius (default: the one at which the solid fills most of the
+    /// image).
+    #[arg(long, value_parser = parse_positive)]
     distance: Option<f64>,
-    /// Vertical field of view in degrees (default: the paper's 2·atan(1/2) ≈ 53.13°).
-    #[arg(long)]
+    /// Vertical field of view in degrees, in 0.1..179 (default: the
+    /// paper's 2·atan(1/2) ≈ 53.13°).
+    #[arg(long, value_parser = parse_fov)]
     fov: Option<f64>,
+    /// The direction X,Y,Z towards the key light, in the solid's
+    /// coordinates (default: above and to the left of the viewer; a weaker
+    /// fill light comes from the lower right).
+    #[arg(long, value_parser = parse_direction, allow_hyphen_values = true)]
+    light: Option<DVec3>,
     /// Cut the solid by the plane "a*x + b*y + c*z = d", keeping the side
     /// where a*x + b*y + c*z <= d; the cut face shows each point's (u, v, w)
     /// as RGB. Exact method only.
     #[arg(long, value_parser = Plane::parse, allow_hyphen_values = true)]
     section: Option<Plane>,
+    /// With --shade iterations: the Newton steps shown in the hottest
+    /// colour (default: the most any pixel took; the scale is printed).
+    #[arg(long, value_name = "STEPS", value_parser = clap::value_parser!(u32).range(1..))]
+    scale: Option<u32>,
 }
 
 impl LookArgs {
     fn view(&self) -> View {
         View {
             eye: self.eye,
-            target: self.target,
+            target: self.look_at,
+            up: self.up,
             theta_deg: self.theta,
             phi_deg: self.phi,
             distance: self.distance,
@@ -199,9 +227,11 @@ impl LookArgs {
             style: Style {
                 color: self.color,
                 background: self.background,
+                light: self.light,
                 ..Style::default()
             },
             section: self.section,
+            heat_scale: self.scale,
         }
     }
 
@@ -214,9 +244,14 @@ impl LookArgs {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum ShadeArg {
+    /// The solid's colour lit by a key and a fill light.
     Lambert,
+    /// The unit normal's x, y, z as red, green, blue.
     Normals,
+    /// Newton steps per pixel as a heat map, black (none) to white (the
+    /// scale, see --scale).
     Iterations,
+    /// A colour per boundary face (the legend is printed).
     Faces,
 }
 
@@ -251,6 +286,15 @@ enum MethodArg {
     Paper,
 }
 
+impl MethodArg {
+    fn name(self) -> &'static str {
+        match self {
+            MethodArg::Exact => "exact",
+            MethodArg::Paper => "the paper's",
+        }
+    }
+}
+
 impl From<MethodArg> for Method {
     fn from(m: MethodArg) -> Method {
         match m {
@@ -273,6 +317,44 @@ fn parse_color(s: &str) -> Result<[f64; 3], String> {
         return Err(format!("colour components must lie in 0..255, got `{s}`"));
     }
     Ok(c.map(|x| x / 255.0))
+}
+
+/// Parses a finite number (angles: `nan` and `inf` point nowhere).
+fn parse_finite(s: &str) -> Result<f64, String> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| format!("expected a finite number, got `{s}`"))
+}
+
+/// Parses a finite number above zero.
+fn parse_positive(s: &str) -> Result<f64, String> {
+    parse_finite(s)?;
+    s.parse::<f64>()
+        .ok()
+        .filter(|x| *x > 0.0)
+        .ok_or_else(|| format!("expected a number above 0, got `{s}`"))
+}
+
+/// Parses a field of view in degrees, open enough to see and not wrapping
+/// behind the eye.
+fn parse_fov(s: &str) -> Result<f64, String> {
+    let (lo, hi) = render::camera::FOV_RANGE_DEG;
+    match parse_finite(s)? {
+        fov if (lo..=hi).contains(&fov) => Ok(fov),
+        _ => Err(format!(
+            "the field of view must lie in {lo}..{hi} degrees, got `{s}`"
+        )),
+    }
+}
+
+/// Parses a direction `X,Y,Z` (not zero).
+fn parse_direction(s: &str) -> Result<DVec3, String> {
+    let d = parse_point(s)?;
+    if d.length() < 1e-12 {
+        return Err(format!("a direction must not be zero, got `{s}`"));
+    }
+    Ok(d)
 }
 
 fn parse_fps(s: &str) -> Result<f64, String> {
@@ -305,6 +387,12 @@ fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
 }
 
 fn main() -> ExitCode {
+    // Mesa's Vulkan device-select layer asks Wayland for the display's GPU,
+    // and libwayland prints an error where there is no display; tpps picks
+    // its adapter itself. Set before any thread starts.
+    if std::env::var_os("NODEVICE_SELECT").is_none() {
+        std::env::set_var("NODEVICE_SELECT", "1");
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check {
@@ -325,6 +413,7 @@ fn main() -> ExitCode {
             stage,
             output,
             stats,
+            up,
         } => compile(
             &file,
             target,
@@ -332,6 +421,7 @@ fn main() -> ExitCode {
             stage,
             output.as_deref(),
             stats,
+            up,
         ),
         Command::Export {
             file,
@@ -346,6 +436,7 @@ fn main() -> ExitCode {
             size,
             look,
             cpu,
+            gpu,
             turntable,
             fps,
         } => render(
@@ -354,7 +445,11 @@ fn main() -> ExitCode {
             size.width,
             size.height,
             &look,
-            cpu,
+            match (cpu, gpu) {
+                (true, _) => Backend::Cpu,
+                (_, true) => Backend::Gpu,
+                _ => Backend::Auto,
+            },
             turntable.map(|frames| Turntable { frames, fps }),
         ),
         Command::View {
@@ -565,6 +660,7 @@ fn compile(
     stage: StageArg,
     output: Option<&Path>,
     stats: bool,
+    up: DVec3,
 ) -> Result<ExitCode, String> {
     let source = read(path)?;
     let variant = Variant {
@@ -586,8 +682,12 @@ fn compile(
         TargetArg::Glsl => compiled.glsl(stage, false).map(String::into_bytes),
         TargetArg::GlslEs => compiled.glsl(stage, true).map(String::into_bytes),
         TargetArg::Shadertoy => {
-            let look =
-                View::default().standalone(&RenderOptions::default(), &compiled.solid.bounds())?;
+            // Framed for ShaderToy's 16:9 canvas.
+            let view = View {
+                up,
+                ..View::default()
+            };
+            let look = view.standalone(&RenderOptions::default(), &compiled.solid, 16, 9)?;
             compiled.shadertoy(&look).map(String::into_bytes)
         }
         TargetArg::Msl => compiled.msl().map(String::into_bytes),
@@ -671,7 +771,7 @@ fn export(
         eprintln!("watertight: every edge is shared by two triangles, all facing out");
     }
     if let Some(png) = preview {
-        let camera = Camera::default_for(&checked.solid.bounds(), size.width, size.height);
+        let camera = Camera::default_for(&checked.solid, size.width, size.height);
         render::mesh::rasterize(&mesh, &camera, &Style::default(), true)
             .save_png(png)
             .map_err(|e| e.to_string())?;
@@ -685,7 +785,7 @@ fn render(
     width: u32,
     height: u32,
     look: &LookArgs,
-    cpu: bool,
+    backend: Backend,
     turntable: Option<Turntable>,
 ) -> Result<ExitCode, String> {
     if width == 0 || height == 0 {
@@ -715,43 +815,122 @@ fn render(
         Some(t) => Some((t, AnimationFormat::from_path(output)?)),
         None => None,
     };
+    let view = look.view();
+    view.validate().map_err(|e| e.to_string())?;
     let variant = look.variant()?;
     let source = read(path)?;
     let Some(compiled) = compile_source(&source, variant) else {
         return Ok(ExitCode::FAILURE);
     };
-    let backend = if cpu { Backend::Cpu } else { Backend::Auto };
     let renderer = Renderer::new(&compiled, backend).map_err(|e| e.to_string())?;
-    if let Some(why) = renderer.fallback() {
-        eprintln!("note: no GPU adapter ({why}); rendering on the CPU");
-    }
-    let bounds = compiled.solid.bounds();
-    let options = look.options();
+    let why = match renderer.fallback() {
+        Some(fallback @ render::Fallback::Software(_)) => {
+            format!("; {fallback} (--gpu draws on it)")
+        }
+        Some(fallback) => format!("; {fallback}"),
+        None => String::new(),
+    };
+    eprintln!(
+        "{}: {width}×{height}, {} method, on {}{why}",
+        output.display(),
+        look.method.name(),
+        renderer.device()
+    );
+    let solid = &compiled.solid;
+    let mut options = look.options();
     let Some((turntable, format)) = animation else {
-        let camera = look.view().camera(&bounds, width, height);
+        let camera = view.camera(solid, width, height);
+        if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
+            let scale = renderer
+                .heat_scale(&camera, &options)
+                .map_err(|e| e.to_string())?;
+            options.heat_scale = Some(scale);
+        }
+        legend(&compiled, &options);
         let bar = Bar::new("rows");
         let image = renderer
             .render(&camera, &options, &bar.progress(height as u64))
             .map_err(|e| e.to_string())?;
         bar.finish();
+        warn_if_empty(&compiled, &options, &[&image]);
         image.save_png(output).map_err(|e| e.to_string())?;
         return Ok(ExitCode::SUCCESS);
     };
+    let views = render::turntable(&view, solid, turntable.frames, width, height);
+    if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
+        let mut scale = 1;
+        for view in &views {
+            let camera = view.camera(solid, width, height);
+            let most = renderer.heat_scale(&camera, &options);
+            scale = scale.max(most.map_err(|e| e.to_string())?);
+        }
+        options.heat_scale = Some(scale);
+    }
+    legend(&compiled, &options);
     let bar = Bar::new("frames");
     let progress = bar.progress(turntable.frames as u64);
     let mut frames = Vec::with_capacity(turntable.frames as usize);
-    for view in render::turntable(&look.view(), turntable.frames) {
-        let camera = view.camera(&bounds, width, height);
+    for view in &views {
+        let camera = view.camera(solid, width, height);
         let frame = renderer.render(&camera, &options, &render::Progress::hidden());
         frames.push(frame.map_err(|e| e.to_string())?);
         progress.advance(1);
     }
     bar.finish();
+    warn_if_empty(&compiled, &options, &frames.iter().collect::<Vec<_>>());
     let delay_ms = (1000.0 / turntable.fps).round().clamp(1.0, u16::MAX as f64) as u16;
     let bytes = render::animation::encode(&frames, delay_ms, format).map_err(|e| e.to_string())?;
     std::fs::write(output, bytes)
         .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Says what the colours of a heat map or a face picture mean.
+fn legend(compiled: &tpps::Compiled, options: &RenderOptions) {
+    match options.shade {
+        ShadeMode::Iterations => {
+            let scale = options.heat_scale.unwrap_or(render::shading::HEAT_MAX);
+            eprintln!("heat map: black 0 to white {scale} Newton steps a pixel (--scale sets it)");
+        }
+        ShadeMode::Faces => {
+            let faces: Vec<String> = FaceId::ALL
+                .iter()
+                .zip(compiled.face_kinds())
+                .enumerate()
+                .filter(|(_, (_, kind))| kind.is_boundary())
+                .map(|(k, (face, _))| {
+                    let name = render::shading::FACE_COLOR_NAMES[k];
+                    format!("{} {name}", compiled.solid.face_name(*face))
+                })
+                .collect();
+            eprintln!("faces: {}", faces.join(", "));
+        }
+        _ => {}
+    }
+}
+
+/// Warns when no pixel of the images shows the solid, with the likely
+/// reason.
+fn warn_if_empty(compiled: &tpps::Compiled, options: &RenderOptions, images: &[&render::Image]) {
+    // A heat map colours the misses too.
+    if options.shade == ShadeMode::Iterations {
+        return;
+    }
+    let background = options.style.background.map(render::to_byte);
+    let shown = images
+        .iter()
+        .any(|image| image.rgba.chunks_exact(4).any(|p| p[..3] != background[..]));
+    if shown {
+        return;
+    }
+    let samples = compiled.solid.samples();
+    let why = match options.section {
+        Some(plane) if samples.iter().all(|p| plane.side(*p) > 0.0) => {
+            "the section keeps none of it (the solid lies wholly on the side it cuts away)"
+        }
+        _ => "the camera does not see it (look at it with --look-at, or move the eye)",
+    };
+    eprintln!("warning: the image shows nothing of the solid: {why}");
 }
 
 /// Refuses an output whose folder does not exist before any work is done
@@ -827,6 +1006,7 @@ fn view(
     screenshot: Option<PathBuf>,
     frames: Option<u32>,
 ) -> Result<ExitCode, String> {
+    look.view().validate().map_err(|e| e.to_string())?;
     let method = look.variant()?.method;
     let section = look.section.is_some();
     let reload_path = path.clone();

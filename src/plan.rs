@@ -477,7 +477,11 @@ impl<'a> Analysis<'a> {
     /// The sphere around the face, sampled on a grid over its parameters and
     /// widened like the solid's: a ray that misses it cannot hit the face.
     fn sphere(&self) -> Sphere {
-        Bounds::of_samples(&self.point_tape, self.map.grid(BOUNDS_SAMPLES)).sphere()
+        Bounds::of_points(&Bounds::sample(
+            &self.point_tape,
+            self.map.grid(BOUNDS_SAMPLES),
+        ))
+        .sphere()
     }
 
     /// How far a point of each block of `group`×`group` cells (fewer at the

@@ -43,6 +43,8 @@ pub struct Solid {
     jacobian: [Vec3; 3],
     faces: [Face; 6],
     bounds: Bounds,
+    /// M at the finite points of a grid over the parameter box.
+    samples: Vec<DVec3>,
     /// Sampling the boundary takes a while and `check` needs none of it.
     plan: OnceLock<BoundaryPlan>,
 }
@@ -151,7 +153,8 @@ impl Solid {
             let idx = [i % n, (i / n) % n, i / (n * n)];
             [0, 1, 2].map(|k| ranges[k].lerp(idx[k] as f64 / (n - 1) as f64))
         });
-        let bounds = Bounds::of_samples(&Tape::new(&graph, &point), samples);
+        let samples = Bounds::sample(&Tape::new(&graph, &point), samples);
+        let bounds = Bounds::of_points(&samples);
         Solid {
             graph,
             point,
@@ -159,6 +162,7 @@ impl Solid {
             jacobian,
             faces,
             bounds,
+            samples,
             plan: OnceLock::new(),
         }
     }
@@ -224,6 +228,12 @@ impl Solid {
     /// over the parameter box (non-finite samples are skipped).
     pub fn bounds(&self) -> Bounds {
         self.bounds
+    }
+
+    /// M at the finite points of a 17³ grid over the parameter box: what
+    /// the bounds hold, and what a default view frames.
+    pub fn samples(&self) -> &[DVec3] {
+        &self.samples
     }
 
     /// The boundary as a list of surfaces, each with what a renderer,
@@ -327,29 +337,32 @@ pub(crate) const BOUNDS_SAMPLES: usize = 17;
 pub(crate) const BOUNDS_MARGIN: f64 = 1.05;
 
 impl Bounds {
-    /// The box and sphere around the finite values of a point tape at the
-    /// samples; the unit sphere at the origin when none is finite.
-    pub(crate) fn of_samples(tape: &Tape, samples: impl Iterator<Item = [f64; 3]>) -> Bounds {
-        let mut min = DVec3::INFINITY;
-        let mut max = DVec3::NEG_INFINITY;
+    /// The finite values of a point tape at the samples.
+    pub(crate) fn sample(tape: &Tape, samples: impl Iterator<Item = [f64; 3]>) -> Vec<DVec3> {
         let mut scratch = Vec::new();
         let mut out = [0.0; 3];
-        for at in samples {
-            tape.eval_into(at, &mut scratch, &mut out);
-            let p = DVec3::from(out);
-            if p.is_finite() {
-                min = min.min(p);
-                max = max.max(p);
-            }
-        }
-        if min.x > max.x {
+        samples
+            .filter_map(|at| {
+                tape.eval_into(at, &mut scratch, &mut out);
+                Some(DVec3::from(out)).filter(|p| p.is_finite())
+            })
+            .collect()
+    }
+
+    /// The box and sphere around points; the unit sphere at the origin
+    /// when there are none.
+    pub(crate) fn of_points(points: &[DVec3]) -> Bounds {
+        let Some(&first) = points.first() else {
             return Bounds {
                 min: DVec3::NEG_ONE,
                 max: DVec3::ONE,
                 center: DVec3::ZERO,
                 radius: 1.0,
             };
-        }
+        };
+        let (min, max) = points
+            .iter()
+            .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
         let center = 0.5 * (min + max);
         Bounds {
             min,

@@ -3,18 +3,23 @@
 //! face from a fine grid of cells, no closed forms), from eight viewpoints
 //! around each solid.
 
-use super::camera::View;
+use super::camera::{View, DEFAULT_DISTANCE_FACTOR};
 use super::cpu::{CpuRenderer, Search};
 use super::gpu::GpuRenderer;
 use super::{Image, Progress, RenderOptions, Renderer, ShadeMode};
+use crate::solid::Bounds;
 use crate::Compiled;
 
-/// Eight views around the solid: every 45° of θ, alternately from above and
-/// from below the equator.
-pub fn views() -> [View; 8] {
+/// Eight views around the solid in `bounds`: every 45° of θ about the
+/// vertical, alternately from above and from below the equator, 2.5
+/// bounding radii from its centre (an orbit of the bounding sphere, the
+/// same for every renderer and method).
+pub fn views(bounds: &Bounds) -> [View; 8] {
     std::array::from_fn(|k| View {
-        theta_deg: 45.0 * k as f64 + 10.0,
+        theta_deg: Some(45.0 * k as f64 + 10.0),
         phi_deg: if k % 2 == 0 { 60.0 } else { 110.0 },
+        target: Some(bounds.center),
+        distance: Some(DEFAULT_DISTANCE_FACTOR * bounds.radius),
         ..View::default()
     })
 }
@@ -97,8 +102,8 @@ pub fn measure(
         exact_cpu: Wrong::default(),
         paper_gpu: Wrong::default(),
     };
-    for view in views() {
-        let camera = view.camera(&bounds, width, height);
+    for view in views(&bounds) {
+        let camera = view.camera(&exact.solid, width, height);
         let truth = reference.render(&camera, &options, &hidden);
         let gpu_exact = exact_on_gpu
             .render(&camera, &options, &hidden)

@@ -2,6 +2,7 @@
 //! an offscreen texture (headless) or a window's surface (the viewer).
 
 use super::camera::Camera;
+use super::shading::HEAT_MAX;
 use super::{Image, Progress, RenderError, RenderOptions, Renderer};
 use crate::geom::DVec3;
 use crate::Compiled;
@@ -57,8 +58,12 @@ pub struct CameraUniform {
     /// The section plane xyz · p = w, |xyz| = 1.
     pub section: [f32; 4],
     /// The shading mode, the samples per pixel side, 1 to cut by the
-    /// section plane, and padding.
+    /// section plane, and the Newton steps the heat map shows hottest.
     pub mode: [u32; 4],
+    /// xyz: towards the key light (unit); w: unused.
+    pub key_light: [f32; 4],
+    /// xyz: towards the fill light (unit); w: unused.
+    pub fill_light: [f32; 4],
 }
 
 /// The size of the `Camera` uniform.
@@ -99,6 +104,12 @@ impl GpuRenderer {
             }
         }
         Err(last.expect("at least one backend was tried"))
+    }
+
+    /// Whether the adapter rasterises in software on the CPU (lavapipe,
+    /// SwiftShader, WARP).
+    pub fn is_software(&self) -> bool {
+        self.adapter.get_info().device_type == wgpu::DeviceType::Cpu
     }
 
     /// Opens an adapter that can present to `surface`, when there is one.
@@ -509,6 +520,7 @@ impl CameraUniform {
     pub fn new(camera: &Camera, options: &RenderOptions) -> CameraUniform {
         let frame = camera.frame();
         let style = &options.style;
+        let [key, fill] = style.lights(&frame);
         let v4 = |v: DVec3, w: f64| v.as_vec3().extend(w as f32).to_array();
         CameraUniform {
             eye: v4(camera.eye, camera.focal),
@@ -522,8 +534,10 @@ impl CameraUniform {
                 options.shade as u32,
                 options.samples.max(1),
                 options.section.is_some() as u32,
-                0,
+                options.heat_scale.unwrap_or(HEAT_MAX).max(1),
             ],
+            key_light: v4(key, 0.0),
+            fill_light: v4(fill, 0.0),
         }
     }
 }
@@ -559,6 +573,8 @@ mod tests {
             ("background", offset_of!(CameraUniform, background)),
             ("section", offset_of!(CameraUniform, section)),
             ("mode", offset_of!(CameraUniform, mode)),
+            ("key_light", offset_of!(CameraUniform, key_light)),
+            ("fill_light", offset_of!(CameraUniform, fill_light)),
         ];
         assert_eq!(members.len(), offsets.len());
         for (member, (name, offset)) in members.iter().zip(offsets) {

@@ -3,8 +3,8 @@
 //! can be seen (and checked) beside the ray-cast solid it came from.
 
 use super::camera::Camera;
-use super::shading::{shade, Hit, ShadeMode, Style};
-use super::{to_byte, Image};
+use super::shading::{shade, Hit, Style};
+use super::{to_byte, Image, RenderOptions};
 use crate::geom::DVec3;
 use crate::mesh::Mesh;
 
@@ -17,6 +17,11 @@ const EDGE_WIDTH: f64 = 0.75;
 pub fn rasterize(mesh: &Mesh, camera: &Camera, style: &Style, edges: bool) -> Image {
     let (w, h) = (camera.width as usize, camera.height as usize);
     let frame = camera.frame();
+    let lights = style.lights(&frame);
+    let options = RenderOptions {
+        style: *style,
+        ..RenderOptions::default()
+    };
     let mut depth = vec![f64::INFINITY; w * h];
     let mut rgb = vec![DVec3::from(style.background); w * h];
     // Screen position and 1/z of every vertex (None behind the eye).
@@ -46,7 +51,7 @@ pub fn rasterize(mesh: &Mesh, camera: &Camera, style: &Style, edges: bool) -> Im
             normal,
             ..Hit::MISS
         };
-        let color = shade(&hit, &frame, ShadeMode::Lambert, style);
+        let color = shade(&hit, &lights, &options);
         // The pixel distance to each edge per unit of its barycentric weight.
         let lengths =
             [(b, c), (c, a), (a, b)].map(|(u, v)| ((u.0 - v.0).hypot(u.1 - v.1)).max(1e-12));

@@ -15,7 +15,7 @@ pub mod shading;
 pub mod window;
 
 pub use camera::Camera;
-pub use renderer::{turntable, Backend, RenderError, Renderer};
+pub use renderer::{turntable, Backend, Fallback, RenderError, Renderer};
 pub use shading::{ShadeMode, Style};
 
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -35,6 +35,10 @@ pub struct RenderOptions {
     pub style: Style,
     /// Cut the solid by this plane (a solid compiled with sections).
     pub section: Option<section::Plane>,
+    /// In `ShadeMode::Iterations`, the Newton steps shown in the hottest
+    /// colour; when absent, the most any pixel took ([`Renderer::render`]
+    /// measures it first).
+    pub heat_scale: Option<u32>,
 }
 
 impl Default for RenderOptions {
@@ -44,6 +48,7 @@ impl Default for RenderOptions {
             samples: 1,
             style: Style::default(),
             section: None,
+            heat_scale: None,
         }
     }
 }

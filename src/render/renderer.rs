@@ -6,13 +6,16 @@
 use super::camera::{Camera, View};
 use super::cpu::CpuRenderer;
 use super::gpu::{GpuError, GpuRenderer, SolidPipeline, FORMAT};
-use super::{Image, Progress, RenderOptions};
+use super::{Image, Progress, RenderOptions, ShadeMode};
+use crate::solid::Solid;
 use crate::{Compiled, Method};
 
 /// Which renderer draws.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Backend {
-    /// The GPU, or the CPU where no GPU adapter is found.
+    /// The GPU where it is hardware, the CPU renderer where the only
+    /// adapter is a software rasteriser (it draws the exact method faster
+    /// than one, without compiling a pipeline) or there is none.
     #[default]
     Auto,
     /// The GPU only: no adapter is an error.
@@ -41,7 +44,28 @@ pub struct Renderer {
     drawer: Drawer,
     section: bool,
     /// Why the GPU was passed over for the CPU, under `Backend::Auto`.
-    fallback: Option<String>,
+    fallback: Option<Fallback>,
+}
+
+/// Why `Backend::Auto` drew on the CPU.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Fallback {
+    /// No GPU adapter was found (what wgpu said).
+    NoAdapter(String),
+    /// The only adapter rasterises in software (its name).
+    Software(String),
+}
+
+impl std::fmt::Display for Fallback {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            Fallback::NoAdapter(why) => write!(f, "no GPU adapter ({why})"),
+            Fallback::Software(name) => write!(
+                f,
+                "the GPU adapter `{name}` rasterises in software, slower than the CPU renderer"
+            ),
+        }
+    }
 }
 
 enum Drawer {
@@ -56,8 +80,17 @@ impl Renderer {
         let mut fallback = None;
         if backend != Backend::Cpu {
             match GpuRenderer::new() {
+                Ok(gpu)
+                    if backend == Backend::Auto
+                        && gpu.is_software()
+                        && compiled.method == Method::Exact =>
+                {
+                    fallback = Some(Fallback::Software(gpu.adapter.get_info().name));
+                }
                 Ok(gpu) => return Renderer::on_gpu(&gpu, compiled),
-                Err(GpuError::NoAdapter(why)) if backend == Backend::Auto => fallback = Some(why),
+                Err(GpuError::NoAdapter(why)) if backend == Backend::Auto => {
+                    fallback = Some(Fallback::NoAdapter(why))
+                }
                 Err(e) => return Err(e.into()),
             }
         }
@@ -82,9 +115,21 @@ impl Renderer {
         })
     }
 
-    /// Why the CPU draws though the GPU was asked for first (no adapter).
-    pub fn fallback(&self) -> Option<&str> {
-        self.fallback.as_deref()
+    /// Why the CPU draws under `Backend::Auto`.
+    pub fn fallback(&self) -> Option<&Fallback> {
+        self.fallback.as_ref()
+    }
+
+    /// What draws, in words: the GPU adapter's name and API, or the CPU
+    /// renderer and its threads.
+    pub fn device(&self) -> String {
+        match &self.drawer {
+            Drawer::Gpu(gpu) => {
+                let info = gpu.0.adapter.get_info();
+                format!("the GPU ({}, {:?})", info.name, info.backend)
+            }
+            Drawer::Cpu(_) => format!("the CPU ({} threads)", rayon::current_num_threads()),
+        }
     }
 
     /// Whether the GPU draws.
@@ -92,7 +137,8 @@ impl Renderer {
         matches!(self.drawer, Drawer::Gpu(_))
     }
 
-    /// Renders one image.
+    /// Renders one image. A heat map without a scale is first measured
+    /// ([`Renderer::heat_scale`]).
     pub fn render(
         &self,
         camera: &Camera,
@@ -102,6 +148,40 @@ impl Renderer {
         if options.section.is_some() && !self.section {
             return Err(RenderError::NotSectioned);
         }
+        if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
+            let scale = self.heat_scale(camera, options)?;
+            let scaled = RenderOptions {
+                heat_scale: Some(scale),
+                ..*options
+            };
+            return self.render(camera, &scaled, progress);
+        }
+        self.draw(camera, options, progress)
+    }
+
+    /// The most Newton steps any pixel of this picture takes (at least
+    /// one): the heat map's own scale.
+    pub fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
+        let counts = RenderOptions {
+            shade: ShadeMode::Counts,
+            samples: 1,
+            ..*options
+        };
+        let image = self.draw(camera, &counts, &Progress::hidden())?;
+        let most = image
+            .rgba
+            .chunks_exact(4)
+            .map(|p| p[0] as u32 + 256 * p[1] as u32)
+            .max();
+        Ok(most.unwrap_or(0).max(1))
+    }
+
+    fn draw(
+        &self,
+        camera: &Camera,
+        options: &RenderOptions,
+        progress: &Progress,
+    ) -> Result<Image, RenderError> {
         match &self.drawer {
             Drawer::Gpu(gpu) => Ok(gpu.0.render_with(&gpu.1, camera, options, progress)?),
             Drawer::Cpu(cpu) => Ok(cpu.render(camera, options, progress)),
@@ -109,11 +189,30 @@ impl Renderer {
     }
 }
 
-/// The views of a turntable: `frames` eyes a full turn around the vertical
-/// axis through the target, starting at `view`.
-pub fn turntable(view: &View, frames: u32) -> impl Iterator<Item = View> + '_ {
-    (0..frames).map(move |k| View {
-        theta_deg: view.theta_deg + 360.0 * k as f64 / frames as f64,
-        ..*view
-    })
+/// The views of a turntable of `solid` in `width`×`height` frames: `frames`
+/// eyes a full turn around the vertical through the target, starting at
+/// `view`. The target (the solid's centre where the view gives none) and
+/// the distance (where it gives none, the least that frames every turn)
+/// stay fixed, so the solid turns in place.
+pub fn turntable(view: &View, solid: &Solid, frames: u32, width: u32, height: u32) -> Vec<View> {
+    let bounds = solid.bounds();
+    let first = view.with_azimuth(solid);
+    let turned = |k: u32| View {
+        theta_deg: first
+            .theta_deg
+            .map(|t| t + 360.0 * k as f64 / frames as f64),
+        target: Some(view.target.unwrap_or(bounds.center)),
+        ..first
+    };
+    let distance = view.distance.unwrap_or_else(|| {
+        (0..frames)
+            .map(|k| turned(k).fit(solid.samples(), &bounds, width, height).1)
+            .fold(0.0, f64::max)
+    });
+    (0..frames)
+        .map(|k| View {
+            distance: Some(distance),
+            ..turned(k)
+        })
+        .collect()
 }

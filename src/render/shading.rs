@@ -2,8 +2,12 @@
 //! renderer; the definitions both share are `shader::look`'s.
 
 use super::camera::Frame;
+use super::RenderOptions;
 use crate::geom::DVec3;
-pub use crate::shader::look::{ShadeMode, FACE_COLORS, GAMMA, HEAT_MAX, SECTION_FACE};
+pub use crate::shader::look::{
+    ShadeMode, FACE_COLORS, FACE_COLOR_NAMES, FILL_LIGHT, FILL_WEIGHT, GAMMA, HEAT_MAX, KEY_LIGHT,
+    KEY_WEIGHT, SECTION_FACE,
+};
 
 /// Colours and light, all in [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -14,6 +18,20 @@ pub struct Style {
     pub background: [f64; 3],
     /// The light a face turned away from the light still gets.
     pub ambient: f64,
+    /// The direction towards the key light, in the solid's coordinates;
+    /// when absent, [`KEY_LIGHT`] in the camera's frame.
+    pub light: Option<DVec3>,
+}
+
+impl Style {
+    /// The unit directions towards the key and the fill light for a camera
+    /// with this frame.
+    pub fn lights(&self, frame: &Frame) -> [DVec3; 2] {
+        let key = self
+            .light
+            .map_or_else(|| frame.to_world(KEY_LIGHT), DVec3::normalize);
+        [key, frame.to_world(FILL_LIGHT)]
+    }
 }
 
 impl Default for Style {
@@ -23,6 +41,7 @@ impl Default for Style {
             color: [205.0 / 255.0, 127.0 / 255.0, 50.0 / 255.0],
             background: [0.8, 0.8, 0.8],
             ambient: 0.1,
+            light: None,
         }
     }
 }
@@ -59,11 +78,13 @@ impl Hit {
     };
 }
 
-/// The colour, RGB in [0, 1], of what a ray found, in `mode`, lit by
-/// `frame`'s light in `style`'s colours.
-pub fn shade(hit: &Hit, frame: &Frame, mode: ShadeMode, style: &Style) -> DVec3 {
+/// The colour, RGB in [0, 1], of what a ray found, as `options` say, lit
+/// by `lights` (key, fill; from [`Style::lights`]).
+pub fn shade(hit: &Hit, lights: &[DVec3; 2], options: &RenderOptions) -> DVec3 {
+    let (mode, style) = (options.shade, &options.style);
     if mode == ShadeMode::Iterations {
-        let s = (hit.iterations as f64 / HEAT_MAX).clamp(0.0, 1.0);
+        let scale = options.heat_scale.unwrap_or(HEAT_MAX).max(1);
+        let s = (hit.iterations as f64 / scale as f64).clamp(0.0, 1.0);
         return (DVec3::splat(3.0 * s) - DVec3::new(0.0, 1.0, 2.0)).clamp(DVec3::ZERO, DVec3::ONE);
     }
     if mode == ShadeMode::Counts {
@@ -83,8 +104,10 @@ pub fn shade(hit: &Hit, frame: &Frame, mode: ShadeMode, style: &Style) -> DVec3 
         ShadeMode::Normals => hit.normal * 0.5 + 0.5,
         ShadeMode::Faces => DVec3::from(FACE_COLORS[face]),
         _ => {
-            let intensity =
-                style.ambient + (1.0 - style.ambient) * hit.normal.dot(frame.light).max(0.0);
+            let [key, fill] = lights;
+            let diffuse = KEY_WEIGHT * hit.normal.dot(*key).max(0.0)
+                + FILL_WEIGHT * hit.normal.dot(*fill).max(0.0);
+            let intensity = style.ambient + (1.0 - style.ambient) * diffuse.min(1.0);
             DVec3::from(style.color) * intensity.powf(GAMMA)
         }
     }

@@ -3,10 +3,9 @@
 //! recompiled, keeping the last good solid on screen when the new text has
 //! errors (or the file is gone or half-written).
 
-use super::camera::{orbit_eye, Camera, View, DEFAULT_DISTANCE_FACTOR};
+use super::camera::{Camera, View};
 use super::gpu::{GpuRenderer, SolidPipeline};
 use super::{Progress, RenderOptions, ShadeMode};
-use crate::geom::DVec3;
 use crate::{Compiled, Method};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver};
@@ -20,7 +19,7 @@ use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 /// The keys, for the README and the window title.
-pub const CONTROLS: &str = "drag: orbit · scroll: zoom · M: method · S: shading · [ ]: move the section · P: screenshot · R: reset view · Esc: quit";
+pub const CONTROLS: &str = "drag: orbit · scroll: zoom · M: method · S: shading · [ ]: move the section · P: screenshot · R: reset view · F: frame the solid · Esc, Q: quit";
 
 /// Recompiles the watched file with a method; `None` when it has errors (the
 /// caller reports them).
@@ -71,7 +70,7 @@ pub fn run(options: ViewerOptions, first: Compiled, reload: Reload) -> Result<()
     };
     notify::Watcher::watch(&mut watcher, &folder, notify::RecursiveMode::NonRecursive)
         .map_err(|e| format!("cannot watch `{}`: {e}", folder.display()))?;
-    let orbit = Orbit::from_view(&options.view, &first);
+    let orbit = Orbit::framing(&options.view, &first, options.width, options.height);
     let mut app = Viewer {
         options,
         reload,
@@ -93,38 +92,19 @@ pub fn run(options: ViewerOptions, first: Compiled, reload: Reload) -> Result<()
     }
 }
 
-/// The camera as the mouse moves it.
+/// The view as the mouse turns and zooms it: an orbit with its target and
+/// distance fixed.
 #[derive(Clone, Copy)]
-struct Orbit {
-    target: DVec3,
-    theta: f64,
-    phi: f64,
-    distance: f64,
-    focal: f64,
-}
+struct Orbit(View);
 
 impl Orbit {
-    fn from_view(view: &View, compiled: &Compiled) -> Orbit {
-        let bounds = compiled.solid.bounds();
-        Orbit {
-            target: view.target.unwrap_or(bounds.center),
-            theta: view.theta_deg,
-            phi: view.phi_deg,
-            distance: view
-                .distance
-                .unwrap_or(DEFAULT_DISTANCE_FACTOR * bounds.radius),
-            focal: view.focal,
-        }
+    /// `view` framed on `compiled`'s solid in a `width`×`height` window.
+    fn framing(view: &View, compiled: &Compiled, width: u32, height: u32) -> Orbit {
+        Orbit(view.orbiting(&compiled.solid, width, height))
     }
 
-    fn camera(&self, width: u32, height: u32) -> Camera {
-        Camera {
-            eye: orbit_eye(self.target, self.theta, self.phi, self.distance),
-            target: self.target,
-            focal: self.focal,
-            width,
-            height,
-        }
+    fn camera(&self, compiled: &Compiled, width: u32, height: u32) -> Camera {
+        self.0.camera(&compiled.solid, width, height)
     }
 }
 
@@ -206,9 +186,31 @@ impl Viewer {
         })
     }
 
+    /// Points the orbit as `view` says, framed on the solid in the window.
+    fn reframe(&mut self, view: &View) {
+        let (width, height) = self
+            .window
+            .as_ref()
+            .map_or((self.options.width, self.options.height), |state| {
+                (state.config.width, state.config.height)
+            });
+        self.orbit = Orbit::framing(view, &self.compiled, width, height);
+    }
+
     fn recompile(&mut self) {
         if let Some(compiled) = (self.reload)(self.options.method) {
+            let (old, new) = (self.compiled.solid.bounds(), compiled.solid.bounds());
             self.compiled = compiled;
+            // A solid that grew, shrank or moved by a tenth of its size is
+            // framed again, from the same direction.
+            let moved = (old.center - new.center).length() + (old.radius - new.radius).abs();
+            if moved > 0.1 * old.radius.max(new.radius) {
+                self.reframe(&View {
+                    target: None,
+                    distance: None,
+                    ..self.orbit.0
+                });
+            }
             if let Some(state) = &mut self.window {
                 match state
                     .gpu
@@ -237,7 +239,7 @@ impl Viewer {
             }
         };
         let (w, h) = (state.config.width, state.config.height);
-        let camera = self.orbit.camera(w, h);
+        let camera = self.orbit.camera(&self.compiled, w, h);
         let mut r = self.options.render;
         if !self.compiled.section {
             r.section = None;
@@ -273,7 +275,9 @@ impl Viewer {
         let Some(state) = &self.window else {
             return Ok(());
         };
-        let camera = self.orbit.camera(state.config.width, state.config.height);
+        let camera = self
+            .orbit
+            .camera(&self.compiled, state.config.width, state.config.height);
         let image = state
             .gpu
             .render(
@@ -335,7 +339,12 @@ impl Viewer {
                         eprintln!("error: {e}");
                     }
                 }
-                "r" => self.orbit = Orbit::from_view(&self.options.view, &self.compiled),
+                "r" => self.reframe(&self.options.view.clone()),
+                "f" => self.reframe(&View {
+                    target: None,
+                    distance: None,
+                    ..self.orbit.0
+                }),
                 _ => return,
             },
             _ => return,
@@ -386,9 +395,9 @@ impl ApplicationHandler for Viewer {
             WindowEvent::CursorMoved { position, .. } => {
                 if let Some((x, y)) = self.drag {
                     if x.is_finite() {
-                        self.orbit.theta -= 0.4 * (position.x - x);
-                        self.orbit.phi =
-                            (self.orbit.phi - 0.4 * (position.y - y)).clamp(1.0, 179.0);
+                        let view = &mut self.orbit.0;
+                        view.theta_deg = view.theta_deg.map(|t| t - 0.4 * (position.x - x));
+                        view.phi_deg = (view.phi_deg - 0.4 * (position.y - y)).clamp(1.0, 179.0);
                         if let Some(state) = &self.window {
                             state.window.request_redraw();
                         }
@@ -401,7 +410,9 @@ impl ApplicationHandler for Viewer {
                     MouseScrollDelta::LineDelta(_, y) => y as f64,
                     MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
                 };
-                self.orbit.distance *= 0.9f64.powf(steps);
+                if let Some(distance) = &mut self.orbit.0.distance {
+                    *distance *= 0.9f64.powf(steps);
+                }
                 if let Some(state) = &self.window {
                     state.window.request_redraw();
                 }

@@ -1,11 +1,13 @@
 //! The values the compiler gives the skeleton besides the solid's own:
 //! those whose source is Rust (the shading modes, the surface kinds, gamma,
-//! the heat map's scale, the surface colours, the cut face's index) and the
+//! the lights, the surface colours, the cut face's index) and the
 //! plan's surface table and its length. Scalars are overrides, baked with
 //! the rest; the tables are constants written into the IR.
 
 use super::edit::{set_constant, switch_on_values, Value};
-use super::look::{ShadeMode, FACE_COLORS, GAMMA, HEAT_MAX, SECTION_FACE};
+use super::look::{
+    ShadeMode, FACE_COLORS, FILL_LIGHT, FILL_WEIGHT, GAMMA, KEY_LIGHT, KEY_WEIGHT, SECTION_FACE,
+};
 use crate::plan::{largest, BoundaryPlan, FaceKind, Surface};
 
 /// Writes the generated tables into `module` and the generated scalars
@@ -23,7 +25,8 @@ pub fn write(
         scalar(kind.constant_name(), kind as u32 as f64);
     }
     scalar("GAMMA", GAMMA);
-    scalar("HEAT_MAX", HEAT_MAX);
+    scalar("KEY_WEIGHT", KEY_WEIGHT);
+    scalar("FILL_WEIGHT", FILL_WEIGHT);
     scalar("SECTION_FACE", SECTION_FACE as f64);
     scalar("SURFACE_COUNT", plan.surfaces.len() as f64);
     let colors = FACE_COLORS
@@ -31,6 +34,8 @@ pub fn write(
         .map(|c| Value::Vector(c.to_vec()))
         .collect();
     set_constant(module, "FACE_COLORS", &Value::Array(colors))?;
+    set_constant(module, "KEY_LIGHT", &Value::Vector(KEY_LIGHT.to_vec()))?;
+    set_constant(module, "FILL_LIGHT", &Value::Vector(FILL_LIGHT.to_vec()))?;
     let table = plan
         .surfaces
         .iter()

@@ -31,10 +31,25 @@ impl ShadeMode {
     ];
 }
 
+/// The key light's direction in the camera's frame (right, up, back
+/// towards the eye): to the left of the viewer, above and in front, so
+/// faces turned left and right of the view differ (a headlight lights them
+/// alike) and tops are brightest.
+pub const KEY_LIGHT: [f64; 3] = [-0.7, 0.5, 0.5];
+/// The fill light's direction in the camera's frame: from the right, near
+/// the viewer, so faces turned from the key still show their shape.
+pub const FILL_LIGHT: [f64; 3] = [0.6, 0.1, 0.8];
+/// The share of the diffuse light the key gives.
+pub const KEY_WEIGHT: f64 = 0.8;
+/// The share of the diffuse light the fill gives (their sum is capped at
+/// one).
+pub const FILL_WEIGHT: f64 = 0.3;
+
 /// The exponent of Lambert intensity.
 pub const GAMMA: f64 = 0.45;
-/// Iteration counts at or above this are the hottest colour of the heat map.
-pub const HEAT_MAX: f64 = 200.0;
+/// The heat map's scale where none is given and none is measured (the
+/// viewer): Newton steps at or above this are its hottest colour.
+pub const HEAT_MAX: u32 = 200;
 
 /// The colour of each surface in `ShadeMode::Faces`, in the plan's order.
 pub const FACE_COLORS: [[f64; 3]; 6] = [
@@ -45,6 +60,9 @@ pub const FACE_COLORS: [[f64; 3]; 6] = [
     [0.45, 0.35, 0.85],
     [0.85, 0.40, 0.75],
 ];
+
+/// What each of [`FACE_COLORS`] is called, for a legend.
+pub const FACE_COLOR_NAMES: [&str; 6] = ["red", "orange", "green", "sky blue", "violet", "pink"];
 
 /// The face index of a section's cut face.
 pub const SECTION_FACE: usize = 6;

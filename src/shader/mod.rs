@@ -22,6 +22,7 @@ pub mod look;
 
 use crate::diagnostic::{Code, Diagnostic};
 use crate::expr::NodeId;
+use crate::geom::DVec3;
 use crate::plan::{FaceKind, BLOCK_CELLS};
 use crate::solid::Solid;
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
@@ -170,15 +171,21 @@ pub(crate) enum Interface {
     Standalone(StandaloneLook),
 }
 
-/// What a standalone shader bakes in: the orbit it starts from (the paper's
-/// angles, radians) and the look.
+/// What a standalone shader bakes in: the orbit it starts from (angles in
+/// radians, as `render::camera::OrbitAxes` measures them) and the look.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StandaloneLook {
-    /// The eye's angle around the vertical (the y axis), in radians.
+    /// The eye's angle around the vertical from `front`, in radians.
     pub theta: f64,
-    /// The eye's angle from the vertical (+y), in radians.
+    /// The eye's angle from the vertical, in radians.
     pub phi: f64,
-    /// From the centre of the bounding sphere.
+    /// The point the orbit turns about and the eye looks at.
+    pub target: DVec3,
+    /// The vertical, unit.
+    pub up: DVec3,
+    /// The horizontal, unit, where the eye is at theta = 0.
+    pub front: DVec3,
+    /// From the target to the eye.
     pub distance: f64,
     /// The focal length, in image heights.
     pub focal: f64,
@@ -417,6 +424,15 @@ fn bake_look(constants: &mut naga::back::PipelineConstants, look: &StandaloneLoo
     for (name, value) in [
         ("ST_THETA", look.theta),
         ("ST_PHI", look.phi),
+        ("ST_TARGET_X", look.target.x),
+        ("ST_TARGET_Y", look.target.y),
+        ("ST_TARGET_Z", look.target.z),
+        ("ST_UP_X", look.up.x),
+        ("ST_UP_Y", look.up.y),
+        ("ST_UP_Z", look.up.z),
+        ("ST_FRONT_X", look.front.x),
+        ("ST_FRONT_Y", look.front.y),
+        ("ST_FRONT_Z", look.front.z),
         ("ST_DISTANCE", look.distance),
         ("ST_FOCAL", look.focal),
         ("ST_AMBIENT", look.ambient),

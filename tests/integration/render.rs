@@ -45,11 +45,11 @@ fn gpu_agrees_with_cpu_on_every_example() {
         let cpu = CpuRenderer::new(&compiled.solid);
         for (theta, phi) in VIEWS {
             let view = View {
-                theta_deg: theta,
+                theta_deg: Some(theta),
                 phi_deg: phi,
                 ..View::default()
             };
-            let camera = view.camera(&compiled.solid.bounds(), 96, 72);
+            let camera = view.camera(&compiled.solid, 96, 72);
             let on_gpu = gpu
                 .render(&compiled, &camera, &options, &Progress::hidden())
                 .unwrap();
@@ -84,6 +84,7 @@ fn camera_projects_to_the_formula_pixel() {
     let camera = Camera {
         eye: DVec3::new(0.0, 0.0, 5.0),
         target: DVec3::ZERO,
+        up: DVec3::Y,
         focal: 1.0,
         width: 100,
         height: 80,
@@ -138,7 +139,7 @@ fn reference_pictures() {
         let source =
             std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
         let compiled = compile(name, &source, Method::Exact);
-        let camera = Camera::default_for(&compiled.solid.bounds(), 160, 120);
+        let camera = Camera::default_for(&compiled.solid, 160, 120);
         let image = gpu
             .render(&compiled, &camera, &options, &Progress::hidden())
             .unwrap();
@@ -167,7 +168,7 @@ fn every_shading_mode_and_the_paper_method_render() {
         std::fs::read_to_string(common::root().join("examples/cylinder-sector.tpps")).unwrap();
     for method in [Method::Exact, Method::Paper] {
         let compiled = compile("cylinder", &source, method);
-        let camera = Camera::default_for(&compiled.solid.bounds(), 64, 48);
+        let camera = Camera::default_for(&compiled.solid, 64, 48);
         let mut distinct = std::collections::BTreeSet::new();
         for shade in [
             ShadeMode::Lambert,
@@ -209,7 +210,7 @@ fn timestamps_time_the_frame_where_the_device_has_them() {
         .contains(wgpu::Features::TIMESTAMP_QUERY);
     let mut times = Vec::new();
     for size in [32, 512] {
-        let camera = Camera::default_for(&compiled.solid.bounds(), size, size);
+        let camera = Camera::default_for(&compiled.solid, size, size);
         gpu.set_view(&pipeline, &camera, &RenderOptions::default());
         // The first draw of a pipeline also compiles it.
         gpu.draw_time(&pipeline, size, size).unwrap();
@@ -230,7 +231,7 @@ fn supersampling_smooths_the_silhouette() {
     let gpu = gpu();
     let source = std::fs::read_to_string(common::root().join("examples/tetrahedron.tpps")).unwrap();
     let compiled = compile("tetrahedron", &source, Method::Exact);
-    let camera = Camera::default_for(&compiled.solid.bounds(), 64, 48);
+    let camera = Camera::default_for(&compiled.solid, 64, 48);
     let colors = |samples| {
         let options = RenderOptions {
             samples,
@@ -349,7 +350,7 @@ fn without_an_adapter_render_says_so_and_uses_the_cpu() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     let notes: Vec<&str> = stderr
         .lines()
-        .filter(|l| l.contains("rendering on the CPU"))
+        .filter(|l| l.contains("on the CPU") && l.contains("no GPU adapter"))
         .collect();
     assert_eq!(notes.len(), 1, "one line says so: {stderr}");
     assert_eq!(Image::load_png(&out).unwrap().width, 32);
@@ -401,14 +402,25 @@ fn turntables_are_full_turns_of_the_still_pictures() {
     let (frames, delay) = apng_frames(&apng);
     assert_eq!(frames.len(), 4);
     assert_eq!(delay, (100, 1000));
-    // Frame k is the still picture from theta + 90k degrees.
-    for (k, theta) in [(0, "45"), (1, "135"), (3, "315")] {
-        let still = dir.join(format!("still-{k}.png"));
-        render(&["--theta", theta], &still);
-        assert!(
-            Image::load_png(&still).unwrap() == frames[k],
-            "frame {k} is not the still picture"
+    // Frame k is the picture from the first frame's azimuth + 90k degrees,
+    // about one target at one distance (the least that frames every turn).
+    let solid = tpps::check_source(
+        &std::fs::read_to_string(common::root().join("examples/prism.tpps")).unwrap(),
+    )
+    .unwrap()
+    .solid;
+    let views = tpps::render::turntable(&View::default(), &solid, 4, 48, 36);
+    let first = View::default().with_azimuth(&solid).theta_deg.unwrap();
+    let cpu = CpuRenderer::new(&solid);
+    for (k, view) in views.iter().enumerate() {
+        assert_eq!(view.theta_deg, Some(first + 90.0 * k as f64));
+        assert_eq!(
+            (view.target, view.distance),
+            (views[0].target, views[0].distance)
         );
+        let camera = view.camera(&solid, 48, 36);
+        let still = cpu.render(&camera, &RenderOptions::default(), &Progress::hidden());
+        assert!(still == frames[k], "frame {k} is not the still picture");
     }
     assert!(frames[0] != frames[1], "the solid turns");
 

@@ -259,7 +259,7 @@ fn nan_and_infinity_are_not_hits() {
         "param u in [-1, 1]\nM = (u, v + 0.1*sqrt(u), w)",
     ] {
         let compiled = tpps::compile(source).unwrap();
-        let camera = Camera::default_for(&compiled.solid.bounds(), 64, 48);
+        let camera = Camera::default_for(&compiled.solid, 64, 48);
         let on_gpu = gpu.render(&compiled, &camera, &options, &Progress::hidden()).unwrap();
         let on_cpu = CpuRenderer::new(&compiled.solid).render(&camera, &options, &Progress::hidden());
         for image in [&on_gpu, &on_cpu] {
@@ -446,7 +446,7 @@ mod fuzz_campaign {
             "M = (u, v, w + 0.01*(2*u - 1)^67)",
         ] {
             let compiled = tpps::compile(source).unwrap();
-            let camera = Camera::default_for(&compiled.solid.bounds(), 120, 90);
+            let camera = Camera::default_for(&compiled.solid, 120, 90);
             let options = RenderOptions::default();
             let on_gpu = gpu()
                 .render(&compiled, &camera, &options, &Progress::hidden())

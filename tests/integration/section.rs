@@ -26,10 +26,11 @@ fn compile(name: &str) -> tpps::Compiled {
     tpps::compile_variant(&source, SECTIONED).unwrap()
 }
 
-/// A horizontal plane through the middle of the solid's box.
+/// A horizontal plane (z up) through the middle of the solid's box: the
+/// default view looks down onto its cut face.
 fn middle_plane(compiled: &tpps::Compiled) -> Plane {
     let b = compiled.solid.bounds();
-    Plane::new(DVec3::Y, 0.5 * (b.min.y + b.max.y)).unwrap()
+    Plane::new(DVec3::Z, 0.5 * (b.min.z + b.max.z)).unwrap()
 }
 
 fn options(section: Plane, shade: ShadeMode) -> RenderOptions {
@@ -47,7 +48,7 @@ fn cut_face(
     compiled: &tpps::Compiled,
     plane: Plane,
 ) -> (Camera, Vec<(u32, u32, [u8; 3])>) {
-    let camera = Camera::default_for(&compiled.solid.bounds(), 96, 72);
+    let camera = Camera::default_for(&compiled.solid, 96, 72);
     let opts = options(plane, ShadeMode::Faces);
     let image = gpu
         .render(compiled, &camera, &opts, &Progress::hidden())
@@ -90,11 +91,11 @@ fn gpu_and_cpu_cut_every_example_alike() {
         for plane in planes {
             for (theta, phi) in [(45.0, 60.0), (200.0, 40.0)] {
                 let view = View {
-                    theta_deg: theta,
+                    theta_deg: Some(theta),
                     phi_deg: phi,
                     ..View::default()
                 };
-                let camera = view.camera(&b, 64, 48);
+                let camera = view.camera(&compiled.solid, 64, 48);
                 let opts = options(plane, ShadeMode::Lambert);
                 let on_gpu = gpu
                     .render(&compiled, &camera, &opts, &Progress::hidden())
@@ -171,7 +172,7 @@ fn the_tetrahedron_is_cut_where_its_closed_form_says() {
         DVec3::new(8.0, 3.0, 0.0),
         DVec3::new(4.0, 2.0, 7.0),
     ];
-    let plane = Plane::new(DVec3::Y, 2.5).unwrap();
+    let plane = Plane::new(DVec3::Z, 2.0).unwrap();
     let (camera, cut) = cut_face(gpu, &compiled, plane);
     let cut: std::collections::HashSet<(u32, u32)> =
         cut.into_iter().map(|(c, r, _)| (c, r)).collect();
@@ -181,7 +182,7 @@ fn the_tetrahedron_is_cut_where_its_closed_form_says() {
     for r in 0..72 {
         for col in 0..96 {
             let dir = camera.direction(&frame, col as f64 + 0.5, r as f64 + 0.5);
-            let t = -plane.side(camera.eye) / dir[1];
+            let t = -plane.side(camera.eye) / plane.normal.dot(dir);
             let p = camera.eye + t * dir;
             // Barycentric coordinates of p in ABCD.
             let whole = det(b - a, c - a, d - a);

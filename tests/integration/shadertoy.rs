@@ -9,13 +9,19 @@ use crate::common;
 use tpps::render::camera::View;
 use tpps::render::gpu::{GpuRenderer, FORMAT};
 use tpps::render::{Image, Progress, RenderOptions};
+use tpps::shader::StandaloneLook;
 use tpps::Method;
 
+/// The look `tpps compile --target shadertoy` bakes: the default view,
+/// framed for a 16:9 canvas.
+fn look(compiled: &tpps::Compiled) -> StandaloneLook {
+    View::default()
+        .standalone(&RenderOptions::default(), &compiled.solid, 16, 9)
+        .unwrap()
+}
+
 fn shadertoy(compiled: &tpps::Compiled) -> String {
-    let look = View::default()
-        .standalone(&RenderOptions::default(), &compiled.solid.bounds())
-        .unwrap();
-    compiled.shadertoy(&look).unwrap()
+    compiled.shadertoy(&look(compiled)).unwrap()
 }
 
 /// What ShaderToy puts around the Image tab's code (WebGL 2).
@@ -142,20 +148,23 @@ fn the_exported_shader_draws_what_tpps_render_draws() {
         let source =
             std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
         let compiled = tpps::compile(&source).unwrap();
-        let bounds = compiled.solid.bounds();
+        let baked = look(&compiled);
         // The baked view until the mouse is pressed; then x is a full turn
-        // and y runs from phi = 180° at the bottom to 0° at the top.
+        // and y runs from phi = 180° at the bottom to 0° at the top, about
+        // the baked target.
         for (mouse, theta, phi) in [
-            ([0.0, 0.0], 45.0, 60.0),
+            ([0.0, 0.0], baked.theta.to_degrees(), baked.phi.to_degrees()),
             ([24.0, 36.0], 90.0, 90.0),
             ([80.0, 54.0], 300.0, 45.0),
         ] {
             let view = View {
-                theta_deg: theta,
+                theta_deg: Some(theta),
                 phi_deg: phi,
+                target: Some(baked.target),
+                distance: Some(baked.distance),
                 ..View::default()
             };
-            let camera = view.camera(&bounds, size.0, size.1);
+            let camera = view.camera(&compiled.solid, size.0, size.1);
             let expected = gpu
                 .render(
                     &compiled,

@@ -94,7 +94,7 @@ fn viewer_opens_draws_and_saves_what_render_draws() {
         let seen = tpps::render::Image::load_png(&shot).unwrap();
         let rendered = temp("rendered.png");
         let out = x
-            .tpps(&[&["render", file, "-o"][..]].concat())
+            .tpps(&[&["render", file, "--gpu", "-o"][..]].concat())
             .arg(&rendered)
             .args(size)
             .args(look)

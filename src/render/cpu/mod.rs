@@ -118,6 +118,7 @@ impl CpuRenderer {
     /// Renders the solid as the camera sees it.
     pub fn render(&self, camera: &Camera, options: &RenderOptions, progress: &Progress) -> Image {
         let frame = camera.frame();
+        let lights = options.style.lights(&frame);
         let (w, h) = (camera.width as usize, camera.height as usize);
         let n = options.samples.max(1);
         let rows: Vec<Vec<u8>> = (0..h)
@@ -138,7 +139,7 @@ impl CpuRenderer {
                                 Some(plane) => self.trace_cut(&ray, plane, &mut scratch),
                                 None => self.trace(&ray, &mut scratch),
                             };
-                            sum += shade(&hit, &frame, options.shade, &options.style);
+                            sum += shade(&hit, &lights, options);
                         }
                     }
                     let count = (n * n) as f64;

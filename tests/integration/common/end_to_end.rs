@@ -58,7 +58,7 @@ pub fn check(source: &str, gpu: Option<&GpuRenderer>) -> Result<(), String> {
     };
     shaders(&compiled)?;
     let options = RenderOptions::default();
-    let camera = Camera::default_for(&compiled.solid.bounds(), WIDTH, HEIGHT);
+    let camera = Camera::default_for(&compiled.solid, WIDTH, HEIGHT);
     let start = Instant::now();
     let on_cpu = CpuRenderer::new(&compiled.solid).render(&camera, &options, &Progress::hidden());
     let took = start.elapsed();
