@@ -110,11 +110,19 @@ fn polygon_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, 
     }
 }
 
+// Spelled out: a local array left to its zero value becomes
+// `(float3[12])0` in HLSL, which glslang's HLSL front end refuses.
+const NO_BOX_POINTS = array<vec3<f32>, 12>(
+    vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0),
+    vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0),
+    vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0),
+);
+
 // The points of a face's box that the closed forms read, the first `count`
 // of BOX_POINTS, from one call of eval_face in a loop: a driver that inlines
 // eval_face (lavapipe does) copies the solid once here, not once a point.
 fn box_points(face: u32, box_: FaceBox, count: u32) -> array<vec3<f32>, 12> {
-    var points: array<vec3<f32>, 12>;
+    var points = NO_BOX_POINTS;
     let out = EDGE_TOLERANCE * (box_.hi - box_.lo);
     for (var i = 0u; i < count; i++) {
         let at = BOX_POINTS[i];

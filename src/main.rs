@@ -29,7 +29,9 @@ struct Cli {
 enum Command {
     /// Check a solid file and print its diagnostics.
     Check {
-        file: PathBuf,
+        /// The solids' .tpps files, checked one after another.
+        #[arg(required = true, value_name = "FILE")]
+        files: Vec<PathBuf>,
         /// Fail (exit 1) on warnings too.
         #[arg(long)]
         deny_warnings: bool,
@@ -39,6 +41,7 @@ enum Command {
     },
     /// Intersect the segment FROM→TO with the solid (the paper's experiment).
     Intersect {
+        /// The solid's .tpps file.
         file: PathBuf,
         /// Segment start P, as X,Y,Z.
         #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
@@ -52,14 +55,16 @@ enum Command {
     },
     /// Compile a solid to a ray-casting shader.
     Compile {
+        /// The solid's .tpps file.
         file: PathBuf,
         #[arg(long, value_enum, default_value = "wgsl")]
         target: TargetArg,
         #[arg(long, value_enum, default_value = "exact")]
         method: MethodArg,
-        /// For GLSL, which stage to write (one stage per file).
-        #[arg(long, value_enum, default_value = "fragment")]
-        stage: StageArg,
+        /// For GLSL, which stage to write (one stage per file; the fragment
+        /// stage by default). The other targets hold both.
+        #[arg(long, value_enum)]
+        stage: Option<StageArg>,
         /// Output file (stdout when absent; SPIR-V needs one).
         #[arg(short, long)]
         output: Option<PathBuf>,
@@ -67,13 +72,15 @@ enum Command {
         /// generated function (to stderr).
         #[arg(long)]
         stats: bool,
-        /// For ShaderToy, the world's vertical X,Y,Z the mouse orbits about.
-        #[arg(long, value_parser = parse_direction, default_value = "0,0,1", allow_hyphen_values = true)]
-        up: DVec3,
+        /// For ShaderToy, the world's vertical X,Y,Z the mouse orbits about
+        /// (z by default).
+        #[arg(long, value_parser = parse_direction, allow_hyphen_values = true)]
+        up: Option<DVec3>,
     },
     /// Write the solid's boundary as a closed triangle mesh (STL or OBJ, by
     /// the output's extension).
     Export {
+        /// The solid's .tpps file.
         file: PathBuf,
         /// The mesh to write: *.stl (binary) or *.obj (with normals).
         #[arg(short, long)]
@@ -92,6 +99,7 @@ enum Command {
     },
     /// Render a solid to a PNG.
     Render {
+        /// The solid's .tpps file.
         file: PathBuf,
         /// The PNG to write.
         #[arg(short, long)]
@@ -120,6 +128,7 @@ enum Command {
     /// Open the solid in a window: drag to orbit, scroll to zoom; the file is
     /// reloaded on every save.
     View {
+        /// The solid's .tpps file.
         file: PathBuf,
         #[command(flatten)]
         size: SizeArgs,
@@ -155,11 +164,13 @@ struct LookArgs {
     /// Supersampling: N gives N×N samples per pixel.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=16))]
     samples: u32,
-    /// Background colour, R,G,B in 0..255.
+    /// Background colour: R,G,B (whole numbers 0..255), #rrggbb or a name
+    /// (copper, black, white, grey, silver, red, orange, yellow, green,
+    /// blue, purple).
     #[arg(long, value_parser = parse_color, default_value = "204,204,204")]
     background: [f64; 3],
-    /// Colour of the solid, R,G,B in 0..255 (the paper's copper by default).
-    #[arg(long, value_parser = parse_color, default_value = "205,127,50")]
+    /// Colour of the solid, as --background takes it.
+    #[arg(long, value_parser = parse_color, default_value = "copper")]
     color: [f64; 3],
     /// Eye position X,Y,Z (default: on the orbit around the look-at point).
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
@@ -310,11 +321,50 @@ enum StageArg {
     Fragment,
 }
 
-/// Parses `R,G,B` in 0..255 into [0, 1] components.
+/// Colours by name, in 0..255.
+const COLOR_NAMES: [(&str, [u8; 3]); 12] = [
+    ("copper", [205, 127, 50]),
+    ("black", [0, 0, 0]),
+    ("white", [255, 255, 255]),
+    ("grey", [128, 128, 128]),
+    ("gray", [128, 128, 128]),
+    ("silver", [192, 192, 192]),
+    ("red", [220, 50, 47]),
+    ("orange", [240, 140, 30]),
+    ("yellow", [235, 200, 40]),
+    ("green", [60, 160, 70]),
+    ("blue", [40, 100, 200]),
+    ("purple", [130, 70, 170]),
+];
+
+/// Parses a colour: `R,G,B` with whole numbers in 0..255, `#rrggbb` or a
+/// name, into [0, 1] components.
 fn parse_color(s: &str) -> Result<[f64; 3], String> {
-    let c = parse_vec3(s)?;
-    if c.iter().any(|x| !(0.0..=255.0).contains(x)) {
-        return Err(format!("colour components must lie in 0..255, got `{s}`"));
+    let t = s.trim();
+    if let Some((_, rgb)) = COLOR_NAMES.iter().find(|(n, _)| n.eq_ignore_ascii_case(t)) {
+        return Ok(rgb.map(|c| c as f64 / 255.0));
+    }
+    if let Some(hex) = t.strip_prefix('#') {
+        let byte = |k: usize| {
+            hex.get(2 * k..2 * k + 2)
+                .and_then(|h| u8::from_str_radix(h, 16).ok())
+        };
+        return match (hex.len(), byte(0), byte(1), byte(2)) {
+            (6, Some(r), Some(g), Some(b)) => Ok([r, g, b].map(|c| c as f64 / 255.0)),
+            _ => Err(format!("`{s}` is not a colour `#rrggbb` with six hex digits")),
+        };
+    }
+    let c = parse_vec3(t).map_err(|_| {
+        let names: Vec<&str> = COLOR_NAMES.iter().map(|(n, _)| *n).collect();
+        format!(
+            "`{s}` is not a colour: write R,G,B (whole numbers 0..255), #rrggbb, or one of {}",
+            names.join(", ")
+        )
+    })?;
+    if c.iter().any(|x| !(0.0..=255.0).contains(x) || x.fract() != 0.0) {
+        return Err(format!(
+            "colour components are whole numbers in 0..255, got `{s}` (for a fraction f of full, write round(255·f): 0.5 is 128)"
+        ));
     }
     Ok(c.map(|x| x / 255.0))
 }
@@ -396,10 +446,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check {
-            file,
+            files,
             deny_warnings,
             stats,
-        } => check(&file, deny_warnings, stats),
+        } => check(&files, deny_warnings, stats),
         Command::Intersect {
             file,
             from,
@@ -518,7 +568,9 @@ macro_rules! outln {
 
 fn print_diagnostics(source: &Source, diagnostics: &Diagnostics) {
     if !diagnostics.is_empty() {
-        let color = std::io::stderr().is_terminal();
+        // https://no-color.org: a set, non-empty NO_COLOR turns colour off.
+        let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+        let color = std::io::stderr().is_terminal() && !no_color;
         eprint!("{}", diagnostics.render(&source.name, &source.text, color));
     }
 }
@@ -558,17 +610,39 @@ fn compile_source(source: &Source, variant: Variant) -> Option<tpps::Compiled> {
     }
 }
 
-fn check(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, String> {
+/// Checks every file; fails if any has errors (or, denied, warnings). A
+/// file that cannot be read is said and the others still checked.
+fn check(paths: &[PathBuf], deny_warnings: bool, stats: bool) -> Result<ExitCode, String> {
+    let mut failed = false;
+    for path in paths {
+        match check_one(path, deny_warnings, stats) {
+            Ok(code) => failed |= code != ExitCode::SUCCESS,
+            Err(message) => {
+                eprintln!("error: {message}");
+                failed = true;
+            }
+        }
+    }
+    Ok(if failed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+fn check_one(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, String> {
     let source = read(path)?;
     let Some(checked) = load(&source) else {
         return Ok(ExitCode::FAILURE);
     };
     let warnings = checked.warnings.warning_count();
-    outln!(
-        "{}: ok, {warnings} warning{}",
-        source.name,
-        if warnings == 1 { "" } else { "s" }
-    )?;
+    let counted = format!("{warnings} warning{}", if warnings == 1 { "" } else { "s" });
+    let denied = deny_warnings && warnings > 0;
+    if denied {
+        outln!("{}: failed, {counted} (denied by --deny-warnings)", source.name)?;
+    } else {
+        outln!("{}: ok, {counted}", source.name)?;
+    }
     if stats {
         let s = checked.solid.stats();
         outln!(
@@ -581,7 +655,7 @@ fn check(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, Stri
             outln!("nodes: face {name} with both partials {n}")?;
         }
     }
-    Ok(if deny_warnings && warnings > 0 {
+    Ok(if denied {
         ExitCode::FAILURE
     } else {
         ExitCode::SUCCESS
@@ -657,11 +731,22 @@ fn compile(
     path: &Path,
     target: TargetArg,
     method: Method,
-    stage: StageArg,
+    stage: Option<StageArg>,
     output: Option<&Path>,
     stats: bool,
-    up: DVec3,
+    up: Option<DVec3>,
 ) -> Result<ExitCode, String> {
+    let glsl = matches!(target, TargetArg::Glsl | TargetArg::GlslEs);
+    if stage.is_some() && !glsl {
+        return Err(
+            "--stage picks the GLSL stage (one per file); this target holds both".to_string(),
+        );
+    }
+    if up.is_some() && !matches!(target, TargetArg::Shadertoy) {
+        return Err(
+            "--up sets the orbit of --target shadertoy; the other targets take the camera from the uniform".to_string(),
+        );
+    }
     let source = read(path)?;
     let variant = Variant {
         method,
@@ -671,8 +756,8 @@ fn compile(
         return Ok(ExitCode::FAILURE);
     };
     let stage = match stage {
-        StageArg::Vertex => Stage::Vertex,
-        StageArg::Fragment => Stage::Fragment,
+        Some(StageArg::Vertex) => Stage::Vertex,
+        Some(StageArg::Fragment) | None => Stage::Fragment,
     };
     let bytes: Vec<u8> = match target {
         TargetArg::Wgsl => compiled.wgsl().map(String::into_bytes),
@@ -684,7 +769,7 @@ fn compile(
         TargetArg::Shadertoy => {
             // Framed for ShaderToy's 16:9 canvas.
             let view = View {
-                up,
+                up: up.unwrap_or(render::camera::DEFAULT_UP),
                 ..View::default()
             };
             let look = view.standalone(&RenderOptions::default(), &compiled.solid, 16, 9)?;
@@ -719,8 +804,10 @@ fn compile(
     match output {
         Some(out) => std::fs::write(out, &bytes)
             .map_err(|e| format!("cannot write `{}`: {e}", out.display()))?,
-        None if matches!(target, TargetArg::Spirv) => {
-            return Err("SPIR-V is binary: give an output file with -o".to_string())
+        None if matches!(target, TargetArg::Spirv) && std::io::stdout().is_terminal() => {
+            return Err(
+                "SPIR-V is binary: give an output file with -o, or pipe stdout".to_string(),
+            )
         }
         None => write_stdout(&bytes)?,
     }
@@ -825,7 +912,7 @@ fn render(
     let renderer = Renderer::new(&compiled, backend).map_err(|e| e.to_string())?;
     let why = match renderer.fallback() {
         Some(fallback @ render::Fallback::Software(_)) => {
-            format!("; {fallback} (--gpu draws on it)")
+            format!("; {fallback} (--gpu uses it)")
         }
         Some(fallback) => format!("; {fallback}"),
         None => String::new(),

@@ -565,17 +565,20 @@ mod tests {
         assert_eq!(*span as usize, size_of::<CameraUniform>());
         assert_eq!(layouter[handle].size as usize, size_of::<CameraUniform>());
         let offsets = [
-            ("eye", offset_of!(CameraUniform, eye)),
-            ("right", offset_of!(CameraUniform, right)),
-            ("up", offset_of!(CameraUniform, up)),
-            ("forward", offset_of!(CameraUniform, forward)),
-            ("color", offset_of!(CameraUniform, color)),
-            ("background", offset_of!(CameraUniform, background)),
-            ("section", offset_of!(CameraUniform, section)),
-            ("mode", offset_of!(CameraUniform, mode)),
-            ("key_light", offset_of!(CameraUniform, key_light)),
-            ("fill_light", offset_of!(CameraUniform, fill_light)),
+            offset_of!(CameraUniform, eye),
+            offset_of!(CameraUniform, right),
+            offset_of!(CameraUniform, up),
+            offset_of!(CameraUniform, forward),
+            offset_of!(CameraUniform, color),
+            offset_of!(CameraUniform, background),
+            offset_of!(CameraUniform, section),
+            offset_of!(CameraUniform, mode),
+            offset_of!(CameraUniform, key_light),
+            offset_of!(CameraUniform, fill_light),
         ];
+        // The generated files' interface comment names the same fields.
+        let names = crate::shader::look::CAMERA_FIELDS.map(|(name, _)| name);
+        let offsets: Vec<(&str, usize)> = names.into_iter().zip(offsets).collect();
         assert_eq!(members.len(), offsets.len());
         for (member, (name, offset)) in members.iter().zip(offsets) {
             assert_eq!(member.name.as_deref(), Some(name));

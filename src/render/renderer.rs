@@ -60,10 +60,9 @@ impl std::fmt::Display for Fallback {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         match self {
             Fallback::NoAdapter(why) => write!(f, "no GPU adapter ({why})"),
-            Fallback::Software(name) => write!(
-                f,
-                "the GPU adapter `{name}` rasterises in software, slower than the CPU renderer"
-            ),
+            Fallback::Software(name) => {
+                write!(f, "the GPU `{name}` is a software one, slower here")
+            }
         }
     }
 }

@@ -66,3 +66,19 @@ pub const FACE_COLOR_NAMES: [&str; 6] = ["red", "orange", "green", "sky blue", "
 
 /// The face index of a section's cut face.
 pub const SECTION_FACE: usize = 6;
+
+/// The fields of the skeleton's `Camera` uniform (group 0, binding 0,
+/// std140, one vec4 each) and what each carries, for the interface comment
+/// of generated files; `render::gpu::CameraUniform` is its Rust form.
+pub const CAMERA_FIELDS: [(&str, &str); 10] = [
+    ("eye", "xyz: the eye, in the solid's coordinates; w: focal length, in image heights"),
+    ("right", "xyz: the image's right, unit; w: image width, pixels"),
+    ("up", "xyz: the image's up, unit; w: image height, pixels"),
+    ("forward", "xyz: from the eye to the point looked at, unit; w: ambient light, 0..1"),
+    ("color", "rgb: the solid's colour, 0..1"),
+    ("background", "rgb: the background's colour, 0..1"),
+    ("section", "the cut plane xyz . p = w, |xyz| = 1, keeping xyz . p <= w"),
+    ("mode", "u32 x: shading mode (see below); y: samples per pixel side; z: 1 to cut by the section plane; w: Newton steps the heat map shows hottest"),
+    ("key_light", "xyz: towards the key light, unit"),
+    ("fill_light", "xyz: towards the fill light, unit"),
+];
