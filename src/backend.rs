@@ -76,7 +76,9 @@ fn failed(target: Target) -> impl Fn(&dyn fmt::Display) -> BackendError {
 fn interface(target: Target) -> String {
     let binding = match target {
         Target::Wgsl | Target::Spirv => "@group(0) @binding(0)",
-        Target::Glsl | Target::GlslEs => "the uniform block Camera_block_0Fragment (no binding qualifier: bind it by name)",
+        Target::Glsl | Target::GlslEs => {
+            "the uniform block Camera_block_0Fragment (no binding qualifier: bind it by name)"
+        }
         Target::Msl => "[[buffer(0)]]",
         Target::Hlsl => "cbuffer view : register(b0)",
         Target::ShaderToy => "none (ShaderToy's iResolution and iMouse)",
@@ -93,7 +95,13 @@ fn interface(target: Target) -> String {
     }
     let modes: Vec<String> = ShadeMode::ALL
         .iter()
-        .map(|(mode, name)| format!("{} {}", *mode as u32, name.trim_start_matches("SHADE_").to_lowercase()))
+        .map(|(mode, name)| {
+            format!(
+                "{} {}",
+                *mode as u32,
+                name.trim_start_matches("SHADE_").to_lowercase()
+            )
+        })
         .collect();
     out += &format!(
         "// Shading modes: {}.\n\

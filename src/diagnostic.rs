@@ -67,6 +67,21 @@ pub enum Code {
     /// A solid without volume: M maps the parameter box to a surface, a
     /// curve or a point.
     NoVolume,
+    /// A line that is neither `NAME = expression` nor `param ...`: a
+    /// misspelled keyword, two names in a row.
+    MalformedStatement,
+    /// A `param` range without `in` or in other brackets than `[lo, hi]`.
+    MalformedRange,
+    /// A name with a letter outside ASCII.
+    NonAsciiName,
+    /// A point with other than three coordinates.
+    PointArity,
+    /// A number followed by a name or a bracket without `*`: `2u`.
+    ImplicitProduct,
+    /// An operator tpps does not have: `**`, `×`.
+    UnknownOperator,
+    /// A control character (NUL and the like) in the text.
+    ControlCharacter,
     /// A bug in the compiler, not a mistake in the source.
     InternalError,
     /// Coefficients of the points in `M` that do not sum to 1.
@@ -75,7 +90,7 @@ pub enum Code {
 
 impl Code {
     /// Every code, in order of its number.
-    pub const ALL: [Code; 29] = [
+    pub const ALL: [Code; 36] = [
         Code::Syntax,
         Code::UnknownName,
         Code::DuplicateDefinition,
@@ -103,6 +118,13 @@ impl Code {
         Code::F32Resolution,
         Code::InvalidUtf8,
         Code::NoVolume,
+        Code::MalformedStatement,
+        Code::MalformedRange,
+        Code::NonAsciiName,
+        Code::PointArity,
+        Code::ImplicitProduct,
+        Code::UnknownOperator,
+        Code::ControlCharacter,
         Code::InternalError,
         Code::NotAffine,
     ];
@@ -137,6 +159,13 @@ impl Code {
             Code::F32Resolution => "E0025",
             Code::InvalidUtf8 => "E0026",
             Code::NoVolume => "E0027",
+            Code::MalformedStatement => "E0028",
+            Code::MalformedRange => "E0029",
+            Code::NonAsciiName => "E0030",
+            Code::PointArity => "E0031",
+            Code::ImplicitProduct => "E0032",
+            Code::UnknownOperator => "E0033",
+            Code::ControlCharacter => "E0034",
             Code::InternalError => "E0100",
             Code::NotAffine => "W0001",
         }
@@ -293,7 +322,21 @@ impl Diagnostics {
     /// Renders every diagnostic against the source, as a terminal would show it.
     /// `color` is for terminals; tests and pipes get plain text.
     pub fn render(&self, file_name: &str, source: &str, color: bool) -> String {
-        let file = SimpleFile::new(file_name, source);
+        // A one-byte control character draws as nothing (and may move the
+        // terminal's cursor): show a space in its place, so a caret under
+        // it has a column.
+        let shown: String = source
+            .chars()
+            .map(|c| {
+                let invisible = c.is_control() && !matches!(c, '\n' | '\r' | '\t');
+                if invisible && c.len_utf8() == 1 {
+                    ' '
+                } else {
+                    c
+                }
+            })
+            .collect();
+        let file = SimpleFile::new(file_name, shown.as_str());
         let config = term::Config::default();
         let mut out = String::new();
         for d in &self.0 {

@@ -351,7 +351,9 @@ fn parse_color(s: &str) -> Result<[f64; 3], String> {
         };
         return match (hex.len(), byte(0), byte(1), byte(2)) {
             (6, Some(r), Some(g), Some(b)) => Ok([r, g, b].map(|c| c as f64 / 255.0)),
-            _ => Err(format!("`{s}` is not a colour `#rrggbb` with six hex digits")),
+            _ => Err(format!(
+                "`{s}` is not a colour `#rrggbb` with six hex digits"
+            )),
         };
     }
     let c = parse_vec3(t).map_err(|_| {
@@ -361,7 +363,9 @@ fn parse_color(s: &str) -> Result<[f64; 3], String> {
             names.join(", ")
         )
     })?;
-    if c.iter().any(|x| !(0.0..=255.0).contains(x) || x.fract() != 0.0) {
+    if c.iter()
+        .any(|x| !(0.0..=255.0).contains(x) || x.fract() != 0.0)
+    {
         return Err(format!(
             "colour components are whole numbers in 0..255, got `{s}` (for a fraction f of full, write round(255·f): 0.5 is 128)"
         ));
@@ -639,7 +643,10 @@ fn check_one(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, 
     let counted = format!("{warnings} warning{}", if warnings == 1 { "" } else { "s" });
     let denied = deny_warnings && warnings > 0;
     if denied {
-        outln!("{}: failed, {counted} (denied by --deny-warnings)", source.name)?;
+        outln!(
+            "{}: failed, {counted} (denied by --deny-warnings)",
+            source.name
+        )?;
     } else {
         outln!("{}: ok, {counted}", source.name)?;
     }
@@ -805,9 +812,7 @@ fn compile(
         Some(out) => std::fs::write(out, &bytes)
             .map_err(|e| format!("cannot write `{}`: {e}", out.display()))?,
         None if matches!(target, TargetArg::Spirv) && std::io::stdout().is_terminal() => {
-            return Err(
-                "SPIR-V is binary: give an output file with -o, or pipe stdout".to_string(),
-            )
+            return Err("SPIR-V is binary: give an output file with -o, or pipe stdout".to_string())
         }
         None => write_stdout(&bytes)?,
     }

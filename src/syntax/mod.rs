@@ -1,6 +1,7 @@
 //! Source text → syntax tree. The grammar is `grammar/tpps.pest`.
 
 pub(crate) mod ast;
+mod hints;
 mod parser;
 
 pub(crate) use parser::parse;

@@ -156,13 +156,20 @@ fn syntax_error(source: &str, error: pest::error::Error<Rule>) -> Diagnostic {
         InputLocation::Pos(p) => p,
         InputLocation::Span((s, _)) => s,
     };
+    if let Some(hinted) = super::hints::hint(source, at) {
+        return hinted;
+    }
     if let Some(open) = unclosed_bracket(source, at) {
         let bracket = &source[open..open + 1];
         let close = if bracket == "(" { ")" } else { "]" };
-        return Diagnostic::new(Code::Syntax, format!("syntax error: unclosed `{bracket}`"))
-            .with_primary(open..open + 1, format!("this `{bracket}` is never closed"))
-            .with_secondary(at..at, "the statement ends here")
-            .with_help(format!("add `{close}`"));
+        let diagnostic =
+            Diagnostic::new(Code::Syntax, format!("syntax error: unclosed `{bracket}`"))
+                .with_primary(open..open + 1, format!("this `{bracket}` is never closed"))
+                .with_secondary(at..at, "the statement ends here");
+        return match super::hints::continuation(source, at) {
+            Some(help) => diagnostic.with_help(help),
+            None => diagnostic.with_help(format!("add `{close}`")),
+        };
     }
     let message = match &error.variant {
         ErrorVariant::ParsingError { positives, .. } => {
@@ -187,8 +194,12 @@ fn syntax_error(source: &str, error: pest::error::Error<Rule>) -> Diagnostic {
     } else {
         message.clone()
     };
-    Diagnostic::new(Code::Syntax, format!("syntax error: {message}"))
-        .with_primary(at..at + char_len_at(source, at), found)
+    let diagnostic = Diagnostic::new(Code::Syntax, format!("syntax error: {message}"))
+        .with_primary(at..at + char_len_at(source, at), found);
+    match super::hints::continuation(source, at) {
+        Some(help) => diagnostic.with_help(help),
+        None => diagnostic,
+    }
 }
 
 /// Where a statement ends with a bracket still open, that bracket.

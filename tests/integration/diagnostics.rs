@@ -113,3 +113,10 @@ fn errors_exit_non_zero_and_warnings_only_with_deny() {
     assert_eq!(missing.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("cannot read"));
 }
+
+/// A byte order mark (which some editors write) is not a mistake.
+#[test]
+fn a_byte_order_mark_is_skipped() {
+    let checked = tpps::check_source("\u{FEFF}M = (u, v, w)\n");
+    assert!(checked.is_ok(), "{:?}", checked.err());
+}
