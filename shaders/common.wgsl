@@ -33,6 +33,11 @@ override SHADE_FACES: u32;
 // For benchmarks: Newton steps in red and green (low, high byte), face
 // solves in blue, exactly (no supersampling).
 override SHADE_COUNTS: u32;
+// For edge lines: the face hit plus one in red (0 on a miss), log2 of the
+// ray's distance in green and blue (high, low byte), exactly.
+override SHADE_IDS: u32;
+// Generated: the ids' log2 distances span [-DEPTH_LOG2_SPAN, DEPTH_LOG2_SPAN].
+override DEPTH_LOG2_SPAN: f32;
 // Generated: the gamma of Lambert shading.
 override GAMMA: f32;
 // Generated: the shares of the diffuse light the key and the fill give.
@@ -183,6 +188,11 @@ fn shade(hit: Hit, dir: vec3<f32>) -> vec3<f32> {
     if mode == SHADE_COUNTS {
         let steps = min(hit.iterations, 65535u);
         return vec3<f32>(f32(steps & 255u), f32(steps >> 8u), f32(min(hit.solves, 255u))) / 255.0;
+    }
+    if mode == SHADE_IDS {
+        let depth = (log2(max(hit.t, 1e-30)) + DEPTH_LOG2_SPAN) / (2.0 * DEPTH_LOG2_SPAN);
+        let code = u32(round(clamp(depth, 0.0, 1.0) * 65535.0));
+        return vec3<f32>(f32(hit.face + 1), f32(code >> 8u), f32(code & 255u)) / 255.0;
     }
     if hit.face < 0 {
         return camera.background.rgb;

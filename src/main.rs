@@ -97,11 +97,12 @@ enum Command {
         #[command(flatten)]
         size: SizeArgs,
     },
-    /// Render a solid to a PNG.
+    /// Render a solid to an image (PNG or JPEG), or a turntable animation.
     Render {
         /// The solid's .tpps file.
         file: PathBuf,
-        /// The PNG to write.
+        /// The image to write: *.png or *.jpg (with --turntable: *.gif,
+        /// *.png or *.apng).
         #[arg(short, long)]
         output: PathBuf,
         #[command(flatten)]
@@ -214,6 +215,9 @@ struct LookArgs {
     /// colour (default: the most any pixel took; the scale is printed).
     #[arg(long, value_name = "STEPS", value_parser = clap::value_parser!(u32).range(1..))]
     scale: Option<u32>,
+    /// Draw face borders and silhouettes as thin lines (render only).
+    #[arg(long)]
+    edges: bool,
 }
 
 impl LookArgs {
@@ -243,6 +247,7 @@ impl LookArgs {
             },
             section: self.section,
             heat_scale: self.scale,
+            edges: self.edges,
         }
     }
 
@@ -890,12 +895,10 @@ fn render(
         ));
     }
     writable(output)?;
-    let png = output
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    if turntable.is_none() && !png {
+    let still = render::StillFormat::from_path(output);
+    if turntable.is_none() && still.is_none() {
         return Err(format!(
-            "`{}`: a still image is written as PNG: name it *.png (*.gif and *.apng are turntables, with --turntable)",
+            "`{}`: a still image is written as PNG or JPEG: name it *.png, *.jpg or *.jpeg (*.gif and *.apng are turntables, with --turntable)",
             output.display()
         ));
     }
@@ -945,7 +948,8 @@ fn render(
             .map_err(|e| e.to_string())?;
         bar.finish();
         warn_if_empty(&compiled, &options, &[&image]);
-        image.save_png(output).map_err(|e| e.to_string())?;
+        let format = still.expect("a still's format was checked");
+        image.save(output, format).map_err(|e| e.to_string())?;
         return Ok(ExitCode::SUCCESS);
     };
     let views = render::turntable(&view, solid, turntable.frames, width, height);

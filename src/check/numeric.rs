@@ -40,9 +40,12 @@ pub fn check_point(
         tape.eval_into(at, &mut scratch, &mut out);
         // Every step of the computation, not only M: exp(100*u)*0 is fine
         // in f64 and infinity times zero in f32.
+        // A step past f64 itself is infinite: an overflow, not a pole.
+        let overflow = tape.overflowed(&scratch).then_some(f64::INFINITY);
         if let Some(step) = scratch
             .iter()
             .find(|x| x.is_finite() && x.abs() > f32::MAX as f64)
+            .or(overflow.as_ref())
         {
             return vec![out_of_range(
                 span,

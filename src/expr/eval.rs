@@ -104,6 +104,28 @@ impl Tape {
         }
     }
 
+    /// After [`Tape::eval_into`] filled `values` (its scratch): whether a
+    /// step overflowed, infinite from finite, non-zero operands (`exp(800)`,
+    /// `1e200 * 1e200`), unlike a pole, whose operand is zero (`1/u`,
+    /// `ln(u)` at u = 0).
+    pub fn overflowed(&self, values: &[f64]) -> bool {
+        let usable = |s: u32| {
+            let x = values[s as usize];
+            x.is_finite() && x != 0.0
+        };
+        self.ops.iter().any(|&(i, op)| {
+            values[i as usize].is_infinite()
+                && match op {
+                    Op::Add(a, b)
+                    | Op::Sub(a, b)
+                    | Op::Mul(a, b)
+                    | Op::RealPow(a, b)
+                    | Op::Binary(_, a, b) => usable(a) && usable(b),
+                    Op::Unary(_, a) => usable(a),
+                }
+        })
+    }
+
     /// Evaluates at `params` (u, v, w), one value per output; allocates, unlike
     /// [`Tape::eval_into`].
     pub fn eval(&self, params: [f64; 3]) -> Vec<f64> {

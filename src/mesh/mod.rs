@@ -193,7 +193,11 @@ impl Welder {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    let key = [cell[0] + dx, cell[1] + dy, cell[2] + dz];
+                    let key = [
+                        cell[0].saturating_add(dx),
+                        cell[1].saturating_add(dy),
+                        cell[2].saturating_add(dz),
+                    ];
                     for &i in self.cells.get(&key).into_iter().flatten() {
                         if positions[i as usize].distance(p) <= self.tolerance {
                             return i;

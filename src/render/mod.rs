@@ -39,6 +39,9 @@ pub struct RenderOptions {
     /// colour; when absent, the most any pixel took ([`Renderer::render`]
     /// measures it first).
     pub heat_scale: Option<u32>,
+    /// Draw face borders and silhouettes as thin lines
+    /// ([`shading::draw_edges`]).
+    pub edges: bool,
 }
 
 impl Default for RenderOptions {
@@ -49,6 +52,7 @@ impl Default for RenderOptions {
             style: Style::default(),
             section: None,
             heat_scale: None,
+            edges: false,
         }
     }
 }
@@ -90,9 +94,36 @@ impl Image {
         Ok(out)
     }
 
+    /// The image as the bytes of a baseline JPEG file (quality
+    /// [`JPEG_QUALITY`]; alpha is dropped, the image is opaque).
+    pub fn encode_jpeg(&self) -> Result<Vec<u8>, ImageError> {
+        let too_large = || ImageError::TooLargeForJpeg {
+            width: self.width,
+            height: self.height,
+        };
+        let width = u16::try_from(self.width).map_err(|_| too_large())?;
+        let height = u16::try_from(self.height).map_err(|_| too_large())?;
+        let mut out = Vec::new();
+        jpeg_encoder::Encoder::new(&mut out, JPEG_QUALITY).encode(
+            &self.rgba,
+            width,
+            height,
+            jpeg_encoder::ColorType::Rgba,
+        )?;
+        Ok(out)
+    }
+
     /// Writes the image to `path` as an 8-bit RGBA PNG.
     pub fn save_png(&self, path: &std::path::Path) -> Result<(), ImageError> {
-        let bytes = self.encode_png()?;
+        self.save(path, StillFormat::Png)
+    }
+
+    /// Writes the image to `path` in `format`.
+    pub fn save(&self, path: &std::path::Path, format: StillFormat) -> Result<(), ImageError> {
+        let bytes = match format {
+            StillFormat::Png => self.encode_png()?,
+            StillFormat::Jpeg => self.encode_jpeg()?,
+        };
         std::fs::write(path, bytes).map_err(|source| ImageError::Write {
             path: path.to_owned(),
             source,
@@ -133,12 +164,48 @@ impl Image {
     }
 }
 
+/// The quality a JPEG is written at, of 100.
+pub const JPEG_QUALITY: u8 = 92;
+
+/// A file format for a still image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StillFormat {
+    /// PNG, lossless, 8-bit RGBA.
+    Png,
+    /// Baseline JPEG.
+    Jpeg,
+}
+
+impl StillFormat {
+    /// The format a file name's extension names (`.png`, `.jpg`, `.jpeg`),
+    /// if it is one.
+    pub fn from_path(path: &std::path::Path) -> Option<StillFormat> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "png" => Some(StillFormat::Png),
+            "jpg" | "jpeg" => Some(StillFormat::Jpeg),
+            _ => None,
+        }
+    }
+}
+
 /// Why an image could not be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum ImageError {
     /// The PNG encoder refused the image.
     #[error("cannot encode the image as PNG: {0}")]
     Encode(#[from] png::EncodingError),
+    /// The JPEG encoder refused the image.
+    #[error("cannot encode the image as JPEG: {0}")]
+    EncodeJpeg(#[from] jpeg_encoder::EncodingError),
+    /// JPEG's sides are at most 65535 pixels.
+    #[error("{width}×{height} is larger than a JPEG holds (65535 a side)")]
+    TooLargeForJpeg {
+        /// The width in pixels.
+        width: u32,
+        /// The height in pixels.
+        height: u32,
+    },
     /// The file could not be written.
     #[error("cannot write `{}`: {source}", path.display())]
     Write {

@@ -155,7 +155,17 @@ impl Renderer {
             };
             return self.render(camera, &scaled, progress);
         }
-        self.draw(camera, options, progress)
+        let mut image = self.draw(camera, options, progress)?;
+        if options.edges {
+            let ids = RenderOptions {
+                shade: ShadeMode::Ids,
+                samples: 1,
+                ..*options
+            };
+            let ids = self.draw(camera, &ids, &Progress::hidden())?;
+            super::shading::draw_edges(&mut image, &ids);
+        }
+        Ok(image)
     }
 
     /// The most Newton steps any pixel of this picture takes (at least

@@ -2,11 +2,11 @@
 //! renderer; the definitions both share are `shader::look`'s.
 
 use super::camera::Frame;
-use super::RenderOptions;
+use super::{Image, RenderOptions};
 use crate::geom::DVec3;
 pub use crate::shader::look::{
-    ShadeMode, FACE_COLORS, FACE_COLOR_NAMES, FILL_LIGHT, FILL_WEIGHT, GAMMA, HEAT_MAX, KEY_LIGHT,
-    KEY_WEIGHT, SECTION_FACE,
+    ShadeMode, DEPTH_LOG2_SPAN, EDGE_COLOR, FACE_COLORS, FACE_COLOR_NAMES, FILL_LIGHT, FILL_WEIGHT,
+    GAMMA, HEAT_MAX, KEY_LIGHT, KEY_WEIGHT, SECTION_FACE,
 };
 
 /// Colours and light, all in [0, 1].
@@ -93,6 +93,12 @@ pub fn shade(hit: &Hit, lights: &[DVec3; 2], options: &RenderOptions) -> DVec3 {
             [steps & 255, steps >> 8, hit.solves.min(255)].map(|c| c as f64 / 255.0),
         );
     }
+    if mode == ShadeMode::Ids {
+        let depth = (hit.t.max(1e-30).log2() + DEPTH_LOG2_SPAN) / (2.0 * DEPTH_LOG2_SPAN);
+        let code = (depth.clamp(0.0, 1.0) * 65535.0).round() as u32;
+        let face = hit.face.map_or(0, |f| f as u32 + 1);
+        return DVec3::from([face, code >> 8, code & 255].map(|c| c as f64 / 255.0));
+    }
     let Some(face) = hit.face else {
         return DVec3::from(style.background);
     };
@@ -112,3 +118,37 @@ pub fn shade(hit: &Hit, lights: &[DVec3; 2], options: &RenderOptions) -> DVec3 {
         }
     }
 }
+
+/// Draws edge lines into `image`: a pixel whose right or lower neighbour
+/// in `ids` (the same view in `ShadeMode::Ids`) sees another face, misses
+/// where it hits, or lies more than [`EDGE_DEPTH_JUMP`] farther or nearer:
+/// face borders, silhouettes and where a surface passes in front of itself.
+pub fn draw_edges(image: &mut Image, ids: &Image) {
+    let (w, h) = (ids.width as usize, ids.height as usize);
+    let id = |c: usize, r: usize| {
+        let i = 4 * (r * w + c);
+        let p = &ids.rgba[i..i + 3];
+        (p[0], (p[1] as u32) << 8 | p[2] as u32)
+    };
+    // EDGE_DEPTH_JUMP in the ids' 16-bit log2 steps.
+    let jump = EDGE_DEPTH_JUMP.ln_1p() / std::f64::consts::LN_2 * 65535.0 / (2.0 * DEPTH_LOG2_SPAN);
+    let edge = EDGE_COLOR.map(super::to_byte);
+    for r in 0..h {
+        for c in 0..w {
+            let (face, depth) = id(c, r);
+            let differs = |(f, d): (u8, u32)| {
+                f != face || (face != 0 && (d as f64 - depth as f64).abs() > jump)
+            };
+            let right = c + 1 < w && differs(id(c + 1, r));
+            let below = r + 1 < h && differs(id(c, r + 1));
+            if right || below {
+                let i = 4 * (r * w + c);
+                image.rgba[i..i + 3].copy_from_slice(&edge);
+            }
+        }
+    }
+}
+
+/// A relative jump in distance between neighbouring pixels that draws an
+/// edge line.
+pub const EDGE_DEPTH_JUMP: f64 = 0.05;

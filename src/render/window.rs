@@ -322,7 +322,7 @@ impl Viewer {
                         ShadeMode::Lambert => ShadeMode::Normals,
                         ShadeMode::Normals => ShadeMode::Iterations,
                         ShadeMode::Iterations => ShadeMode::Faces,
-                        ShadeMode::Faces | ShadeMode::Counts => ShadeMode::Lambert,
+                        ShadeMode::Faces | ShadeMode::Counts | ShadeMode::Ids => ShadeMode::Lambert,
                     };
                     eprintln!("shading: {:?}", self.options.render.shade);
                 }

@@ -6,7 +6,8 @@
 
 use super::edit::{set_constant, switch_on_values, Value};
 use super::look::{
-    ShadeMode, FACE_COLORS, FILL_LIGHT, FILL_WEIGHT, GAMMA, KEY_LIGHT, KEY_WEIGHT, SECTION_FACE,
+    ShadeMode, DEPTH_LOG2_SPAN, FACE_COLORS, FILL_LIGHT, FILL_WEIGHT, GAMMA, KEY_LIGHT, KEY_WEIGHT,
+    SECTION_FACE,
 };
 use crate::plan::{largest, BoundaryPlan, FaceKind, Surface};
 
@@ -25,6 +26,7 @@ pub fn write(
         scalar(kind.constant_name(), kind as u32 as f64);
     }
     scalar("GAMMA", GAMMA);
+    scalar("DEPTH_LOG2_SPAN", DEPTH_LOG2_SPAN);
     scalar("KEY_WEIGHT", KEY_WEIGHT);
     scalar("FILL_WEIGHT", FILL_WEIGHT);
     scalar("SECTION_FACE", SECTION_FACE as f64);

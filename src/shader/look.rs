@@ -18,16 +18,21 @@ pub enum ShadeMode {
     /// For benchmarks: Newton steps in red and green (low, high byte), face
     /// solves in blue, exactly.
     Counts = 4,
+    /// For edge lines: the face hit plus one in red (0 on a miss), the
+    /// ray's log2 distance in green and blue (high, low byte; see
+    /// [`DEPTH_LOG2_SPAN`]), exactly.
+    Ids = 5,
 }
 
 impl ShadeMode {
     /// Every mode, with the name of its shader constant.
-    pub const ALL: [(ShadeMode, &'static str); 5] = [
+    pub const ALL: [(ShadeMode, &'static str); 6] = [
         (ShadeMode::Lambert, "SHADE_LAMBERT"),
         (ShadeMode::Normals, "SHADE_NORMALS"),
         (ShadeMode::Iterations, "SHADE_ITERATIONS"),
         (ShadeMode::Faces, "SHADE_FACES"),
         (ShadeMode::Counts, "SHADE_COUNTS"),
+        (ShadeMode::Ids, "SHADE_IDS"),
     ];
 }
 
@@ -63,6 +68,14 @@ pub const FACE_COLORS: [[f64; 3]; 6] = [
 
 /// What each of [`FACE_COLORS`] is called, for a legend.
 pub const FACE_COLOR_NAMES: [&str; 6] = ["red", "orange", "green", "sky blue", "violet", "pink"];
+
+/// `ShadeMode::Ids` codes log2 of the ray's distance in
+/// [−DEPTH_LOG2_SPAN, DEPTH_LOG2_SPAN] with 16 bits: steps of 0.07% in
+/// distance.
+pub const DEPTH_LOG2_SPAN: f64 = 32.0;
+
+/// The colour of edge lines, RGB in [0, 1].
+pub const EDGE_COLOR: [f64; 3] = [0.12, 0.10, 0.08];
 
 /// The face index of a section's cut face.
 pub const SECTION_FACE: usize = 6;

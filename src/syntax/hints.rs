@@ -225,8 +225,7 @@ fn double_star(source: &str, at: usize) -> Option<Diagnostic> {
 /// A number directly followed by a name or a bracket: `2u`, `3(u + v)`.
 fn implicit_product(source: &str, at: usize) -> Option<Diagnostic> {
     let rest = &source[at..];
-    let next =
-        word_at(source, at).map_or_else(|| rest.starts_with('(').then_some("("), Some)?;
+    let next = word_at(source, at).map_or_else(|| rest.starts_with('(').then_some("("), Some)?;
     let before = &source[..at];
     let digits = before.len()
         - before

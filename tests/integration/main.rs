@@ -8,6 +8,7 @@ mod derivatives;
 mod diagnostics;
 mod export;
 mod faces;
+mod first_look;
 mod paper_experiment;
 mod render;
 mod robustness;

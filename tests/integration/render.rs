@@ -289,22 +289,42 @@ fn cli_renders_png_and_reports_bad_output_paths() {
     // Said before the render, which would be lost.
     assert!(stderr.contains("does not exist"), "{stderr}");
 
-    // A still image is a PNG: no PNG bytes under another format's name.
-    for name in ["x.jpg", "x.gif"] {
+    // A still is written in the format its name says: JPEG for *.jpg; a
+    // name of no still format is refused, nothing written.
+    let jpeg = std::env::temp_dir().join(format!("tpps-cli-{}-x.jpg", std::process::id()));
+    let size = ["--width", "8", "--height", "8", "--cpu"];
+    let run = common::tpps(
+        &[
+            &[
+                "render",
+                "examples/prism.tpps",
+                "-o",
+                jpeg.to_str().unwrap(),
+            ][..],
+            &size,
+        ]
+        .concat(),
+    );
+    common::assert_succeeded(&run);
+    let bytes = std::fs::read(&jpeg).unwrap();
+    assert_eq!(&bytes[..3], &[0xff, 0xd8, 0xff], "a JPEG starts with SOI");
+    for name in ["x.gif", "x.bmp"] {
         let other = std::env::temp_dir().join(format!("tpps-cli-{}-{name}", std::process::id()));
-        let run = common::tpps(&[
-            "render",
-            "examples/prism.tpps",
-            "-o",
-            other.to_str().unwrap(),
-            "--width",
-            "8",
-            "--height",
-            "8",
-        ]);
+        let run = common::tpps(
+            &[
+                &[
+                    "render",
+                    "examples/prism.tpps",
+                    "-o",
+                    other.to_str().unwrap(),
+                ][..],
+                &size,
+            ]
+            .concat(),
+        );
         assert_eq!(run.status.code(), Some(1), "{name}");
         assert!(
-            String::from_utf8_lossy(&run.stderr).contains("*.png"),
+            String::from_utf8_lossy(&run.stderr).contains("*.png, *.jpg"),
             "{name}"
         );
         assert!(!other.exists(), "{name} written");

@@ -1,0 +1,258 @@
+//! What a new user meets first: the default view frames the z-up examples
+//! and shows their depth, the light tells faces apart, impossible cameras
+//! are refused, an empty picture is warned about, and the legends of the
+//! heat map and the face colours are printed.
+
+use crate::common;
+
+use std::collections::BTreeMap;
+use tpps::render::cpu::CpuRenderer;
+use tpps::render::shading::FACE_COLORS;
+use tpps::render::{to_byte, Camera, Image, Progress, RenderOptions, ShadeMode};
+
+const SIZE: (u32, u32) = (160, 120);
+
+fn faces_picture(solid: &tpps::solid::Solid, camera: &Camera) -> Image {
+    let options = RenderOptions {
+        shade: ShadeMode::Faces,
+        ..RenderOptions::default()
+    };
+    CpuRenderer::new(solid).render(camera, &options, &Progress::hidden())
+}
+
+/// The face each pixel shows (by its colour), None on the background.
+fn face_of(pixel: [u8; 4]) -> Option<usize> {
+    FACE_COLORS
+        .iter()
+        .position(|c| (0..3).all(|k| to_byte(c[k]).abs_diff(pixel[k]) <= 1))
+}
+
+/// Every example, from the default camera, is centred and fills a good
+/// part of the picture; a polyhedron shows at least two faces (with a
+/// pixel share of 2% of the solid's each), so it looks solid.
+#[test]
+fn the_default_view_frames_every_example_and_shows_its_depth() {
+    for (name, source) in common::examples() {
+        let solid = common::solid(&source);
+        let camera = Camera::default_for(&solid, SIZE.0, SIZE.1);
+        let image = faces_picture(&solid, &camera);
+        let (mut lo, mut hi) = ((u32::MAX, u32::MAX), (0, 0));
+        let mut shown: BTreeMap<usize, usize> = BTreeMap::new();
+        for r in 0..SIZE.1 {
+            for c in 0..SIZE.0 {
+                if let Some(face) = face_of(image.pixel(c, r)) {
+                    *shown.entry(face).or_default() += 1;
+                    lo = (lo.0.min(c), lo.1.min(r));
+                    hi = (hi.0.max(c), hi.1.max(r));
+                }
+            }
+        }
+        let covered: usize = shown.values().sum();
+        assert!(covered > 0, "{name}: nothing in the picture");
+        let centre = ((lo.0 + hi.0) as f64 / 2.0, (lo.1 + hi.1) as f64 / 2.0);
+        assert!(
+            (centre.0 - SIZE.0 as f64 / 2.0).abs() < 0.05 * SIZE.0 as f64
+                && (centre.1 - SIZE.1 as f64 / 2.0).abs() < 0.05 * SIZE.1 as f64,
+            "{name}: centred at {centre:?}"
+        );
+        let span = ((hi.0 - lo.0 + 1) as f64 / SIZE.0 as f64)
+            .max((hi.1 - lo.1 + 1) as f64 / SIZE.1 as f64);
+        assert!(
+            span > 0.7 && span <= 0.85,
+            "{name}: spans {span:.2} of the picture"
+        );
+        let faces = shown.values().filter(|&&n| n * 50 > covered).count();
+        // A polyhedron seen flat on looks like a polygon; a curved solid
+        // shows its depth in its shading even with one face in view.
+        let polyhedron = solid
+            .plan()
+            .surfaces
+            .iter()
+            .all(|s| s.kind.is_closed_form() || !s.kind.is_boundary());
+        if polyhedron {
+            assert!(faces >= 2, "{name}: shows {shown:?}");
+        }
+    }
+}
+
+/// In the default light, the faces of the prism that the default view
+/// shows differ in brightness (a headlight lit them alike).
+#[test]
+fn the_light_tells_faces_apart() {
+    let source = std::fs::read_to_string(common::root().join("examples/prism.tpps")).unwrap();
+    let solid = common::solid(&source);
+    let camera = Camera::default_for(&solid, SIZE.0, SIZE.1);
+    let faces = faces_picture(&solid, &camera);
+    let lit =
+        CpuRenderer::new(&solid).render(&camera, &RenderOptions::default(), &Progress::hidden());
+    let mut sums: BTreeMap<usize, (u64, u64)> = BTreeMap::new();
+    for r in 0..SIZE.1 {
+        for c in 0..SIZE.0 {
+            if let Some(face) = face_of(faces.pixel(c, r)) {
+                let entry = sums.entry(face).or_default();
+                entry.0 += lit.pixel(c, r)[0] as u64;
+                entry.1 += 1;
+            }
+        }
+    }
+    let reds: Vec<u64> = sums
+        .values()
+        .filter(|(_, n)| *n > 100)
+        .map(|(sum, n)| sum / n)
+        .collect();
+    assert!(
+        reds.len() >= 3,
+        "the prism shows its top and two sides: {sums:?}"
+    );
+    for (i, a) in reds.iter().enumerate() {
+        for b in &reds[i + 1..] {
+            assert!(a.abs_diff(*b) >= 12, "faces lit alike: {reds:?}");
+        }
+    }
+}
+
+fn render(args: &[&str]) -> (std::process::Output, std::path::PathBuf) {
+    let out = std::env::temp_dir().join(format!(
+        "tpps-first-look-{}-{}.png",
+        std::process::id(),
+        args.join("_").replace(['/', ' ', '='], "-")
+    ));
+    let run = common::tpps(
+        &[
+            &[
+                "render",
+                "examples/tetrahedron.tpps",
+                "--cpu",
+                "--width",
+                "32",
+                "--height",
+                "24",
+            ][..],
+            args,
+            &["-o", out.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    (run, out)
+}
+
+#[test]
+fn impossible_cameras_are_refused_before_anything_is_written() {
+    for (args, says) in [
+        (&["--fov", "0"][..], "field of view"),
+        (&["--fov", "180"], "field of view"),
+        (&["--distance", "0"], "above 0"),
+        (&["--distance", "inf"], "finite"),
+        (&["--theta", "nan"], "finite"),
+        (
+            &["--eye", "1,1,1", "--look-at", "1,1,1"],
+            "the eye is at the point",
+        ),
+        (&["--up", "0,0,0"], "must not be zero"),
+        (&["--color", "0.5,0.5,0.5"], "whole numbers"),
+    ] {
+        let (run, out) = render(args);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(!run.status.success(), "{args:?} was accepted");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+        assert!(!out.exists(), "{args:?} wrote a picture");
+    }
+}
+
+#[test]
+fn an_empty_picture_is_warned_about_with_its_reason() {
+    for (args, says) in [
+        (
+            &["--look-at", "100,100,100", "--distance", "1"][..],
+            "the camera does not see it",
+        ),
+        (&["--section", "z = -1"], "the section keeps none of it"),
+    ] {
+        let (run, out) = render(args);
+        common::assert_succeeded(&run);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            stderr.contains("warning: the image shows nothing"),
+            "{args:?}: {stderr}"
+        );
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+        assert!(out.exists());
+    }
+    let (run, _) = render(&[]);
+    assert!(!String::from_utf8_lossy(&run.stderr).contains("warning"));
+}
+
+#[test]
+fn render_says_what_drew_and_what_the_colours_mean() {
+    let (run, _) = render(&["--shade", "iterations"]);
+    common::assert_succeeded(&run);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("on the CPU"), "{stderr}");
+    let scale = stderr
+        .lines()
+        .find_map(|l| l.strip_prefix("heat map: black 0 to white "))
+        .and_then(|l| l.split(' ').next())
+        .and_then(|n| n.parse::<u32>().ok())
+        .unwrap_or_else(|| panic!("no scale printed: {stderr}"));
+    assert!(
+        (1..200).contains(&scale),
+        "the tetrahedron's own maximum: {scale}"
+    );
+    let (run, _) = render(&["--shade", "iterations", "--scale", "7"]);
+    assert!(String::from_utf8_lossy(&run.stderr).contains("white 7 Newton steps"));
+
+    let (run, _) = render(&["--shade", "faces"]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    let legend = stderr
+        .lines()
+        .find(|l| l.starts_with("faces: "))
+        .unwrap_or_else(|| panic!("no legend: {stderr}"));
+    // The tetrahedron's boundary faces: u=0, u=1, v=1 and w=0 (v=0 and w=1
+    // collapse to an edge and a point).
+    for face in ["u=0 red", "u=1 orange", "v=1 sky blue", "w=0 violet"] {
+        assert!(legend.contains(face), "{legend}");
+    }
+}
+
+/// `--edges` draws lines exactly where the face seen changes (borders and
+/// silhouettes), on the GPU as on the CPU.
+#[test]
+fn edges_are_drawn_where_the_face_changes() {
+    let source = std::fs::read_to_string(common::root().join("examples/prism.tpps")).unwrap();
+    let compiled = tpps::compile(&source).unwrap();
+    let camera = Camera::default_for(&compiled.solid, SIZE.0, SIZE.1);
+    let faces = faces_picture(&compiled.solid, &camera);
+    let options = RenderOptions {
+        edges: true,
+        ..RenderOptions::default()
+    };
+    let edge = tpps::render::shading::EDGE_COLOR.map(to_byte);
+    let on_cpu = tpps::render::Renderer::new(&compiled, tpps::render::Backend::Cpu)
+        .unwrap()
+        .render(&camera, &options, &Progress::hidden())
+        .unwrap();
+    let on_gpu = common::gpu()
+        .render(&compiled, &camera, &options, &Progress::hidden())
+        .unwrap();
+    let lines = |image: &Image| -> Vec<(u32, u32)> {
+        (0..SIZE.1)
+            .flat_map(|r| (0..SIZE.0).map(move |c| (c, r)))
+            .filter(|&(c, r)| image.pixel(c, r)[..3] == edge)
+            .collect()
+    };
+    let cpu_lines = lines(&on_cpu);
+    assert!(cpu_lines.len() > 200, "{} edge pixels", cpu_lines.len());
+    for &(c, r) in &cpu_lines {
+        let here = face_of(faces.pixel(c, r));
+        let right = (c + 1 < SIZE.0).then(|| face_of(faces.pixel(c + 1, r)));
+        let below = (r + 1 < SIZE.1).then(|| face_of(faces.pixel(c, r + 1)));
+        assert!(
+            right.is_some_and(|f| f != here) || below.is_some_and(|f| f != here),
+            "an edge pixel at ({c}, {r}) inside one face"
+        );
+    }
+    let gpu_lines = lines(&on_gpu);
+    let differ = cpu_lines.iter().filter(|p| !gpu_lines.contains(p)).count()
+        + gpu_lines.iter().filter(|p| !cpu_lines.contains(p)).count();
+    assert!(differ * 20 < cpu_lines.len(), "{differ} edge pixels differ");
+}
