@@ -1106,13 +1106,9 @@ fn view(
     let method = look.variant()?.method;
     let section = look.section.is_some();
     let reload_path = path.clone();
-    let mut loaded = false;
+    let (mut loaded, mut tried) = (false, false);
     let mut reload = move |method: Method| -> Option<tpps::Compiled> {
-        // The paper's method cannot cut: it shows the whole solid.
-        let variant = Variant {
-            method,
-            section: section && method == Method::Exact,
-        };
+        let variant = Variant { method, section };
         let source = match read(&reload_path) {
             Ok(s) => s,
             Err(e) => {
@@ -1123,19 +1119,22 @@ fn view(
         let compiled = compile_source(&source, variant);
         let message = match (&compiled, loaded) {
             (None, true) => "not reloaded; keeping the last good solid",
-            (None, false) => "not compiled",
+            (None, false) => "not compiled yet; the window waits for a save that compiles",
             (Some(_), true) => "reloaded",
+            (Some(_), false) if tried => "compiled",
             (Some(_), false) => "",
         };
         loaded |= compiled.is_some();
+        tried = true;
         if !message.is_empty() {
             eprintln!("{}: {message}", source.name);
         }
         compiled
     };
-    let Some(first) = reload(method) else {
-        return Ok(ExitCode::FAILURE);
-    };
+    // A file with errors opens too: the window waits for a save that
+    // compiles. One that cannot be read is an error.
+    read(&path)?;
+    let first = reload(method);
     let options = render::window::ViewerOptions {
         path,
         view: look.view(),
@@ -1146,7 +1145,6 @@ fn view(
         screenshot,
         frames,
     };
-    eprintln!("{}", render::window::CONTROLS);
     render::window::run(options, first, Box::new(reload))?;
     Ok(ExitCode::SUCCESS)
 }

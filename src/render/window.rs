@@ -1,7 +1,9 @@
 //! The interactive viewer: a winit window drawn by the wgpu renderer. Drag to
 //! orbit, scroll to zoom; the solid's file is watched and every save is
 //! recompiled, keeping the last good solid on screen when the new text has
-//! errors (or the file is gone or half-written).
+//! errors (or the file is gone or half-written). A file with errors opens
+//! too: the window shows the background, its title says so, and the solid
+//! appears with the first save that compiles.
 
 use super::camera::{Camera, View};
 use super::gpu::{GpuRenderer, SolidPipeline};
@@ -18,8 +20,18 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
-/// The keys, for the README and the window title.
+/// The keys, for the README and the window title (`[ ]` only with a
+/// section: see [`controls`]).
 pub const CONTROLS: &str = "drag: orbit · scroll: zoom · M: method · S: shading · [ ]: move the section · P: screenshot · R: reset view · F: frame the solid · Esc, Q: quit";
+
+/// The keys that do something in a viewer with or without a section plane.
+pub fn controls(section: bool) -> String {
+    if section {
+        CONTROLS.to_string()
+    } else {
+        CONTROLS.replace(" · [ ]: move the section", "")
+    }
+}
 
 /// Recompiles the watched file with a method; `None` when it has errors (the
 /// caller reports them).
@@ -46,9 +58,15 @@ pub struct ViewerOptions {
     pub frames: Option<u32>,
 }
 
-/// Opens the window and runs until it is closed (or the frame limit).
-pub fn run(options: ViewerOptions, first: Compiled, reload: Reload) -> Result<(), String> {
-    let event_loop = EventLoop::new().map_err(|e| format!("cannot open a window: {e}"))?;
+/// Opens the window and runs until it is closed (or the frame limit);
+/// `first` is the solid as the file first compiled, if it did.
+pub fn run(options: ViewerOptions, first: Option<Compiled>, reload: Reload) -> Result<(), String> {
+    let event_loop = EventLoop::new().map_err(|e| match e {
+        winit::error::EventLoopError::Os(_) | winit::error::EventLoopError::NotSupported(_) => {
+            "no display to open a window on (is DISPLAY or WAYLAND_DISPLAY set?)".to_string()
+        }
+        e => format!("cannot open a window: {e}"),
+    })?;
     let (sender, changes) = channel();
     let file_name = options.path.file_name().map(|n| n.to_owned());
     let mut watcher = notify::recommended_watcher(move |event: notify::Result<notify::Event>| {
@@ -70,13 +88,13 @@ pub fn run(options: ViewerOptions, first: Compiled, reload: Reload) -> Result<()
     };
     notify::Watcher::watch(&mut watcher, &folder, notify::RecursiveMode::NonRecursive)
         .map_err(|e| format!("cannot watch `{}`: {e}", folder.display()))?;
-    let orbit = Orbit::framing(&options.view, &first, options.width, options.height);
+    let loaded =
+        first.map(|compiled| Loaded::new(compiled, &options.view, options.width, options.height));
     let mut app = Viewer {
         options,
         reload,
-        compiled: first,
+        loaded,
         changes,
-        orbit,
         drag: None,
         window: None,
         error: None,
@@ -108,20 +126,34 @@ impl Orbit {
     }
 }
 
+/// A solid that compiled, and the orbit it is seen by.
+struct Loaded {
+    compiled: Compiled,
+    orbit: Orbit,
+}
+
+impl Loaded {
+    fn new(compiled: Compiled, view: &View, width: u32, height: u32) -> Loaded {
+        let orbit = Orbit::framing(view, &compiled, width, height);
+        Loaded { compiled, orbit }
+    }
+}
+
 struct WindowState {
     window: Arc<Window>,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     gpu: GpuRenderer,
-    pipeline: SolidPipeline,
+    /// The loaded solid's pipeline.
+    pipeline: Option<SolidPipeline>,
 }
 
 struct Viewer {
     options: ViewerOptions,
     reload: Reload,
-    compiled: Compiled,
+    /// None until the file first compiles.
+    loaded: Option<Loaded>,
     changes: Receiver<()>,
-    orbit: Orbit,
     drag: Option<(f64, f64)>,
     window: Option<WindowState>,
     error: Option<String>,
@@ -136,7 +168,7 @@ impl Viewer {
     }
 
     fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<WindowState, String> {
-        let title = format!("tpps · {} · {}", self.options.path.display(), CONTROLS);
+        let title = self.title();
         let attributes = Window::default_attributes()
             .with_title(title)
             .with_inner_size(PhysicalSize::new(self.options.width, self.options.height));
@@ -174,9 +206,13 @@ impl Viewer {
             color_space: Default::default(),
         };
         surface.configure(&gpu.device, &config);
-        let pipeline = gpu
-            .pipeline(self.compiled.naga_module(), format)
-            .map_err(|e| e.to_string())?;
+        let pipeline = match &self.loaded {
+            Some(loaded) => Some(
+                gpu.pipeline(loaded.compiled.naga_module(), format)
+                    .map_err(|e| e.to_string())?,
+            ),
+            None => None,
+        };
         Ok(WindowState {
             window,
             surface,
@@ -186,41 +222,76 @@ impl Viewer {
         })
     }
 
-    /// Points the orbit as `view` says, framed on the solid in the window.
-    fn reframe(&mut self, view: &View) {
-        let (width, height) = self
-            .window
+    /// The window's title: the file, whether it compiled, the keys.
+    fn title(&self) -> String {
+        let state = match &self.loaded {
+            Some(_) => String::new(),
+            None => " · not compiled yet: see the terminal, save to retry".to_string(),
+        };
+        let section = self.options.render.section.is_some();
+        format!(
+            "tpps · {}{state} · {}",
+            self.options.path.display(),
+            controls(section)
+        )
+    }
+
+    /// The window's size, or the size it opens at.
+    fn size(&self) -> (u32, u32) {
+        self.window
             .as_ref()
             .map_or((self.options.width, self.options.height), |state| {
                 (state.config.width, state.config.height)
-            });
-        self.orbit = Orbit::framing(view, &self.compiled, width, height);
+            })
+    }
+
+    /// Points the orbit as `view` says, framed on the solid in the window.
+    fn reframe(&mut self, view: &View) {
+        let (width, height) = self.size();
+        if let Some(loaded) = &mut self.loaded {
+            loaded.orbit = Orbit::framing(view, &loaded.compiled, width, height);
+        }
+    }
+
+    /// The orbit's view with its target and distance left to framing.
+    fn unframed(&self) -> Option<View> {
+        self.loaded.as_ref().map(|l| View {
+            target: None,
+            distance: None,
+            ..l.orbit.0
+        })
     }
 
     fn recompile(&mut self) {
-        if let Some(compiled) = (self.reload)(self.options.method) {
-            let (old, new) = (self.compiled.solid.bounds(), compiled.solid.bounds());
-            self.compiled = compiled;
-            // A solid that grew, shrank or moved by a tenth of its size is
-            // framed again, from the same direction.
-            let moved = (old.center - new.center).length() + (old.radius - new.radius).abs();
-            if moved > 0.1 * old.radius.max(new.radius) {
-                self.reframe(&View {
-                    target: None,
-                    distance: None,
-                    ..self.orbit.0
-                });
-            }
-            if let Some(state) = &mut self.window {
-                match state
-                    .gpu
-                    .pipeline(self.compiled.naga_module(), state.config.format)
-                {
-                    Ok(p) => state.pipeline = p,
-                    Err(e) => eprintln!("error: {e}"),
+        let Some(compiled) = (self.reload)(self.options.method) else {
+            return;
+        };
+        let (width, height) = self.size();
+        match &mut self.loaded {
+            Some(loaded) => {
+                let (old, new) = (loaded.compiled.solid.bounds(), compiled.solid.bounds());
+                loaded.compiled = compiled;
+                // A solid that grew, shrank or moved by a tenth of its size
+                // is framed again, from the same direction.
+                let moved = (old.center - new.center).length() + (old.radius - new.radius).abs();
+                if moved > 0.1 * old.radius.max(new.radius) {
+                    let view = self.unframed().expect("a solid is loaded");
+                    self.reframe(&view);
                 }
-                state.window.request_redraw();
             }
+            None => self.loaded = Some(Loaded::new(compiled, &self.options.view, width, height)),
+        }
+        let title = self.title();
+        if let (Some(state), Some(loaded)) = (&mut self.window, &self.loaded) {
+            match state
+                .gpu
+                .pipeline(loaded.compiled.naga_module(), state.config.format)
+            {
+                Ok(p) => state.pipeline = Some(p),
+                Err(e) => eprintln!("error: {e}"),
+            }
+            state.window.set_title(&title);
+            state.window.request_redraw();
         }
     }
 
@@ -239,17 +310,37 @@ impl Viewer {
             }
         };
         let (w, h) = (state.config.width, state.config.height);
-        let camera = self.orbit.camera(&self.compiled, w, h);
-        let mut r = self.options.render;
-        if !self.compiled.section {
-            r.section = None;
-        }
-        state.gpu.set_view(&state.pipeline, &camera, &r);
         let view = frame.texture.create_view(&Default::default());
         let mut encoder = state.gpu.device.create_command_encoder(&Default::default());
-        state
-            .gpu
-            .draw(&mut encoder, &state.pipeline, &view, w, 0..h, true, None);
+        match (&self.loaded, &state.pipeline) {
+            (Some(loaded), Some(pipeline)) => {
+                let camera = loaded.orbit.camera(&loaded.compiled, w, h);
+                let mut r = self.options.render;
+                if !loaded.compiled.section {
+                    r.section = None;
+                }
+                state.gpu.set_view(pipeline, &camera, &r);
+                state
+                    .gpu
+                    .draw(&mut encoder, pipeline, &view, w, 0..h, true, None);
+            }
+            // Nothing compiled yet: the background alone.
+            _ => {
+                let [r, g, b] = self.options.render.style.background;
+                encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &view,
+                        resolve_target: None,
+                        depth_slice: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    ..Default::default()
+                });
+            }
+        }
         state.gpu.queue.submit([encoder.finish()]);
         state.window.pre_present_notify();
         state.gpu.queue.present(frame);
@@ -272,16 +363,16 @@ impl Viewer {
 
     /// Renders the current view offscreen and writes it as a PNG.
     fn save(&self, path: &Path) -> Result<(), String> {
-        let Some(state) = &self.window else {
-            return Ok(());
+        let (Some(state), Some(loaded)) = (&self.window, &self.loaded) else {
+            return Err("nothing to save: the file has not compiled yet".to_string());
         };
-        let camera = self
+        let camera = loaded
             .orbit
-            .camera(&self.compiled, state.config.width, state.config.height);
+            .camera(&loaded.compiled, state.config.width, state.config.height);
         let image = state
             .gpu
             .render(
-                &self.compiled,
+                &loaded.compiled,
                 &camera,
                 &self.options.render,
                 &Progress::hidden(),
@@ -297,6 +388,10 @@ impl Viewer {
             Key::Named(NamedKey::Escape) => event_loop.exit(),
             Key::Character(c) => match c.to_lowercase().as_str() {
                 "q" => event_loop.exit(),
+                "m" if self.options.render.section.is_some() => {
+                    // As `tpps render` refuses --method paper with --section.
+                    eprintln!("method: exact (the paper's method cannot cut: view without --section to compare)");
+                }
                 "m" => {
                     self.options.method = match self.options.method {
                         Method::Exact => Method::Paper,
@@ -308,8 +403,13 @@ impl Viewer {
                 "[" | "]" => {
                     // Move the section plane along its normal by 2% of the
                     // solid's size.
-                    if let Some(plane) = &mut self.options.render.section {
-                        let step = 0.02 * self.compiled.solid.bounds().radius;
+                    let radius = self
+                        .loaded
+                        .as_ref()
+                        .map(|l| l.compiled.solid.bounds().radius);
+                    if let (Some(plane), Some(radius)) = (&mut self.options.render.section, radius)
+                    {
+                        let step = 0.02 * radius;
                         plane.offset += if c.as_str() == "]" { step } else { -step };
                         eprintln!("section offset: {:.4}", plane.offset);
                         if let Some(state) = &self.window {
@@ -340,11 +440,11 @@ impl Viewer {
                     }
                 }
                 "r" => self.reframe(&self.options.view.clone()),
-                "f" => self.reframe(&View {
-                    target: None,
-                    distance: None,
-                    ..self.orbit.0
-                }),
+                "f" => {
+                    if let Some(view) = self.unframed() {
+                        self.reframe(&view);
+                    }
+                }
                 _ => return,
             },
             _ => return,
@@ -362,6 +462,7 @@ impl ApplicationHandler for Viewer {
         }
         match self.open(event_loop) {
             Ok(state) => {
+                eprintln!("{}", controls(self.options.render.section.is_some()));
                 state.window.request_redraw();
                 self.window = Some(state);
             }
@@ -395,9 +496,12 @@ impl ApplicationHandler for Viewer {
             WindowEvent::CursorMoved { position, .. } => {
                 if let Some((x, y)) = self.drag {
                     if x.is_finite() {
-                        let view = &mut self.orbit.0;
-                        view.theta_deg = view.theta_deg.map(|t| t - 0.4 * (position.x - x));
-                        view.phi_deg = (view.phi_deg - 0.4 * (position.y - y)).clamp(1.0, 179.0);
+                        if let Some(loaded) = &mut self.loaded {
+                            let view = &mut loaded.orbit.0;
+                            view.theta_deg = view.theta_deg.map(|t| t - 0.4 * (position.x - x));
+                            view.phi_deg =
+                                (view.phi_deg - 0.4 * (position.y - y)).clamp(1.0, 179.0);
+                        }
                         if let Some(state) = &self.window {
                             state.window.request_redraw();
                         }
@@ -410,7 +514,11 @@ impl ApplicationHandler for Viewer {
                     MouseScrollDelta::LineDelta(_, y) => y as f64,
                     MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
                 };
-                if let Some(distance) = &mut self.orbit.0.distance {
+                if let Some(distance) = self
+                    .loaded
+                    .as_mut()
+                    .and_then(|l| l.orbit.0.distance.as_mut())
+                {
                     *distance *= 0.9f64.powf(steps);
                 }
                 if let Some(state) = &self.window {

@@ -148,3 +148,56 @@ fn viewer_keeps_the_last_good_solid_and_reloads_fixes() {
         "the fixed file is reloaded: {stderr}"
     );
 }
+
+/// A file with errors opens (one can start a file in the viewer and write
+/// it live): its diagnostics are shown, and the first save that compiles
+/// shows the solid.
+#[test]
+fn viewer_opens_a_broken_file_and_waits_for_a_fix() {
+    let x = Xvfb::start();
+    let file = temp("starting.tpps");
+    std::fs::write(&file, "A = (0, 0, 0)\nM = A*u +\n").unwrap();
+    let mut child = x
+        .tpps(&[
+            "view", "--width", "64", "--height", "48", "--frames", "100000",
+        ])
+        .arg(&file)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let good = std::fs::read_to_string(common::root().join("examples/prism.tpps")).unwrap();
+    std::fs::write(&file, good).unwrap();
+    std::thread::sleep(Duration::from_millis(2000));
+    let alive = child.try_wait().unwrap().is_none();
+    let _ = child.kill();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(alive, "the viewer stays open on a broken file: {stderr}");
+    assert!(
+        stderr.contains("E0001"),
+        "its diagnostics are shown: {stderr}"
+    );
+    assert!(stderr.contains("not compiled yet"), "{stderr}");
+    assert!(stderr.contains(": compiled"), "the fix is shown: {stderr}");
+    // The controls name only the keys that work here (no section).
+    assert!(
+        stderr.contains("Q: quit") && !stderr.contains("[ ]"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn without_a_display_the_viewer_says_so_in_one_line() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+        .args(["view", "examples/ball.tpps"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("no display"), "{stderr}");
+}
