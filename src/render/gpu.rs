@@ -90,7 +90,10 @@ pub struct SolidPipeline {
 impl GpuRenderer {
     /// Opens the first adapter wgpu finds (lavapipe counts): Vulkan, Metal
     /// or DX12 first, OpenGL only when none of those has one (probing GL
-    /// without a display prints noise).
+    /// without a display prints noise). Mesa's Vulkan device-select layer
+    /// asks Wayland for the display's GPU and, without a display, prints
+    /// `XDG_RUNTIME_DIR` errors: the `tpps` binary sets `NODEVICE_SELECT=1`
+    /// before it starts threads; a program embedding the library may too.
     pub fn new() -> Result<GpuRenderer, GpuError> {
         let mut last = None;
         for backends in [wgpu::Backends::PRIMARY, wgpu::Backends::GL] {

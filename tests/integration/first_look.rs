@@ -256,3 +256,86 @@ fn edges_are_drawn_where_the_face_changes() {
         + gpu_lines.iter().filter(|p| !cpu_lines.contains(p)).count();
     assert!(differ * 20 < cpu_lines.len(), "{differ} edge pixels differ");
 }
+
+/// The command line's smaller promises: several files to check, a denied
+/// warning said as a failure, NO_COLOR, SPIR-V to a pipe, flags refused
+/// where they would do nothing, and `--up` turning the picture.
+#[test]
+fn the_command_line_keeps_its_small_promises() {
+    let run = common::tpps(&[
+        "check",
+        "examples/prism.tpps",
+        "tests/diagnostics/W0001-not-affine.tpps",
+        "--deny-warnings",
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        stdout.contains("examples/prism.tpps: ok, 0 warnings"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("W0001-not-affine.tpps: failed, 1 warning (denied by --deny-warnings)"),
+        "{stdout}"
+    );
+
+    let coloured = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+        .args(["check", "tests/diagnostics/E0002-unknown-name.tpps"])
+        .env("NO_COLOR", "1")
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8_lossy(&coloured.stderr).contains('\u{1b}'));
+
+    // stdout is a pipe here: SPIR-V may go to it.
+    let spirv = common::tpps(&["compile", "examples/prism.tpps", "--target", "spirv"]);
+    common::assert_succeeded(&spirv);
+    assert_eq!(&spirv.stdout[..4], &0x0723_0203u32.to_le_bytes());
+
+    for args in [
+        &["--target", "wgsl", "--stage", "vertex"][..],
+        &["--target", "msl", "--up", "0,1,0"],
+    ] {
+        let run = common::tpps(&[&["compile", "examples/prism.tpps"][..], args].concat());
+        assert_eq!(run.status.code(), Some(1), "{args:?}");
+        assert!(run.stdout.is_empty(), "{args:?}");
+    }
+
+    // A tall box (z up) stands upright seen from the front; with x as the
+    // vertical it lies along the picture.
+    let tall = std::env::temp_dir().join(format!("tpps-tall-{}.tpps", std::process::id()));
+    std::fs::write(&tall, "M = (u, v, 4*w)\n").unwrap();
+    let extent = |up: &str| {
+        let out = tall.with_extension(format!("{}.png", up.replace(',', "_")));
+        let run = common::tpps(&[
+            "render",
+            tall.to_str().unwrap(),
+            "--cpu",
+            "--theta=0",
+            "--phi=90",
+            "--up",
+            up,
+            "--width=64",
+            "--height=64",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        common::assert_succeeded(&run);
+        let image = Image::load_png(&out).unwrap();
+        let bg = RenderOptions::default().style.background.map(to_byte);
+        let (mut lo, mut hi) = ((u32::MAX, u32::MAX), (0, 0));
+        for r in 0..image.height {
+            for c in 0..image.width {
+                if image.pixel(c, r)[..3] != bg {
+                    lo = (lo.0.min(c), lo.1.min(r));
+                    hi = (hi.0.max(c), hi.1.max(r));
+                }
+            }
+        }
+        (hi.0 - lo.0 + 1, hi.1 - lo.1 + 1)
+    };
+    let (w, h) = extent("0,0,1");
+    assert!(h > 3 * w, "upright: {w}×{h}");
+    let (w, h) = extent("1,0,0");
+    assert!(w > 3 * h, "lying: {w}×{h}");
+}
