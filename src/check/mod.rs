@@ -4,11 +4,12 @@
 mod names;
 mod numeric;
 
+use crate::diagnostic::did_you_mean;
 use crate::diagnostic::{Code, Diagnostic, Diagnostics, Span};
 use crate::expr::{BinaryFn, Graph, NodeId, Param, Vec3};
 use crate::solid::{Range, Solid};
 use crate::syntax::ast::{BinaryOp, Expr, ExprKind, File, Ident, Statement};
-use names::{did_you_mean, function, Function, RESERVED};
+use names::{function, Function, RESERVED};
 use std::collections::HashMap;
 
 /// The name of the solid in every file.

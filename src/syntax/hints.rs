@@ -4,7 +4,7 @@
 //! product without `*`, an operator tpps does not have, a control
 //! character. Each class has its code; anything else stays E0001.
 
-use crate::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::{did_you_mean, Code, Diagnostic};
 
 /// The keyword a statement may start with.
 const PARAM: &str = "param";
@@ -126,24 +126,6 @@ fn non_ascii(source: &str, c: char, at: usize) -> Diagnostic {
         .with_help(help)
 }
 
-/// Levenshtein distance, for "did you mean".
-fn distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let next = (row[j + 1] + 1)
-                .min(row[j] + 1)
-                .min(diagonal + (ca != *cb) as usize);
-            diagonal = row[j + 1];
-            row[j + 1] = next;
-        }
-    }
-    row[b.len()]
-}
-
 /// The ASCII word (name) starting at `at`, if any.
 fn word_at(source: &str, at: usize) -> Option<&str> {
     let rest = &source[at..];
@@ -199,7 +181,7 @@ fn statement(source: &str, at: usize) -> Option<Diagnostic> {
         Code::MalformedStatement,
         format!("`{first} {second}` does not start a statement"),
     );
-    if distance(first, PARAM) <= 2 {
+    if did_you_mean(first, [PARAM]).is_some() {
         diagnostic = diagnostic
             .with_primary(span, "unknown word")
             .with_help(format!("did you mean `{PARAM}`?"));
@@ -249,10 +231,9 @@ fn implicit_product(source: &str, at: usize) -> Option<Diagnostic> {
     )
 }
 
-/// A bracket of coordinates with other than three: `(u, v)`, `(u, v, w, 1)`.
-fn point_arity(source: &str, at: usize) -> Option<Diagnostic> {
-    let start = statement_start(source, at);
-    // The innermost bracket still open at `at`.
+/// The innermost bracket opened in `source[start..at]` and not closed
+/// there (a comment ends the scan).
+pub fn innermost_open(source: &str, start: usize, at: usize) -> Option<usize> {
     let mut open = Vec::new();
     for (i, c) in source[start..at].char_indices() {
         match c {
@@ -260,10 +241,16 @@ fn point_arity(source: &str, at: usize) -> Option<Diagnostic> {
             ')' | ']' => {
                 open.pop();
             }
+            '#' => break,
             _ => {}
         }
     }
-    let opened = *open.last()?;
+    open.last().copied()
+}
+
+/// A bracket of coordinates with other than three: `(u, v)`, `(u, v, w, 1)`.
+fn point_arity(source: &str, at: usize) -> Option<Diagnostic> {
+    let opened = innermost_open(source, statement_start(source, at), at)?;
     let called = source[..opened].ends_with(|c: char| c.is_ascii_alphanumeric() || c == '_');
     if !source[opened..].starts_with('(') || called {
         return None;
@@ -306,16 +293,4 @@ pub fn continuation(source: &str, at: usize) -> Option<String> {
     at_end.then(|| {
         format!("the line ends after `{op}`: to continue the statement on the next line, end this line with `\\`")
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn edit_distance() {
-        assert_eq!(distance("parm", "param"), 1);
-        assert_eq!(distance("prama", "param"), 2);
-        assert_eq!(distance("M", "param"), 5);
-    }
 }

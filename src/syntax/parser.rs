@@ -209,18 +209,7 @@ fn unclosed_bracket(source: &str, at: usize) -> Option<usize> {
         return None;
     }
     let start = source[..at].rfind(['\n', ';']).map_or(0, |i| i + 1);
-    let mut open = Vec::new();
-    for (i, c) in source[start..at].char_indices() {
-        match c {
-            '(' | '[' => open.push(start + i),
-            ')' | ']' => {
-                open.pop();
-            }
-            '#' => break,
-            _ => {}
-        }
-    }
-    open.last().copied()
+    super::hints::innermost_open(source, start, at)
 }
 
 /// Length of the character at `at`, so a label covers what was found there.

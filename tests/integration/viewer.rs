@@ -109,20 +109,24 @@ fn viewer_opens_draws_and_saves_what_render_draws() {
     }
 }
 
+/// A small viewer of `file` that runs until killed, its stderr piped.
+fn watch(x: &Xvfb, file: &std::path::Path) -> std::process::Child {
+    x.tpps(&[
+        "view", "--width", "64", "--height", "48", "--frames", "100000",
+    ])
+    .arg(file)
+    .stderr(Stdio::piped())
+    .spawn()
+    .unwrap()
+}
+
 #[test]
 fn viewer_keeps_the_last_good_solid_and_reloads_fixes() {
     let x = Xvfb::start();
     let file = temp("live.tpps");
     let good = std::fs::read_to_string(common::root().join("examples/tetrahedron.tpps")).unwrap();
     std::fs::write(&file, &good).unwrap();
-    let mut child = x
-        .tpps(&[
-            "view", "--width", "64", "--height", "48", "--frames", "100000",
-        ])
-        .arg(&file)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = watch(&x, &file);
     std::thread::sleep(Duration::from_millis(1500));
     std::fs::write(&file, "M = A*u +\n").unwrap();
     std::thread::sleep(Duration::from_millis(1500));
@@ -157,14 +161,7 @@ fn viewer_opens_a_broken_file_and_waits_for_a_fix() {
     let x = Xvfb::start();
     let file = temp("starting.tpps");
     std::fs::write(&file, "A = (0, 0, 0)\nM = A*u +\n").unwrap();
-    let mut child = x
-        .tpps(&[
-            "view", "--width", "64", "--height", "48", "--frames", "100000",
-        ])
-        .arg(&file)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = watch(&x, &file);
     std::thread::sleep(Duration::from_millis(1500));
     let good = std::fs::read_to_string(common::root().join("examples/prism.tpps")).unwrap();
     std::fs::write(&file, good).unwrap();
