@@ -86,11 +86,13 @@ pub enum Code {
     InternalError,
     /// Coefficients of the points in `M` that do not sum to 1.
     NotAffine,
+    /// A map that folds: det J changes sign inside the parameter box.
+    Folds,
 }
 
 impl Code {
     /// Every code, in order of its number.
-    pub const ALL: [Code; 36] = [
+    pub const ALL: [Code; 37] = [
         Code::Syntax,
         Code::UnknownName,
         Code::DuplicateDefinition,
@@ -127,6 +129,7 @@ impl Code {
         Code::ControlCharacter,
         Code::InternalError,
         Code::NotAffine,
+        Code::Folds,
     ];
 
     /// The printed code: `E....` for errors, `W....` for warnings.
@@ -168,13 +171,15 @@ impl Code {
             Code::ControlCharacter => "E0034",
             Code::InternalError => "E0100",
             Code::NotAffine => "W0001",
+            Code::Folds => "W0002",
         }
     }
 
-    /// Whether the code reports an error or a warning: only `NotAffine` warns.
+    /// Whether the code reports an error or a warning: `NotAffine` and
+    /// `Folds` warn.
     pub fn severity(self) -> Severity {
         match self {
-            Code::NotAffine => Severity::Warning,
+            Code::NotAffine | Code::Folds => Severity::Warning,
             _ => Severity::Error,
         }
     }

@@ -23,6 +23,7 @@ mod backend;
 mod check;
 pub mod diagnostic;
 pub mod expr;
+pub mod folds;
 pub mod geom;
 pub mod intersect;
 pub mod mesh;

@@ -666,6 +666,19 @@ fn check_one(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, 
             let name = checked.solid.face_name(*face);
             outln!("nodes: face {name} with both partials {n}")?;
         }
+        let folds = checked.solid.folds();
+        let sampled = folds
+            .sampled
+            .map_or("no finite sample".to_string(), |(lo, hi)| {
+                format!("[{lo:.6e}, {hi:.6e}] at the samples")
+            });
+        outln!(
+            "det J: {sampled}, within [{:.6e}, {:.6e}] (intervals); sign undecided on {:.2}% of the box; {}",
+            folds.bound.lo,
+            folds.bound.hi,
+            100.0 * folds.undecided,
+            if folds.fold.is_some() { "folds" } else { "no fold found" }
+        )?;
     }
     Ok(if denied {
         ExitCode::FAILURE
@@ -836,6 +849,13 @@ fn export(
     let Some(checked) = load(&source) else {
         return Ok(ExitCode::FAILURE);
     };
+    if let Some(fold) = checked.solid.folds().fold {
+        let [u, v, w] = fold.0;
+        return Err(format!(
+            "{}: the solid folds (W0002, det J changes sign near u in [{:.4}, {:.4}], v in [{:.4}, {:.4}], w in [{:.4}, {:.4}]): a mesh of its six faces would not be the boundary of its image, so none is written",
+            source.name, u.lo, u.hi, v.lo, v.hi, w.lo, w.hi
+        ));
+    }
     let (mesh, report) = tpps::mesh::tessellate(&checked.solid, resolution)
         .map_err(|e| format!("{}: {e}", source.name))?;
     if mesh.triangles.is_empty() {

@@ -6,6 +6,7 @@
 //! A solid is immutable: every query takes `&self`.
 
 use crate::expr::{Graph, NodeId, Param, Tape, Vec3};
+use crate::folds::FoldAnalysis;
 use crate::geom::{DMat3, DVec3, Sphere};
 use crate::plan::BoundaryPlan;
 use std::sync::OnceLock;
@@ -47,6 +48,8 @@ pub struct Solid {
     samples: Vec<DVec3>,
     /// Sampling the boundary takes a while and `check` needs none of it.
     plan: OnceLock<BoundaryPlan>,
+    /// Where det J changes sign (built on first use).
+    folds: OnceLock<FoldAnalysis>,
 }
 
 /// Which end of its range a face's fixed parameter sits at.
@@ -164,6 +167,7 @@ impl Solid {
             bounds,
             samples,
             plan: OnceLock::new(),
+            folds: OnceLock::new(),
         }
     }
 
@@ -234,6 +238,11 @@ impl Solid {
     /// the bounds hold, and what a default view frames.
     pub fn samples(&self) -> &[DVec3] {
         &self.samples
+    }
+
+    /// Where the map folds (det J changes sign), analysed on first use.
+    pub fn folds(&self) -> &FoldAnalysis {
+        self.folds.get_or_init(|| FoldAnalysis::of(self))
     }
 
     /// The boundary as a list of surfaces, each with what a renderer,

@@ -285,7 +285,12 @@ impl<'a> Checker<'a> {
         if self.diagnostics.has_errors() {
             return None;
         }
-        Some(Solid::new(std::mem::take(&mut self.graph), point, ranges))
+        let solid = Solid::new(std::mem::take(&mut self.graph), point, ranges);
+        if let Some(region) = solid.folds().fold {
+            self.diagnostics
+                .push(fold_warning(&region, &solid, value_span));
+        }
+        Some(solid)
     }
 
     /// Warns when the weights of the points in M do not sum to 1 everywhere.
@@ -606,4 +611,39 @@ fn value_span(file: &File, name: Span) -> Span {
             _ => None,
         })
         .unwrap_or(name)
+}
+
+/// W0002: det J changes sign in `region` (the box of undecided boxes).
+fn fold_warning(region: &crate::folds::ParamBox, solid: &Solid, span: Span) -> Diagnostic {
+    let names = ["u", "v", "w"];
+    let within: Vec<String> = region
+        .0
+        .iter()
+        .zip(solid.ranges())
+        .zip(names)
+        .map(|((r, whole), name)| {
+            if r.lo <= whole.lo && r.hi >= whole.hi {
+                format!("any {name}")
+            } else {
+                format!("{name} in [{:.4}, {:.4}]", r.lo, r.hi)
+            }
+        })
+        .collect();
+    Diagnostic::new(
+        Code::Folds,
+        "the solid folds: det ∂M/∂(u, v, w) changes sign inside the parameter box",
+    )
+    .with_primary(
+        span,
+        format!("det J changes sign for {}", within.join(", ")),
+    )
+    .with_help(
+        "where det J changes sign the map turns back on itself: the image's boundary then \
+         includes the surface det J = 0 and faces may lie inside the solid; tpps draws and \
+         meshes the six faces only, so the picture, the mesh and the volume are wrong there",
+    )
+    .with_help(
+        "give each parameter a range over which M keeps moving one way (split the range at \
+         the fold), or reparametrize",
+    )
 }

@@ -2,6 +2,7 @@
 //! of outputs, flattened in arena order, so repeated evaluation (Newton steps,
 //! pixels) walks a short array instead of the graph.
 
+use super::interval::Interval;
 use super::{BinaryFn, Graph, Node, NodeId, Param};
 
 /// One computed node: its operation on earlier slots. The commonest
@@ -98,6 +99,37 @@ impl Tape {
                 Op::RealPow(a, b) => super::real_pow(v[a as usize], v[b as usize]),
                 Op::Binary(f, a, b) => f.apply(v[a as usize], v[b as usize]),
             };
+        }
+        for (o, &s) in out.iter_mut().zip(&self.outputs) {
+            *o = v[s as usize];
+        }
+    }
+
+    /// Every value each output takes while (u, v, w) range over `params`,
+    /// in interval arithmetic, one interval per output into `out`.
+    pub fn eval_intervals(
+        &self,
+        params: [Interval; 3],
+        scratch: &mut Vec<Interval>,
+        out: &mut [Interval],
+    ) {
+        scratch.clear();
+        scratch.extend(self.init.iter().map(|&c| Interval::point(c)));
+        let v = scratch.as_mut_slice();
+        for &(i, p) in &self.params {
+            v[i as usize] = params[p as usize];
+        }
+        for &(i, op) in &self.ops {
+            let at = |s: u32| v[s as usize];
+            let value = match op {
+                Op::Add(a, b) => at(a) + at(b),
+                Op::Sub(a, b) => at(a) - at(b),
+                Op::Mul(a, b) => at(a) * at(b),
+                Op::Unary(f, a) => at(a).unary(f),
+                Op::RealPow(a, b) => at(a).binary(BinaryFn::Pow, at(b), false),
+                Op::Binary(f, a, b) => at(a).binary(f, at(b), true),
+            };
+            v[i as usize] = value;
         }
         for (o, &s) in out.iter_mut().zip(&self.outputs) {
             *o = v[s as usize];

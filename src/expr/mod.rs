@@ -8,6 +8,7 @@
 mod derive;
 mod display;
 mod eval;
+pub mod interval;
 
 pub use eval::Tape;
 

@@ -339,3 +339,29 @@ fn the_command_line_keeps_its_small_promises() {
     let (w, h) = extent("1,0,0");
     assert!(w > 3 * h, "lying: {w}×{h}");
 }
+
+/// A folded solid is warned about with where it folds, `check --stats`
+/// shows det J's range, and `export` refuses to write a mesh of its faces
+/// (which would not bound its image).
+#[test]
+fn a_folded_solid_is_named_and_not_meshed() {
+    let folded = "tests/diagnostics/W0002-folds.tpps";
+    let run = common::tpps(&["check", "--stats", folded]);
+    common::assert_succeeded(&run);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("warning[W0002]"), "{stderr}");
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let stats = stdout
+        .lines()
+        .find(|l| l.starts_with("det J: "))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(stats.contains("folds"), "{stats}");
+    let unfolded = common::tpps(&["check", "--stats", "examples/ball.tpps"]);
+    assert!(String::from_utf8_lossy(&unfolded.stdout).contains("no fold found"));
+
+    let mesh = std::env::temp_dir().join(format!("tpps-folded-{}.stl", std::process::id()));
+    let run = common::tpps(&["export", folded, "-o", mesh.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("the solid folds"));
+    assert!(!mesh.exists());
+}

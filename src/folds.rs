@@ -1,0 +1,229 @@
+//! Where the map folds: the sign of det J = det ∂M/∂(u, v, w) over the
+//! parameter box, by interval arithmetic on a subdivision of the box.
+//!
+//! What it guarantees: every box it calls positive (negative) has det J > 0
+//! (< 0) at every point, up to the f64 rounding the intervals are widened
+//! for; a box it calls non-negative has det J ≥ 0 there. So where det J
+//! takes both signs (a fold: the image's boundary includes the surface
+//! det J = 0, and faces may lie inside the solid), the sign change lies in
+//! the undecided boxes, and a fold is reported only when both signs are
+//! witnessed at points: it is certain. Undecided boxes are split into
+//! eight down to [`FINEST`] of each range; a fold whose opposite-signed
+//! region is smaller than the finest boxes and misses their centres can go
+//! unseen, and the share of the box left undecided is reported.
+
+use crate::expr::interval::Interval;
+use crate::expr::Tape;
+use crate::geom::{DMat3, DVec3};
+use crate::solid::{Range, Solid};
+
+/// The finest boxes are this fraction of each parameter's range.
+pub const FINEST: f64 = 1.0 / 32.0;
+/// At most this many boxes are evaluated (bounding the check's time).
+const MAX_BOXES: usize = 40_000;
+
+/// A box of parameters: a range of u, v and w.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamBox(pub [Range; 3]);
+
+impl ParamBox {
+    fn centre(&self) -> [f64; 3] {
+        self.0.map(|r| r.lerp(0.5))
+    }
+
+    fn intervals(&self) -> [Interval; 3] {
+        self.0.map(|r| Interval::new(r.lo, r.hi))
+    }
+
+    fn eighths(&self) -> impl Iterator<Item = ParamBox> + '_ {
+        (0..8).map(move |k| {
+            ParamBox(std::array::from_fn(|axis| {
+                let r = self.0[axis];
+                let mid = r.lerp(0.5);
+                if (k >> axis) & 1 == 0 {
+                    Range { lo: r.lo, hi: mid }
+                } else {
+                    Range { lo: mid, hi: r.hi }
+                }
+            }))
+        })
+    }
+
+    /// The smallest box holding both.
+    fn join(self, o: ParamBox) -> ParamBox {
+        ParamBox(std::array::from_fn(|k| Range {
+            lo: self.0[k].lo.min(o.0[k].lo),
+            hi: self.0[k].hi.max(o.0[k].hi),
+        }))
+    }
+}
+
+/// What the analysis found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FoldAnalysis {
+    /// The least and greatest det J at the points sampled (box centres);
+    /// None when no sample was finite.
+    pub sampled: Option<(f64, f64)>,
+    /// det J's range over the whole box in interval arithmetic (wider than
+    /// the true range).
+    pub bound: Interval,
+    /// Where det J changes sign, when it was witnessed at points of both
+    /// signs: the smallest box holding the finest undecided boxes whose
+    /// corners show both signs (or, when none does, all undecided boxes).
+    pub fold: Option<ParamBox>,
+    /// The share of the parameter box whose sign was not decided.
+    pub undecided: f64,
+}
+
+impl FoldAnalysis {
+    /// Analyses `solid`'s det J over its parameter box.
+    pub fn of(solid: &Solid) -> FoldAnalysis {
+        let tape = Tape::new(solid.graph(), &solid.jacobian().concat());
+        let (mut scratch, mut intervals) = (Vec::new(), [Interval::UNKNOWN; 9]);
+        let (mut points, mut values) = (Vec::new(), [0.0; 9]);
+        let whole = ParamBox(solid.ranges());
+        let det_at = |at: [f64; 3], points: &mut Vec<f64>, values: &mut [f64; 9]| {
+            tape.eval_into(at, points, values);
+            determinant(values)
+        };
+        let mut bound = None;
+        let (mut positive, mut negative) = (false, false);
+        let mut sampled: Option<(f64, f64)> = None;
+        // The finest undecided boxes, and those of them whose corners and
+        // centre show both signs (where the fold surface passes).
+        let mut undecided_region: Option<ParamBox> = None;
+        let mut crossing_region: Option<ParamBox> = None;
+        let mut undecided = 0.0;
+        // (box, its share of the whole box, depth)
+        let mut queue = vec![(whole, 1.0, 0u32)];
+        let mut evaluated = 0;
+        let finest_depth = (1.0 / FINEST).log2().round() as u32;
+        while let Some((cell, share, depth)) = queue.pop() {
+            evaluated += 1;
+            tape.eval_intervals(cell.intervals(), &mut scratch, &mut intervals);
+            let det = interval_determinant(&intervals);
+            if depth == 0 {
+                bound = Some(det);
+            }
+            let d = det_at(cell.centre(), &mut points, &mut values);
+            if d.is_finite() {
+                positive |= d > 0.0;
+                negative |= d < 0.0;
+                sampled = Some(sampled.map_or((d, d), |(lo, hi)| (lo.min(d), hi.max(d))));
+            }
+            let straddles = !det.is_known() || (det.lo < 0.0 && det.hi > 0.0);
+            if !straddles {
+                positive |= det.lo > 0.0;
+                negative |= det.hi < 0.0;
+                continue;
+            }
+            if depth < finest_depth && evaluated + queue.len() + 8 <= MAX_BOXES {
+                queue.extend(cell.eighths().map(|c| (c, share / 8.0, depth + 1)));
+            } else {
+                undecided += share;
+                undecided_region = Some(undecided_region.map_or(cell, |r| r.join(cell)));
+                let signs = (0..8).map(|k| {
+                    let corner = std::array::from_fn(|axis| {
+                        let r = cell.0[axis];
+                        if (k >> axis) & 1 == 0 {
+                            r.lo
+                        } else {
+                            r.hi
+                        }
+                    });
+                    det_at(corner, &mut points, &mut values)
+                });
+                let (lo, hi) = signs
+                    .chain([d])
+                    .filter(|x| x.is_finite())
+                    .fold((f64::MAX, f64::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)));
+                if lo < 0.0 && hi > 0.0 {
+                    positive = true;
+                    negative = true;
+                    crossing_region = Some(crossing_region.map_or(cell, |r| r.join(cell)));
+                }
+            }
+        }
+        FoldAnalysis {
+            sampled,
+            bound: bound.unwrap_or(Interval::UNKNOWN),
+            fold: crossing_region
+                .or(undecided_region)
+                .filter(|_| positive && negative),
+            undecided,
+        }
+    }
+}
+
+/// det of the Jacobian from its columns ∂M/∂u, ∂M/∂v, ∂M/∂w (nine values,
+/// column after column).
+fn determinant(j: &[f64; 9]) -> f64 {
+    DMat3::from_cols(
+        DVec3::from_slice(&j[0..3]),
+        DVec3::from_slice(&j[3..6]),
+        DVec3::from_slice(&j[6..9]),
+    )
+    .determinant()
+}
+
+/// The same determinant in interval arithmetic (a ∙ (b × c)).
+fn interval_determinant(j: &[Interval; 9]) -> Interval {
+    let (a, b, c) = (&j[0..3], &j[3..6], &j[6..9]);
+    let cross = |i: usize, k: usize| b[i] * c[k] - b[k] * c[i];
+    a[0] * cross(1, 2) + a[1] * cross(2, 0) + a[2] * cross(0, 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn analyse(source: &str) -> FoldAnalysis {
+        FoldAnalysis::of(&crate::check_source(source).unwrap().solid)
+    }
+
+    #[test]
+    fn a_slab_traced_twice_folds_at_its_middle() {
+        let a = analyse("M = (sin(pi*u), v, w)");
+        let fold = a.fold.expect("it folds");
+        let [u, v, w] = fold.0;
+        assert!(
+            u.lo <= 0.5 && u.hi >= 0.5 && u.hi - u.lo <= 2.0 * FINEST,
+            "{u:?}"
+        );
+        assert_eq!((v.lo, v.hi, w.lo, w.hi), (0.0, 1.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn an_overshooting_tube_folds_where_its_radius_turns() {
+        let a = analyse("param v in [0, 2*pi]\nr = u*(4 - 3*u)\nM = (r*cos(v), r*sin(v), w)");
+        let [u, _, _] = a.fold.expect("it folds").0;
+        assert!(
+            u.lo <= 2.0 / 3.0 && u.hi >= 2.0 / 3.0 && u.hi - u.lo <= 2.0 * FINEST,
+            "{u:?}"
+        );
+    }
+
+    /// det J is zero on faces (the ball's centre and axis, a cone's apex)
+    /// without changing sign: no fold.
+    #[test]
+    fn solids_that_do_not_fold_are_not_called_folded() {
+        for source in [
+            "M = (u, v, w)",
+            "param v in [0, pi]\nparam w in [0, 2*pi]\nM = (u*sin(v)*cos(w), u*sin(v)*sin(w), u*cos(v))",
+            "param v in [0, 2*pi]\nM = (u*~w*cos(v), u*~w*sin(v), w)",
+            "A = (0, 0, 0)\nB = (3, 5, 0)\nC = (8, 3, 0)\nD = (4, 2, 7)\nM = A*u*v*~w + B*~v*~w + C*~u*v*~w + D*w",
+        ] {
+            let a = analyse(source);
+            assert_eq!(a.fold, None, "{source}");
+        }
+        let unit = analyse("M = (u, v, w)");
+        assert_eq!(unit.undecided, 0.0);
+        assert!(unit.bound.lo <= 1.0 && unit.bound.hi >= 1.0);
+    }
+
+    #[test]
+    fn nan_regions_do_not_break_the_analysis() {
+        let a = analyse("M = (u, v, w + sqrt(u - 0.5))");
+        assert_eq!(a.fold, None);
+    }
+}
