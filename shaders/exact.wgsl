@@ -47,6 +47,11 @@ override EDGE_TOLERANCE: f32;
 override CONVERGENCE: f32;
 // A face Jacobian with |det| below this is singular: that start is dropped.
 override SINGULAR: f32;
+// A hit whose |dM/da x dM/db| times the face's parameter area is below
+// SINGULAR_NORMAL * RADIUS^2 is at a singular point (a pole, an apex): its
+// normal is taken NUDGE of the way to the face's centre.
+override SINGULAR_NORMAL: f32;
+override NUDGE: f32;
 
 // Generated: how each surface is intersected, decided by the compiler from
 // its symbolic derivatives (`plan::FaceKind`).
@@ -219,10 +224,24 @@ fn hit_at(best: ptr<function, Hit>, face: u32, t: f32, n: vec3<f32>, dir: vec3<f
     (*best).normal = select(unit, -unit, dot(unit, dir) > 0.0);
 }
 
-// Makes `root` the best hit, with the exact normal there.
+// Makes `root` the best hit, with the exact normal there; at a singular
+// point of the parametrisation (a pole, an apex: the normal vanishes) the
+// normal NUDGE of the way to the face's centre, the limit of those around
+// it. One eval_face call in a loop (a driver inlines each call site).
 fn take(best: ptr<function, Hit>, face: u32, root: vec4<f32>, dir: vec3<f32>) {
-    let e = eval_face(face, root.x, root.y);
-    hit_at(best, face, root.z, cross(e.d_a, e.d_b), dir);
+    let box_ = face_box(face);
+    let area = (box_.hi.x - box_.lo.x) * (box_.hi.y - box_.lo.y);
+    var ab = root.xy;
+    var n = vec3<f32>(0.0);
+    for (var attempt = 0; attempt < 2; attempt++) {
+        let e = eval_face(face, ab.x, ab.y);
+        n = cross(e.d_a, e.d_b);
+        if length(n) * area >= SINGULAR_NORMAL * RADIUS * RADIUS {
+            break;
+        }
+        ab = mix(root.xy, 0.5 * (box_.lo + box_.hi), NUDGE);
+    }
+    hit_at(best, face, root.z, n, dir);
 }
 
 // Keeps `root` when it is on the face, in front and nearer than the best.

@@ -69,6 +69,15 @@ pub mod exact_method {
     pub const CONVERGENCE: f64 = 1e-5;
     /// A face Jacobian whose determinant is below this is singular.
     pub const SINGULAR: f64 = 1e-20;
+    /// A hit whose normal ∂M/∂a × ∂M/∂b, times the face's parameter area,
+    /// is below this times the squared bounding radius sits at a singular
+    /// point of the parametrisation (a pole, an apex, a collapsed edge):
+    /// its normal is taken at a point [`NUDGE`] of the way to the face's
+    /// centre, the limit of the normals around it.
+    pub const SINGULAR_NORMAL: f64 = 1e-4;
+    /// How far towards the face's centre a singular point's normal is
+    /// taken, as a fraction of the way (0.09° on the ball's pole).
+    pub const NUDGE: f64 = 1e-3;
 }
 
 /// The paper's method as its authors' shader runs it.
@@ -399,6 +408,8 @@ fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
         ("EDGE_TOLERANCE", EDGE_TOLERANCE),
         ("CONVERGENCE", CONVERGENCE),
         ("SINGULAR", SINGULAR),
+        ("SINGULAR_NORMAL", SINGULAR_NORMAL),
+        ("NUDGE", NUDGE),
         ("DELTA", paper_method::DELTA),
         ("PAPER_MAX_STEPS", paper_method::MAX_STEPS as f64),
         ("U_LO", solid.ranges()[0].lo),

@@ -81,3 +81,66 @@ fn planar_quadrilaterals_are_polygons_only_when_convex() {
         assert_eq!([kinds[4], kinds[5]], [kind, kind], "fourth corner {d}");
     }
 }
+
+/// A ray that hits a singular point of the parametrisation (the ball's
+/// pole, where ∂M/∂w vanishes; the cone's apex) is shaded with a finite unit
+/// normal, on the GPU as on the CPU: at the pole the sphere's, within 1°; at
+/// the apex one of the side's around it.
+#[test]
+fn singular_points_have_limit_normals() {
+    use tpps::geom::DVec3;
+    use tpps::render::camera::View;
+    use tpps::render::{Backend, Progress, RenderOptions, Renderer, ShadeMode};
+    let options = RenderOptions {
+        shade: ShadeMode::Normals,
+        ..RenderOptions::default()
+    };
+    // The centre pixel of an odd image looks exactly at the target.
+    let normal_seen = |renderer: &Renderer, solid: &tpps::solid::Solid, eye, target| {
+        let view = View {
+            eye: Some(eye),
+            target: Some(target),
+            ..View::default()
+        };
+        let image = renderer
+            .render(&view.camera(solid, 3, 3), &options, &Progress::hidden())
+            .unwrap();
+        let p = image.pixel(1, 1);
+        DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) / 255.0 * 2.0 - 1.0
+    };
+    for (name, target) in [
+        ("ball", DVec3::new(0.0, 0.0, 2.0)),
+        ("cone", DVec3::new(0.0, 0.0, 3.0)),
+    ] {
+        let source =
+            std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
+        let compiled = tpps::compile(&source).unwrap();
+        let gpu = Renderer::on_gpu(common::gpu(), &compiled).unwrap();
+        let cpu = Renderer::new(&compiled, Backend::Cpu).unwrap();
+        for azimuth in [0.0f64, 1.0, 2.5, 4.0] {
+            let eye = target + DVec3::new(3.0 * azimuth.cos(), 3.0 * azimuth.sin(), 3.0);
+            for (which, renderer) in [("gpu", &gpu), ("cpu", &cpu)] {
+                let n = normal_seen(renderer, &compiled.solid, eye, target);
+                // Bytes hold a unit normal to within rounding.
+                assert!(
+                    (n.length() - 1.0).abs() < 0.02,
+                    "{name} {which} from {eye}: {n}"
+                );
+                let angle = n.angle_between(DVec3::Z).to_degrees();
+                if name == "ball" {
+                    assert!(angle < 1.0, "{name} {which} from {eye}: {n}, {angle}° off");
+                } else {
+                    // A normal of the cone's side near the apex (radius 2,
+                    // height 3): atan(3/2) from the axis, either way up;
+                    // not the viewer's direction, 45° off it here.
+                    let side = (3.0f64 / 2.0).atan().to_degrees();
+                    let off = (angle - side).abs().min((180.0 - angle - side).abs());
+                    assert!(
+                        off < 2.0,
+                        "{name} {which} from {eye}: {n}, {angle}° from the axis"
+                    );
+                }
+            }
+        }
+    }
+}

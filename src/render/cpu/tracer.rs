@@ -8,7 +8,7 @@ use super::CpuRenderer;
 use crate::geom::{solve3, DVec2, DVec3, Ray};
 use crate::plan::{FaceKind, SurfacePoint};
 use crate::render::shading::Hit;
-use crate::shader::exact_method::{CONVERGENCE, GRAZING};
+use crate::shader::exact_method::{CONVERGENCE, GRAZING, NUDGE, SINGULAR_NORMAL};
 
 /// One thread's working memory for its rays.
 #[derive(Default)]
@@ -229,8 +229,26 @@ impl<'a> Tracer<'a> {
     /// Keeps `root` when it is on the face, in front and nearer than the best.
     fn consider(&mut self, index: usize, fbox: FaceBox, root: Root) {
         if fbox.holds(root.ab) && root.t >= self.t_near && root.t < self.best.t {
-            self.take(index, root.t, root.normal);
+            let normal = self.limit_normal(index, fbox, &root);
+            self.take(index, root.t, normal);
         }
+    }
+
+    /// The root's normal; at a singular point of the parametrisation (a
+    /// pole, an apex: the normal vanishes) the normal `NUDGE` of the way to
+    /// the face's centre, the limit of those around it (as the shader's
+    /// `take`).
+    fn limit_normal(&mut self, index: usize, fbox: FaceBox, root: &Root) -> DVec3 {
+        let radius = self.renderer.bounds.radius;
+        let area = (fbox.hi - fbox.lo).element_product();
+        if root.normal.length() * area >= SINGULAR_NORMAL * radius * radius {
+            return root.normal;
+        }
+        let ab = root.ab.lerp(fbox.lerp(DVec2::splat(0.5)), NUDGE);
+        let e = self.renderer.surfaces[index]
+            .surface
+            .eval(ab.x, ab.y, self.values);
+        e.d_a.cross(e.d_b)
     }
 
     /// The root of flat face `index`, where the ray meets its plane at `t`,
