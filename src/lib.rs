@@ -26,6 +26,7 @@ pub mod expr;
 pub mod folds;
 pub mod geom;
 pub mod intersect;
+pub mod measure;
 pub mod mesh;
 pub mod plan;
 pub mod render;

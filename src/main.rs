@@ -53,6 +53,16 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Measure the solid by quadrature with the exact Jacobian: volume,
+    /// boundary area, centroid, inertia tensor about the centroid (unit
+    /// density) and bounding box, each with an error estimate.
+    Measure {
+        /// The solid's .tpps file.
+        file: PathBuf,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Compile a solid to a ray-casting shader.
     Compile {
         /// The solid's .tpps file.
@@ -465,6 +475,7 @@ fn main() -> ExitCode {
             to,
             json,
         } => intersect(&file, from, to, json),
+        Command::Measure { file, json } => measure(&file, json),
         Command::Compile {
             file,
             target,
@@ -752,6 +763,49 @@ fn intersect(path: &Path, from: DVec3, to: DVec3, json: bool) -> Result<ExitCode
     Ok(ExitCode::SUCCESS)
 }
 
+fn measure(path: &Path, json: bool) -> Result<ExitCode, String> {
+    use tpps::measure::Estimate;
+    let source = read(path)?;
+    let Some(checked) = load(&source) else {
+        return Ok(ExitCode::FAILURE);
+    };
+    let m = tpps::measure::Measures::of(&checked.solid);
+    if json {
+        let e = |e: &Estimate| serde_json::json!({ "value": e.value, "error": e.error });
+        let v = |v: &[Estimate; 3]| v.iter().map(e).collect::<Vec<_>>();
+        let out = serde_json::json!({
+            "volume": e(&m.volume),
+            "signed_volume": e(&m.signed_volume),
+            "area": e(&m.area),
+            "centroid": v(&m.centroid),
+            "inertia": m.inertia.iter().map(v).collect::<Vec<_>>(),
+            "bounds": { "min": v(&m.bounds[0]), "max": v(&m.bounds[1]) },
+            "folds": m.folds,
+        });
+        outln!("{out}")?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let e = |e: &Estimate| format!("{:.6} ± {:.1e}", e.value, e.error);
+    let v = |v: &[Estimate; 3]| v.iter().map(e).collect::<Vec<_>>().join(", ");
+    outln!(
+        "volume      {}  (∫|det J|; ∫det J = {})",
+        e(&m.volume),
+        e(&m.signed_volume)
+    )?;
+    outln!("area        {}", e(&m.area))?;
+    outln!("centroid    ({})", v(&m.centroid))?;
+    for (k, row) in m.inertia.iter().enumerate() {
+        let label = if k == 0 { "inertia" } else { "" };
+        outln!("{label:<11} [{}]", v(row))?;
+    }
+    outln!("bounds min  ({})", v(&m.bounds[0]))?;
+    outln!("bounds max  ({})", v(&m.bounds[1]))?;
+    if m.folds {
+        eprintln!("warning: the solid folds (W0002): the integrals count points it covers twice, and the area its faces inside the image");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn compile(
     path: &Path,
     target: TargetArg,
@@ -873,7 +927,7 @@ fn export(
         mesh.triangles.len(),
         mesh.positions.len()
     );
-    let volume = checked.solid.volume();
+    let volume = tpps::measure::volume(&checked.solid);
     eprintln!(
         "volume {:.6} (the solid's: {volume:.6}, {:+.3}%)",
         report.volume,

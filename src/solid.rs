@@ -7,7 +7,7 @@
 
 use crate::expr::{Graph, NodeId, Param, Tape, Vec3};
 use crate::folds::FoldAnalysis;
-use crate::geom::{DMat3, DVec3, Sphere};
+use crate::geom::{DVec3, Sphere};
 use crate::plan::BoundaryPlan;
 use std::sync::OnceLock;
 
@@ -249,54 +249,6 @@ impl Solid {
     /// mesher or intersector needs (built on first use, then shared).
     pub fn plan(&self) -> &BoundaryPlan {
         self.plan.get_or_init(|| BoundaryPlan::new(self, None))
-    }
-
-    /// The solid's volume: ∫|det ∂M/∂(u, v, w)| over the parameter box, by
-    /// Gauss–Legendre quadrature (exact where M is one-to-one inside the
-    /// box; a point set covered twice counts twice).
-    pub fn volume(&self) -> f64 {
-        // 4-point Gauss–Legendre nodes and weights on [-1, 1].
-        const NODES: [f64; 4] = [
-            -0.861_136_311_594_053,
-            -0.339_981_043_584_856,
-            0.339_981_043_584_856,
-            0.861_136_311_594_053,
-        ];
-        const WEIGHTS: [f64; 4] = [
-            0.347_854_845_137_454,
-            0.652_145_154_862_546,
-            0.652_145_154_862_546,
-            0.347_854_845_137_454,
-        ];
-        const PIECES: usize = 12;
-        let tape = Tape::new(&self.graph, &self.jacobian.concat());
-        let axis = |r: Range| -> Vec<(f64, f64)> {
-            let h = r.width() / PIECES as f64;
-            (0..PIECES)
-                .flat_map(|i| {
-                    let mid = r.lo + (i as f64 + 0.5) * h;
-                    NODES
-                        .iter()
-                        .zip(WEIGHTS)
-                        .map(move |(x, w)| (mid + 0.5 * h * x, 0.5 * h * w))
-                })
-                .collect()
-        };
-        let [us, vs, ws] = self.ranges.map(axis);
-        let (mut scratch, mut j) = (Vec::new(), [0.0; 9]);
-        let mut sum = 0.0;
-        for &(u, wu) in &us {
-            for &(v, wv) in &vs {
-                for &(w, ww) in &ws {
-                    tape.eval_into([u, v, w], &mut scratch, &mut j);
-                    let det = DMat3::from_cols_slice(&j).determinant();
-                    if det.is_finite() {
-                        sum += det.abs() * wu * wv * ww;
-                    }
-                }
-            }
-        }
-        sum
     }
 
     /// Node counts for `tpps check --stats`: M alone, then M together with

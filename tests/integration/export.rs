@@ -86,7 +86,7 @@ fn export(source: &str, name: &str) -> (Vec<u8>, String) {
 #[test]
 fn every_example_exports_a_closed_outward_mesh_of_its_volume() {
     for (name, source) in common::examples() {
-        let volume = common::solid(&source).volume();
+        let volume = tpps::measure::volume(&common::solid(&source));
         let (stl, obj) = export(&source, &name);
 
         // STL has no indices: corners are the same vertex when their bits are.

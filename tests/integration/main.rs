@@ -9,6 +9,7 @@ mod diagnostics;
 mod export;
 mod faces;
 mod first_look;
+mod measure;
 mod paper_experiment;
 mod render;
 mod robustness;

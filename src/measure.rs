@@ -1,0 +1,224 @@
+//! Mass properties of a solid by quadrature with the exact Jacobian: the
+//! volume ∫|det J|, the boundary's area ∫|∂M/∂a × ∂M/∂b| over its surfaces,
+//! the centroid and the inertia tensor about it (unit density), and the
+//! bounding box. Each integral is Gauss–Legendre, 4 nodes in each of
+//! `PIECES` pieces a parameter, taken twice (`PIECES` and twice as many):
+//! the finer value is reported, the difference as its error estimate.
+//!
+//! Where the map is one-to-one, ∫|det J| is the volume of the image. Where
+//! it folds (see [`crate::folds`]) a point covered twice counts twice, and
+//! faces inside the image count in the area: [`Measures::folds`] says so.
+
+use crate::expr::Tape;
+use crate::geom::{DMat3, DVec3};
+use crate::solid::{Range, Solid};
+
+/// 4-point Gauss–Legendre nodes and weights on [−1, 1].
+const NODES: [f64; 4] = [
+    -0.861_136_311_594_052_6,
+    -0.339_981_043_584_856_3,
+    0.339_981_043_584_856_3,
+    0.861_136_311_594_052_6,
+];
+const WEIGHTS: [f64; 4] = [
+    0.347_854_845_137_453_8,
+    0.652_145_154_862_546_1,
+    0.652_145_154_862_546_1,
+    0.347_854_845_137_453_8,
+];
+/// Pieces a parameter's range is cut into, in the coarser of the two rules.
+pub const PIECES: usize = 8;
+/// Samples a side of each face's grid for the bounding box, in the finer of
+/// the two grids (the corners included).
+const BOX_SAMPLES: usize = 129;
+
+/// A value and an estimate of its error.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// The value (the finer rule's).
+    pub value: f64,
+    /// |finer − coarser|: the error estimate.
+    pub error: f64,
+}
+
+impl Estimate {
+    fn of(fine: f64, coarse: f64) -> Estimate {
+        Estimate {
+            value: fine,
+            error: (fine - coarse).abs(),
+        }
+    }
+}
+
+/// What `tpps measure` reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measures {
+    /// ∫|det J| over the parameter box: the volume where M is one-to-one.
+    pub volume: Estimate,
+    /// ∫ det J: its sign is the orientation; |it| < volume when M folds.
+    pub signed_volume: Estimate,
+    /// The boundary surfaces' area.
+    pub area: Estimate,
+    /// The centroid, ∫M|det J| / volume.
+    pub centroid: [Estimate; 3],
+    /// The inertia tensor about the centroid at unit density, row by row.
+    pub inertia: [[Estimate; 3]; 3],
+    /// The smallest and largest coordinates of the boundary, sampled on a
+    /// grid over each face, each with the change from a grid half as fine.
+    pub bounds: [[Estimate; 3]; 2],
+    /// Whether the map folds (W0002): then the integrals count covered
+    /// points more than once.
+    pub folds: bool,
+}
+
+/// The nodes and weights of the rule on `range` in `pieces` pieces.
+fn rule(range: Range, pieces: usize) -> Vec<(f64, f64)> {
+    let h = range.width() / pieces as f64;
+    (0..pieces)
+        .flat_map(|i| {
+            let mid = range.lo + (i as f64 + 0.5) * h;
+            NODES
+                .iter()
+                .zip(WEIGHTS)
+                .map(move |(x, w)| (mid + 0.5 * h * x, 0.5 * h * w))
+        })
+        .collect()
+}
+
+/// The raw moments of the solid with `pieces` pieces a parameter: ∫|det J|,
+/// ∫det J, ∫M|det J|, ∫M⊗M|det J|.
+fn moments(solid: &Solid, pieces: usize) -> (f64, f64, DVec3, DMat3) {
+    let mut outputs = solid.point().to_vec();
+    outputs.extend(solid.jacobian().concat());
+    let tape = Tape::new(solid.graph(), &outputs);
+    let [us, vs, ws] = solid.ranges().map(|r| rule(r, pieces));
+    let (mut scratch, mut out) = (Vec::new(), [0.0; 12]);
+    let (mut volume, mut signed, mut first, mut second) = (0.0, 0.0, DVec3::ZERO, DMat3::ZERO);
+    for &(u, wu) in &us {
+        for &(v, wv) in &vs {
+            for &(w, ww) in &ws {
+                tape.eval_into([u, v, w], &mut scratch, &mut out);
+                let det = DMat3::from_cols_slice(&out[3..12]).determinant();
+                let m = DVec3::from_slice(&out[0..3]);
+                if !det.is_finite() || !m.is_finite() {
+                    continue;
+                }
+                let weight = wu * wv * ww;
+                let mass = det.abs() * weight;
+                volume += mass;
+                signed += det * weight;
+                first += m * mass;
+                second += DMat3::from_cols(m * m.x, m * m.y, m * m.z) * mass;
+            }
+        }
+    }
+    (volume, signed, first, second)
+}
+
+/// ∫|∂M/∂a × ∂M/∂b| over every boundary surface, `pieces` a side.
+fn area(solid: &Solid, pieces: usize) -> f64 {
+    let mut scratch = Vec::new();
+    solid
+        .plan()
+        .surfaces
+        .iter()
+        .filter(|s| s.kind.is_boundary())
+        .map(|surface| {
+            let [a_rule, b_rule] = surface.map.ranges.map(|r| rule(r, pieces));
+            let mut sum = 0.0;
+            for &(a, wa) in &a_rule {
+                for &(b, wb) in &b_rule {
+                    let e = surface.eval(a, b, &mut scratch);
+                    let element = e.d_a.cross(e.d_b).length();
+                    if element.is_finite() {
+                        sum += element * wa * wb;
+                    }
+                }
+            }
+            sum
+        })
+        .sum()
+}
+
+/// The least and greatest coordinates over the boundary surfaces' n × n
+/// grids.
+fn extent(solid: &Solid, n: usize) -> (DVec3, DVec3) {
+    let mut scratch = Vec::new();
+    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    for surface in solid
+        .plan()
+        .surfaces
+        .iter()
+        .filter(|s| s.kind.is_boundary())
+    {
+        for at in surface.map.grid(n) {
+            let mut out = [0.0; 3];
+            surface.point_tape.eval_into(at, &mut scratch, &mut out);
+            let p = DVec3::from(out);
+            if p.is_finite() {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+    }
+    (lo, hi)
+}
+
+/// The inertia tensor about the centroid from the raw moments.
+fn inertia(volume: f64, first: DVec3, second: DMat3) -> (DVec3, DMat3) {
+    let centroid = first / volume;
+    let c = centroid;
+    let central = second - DMat3::from_cols(c * c.x, c * c.y, c * c.z) * volume;
+    let trace = central.x_axis.x + central.y_axis.y + central.z_axis.z;
+    (
+        centroid,
+        DMat3::from_diagonal(DVec3::splat(trace)) - central,
+    )
+}
+
+/// ∫|det J| alone, by the finer rule.
+pub fn volume(solid: &Solid) -> f64 {
+    moments(solid, 2 * PIECES).0
+}
+
+impl Measures {
+    /// Measures `solid`.
+    pub fn of(solid: &Solid) -> Measures {
+        let (v2, s2, f2, m2) = moments(solid, 2 * PIECES);
+        let (v1, s1, f1, m1) = moments(solid, PIECES);
+        let (c2, i2) = inertia(v2, f2, m2);
+        let (c1, i1) = inertia(v1, f1, m1);
+        let (a2, a1) = (area(solid, 2 * PIECES), area(solid, PIECES));
+        let (lo2, hi2) = extent(solid, BOX_SAMPLES);
+        let (lo1, hi1) = extent(solid, BOX_SAMPLES / 2 + 1);
+        let vector =
+            |fine: DVec3, coarse: DVec3| std::array::from_fn(|k| Estimate::of(fine[k], coarse[k]));
+        Measures {
+            volume: Estimate::of(v2, v1),
+            signed_volume: Estimate::of(s2, s1),
+            area: Estimate::of(a2, a1),
+            centroid: vector(c2, c1),
+            inertia: std::array::from_fn(|r| vector(i2.row(r), i1.row(r))),
+            bounds: [vector(lo2, lo1), vector(hi2, hi1)],
+            folds: solid.folds().fold.is_some(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_unit_cube_is_measured_exactly() {
+        let solid = crate::check_source("M = (u, v, w)").unwrap().solid;
+        let m = Measures::of(&solid);
+        assert!((m.volume.value - 1.0).abs() < 1e-9, "{m:?}");
+        assert!((m.area.value - 6.0).abs() < 1e-9);
+        assert!(m.centroid.iter().all(|c| (c.value - 0.5).abs() < 1e-9));
+        // A unit cube about its centre: 1/6 on the diagonal.
+        assert!((m.inertia[0][0].value - 1.0 / 6.0).abs() < 1e-9);
+        assert!(m.inertia[0][1].value.abs() < 1e-9);
+        assert_eq!(m.bounds[1][2].value, 1.0);
+    }
+}
