@@ -253,9 +253,12 @@ impl BoundaryPlan {
             .map(|face| Analysis::new(graph, face, solid.ranges()))
             .collect();
         let mut kinds: Vec<FaceKind> = analyses.iter().map(|a| a.kind(radius)).collect();
+        let jacobian = Tape::new(graph, &solid.jacobian().concat());
         for p in Param::ALL {
             let (lo, hi) = (2 * p as usize, 2 * p as usize + 1);
-            if analyses[lo].same_points(&analyses[hi], radius) {
+            if analyses[lo].same_points(&analyses[hi], radius)
+                && opposite_sides(&analyses[lo], &analyses[hi], &jacobian)
+            {
                 kinds[lo] = FaceKind::Seam;
                 kinds[hi] = FaceKind::Seam;
             }
@@ -291,6 +294,39 @@ impl BoundaryPlan {
     pub fn boundary(&self) -> impl Iterator<Item = &Surface> {
         self.surfaces.iter().filter(|s| s.kind.is_boundary())
     }
+}
+
+/// Whether the solid lies on both sides of two faces that are one point set
+/// (`lo` at the start of the fixed parameter's range, `hi` at its end): a
+/// seam, as where an angle turns full circle, and not boundary. A solid
+/// folded back onto its own face lies on one side of both: they are
+/// boundary. The solid goes in along ∂M/∂p from `lo`, along −∂M/∂p from
+/// `hi`; the samples' majority decides.
+fn opposite_sides(lo: &Analysis, hi: &Analysis, jacobian: &Tape) -> bool {
+    let p = lo.map.fixed as usize;
+    let (mut scratch, mut j) = (Vec::new(), [0.0; 9]);
+    let mut inward = |at: [f64; 3]| {
+        jacobian.eval_into(at, &mut scratch, &mut j);
+        DVec3::from_slice(&j[3 * p..3 * p + 3])
+    };
+    let (mut opposite, mut same) = (0, 0);
+    let n = BOUNDS_SAMPLES;
+    for (k, frame) in lo.frames.iter().enumerate() {
+        let Some(normal) = frame.normal else { continue };
+        // The sample of `frames` (a-major), on both faces.
+        let (s, r) = (
+            (k / n) as f64 / (n - 1) as f64,
+            (k % n) as f64 / (n - 1) as f64,
+        );
+        let (x, y) = (lo.map.at(s, r), hi.map.at(s, r));
+        let (from_lo, from_hi) = (normal.dot(inward(x)), -normal.dot(inward(y)));
+        if from_lo * from_hi < 0.0 {
+            opposite += 1;
+        } else if from_lo * from_hi > 0.0 {
+            same += 1;
+        }
+    }
+    opposite >= same
 }
 
 /// A face being planned: its map and tapes, made once.

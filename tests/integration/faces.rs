@@ -144,3 +144,18 @@ fn singular_points_have_limit_normals() {
         }
     }
 }
+
+/// Two faces that are one point set are a seam (skipped) only where the
+/// solid lies on both sides of them, as where an angle turns full circle
+/// (the examples above); a slab traced twice (x = sin(πu)) lies on one side
+/// of its faces u=0 and u=1, which are both the plane x = 0: boundary.
+#[test]
+fn coincident_faces_on_one_side_are_boundary() {
+    let solid = common::solid("M = (sin(pi*u), v, w)");
+    let kinds = solid.plan().kinds();
+    assert_eq!(kinds[0], Plane, "{kinds:?}");
+    assert_eq!(kinds[1], Plane, "{kinds:?}");
+    let tube = common::solid("param v in [0, 2*pi]\nM = ((1 + u)*cos(v), (1 + u)*sin(v), w)");
+    let kinds = tube.plan().kinds();
+    assert_eq!((kinds[2], kinds[3]), (Seam, Seam), "{kinds:?}");
+}
