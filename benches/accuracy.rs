@@ -1,5 +1,6 @@
 //! The accuracy table: for every example, wrong pixels (hit mask, and face
-//! where both hit, against the dense f64 reference, eight viewpoints) for
+//! where both hit, against the dense f64 reference, eight viewpoints) and
+//! the largest normal error on interior pixels, for
 //! the exact method on the GPU and the CPU and for the paper's method on the
 //! GPU.
 //! `cargo bench --bench accuracy [-- WIDTH HEIGHT]` (default 96×72).
@@ -24,8 +25,8 @@ fn main() {
         "adapter: {}; {width}×{height}, 8 views each",
         gpu.adapter_name()
     );
-    println!("| solid | pixels | exact, GPU | exact, CPU | paper, GPU | exact, GPU, face | exact, CPU, face | paper, GPU, face |");
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| solid | pixels | exact, GPU | exact, CPU | paper, GPU | exact, GPU, face | exact, CPU, face | paper, GPU, face | exact, GPU, normal | exact, CPU, normal | paper, GPU, normal |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for path in examples::paths() {
         let source = std::fs::read_to_string(&path).unwrap();
         let exact = tpps::compile_with(&source, Method::Exact).unwrap();
@@ -33,14 +34,17 @@ fn main() {
         let a = measure(&gpu, &exact, &paper, width, height).unwrap();
         let name = path.file_stem().unwrap().to_string_lossy();
         println!(
-            "| {name} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {name} | {} | {} | {} | {} | {} | {} | {} | {:.1}° | {:.1}° | {:.1}° |",
             a.pixels,
             a.exact_gpu.mask,
             a.exact_cpu.mask,
             a.paper_gpu.mask,
             a.exact_gpu.face,
             a.exact_cpu.face,
-            a.paper_gpu.face
+            a.paper_gpu.face,
+            a.exact_gpu.normal_deg,
+            a.exact_cpu.normal_deg,
+            a.paper_gpu.normal_deg
         );
     }
 }

@@ -913,10 +913,18 @@ fn export(
     let (mesh, report) = tpps::mesh::tessellate(&checked.solid, resolution)
         .map_err(|e| format!("{}: {e}", source.name))?;
     if mesh.triangles.is_empty() {
-        return Err(format!(
-            "{}: the solid has no boundary face with area to mesh",
-            source.name
-        ));
+        let faces = checked.solid.plan().boundary().count();
+        return Err(if faces == 0 {
+            format!(
+                "{}: the solid has no boundary face with area to mesh",
+                source.name
+            )
+        } else {
+            format!(
+                "{}: at --resolution {resolution} every triangle of its {faces} boundary faces collapsed: give a higher --resolution",
+                source.name
+            )
+        });
     }
     std::fs::write(output, format.write(&mesh))
         .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;

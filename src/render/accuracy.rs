@@ -7,6 +7,7 @@ use super::camera::{View, DEFAULT_DISTANCE_FACTOR};
 use super::cpu::{CpuRenderer, Search};
 use super::gpu::GpuRenderer;
 use super::{Image, Progress, RenderOptions, Renderer, ShadeMode};
+use crate::geom::DVec3;
 use crate::solid::Bounds;
 use crate::Compiled;
 
@@ -46,6 +47,17 @@ pub struct Wrong {
     /// farther root (on a silhouette, the face behind). A ray through an
     /// edge that two faces share may take either; such ties count too.
     pub face: usize,
+    /// The largest angle, in degrees, between the renderer's normal and the
+    /// reference's on the reference's interior pixels (those whose four
+    /// neighbours show its face too) where both show the same face: so
+    /// shading errors cannot hide behind a right mask. Normals are read from
+    /// `ShadeMode::Normals` bytes, which resolve about half a degree.
+    pub normal_deg: f64,
+}
+
+/// The normal a `ShadeMode::Normals` pixel shows.
+fn decoded_normal(p: &[u8]) -> DVec3 {
+    DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) / 255.0 * 2.0 - 1.0
 }
 
 impl Wrong {
@@ -70,6 +82,40 @@ impl Wrong {
         }
         wrong
     }
+
+    /// Adds the normals' largest angle: `normals` and `reference_normals`
+    /// in `ShadeMode::Normals`, `faces` and `reference` in faces.
+    fn with_normals(
+        mut self,
+        (faces, normals): (&Image, &Image),
+        (reference, reference_normals): (&Image, &Image),
+    ) -> Wrong {
+        let (w, h) = (reference.width, reference.height);
+        let face = |image: &Image, c: u32, r: u32| image.pixel(c, r);
+        for r in 1..h.saturating_sub(1) {
+            for c in 1..w.saturating_sub(1) {
+                let here = face(reference, c, r);
+                let background = RenderOptions::default()
+                    .style
+                    .background
+                    .map(super::to_byte);
+                let interior = here[..3] != background
+                    && [(c - 1, r), (c + 1, r), (c, r - 1), (c, r + 1)]
+                        .iter()
+                        .all(|&(x, y)| face(reference, x, y) == here);
+                if !interior || face(faces, c, r) != here {
+                    continue;
+                }
+                let seen = decoded_normal(&normals.pixel(c, r));
+                let truth = decoded_normal(&reference_normals.pixel(c, r));
+                let angle = seen.angle_between(truth).to_degrees();
+                if angle.is_finite() {
+                    self.normal_deg = self.normal_deg.max(angle);
+                }
+            }
+        }
+        self
+    }
 }
 
 /// The face colours are far apart; a unorm target may round a channel of
@@ -90,6 +136,10 @@ pub fn measure(
         shade: ShadeMode::Faces,
         ..RenderOptions::default()
     };
+    let normals = RenderOptions {
+        shade: ShadeMode::Normals,
+        ..RenderOptions::default()
+    };
     let bounds = exact.solid.bounds();
     let cpu = CpuRenderer::new(&exact.solid);
     let exact_on_gpu = Renderer::on_gpu(gpu, exact).map_err(|e| e.to_string())?;
@@ -104,23 +154,35 @@ pub fn measure(
     };
     for view in views(&bounds) {
         let camera = view.camera(&exact.solid, width, height);
-        let truth = reference.render(&camera, &options, &hidden);
-        let gpu_exact = exact_on_gpu
-            .render(&camera, &options, &hidden)
-            .map_err(|e| e.to_string())?;
-        let gpu_paper = paper_on_gpu
-            .render(&camera, &options, &hidden)
-            .map_err(|e| e.to_string())?;
-        let cpu_exact = cpu.render(&camera, &options, &hidden);
+        let truth = (
+            reference.render(&camera, &options, &hidden),
+            reference.render(&camera, &normals, &hidden),
+        );
+        let on_gpu = |renderer: &Renderer| -> Result<(Image, Image), String> {
+            let draw = |o: &RenderOptions| {
+                renderer
+                    .render(&camera, o, &hidden)
+                    .map_err(|e| e.to_string())
+            };
+            Ok((draw(&options)?, draw(&normals)?))
+        };
+        let gpu_exact = on_gpu(&exact_on_gpu)?;
+        let gpu_paper = on_gpu(&paper_on_gpu)?;
+        let cpu_exact = (
+            cpu.render(&camera, &options, &hidden),
+            cpu.render(&camera, &normals, &hidden),
+        );
         result.pixels += (width * height) as usize;
         for (total, image) in [
             (&mut result.exact_gpu, &gpu_exact),
             (&mut result.exact_cpu, &cpu_exact),
             (&mut result.paper_gpu, &gpu_paper),
         ] {
-            let wrong = Wrong::of(image, &truth);
+            let wrong = Wrong::of(&image.0, &truth.0)
+                .with_normals((&image.0, &image.1), (&truth.0, &truth.1));
             total.mask += wrong.mask;
             total.face += wrong.face;
+            total.normal_deg = total.normal_deg.max(wrong.normal_deg);
         }
     }
     Ok(result)
