@@ -32,6 +32,20 @@ pub struct Root {
     pub in_range: bool,
 }
 
+/// Where the segment crosses the fold surface (det J = 0) of a folded
+/// solid: it enters or leaves the image there with no face.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FoldHit {
+    /// u, v, w of the image's point there (on the fold).
+    pub params: [f64; 3],
+    /// Position along the segment: P at 0, Q at 1.
+    pub t: f64,
+}
+
+/// Membership samples along the segment of a folded solid, between which
+/// a change of membership is bisected to a fold crossing.
+const FOLD_SAMPLES: usize = 256;
+
 /// What a segment meets: the roots of every face system, and the parts
 /// of it inside the solid.
 #[derive(Clone, Debug, PartialEq)]
@@ -40,6 +54,9 @@ pub struct Intersection {
     pub roots: Vec<Root>,
     /// Parts of the segment (t in [0, 1]) inside the solid, as [t_in, t_out].
     pub inside: Vec<[f64; 2]>,
+    /// Crossings of a fold surface in t in [0, 1] (a folded solid only),
+    /// nearest first.
+    pub folds: Vec<FoldHit>,
 }
 
 impl Intersection {
@@ -56,6 +73,10 @@ pub struct Intersector {
     surfaces: Vec<Surface>,
     volume: Tape,
     ranges: [Range; 3],
+    /// Where the map folds (det J changes sign), if it does: then the
+    /// image's boundary has points on no face, found by membership along
+    /// the segment.
+    fold_region: Option<crate::folds::ParamBox>,
 }
 
 impl Intersector {
@@ -66,6 +87,7 @@ impl Intersector {
             surfaces: solid.plan().surfaces.clone(),
             volume: Tape::new(solid.graph(), &solid.point_and_jacobian()),
             ranges: solid.ranges(),
+            fold_region: solid.folds().fold,
         }
     }
 
@@ -88,8 +110,62 @@ impl Intersector {
             found.sort_by(|a, b| a.t.total_cmp(&b.t));
             roots.extend(found);
         }
-        let inside = self.inside_intervals(&roots, p, q);
-        Intersection { roots, inside }
+        let folds = if self.fold_region.is_some() {
+            self.fold_hits(&roots, p, q)
+        } else {
+            Vec::new()
+        };
+        let mut cuts: Vec<f64> = roots
+            .iter()
+            .filter(|r| r.in_range && r.t > 0.0 && r.t < 1.0)
+            .map(|r| r.t)
+            .chain(folds.iter().map(|f| f.t))
+            .collect();
+        let inside = self.inside_intervals(&mut cuts, p, q);
+        Intersection {
+            roots,
+            inside,
+            folds,
+        }
+    }
+
+    /// Where membership changes along the segment away from every face
+    /// hit: membership at `FOLD_SAMPLES` points, each change bisected.
+    fn fold_hits(&self, roots: &[Root], p: DVec3, q: DVec3) -> Vec<FoldHit> {
+        let inside = |t: f64| self.preimage(p.lerp(q, t));
+        let mut hits = Vec::new();
+        let mut before = (0.0, inside(0.0).is_some());
+        for k in 1..=FOLD_SAMPLES {
+            let t = k as f64 / FOLD_SAMPLES as f64;
+            let here = inside(t).is_some();
+            if here != before.1 {
+                let (mut lo, mut hi) = (before.0, t);
+                for _ in 0..48 {
+                    let mid = 0.5 * (lo + hi);
+                    if inside(mid).is_some() == before.1 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                let at_face = roots.iter().any(|r| r.in_range && (r.t - lo).abs() <= 1e-6);
+                // The point on the image's side of the crossing.
+                let side = if before.1 { lo } else { hi };
+                if let (false, Some(params)) = (at_face, inside(side)) {
+                    // A crossing of the fold lies in the region where det J
+                    // changes sign; a change elsewhere is membership
+                    // failing (near a singular axis), not boundary.
+                    if self.on_fold(params) {
+                        hits.push(FoldHit {
+                            params,
+                            t: 0.5 * (lo + hi),
+                        });
+                    }
+                }
+            }
+            before = (t, here);
+        }
+        hits
     }
 
     fn face_roots(&self, surface: &Surface, p: DVec3, q: DVec3) -> Vec<Root> {
@@ -156,20 +232,34 @@ impl Intersector {
 
     /// Splits [0, 1] at the boundary hits and keeps the pieces whose midpoint
     /// lies in the solid.
-    fn inside_intervals(&self, roots: &[Root], p: DVec3, q: DVec3) -> Vec<[f64; 2]> {
-        let mut cuts: Vec<f64> = roots
-            .iter()
-            .filter(|r| r.in_range && r.t > 0.0 && r.t < 1.0)
-            .map(|r| r.t)
-            .collect();
+    /// Whether `params` lie where the fold analysis found det J changing
+    /// sign (its region, grown by one of its finest boxes).
+    fn on_fold(&self, params: [f64; 3]) -> bool {
+        self.fold_region.is_some_and(|region| {
+            (0..3).all(|k| {
+                let (r, whole) = (region.0[k], self.ranges[k]);
+                let grow = crate::folds::FINEST * whole.width();
+                params[k] >= r.lo - grow && params[k] <= r.hi + grow
+            })
+        })
+    }
+
+    /// The parts of the segment inside the solid, between the `cuts` (the
+    /// t of every boundary crossing), each part decided by the majority of
+    /// three points in it (one alone may sit where membership is ill
+    /// conditioned, on a singular axis).
+    fn inside_intervals(&self, cuts: &mut Vec<f64>, p: DVec3, q: DVec3) -> Vec<[f64; 2]> {
         cuts.push(0.0);
         cuts.push(1.0);
         cuts.sort_by(f64::total_cmp);
         cuts.dedup_by(|a, b| (*a - *b).abs() <= 1e-9);
         let mut inside: Vec<[f64; 2]> = Vec::new();
         for w in cuts.windows(2) {
-            let mid = 0.5 * (w[0] + w[1]);
-            if !self.contains(p.lerp(q, mid)) {
+            let votes = [0.25, 0.5, 0.75]
+                .iter()
+                .filter(|&&f| self.contains(p.lerp(q, w[0] + f * (w[1] - w[0]))))
+                .count();
+            if votes < 2 {
                 continue;
             }
             match inside.last_mut() {

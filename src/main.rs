@@ -715,6 +715,12 @@ fn intersect(path: &Path, from: DVec3, to: DVec3, json: bool) -> Result<ExitCode
                     "u": r.params[0], "v": r.params[1], "w": r.params[2], "t": r.t,
                 })
             })
+            .chain(result.folds.iter().map(|f| {
+                serde_json::json!({
+                    "face": "fold",
+                    "u": f.params[0], "v": f.params[1], "w": f.params[2], "t": f.t,
+                })
+            }))
             .collect();
         let out = serde_json::json!({ "hits": hits, "inside": result.inside });
         outln!("{out}")?;
@@ -748,8 +754,16 @@ fn intersect(path: &Path, from: DVec3, to: DVec3, json: bool) -> Result<ExitCode
             outln!("{name:<8} no solution")?;
         }
     }
+    for f in &result.folds {
+        let [u, v, w] = f.params;
+        outln!(
+            "{:<8} {u:>12.6} {v:>12.6} {w:>12.6} {:>12.6}  hit (det J = 0)",
+            "fold",
+            f.t
+        )?;
+    }
     if result.inside.is_empty() {
-        let touches = result.hits().any(|r| (0.0..=1.0).contains(&r.t));
+        let touches = result.hits().any(|r| (0.0..=1.0).contains(&r.t)) || !result.folds.is_empty();
         let why = if touches {
             "the segment touches the boundary only"
         } else {

@@ -1,5 +1,6 @@
-//! `tpps measure` against closed forms: every value within its own error
-//! estimate (plus 1e-9 of the scale) of the exact one.
+//! `tpps measure` against closed forms (every value within its own error
+//! estimate, plus 1e-9 of the scale, of the exact one), and what folded
+//! solids measure and meet.
 
 use crate::common;
 
@@ -95,4 +96,53 @@ fn the_cli_measures_as_json_and_warns_of_folds() {
     let run = common::tpps(&["measure", "tests/diagnostics/W0002-folds.tpps"]);
     common::assert_succeeded(&run);
     assert!(String::from_utf8_lossy(&run.stderr).contains("the solid folds"));
+}
+
+/// `intersect` on folded solids: the fold is a boundary point ("face":
+/// "fold") and the inside parts are the image's, not the faces'.
+#[test]
+fn intersect_finds_the_fold_and_the_true_inside() {
+    use tpps::geom::DVec3;
+    use tpps::intersect::Intersector;
+    // The slab x = sin(πu) covers x in [0, 1] twice; its fold is x = 1.
+    let slab = common::solid("M = (sin(pi*u), v, w)");
+    let hit =
+        Intersector::new(&slab).intersect(DVec3::new(-1.0, 0.5, 0.5), DVec3::new(2.0, 0.5, 0.5));
+    assert_eq!(hit.folds.len(), 1, "{hit:?}");
+    assert!(
+        (hit.folds[0].t - 2.0 / 3.0).abs() < 1e-6 && (hit.folds[0].params[0] - 0.5).abs() < 1e-3
+    );
+    assert_eq!(hit.inside.len(), 1);
+    assert!(
+        (hit.inside[0][0] - 1.0 / 3.0).abs() < 1e-6 && (hit.inside[0][1] - 2.0 / 3.0).abs() < 1e-6
+    );
+    // A tube whose radius u(4 - 3u) overshoots to 4/3 at u = 2/3: the
+    // image is the disc of radius 4/3 (its face u = 1 lies inside).
+    let tube = common::solid("param v in [0, 2*pi]\nr = u*(4 - 3*u)\nM = (r*cos(v), r*sin(v), w)");
+    let hit =
+        Intersector::new(&tube).intersect(DVec3::new(-2.0, 0.0, 0.5), DVec3::new(2.0, 0.0, 0.5));
+    let edge = (2.0 - 4.0 / 3.0) / 4.0;
+    assert_eq!(hit.folds.len(), 2, "{hit:?}");
+    assert_eq!(hit.inside.len(), 1, "{hit:?}");
+    assert!(
+        (hit.inside[0][0] - edge).abs() < 1e-6 && (hit.inside[0][1] - (1.0 - edge)).abs() < 1e-6,
+        "{hit:?}"
+    );
+    let run = common::tpps(&[
+        "intersect",
+        "tests/diagnostics/W0002-folds.tpps",
+        "--from=-1,0.5,0.5",
+        "--to=2,0.5,0.5",
+        "--json",
+    ]);
+    common::assert_succeeded(&run);
+    let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert!(
+        json["hits"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|h| h["face"] == "fold"),
+        "{json}"
+    );
 }
