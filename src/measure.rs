@@ -120,9 +120,7 @@ fn area(solid: &Solid, pieces: usize) -> f64 {
     let mut scratch = Vec::new();
     solid
         .plan()
-        .surfaces
-        .iter()
-        .filter(|s| s.kind.is_boundary())
+        .boundary()
         .map(|surface| {
             let [a_rule, b_rule] = surface.map.ranges.map(|r| rule(r, pieces));
             let mut sum = 0.0;
@@ -145,12 +143,7 @@ fn area(solid: &Solid, pieces: usize) -> f64 {
 fn extent(solid: &Solid, n: usize) -> (DVec3, DVec3) {
     let mut scratch = Vec::new();
     let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-    for surface in solid
-        .plan()
-        .surfaces
-        .iter()
-        .filter(|s| s.kind.is_boundary())
-    {
+    for surface in solid.plan().boundary() {
         for at in surface.map.grid(n) {
             let mut out = [0.0; 3];
             surface.point_tape.eval_into(at, &mut scratch, &mut out);

@@ -439,9 +439,7 @@ fn area_vectors(solid: &Solid) -> Vec<Vec<DVec3>> {
     let n = AREA_SAMPLES;
     solid
         .plan()
-        .surfaces
-        .iter()
-        .filter(|s| s.kind.is_boundary())
+        .boundary()
         .map(|surface| {
             let map = &surface.map;
             let cell = map.ranges[0].width() * map.ranges[1].width() / (n * n) as f64;
