@@ -8,8 +8,9 @@
 //! det J = 0, and faces may lie inside the solid), the sign change lies in
 //! the undecided boxes, and a fold is reported only when both signs are
 //! witnessed at points: it is certain. Undecided boxes are split into
-//! eight down to [`FINEST`] of each range; a fold whose opposite-signed
-//! region is smaller than the finest boxes and misses their centres can go
+//! eight down to [`FINEST`] of each range (fewer for a large solid: the
+//! interval operations are bounded); a fold whose opposite-signed region is
+//! smaller than the finest boxes and misses their centres and corners can go
 //! unseen, and the share of the box left undecided is reported.
 
 use crate::expr::interval::Interval;
@@ -19,8 +20,11 @@ use crate::solid::{Range, Solid};
 
 /// The finest boxes are this fraction of each parameter's range.
 pub const FINEST: f64 = 1.0 / 32.0;
-/// At most this many boxes are evaluated (bounding the check's time).
+/// At most this many boxes are evaluated (bounding the check's time)...
 const MAX_BOXES: usize = 40_000;
+/// ... and at most this many interval operations in all: a large solid
+/// gets fewer, coarser boxes (and more of its box left undecided).
+const MAX_OPERATIONS: usize = 20_000_000;
 
 /// A box of parameters: a range of u, v and w.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -97,6 +101,7 @@ impl FoldAnalysis {
         // (box, its share of the whole box, depth)
         let mut queue = vec![(whole, 1.0, 0u32)];
         let mut evaluated = 0;
+        let max_boxes = (MAX_OPERATIONS / tape.len().max(1)).clamp(64, MAX_BOXES);
         let finest_depth = (1.0 / FINEST).log2().round() as u32;
         while let Some((cell, share, depth)) = queue.pop() {
             evaluated += 1;
@@ -117,7 +122,7 @@ impl FoldAnalysis {
                 negative |= det.hi < 0.0;
                 continue;
             }
-            if depth < finest_depth && evaluated + queue.len() + 8 <= MAX_BOXES {
+            if depth < finest_depth && evaluated + queue.len() + 8 <= max_boxes {
                 queue.extend(cell.eighths().map(|c| (c, share / 8.0, depth + 1)));
             } else {
                 undecided += share;
