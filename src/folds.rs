@@ -6,8 +6,12 @@
 //! for; a box it calls non-negative has det J ≥ 0 there. So where det J
 //! takes both signs (a fold: the image's boundary includes the surface
 //! det J = 0, and faces may lie inside the solid), the sign change lies in
-//! the undecided boxes, and a fold is reported only when both signs are
-//! witnessed at points: it is certain. Undecided boxes are split into
+//! the undecided boxes. A fold is reported only when both signs are
+//! witnessed at points (certain) and, in a finest box whose corners show
+//! both, the zero set is crossed as a fold crosses it: J's kernel runs
+//! across the zero set, not within it as where a map collapses a surface to
+//! a line (tested at the box's centre, with ∇ det J by central
+//! differences). Undecided boxes are split into
 //! eight down to [`FINEST`] of each range (fewer for a large solid: the
 //! interval operations are bounded); a fold whose opposite-signed region is
 //! smaller than the finest boxes and misses their centres and corners can go
@@ -35,8 +39,10 @@ impl ParamBox {
         self.0.map(|r| r.lerp(0.5))
     }
 
+    /// The box as intervals, exactly (its ends are the values; widening
+    /// them would put sqrt(u) at u = 0 outside its domain).
     fn intervals(&self) -> [Interval; 3] {
-        self.0.map(|r| Interval::new(r.lo, r.hi))
+        self.0.map(|r| Interval { lo: r.lo, hi: r.hi })
     }
 
     fn eighths(&self) -> impl Iterator<Item = ParamBox> + '_ {
@@ -142,7 +148,12 @@ impl FoldAnalysis {
                     .chain([d])
                     .filter(|x| x.is_finite())
                     .fold((f64::MAX, f64::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)));
-                if lo < 0.0 && hi > 0.0 {
+                let mut jacobian = |at: [f64; 3]| {
+                    let mut j = [0.0; 9];
+                    tape.eval_into(at, &mut points, &mut j);
+                    j
+                };
+                if lo < 0.0 && hi > 0.0 && transverse(&cell, whole, &mut jacobian) {
                     positive = true;
                     negative = true;
                     crossing_region = Some(crossing_region.map_or(cell, |r| r.join(cell)));
@@ -152,12 +163,50 @@ impl FoldAnalysis {
         FoldAnalysis {
             sampled,
             bound: bound.unwrap_or(Interval::UNKNOWN),
-            fold: crossing_region
-                .or(undecided_region)
-                .filter(|_| positive && negative),
+            fold: crossing_region.filter(|_| positive && negative),
             undecided,
         }
     }
+}
+
+/// Whether det J's zero set crosses `cell` as a fold does: the kernel of J
+/// at the cell's centre (J's near-null direction, the longest column of its
+/// adjugate: J · adj J = det J · I) runs across the zero set, along
+/// ∇ det J, not within it. Where the map collapses a surface to a line (a
+/// signed radius through the axis: det J = u changes sign, but M is
+/// one-to-one) the kernel lies in the zero set and nothing folds. Both are
+/// compared in the parameter box's unit coordinates. `jacobian` gives J's
+/// columns at a point.
+fn transverse(
+    cell: &ParamBox,
+    whole: ParamBox,
+    jacobian: &mut impl FnMut([f64; 3]) -> [f64; 9],
+) -> bool {
+    let c = cell.centre();
+    let widths = whole.0.map(|r| r.width());
+    let mut gradient = DVec3::ZERO;
+    for k in 0..3 {
+        let h = 0.25 * cell.0[k].width();
+        let (mut up, mut down) = (c, c);
+        up[k] += h;
+        down[k] -= h;
+        let change = determinant(&jacobian(up)) - determinant(&jacobian(down));
+        gradient[k] = change / (2.0 * h) * widths[k];
+    }
+    let j = jacobian(c);
+    let [a, b, d] = [0, 3, 6].map(|i| DVec3::from_slice(&j[i..i + 3]));
+    // The adjugate's rows are b × d, d × a, a × b; its columns are the
+    // candidates for the kernel.
+    let rows = [b.cross(d), d.cross(a), a.cross(b)];
+    let kernel = (0..3)
+        .map(|k| DVec3::new(rows[0][k], rows[1][k], rows[2][k]))
+        .max_by(|x, y| x.length().total_cmp(&y.length()))
+        .unwrap_or(DVec3::ZERO);
+    let kernel = kernel / DVec3::from(widths);
+    let (g, n) = (gradient.length(), kernel.length());
+    // Where either is not known, stay on the side of reporting.
+    !(g > 0.0 && n > 0.0 && g.is_finite() && n.is_finite())
+        || gradient.dot(kernel).abs() >= 0.1 * g * n
 }
 
 /// det of the Jacobian from its columns ∂M/∂u, ∂M/∂v, ∂M/∂w (nine values,
@@ -224,6 +273,15 @@ mod tests {
         let unit = analyse("M = (u, v, w)");
         assert_eq!(unit.undecided, 0.0);
         assert!(unit.bound.lo <= 1.0 && unit.bound.hi >= 1.0);
+    }
+
+    /// A signed radius through the axis: det J = u changes sign at u = 0,
+    /// where M collapses the plane u = 0 to a line, but M covers the
+    /// cylinder once: no fold.
+    #[test]
+    fn a_collapse_is_not_a_fold() {
+        let a = analyse("param u in [-1, 1]\nparam v in [0, pi]\nM = (u*cos(v), u*sin(v), w)");
+        assert_eq!(a.fold, None);
     }
 
     #[test]

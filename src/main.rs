@@ -1013,6 +1013,8 @@ fn render(
     let Some(compiled) = compile_source(&source, variant) else {
         return Ok(ExitCode::FAILURE);
     };
+    view.validate_for(&compiled.solid)
+        .map_err(|e| e.to_string())?;
     let renderer = Renderer::new(&compiled, backend).map_err(|e| e.to_string())?;
     let why = match renderer.fallback() {
         Some(fallback @ render::Fallback::Software(_)) => {

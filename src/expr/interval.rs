@@ -88,16 +88,19 @@ impl Interval {
 
     /// sin over the interval: the extremes where a peak lies inside.
     fn sin(self) -> Interval {
-        self.periodic(0.0)
+        self.periodic(0.0, f64::sin)
     }
 
-    /// cos(x) = sin(x + π/2).
+    /// cos(x) = sin(x + π/2): its peaks so, its ends' values from cos
+    /// itself (the shifted sum rounds by more than the widening near a
+    /// zero).
     fn cos(self) -> Interval {
-        self.periodic(FRAC_PI_2)
+        self.periodic(FRAC_PI_2, f64::cos)
     }
 
-    /// sin(x + shift): ends' values, and ±1 where a peak of it lies within.
-    fn periodic(self, shift: f64) -> Interval {
+    /// `f`(x) = sin(x + shift): the ends' values of `f`, and ±1 where a
+    /// peak of it lies within.
+    fn periodic(self, shift: f64, f: fn(f64) -> f64) -> Interval {
         if !self.is_known() {
             return Interval::UNKNOWN;
         }
@@ -105,7 +108,7 @@ impl Interval {
             return Interval::new(-1.0, 1.0);
         }
         let (a, b) = (self.lo + shift, self.hi + shift);
-        let (sa, sb) = (a.sin(), b.sin());
+        let (sa, sb) = (f(self.lo), f(self.hi));
         let mut lo = sa.min(sb);
         let mut hi = sa.max(sb);
         // Peaks of sin at π/2 + 2kπ, troughs at −π/2 + 2kπ.
@@ -377,6 +380,13 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Near a zero of cos, the ends' values come from cos itself.
+    #[test]
+    fn cos_keeps_its_sign_change() {
+        let c = Interval::new(1.0, 1.570_796_326_794_896_8).unary(UnaryFn::Cos);
+        assert!(c.lo <= 1.570_796_326_794_896_8f64.cos(), "{c:?}");
     }
 
     #[test]

@@ -241,6 +241,20 @@ impl View {
         Ok(())
     }
 
+    /// [`View::validate`], and for `solid`: an eye given without a target
+    /// must not sit on the centre it then looks at.
+    pub fn validate_for(&self, solid: &Solid) -> Result<(), ViewError> {
+        self.validate()?;
+        match (self.eye, self.target) {
+            (Some(eye), None)
+                if (eye - solid.bounds().center).length() <= 1e-12 * solid.bounds().radius =>
+            {
+                Err(ViewError::EyeAtTarget)
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// The camera for `solid` and an image of this size: where the view
     /// leaves the target or the distance out, framed on the solid's
     /// samples.
@@ -358,12 +372,17 @@ impl View {
                 |(lo, hi), p| (lo.min(p.truncate()), hi.max(p.truncate())),
             );
             shift = 0.5 * (lo + hi);
-            for _ in 0..3 {
+            // A given distance may put the eye among the samples: then the
+            // perspective has no centre, and the extent's is kept.
+            let inside = self
+                .distance
+                .is_some_and(|d| d <= nearest + 0.05 * bounds.radius);
+            for _ in 0..if inside { 0 } else { 3 } {
                 let distance = self.distance.unwrap_or_else(|| distance_for(shift));
                 let (lo, hi) = local.iter().fold(
                     (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN)),
                     |(lo, hi), p| {
-                        let seen = (p.truncate() - shift) / (p.z + distance).max(1e-12);
+                        let seen = (p.truncate() - shift) / (p.z + distance);
                         (lo.min(seen), hi.max(seen))
                     },
                 );
@@ -575,6 +594,23 @@ mod tests {
         );
         let span = ((hi.0 - lo.0) / 200.0).max((hi.1 - lo.1) / 100.0);
         assert!((span - FRAME_FILL).abs() < 0.01, "{span}");
+    }
+
+    /// A given distance that puts the eye inside the solid keeps the
+    /// target on the solid (points behind the eye do not project).
+    #[test]
+    fn a_short_distance_keeps_the_target() {
+        let solid = crate::check_source("M = (4*u, 4*v, 5*w)").unwrap().solid;
+        let view = View {
+            distance: Some(1.0),
+            ..View::default()
+        };
+        let camera = view.camera(&solid, 80, 60);
+        let bounds = solid.bounds();
+        assert!(
+            (camera.target - bounds.center).length() <= bounds.radius,
+            "{camera:?}"
+        );
     }
 
     /// An eye given as a point and the orbit made of it are one camera.

@@ -29,7 +29,8 @@ pub fn hint(source: &str, at: usize) -> Option<Diagnostic> {
 /// Where the statement around `at` starts: after the last line break or
 /// `;` before it (a continued line is part of it).
 fn statement_start(source: &str, at: usize) -> usize {
-    let mut start = 0;
+    // After a byte order mark, which the grammar skips.
+    let mut start = if source.starts_with('\u{FEFF}') { 3 } else { 0 };
     for (i, c) in source[..at].char_indices() {
         let continued = c == '\n' && source[..i].trim_end_matches('\r').ends_with('\\');
         if (c == '\n' && !continued) || c == ';' {
@@ -65,7 +66,8 @@ const OPERATOR_LOOKALIKES: [(char, &str); 6] = [
 ];
 
 /// Greek letters people name things by, spelled in ASCII.
-const GREEK: [(char, &str); 12] = [
+const GREEK: [(char, &str); 13] = [
+    ('π', "pi"),
     ('α', "alpha"),
     ('β', "beta"),
     ('γ', "gamma"),
