@@ -42,8 +42,23 @@ pub struct FoldHit {
     pub t: f64,
 }
 
-/// Membership samples along the segment of a folded solid, between which
-/// a change of membership is bisected to a fold crossing.
+/// The Levenberg–Marquardt step −(JᵀJ + λI)⁻¹ Jᵀ f for a singular J, λ a
+/// millionth of JᵀJ's trace.
+fn damped_step(cols: [DVec3; 3], f: DVec3) -> Option<DVec3> {
+    let j = crate::geom::DMat3::from_cols(cols[0], cols[1], cols[2]);
+    let normal = j.transpose() * j;
+    let lambda = 1e-6 * (normal.x_axis.x + normal.y_axis.y + normal.z_axis.z);
+    if !(lambda > 0.0 && lambda.is_finite()) {
+        return None;
+    }
+    let damped = normal + crate::geom::DMat3::from_diagonal(DVec3::splat(lambda));
+    let step = -(damped.inverse() * (j.transpose() * f));
+    step.is_finite().then_some(step)
+}
+
+/// Membership samples along the segment, between which a change of
+/// membership away from a face is bisected: a fold crossing, or a tear
+/// where M jumps.
 const FOLD_SAMPLES: usize = 256;
 
 /// What a segment meets: the roots of every face system, and the parts
@@ -110,16 +125,19 @@ impl Intersector {
             found.sort_by(|a, b| a.t.total_cmp(&b.t));
             roots.extend(found);
         }
-        let folds = if self.fold_region.is_some() {
-            self.fold_hits(&roots, p, q)
-        } else {
-            Vec::new()
-        };
+        // Membership changes away from every face hit: fold crossings, and
+        // tears where M jumps (atan2 across its cut).
+        let changes = self.membership_changes(&roots, p, q);
+        let folds: Vec<FoldHit> = changes
+            .iter()
+            .copied()
+            .filter(|c| self.on_fold(c.params))
+            .collect();
         let mut cuts: Vec<f64> = roots
             .iter()
             .filter(|r| r.in_range && r.t > 0.0 && r.t < 1.0)
             .map(|r| r.t)
-            .chain(folds.iter().map(|f| f.t))
+            .chain(changes.iter().map(|c| c.t))
             .collect();
         let inside = self.inside_intervals(&mut cuts, p, q);
         Intersection {
@@ -130,8 +148,9 @@ impl Intersector {
     }
 
     /// Where membership changes along the segment away from every face
-    /// hit: membership at `FOLD_SAMPLES` points, each change bisected.
-    fn fold_hits(&self, roots: &[Root], p: DVec3, q: DVec3) -> Vec<FoldHit> {
+    /// hit: membership at `FOLD_SAMPLES` points, each change bisected, with
+    /// the parameters of the image's point there.
+    fn membership_changes(&self, roots: &[Root], p: DVec3, q: DVec3) -> Vec<FoldHit> {
         let inside = |t: f64| self.preimage(p.lerp(q, t));
         let mut hits = Vec::new();
         let mut before = (0.0, inside(0.0).is_some());
@@ -152,15 +171,10 @@ impl Intersector {
                 // The point on the image's side of the crossing.
                 let side = if before.1 { lo } else { hi };
                 if let (false, Some(params)) = (at_face, inside(side)) {
-                    // A crossing of the fold lies in the region where det J
-                    // changes sign; a change elsewhere is membership
-                    // failing (near a singular axis), not boundary.
-                    if self.on_fold(params) {
-                        hits.push(FoldHit {
-                            params,
-                            t: 0.5 * (lo + hi),
-                        });
-                    }
+                    hits.push(FoldHit {
+                        params,
+                        t: 0.5 * (lo + hi),
+                    });
                 }
             }
             before = (t, here);
@@ -233,7 +247,8 @@ impl Intersector {
     /// Splits [0, 1] at the boundary hits and keeps the pieces whose midpoint
     /// lies in the solid.
     /// Whether `params` lie where the fold analysis found det J changing
-    /// sign (its region, grown by one of its finest boxes).
+    /// sign (its region, grown by one of its finest boxes): a membership
+    /// change there crosses the fold.
     fn on_fold(&self, params: [f64; 3]) -> bool {
         self.fold_region.is_some_and(|region| {
             (0..3).all(|k| {
@@ -245,9 +260,7 @@ impl Intersector {
     }
 
     /// The parts of the segment inside the solid, between the `cuts` (the
-    /// t of every boundary crossing), each part decided by the majority of
-    /// three points in it (one alone may sit where membership is ill
-    /// conditioned, on a singular axis).
+    /// t of every boundary crossing), each part decided at its middle.
     fn inside_intervals(&self, cuts: &mut Vec<f64>, p: DVec3, q: DVec3) -> Vec<[f64; 2]> {
         cuts.push(0.0);
         cuts.push(1.0);
@@ -255,11 +268,8 @@ impl Intersector {
         cuts.dedup_by(|a, b| (*a - *b).abs() <= 1e-9);
         let mut inside: Vec<[f64; 2]> = Vec::new();
         for w in cuts.windows(2) {
-            let votes = [0.25, 0.5, 0.75]
-                .iter()
-                .filter(|&&f| self.contains(p.lerp(q, w[0] + f * (w[1] - w[0]))))
-                .count();
-            if votes < 2 {
+            let mid = 0.5 * (w[0] + w[1]);
+            if !self.contains(p.lerp(q, mid)) {
                 continue;
             }
             match inside.last_mut() {
@@ -300,7 +310,9 @@ impl Intersector {
                 }
                 let f = point(&out, 0) - x;
                 let cols = [point(&out, 1), point(&out, 2), point(&out, 3)];
-                let Some(step) = solve3(cols, -f) else {
+                // Where J is singular (on a polar axis, at an apex) the
+                // damped least-squares step still moves towards x.
+                let Some(step) = solve3(cols, -f).or_else(|| damped_step(cols, f)) else {
                     break;
                 };
                 // Halve the step until the residual falls (or give up).
