@@ -111,10 +111,13 @@ pub(super) fn bilinear_roots(
             return None;
         }
         let point = p00 + a * si + b * r + c * (si * r);
+        // ∂M/∂a × ∂M/∂b, as a Newton root's: s and r are fractions of the
+        // box, so their cross product is that times the box's area.
+        let area = (fbox.hi - fbox.lo).element_product();
         Some(Root {
             ab,
             t: (point - ray.origin).dot(ray.dir),
-            normal: (a + c * r).cross(b + c * si),
+            normal: (a + c * r).cross(b + c * si) / area,
         })
     })
 }
