@@ -452,6 +452,159 @@ fn trace_faces(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_
     trace_face(best, work, closed_form, 0u, t_near, origin, dir);
 }
 
+// ---------------------------------------------------------------------------
+// The fold surface of a folded map (`plan::fold`): where det J = 0 inside
+// the parameter box the image turns back on itself, and its boundary there
+// is no face. A ray meets the fold where M(x) = E + t d and det J(x) = 0;
+// with t eliminated (the ray as two planes across it, t the point's
+// distance along it) Newton solves three equations in u, v, w with the
+// exact gradient of det J, from the centre of each cell of a grid over the
+// region where the analysis found the fold. Every M(x) is a point of the
+// image, so the nearest root on the faces and the fold is where the ray
+// enters the image: nothing is trimmed.
+
+struct FoldEval {
+    point: vec3<f32>,
+    d_u: vec3<f32>,
+    d_v: vec3<f32>,
+    d_w: vec3<f32>,
+    // xyz: the gradient of det J along u, v, w; w: det J.
+    det: vec4<f32>,
+}
+
+// Generated: M, its Jacobian, and det J with its gradient, from the solid's
+// second derivatives.
+fn fold_eval(u: f32, v: f32, w: f32) -> FoldEval { return FoldEval(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec4<f32>(0.0)); }
+
+// A Newton cell of the fold: its part of the parameter box, and the sphere
+// around its image (xyz: centre, w: radius).
+struct FoldCell {
+    lo: vec3<f32>,
+    hi: vec3<f32>,
+    sphere: vec4<f32>,
+}
+
+// Generated: `case k` returns the fold's cell k, the last case the default
+// (the template case here).
+fn fold_cell(k: u32) -> FoldCell {
+    switch k {
+        default: { return FoldCell(vec3<f32>(0.0), vec3<f32>(0.0), vec4<f32>(0.0)); }
+    }
+}
+
+// Generated: how many cells the fold has.
+override FOLD_CELL_COUNT: u32;
+
+// The fold's normal: J's left null vector, the longest row of J's
+// adjugate (the cross products of J's columns, all parallel to it where J
+// has rank 2).
+fn fold_normal(e: FoldEval) -> vec3<f32> {
+    let a = cross(e.d_v, e.d_w);
+    let b = cross(e.d_w, e.d_u);
+    let c = cross(e.d_u, e.d_v);
+    let ab = select(b, a, dot(a, a) >= dot(b, b));
+    return select(c, ab, dot(ab, ab) >= dot(c, c));
+}
+
+// What Newton found in a region of the fold: `found` when it converged,
+// with u, v, w in xyz and t in w of `root` and the fold's normal there;
+// `edge_on_centre` when the ray meets the fold nearly edge-on at the
+// region's centre (J's near-null direction there).
+struct FoldRoot {
+    root: vec4<f32>,
+    normal: vec3<f32>,
+    found: bool,
+    edge_on_centre: bool,
+}
+
+// Newton from the centre of the region [lo, hi], kept inside the widened
+// region; e1 and e2 are unit directions across the ray. Converged when M
+// is within the tolerance of the ray and det J within CONVERGENCE of its
+// change across the region from 0. One fold_eval call, in the loop.
+fn fold_newton(lo: vec3<f32>, hi: vec3<f32>, origin: vec3<f32>, dir: vec3<f32>, e1: vec3<f32>, e2: vec3<f32>, steps: ptr<function, u32>) -> FoldRoot {
+    let size = hi - lo;
+    let cell_lo = lo - CELL_MARGIN * size;
+    let cell_hi = hi + CELL_MARGIN * size;
+    let tolerance = CONVERGENCE * RADIUS;
+    var result = FoldRoot(vec4<f32>(0.0), vec3<f32>(0.0), false, false);
+    var x = 0.5 * (lo + hi);
+    var outward = 0u;
+    for (var k = 0u; k <= MAX_STEPS; k++) {
+        let e = fold_eval(x.x, x.y, x.z);
+        let t = dot(e.point - origin, dir);
+        if k == 0u {
+            result.edge_on_centre = edge_on(fold_normal(e), dir);
+        } else if length(e.point - (origin + dir * t)) < tolerance && abs(e.det.w) <= CONVERGENCE * dot(abs(e.det.xyz), size) {
+            result.root = vec4<f32>(x, t);
+            result.normal = fold_normal(e);
+            result.found = true;
+            break;
+        }
+        if k == MAX_STEPS {
+            break;
+        }
+        *steps += 1u;
+        let gap = e.point - origin;
+        let r1 = vec3<f32>(dot(e1, e.d_u), dot(e1, e.d_v), dot(e1, e.d_w));
+        let r2 = vec3<f32>(dot(e2, e.d_u), dot(e2, e.d_v), dot(e2, e.d_w));
+        let r3 = e.det.xyz;
+        let step = solve3(vec3<f32>(r1.x, r2.x, r3.x), vec3<f32>(r1.y, r2.y, r3.y), vec3<f32>(r1.z, r2.z, r3.z), vec3<f32>(dot(e1, gap), dot(e2, gap), e.det.w));
+        let wanted = x - step.xyz;
+        let kept = clamp(wanted, cell_lo, cell_hi);
+        outward = select(0u, outward + 1u, any(wanted != kept));
+        if step.w == 0.0 || outward >= PATIENCE {
+            break;
+        }
+        x = kept;
+    }
+    return result;
+}
+
+// The fold, whose hits are face `face`: each cell whose sphere the ray
+// enters before the best hit is searched from its centre, and again in its
+// eighths when the ray meets the fold nearly edge-on (at the centre or at
+// the root), as a face cell's quarters are. A root counts when it is in the
+// parameter box (within the edge tolerance), in front and nearer than the
+// best. Generated: called only where the solid folds.
+fn trace_folds(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(dir.x) > 0.7);
+    let e1 = normalize(cross(dir, helper));
+    let e2 = cross(dir, e1);
+    let box_lo = vec3<f32>(U_LO, V_LO, W_LO);
+    let box_hi = vec3<f32>(U_HI, V_HI, W_HI);
+    let slack = EDGE_TOLERANCE * (box_hi - box_lo);
+    var steps = 0u;
+    for (var k = 0u; k < FOLD_CELL_COUNT; k++) {
+        let cell = fold_cell(k);
+        let near = sphere_span(origin, dir, cell.sphere.xyz, cell.sphere.w);
+        if near.x > near.y || near.x >= (*best).t {
+            continue;
+        }
+        // The cell (part 0), then its eighths.
+        for (var part = 0u; part < 9u; part++) {
+            var lo = cell.lo;
+            var hi = cell.hi;
+            if part > 0u {
+                let q = part - 1u;
+                let half = 0.5 * (cell.hi - cell.lo);
+                lo = cell.lo + vec3<f32>(f32(q & 1u), f32((q >> 1u) & 1u), f32(q >> 2u)) * half;
+                hi = lo + half;
+            }
+            let found = fold_newton(lo, hi, origin, dir, e1, e2, &steps);
+            let root = found.root;
+            let inside = all(root.xyz >= box_lo - slack) && all(root.xyz <= box_hi + slack);
+            if found.found && inside && root.w >= t_near && root.w < (*best).t {
+                hit_at(best, face, root.w, found.normal, dir);
+            }
+            let again = found.edge_on_centre || (found.found && edge_on(found.normal, dir));
+            if part == 0u && !again {
+                break;
+            }
+        }
+    }
+    *work += vec2<u32>(steps, FOLD_CELL_COUNT);
+}
+
 fn trace_exact(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
     return trace_between(origin, dir, 0.0, 1e30);
 }
@@ -470,6 +623,7 @@ fn trace_between(origin: vec3<f32>, dir: vec3<f32>, t_lo: f32, t_hi: f32) -> Hit
     // The faces with closed forms first: their hit culls the searches.
     trace_faces(&best, &work, true, span.x, origin, dir);
     trace_faces(&best, &work, false, span.x, origin, dir);
+    trace_folds(&best, &work, 0u, span.x, origin, dir);
     best.iterations = work.x;
     best.solves = work.y;
     return best;

@@ -35,17 +35,24 @@ const MAX_OPERATIONS: usize = 20_000_000;
 pub struct ParamBox(pub [Range; 3]);
 
 impl ParamBox {
-    fn centre(&self) -> [f64; 3] {
-        self.0.map(|r| r.lerp(0.5))
+    /// u, v, w at its centre.
+    pub fn centre(&self) -> [f64; 3] {
+        self.at([0.5; 3])
+    }
+
+    /// u, v, w at the fractions `s` of its ranges.
+    pub fn at(&self, s: [f64; 3]) -> [f64; 3] {
+        std::array::from_fn(|k| self.0[k].lerp(s[k]))
     }
 
     /// The box as intervals, exactly (its ends are the values; widening
     /// them would put sqrt(u) at u = 0 outside its domain).
-    fn intervals(&self) -> [Interval; 3] {
+    pub fn intervals(&self) -> [Interval; 3] {
         self.0.map(|r| Interval { lo: r.lo, hi: r.hi })
     }
 
-    fn eighths(&self) -> impl Iterator<Item = ParamBox> + '_ {
+    /// Its eight halves along every parameter.
+    pub fn eighths(&self) -> impl Iterator<Item = ParamBox> + '_ {
         (0..8).map(move |k| {
             ParamBox(std::array::from_fn(|axis| {
                 let r = self.0[axis];

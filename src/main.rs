@@ -789,6 +789,7 @@ fn measure(path: &Path, json: bool) -> Result<ExitCode, String> {
         let v = |v: &[Estimate; 3]| v.iter().map(e).collect::<Vec<_>>();
         let out = serde_json::json!({
             "volume": e(&m.volume),
+            "image_volume": m.image_volume.as_ref().map(e),
             "signed_volume": e(&m.signed_volume),
             "area": e(&m.area),
             "centroid": v(&m.centroid),
@@ -806,6 +807,12 @@ fn measure(path: &Path, json: bool) -> Result<ExitCode, String> {
         e(&m.volume),
         e(&m.signed_volume)
     )?;
+    if let Some(image) = &m.image_volume {
+        outln!(
+            "image       {}  (the volume of the image it folds into)",
+            e(image)
+        )?;
+    }
     outln!("area        {}", e(&m.area))?;
     outln!("centroid    ({})", v(&m.centroid))?;
     for (k, row) in m.inertia.iter().enumerate() {
@@ -815,7 +822,7 @@ fn measure(path: &Path, json: bool) -> Result<ExitCode, String> {
     outln!("bounds min  ({})", v(&m.bounds[0]))?;
     outln!("bounds max  ({})", v(&m.bounds[1]))?;
     if m.folds {
-        eprintln!("warning: the solid folds (W0002): the integrals count points it covers twice, and the area its faces inside the image");
+        eprintln!("warning: the solid folds (W0002): `image` is the volume of what it covers; the integrals count points it covers twice, and the area its faces inside the image");
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -893,6 +900,17 @@ fn compile(
                 f.name, face, f.tree_nodes, f.graph_nodes, f.ir_expressions
             );
         }
+        // After the faces' functions: the fold's and the inside's.
+        for f in compiled.function_stats().iter().skip(FaceId::ALL.len()) {
+            let what = match &compiled.solid.plan().fold {
+                Some(fold) if f.name == "fold_eval" => format!("fold, {} cells", fold.cells.len()),
+                _ => "inside, sections".to_string(),
+            };
+            eprintln!(
+                "{:<14} {:<22} {:>12} {:>12} {:>14}",
+                f.name, what, f.tree_nodes, f.graph_nodes, f.ir_expressions
+            );
+        }
     }
     match output {
         Some(out) => std::fs::write(out, &bytes)
@@ -917,13 +935,6 @@ fn export(
     let Some(checked) = load(&source) else {
         return Ok(ExitCode::FAILURE);
     };
-    if let Some(fold) = checked.solid.folds().fold {
-        let [u, v, w] = fold.0;
-        return Err(format!(
-            "{}: the solid folds (W0002, det J changes sign near u in [{:.4}, {:.4}], v in [{:.4}, {:.4}], w in [{:.4}, {:.4}]): a mesh of its six faces would not be the boundary of its image, so none is written",
-            source.name, u.lo, u.hi, v.lo, v.hi, w.lo, w.hi
-        ));
-    }
     let (mesh, report) = tpps::mesh::tessellate(&checked.solid, resolution)
         .map_err(|e| format!("{}: {e}", source.name))?;
     if mesh.triangles.is_empty() {

@@ -7,11 +7,16 @@
 //!
 //! Where the map is one-to-one, ∫|det J| is the volume of the image. Where
 //! it folds (see [`crate::folds`]) a point covered twice counts twice, and
-//! faces inside the image count in the area: [`Measures::folds`] says so.
+//! faces inside the image count in the area: [`Measures::folds`] says so,
+//! and [`Measures::image_volume`] is the image's own volume, by casting a
+//! grid of rays through it and summing the parts inside (membership with
+//! the exact Jacobian decides them, fold crossings included).
 
 use crate::expr::Tape;
 use crate::geom::{DMat3, DVec3};
-use crate::solid::{Range, Solid};
+use crate::intersect::Intersector;
+use crate::solid::{Range, Solid, BOUNDS_MARGIN};
+use rayon::prelude::*;
 
 /// 4-point Gauss–Legendre nodes and weights on [−1, 1].
 const NODES: [f64; 4] = [
@@ -31,6 +36,9 @@ pub const PIECES: usize = 8;
 /// Samples a side of each face's grid for the bounding box, in the finer of
 /// the two grids (the corners included).
 const BOX_SAMPLES: usize = 129;
+/// Rays a side of the grid that measures a folded map's image, in the
+/// finer of the two grids.
+const IMAGE_RAYS: usize = 48;
 
 /// A value and an estimate of its error.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,6 +63,10 @@ impl Estimate {
 pub struct Measures {
     /// ∫|det J| over the parameter box: the volume where M is one-to-one.
     pub volume: Estimate,
+    /// Where the map folds, the volume of its image (less than `volume`
+    /// where points are covered more than once); None where it does not
+    /// fold and `volume` is the image's.
+    pub image_volume: Option<Estimate>,
     /// ∫ det J: its sign is the orientation; |it| < volume when M folds.
     pub signed_volume: Estimate,
     /// The boundary surfaces' area.
@@ -169,6 +181,29 @@ fn inertia(volume: f64, first: DVec3, second: DMat3) -> (DVec3, DMat3) {
     )
 }
 
+/// The volume of the image by the midpoint rule over an n × n grid of rays
+/// along z through the solid's box (widened like the bounding sphere): the
+/// length of each ray's parts inside the image, as `Intersector` finds
+/// them.
+fn image_volume(solid: &Solid, n: usize) -> f64 {
+    let intersector = Intersector::new(solid);
+    let bounds = solid.bounds();
+    let pad = 0.5 * (BOUNDS_MARGIN - 1.0) * (bounds.max - bounds.min);
+    let (lo, hi) = (bounds.min - pad, bounds.max + pad);
+    let size = hi - lo;
+    let lengths: f64 = (0..n * n)
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = ((k % n) as f64 + 0.5, (k / n) as f64 + 0.5);
+            let x = lo.x + i / n as f64 * size.x;
+            let y = lo.y + j / n as f64 * size.y;
+            let hit = intersector.intersect(DVec3::new(x, y, lo.z), DVec3::new(x, y, hi.z));
+            hit.inside.iter().map(|[t0, t1]| t1 - t0).sum::<f64>()
+        })
+        .sum();
+    lengths * size.z * size.x * size.y / (n * n) as f64
+}
+
 /// ∫|det J| alone, by the finer rule.
 pub fn volume(solid: &Solid) -> f64 {
     moments(solid, 2 * PIECES).0
@@ -186,14 +221,22 @@ impl Measures {
         let (lo1, hi1) = extent(solid, BOX_SAMPLES / 2 + 1);
         let vector =
             |fine: DVec3, coarse: DVec3| std::array::from_fn(|k| Estimate::of(fine[k], coarse[k]));
+        let folds = solid.folds().fold.is_some();
+        let image_volume = folds.then(|| {
+            Estimate::of(
+                image_volume(solid, IMAGE_RAYS),
+                image_volume(solid, IMAGE_RAYS / 2),
+            )
+        });
         Measures {
             volume: Estimate::of(v2, v1),
+            image_volume,
             signed_volume: Estimate::of(s2, s1),
             area: Estimate::of(a2, a1),
             centroid: vector(c2, c1),
             inertia: std::array::from_fn(|r| vector(i2.row(r), i1.row(r))),
             bounds: [vector(lo2, lo1), vector(hi2, hi1)],
-            folds: solid.folds().fold.is_some(),
+            folds,
         }
     }
 }

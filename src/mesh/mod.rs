@@ -36,6 +36,13 @@ pub enum MeshError {
         /// The face, named by its fixed parameter.
         face: String,
     },
+    /// The map folds (W0002): a mesh of its faces would not bound its
+    /// image, and the fold surface is not meshed.
+    #[error("the solid folds (W0002, det J changes sign near u in [{:.4}, {:.4}], v in [{:.4}, {:.4}], w in [{:.4}, {:.4}]): a mesh of its six faces would not be the boundary of its image, so none is made", .region.0[0].lo, .region.0[0].hi, .region.0[1].lo, .region.0[1].hi, .region.0[2].lo, .region.0[2].hi)]
+    Folds {
+        /// Where det J changes sign.
+        region: crate::folds::ParamBox,
+    },
 }
 
 /// A triangle mesh: welded positions, per-corner normals.
@@ -78,6 +85,9 @@ pub struct MeshReport {
 /// they turn less, one where they are flat). A boundary point where M is
 /// not finite is an error: the mesh would have a hole there.
 pub fn tessellate(solid: &Solid, resolution: u32) -> Result<(Mesh, MeshReport), MeshError> {
+    if let Some(region) = solid.folds().fold {
+        return Err(MeshError::Folds { region });
+    }
     let boundary: Vec<&Surface> = solid.plan().boundary().collect();
     let segments = segments(&boundary, resolution.max(1));
 

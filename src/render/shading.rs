@@ -6,7 +6,7 @@ use super::{Image, RenderOptions};
 use crate::geom::DVec3;
 pub use crate::shader::look::{
     ShadeMode, DEPTH_LOG2_SPAN, EDGE_COLOR, FACE_COLORS, FACE_COLOR_NAMES, FILL_LIGHT, FILL_WEIGHT,
-    GAMMA, HEAT_MAX, KEY_LIGHT, KEY_WEIGHT, SECTION_FACE,
+    FOLD_FACE, GAMMA, HEAT_MAX, KEY_LIGHT, KEY_WEIGHT, SECTION_FACE,
 };
 
 /// Colours and light, all in [0, 1].

@@ -9,6 +9,8 @@ use super::look::{
     ShadeMode, DEPTH_LOG2_SPAN, FACE_COLORS, FILL_LIGHT, FILL_WEIGHT, GAMMA, KEY_LIGHT, KEY_WEIGHT,
     SECTION_FACE,
 };
+use crate::folds::ParamBox;
+use crate::plan::fold::FoldCell;
 use crate::plan::{largest, BoundaryPlan, FaceKind, Surface};
 
 /// Writes the generated tables into `module` and the generated scalars
@@ -55,7 +57,29 @@ pub fn write(
             ])
         })
         .collect::<Vec<_>>();
-    switch_on_values(module, "face_box", "FACE_BOX", &boxes)
+    switch_on_values(module, "face_box", "FACE_BOX", &boxes)?;
+    let cells = plan.fold.as_ref().map_or(&[][..], |fold| &fold.cells[..]);
+    scalar("FOLD_CELL_COUNT", cells.len() as f64);
+    if cells.is_empty() {
+        return Ok(());
+    }
+    let cells: Vec<Value> = cells.iter().map(|c| Value::Struct(fold_entry(c))).collect();
+    switch_on_values(module, "fold_cell", "FOLD_CELL", &cells)
+}
+
+/// A fold cell's case of `fold_cell`, field by field (the skeleton's
+/// `FoldCell`).
+fn fold_entry(cell: &FoldCell) -> Vec<(&'static str, Value)> {
+    let ParamBox(ranges) = cell.params;
+    let sphere = cell.sphere;
+    vec![
+        ("lo", Value::Vector(ranges.map(|r| r.lo).to_vec())),
+        ("hi", Value::Vector(ranges.map(|r| r.hi).to_vec())),
+        (
+            "sphere",
+            Value::Vector(sphere.center.extend(sphere.radius).to_array().to_vec()),
+        ),
+    ]
 }
 
 /// A surface's entry of the table, field by field (the skeleton's
@@ -91,10 +115,19 @@ fn entry(surface: &Surface) -> Vec<(&'static str, Value)> {
     ]
 }
 
-/// The first value of the table past f32 (named for a message), if any.
+/// The first value of the tables past f32 (named for a message), if any.
 pub fn beyond_f32(plan: &BoundaryPlan) -> Option<(String, f64)> {
-    plan.surfaces.iter().enumerate().find_map(|(k, surface)| {
-        entry(surface).into_iter().find_map(|(field, value)| {
+    let surfaces = plan
+        .surfaces
+        .iter()
+        .enumerate()
+        .map(|(k, surface)| (format!("surface {k}"), entry(surface)));
+    let cells = plan.fold.iter().flat_map(|fold| &fold.cells);
+    let cells = cells
+        .enumerate()
+        .map(|(k, cell)| (format!("fold cell {k}"), fold_entry(cell)));
+    surfaces.chain(cells).find_map(|(owner, fields)| {
+        fields.into_iter().find_map(|(field, value)| {
             let numbers = match value {
                 Value::Number(x) => vec![x],
                 Value::Vector(xs) => xs,
@@ -103,7 +136,7 @@ pub fn beyond_f32(plan: &BoundaryPlan) -> Option<(String, f64)> {
             numbers
                 .into_iter()
                 .find(|x| !x.is_finite() || x.abs() > f32::MAX as f64)
-                .map(|x| (format!("surface {k}'s {field}"), x))
+                .map(|x| (format!("{owner}'s {field}"), x))
         })
     })
 }

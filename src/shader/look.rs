@@ -56,18 +56,22 @@ pub const GAMMA: f64 = 0.45;
 /// viewer): Newton steps at or above this are its hottest colour.
 pub const HEAT_MAX: u32 = 200;
 
-/// The colour of each surface in `ShadeMode::Faces`, in the plan's order.
-pub const FACE_COLORS: [[f64; 3]; 6] = [
+/// The colour of each surface in `ShadeMode::Faces`: the six faces in the
+/// plan's order, then the fold ([`FOLD_FACE`]).
+pub const FACE_COLORS: [[f64; 3]; 7] = [
     [0.90, 0.30, 0.25],
     [0.95, 0.65, 0.20],
     [0.30, 0.70, 0.35],
     [0.25, 0.65, 0.85],
     [0.45, 0.35, 0.85],
     [0.85, 0.40, 0.75],
+    [0.55, 0.55, 0.50],
 ];
 
 /// What each of [`FACE_COLORS`] is called, for a legend.
-pub const FACE_COLOR_NAMES: [&str; 6] = ["red", "orange", "green", "sky blue", "violet", "pink"];
+pub const FACE_COLOR_NAMES: [&str; 7] = [
+    "red", "orange", "green", "sky blue", "violet", "pink", "grey",
+];
 
 /// `ShadeMode::Ids` codes log2 of the ray's distance in
 /// [−DEPTH_LOG2_SPAN, DEPTH_LOG2_SPAN] with 16 bits: steps of 0.07% in
@@ -77,8 +81,11 @@ pub const DEPTH_LOG2_SPAN: f64 = 32.0;
 /// The colour of edge lines, RGB in [0, 1].
 pub const EDGE_COLOR: [f64; 3] = [0.12, 0.10, 0.08];
 
+/// The face index of a hit on the fold surface of a folded map.
+pub const FOLD_FACE: usize = 6;
+
 /// The face index of a section's cut face.
-pub const SECTION_FACE: usize = 6;
+pub const SECTION_FACE: usize = 7;
 
 /// The fields of the skeleton's `Camera` uniform (group 0, binding 0,
 /// std140, one vec4 each) and what each carries, for the interface comment

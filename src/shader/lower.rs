@@ -16,7 +16,7 @@
 use crate::expr::{BinaryFn, Graph, Node, NodeId, Param, UnaryFn};
 use naga::{
     BinaryOperator, Block, Expression, Function, Handle, Literal, MathFunction, Span, Statement,
-    Type, TypeInner, UnaryOperator, UniqueArena, VectorSize,
+    Type, TypeInner, UnaryOperator, UniqueArena,
 };
 use std::collections::HashMap;
 
@@ -155,17 +155,14 @@ fn compose(
     next: &mut impl Iterator<Item = Handle<Expression>>,
 ) -> Handle<Expression> {
     let components = match types[ty].inner {
-        TypeInner::Vector {
-            size: VectorSize::Tri,
-            ..
-        } => (0..3)
+        TypeInner::Vector { size, .. } => (0..size as usize)
             .map(|_| next.next().expect("enough outputs"))
             .collect(),
         TypeInner::Struct { ref members, .. } => members
             .iter()
             .map(|m| compose(exprs, types, m.ty, next))
             .collect(),
-        ref other => unreachable!("stub results are vec3 or structs of vec3, not {other:?}"),
+        ref other => unreachable!("stub results are vectors or structs of them, not {other:?}"),
     };
     exprs.append(Expression::Compose { ty, components }, Span::UNDEFINED)
 }

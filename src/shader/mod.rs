@@ -280,6 +280,23 @@ pub(crate) fn build(
         .filter(|&k| plan.surfaces[k as usize].kind.is_boundary())
         .collect();
     edit::repeat_call(&mut module, "trace_faces", "trace_face", &boundary).map_err(internal)?;
+    // The fold's function, where the solid folds; elsewhere its call goes
+    // and compaction drops the rest.
+    let fold_face = match &plan.fold {
+        Some(fold) => {
+            let stub = find_function(&module, "fold_eval")?;
+            functions.push(lower::lower(
+                &fold.graph,
+                &fold.outputs,
+                &crate::expr::Param::ALL,
+                &mut module.functions[stub],
+                &module.types,
+            ));
+            vec![look::FOLD_FACE as u32]
+        }
+        None => vec![],
+    };
+    edit::repeat_call(&mut module, "trace_between", "trace_folds", &fold_face).map_err(internal)?;
     if variant.section {
         let stub = find_function(&module, "solid_eval")?;
         functions.push(lower::lower(
@@ -296,12 +313,15 @@ pub(crate) fn build(
             constants.insert(name.to_string(), n as f64);
         }
     }
-    if graph.len() > MAX_COMPILED_NODES {
+    let nodes = plan
+        .fold
+        .as_ref()
+        .map_or(graph.len(), |fold| fold.graph.len());
+    if nodes > MAX_COMPILED_NODES {
         return Err(Diagnostic::new(
             Code::GraphTooLarge,
             format!(
-                "with its faces and derivatives the solid has {} expression nodes, more than {MAX_COMPILED_NODES}",
-                graph.len()
+                "with its faces and derivatives the solid has {nodes} expression nodes, more than {MAX_COMPILED_NODES}"
             ),
         )
         .with_primary(0..0, "in this solid")

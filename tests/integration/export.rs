@@ -86,6 +86,16 @@ fn export(source: &str, name: &str) -> (Vec<u8>, String) {
 #[test]
 fn every_example_exports_a_closed_outward_mesh_of_its_volume() {
     for (name, source) in common::examples() {
+        let solid = common::solid(&source);
+        if solid.folds().fold.is_some() {
+            // Its faces do not bound its image: refused, not meshed.
+            let refused = tpps::mesh::tessellate(&solid, tpps::mesh::DEFAULT_RESOLUTION);
+            assert!(
+                matches!(refused, Err(tpps::mesh::MeshError::Folds { .. })),
+                "{name}"
+            );
+            continue;
+        }
         let volume = tpps::measure::volume(&common::solid(&source));
         let (stl, obj) = export(&source, &name);
 

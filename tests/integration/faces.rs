@@ -7,7 +7,7 @@ use tpps::plan::FaceKind::{self, Bilinear, Curved, Degenerate, Flat, Plane, Seam
 
 #[test]
 fn every_example_face_takes_its_path() {
-    let expected: [(&str, [FaceKind; 6]); 11] = [
+    let expected: [(&str, [FaceKind; 6]); 13] = [
         // Faces in the paper's order: u=lo, u=hi, v=lo, v=hi, w=lo, w=hi.
         (
             "ball",
@@ -19,7 +19,15 @@ fn every_example_face_takes_its_path() {
             "cylinder-sector",
             [Curved, Curved, Plane, Plane, Flat, Flat],
         ),
+        // Traced twice: u=0 and u=1 lie on one side of the solid (not a
+        // seam); its far side is the fold.
+        ("folded-sheet", [Plane, Plane, Flat, Flat, Curved, Curved]),
         ("hexahedron", [Bilinear; 6]),
+        // The face u=1 lies inside; the side is the fold.
+        (
+            "overshooting-tube",
+            [Degenerate, Curved, Seam, Seam, Flat, Flat],
+        ),
         ("pillow", [Curved, Curved, Flat, Flat, Curved, Curved]),
         // Planar sides parameterised bilinearly, convex: polygons.
         ("prism", [Plane, Plane, Degenerate, Plane, Plane, Plane]),

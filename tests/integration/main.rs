@@ -9,6 +9,7 @@ mod diagnostics;
 mod export;
 mod faces;
 mod first_look;
+mod folds;
 mod measure;
 mod paper_experiment;
 mod render;

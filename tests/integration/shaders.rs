@@ -12,23 +12,26 @@ const METHODS: [Method; 2] = [Method::Exact, Method::Paper];
 use common::compiled;
 
 /// The solid-specific part of a WGSL module: the baked constants and the
-/// generated face functions (the skeleton around them has its own snapshot).
+/// generated face functions, and a folded solid's fold cells and function
+/// (the skeleton around them has its own snapshot).
 fn generated_part(wgsl: &str) -> String {
     let mut out = String::new();
     for line in wgsl.lines() {
-        let baked = ["U_", "V_", "W_", "CENTER_", "RADIUS", "FACE_"];
+        let baked = ["U_", "V_", "W_", "CENTER_", "RADIUS", "FACE_", "FOLD_CELL"];
         if line.starts_with("const ") && baked.iter().any(|b| line[6..].starts_with(b)) {
             out.push_str(line);
             out.push('\n');
         }
     }
     let mut rest = wgsl;
-    while let Some(start) = rest.find("\nfn face_") {
+    while let Some(start) = rest.find("\nfn f") {
         let body = &rest[start + 1..];
         let end = body.find("\n}\n").expect("function ends") + 3;
-        let generated = body["fn face_".len()..]
-            .trim_start_matches("point_")
-            .starts_with(|c: char| c.is_ascii_digit());
+        let generated = body.starts_with("fn fold_eval(")
+            || body.strip_prefix("fn face_").is_some_and(|name| {
+                name.trim_start_matches("point_")
+                    .starts_with(|c: char| c.is_ascii_digit())
+            });
         if generated {
             out.push('\n');
             out.push_str(&body[..end]);

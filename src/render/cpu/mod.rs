@@ -18,6 +18,7 @@ use super::shading::{shade, Hit};
 use super::{Image, Progress, RenderOptions};
 use crate::expr::Tape;
 use crate::geom::{DVec3, Ray};
+use crate::plan::fold::Fold;
 use crate::plan::{BoundaryPlan, FaceKind};
 use crate::shader::exact_method::*;
 use crate::solid::{Bounds, Range, Solid};
@@ -68,6 +69,8 @@ pub struct CpuRenderer {
     /// the flat ones, then the curved ones (whose cells are gathered and
     /// searched together).
     order: Vec<usize>,
+    /// The fold surface of a folded map.
+    fold: Option<Fold>,
     /// M and its partials along u, v, w, for points inside (sections).
     interior: Tape,
     interior_cells: [u32; 3],
@@ -89,6 +92,7 @@ impl CpuRenderer {
             Some(n) => BoundaryPlan::new(solid, Some(n)),
         };
         let bounds = solid.bounds();
+        let fold = plan.fold;
         let surfaces: Vec<SurfaceTable> = plan
             .surfaces
             .into_iter()
@@ -107,6 +111,7 @@ impl CpuRenderer {
         CpuRenderer {
             surfaces,
             order,
+            fold,
             interior: Tape::new(solid.graph(), &solid.point_and_jacobian()),
             interior_cells: plan.interior_cells,
             ranges: solid.ranges(),

@@ -5,10 +5,15 @@
 use super::closed::{across, bilinear_roots};
 use super::tables::{FaceBox, Region, SurfaceTable};
 use super::CpuRenderer;
-use crate::geom::{solve3, DVec2, DVec3, Ray};
+use crate::folds::ParamBox;
+use crate::geom::{solve3, DMat3, DVec2, DVec3, Ray};
+use crate::plan::fold::{Fold, FoldPoint};
 use crate::plan::{FaceKind, SurfacePoint};
-use crate::render::shading::Hit;
-use crate::shader::exact_method::{CONVERGENCE, GRAZING, NUDGE, SINGULAR_NORMAL};
+use crate::render::shading::{Hit, FOLD_FACE};
+use crate::shader::exact_method::{
+    CELL_MARGIN, CONVERGENCE, EDGE_TOLERANCE, GRAZING, NUDGE, SINGULAR_NORMAL,
+};
+use crate::solid::Range;
 
 /// One thread's working memory for its rays.
 #[derive(Default)]
@@ -25,14 +30,21 @@ impl Scratch {
     }
 }
 
-/// What a ray may meet: a Newton cell of a surface, or a whole flat face (no
-/// cell) at t = `along`. `along` orders the search: where the ray enters the
-/// cell's box, or meets the plane; among a flat face's cells, the squared
-/// distance of the cell's centre from the ray's point on the plane.
+/// What a ray may meet at t = `along`, which orders the search: where the
+/// ray enters the cell's box (or sphere), or meets the plane; among a flat
+/// face's cells, the squared distance of the cell's centre from the ray's
+/// point on the plane.
 struct Candidate {
     along: f64,
-    surface: usize,
-    cell: Option<usize>,
+    target: Target,
+}
+
+/// A Newton cell of a surface, a whole flat face, or a cell of the fold.
+#[derive(Clone, Copy)]
+enum Target {
+    Cell { surface: usize, cell: usize },
+    Flat { surface: usize },
+    Fold { cell: usize },
 }
 
 /// What Newton solves for besides the free parameters: t along the ray, or
@@ -156,8 +168,7 @@ impl<'a> Tracer<'a> {
                     if t >= self.t_near && t < self.best.t {
                         cells.push(Candidate {
                             along: t,
-                            surface: index,
-                            cell: None,
+                            target: Target::Flat { surface: index },
                         });
                     }
                     self.solves += table.surface.cells[0] * table.surface.cells[1];
@@ -183,14 +194,29 @@ impl<'a> Tracer<'a> {
                         if let Some(along) = entry {
                             cells.push(Candidate {
                                 along,
-                                surface: index,
-                                cell: Some(cell),
+                                target: Target::Cell {
+                                    surface: index,
+                                    cell,
+                                },
                             });
                         }
                     });
                     self.solves += table.surface.cells[0] * table.surface.cells[1];
                 }
             }
+        }
+        if let Some(fold) = &self.renderer.fold {
+            for (cell, fold_cell) in fold.cells.iter().enumerate() {
+                if let Some((enter, _)) = fold_cell.sphere.span(&ray) {
+                    if enter < self.best.t {
+                        cells.push(Candidate {
+                            along: enter,
+                            target: Target::Fold { cell },
+                        });
+                    }
+                }
+            }
+            self.solves += fold.cells.len() as u32;
         }
     }
 
@@ -204,10 +230,10 @@ impl<'a> Tracer<'a> {
             if candidate.along >= self.best.t {
                 break;
             }
-            let index = candidate.surface;
-            match candidate.cell {
-                Some(cell) => self.cell_roots(index, cell),
-                None => self.flat_root(index, candidate.along, flat_cells),
+            match candidate.target {
+                Target::Cell { surface, cell } => self.cell_roots(surface, cell),
+                Target::Flat { surface } => self.flat_root(surface, candidate.along, flat_cells),
+                Target::Fold { cell } => self.fold_roots(cell),
             }
         }
     }
@@ -274,13 +300,19 @@ impl<'a> Tracer<'a> {
             if let Some(along) = key {
                 cells.push(Candidate {
                     along,
-                    surface: index,
-                    cell: Some(cell),
+                    target: Target::Cell {
+                        surface: index,
+                        cell,
+                    },
                 });
             }
         });
         cells.sort_unstable_by(|p, q| p.along.total_cmp(&q.along));
-        for cell in cells.iter().filter_map(|candidate| candidate.cell) {
+        let cells = cells.iter().filter_map(|candidate| match candidate.target {
+            Target::Cell { cell, .. } => Some(cell),
+            _ => None,
+        });
+        for cell in cells {
             let aim = Aim::Plane { t, normal };
             let region = table.cell_region(cell);
             let root = self.newton(table, region, table.cells[cell].centre, aim);
@@ -364,6 +396,105 @@ impl<'a> Tracer<'a> {
         }
         None
     }
+
+    /// Newton on the fold in one cell, from its centre; and again in each of
+    /// its eighths when the ray meets the fold nearly edge-on (at the
+    /// centre, J's near-null direction, or at the root), as `cell_roots`
+    /// does with a face's quarters.
+    fn fold_roots(&mut self, cell: usize) {
+        let renderer = self.renderer;
+        let fold = renderer.fold.as_ref().expect("a fold cell has its fold");
+        let region = fold.cells[cell].params;
+        let centre = fold.eval(region.centre(), self.values);
+        let root = self.fold_newton(fold, region, centre);
+        let again = edge_on(centre.normal(), self.ray.dir)
+            || root.is_some_and(|root| edge_on(root.normal, self.ray.dir));
+        if let Some(root) = root {
+            self.consider_fold(root);
+        }
+        if !again {
+            return;
+        }
+        for eighth in region.eighths() {
+            let centre = fold.eval(eighth.centre(), self.values);
+            if let Some(root) = self.fold_newton(fold, eighth, centre) {
+                self.consider_fold(root);
+            }
+        }
+    }
+
+    /// Keeps a fold root when it is in the parameter box, in front and
+    /// nearer than the best.
+    fn consider_fold(&mut self, root: FoldRoot) {
+        let slack = |r: Range| EDGE_TOLERANCE * r.width();
+        let inside = (0..3).all(|k| {
+            let r = self.renderer.ranges[k];
+            root.at[k] >= r.lo - slack(r) && root.at[k] <= r.hi + slack(r)
+        });
+        if inside && root.t >= self.t_near && root.t < self.best.t {
+            self.take(FOLD_FACE, root.t, root.normal);
+        }
+    }
+
+    /// Newton on M(x) = E + t d, det J(x) = 0 from the centre of `region`
+    /// (where the fold is `centre`), kept inside the widened region: t is
+    /// eliminated (the ray as two planes across it, t the point's distance
+    /// along it), leaving three equations in u, v, w. Converged when M is
+    /// within the tolerance of the ray and det J within `CONVERGENCE` of
+    /// its change across the region from 0.
+    fn fold_newton(
+        &mut self,
+        fold: &Fold,
+        region: ParamBox,
+        centre: FoldPoint,
+    ) -> Option<FoldRoot> {
+        let ray = self.ray;
+        let search = &self.renderer.search;
+        let tolerance = CONVERGENCE * self.renderer.bounds.radius;
+        let across = across(ray.dir);
+        let size = DVec3::from(region.0.map(|r| r.width()));
+        let lo = DVec3::from(region.0.map(|r| r.lo)) - CELL_MARGIN * size;
+        let hi = DVec3::from(region.0.map(|r| r.hi)) + CELL_MARGIN * size;
+        let (mut x, mut e) = (DVec3::from(region.centre()), centre);
+        let mut outward = 0;
+        for _ in 0..search.max_steps {
+            self.steps += 1;
+            let gap = e.point - ray.origin;
+            let rows = e.rows(across);
+            let rhs = DVec3::new(across[0].dot(gap), across[1].dot(gap), e.det);
+            let columns = DMat3::from_cols(rows[0], rows[1], rows[2]).transpose();
+            let step = solve3([columns.x_axis, columns.y_axis, columns.z_axis], rhs)?;
+            let wanted = x - step;
+            x = wanted.clamp(lo, hi);
+            outward = if wanted == x { 0 } else { outward + 1 };
+            if outward >= search.patience {
+                return None;
+            }
+            e = fold.eval(x.to_array(), self.values);
+            let t = (e.point - ray.origin).dot(ray.dir);
+            let miss = (e.point - ray.at(t)).length_squared();
+            if miss < tolerance * tolerance
+                && e.det.abs() <= CONVERGENCE * e.gradient.abs().dot(size)
+            {
+                let normal = e.normal();
+                return Some(FoldRoot {
+                    at: x.to_array(),
+                    t,
+                    normal,
+                });
+            }
+        }
+        None
+    }
+}
+
+/// A point where the ray meets the fold: its parameters, t and the fold's
+/// normal there (unnormalised).
+#[derive(Clone, Copy)]
+struct FoldRoot {
+    at: [f64; 3],
+    t: f64,
+    normal: DVec3,
 }
 
 /// Whether a face whose normal is `n` is within `GRAZING` of edge-on to the

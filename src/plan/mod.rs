@@ -4,9 +4,12 @@
 //! `mesh` and `intersect` read its surfaces; adding a kind of surface or a
 //! solid adds entries, not code paths.
 //!
-//! Today the surfaces are the six faces of the parameter box, in the
-//! paper's order; each is analysed once here (its kind, Newton cells, reach,
-//! plane and corners) from its exact derivatives and samples over it.
+//! The surfaces are the six faces of the parameter box, in the paper's
+//! order, each analysed once here (its kind, Newton cells, reach, plane and
+//! corners) from its exact derivatives and samples over it; and, where the
+//! map folds, the fold surface det J = 0 (`fold`).
+
+pub mod fold;
 
 use crate::expr::{Graph, Param, Tape, Vec3};
 use crate::geom::{unit, DVec3, Plane, Sphere};
@@ -232,9 +235,11 @@ impl Surface {
 /// The boundary of a solid as data.
 #[derive(Clone, Debug)]
 pub struct BoundaryPlan {
-    /// The surfaces; today the six faces in the paper's order, seams and
-    /// faces without area among them (their kind says so).
+    /// The six faces in the paper's order, seams and faces without area
+    /// among them (their kind says so).
     pub surfaces: Vec<Surface>,
+    /// Where the map folds, the fold surface: boundary with no face.
+    pub fold: Option<fold::Fold>,
     /// Newton cells along u, v, w for finding the parameters of a point
     /// inside the solid (sections): along each parameter as many as the
     /// faces with it free have, at most `MAX_INTERIOR_CELLS`.
@@ -270,6 +275,11 @@ impl BoundaryPlan {
                 interior_cells[p as usize] = interior_cells[p as usize].max(*n);
             }
         }
+        let interior_cells = interior_cells.map(|n| n.min(MAX_INTERIOR_CELLS));
+        let fold = solid
+            .folds()
+            .fold
+            .map(|region| fold::Fold::new(solid, region, cells.map_or(interior_cells, |n| [n; 3])));
         let surfaces = analyses
             .into_iter()
             .zip(kinds)
@@ -281,7 +291,8 @@ impl BoundaryPlan {
             .collect();
         BoundaryPlan {
             surfaces,
-            interior_cells: interior_cells.map(|n| n.min(MAX_INTERIOR_CELLS)),
+            fold,
+            interior_cells,
         }
     }
 
