@@ -1098,7 +1098,7 @@ fn legend(compiled: &tpps::Compiled, options: &RenderOptions) {
             eprintln!("heat map: black 0 to white {scale} Newton steps a pixel (--scale sets it)");
         }
         ShadeMode::Faces => {
-            let faces: Vec<String> = FaceId::ALL
+            let mut faces: Vec<String> = FaceId::ALL
                 .iter()
                 .zip(compiled.face_kinds())
                 .enumerate()
@@ -1108,6 +1108,10 @@ fn legend(compiled: &tpps::Compiled, options: &RenderOptions) {
                     format!("{} {name}", compiled.solid.face_name(*face))
                 })
                 .collect();
+            if compiled.solid.plan().fold.is_some() {
+                let name = render::shading::FACE_COLOR_NAMES[render::shading::FOLD_FACE];
+                faces.push(format!("fold {name}"));
+            }
             eprintln!("faces: {}", faces.join(", "));
         }
         _ => {}

@@ -13,8 +13,9 @@
 //! the exact Jacobian decides them, fold crossings included).
 
 use crate::expr::Tape;
-use crate::geom::{DMat3, DVec3};
+use crate::geom::{DMat3, DVec3, Ray};
 use crate::intersect::Intersector;
+use crate::render::cpu::CpuRenderer;
 use crate::solid::{Range, Solid, BOUNDS_MARGIN};
 use rayon::prelude::*;
 
@@ -182,11 +183,13 @@ fn inertia(volume: f64, first: DVec3, second: DMat3) -> (DVec3, DMat3) {
 }
 
 /// The volume of the image by the midpoint rule over an n × n grid of rays
-/// along z through the solid's box (widened like the bounding sphere): the
-/// length of each ray's parts inside the image, as `Intersector` finds
-/// them.
+/// along z through the solid's box (widened like the bounding sphere): on
+/// each ray the boundary crossings (the CPU renderer's exact method, the
+/// fold included) cut it into parts, each inside the image or outside
+/// throughout, as its middle is (`Intersector::contains`).
 fn image_volume(solid: &Solid, n: usize) -> f64 {
     let intersector = Intersector::new(solid);
+    let renderer = CpuRenderer::new(solid);
     let bounds = solid.bounds();
     let pad = 0.5 * (BOUNDS_MARGIN - 1.0) * (bounds.max - bounds.min);
     let (lo, hi) = (bounds.min - pad, bounds.max + pad);
@@ -197,11 +200,17 @@ fn image_volume(solid: &Solid, n: usize) -> f64 {
             let (i, j) = ((k % n) as f64 + 0.5, (k / n) as f64 + 0.5);
             let x = lo.x + i / n as f64 * size.x;
             let y = lo.y + j / n as f64 * size.y;
-            let hit = intersector.intersect(DVec3::new(x, y, lo.z), DVec3::new(x, y, hi.z));
-            hit.inside.iter().map(|[t0, t1]| t1 - t0).sum::<f64>()
+            let ray = Ray::new(DVec3::new(x, y, lo.z), DVec3::Z);
+            let mut cuts = renderer.crossings(&ray, size.z);
+            cuts.insert(0, 0.0);
+            cuts.push(size.z);
+            cuts.windows(2)
+                .filter(|part| intersector.contains(ray.at(0.5 * (part[0] + part[1]))))
+                .map(|part| part[1] - part[0])
+                .sum::<f64>()
         })
         .sum();
-    lengths * size.z * size.x * size.y / (n * n) as f64
+    lengths * size.x * size.y / (n * n) as f64
 }
 
 /// ∫|det J| alone, by the finer rule.

@@ -639,8 +639,9 @@ fn fold_warning(region: &crate::folds::ParamBox, solid: &Solid, span: Span) -> D
     )
     .with_help(
         "where det J changes sign the map turns back on itself: the image's boundary then \
-         includes the surface det J = 0 and faces may lie inside the solid; tpps draws and \
-         meshes the six faces only, so the picture, the mesh and the volume are wrong there",
+         includes the fold surface det J = 0, which tpps draws as boundary, and faces may lie \
+         inside the solid; `export` refuses to mesh it, and `measure` gives the image's \
+         volume beside ∫|det J|, which counts points covered twice",
     )
     .with_help(
         "give each parameter a range over which M keeps moving one way (split the range at \

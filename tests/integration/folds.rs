@@ -130,3 +130,4 @@ fn folded_examples_render_what_a_face_free_reference_sees() {
         );
     }
 }
+

@@ -85,6 +85,25 @@ fn measures_match_closed_forms() {
     assert!(!m.folds);
 }
 
+/// A folded map covers points more than once: ∫|det J| counts them so,
+/// the image's volume (by rays through it) once.
+#[test]
+fn folded_maps_measure_their_image() {
+    // The overshooting tube covers the cylinder of radius 4/3, height 2.
+    let m = measured("overshooting-tube");
+    let v = PI * 16.0 / 9.0 * 2.0;
+    let image = m.image_volume.expect("it folds");
+    near("tube image", image, v, v);
+    assert!(m.volume.value > v + 1.0, "{m:?}");
+    // The folded sheet: over x = 2 sin(pi u) the two sheets' z ranges
+    // [u, u + 1] and [1 - u, 2 - u] join, 2 - 2 asin(x/2)/pi high, 3 deep.
+    let m = measured("folded-sheet");
+    let v = 3.0 * (2.0 + 4.0 / PI);
+    near("sheet image", m.image_volume.expect("it folds"), v, v);
+    near("sheet ∫|det J|", m.volume, 12.0, 12.0);
+    assert_eq!(measured("ball").image_volume, None);
+}
+
 #[test]
 fn the_cli_measures_as_json_and_warns_of_folds() {
     let run = common::tpps(&["measure", "examples/cone.tpps", "--json"]);

@@ -61,6 +61,9 @@ impl Search {
     };
 }
 
+/// The most boundary crossings [`CpuRenderer::crossings`] lists.
+pub const MAX_CROSSINGS: usize = 64;
+
 /// A solid prepared for ray casting on the CPU.
 pub struct CpuRenderer {
     surfaces: Vec<SurfaceTable>,
@@ -165,6 +168,27 @@ impl CpuRenderer {
     /// The nearest hit along the ray: as `trace_exact` in the shader.
     fn trace(&self, ray: &Ray, scratch: &mut Scratch) -> Hit {
         Tracer::trace_between(self, ray, (0.0, 1e30), scratch)
+    }
+
+    /// Where the ray meets the boundary surfaces (faces, those inside the
+    /// image of a folded map too, and the fold) for t in [0, `t_max`),
+    /// nearest first: the nearest hit, then the nearest past it, and so on
+    /// (at most `MAX_CROSSINGS`). Between two, the ray is inside the image
+    /// or outside it throughout.
+    pub fn crossings(&self, ray: &Ray, t_max: f64) -> Vec<f64> {
+        let mut scratch = Scratch::default();
+        // Past a hit by this much, so it is not found again.
+        let step = 1e-9 * self.bounds.radius;
+        let mut crossings: Vec<f64> = Vec::new();
+        while crossings.len() < MAX_CROSSINGS {
+            let from = crossings.last().map_or(0.0, |t| t + step);
+            let hit = Tracer::trace_between(self, ray, (from, t_max), &mut scratch);
+            if hit.face.is_none() {
+                break;
+            }
+            crossings.push(hit.t);
+        }
+        crossings
     }
 
     /// How a surface is searched: its kind, or Newton everywhere for the
