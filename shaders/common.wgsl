@@ -36,6 +36,10 @@ override SHADE_COUNTS: u32;
 // For edge lines: the face hit plus one in red (0 on a miss), log2 of the
 // ray's distance in green and blue (high, low byte), exactly.
 override SHADE_IDS: u32;
+// The distance along the ray to the hit (+inf on a miss) as the bytes of
+// an f32 in red, green, blue and alpha (low byte first), exactly; one
+// sample at the pixel's centre (`pixel`).
+override SHADE_DEPTH: u32;
 // Generated: the ids' log2 distances span [-DEPTH_LOG2_SPAN, DEPTH_LOG2_SPAN].
 override DEPTH_LOG2_SPAN: f32;
 // Generated: the gamma of Lambert shading.
@@ -178,6 +182,14 @@ fn heat(x: f32) -> vec3<f32> {
 
 fn face_color(face: i32) -> vec3<f32> {
     return FACE_COLORS[face];
+}
+
+// The bytes of the hit's distance as an f32 (+inf on a miss), low first,
+// each scaled to [0, 1] for a unorm target, which stores them exactly.
+fn depth_bytes(hit: Hit) -> vec4<f32> {
+    // +inf by its bits: a constant infinity is not valid WGSL.
+    let bits = select(0x7f800000u, bitcast<u32>(hit.t), hit.face >= 0);
+    return vec4<f32>(vec4<u32>(bits, bits >> 8u, bits >> 16u, bits >> 24u) & vec4<u32>(255u)) / 255.0;
 }
 
 fn shade(hit: Hit, dir: vec3<f32>) -> vec3<f32> {

@@ -14,6 +14,9 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
 
 // The colour at a position in pixel coordinates (row 0 at the top).
 fn pixel(frag: vec2<f32>) -> vec4<f32> {
+    if camera.mode.x == SHADE_DEPTH {
+        return depth_bytes(trace(camera.eye.xyz, ray_direction(frag)));
+    }
     let n = max(camera.mode.y, 1u);
     var sum = vec3<f32>(0.0);
     // n×n samples, as a loop that tests at its end: software rasterisers

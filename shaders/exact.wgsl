@@ -520,11 +520,15 @@ struct FoldRoot {
 // Newton from the centre of the region [lo, hi], kept inside the widened
 // region; e1 and e2 are unit directions across the ray. Converged when M
 // is within the tolerance of the ray and det J within CONVERGENCE of its
-// change across the region from 0. One fold_eval call, in the loop.
+// change across the parameter box from 0 (across the region it would be
+// near one f32 step of a parameter). The det J row is scaled to the
+// length of the other two (the step is the same; the singular test then
+// does not depend on the solid's size). One fold_eval call, in the loop.
 fn fold_newton(lo: vec3<f32>, hi: vec3<f32>, origin: vec3<f32>, dir: vec3<f32>, e1: vec3<f32>, e2: vec3<f32>, steps: ptr<function, u32>) -> FoldRoot {
     let size = hi - lo;
     let cell_lo = lo - CELL_MARGIN * size;
     let cell_hi = hi + CELL_MARGIN * size;
+    let widths = vec3<f32>(U_HI - U_LO, V_HI - V_LO, W_HI - W_LO);
     let tolerance = CONVERGENCE * RADIUS;
     var result = FoldRoot(vec4<f32>(0.0), vec3<f32>(0.0), false, false);
     var x = 0.5 * (lo + hi);
@@ -534,7 +538,7 @@ fn fold_newton(lo: vec3<f32>, hi: vec3<f32>, origin: vec3<f32>, dir: vec3<f32>, 
         let t = dot(e.point - origin, dir);
         if k == 0u {
             result.edge_on_centre = edge_on(fold_normal(e), dir);
-        } else if length(e.point - (origin + dir * t)) < tolerance && abs(e.det.w) <= CONVERGENCE * dot(abs(e.det.xyz), size) {
+        } else if length(e.point - (origin + dir * t)) < tolerance && abs(e.det.w) <= CONVERGENCE * dot(abs(e.det.xyz), widths) {
             result.root = vec4<f32>(x, t);
             result.normal = fold_normal(e);
             result.found = true;
@@ -547,12 +551,17 @@ fn fold_newton(lo: vec3<f32>, hi: vec3<f32>, origin: vec3<f32>, dir: vec3<f32>, 
         let gap = e.point - origin;
         let r1 = vec3<f32>(dot(e1, e.d_u), dot(e1, e.d_v), dot(e1, e.d_w));
         let r2 = vec3<f32>(dot(e2, e.d_u), dot(e2, e.d_v), dot(e2, e.d_w));
-        let r3 = e.det.xyz;
-        let step = solve3(vec3<f32>(r1.x, r2.x, r3.x), vec3<f32>(r1.y, r2.y, r3.y), vec3<f32>(r1.z, r2.z, r3.z), vec3<f32>(dot(e1, gap), dot(e2, gap), e.det.w));
+        let gradient = length(e.det.xyz);
+        let scale = select(0.0, (length(r1) + length(r2)) / gradient, gradient > 0.0);
+        let r3 = e.det.xyz * scale;
+        let step = solve3(vec3<f32>(r1.x, r2.x, r3.x), vec3<f32>(r1.y, r2.y, r3.y), vec3<f32>(r1.z, r2.z, r3.z), vec3<f32>(dot(e1, gap), dot(e2, gap), e.det.w * scale));
+        // A step that is not a number (M undefined there) ends the search,
+        // as on the CPU.
+        let finite = all(step.xyz == step.xyz) && all(abs(step.xyz) <= vec3<f32>(3.4e38));
         let wanted = x - step.xyz;
         let kept = clamp(wanted, cell_lo, cell_hi);
         outward = select(0u, outward + 1u, any(wanted != kept));
-        if step.w == 0.0 || outward >= PATIENCE {
+        if step.w == 0.0 || !finite || outward >= PATIENCE {
             break;
         }
         x = kept;
@@ -577,7 +586,7 @@ fn trace_folds(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u
     for (var k = 0u; k < FOLD_CELL_COUNT; k++) {
         let cell = fold_cell(k);
         let near = sphere_span(origin, dir, cell.sphere.xyz, cell.sphere.w);
-        if near.x > near.y || near.x >= (*best).t {
+        if near.x > near.y || near.x >= (*best).t || near.y < t_near {
             continue;
         }
         // The cell (part 0), then its eighths.

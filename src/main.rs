@@ -135,6 +135,11 @@ enum Command {
         /// Frames per second of the turntable.
         #[arg(long, default_value_t = 25.0, requires = "turntable", value_parser = parse_fps)]
         fps: f64,
+        /// Also write the distance from the eye along each pixel's ray to
+        /// the solid (+inf where it misses) as a NumPy float32 array of
+        /// shape (height, width), rows from the top: *.npy.
+        #[arg(long, value_name = "FILE.npy", conflicts_with = "turntable")]
+        depth: Option<PathBuf>,
     },
     /// Open the solid in a window: drag to orbit, scroll to zoom; the file is
     /// reloaded on every save.
@@ -509,11 +514,11 @@ fn main() -> ExitCode {
             gpu,
             turntable,
             fps,
+            depth,
         } => render(
             &file,
-            &output,
-            size.width,
-            size.height,
+            (&output, depth.as_deref()),
+            size,
             &look,
             match (cpu, gpu) {
                 (true, _) => Backend::Cpu,
@@ -983,15 +988,16 @@ fn export(
     Ok(ExitCode::SUCCESS)
 }
 
+/// `tpps render`: `outputs` are the image and, where asked, the depths.
 fn render(
     path: &Path,
-    output: &Path,
-    width: u32,
-    height: u32,
+    (output, depth): (&Path, Option<&Path>),
+    size: SizeArgs,
     look: &LookArgs,
     backend: Backend,
     turntable: Option<Turntable>,
 ) -> Result<ExitCode, String> {
+    let SizeArgs { width, height } = size;
     if width == 0 || height == 0 {
         return Err(format!("the image must have pixels, not {width}×{height}"));
     }
@@ -1002,6 +1008,18 @@ fn render(
         ));
     }
     writable(output)?;
+    if let Some(depth) = depth {
+        if depth
+            .extension()
+            .is_none_or(|e| !e.eq_ignore_ascii_case("npy"))
+        {
+            return Err(format!(
+                "`{}`: depths are written as NumPy arrays: name it *.npy",
+                depth.display()
+            ));
+        }
+        writable(depth)?;
+    }
     let still = render::StillFormat::from_path(output);
     if turntable.is_none() && still.is_none() {
         return Err(format!(
@@ -1059,6 +1077,14 @@ fn render(
         warn_if_empty(&compiled, &options, &[&image]);
         let format = still.expect("a still's format was checked");
         image.save(output, format).map_err(|e| e.to_string())?;
+        if let Some(path) = depth {
+            let depths = renderer
+                .depth(&camera, &options)
+                .map_err(|e| e.to_string())?;
+            let bytes = depths.encode_npy().map_err(|e| e.to_string())?;
+            std::fs::write(path, bytes)
+                .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        }
         return Ok(ExitCode::SUCCESS);
     };
     let views = render::turntable(&view, solid, turntable.frames, width, height);

@@ -187,9 +187,11 @@ fn inertia(volume: f64, first: DVec3, second: DMat3) -> (DVec3, DMat3) {
 /// each ray the boundary crossings (the CPU renderer's exact method, the
 /// fold included) cut it into parts, each inside the image or outside
 /// throughout, as its middle is (`Intersector::contains`).
-fn image_volume(solid: &Solid, n: usize) -> f64 {
-    let intersector = Intersector::new(solid);
-    let renderer = CpuRenderer::new(solid);
+fn image_volume(
+    solid: &Solid,
+    (renderer, intersector): (&CpuRenderer, &Intersector),
+    n: usize,
+) -> f64 {
     let bounds = solid.bounds();
     let pad = 0.5 * (BOUNDS_MARGIN - 1.0) * (bounds.max - bounds.min);
     let (lo, hi) = (bounds.min - pad, bounds.max + pad);
@@ -232,9 +234,10 @@ impl Measures {
             |fine: DVec3, coarse: DVec3| std::array::from_fn(|k| Estimate::of(fine[k], coarse[k]));
         let folds = solid.folds().fold.is_some();
         let image_volume = folds.then(|| {
+            let tracers = (&CpuRenderer::new(solid), &Intersector::new(solid));
             Estimate::of(
-                image_volume(solid, IMAGE_RAYS),
-                image_volume(solid, IMAGE_RAYS / 2),
+                image_volume(solid, tracers, IMAGE_RAYS),
+                image_volume(solid, tracers, IMAGE_RAYS / 2),
             )
         });
         Measures {

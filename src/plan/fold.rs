@@ -64,24 +64,39 @@ impl FoldPoint {
     /// The fold surface's normal (unnormalised): J's left null vector,
     /// which is the longest row of J's adjugate (J has rank 2 on the fold,
     /// and the adjugate's rows, the cross products of J's columns, are all
-    /// parallel to it there). Near the fold it is the left singular vector
-    /// of J's least singular value.
+    /// parallel to it there; near the fold, nearly so). The first of equal
+    /// lengths, as the shader's `fold_normal`.
     pub fn normal(&self) -> DVec3 {
         let [a, b, c] = self.jacobian;
         [b.cross(c), c.cross(a), a.cross(b)]
             .into_iter()
-            .max_by(|x, y| x.length_squared().total_cmp(&y.length_squared()))
-            .unwrap_or(DVec3::ZERO)
+            .fold(DVec3::ZERO, |longest, x| {
+                if x.length_squared() > longest.length_squared() {
+                    x
+                } else {
+                    longest
+                }
+            })
     }
 
     /// The rows of the Newton system in u, v, w for a ray across which
-    /// `across` are two unit directions: the ray's two planes' rows
-    /// Jᵀ e₁, Jᵀ e₂ and ∇ det J. Its right-hand side is
-    /// (e₁ · (M − E), e₂ · (M − E), det J).
-    pub fn rows(&self, across: [DVec3; 2]) -> [DVec3; 3] {
+    /// `across` are two unit directions, and its last right-hand side: the
+    /// ray's two planes' rows Jᵀ e₁, Jᵀ e₂, and ∇ det J with det J, both
+    /// scaled by (|Jᵀ e₁| + |Jᵀ e₂|) / |∇ det J| so that every row is a
+    /// length (the step is the same; a singular test then does not depend
+    /// on the solid's size). The right-hand side is (e₁ · (M − E),
+    /// e₂ · (M − E), that det J).
+    pub fn rows(&self, across: [DVec3; 2]) -> ([DVec3; 3], f64) {
         let [u, v, w] = self.jacobian;
         let row = |e: DVec3| DVec3::new(e.dot(u), e.dot(v), e.dot(w));
-        [row(across[0]), row(across[1]), self.gradient]
+        let (r1, r2) = (row(across[0]), row(across[1]));
+        let gradient = self.gradient.length();
+        let scale = if gradient > 0.0 {
+            (r1.length() + r2.length()) / gradient
+        } else {
+            0.0
+        };
+        ([r1, r2, self.gradient * scale], self.det * scale)
     }
 }
 

@@ -164,6 +164,56 @@ impl Image {
     }
 }
 
+/// Distances from the eye along each pixel's ray (through the pixel's
+/// centre) to the first point of the solid, +inf where the ray misses it:
+/// what a compositor needs besides the colour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DepthImage {
+    /// The width in pixels.
+    pub width: u32,
+    /// The height in pixels.
+    pub height: u32,
+    /// One distance a pixel, row after row from the top, in the solid's
+    /// units.
+    pub depth: Vec<f32>,
+}
+
+impl DepthImage {
+    /// The distances of a `ShadeMode::Depth` image (each pixel the bytes of
+    /// an f32, low byte first).
+    pub fn from_bytes(image: &Image) -> DepthImage {
+        DepthImage {
+            width: image.width,
+            height: image.height,
+            depth: image
+                .rgba
+                .chunks_exact(4)
+                .map(|p| f32::from_le_bytes([p[0], p[1], p[2], p[3]]))
+                .collect(),
+        }
+    }
+
+    /// The distance at column `c`, row `r` (from the top).
+    pub fn at(&self, c: u32, r: u32) -> f32 {
+        self.depth[(r * self.width + c) as usize]
+    }
+
+    /// The image as a NumPy `.npy` file: float32, shape (height, width),
+    /// rows from the top.
+    pub fn encode_npy(&self) -> Result<Vec<u8>, ImageError> {
+        use npyz::WriterBuilder;
+        let mut out = Vec::new();
+        let mut writer = npyz::WriteOptions::new()
+            .default_dtype()
+            .shape(&[self.height as u64, self.width as u64])
+            .writer(&mut out)
+            .begin_nd()?;
+        writer.extend(self.depth.iter().copied())?;
+        writer.finish()?;
+        Ok(out)
+    }
+}
+
 /// The quality a JPEG is written at, of 100.
 pub const JPEG_QUALITY: u8 = 92;
 
@@ -198,6 +248,9 @@ pub enum ImageError {
     /// The JPEG encoder refused the image.
     #[error("cannot encode the image as JPEG: {0}")]
     EncodeJpeg(#[from] jpeg_encoder::EncodingError),
+    /// The NPY writer refused the depths.
+    #[error("cannot encode the depths as NPY: {0}")]
+    EncodeNpy(#[from] std::io::Error),
     /// JPEG's sides are at most 65535 pixels.
     #[error("{width}×{height} is larger than a JPEG holds (65535 a side)")]
     TooLargeForJpeg {

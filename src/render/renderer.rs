@@ -6,7 +6,7 @@
 use super::camera::{Camera, View};
 use super::cpu::CpuRenderer;
 use super::gpu::{GpuError, GpuRenderer, SolidPipeline, FORMAT};
-use super::{Image, Progress, RenderOptions, ShadeMode};
+use super::{DepthImage, Image, Progress, RenderOptions, ShadeMode};
 use crate::solid::Solid;
 use crate::{Compiled, Method};
 
@@ -166,6 +166,25 @@ impl Renderer {
             super::shading::draw_edges(&mut image, &ids);
         }
         Ok(image)
+    }
+
+    /// The distance along each pixel's ray to the solid (+inf on a miss),
+    /// cut by the section plane where `options` has one.
+    pub fn depth(
+        &self,
+        camera: &Camera,
+        options: &RenderOptions,
+    ) -> Result<DepthImage, RenderError> {
+        if options.section.is_some() && !self.section {
+            return Err(RenderError::NotSectioned);
+        }
+        let depth = RenderOptions {
+            shade: ShadeMode::Depth,
+            samples: 1,
+            ..*options
+        };
+        let image = self.draw(camera, &depth, &Progress::hidden())?;
+        Ok(DepthImage::from_bytes(&image))
     }
 
     /// The most Newton steps any pixel of this picture takes (at least

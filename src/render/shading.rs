@@ -119,6 +119,17 @@ pub fn shade(hit: &Hit, lights: &[DVec3; 2], options: &RenderOptions) -> DVec3 {
     }
 }
 
+/// A pixel of `ShadeMode::Depth`, as the shader's `depth_bytes`: the
+/// hit's distance as the little-endian bytes of an f32, +inf on a miss.
+pub fn depth_bytes(hit: &Hit) -> [u8; 4] {
+    let t = if hit.face.is_some() {
+        hit.t as f32
+    } else {
+        f32::INFINITY
+    };
+    t.to_le_bytes()
+}
+
 /// Draws edge lines into `image`: a pixel whose right or lower neighbour
 /// in `ids` (the same view in `ShadeMode::Ids`) sees another face, misses
 /// where it hits, or lies more than [`EDGE_DEPTH_JUMP`] farther or nearer:

@@ -422,7 +422,10 @@ impl Viewer {
                         ShadeMode::Lambert => ShadeMode::Normals,
                         ShadeMode::Normals => ShadeMode::Iterations,
                         ShadeMode::Iterations => ShadeMode::Faces,
-                        ShadeMode::Faces | ShadeMode::Counts | ShadeMode::Ids => ShadeMode::Lambert,
+                        ShadeMode::Faces
+                        | ShadeMode::Counts
+                        | ShadeMode::Ids
+                        | ShadeMode::Depth => ShadeMode::Lambert,
                     };
                     eprintln!("shading: {:?}", self.options.render.shade);
                 }

@@ -10,14 +10,16 @@ use super::look::{
     SECTION_FACE,
 };
 use crate::folds::ParamBox;
-use crate::plan::fold::FoldCell;
+use crate::plan::fold::{Fold, FoldCell};
 use crate::plan::{largest, BoundaryPlan, FaceKind, Surface};
 
 /// Writes the generated tables into `module` and the generated scalars
-/// into the overrides to bake, `overrides`.
+/// into the overrides to bake, `overrides`: the plan's surfaces, and the
+/// cells of `fold` where the module traces it.
 pub fn write(
     module: &mut naga::Module,
     plan: &BoundaryPlan,
+    fold: Option<&Fold>,
     overrides: &mut naga::back::PipelineConstants,
 ) -> Result<(), String> {
     let mut scalar = |name: &str, value: f64| overrides.insert(name.to_string(), value);
@@ -58,7 +60,7 @@ pub fn write(
         })
         .collect::<Vec<_>>();
     switch_on_values(module, "face_box", "FACE_BOX", &boxes)?;
-    let cells = plan.fold.as_ref().map_or(&[][..], |fold| &fold.cells[..]);
+    let cells = fold.map_or(&[][..], |fold| &fold.cells[..]);
     scalar("FOLD_CELL_COUNT", cells.len() as f64);
     if cells.is_empty() {
         return Ok(());
@@ -115,14 +117,15 @@ fn entry(surface: &Surface) -> Vec<(&'static str, Value)> {
     ]
 }
 
-/// The first value of the tables past f32 (named for a message), if any.
-pub fn beyond_f32(plan: &BoundaryPlan) -> Option<(String, f64)> {
+/// The first value of the tables (the plan's surfaces, `fold`'s cells)
+/// past f32, named for a message, if any.
+pub fn beyond_f32(plan: &BoundaryPlan, fold: Option<&Fold>) -> Option<(String, f64)> {
     let surfaces = plan
         .surfaces
         .iter()
         .enumerate()
         .map(|(k, surface)| (format!("surface {k}"), entry(surface)));
-    let cells = plan.fold.iter().flat_map(|fold| &fold.cells);
+    let cells = fold.iter().flat_map(|fold| &fold.cells);
     let cells = cells
         .enumerate()
         .map(|(k, cell)| (format!("fold cell {k}"), fold_entry(cell)));

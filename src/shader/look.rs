@@ -22,17 +22,22 @@ pub enum ShadeMode {
     /// ray's log2 distance in green and blue (high, low byte; see
     /// [`DEPTH_LOG2_SPAN`]), exactly.
     Ids = 5,
+    /// The distance from the eye along the pixel's ray to the hit (+inf on
+    /// a miss) as the four little-endian bytes of an f32 in red, green,
+    /// blue and alpha, exactly: one sample at the pixel's centre.
+    Depth = 6,
 }
 
 impl ShadeMode {
     /// Every mode, with the name of its shader constant.
-    pub const ALL: [(ShadeMode, &'static str); 6] = [
+    pub const ALL: [(ShadeMode, &'static str); 7] = [
         (ShadeMode::Lambert, "SHADE_LAMBERT"),
         (ShadeMode::Normals, "SHADE_NORMALS"),
         (ShadeMode::Iterations, "SHADE_ITERATIONS"),
         (ShadeMode::Faces, "SHADE_FACES"),
         (ShadeMode::Counts, "SHADE_COUNTS"),
         (ShadeMode::Ids, "SHADE_IDS"),
+        (ShadeMode::Depth, "SHADE_DEPTH"),
     ];
 }
 

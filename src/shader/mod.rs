@@ -252,7 +252,9 @@ pub(crate) fn build(
     if let Interface::Standalone(look) = interface {
         bake_look(&mut constants, &look);
     }
-    generated::write(&mut module, plan, &mut constants).map_err(internal)?;
+    // The fold is the exact method's: the paper's traces the faces alone.
+    let fold = plan.fold.as_ref().filter(|_| method == Method::Exact);
+    generated::write(&mut module, plan, fold, &mut constants).map_err(internal)?;
     // One function per surface from the method's template, in its place.
     let mut functions = Vec::new();
     let template = find_function(&module, method.template())?;
@@ -282,7 +284,7 @@ pub(crate) fn build(
     edit::repeat_call(&mut module, "trace_faces", "trace_face", &boundary).map_err(internal)?;
     // The fold's function, where the solid folds; elsewhere its call goes
     // and compaction drops the rest.
-    let fold_face = match &plan.fold {
+    let fold_face = match fold {
         Some(fold) => {
             let stub = find_function(&module, "fold_eval")?;
             functions.push(lower::lower(
@@ -313,15 +315,15 @@ pub(crate) fn build(
             constants.insert(name.to_string(), n as f64);
         }
     }
-    let nodes = plan
-        .fold
-        .as_ref()
-        .map_or(graph.len(), |fold| fold.graph.len());
+    let (nodes, parts) = match fold {
+        Some(fold) => (fold.graph.len(), "faces, derivatives and fold"),
+        None => (graph.len(), "faces and derivatives"),
+    };
     if nodes > MAX_COMPILED_NODES {
         return Err(Diagnostic::new(
             Code::GraphTooLarge,
             format!(
-                "with its faces and derivatives the solid has {nodes} expression nodes, more than {MAX_COMPILED_NODES}"
+                "with its {parts} the solid has {nodes} expression nodes, more than {MAX_COMPILED_NODES}"
             ),
         )
         .with_primary(0..0, "in this solid")
@@ -329,7 +331,7 @@ pub(crate) fn build(
     }
     // The check samples M where the bounds are sampled; a cell's reach is
     // sampled between those points, and a pole there can still leave f32.
-    let beyond_f32 = generated::beyond_f32(plan).or_else(|| {
+    let beyond_f32 = generated::beyond_f32(plan, fold).or_else(|| {
         let mut beyond: Vec<_> = constants
             .iter()
             .filter(|(_, v)| !v.is_finite() || v.abs() > f32::MAX as f64)

@@ -55,10 +55,28 @@ fn decoded(image: &tpps::render::Image) -> Vec<Option<(u8, f64)>> {
         .collect()
 }
 
+/// The normal a `ShadeMode::Normals` pixel shows.
+fn decoded_normal(p: [u8; 4]) -> DVec3 {
+    DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) / 255.0 * 2.0 - 1.0
+}
+
+/// The fold's normal at a point of each folded example: the tube's side
+/// is radial, the sheet's far end faces x.
+fn fold_normal(name: &str, p: DVec3) -> DVec3 {
+    match name {
+        "overshooting-tube" => DVec3::new(p.x, p.y, 0.0).normalize(),
+        _ => DVec3::X,
+    }
+}
+
 #[test]
 fn folded_examples_render_what_a_face_free_reference_sees() {
     let options = RenderOptions {
         shade: ShadeMode::Ids,
+        ..RenderOptions::default()
+    };
+    let normals = RenderOptions {
+        shade: ShadeMode::Normals,
         ..RenderOptions::default()
     };
     let (w, h) = (48u32, 36u32);
@@ -71,7 +89,7 @@ fn folded_examples_render_what_a_face_free_reference_sees() {
         let radius = solid.bounds().radius;
         let gpu = Renderer::on_gpu(common::gpu(), &compiled).unwrap();
         let cpu = Renderer::new(&compiled, Backend::Cpu).unwrap();
-        let mut fold_pixels = 0;
+        let mut fold_pixels = [0, 0];
         for view in views(&solid.bounds()).into_iter().step_by(2) {
             let camera = view.camera(solid, w, h);
             let reference = sampled_depths(solid, &camera);
@@ -80,18 +98,32 @@ fn folded_examples_render_what_a_face_free_reference_sees() {
                 let (c1, r1) = ((c + 1).min(w - 1), (r + 1).min(h - 1));
                 (r0..=r1).flat_map(move |y| (c0..=c1).map(move |x| (y * w + x) as usize))
             };
-            for (which, renderer) in [("gpu", &gpu), ("cpu", &cpu)] {
+            for (k, (which, renderer)) in [("gpu", &gpu), ("cpu", &cpu)].into_iter().enumerate() {
                 let image = renderer
                     .render(&camera, &options, &Progress::hidden())
                     .unwrap();
                 let seen = decoded(&image);
+                let normal = renderer
+                    .render(&camera, &normals, &Progress::hidden())
+                    .unwrap();
+                let depth = renderer.depth(&camera, &options).unwrap();
+                let frame = camera.frame();
                 let mut wrong = Vec::new();
                 for r in 0..h {
                     for c in 0..w {
                         let near: Vec<Option<f64>> = around(c, r).map(|k| reference[k]).collect();
                         let here = seen[(r * w + c) as usize];
                         if here.is_some_and(|(face, _)| face as usize == FOLD_FACE) {
-                            fold_pixels += 1;
+                            fold_pixels[k] += 1;
+                            // The fold's normal there, either way round.
+                            let dir = camera.direction(&frame, c as f64 + 0.5, r as f64 + 0.5);
+                            let point = camera.eye + dir * depth.at(c, r) as f64;
+                            let truth = fold_normal(name, point);
+                            let n = decoded_normal(normal.pixel(c, r));
+                            let off = n.angle_between(truth).min(n.angle_between(-truth));
+                            if off.to_degrees() > 2.0 {
+                                wrong.push((c, r, "normal"));
+                            }
                         }
                         match here {
                             // A hit where no sample is near: a speck.
@@ -125,9 +157,8 @@ fn folded_examples_render_what_a_face_free_reference_sees() {
             }
         }
         assert!(
-            fold_pixels > 100,
-            "{name}: only {fold_pixels} pixels on the fold"
+            fold_pixels.iter().all(|&n| n > 100),
+            "{name}: pixels on the fold (GPU, CPU): {fold_pixels:?}"
         );
     }
 }
-

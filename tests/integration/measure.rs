@@ -101,6 +101,13 @@ fn folded_maps_measure_their_image() {
     let v = 3.0 * (2.0 + 4.0 / PI);
     near("sheet image", m.image_volume.expect("it folds"), v, v);
     near("sheet ∫|det J|", m.volume, 12.0, 12.0);
+    // The same sheet turned so that its fold (z = 2) lies across the rays.
+    let turned = Measures::of(&common::solid("M = (3*v, w + u, 2*sin(pi*u))"));
+    let image = turned.image_volume.expect("it folds");
+    near("turned sheet image", image, v, v);
+    for e in [image, m.image_volume.unwrap()] {
+        assert!(e.error < 0.1 * v, "{e:?}");
+    }
     assert_eq!(measured("ball").image_volume, None);
 }
 

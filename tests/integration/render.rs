@@ -488,3 +488,81 @@ fn turntables_are_full_turns_of_the_still_pictures() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `Renderer::depth`: the distance along each pixel's ray to the solid,
+/// +inf where it misses, from the GPU (f32, its bytes read back exactly)
+/// as from the CPU (f64); and `tpps render --depth` writes it as NPY.
+#[test]
+fn depth_images_agree_on_gpu_and_cpu() {
+    use tpps::render::{Backend, Renderer};
+    for name in ["ball", "tetrahedron", "overshooting-tube", "pillow"] {
+        let source =
+            std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
+        let compiled = compile(name, &source, Method::Exact);
+        let camera = View::default().camera(&compiled.solid, 64, 48);
+        let options = RenderOptions::default();
+        let on_gpu = Renderer::on_gpu(gpu(), &compiled)
+            .unwrap()
+            .depth(&camera, &options)
+            .unwrap();
+        let on_cpu = Renderer::new(&compiled, Backend::Cpu)
+            .unwrap()
+            .depth(&camera, &options)
+            .unwrap();
+        let radius = compiled.solid.bounds().radius;
+        let (mut hits, mut masks) = (0, 0);
+        for (g, c) in on_gpu.depth.iter().zip(&on_cpu.depth) {
+            match (g.is_finite(), c.is_finite()) {
+                (true, true) => {
+                    hits += 1;
+                    assert!(
+                        ((g - c) as f64).abs() <= 1e-3 * radius,
+                        "{name}: GPU {g}, CPU {c}"
+                    );
+                }
+                (false, false) => assert_eq!(*g, f32::INFINITY, "{name}: a miss is +inf"),
+                _ => masks += 1,
+            }
+        }
+        assert!(hits > 150, "{name}: {hits} pixels on the solid");
+        assert!(masks <= 3, "{name}: {masks} pixels hit on one only");
+        // The image's corner misses; its centre sees the solid's near side,
+        // nearer than the bounding sphere's centre.
+        let distance = (camera.eye - compiled.solid.bounds().center).length() as f32;
+        assert_eq!(on_cpu.at(0, 0), f32::INFINITY);
+        assert!(on_cpu.at(32, 24) < distance, "{name}");
+    }
+    let out = std::env::temp_dir().join(format!("tpps-depth-{}", std::process::id()));
+    std::fs::create_dir_all(&out).unwrap();
+    let (png, npy) = (out.join("ball.png"), out.join("ball.npy"));
+    let run = common::tpps(&[
+        "render",
+        "examples/ball.tpps",
+        "-o",
+        png.to_str().unwrap(),
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--depth",
+        npy.to_str().unwrap(),
+    ]);
+    common::assert_succeeded(&run);
+    let bytes = std::fs::read(&npy).unwrap();
+    let array = npyz::NpyFile::new(&bytes[..]).unwrap();
+    assert_eq!(array.shape(), &[30, 40]);
+    let depth: Vec<f32> = array.into_vec().unwrap();
+    assert_eq!(depth[0], f32::INFINITY);
+    assert!(depth[15 * 40 + 20].is_finite());
+    let refused = common::tpps(&[
+        "render",
+        "examples/ball.tpps",
+        "-o",
+        png.to_str().unwrap(),
+        "--depth",
+        out.join("ball.png").to_str().unwrap(),
+    ]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("*.npy"));
+    std::fs::remove_dir_all(&out).unwrap();
+}

@@ -14,8 +14,8 @@ mod tables;
 mod tracer;
 
 use super::camera::Camera;
-use super::shading::{shade, Hit};
-use super::{Image, Progress, RenderOptions};
+use super::shading::{depth_bytes, shade, Hit};
+use super::{Image, Progress, RenderOptions, ShadeMode};
 use crate::expr::Tape;
 use crate::geom::{DVec3, Ray};
 use crate::plan::fold::Fold;
@@ -135,6 +135,12 @@ impl CpuRenderer {
                 let mut scratch = Scratch::default();
                 let mut row = Vec::with_capacity(4 * w);
                 for c in 0..w {
+                    if options.shade == ShadeMode::Depth {
+                        let dir = camera.direction(&frame, c as f64 + 0.5, r as f64 + 0.5);
+                        let hit = self.hit(&Ray::new(camera.eye, dir), options, &mut scratch);
+                        row.extend(depth_bytes(&hit));
+                        continue;
+                    }
                     let mut sum = DVec3::ZERO;
                     for sy in 0..n {
                         for sx in 0..n {
@@ -142,11 +148,7 @@ impl CpuRenderer {
                             let oy = (sy as f64 + 0.5) / n as f64 - 0.5;
                             let dir =
                                 camera.direction(&frame, c as f64 + 0.5 + ox, r as f64 + 0.5 + oy);
-                            let ray = Ray::new(camera.eye, dir);
-                            let hit = match &options.section {
-                                Some(plane) => self.trace_cut(&ray, plane, &mut scratch),
-                                None => self.trace(&ray, &mut scratch),
-                            };
+                            let hit = self.hit(&Ray::new(camera.eye, dir), options, &mut scratch);
                             sum += shade(&hit, &lights, options);
                         }
                     }
@@ -165,6 +167,14 @@ impl CpuRenderer {
         }
     }
 
+    /// What the ray meets, cut by the section plane where `options` has one.
+    fn hit(&self, ray: &Ray, options: &RenderOptions, scratch: &mut Scratch) -> Hit {
+        match &options.section {
+            Some(plane) => self.trace_cut(ray, plane, scratch),
+            None => self.trace(ray, scratch),
+        }
+    }
+
     /// The nearest hit along the ray: as `trace_exact` in the shader.
     fn trace(&self, ray: &Ray, scratch: &mut Scratch) -> Hit {
         Tracer::trace_between(self, ray, (0.0, 1e30), scratch)
@@ -173,12 +183,14 @@ impl CpuRenderer {
     /// Where the ray meets the boundary surfaces (faces, those inside the
     /// image of a folded map too, and the fold) for t in [0, `t_max`),
     /// nearest first: the nearest hit, then the nearest past it, and so on
-    /// (at most `MAX_CROSSINGS`). Between two, the ray is inside the image
-    /// or outside it throughout.
+    /// (at most `MAX_CROSSINGS`). Between two the ray is, as a rule, inside
+    /// the image or outside it throughout; a ray that crosses one Newton
+    /// cell twice away from edge-on may be found crossing it once.
     pub fn crossings(&self, ray: &Ray, t_max: f64) -> Vec<f64> {
         let mut scratch = Scratch::default();
-        // Past a hit by this much, so it is not found again.
-        let step = 1e-9 * self.bounds.radius;
+        // Past a hit by the convergence tolerance, so that neither it nor
+        // a neighbouring cell's root at the same point is found again.
+        let step = CONVERGENCE * self.bounds.radius;
         let mut crossings: Vec<f64> = Vec::new();
         while crossings.len() < MAX_CROSSINGS {
             let from = crossings.last().map_or(0.0, |t| t + step);

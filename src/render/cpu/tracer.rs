@@ -120,7 +120,8 @@ impl<'a> Tracer<'a> {
     }
 
     /// Tries the closed forms, and gathers the cells of the curved faces
-    /// that the ray nears and the flat faces it meets.
+    /// that the ray nears, the flat faces it meets and the fold's cells
+    /// whose sphere it passes through.
     fn gather(&mut self, cells: &mut Vec<Candidate>) {
         let ray = self.ray;
         // Found at the first bilinear face, if any.
@@ -207,13 +208,14 @@ impl<'a> Tracer<'a> {
         }
         if let Some(fold) = &self.renderer.fold {
             for (cell, fold_cell) in fold.cells.iter().enumerate() {
-                if let Some((enter, _)) = fold_cell.sphere.span(&ray) {
-                    if enter < self.best.t {
+                match fold_cell.sphere.span(&ray) {
+                    Some((enter, leave)) if enter < self.best.t && leave >= self.t_near => {
                         cells.push(Candidate {
                             along: enter,
                             target: Target::Fold { cell },
                         });
                     }
+                    _ => {}
                 }
             }
             self.solves += fold.cells.len() as u32;
@@ -439,9 +441,11 @@ impl<'a> Tracer<'a> {
     /// Newton on M(x) = E + t d, det J(x) = 0 from the centre of `region`
     /// (where the fold is `centre`), kept inside the widened region: t is
     /// eliminated (the ray as two planes across it, t the point's distance
-    /// along it), leaving three equations in u, v, w. Converged when M is
+    /// along it), leaving three equations in u, v, w, the det J row scaled
+    /// to the others' length ([`FoldPoint::rows`]). Converged when M is
     /// within the tolerance of the ray and det J within `CONVERGENCE` of
-    /// its change across the region from 0.
+    /// its change across the parameter box from 0 (as the shader's
+    /// `fold_newton`).
     fn fold_newton(
         &mut self,
         fold: &Fold,
@@ -453,6 +457,7 @@ impl<'a> Tracer<'a> {
         let tolerance = CONVERGENCE * self.renderer.bounds.radius;
         let across = across(ray.dir);
         let size = DVec3::from(region.0.map(|r| r.width()));
+        let widths = DVec3::from(self.renderer.ranges.map(|r| r.width()));
         let lo = DVec3::from(region.0.map(|r| r.lo)) - CELL_MARGIN * size;
         let hi = DVec3::from(region.0.map(|r| r.hi)) + CELL_MARGIN * size;
         let (mut x, mut e) = (DVec3::from(region.centre()), centre);
@@ -460,8 +465,8 @@ impl<'a> Tracer<'a> {
         for _ in 0..search.max_steps {
             self.steps += 1;
             let gap = e.point - ray.origin;
-            let rows = e.rows(across);
-            let rhs = DVec3::new(across[0].dot(gap), across[1].dot(gap), e.det);
+            let (rows, det) = e.rows(across);
+            let rhs = DVec3::new(across[0].dot(gap), across[1].dot(gap), det);
             let columns = DMat3::from_cols(rows[0], rows[1], rows[2]).transpose();
             let step = solve3([columns.x_axis, columns.y_axis, columns.z_axis], rhs)?;
             let wanted = x - step;
@@ -474,7 +479,7 @@ impl<'a> Tracer<'a> {
             let t = (e.point - ray.origin).dot(ray.dir);
             let miss = (e.point - ray.at(t)).length_squared();
             if miss < tolerance * tolerance
-                && e.det.abs() <= CONVERGENCE * e.gradient.abs().dot(size)
+                && e.det.abs() <= CONVERGENCE * e.gradient.abs().dot(widths)
             {
                 let normal = e.normal();
                 return Some(FoldRoot {
