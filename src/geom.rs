@@ -3,7 +3,7 @@
 //! renderers' f32 side is the GPU's.
 
 use glam::DVec4;
-pub use glam::{DMat3, DVec2, DVec3};
+pub use glam::{DMat3, DMat4, DVec2, DVec3};
 
 /// A ray `origin + t dir`; `dir` is a unit vector where a renderer made it.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -337,8 +337,12 @@ impl From<MethodArg> for Method {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum StageArg {
+    /// vs_main: the full-screen triangle.
     Vertex,
+    /// fs_main: the picture's colour.
     Fragment,
+    /// fs_embed: the colour and the hit's depth, for drawing into a scene.
+    Embed,
 }
 
 /// Colours by name, in 0..255.
@@ -863,6 +867,7 @@ fn compile(
     let stage = match stage {
         Some(StageArg::Vertex) => Stage::Vertex,
         Some(StageArg::Fragment) | None => Stage::Fragment,
+        Some(StageArg::Embed) => Stage::Embedded,
     };
     let bytes: Vec<u8> = match target {
         TargetArg::Wgsl => compiled.wgsl().map(String::into_bytes),

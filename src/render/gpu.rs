@@ -1,7 +1,7 @@
 //! The wgpu renderer: draws the compiled module's full-screen triangle into
 //! an offscreen texture (headless) or a window's surface (the viewer).
 
-use super::camera::Camera;
+use super::camera::{Camera, Frame};
 use super::shading::HEAT_MAX;
 use super::{Image, Progress, RenderError, RenderOptions, Renderer};
 use crate::geom::DVec3;
@@ -336,25 +336,46 @@ impl GpuRenderer {
         if width > max || height > max {
             return Err(GpuError::TooLarge { width, height, max });
         }
+        // Both made before drawing: out of memory fails before the work.
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let texture = self.target(width, height);
-        let row_bytes = (4 * width).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("tpps readback"),
-            size: row_bytes as u64 * height as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let readback = self.readback(width, height);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
         self.draw_bands(pipeline, &texture, None, progress)?;
+        self.read_through(&texture, &readback)
+    }
+
+    /// Reads an RGBA8 `texture` (made with `COPY_SRC`: a caller's target,
+    /// say, after drawing an embedded solid into it) back into an image.
+    pub fn read_image(&self, texture: &wgpu::Texture) -> Result<Image, GpuError> {
+        self.read_through(texture, &self.readback(texture.width(), texture.height()))
+    }
+
+    /// A buffer to read an RGBA8 image of this size back through.
+    fn readback(&self, width: u32, height: u32) -> wgpu::Buffer {
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tpps readback"),
+            size: row_bytes(width) as u64 * height as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// [`GpuRenderer::read_image`] through a buffer made for it.
+    fn read_through(
+        &self,
+        texture: &wgpu::Texture,
+        readback: &wgpu::Buffer,
+    ) -> Result<Image, GpuError> {
+        let (width, height) = (texture.width(), texture.height());
+        let row_bytes = row_bytes(width);
         let mut encoder = self.device.create_command_encoder(&Default::default());
         encoder.copy_texture_to_buffer(
             texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
-                buffer: &readback,
+                buffer: readback,
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
                     bytes_per_row: Some(row_bytes),
@@ -368,7 +389,7 @@ impl GpuRenderer {
             },
         );
         self.queue.submit([encoder.finish()]);
-        let rgba = self.read(&readback, |data| {
+        let rgba = self.read(readback, |data| {
             let mut rgba = Vec::with_capacity((4 * width * height) as usize);
             for row in data.chunks(row_bytes as usize) {
                 rgba.extend_from_slice(&row[..(4 * width) as usize]);
@@ -518,17 +539,35 @@ impl GpuRenderer {
     }
 }
 
+/// The bytes of one row of an RGBA8 image as a copy to a buffer lays it
+/// out (padded to `COPY_BYTES_PER_ROW_ALIGNMENT`).
+fn row_bytes(width: u32) -> u32 {
+    (4 * width).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
 impl CameraUniform {
     /// The uniform for a camera and the look of `options`.
     pub fn new(camera: &Camera, options: &RenderOptions) -> CameraUniform {
-        let frame = camera.frame();
+        let size = (camera.width as f64, camera.height as f64);
+        CameraUniform::with_frame(camera.eye, &camera.frame(), camera.focal, size, options)
+    }
+
+    /// The uniform for an eye with this frame, focal length (in image
+    /// heights) and image size (in pixels), and the look of `options`.
+    pub fn with_frame(
+        eye: DVec3,
+        frame: &Frame,
+        focal: f64,
+        (width, height): (f64, f64),
+        options: &RenderOptions,
+    ) -> CameraUniform {
         let style = &options.style;
-        let [key, fill] = style.lights(&frame);
+        let [key, fill] = style.lights(frame);
         let v4 = |v: DVec3, w: f64| v.as_vec3().extend(w as f32).to_array();
         CameraUniform {
-            eye: v4(camera.eye, camera.focal),
-            right: v4(frame.right, camera.width as f64),
-            up: v4(frame.up, camera.height as f64),
+            eye: v4(eye, focal),
+            right: v4(frame.right, width),
+            up: v4(frame.up, height),
             forward: v4(frame.forward, style.ambient),
             color: v4(DVec3::from(style.color), 1.0),
             background: v4(DVec3::from(style.background), 1.0),

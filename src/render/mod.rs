@@ -6,6 +6,7 @@ pub mod accuracy;
 pub mod animation;
 pub mod camera;
 pub mod cpu;
+pub mod embed;
 pub mod gpu;
 pub mod mesh;
 mod renderer;

@@ -107,3 +107,12 @@ pub const CAMERA_FIELDS: [(&str, &str); 10] = [
     ("key_light", "xyz: towards the key light, unit"),
     ("fill_light", "xyz: towards the fill light, unit"),
 ];
+
+/// The fields of the skeleton's `Embedding` uniform (group 0, binding 1,
+/// std140), which only `fs_embed` reads; `render::embed::EmbeddingUniform`
+/// is its Rust form.
+pub const EMBEDDING_FIELDS: [(&str, &str); 3] = [
+    ("clip", "mat4x4: the solid's coordinates to clip space (wgpu's depth, z / w in 0..1, 0 at the near plane; depth test less)"),
+    ("unclip", "mat4x4: the inverse of clip"),
+    ("viewport", "xy: the viewport's top-left corner; zw: its size; in framebuffer pixels"),
+];

@@ -1,6 +1,6 @@
 //! Checked solid → a validated naga IR module of the whole ray caster.
 //!
-//! The fixed parts are hand-written WGSL, the skeleton in `shaders/` (six
+//! The fixed parts are hand-written WGSL, the skeleton in `shaders/` (seven
 //! files joined in the order of `SKELETON`), parsed by naga's WGSL front
 //! end. It holds both methods. The compiler makes one function per surface
 //! of the boundary plan from the chosen method's template, with a body built
@@ -35,6 +35,7 @@ pub(crate) const SKELETON: &str = concat!(
     include_str!("../../shaders/section.wgsl"),
     include_str!("../../shaders/paper.wgsl"),
     include_str!("../../shaders/entry.wgsl"),
+    include_str!("../../shaders/embed.wgsl"),
     include_str!("../../shaders/standalone.wgsl"),
 );
 
@@ -172,8 +173,9 @@ impl Method {
 /// Which entry points a module keeps, and so what it reads.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Interface {
-    /// `vs_main` and `fs_main`, reading the camera and style from the
-    /// uniform the renderers write.
+    /// `vs_main`, `fs_main` and `fs_embed`, reading the camera and style
+    /// from the uniform the renderers write (and `fs_embed` the caller's
+    /// matrices from the embedding uniform).
     Pipeline,
     /// `fs_shadertoy` alone: the camera from the mouse, the look baked in
     /// (the source of `--target shadertoy`).
@@ -212,7 +214,7 @@ pub struct StandaloneLook {
 impl Interface {
     fn entry_points(&self) -> &'static [&'static str] {
         match self {
-            Interface::Pipeline => &["vs_main", "fs_main"],
+            Interface::Pipeline => &["vs_main", "fs_main", "fs_embed"],
             Interface::Standalone(_) => &["fs_shadertoy"],
         }
     }

@@ -6,6 +6,7 @@ mod common;
 mod accuracy;
 mod derivatives;
 mod diagnostics;
+mod embed;
 mod export;
 mod faces;
 mod first_look;

@@ -123,9 +123,14 @@ fn glsl_passes_glslang() {
         for method in METHODS {
             let c = compiled(&name, &source, method);
             for es in [false, true] {
-                for (stage, ext) in [(Stage::Vertex, "vert"), (Stage::Fragment, "frag")] {
+                let stages = [
+                    (Stage::Vertex, "vert"),
+                    (Stage::Fragment, "frag"),
+                    (Stage::Embedded, "frag"),
+                ];
+                for (stage, ext) in stages {
                     let text = c.glsl(stage, es).unwrap();
-                    let path = dir.join(format!("{name}-{method:?}-{es}.{ext}"));
+                    let path = dir.join(format!("{name}-{method:?}-{es}-{stage:?}.{ext}"));
                     std::fs::write(&path, text).unwrap();
                     let out = common::run_tool("glslangValidator", &[path.as_os_str()]);
                     assert!(
@@ -139,7 +144,7 @@ fn glsl_passes_glslang() {
     }
 }
 
-/// glslang's HLSL front end compiles both entry points of every example's
+/// glslang's HLSL front end compiles every entry point of every example's
 /// HLSL. Its linker wrongly calls a function recursive when a `static
 /// const` is initialised by it (KhronosGroup/glslang#1216, open; naga
 /// builds composite constants so): that error alone is let through, after
@@ -152,9 +157,13 @@ fn hlsl_passes_glslang() {
             let text = compiled(&name, &source, method).hlsl().unwrap();
             let path = dir.join(format!("{name}-{method:?}.hlsl"));
             std::fs::write(&path, text).unwrap();
-            for (stage, entry) in [("vert", "vs_main"), ("frag", "fs_main")] {
+            for (stage, entry) in [
+                ("vert", "vs_main"),
+                ("frag", "fs_main"),
+                ("frag", "fs_embed"),
+            ] {
                 let args = ["-D", "-V", "-S", stage, "-e", entry, "-o"];
-                let spv = dir.join(format!("{name}-{method:?}-{stage}.spv"));
+                let spv = dir.join(format!("{name}-{method:?}-{entry}.spv"));
                 let mut all: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_ref()).collect();
                 all.extend([spv.as_os_str(), path.as_os_str()]);
                 let out = common::run_tool("glslangValidator", &all);
@@ -185,6 +194,10 @@ fn generated_files_state_their_interface() {
     let c = compiled("ball", &source, Method::Exact);
     let msl = c.msl().unwrap();
     assert!(msl.contains("constant Camera& view [[buffer(0)]]"), "{msl}");
+    assert!(
+        msl.contains("constant Embedding& embedding [[buffer(1)]]"),
+        "{msl}"
+    );
     assert!(!msl.contains("fake"), "a placeholder binding is left");
     for (what, text) in [
         ("wgsl", c.wgsl().unwrap()),

@@ -1,0 +1,42 @@
+// ---------------------------------------------------------------------------
+// Drawing the solid into a render pass that holds other geometry
+// (`render::embed`): the caller's camera is its view-projection matrix, and
+// the fragment writes the hit's exact depth, so the depth test sorts the
+// solid against everything else both ways. Each pixel's ray runs from the
+// near plane to the far plane through the pixel, both unprojected by the
+// matrix's inverse; a pixel that misses the solid is discarded.
+
+// The caller's camera: `clip` takes the solid's coordinates to clip space
+// (wgpu's: x, y in [-1, 1], depth z / w in [0, 1], 0 at the near plane),
+// `unclip` is its inverse, and `viewport` the part of the target the pass
+// draws into (xy: its top-left corner, zw: its size, in pixels).
+struct Embedding {
+    clip: mat4x4<f32>,
+    unclip: mat4x4<f32>,
+    viewport: vec4<f32>,
+}
+
+@group(0) @binding(1) var<uniform> embedding: Embedding;
+
+struct EmbeddedFragment {
+    @location(0) color: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+@fragment
+fn fs_embed(@builtin(position) frag: vec4<f32>) -> EmbeddedFragment {
+    camera = view;
+    let at = (frag.xy - embedding.viewport.xy) / embedding.viewport.zw;
+    let ndc = vec2<f32>(2.0 * at.x - 1.0, 1.0 - 2.0 * at.y);
+    let near = embedding.unclip * vec4<f32>(ndc, 0.0, 1.0);
+    let far = embedding.unclip * vec4<f32>(ndc, 1.0, 1.0);
+    let origin = near.xyz / near.w;
+    let dir = normalize(far.xyz / far.w - origin);
+    let hit = trace(origin, dir);
+    if hit.face < 0 {
+        discard;
+    }
+    let clip = embedding.clip * vec4<f32>(origin + dir * hit.t, 1.0);
+    return EmbeddedFragment(vec4<f32>(shade(hit, dir), 1.0), clip.z / clip.w);
+}
+

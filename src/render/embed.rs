@@ -1,0 +1,230 @@
+//! A compiled solid drawn into a render pass the caller owns, beside the
+//! caller's own geometry: the pass's colour and depth attachments are the
+//! caller's, and so is the camera (a view and a projection matrix). The
+//! solid's fragments write the exact depth of each pixel's hit, so the
+//! depth test sorts the solid and everything else both ways.
+//!
+//! What the caller must match:
+//! - the colour attachment's format is the one given to
+//!   [`EmbeddedSolid::new`], not sRGB (the shader applies gamma itself), one
+//!   sample a pixel;
+//! - the depth attachment's format is the one given, depth values as wgpu's
+//!   clip space gives them (z / w in [0, 1], 0 at the near plane), test
+//!   `Less`; the caller's geometry uses the same view and projection;
+//! - the bind group at group 0 is the solid's own
+//!   ([`EmbeddedSolid::bind_group_layout`]: binding 0 the `Camera` uniform,
+//!   [`super::gpu::CameraUniform`]; binding 1 the `Embedding` uniform,
+//!   [`EmbeddingUniform`]; both read by the fragment stage only), set by
+//!   [`EmbeddedSolid::draw`].
+
+use super::camera::{Camera, Frame};
+use super::gpu::{CameraUniform, GpuError};
+use super::RenderOptions;
+use crate::geom::{DMat4, DVec3};
+use crate::Compiled;
+use std::borrow::Cow;
+
+/// The skeleton's `Embedding` uniform, field for field (std140): the
+/// caller's camera as `fs_embed` reads it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct EmbeddingUniform {
+    /// The solid's coordinates to clip space: projection × view, columns.
+    pub clip: [[f32; 4]; 4],
+    /// The inverse of `clip`.
+    pub unclip: [[f32; 4]; 4],
+    /// xy: the viewport's top-left corner; zw: its size; in pixels.
+    pub viewport: [f32; 4],
+}
+
+/// The caller's camera: where the eye is and what it sees, as the
+/// caller's own geometry is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EmbeddedView {
+    /// World to eye (right-handed, the eye looking down −z).
+    pub view: DMat4,
+    /// Eye to clip space, wgpu's depth range (glam's
+    /// `dcamera::rh::proj::directx::perspective`).
+    pub projection: DMat4,
+    /// The part of the target drawn into: x, y of its top-left corner,
+    /// width, height, in pixels.
+    pub viewport: [f32; 4],
+}
+
+impl EmbeddedView {
+    /// The view and projection of a tpps camera (its eye, target, up and
+    /// focal length, the whole image its viewport) with depth from `near`
+    /// to `far`: the rays of `fs_embed` are then the renderers' rays.
+    pub fn of(camera: &Camera, near: f64, far: f64) -> EmbeddedView {
+        let (w, h) = (camera.width as f64, camera.height as f64);
+        let fov = 2.0 * (0.5 / camera.focal).atan();
+        EmbeddedView {
+            view: glam::dcamera::rh::view::look_at_mat4(camera.eye, camera.target, camera.up),
+            // wgpu's clip space is Direct3D's: depth in [0, 1], y up.
+            projection: glam::dcamera::rh::proj::directx::perspective(fov, w / h, near, far),
+            viewport: [0.0, 0.0, w as f32, h as f32],
+        }
+    }
+
+    /// The uniforms of this view with the look of `options` (colours,
+    /// shading, section; the lights in the eye's frame as
+    /// [`super::Style::lights`] places them).
+    pub fn uniforms(&self, options: &RenderOptions) -> (CameraUniform, EmbeddingUniform) {
+        let to_world = self.view.inverse();
+        let eye = to_world.transform_point3(DVec3::ZERO);
+        let frame = Frame {
+            right: to_world.transform_vector3(DVec3::X).normalize(),
+            up: to_world.transform_vector3(DVec3::Y).normalize(),
+            forward: to_world.transform_vector3(DVec3::NEG_Z).normalize(),
+        };
+        // The focal length in image heights: the projection's y scale is
+        // 1 / tan(fov / 2) = 2 f.
+        let focal = 0.5 * self.projection.y_axis.y;
+        let [_, _, width, height] = self.viewport;
+        let camera =
+            CameraUniform::with_frame(eye, &frame, focal, (width as f64, height as f64), options);
+        let clip = self.projection * self.view;
+        let embedding = EmbeddingUniform {
+            clip: clip.as_mat4().to_cols_array_2d(),
+            unclip: clip.inverse().as_mat4().to_cols_array_2d(),
+            viewport: self.viewport,
+        };
+        (camera, embedding)
+    }
+}
+
+/// A compiled solid ready to draw into a caller's render pass.
+pub struct EmbeddedSolid {
+    pipeline: wgpu::RenderPipeline,
+    camera: wgpu::Buffer,
+    embedding: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+impl EmbeddedSolid {
+    /// The layout of the solid's bind group (group 0): binding 0 the
+    /// `Camera` uniform, binding 1 the `Embedding` uniform, both for the
+    /// fragment stage.
+    pub fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+        let uniform = |binding: u32, size: usize| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: wgpu::BufferSize::new(size as u64),
+            },
+            count: None,
+        };
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("tpps embedded solid"),
+            entries: &[
+                uniform(0, std::mem::size_of::<CameraUniform>()),
+                uniform(1, std::mem::size_of::<EmbeddingUniform>()),
+            ],
+        })
+    }
+
+    /// Prepares `compiled` (its module's `vs_main` and `fs_embed`) for
+    /// passes with a `color` attachment and a `depth` attachment of these
+    /// formats.
+    pub fn new(
+        device: &wgpu::Device,
+        compiled: &Compiled,
+        color: wgpu::TextureFormat,
+        depth: wgpu::TextureFormat,
+    ) -> Result<EmbeddedSolid, GpuError> {
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("tpps embedded solid"),
+            source: wgpu::ShaderSource::Naga(Cow::Owned(compiled.naga_module().clone())),
+        });
+        let layout = Self::bind_group_layout(device);
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("tpps embedded solid"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("tpps embedded solid"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: depth,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: wgpu::StencilState::default(),
+                bias: wgpu::DepthBiasState::default(),
+            }),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_embed"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: color,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let buffer = |label: &str, size: usize| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let camera = buffer("camera", std::mem::size_of::<CameraUniform>());
+        let embedding = buffer("embedding", std::mem::size_of::<EmbeddingUniform>());
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("tpps embedded solid"),
+            layout: &layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: camera.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: embedding.as_entire_binding(),
+                },
+            ],
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Failed(e.to_string()));
+        }
+        Ok(EmbeddedSolid {
+            pipeline,
+            camera,
+            embedding,
+            bind_group,
+        })
+    }
+
+    /// Writes the camera and the look for the next draws.
+    pub fn set_view(&self, queue: &wgpu::Queue, view: &EmbeddedView, options: &RenderOptions) {
+        let (camera, embedding) = view.uniforms(options);
+        queue.write_buffer(&self.camera, 0, bytemuck::bytes_of(&camera));
+        queue.write_buffer(&self.embedding, 0, bytemuck::bytes_of(&embedding));
+    }
+
+    /// Records the solid's draw into the caller's pass (its pipeline and
+    /// bind group at group 0, one full-screen triangle): pixels that see
+    /// the solid nearer than what the depth attachment holds take its
+    /// colour and depth.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
