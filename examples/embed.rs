@@ -8,20 +8,29 @@
 //! cargo run --release --example embed -- [FILE.tpps] [-o out.png]
 //! ```
 //!
-//! FILE defaults to `examples/torus-sector.tpps`, the grid lies across the
-//! middle of the solid's height, and the picture goes to `embed.png`.
+//! FILE defaults to `examples/torus-sector.tpps`, and the grid lies across
+//! the middle of the solid's height. With `-o` the picture is written
+//! there (800×600); without, it opens in a window (Esc or Q closes it).
 
 use std::borrow::Cow;
 use std::error::Error;
+use std::sync::Arc;
 use tpps::render::camera::View;
 use tpps::render::embed::{EmbeddedSolid, EmbeddedView};
 use tpps::render::gpu::GpuRenderer;
 use tpps::render::RenderOptions;
+use tpps::Compiled;
 use wgpu::util::DeviceExt;
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, KeyEvent, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::keyboard::{Key, NamedKey};
+use winit::window::{Window, WindowId};
 
 /// The picture's size.
 const WIDTH: u32 = 800;
 const HEIGHT: u32 = 600;
+/// The picture's format off screen (the shader applies gamma itself).
 const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -57,145 +66,303 @@ fn fs(v: Vertex) -> @location(0) vec4<f32> {
 }
 ";
 
+/// The scene: the solid and this program's grid, ready to draw into any
+/// target of one colour format.
+struct Scene {
+    compiled: Compiled,
+    solid: EmbeddedSolid,
+    grid: wgpu::RenderPipeline,
+    grid_uniform: wgpu::Buffer,
+    grid_group: wgpu::BindGroup,
+}
+
+impl Scene {
+    fn new(
+        gpu: &GpuRenderer,
+        compiled: Compiled,
+        color: wgpu::TextureFormat,
+    ) -> Result<Scene, Box<dyn Error>> {
+        let device = &gpu.device;
+        let solid = EmbeddedSolid::new(device, &compiled, color, DEPTH)?;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("grid"),
+            source: wgpu::ShaderSource::Naga(Cow::Owned(naga::front::wgsl::parse_str(
+                GRID_SHADER,
+            )?)),
+        });
+        let grid = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("grid"),
+            layout: None,
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs"),
+                compilation_options: Default::default(),
+                targets: &[Some(color.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        // clip (16 floats) and size (4).
+        let grid_uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("grid"),
+            contents: bytemuck::cast_slice(&[0.0f32; 20]),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let grid_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("grid"),
+            layout: &grid.get_bind_group_layout(0),
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: grid_uniform.as_entire_binding(),
+            }],
+        });
+        Ok(Scene {
+            compiled,
+            solid,
+            grid,
+            grid_uniform,
+            grid_group,
+        })
+    }
+
+    /// Draws the scene into `target` (`width`×`height`): the grid, then
+    /// the solid into the same pass, against the same depth.
+    fn draw(&self, gpu: &GpuRenderer, target: &wgpu::TextureView, width: u32, height: u32) {
+        let device = &gpu.device;
+        // The solid's default view, as `tpps render` frames it.
+        let camera = View::default().camera(&self.compiled.solid, width, height);
+        let bounds = self.compiled.solid.bounds();
+        let distance = (camera.eye - bounds.center).length();
+        let view = EmbeddedView::of(&camera, 0.01 * distance, 100.0 * distance);
+        self.solid
+            .set_view(&gpu.queue, &view, &RenderOptions::default());
+        // The grid twice the solid's size, across the middle of its height.
+        let half = 2.0 * (bounds.max - bounds.min).truncate().max_element() as f32;
+        let mut uniform = (view.projection * view.view)
+            .as_mat4()
+            .to_cols_array()
+            .to_vec();
+        uniform.extend([half, bounds.center.z as f32, half / 8.0, 0.0]);
+        gpu.queue
+            .write_buffer(&self.grid_uniform, 0, bytemuck::cast_slice(&uniform));
+        let depth = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("depth"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let depth_view = depth.create_view(&Default::default());
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: 0.95,
+                            g: 0.95,
+                            b: 0.97,
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.grid);
+            pass.set_bind_group(0, &self.grid_group, &[]);
+            pass.draw(0..6, 0..1);
+            self.solid.draw(&mut pass);
+        }
+        gpu.queue.submit([encoder.finish()]);
+    }
+}
+
+/// The window: the scene drawn again whenever the window asks.
+struct Windowed {
+    compiled: Option<Compiled>,
+    state: Option<(
+        Arc<Window>,
+        wgpu::Surface<'static>,
+        wgpu::SurfaceConfiguration,
+        GpuRenderer,
+        Scene,
+    )>,
+    error: Option<String>,
+}
+
+impl Windowed {
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), Box<dyn Error>> {
+        let attributes = Window::default_attributes()
+            .with_title("tpps: a solid in a scene")
+            .with_inner_size(winit::dpi::PhysicalSize::new(WIDTH, HEIGHT));
+        let window = Arc::new(event_loop.create_window(attributes)?);
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let surface = instance.create_surface(window.clone())?;
+        let gpu = GpuRenderer::with_instance(&instance, Some(&surface))?;
+        let caps = surface.get_capabilities(&gpu.adapter);
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| !f.is_srgb())
+            .ok_or("the window offers no format without sRGB")?;
+        let size = window.inner_size();
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: size.width.max(1),
+            height: size.height.max(1),
+            present_mode: wgpu::PresentMode::AutoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps.alpha_modes[0],
+            view_formats: vec![],
+            color_space: Default::default(),
+        };
+        surface.configure(&gpu.device, &config);
+        let compiled = self.compiled.take().ok_or("opened twice")?;
+        let scene = Scene::new(&gpu, compiled, format)?;
+        window.request_redraw();
+        self.state = Some((window, surface, config, gpu, scene));
+        Ok(())
+    }
+}
+
+impl ApplicationHandler for Windowed {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.state.is_none() {
+            if let Err(e) = self.open(event_loop) {
+                self.error = Some(e.to_string());
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        let Some((window, surface, config, gpu, scene)) = &mut self.state else {
+            return;
+        };
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::KeyboardInput {
+                event:
+                    KeyEvent {
+                        logical_key,
+                        state: ElementState::Pressed,
+                        ..
+                    },
+                ..
+            } if logical_key == Key::Named(NamedKey::Escape)
+                || logical_key == Key::Character("q".into()) =>
+            {
+                event_loop.exit()
+            }
+            WindowEvent::Resized(size) => {
+                config.width = size.width.max(1);
+                config.height = size.height.max(1);
+                surface.configure(&gpu.device, config);
+                window.request_redraw();
+            }
+            WindowEvent::RedrawRequested => match surface.get_current_texture() {
+                wgpu::CurrentSurfaceTexture::Success(frame)
+                | wgpu::CurrentSurfaceTexture::Suboptimal(frame) => {
+                    let view = frame.texture.create_view(&Default::default());
+                    scene.draw(gpu, &view, config.width, config.height);
+                    window.pre_present_notify();
+                    gpu.queue.present(frame);
+                }
+                _ => {
+                    surface.configure(&gpu.device, config);
+                    window.request_redraw();
+                }
+            },
+            _ => {}
+        }
+    }
+}
+
 fn main() -> Result<(), Box<dyn Error>> {
     let mut file = "examples/torus-sector.tpps".to_string();
-    let mut output = "embed.png".to_string();
+    let mut output = None;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         match arg.as_str() {
-            "-o" | "--output" => output = args.next().ok_or("-o needs a file")?,
+            "-o" | "--output" => output = Some(args.next().ok_or("-o needs a file")?),
             _ => file = arg,
         }
     }
     let source =
         std::fs::read_to_string(&file).map_err(|e| format!("cannot read `{file}`: {e}"))?;
     let compiled = tpps::compile(&source).map_err(|d| d.render(&file, &source, false))?;
-    let gpu = GpuRenderer::new()?;
-    let device = &gpu.device;
-
-    // The solid's default view, as `tpps render` frames it.
-    let camera = View::default().camera(&compiled.solid, WIDTH, HEIGHT);
-    let bounds = compiled.solid.bounds();
-    let distance = (camera.eye - bounds.center).length();
-    let view = EmbeddedView::of(&camera, 0.01 * distance, 100.0 * distance);
-    let solid = EmbeddedSolid::new(device, &compiled, COLOR, DEPTH)?;
-    solid.set_view(&gpu.queue, &view, &RenderOptions::default());
-
-    // This program's own geometry: the grid, twice the solid's size.
-    let half = 2.0 * (bounds.max - bounds.min).truncate().max_element() as f32;
-    let size = [half, bounds.center.z as f32, half / 8.0, 0.0];
-    let mut uniform: Vec<f32> = (view.projection * view.view)
-        .as_mat4()
-        .to_cols_array()
-        .to_vec();
-    uniform.extend(size);
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("grid"),
-        source: wgpu::ShaderSource::Naga(Cow::Owned(naga::front::wgsl::parse_str(GRID_SHADER)?)),
-    });
-    let grid = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("grid"),
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(COLOR.into())],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("grid"),
-        contents: bytemuck::cast_slice(&uniform),
-        usage: wgpu::BufferUsages::UNIFORM,
-    });
-    let grid_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("grid"),
-        layout: &grid.get_bind_group_layout(0),
-        entries: &[wgpu::BindGroupEntry {
-            binding: 0,
-            resource: buffer.as_entire_binding(),
-        }],
-    });
-
-    let target = |format, usage| {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: None,
-            size: wgpu::Extent3d {
-                width: WIDTH,
-                height: HEIGHT,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        })
+    let Some(output) = output else {
+        let mut app = Windowed {
+            compiled: Some(compiled),
+            state: None,
+            error: None,
+        };
+        let event_loop = EventLoop::new().map_err(|e| {
+            format!("no window can open ({e}): give -o out.png to write the picture")
+        })?;
+        event_loop.run_app(&mut app)?;
+        return match app.error {
+            Some(e) => Err(e.into()),
+            None => Ok(()),
+        };
     };
-    let color = target(
-        COLOR,
-        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-    );
-    let depth = target(DEPTH, wgpu::TextureUsages::RENDER_ATTACHMENT);
-    let (color_view, depth_view) = (
-        color.create_view(&Default::default()),
-        depth.create_view(&Default::default()),
-    );
-    let mut encoder = device.create_command_encoder(&Default::default());
-    {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("scene"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &color_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: 0.95,
-                        g: 0.95,
-                        b: 0.97,
-                        a: 1.0,
-                    }),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&grid);
-        pass.set_bind_group(0, &grid_group, &[]);
-        pass.draw(0..6, 0..1);
-        // The solid, into the same pass, against the same depth.
-        solid.draw(&mut pass);
-    }
-    gpu.queue.submit([encoder.finish()]);
+    let gpu = GpuRenderer::new()?;
+    let scene = Scene::new(&gpu, compiled, COLOR)?;
+    let color = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("picture"),
+        size: wgpu::Extent3d {
+            width: WIDTH,
+            height: HEIGHT,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: COLOR,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    scene.draw(&gpu, &color.create_view(&Default::default()), WIDTH, HEIGHT);
     gpu.read_image(&color)?
         .save_png(std::path::Path::new(&output))?;
     eprintln!(
