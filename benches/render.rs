@@ -1,6 +1,8 @@
 //! Frame times of the exact method against the paper's, on one adapter in
 //! one run: every example at 1024×1024 (default camera), both methods, the
-//! hand-written analytic shader for the tetrahedron, and the CPU renderer.
+//! hand-written analytic shader for the tetrahedron, the CPU renderer, and
+//! the anchor: the solid's exported mesh (`export --resolution 64`)
+//! rasterised by a plain pipeline (submit to readback, `FRAMES` frames).
 //! Times are submit-to-readback, the median of `FRAMES` frames after one
 //! warm-up frame (for the analytic tetrahedron and the exact one beside
 //! it, `INTERLEAVED_FRAMES` frames taken in turn); the CPU renderer's, the
@@ -13,6 +15,7 @@ mod examples;
 
 use std::time::{Duration, Instant};
 use tpps::render::cpu::CpuRenderer;
+use tpps::render::embed::EmbeddedView;
 use tpps::render::gpu::{GpuRenderer, SolidPipeline, FORMAT};
 use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
 use tpps::Method;
@@ -79,6 +82,152 @@ fn steps_per_solve(image: &Image) -> f64 {
     steps as f64 / solves.max(1) as f64
 }
 
+/// The median time of a frame of the solid's exported mesh (resolution
+/// 64) rasterised with depth by a plain pipeline, submit to readback;
+/// None where the solid has no mesh.
+fn mesh_ms(gpu: &GpuRenderer, compiled: &tpps::Compiled, camera: &Camera) -> Option<f64> {
+    use wgpu::util::DeviceExt;
+    let (mesh, _) = tpps::mesh::tessellate(&compiled.solid, 64).ok()?;
+    let device = &gpu.device;
+    // Three corners a triangle, each its position and its normal.
+    let vertices: Vec<f32> = mesh
+        .triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t.vertices[k], t.normals[k])))
+        .flat_map(|(p, n)| {
+            let (p, n) = (mesh.positions[p as usize], mesh.normals[n as usize]);
+            [p.x, p.y, p.z, n.x, n.y, n.z].map(|c| c as f32)
+        })
+        .collect();
+    let corners = (vertices.len() / 6) as u32;
+    let buffer = |contents: &[u8], usage| {
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: None,
+            contents,
+            usage,
+        })
+    };
+    let vertex_buffer = buffer(bytemuck::cast_slice(&vertices), wgpu::BufferUsages::VERTEX);
+    let bounds = compiled.solid.bounds();
+    let distance = (camera.eye - bounds.center).length();
+    let view = EmbeddedView::of(camera, 0.01 * distance, 100.0 * distance);
+    let mut scene = (view.projection * view.view)
+        .as_mat4()
+        .to_cols_array()
+        .to_vec();
+    scene.extend([0.48f32, 0.6, 0.64, 0.0]);
+    let uniform = buffer(bytemuck::cast_slice(&scene), wgpu::BufferUsages::UNIFORM);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("mesh"),
+        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
+            naga::front::wgsl::parse_str(include_str!("mesh-raster.wgsl")).unwrap(),
+        )),
+    });
+    let depth_format = wgpu::TextureFormat::Depth32Float;
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("mesh"),
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: 24,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+            })],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: depth_format,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(FORMAT.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniform.as_entire_binding(),
+        }],
+    });
+    let texture = |format, usage| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: wgpu::Extent3d {
+                width: camera.width,
+                height: camera.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    };
+    let color = texture(
+        FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+    );
+    let depth = texture(depth_format, wgpu::TextureUsages::RENDER_ATTACHMENT);
+    let (color_view, depth_view) = (
+        color.create_view(&Default::default()),
+        depth.create_view(&Default::default()),
+    );
+    let frame = || {
+        let start = Instant::now();
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: None,
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &group, &[]);
+            pass.set_vertex_buffer(0, vertex_buffer.slice(..));
+            pass.draw(0..corners, 0..1);
+        }
+        gpu.queue.submit([encoder.finish()]);
+        gpu.read_image(&color).unwrap();
+        start.elapsed()
+    };
+    frame();
+    Some(median((0..FRAMES).map(|_| frame()).collect()))
+}
+
 fn main() {
     let args: Vec<String> = std::env::args()
         .skip(1)
@@ -95,8 +244,8 @@ fn main() {
             false => "from submit to readback",
         }
     );
-    println!("| solid | exact ms | paper ms | paper / exact | exact steps/solve | paper steps/solve | CPU exact ms | CPU / GPU |");
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| solid | exact ms | paper ms | paper / exact | exact steps/solve | paper steps/solve | CPU exact ms | CPU / GPU | mesh ms | exact / mesh |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     let counts = RenderOptions {
         shade: ShadeMode::Counts,
         ..RenderOptions::default()
@@ -124,8 +273,13 @@ fn main() {
         };
         let gpu_frame = || gpu_frame_time(&gpu, &pe, &camera);
         let [tg, tc] = interleaved_ms([&gpu_frame, &cpu_frame], FRAMES);
+        // A folded solid has no mesh (its faces do not bound it).
+        let (mesh, ratio) = match mesh_ms(&gpu, &exact, &camera) {
+            Some(tm) => (format!("{tm:.2}"), format!("{:.1}×", te / tm)),
+            None => ("—".to_string(), "—".to_string()),
+        };
         println!(
-            "| {name} | {te:.1} | {tp:.1} | {:.1}× | {se:.2} | {sp:.2} | {tc:.1} | {:.2}× |",
+            "| {name} | {te:.1} | {tp:.1} | {:.1}× | {se:.2} | {sp:.2} | {tc:.1} | {:.2}× | {mesh} | {ratio} |",
             tp / te,
             tc / tg
         );
