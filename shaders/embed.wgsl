@@ -2,9 +2,10 @@
 // Drawing the solid into a render pass that holds other geometry
 // (`render::embed`): the caller's camera is its view-projection matrix, and
 // the fragment writes the hit's exact depth, so the depth test sorts the
-// solid against everything else both ways. Each pixel's ray runs from the
-// near plane to the far plane through the pixel, both unprojected by the
-// matrix's inverse; a pixel that misses the solid is discarded.
+// solid against everything else both ways. Each pixel's ray starts on the
+// near plane and runs through the pixel, its direction from the point
+// halfway in depth (so a far plane at infinity does too), both unprojected
+// by the matrix's inverse; a pixel that misses the solid is discarded.
 
 // The caller's camera: `clip` takes the solid's coordinates to clip space
 // (wgpu's: x, y in [-1, 1], depth z / w in [0, 1], 0 at the near plane),
@@ -29,9 +30,9 @@ fn fs_embed(@builtin(position) frag: vec4<f32>) -> EmbeddedFragment {
     let at = (frag.xy - embedding.viewport.xy) / embedding.viewport.zw;
     let ndc = vec2<f32>(2.0 * at.x - 1.0, 1.0 - 2.0 * at.y);
     let near = embedding.unclip * vec4<f32>(ndc, 0.0, 1.0);
-    let far = embedding.unclip * vec4<f32>(ndc, 1.0, 1.0);
+    let beyond = embedding.unclip * vec4<f32>(ndc, 0.5, 1.0);
     let origin = near.xyz / near.w;
-    let dir = normalize(far.xyz / far.w - origin);
+    let dir = normalize(beyond.xyz / beyond.w - origin);
     let hit = trace(origin, dir);
     if hit.face < 0 {
         discard;

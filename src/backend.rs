@@ -76,9 +76,10 @@ fn failed(target: Target) -> impl Fn(&dyn fmt::Display) -> BackendError {
     }
 }
 
-/// The comment a generated file starts with: how to bind and draw it.
-fn interface(target: Target) -> String {
-    let (binding, embedding) = match target {
+/// The comment a generated file starts with: how to bind and draw it; the
+/// `Embedding` uniform where the file holds `fs_embed` (`embedding`).
+fn interface(target: Target, embedding: bool) -> String {
+    let (binding, embedding_binding) = match target {
         Target::Wgsl | Target::Spirv => ("@group(0) @binding(0)", "@group(0) @binding(1)"),
         Target::Glsl | Target::GlslEs => (
             "the uniform block Camera_block_0Fragment (no binding qualifier: bind it by name)",
@@ -101,9 +102,9 @@ fn interface(target: Target) -> String {
     for (name, meaning) in CAMERA_FIELDS {
         out += &format!("//   {name:<10} {meaning}\n");
     }
-    if target != Target::ShaderToy {
+    if embedding {
         out += &format!(
-            "// Uniform `embedding` (struct Embedding), {embedding}, read by fs_embed only:\n"
+            "// Uniform `embedding` (struct Embedding), {embedding_binding}, read by fs_embed only:\n"
         );
         for (name, meaning) in EMBEDDING_FIELDS {
             out += &format!("//   {name:<10} {meaning}\n");
@@ -134,7 +135,7 @@ fn interface(target: Target) -> String {
 /// WGSL, for WebGPU.
 pub fn wgsl(m: &ShaderModule) -> Result<String, BackendError> {
     back::wgsl::write_string(&m.module, &m.info, back::wgsl::WriterFlags::empty())
-        .map(|text| interface(Target::Wgsl) + &text)
+        .map(|text| interface(Target::Wgsl, true) + &text)
         .map_err(|e| failed(Target::Wgsl)(&e))
 }
 
@@ -162,7 +163,11 @@ pub fn glsl(m: &ShaderModule, stage: Stage, es: bool) -> Result<String, BackendE
     let text = write_glsl(m, target, version, shader_stage, entry_point)?;
     // GLSL ES wants `#version` before anything, comments too.
     let (version_line, rest) = text.split_once('\n').unwrap_or((&text, ""));
-    Ok(format!("{version_line}\n{}{rest}", interface(target)))
+    let embedding = stage == Stage::Embedded;
+    Ok(format!(
+        "{version_line}\n{}{rest}",
+        interface(target, embedding)
+    ))
 }
 
 fn write_glsl(
@@ -304,7 +309,7 @@ pub fn msl(m: &ShaderModule) -> Result<String, BackendError> {
         &options,
         &back::msl::PipelineOptions::default(),
     )
-    .map(|(text, _)| interface(Target::Msl) + &text)
+    .map(|(text, _)| interface(Target::Msl, true) + &text)
     .map_err(|e| failed(Target::Msl)(&e))
 }
 
@@ -316,5 +321,5 @@ pub fn hlsl(m: &ShaderModule) -> Result<String, BackendError> {
     back::hlsl::Writer::new(&mut out, &options, &pipeline)
         .write(&m.module, &m.info, None)
         .map_err(|e| failed(Target::Hlsl)(&e))?;
-    Ok(interface(Target::Hlsl) + &out)
+    Ok(interface(Target::Hlsl, true) + &out)
 }

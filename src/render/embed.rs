@@ -7,10 +7,16 @@
 //! What the caller must match:
 //! - the colour attachment's format is the one given to
 //!   [`EmbeddedSolid::new`], not sRGB (the shader applies gamma itself), one
-//!   sample a pixel;
+//!   sample a pixel (no MSAA yet);
 //! - the depth attachment's format is the one given, depth values as wgpu's
-//!   clip space gives them (z / w in [0, 1], 0 at the near plane), test
-//!   `Less`; the caller's geometry uses the same view and projection;
+//!   clip space gives them (z / w in [0, 1], 0 at the near plane: not
+//!   reverse-Z; a far plane at infinity is fine), test `Less`, the
+//!   viewport's depth range 0..1; the caller's geometry uses the same view
+//!   and projection;
+//! - one view per solid per submission (`set_view` writes one buffer).
+//!
+//! Every pixel of the viewport runs the ray caster (a full-screen
+//! triangle; writing depth turns early depth tests off).
 //! - the bind group at group 0 is the solid's own
 //!   ([`EmbeddedSolid::bind_group_layout`]: binding 0 the `Camera` uniform,
 //!   [`super::gpu::CameraUniform`]; binding 1 the `Embedding` uniform,
@@ -58,8 +64,17 @@ impl EmbeddedView {
     pub fn of(camera: &Camera, near: f64, far: f64) -> EmbeddedView {
         let (w, h) = (camera.width as f64, camera.height as f64);
         let fov = 2.0 * (0.5 / camera.focal).atan();
+        // From the camera's own frame, which stays defined where the eye
+        // looks along the vertical.
+        let frame = camera.frame();
+        let to_world = DMat4::from_cols(
+            frame.right.extend(0.0),
+            frame.up.extend(0.0),
+            (-frame.forward).extend(0.0),
+            camera.eye.extend(1.0),
+        );
         EmbeddedView {
-            view: glam::dcamera::rh::view::look_at_mat4(camera.eye, camera.target, camera.up),
+            view: to_world.inverse(),
             // wgpu's clip space is Direct3D's: depth in [0, 1], y up.
             projection: glam::dcamera::rh::proj::directx::perspective(fov, w / h, near, far),
             viewport: [0.0, 0.0, w as f32, h as f32],
@@ -77,8 +92,9 @@ impl EmbeddedView {
             up: to_world.transform_vector3(DVec3::Y).normalize(),
             forward: to_world.transform_vector3(DVec3::NEG_Z).normalize(),
         };
-        // The focal length in image heights: the projection's y scale is
-        // 1 / tan(fov / 2) = 2 f.
+        // The focal length in image heights (the projection's y scale is
+        // 1 / tan(fov / 2) = 2 f), for the uniform's completeness: fs_embed
+        // takes its rays from the matrices.
         let focal = 0.5 * self.projection.y_axis.y;
         let [_, _, width, height] = self.viewport;
         let camera =
@@ -226,5 +242,43 @@ impl EmbeddedSolid {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.draw(0..3, 0..1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::EmbeddingUniform;
+    use std::mem::{offset_of, size_of};
+
+    /// The Rust struct and the skeleton's `Embedding`, laid out by naga as a
+    /// uniform: the same size, each member at the same offset.
+    #[test]
+    fn embedding_uniform_matches_the_skeleton() {
+        let module = naga::front::wgsl::parse_str(crate::shader::SKELETON).unwrap();
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).unwrap();
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some("Embedding"))
+            .expect("the skeleton declares `Embedding`");
+        let naga::TypeInner::Struct { members, .. } = &ty.inner else {
+            panic!("`Embedding` is a struct");
+        };
+        assert_eq!(
+            layouter[handle].size as usize,
+            size_of::<EmbeddingUniform>()
+        );
+        let offsets = [
+            offset_of!(EmbeddingUniform, clip),
+            offset_of!(EmbeddingUniform, unclip),
+            offset_of!(EmbeddingUniform, viewport),
+        ];
+        let names = crate::shader::look::EMBEDDING_FIELDS.map(|(name, _)| name);
+        for ((member, name), offset) in members.iter().zip(names).zip(offsets) {
+            assert_eq!(member.name.as_deref(), Some(name));
+            assert_eq!(member.offset as usize, offset, "{name}");
+        }
+        assert_eq!(members.len(), offsets.len());
     }
 }

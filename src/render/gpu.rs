@@ -350,6 +350,17 @@ impl GpuRenderer {
     /// Reads an RGBA8 `texture` (made with `COPY_SRC`: a caller's target,
     /// say, after drawing an embedded solid into it) back into an image.
     pub fn read_image(&self, texture: &wgpu::Texture) -> Result<Image, GpuError> {
+        let rgba8 = matches!(
+            texture.format(),
+            wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb
+        );
+        if !rgba8 || !texture.usage().contains(wgpu::TextureUsages::COPY_SRC) {
+            return Err(GpuError::Failed(format!(
+                "an image is read back from an RGBA8 texture made with COPY_SRC, not {:?} with {:?}",
+                texture.format(),
+                texture.usage()
+            )));
+        }
         self.read_through(texture, &self.readback(texture.width(), texture.height()))
     }
 

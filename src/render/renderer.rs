@@ -156,7 +156,8 @@ impl Renderer {
             return self.render(camera, &scaled, progress);
         }
         let mut image = self.draw(camera, options, progress)?;
-        if options.edges {
+        // Lines over the bytes of depths would be wrong depths.
+        if options.edges && options.shade != ShadeMode::Depth {
             let ids = RenderOptions {
                 shade: ShadeMode::Ids,
                 samples: 1,

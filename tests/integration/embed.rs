@@ -1,7 +1,9 @@
 //! A solid drawn into the caller's render pass (`render::embed`): a plane
 //! rasterised through the cylinder's middle hides the solid's lower half
 //! and is hidden by its upper half, pixel for pixel where the CPU's exact
-//! distances and the plane's say so.
+//! distances and the plane's say so. The plane is drawn before the solid
+//! and again after it (so the solid's depth writes are tested too), and
+//! the solid's pixels have the colours `tpps render` gives them.
 
 use crate::common;
 use tpps::render::camera::View;
@@ -164,6 +166,10 @@ fn a_plane_and_the_solid_hide_each_other_by_depth() {
         pass.set_bind_group(0, &plane_group, &[]);
         pass.draw(0..6, 0..1);
         solid.draw(&mut pass);
+        // Again: only the solid's own depth keeps it in front now.
+        pass.set_pipeline(&plane);
+        pass.set_bind_group(0, &plane_group, &[]);
+        pass.draw(0..6, 0..1);
     }
     gpu.queue.submit([encoder.finish()]);
     let image = gpu.read_image(&color).unwrap();
@@ -193,6 +199,11 @@ fn a_plane_and_the_solid_hide_each_other_by_depth() {
             expected[(r * w + c) as usize] = (class, (t_solid - t_plane).abs(), both);
         }
     }
+    // The solid as `tpps render` draws it from the same camera.
+    let alone = Renderer::on_gpu(gpu, &compiled)
+        .unwrap()
+        .render(&camera, &options, &tpps::render::Progress::hidden())
+        .unwrap();
     let seen = |p: [u8; 4]| match p {
         CLEAR => 0u8,
         PLANE => 1,
@@ -215,7 +226,9 @@ fn a_plane_and_the_solid_hide_each_other_by_depth() {
                 _ => {}
             }
             let pixel = image.pixel(c, r);
-            if seen(pixel) != class {
+            let recoloured =
+                class == 2 && (0..3).any(|k| pixel[k].abs_diff(alone.pixel(c, r)[k]) > 2);
+            if seen(pixel) != class || recoloured {
                 wrong.push((c, r, class, pixel));
             }
         }

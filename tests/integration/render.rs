@@ -532,6 +532,32 @@ fn depth_images_agree_on_gpu_and_cpu() {
         assert_eq!(on_cpu.at(0, 0), f32::INFINITY);
         assert!(on_cpu.at(32, 24) < distance, "{name}");
     }
+    // The ball (radius 2 about the origin) seen through the centre of an
+    // odd image: its near side at |eye| − 2, on both.
+    let source = std::fs::read_to_string(common::root().join("examples/ball.tpps")).unwrap();
+    let compiled = compile("ball", &source, Method::Exact);
+    let view = View {
+        target: Some(DVec3::ZERO),
+        theta_deg: Some(20.0),
+        phi_deg: 70.0,
+        ..View::default()
+    };
+    let camera = view.camera(&compiled.solid, 33, 25);
+    let near_side = camera.eye.length() - 2.0;
+    for backend in [Backend::Gpu, Backend::Cpu] {
+        let renderer = match backend {
+            Backend::Gpu => Renderer::on_gpu(gpu(), &compiled).unwrap(),
+            _ => Renderer::new(&compiled, backend).unwrap(),
+        };
+        let t = renderer
+            .depth(&camera, &RenderOptions::default())
+            .unwrap()
+            .at(16, 12);
+        assert!(
+            ((t as f64) - near_side).abs() < 1e-4,
+            "{backend:?}: {t}, not {near_side}"
+        );
+    }
     let out = std::env::temp_dir().join(format!("tpps-depth-{}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
     let (png, npy) = (out.join("ball.png"), out.join("ball.npy"));
