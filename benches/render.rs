@@ -15,7 +15,7 @@ mod examples;
 
 use std::time::{Duration, Instant};
 use tpps::render::cpu::CpuRenderer;
-use tpps::render::embed::EmbeddedView;
+use tpps::render::embed::{self, EmbeddedView};
 use tpps::render::gpu::{GpuRenderer, SolidPipeline, FORMAT};
 use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
 use tpps::Method;
@@ -138,13 +138,7 @@ fn mesh_ms(gpu: &GpuRenderer, compiled: &tpps::Compiled, camera: &Camera) -> Opt
             })],
         },
         primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: depth_format,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
+        depth_stencil: Some(embed::depth_state(depth_format)),
         multisample: Default::default(),
         fragment: Some(wgpu::FragmentState {
             module: &module,
@@ -163,27 +157,9 @@ fn mesh_ms(gpu: &GpuRenderer, compiled: &tpps::Compiled, camera: &Camera) -> Opt
             resource: uniform.as_entire_binding(),
         }],
     });
-    let texture = |format, usage| {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: None,
-            size: wgpu::Extent3d {
-                width: camera.width,
-                height: camera.height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        })
-    };
-    let color = texture(
-        FORMAT,
-        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-    );
-    let depth = texture(depth_format, wgpu::TextureUsages::RENDER_ATTACHMENT);
+    let size = (camera.width, camera.height);
+    let color = embed::target(device, size, FORMAT);
+    let depth = embed::target(device, size, depth_format);
     let (color_view, depth_view) = (
         color.create_view(&Default::default()),
         depth.create_view(&Default::default()),
@@ -192,29 +168,8 @@ fn mesh_ms(gpu: &GpuRenderer, compiled: &tpps::Compiled, camera: &Camera) -> Opt
         let start = Instant::now();
         let mut encoder = device.create_command_encoder(&Default::default());
         {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: None,
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &color_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass =
+                embed::scene_pass(&mut encoder, &color_view, &depth_view, wgpu::Color::WHITE);
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &group, &[]);
             pass.set_vertex_buffer(0, vertex_buffer.slice(..));

@@ -16,7 +16,7 @@ use std::borrow::Cow;
 use std::error::Error;
 use std::sync::Arc;
 use tpps::render::camera::View;
-use tpps::render::embed::{EmbeddedSolid, EmbeddedView};
+use tpps::render::embed::{self, EmbeddedSolid, EmbeddedView};
 use tpps::render::gpu::GpuRenderer;
 use tpps::render::RenderOptions;
 use tpps::Compiled;
@@ -100,13 +100,7 @@ impl Scene {
                 buffers: &[],
             },
             primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
+            depth_stencil: Some(embed::depth_state(DEPTH)),
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &module,
@@ -160,51 +154,17 @@ impl Scene {
         uniform.extend([half, bounds.center.z as f32, half / 8.0, 0.0]);
         gpu.queue
             .write_buffer(&self.grid_uniform, 0, bytemuck::cast_slice(&uniform));
-        let depth = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("depth"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        });
+        let depth = embed::target(device, (width, height), DEPTH);
         let depth_view = depth.create_view(&Default::default());
         let mut encoder = device.create_command_encoder(&Default::default());
         {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: 0.95,
-                            g: 0.95,
-                            b: 0.97,
-                            a: 1.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let clear = wgpu::Color {
+                r: 0.95,
+                g: 0.95,
+                b: 0.97,
+                a: 1.0,
+            };
+            let mut pass = embed::scene_pass(&mut encoder, target, &depth_view, clear);
             pass.set_pipeline(&self.grid);
             pass.set_bind_group(0, &self.grid_group, &[]);
             pass.draw(0..6, 0..1);
@@ -348,20 +308,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     };
     let gpu = GpuRenderer::new()?;
     let scene = Scene::new(&gpu, compiled, COLOR)?;
-    let color = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("picture"),
-        size: wgpu::Extent3d {
-            width: WIDTH,
-            height: HEIGHT,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: COLOR,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+    let color = embed::target(&gpu.device, (WIDTH, HEIGHT), COLOR);
     scene.draw(&gpu, &color.create_view(&Default::default()), WIDTH, HEIGHT);
     gpu.read_image(&color)?
         .save_png(std::path::Path::new(&output))?;

@@ -171,13 +171,7 @@ impl EmbeddedSolid {
                 buffers: &[],
             },
             primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: depth,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: wgpu::StencilState::default(),
-                bias: wgpu::DepthBiasState::default(),
-            }),
+            depth_stencil: Some(depth_state(depth)),
             multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &module,
@@ -245,6 +239,76 @@ impl EmbeddedSolid {
     }
 }
 
+/// A texture of `format` and this size to draw into: with
+/// `RENDER_ATTACHMENT`, and `COPY_SRC` so that
+/// [`super::gpu::GpuRenderer::read_image`] reads a colour target back.
+pub fn target(
+    device: &wgpu::Device,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("tpps target"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+/// A render pass into `color`, cleared to `clear`, and `depth`, cleared to
+/// 1 (the far plane, as the solid's depth test wants): one frame of a
+/// scene the caller's geometry and embedded solids draw into.
+pub fn scene_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    color: &wgpu::TextureView,
+    depth: &wgpu::TextureView,
+    clear: wgpu::Color,
+) -> wgpu::RenderPass<'e> {
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("tpps scene"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: color,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(clear),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: depth,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
+/// The depth state of geometry that shares a pass with embedded solids:
+/// `format`, written, test `Less`.
+pub fn depth_state(format: wgpu::TextureFormat) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format,
+        depth_write_enabled: Some(true),
+        depth_compare: Some(wgpu::CompareFunction::Less),
+        stencil: wgpu::StencilState::default(),
+        bias: wgpu::DepthBiasState::default(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::EmbeddingUniform;
@@ -254,31 +318,18 @@ mod tests {
     /// uniform: the same size, each member at the same offset.
     #[test]
     fn embedding_uniform_matches_the_skeleton() {
-        let module = naga::front::wgsl::parse_str(crate::shader::SKELETON).unwrap();
-        let mut layouter = naga::proc::Layouter::default();
-        layouter.update(module.to_ctx()).unwrap();
-        let (handle, ty) = module
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some("Embedding"))
-            .expect("the skeleton declares `Embedding`");
-        let naga::TypeInner::Struct { members, .. } = &ty.inner else {
-            panic!("`Embedding` is a struct");
-        };
-        assert_eq!(
-            layouter[handle].size as usize,
-            size_of::<EmbeddingUniform>()
-        );
         let offsets = [
             offset_of!(EmbeddingUniform, clip),
             offset_of!(EmbeddingUniform, unclip),
             offset_of!(EmbeddingUniform, viewport),
         ];
         let names = crate::shader::look::EMBEDDING_FIELDS.map(|(name, _)| name);
-        for ((member, name), offset) in members.iter().zip(names).zip(offsets) {
-            assert_eq!(member.name.as_deref(), Some(name));
-            assert_eq!(member.offset as usize, offset, "{name}");
-        }
-        assert_eq!(members.len(), offsets.len());
+        assert_eq!(
+            crate::shader::skeleton_layout("Embedding"),
+            (
+                size_of::<EmbeddingUniform>(),
+                names.map(String::from).into_iter().zip(offsets).collect()
+            )
+        );
     }
 }

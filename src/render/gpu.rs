@@ -601,22 +601,10 @@ mod tests {
     use std::mem::{offset_of, size_of};
 
     /// The Rust struct and the skeleton's WGSL struct, laid out by naga as
-    /// a uniform: the same size, each member at the same offset.
+    /// a uniform: the same size, each member at the same offset; the
+    /// generated files' interface comment names the same fields.
     #[test]
     fn camera_uniform_matches_the_skeleton() {
-        let module = naga::front::wgsl::parse_str(crate::shader::SKELETON).unwrap();
-        let mut layouter = naga::proc::Layouter::default();
-        layouter.update(module.to_ctx()).unwrap();
-        let (handle, ty) = module
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some("Camera"))
-            .expect("the skeleton declares `Camera`");
-        let naga::TypeInner::Struct { members, span } = &ty.inner else {
-            panic!("`Camera` is a struct");
-        };
-        assert_eq!(*span as usize, size_of::<CameraUniform>());
-        assert_eq!(layouter[handle].size as usize, size_of::<CameraUniform>());
         let offsets = [
             offset_of!(CameraUniform, eye),
             offset_of!(CameraUniform, right),
@@ -629,13 +617,13 @@ mod tests {
             offset_of!(CameraUniform, key_light),
             offset_of!(CameraUniform, fill_light),
         ];
-        // The generated files' interface comment names the same fields.
         let names = crate::shader::look::CAMERA_FIELDS.map(|(name, _)| name);
-        let offsets: Vec<(&str, usize)> = names.into_iter().zip(offsets).collect();
-        assert_eq!(members.len(), offsets.len());
-        for (member, (name, offset)) in members.iter().zip(offsets) {
-            assert_eq!(member.name.as_deref(), Some(name));
-            assert_eq!(member.offset as usize, offset, "{name}");
-        }
+        assert_eq!(
+            crate::shader::skeleton_layout("Camera"),
+            (
+                size_of::<CameraUniform>(),
+                names.map(String::from).into_iter().zip(offsets).collect()
+            )
+        );
     }
 }

@@ -483,6 +483,29 @@ fn bake_look(constants: &mut naga::back::PipelineConstants, look: &StandaloneLoo
     }
 }
 
+/// A struct of the skeleton as naga lays it out for a uniform: its size,
+/// and each member's name and offset (what the Rust forms of the uniforms
+/// are tested against).
+#[cfg(test)]
+pub(crate) fn skeleton_layout(name: &str) -> (usize, Vec<(String, usize)>) {
+    let module = naga::front::wgsl::parse_str(SKELETON).unwrap();
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).unwrap();
+    let (handle, ty) = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("the skeleton declares `{name}`"));
+    let naga::TypeInner::Struct { members, .. } = &ty.inner else {
+        panic!("`{name}` is a struct");
+    };
+    let members = members
+        .iter()
+        .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
+        .collect();
+    (layouter[handle].size as usize, members)
+}
+
 fn internal(message: String) -> Diagnostic {
     Diagnostic::new(
         Code::InternalError,

@@ -7,7 +7,7 @@
 
 use crate::common;
 use tpps::render::camera::View;
-use tpps::render::embed::{EmbeddedSolid, EmbeddedView};
+use tpps::render::embed::{self, EmbeddedSolid, EmbeddedView};
 use tpps::render::{Backend, RenderOptions, Renderer};
 
 /// The plane z = HEIGHT, a square of side 2 × HALF about the z axis.
@@ -74,13 +74,7 @@ fn a_plane_and_the_solid_hide_each_other_by_depth() {
             buffers: &[],
         },
         primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: depth_format,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
+        depth_stencil: Some(embed::depth_state(depth_format)),
         multisample: Default::default(),
         fragment: Some(wgpu::FragmentState {
             module: &module,
@@ -106,62 +100,22 @@ fn a_plane_and_the_solid_hide_each_other_by_depth() {
         }],
     });
 
-    let texture = |format, usage| {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: None,
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        })
-    };
-    let color = texture(
-        color_format,
-        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-    );
-    let depth = texture(depth_format, wgpu::TextureUsages::RENDER_ATTACHMENT);
-    let (color_view, depth_view) = (
-        color.create_view(&Default::default()),
-        depth.create_view(&Default::default()),
-    );
+    let color = embed::target(device, (w, h), color_format);
+    let depth = embed::target(device, (w, h), depth_format);
     let mut encoder = device.create_command_encoder(&Default::default());
     {
         let clear = CLEAR.map(|c| c as f64 / 255.0);
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: None,
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &color_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: clear[0],
-                        g: clear[1],
-                        b: clear[2],
-                        a: 1.0,
-                    }),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let clear = wgpu::Color {
+            r: clear[0],
+            g: clear[1],
+            b: clear[2],
+            a: 1.0,
+        };
+        let (color_view, depth_view) = (
+            color.create_view(&Default::default()),
+            depth.create_view(&Default::default()),
+        );
+        let mut pass = embed::scene_pass(&mut encoder, &color_view, &depth_view, clear);
         pass.set_pipeline(&plane);
         pass.set_bind_group(0, &plane_group, &[]);
         pass.draw(0..6, 0..1);
