@@ -10,8 +10,11 @@
 //! witnessed at points (certain) and, in a finest box whose corners show
 //! both, the zero set is crossed as a fold crosses it: J's kernel runs
 //! across the zero set, not within it as where a map collapses a surface to
-//! a line (tested at the box's centre, with ∇ det J by central
-//! differences). Undecided boxes are split into
+//! a line (tested at the box's sample nearest the zero set, with ∇ det J
+//! by central differences). A box whose bound reaches 0 within rounding
+//! is looked into too, and a corner within rounding of 0 counts for both
+//! signs there (not as a witness), so a fold along a subdivision line
+//! (cos(πu) at u = 1/2) is found all along it. Undecided boxes are split into
 //! eight down to [`FINEST`] of each range (fewer for a large solid: the
 //! interval operations are bounded); a fold whose opposite-signed region is
 //! smaller than the finest boxes and misses their centres and corners can go
@@ -129,7 +132,12 @@ impl FoldAnalysis {
                 negative |= d < 0.0;
                 sampled = Some(sampled.map_or((d, d), |(lo, hi)| (lo.min(d), hi.max(d))));
             }
-            let straddles = !det.is_known() || (det.lo < 0.0 && det.hi > 0.0);
+            // A bound that reaches 0 within rounding (cos(pi/2) at a side)
+            // may meet a box of the other sign there: looked into like a
+            // straddling one, so that a fold on a subdivision line is found
+            // all along it.
+            let touches = det.lo.abs().min(det.hi.abs()) <= 1e-9 * det.lo.abs().max(det.hi.abs());
+            let straddles = !det.is_known() || (det.lo < 0.0 && det.hi > 0.0) || touches;
             if !straddles {
                 positive |= det.lo > 0.0;
                 negative |= det.hi < 0.0;
@@ -140,7 +148,7 @@ impl FoldAnalysis {
             } else {
                 undecided += share;
                 undecided_region = Some(undecided_region.map_or(cell, |r| r.join(cell)));
-                let signs = (0..8).map(|k| {
+                let corners = (0..8).map(|k| {
                     let corner = std::array::from_fn(|axis| {
                         let r = cell.0[axis];
                         if (k >> axis) & 1 == 0 {
@@ -149,20 +157,41 @@ impl FoldAnalysis {
                             r.hi
                         }
                     });
-                    det_at(corner, &mut points, &mut values)
+                    (corner, det_at(corner, &mut points, &mut values))
                 });
-                let (lo, hi) = signs
-                    .chain([d])
-                    .filter(|x| x.is_finite())
-                    .fold((f64::MAX, f64::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)));
+                let samples: Vec<([f64; 3], f64)> = corners
+                    .chain([(cell.centre(), d)])
+                    .filter(|(_, x)| x.is_finite())
+                    .collect();
+                let values: Vec<f64> = samples.iter().map(|(_, x)| *x).collect();
+                // Where J's kernel is tested: the sample nearest the zero set
+                // (J is far from singular at a centre the fold passes at a
+                // side, and its longest adjugate column says nothing there).
+                let nearest = samples
+                    .iter()
+                    .min_by(|p, q| p.1.abs().total_cmp(&q.1.abs()))
+                    .map_or(cell.centre(), |(at, _)| *at);
+                // A value within rounding of 0 (cos(pi/2)) touches the zero
+                // set: the sign change may lie on the box's side, and the
+                // box beyond it shows the other sign, so both are the
+                // region; only values clear of 0 witness a sign.
+                let scale = values.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                let zero = 1e-9 * scale;
+                let below = values.iter().any(|&x| x < zero);
+                let above = values.iter().any(|&x| x > -zero);
+                let witnessed =
+                    values.iter().any(|&x| x < -zero) && values.iter().any(|&x| x > zero);
                 let mut jacobian = |at: [f64; 3]| {
                     let mut j = [0.0; 9];
                     tape.eval_into(at, &mut points, &mut j);
                     j
                 };
-                if lo < 0.0 && hi > 0.0 && transverse(&cell, whole, &mut jacobian) {
-                    positive = true;
-                    negative = true;
+                if below && above && scale > 0.0 && transverse(nearest, &cell, whole, &mut jacobian)
+                {
+                    if witnessed {
+                        positive = true;
+                        negative = true;
+                    }
                     crossing_region = Some(crossing_region.map_or(cell, |r| r.join(cell)));
                 }
             }
@@ -177,19 +206,20 @@ impl FoldAnalysis {
 }
 
 /// Whether det J's zero set crosses `cell` as a fold does: the kernel of J
-/// at the cell's centre (J's near-null direction, the longest column of its
-/// adjugate: J · adj J = det J · I) runs across the zero set, along
-/// ∇ det J, not within it. Where the map collapses a surface to a line (a
+/// at `c`, the cell's sample nearest the zero set (J's near-null
+/// direction, the longest column of its adjugate: J · adj J = det J · I),
+/// runs across the zero set, along ∇ det J (central differences a quarter
+/// of the cell's width either side), not within it. Where the map collapses a surface to a line (a
 /// signed radius through the axis: det J = u changes sign, but M is
 /// one-to-one) the kernel lies in the zero set and nothing folds. Both are
 /// compared in the parameter box's unit coordinates. `jacobian` gives J's
 /// columns at a point.
 fn transverse(
+    c: [f64; 3],
     cell: &ParamBox,
     whole: ParamBox,
     jacobian: &mut impl FnMut([f64; 3]) -> [f64; 9],
 ) -> bool {
-    let c = cell.centre();
     let widths = whole.0.map(|r| r.width());
     let mut gradient = DVec3::ZERO;
     for k in 0..3 {
@@ -251,6 +281,17 @@ mod tests {
             u.lo <= 0.5 && u.hi >= 0.5 && u.hi - u.lo <= 2.0 * FINEST,
             "{u:?}"
         );
+        assert_eq!((v.lo, v.hi, w.lo, w.hi), (0.0, 1.0, 0.0, 1.0));
+    }
+
+    /// A fold on a subdivision line (u = 1/2, where cos(πu) is 6e-17 in
+    /// f64): found all along it, not only where rounding happened to give
+    /// the finest boxes both signs (a new user's arc lost its end cap).
+    #[test]
+    fn a_fold_on_a_subdivision_line_is_found_all_along_it() {
+        let a = analyse("a = pi*sin(pi*u)\nM = ((2 + v)*cos(a), (2 + v)*sin(a), w)");
+        let [u, v, w] = a.fold.expect("it folds").0;
+        assert!(u.lo <= 0.5 && u.hi >= 0.5, "{u:?}");
         assert_eq!((v.lo, v.hi, w.lo, w.hi), (0.0, 1.0, 0.0, 1.0));
     }
 

@@ -346,6 +346,8 @@ struct Analysis<'a> {
     face: &'a Face,
     map: FaceMap,
     point_tape: Tape,
+    /// ∂M/∂a and ∂M/∂b.
+    partials: Tape,
     /// ∂M/∂a, ∂M/∂b and their cross product on an n × n grid over the
     /// face, n = BOUNDS_SAMPLES: frames[i * n + j] at the i-th a and the
     /// j-th b sample (the kind, the cells and the plane all read them).
@@ -365,12 +367,14 @@ impl<'a> Analysis<'a> {
         let mut partials = face.d_a.to_vec();
         partials.extend(face.d_b);
         let map = FaceMap::new(face.id, face.value, ranges);
+        let partials = Tape::new(graph, &partials);
         Analysis {
             graph,
             face,
-            frames: frames(&map, &Tape::new(graph, &partials)),
+            frames: frames(&map, &partials),
             map,
             point_tape: Tape::new(graph, &face.point),
+            partials,
         }
     }
 
@@ -515,10 +519,48 @@ impl<'a> Analysis<'a> {
         // A full turn is 8 cells, not 9 from rounding in the angles' sum.
         let cells =
             turn.map(|t| ((t / CELL_TURN.to_radians() - 1e-6).ceil() as u32).clamp(1, MAX_CELLS));
-        [
+        let mut cells = [
             if partial_a { MAX_CELLS } else { cells[0] },
             if partial_b { MAX_CELLS } else { cells[1] },
-        ]
+        ];
+        // Where a partial vanishes at a cell's centre (x³ at 0), Newton has
+        // no start there: twice as many cells along it, until no centre
+        // sits on such a point.
+        while let Some(k) = self.stalled(cells).filter(|&k| cells[k] < MAX_CELLS) {
+            cells[k] = (2 * cells[k]).min(MAX_CELLS);
+        }
+        cells
+    }
+
+    /// The free parameter along which a partial vanishes (is below 1e-9 of
+    /// its largest sampled length) at the centre of some cell of a
+    /// `cells` grid, if any.
+    fn stalled(&self, cells: [u32; 2]) -> Option<usize> {
+        let longest = [0, 1].map(|k| {
+            self.frames
+                .iter()
+                .filter_map(|f| f.tangents[k])
+                .map(DVec3::length)
+                .fold(0.0, f64::max)
+        });
+        let (mut scratch, mut d) = (Vec::new(), [0.0; 6]);
+        for j in 0..cells[1] {
+            for i in 0..cells[0] {
+                let s = (i as f64 + 0.5) / cells[0] as f64;
+                let r = (j as f64 + 0.5) / cells[1] as f64;
+                self.partials
+                    .eval_into(self.map.at(s, r), &mut scratch, &mut d);
+                let lengths = [0, 3].map(|o| DVec3::from_slice(&d[o..o + 3]).length());
+                // (A face with no extent along a parameter has no area:
+                // never searched, nothing to split.)
+                if let Some(k) =
+                    (0..2).find(|&k| longest[k] > 0.0 && lengths[k] <= 1e-9 * longest[k])
+                {
+                    return Some(k);
+                }
+            }
+        }
+        None
     }
 
     /// The sphere around the face, sampled on a grid over its parameters and

@@ -167,3 +167,48 @@ fn coincident_faces_on_one_side_are_boundary() {
     let kinds = tube.plan().kinds();
     assert_eq!((kinds[2], kinds[3]), (Seam, Seam), "{kinds:?}");
 }
+
+/// A face whose partial vanishes at a Newton cell's centre (x = s³ at s =
+/// 0) still takes its roots: its cells are split until no centre sits
+/// there. `((2u - 1)³, v, w)` is the box that `(2u - 1, v, w)` is, so both
+/// renderers draw the same mask for both (its four flat faces were missing).
+#[test]
+fn a_partial_vanishing_at_a_cell_centre_leaves_no_face_out() {
+    use tpps::render::camera::View;
+    use tpps::render::{Backend, Progress, RenderOptions, Renderer};
+    let cubic = tpps::compile("s = 2*u - 1\nM = (s^3, v, w)").unwrap();
+    let affine = tpps::compile("M = (2*u - 1, v, w)").unwrap();
+    let options = RenderOptions::default();
+    let background = options.style.background.map(tpps::render::to_byte);
+    for (theta, phi) in [(30.0, 60.0), (150.0, 110.0)] {
+        let view = View {
+            theta_deg: Some(theta),
+            phi_deg: phi,
+            target: Some(tpps::geom::DVec3::new(0.0, 0.5, 0.5)),
+            distance: Some(3.5),
+            ..View::default()
+        };
+        let camera = view.camera(&affine.solid, 64, 48);
+        let mask = |compiled: &tpps::Compiled, backend| {
+            let renderer = match backend {
+                Backend::Gpu => Renderer::on_gpu(common::gpu(), compiled).unwrap(),
+                _ => Renderer::new(compiled, backend).unwrap(),
+            };
+            let image = renderer
+                .render(&camera, &options, &Progress::hidden())
+                .unwrap();
+            image
+                .rgba
+                .chunks(4)
+                .map(|p| p[..3] != background)
+                .collect::<Vec<bool>>()
+        };
+        let truth = mask(&affine, Backend::Cpu);
+        assert!(truth.iter().filter(|&&h| h).count() > 200);
+        for backend in [Backend::Gpu, Backend::Cpu] {
+            let seen = mask(&cubic, backend);
+            let differ = seen.iter().zip(&truth).filter(|(a, b)| a != b).count();
+            assert!(differ <= 2, "{backend:?} θ={theta}: {differ} pixels differ");
+        }
+    }
+}
