@@ -117,38 +117,19 @@ fn mesh_ms(gpu: &GpuRenderer, compiled: &tpps::Compiled, camera: &Camera) -> Opt
         .to_vec();
     scene.extend([0.48f32, 0.6, 0.64, 0.0]);
     let uniform = buffer(bytemuck::cast_slice(&scene), wgpu::BufferUsages::UNIFORM);
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("mesh"),
-        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
-            naga::front::wgsl::parse_str(include_str!("mesh-raster.wgsl")).unwrap(),
-        )),
-    });
     let depth_format = wgpu::TextureFormat::Depth32Float;
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("mesh"),
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[Some(wgpu::VertexBufferLayout {
-                array_stride: 24,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-            })],
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: Some(embed::depth_state(depth_format)),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(FORMAT.into())],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    let buffers = [Some(wgpu::VertexBufferLayout {
+        array_stride: 24,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+    })];
+    let pipeline = embed::scene_pipeline(
+        device,
+        &naga::front::wgsl::parse_str(include_str!("mesh-raster.wgsl")).unwrap(),
+        &buffers,
+        FORMAT,
+        depth_format,
+    );
     let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: None,
         layout: &pipeline.get_bind_group_layout(0),

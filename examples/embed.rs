@@ -12,7 +12,6 @@
 //! the middle of the solid's height. With `-o` the picture is written
 //! there (800×600); without, it opens in a window (Esc or Q closes it).
 
-use std::borrow::Cow;
 use std::error::Error;
 use std::sync::Arc;
 use tpps::render::camera::View;
@@ -84,33 +83,13 @@ impl Scene {
     ) -> Result<Scene, Box<dyn Error>> {
         let device = &gpu.device;
         let solid = EmbeddedSolid::new(device, &compiled, color, DEPTH)?;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("grid"),
-            source: wgpu::ShaderSource::Naga(Cow::Owned(naga::front::wgsl::parse_str(
-                GRID_SHADER,
-            )?)),
-        });
-        let grid = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("grid"),
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(embed::depth_state(DEPTH)),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs"),
-                compilation_options: Default::default(),
-                targets: &[Some(color.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let grid = embed::scene_pipeline(
+            device,
+            &naga::front::wgsl::parse_str(GRID_SHADER)?,
+            &[],
+            color,
+            DEPTH,
+        );
         // clip (16 floats) and size (4).
         let grid_uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("grid"),
@@ -197,25 +176,8 @@ impl Windowed {
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let surface = instance.create_surface(window.clone())?;
         let gpu = GpuRenderer::with_instance(&instance, Some(&surface))?;
-        let caps = surface.get_capabilities(&gpu.adapter);
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| !f.is_srgb())
-            .ok_or("the window offers no format without sRGB")?;
-        let size = window.inner_size();
-        let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            format,
-            width: size.width.max(1),
-            height: size.height.max(1),
-            present_mode: wgpu::PresentMode::AutoVsync,
-            desired_maximum_frame_latency: 2,
-            alpha_mode: caps.alpha_modes[0],
-            view_formats: vec![],
-            color_space: Default::default(),
-        };
+        let config = tpps::render::window::surface_config(&surface, &gpu, window.inner_size())?;
+        let format = config.format;
         surface.configure(&gpu.device, &config);
         let compiled = self.compiled.take().ok_or("opened twice")?;
         let scene = Scene::new(&gpu, compiled, format)?;

@@ -297,6 +297,44 @@ pub fn scene_pass<'e>(
     })
 }
 
+/// A pipeline for the caller's own geometry in a pass shared with
+/// embedded solids: `module`'s entry points `vs` and `fs`, its layout
+/// derived from them, vertices in `buffers`, the colour format `color`
+/// (no blending) and the depth state of [`depth_state`] for `depth`.
+pub fn scene_pipeline(
+    device: &wgpu::Device,
+    module: &naga::Module,
+    buffers: &[Option<wgpu::VertexBufferLayout>],
+    color: wgpu::TextureFormat,
+    depth: wgpu::TextureFormat,
+) -> wgpu::RenderPipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("scene geometry"),
+        source: wgpu::ShaderSource::Naga(Cow::Owned(module.clone())),
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("scene geometry"),
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers,
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: Some(depth_state(depth)),
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(color.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
 /// The depth state of geometry that shares a pass with embedded solids:
 /// `format`, written, test `Less`.
 pub fn depth_state(format: wgpu::TextureFormat) -> wgpu::DepthStencilState {

@@ -58,6 +58,35 @@ pub struct ViewerOptions {
     pub frames: Option<u32>,
 }
 
+/// How to configure a window's `surface` of this size for `gpu`: a format
+/// without sRGB where it offers one (the shader applies gamma itself),
+/// vsync, its first alpha mode.
+pub fn surface_config(
+    surface: &wgpu::Surface,
+    gpu: &GpuRenderer,
+    size: PhysicalSize<u32>,
+) -> Result<wgpu::SurfaceConfiguration, String> {
+    let caps = surface.get_capabilities(&gpu.adapter);
+    let format = caps
+        .formats
+        .iter()
+        .copied()
+        .find(|f| !f.is_srgb())
+        .or_else(|| caps.formats.first().copied())
+        .ok_or("the window surface offers no format")?;
+    Ok(wgpu::SurfaceConfiguration {
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        format,
+        width: size.width.max(1),
+        height: size.height.max(1),
+        present_mode: wgpu::PresentMode::AutoVsync,
+        desired_maximum_frame_latency: 2,
+        alpha_mode: caps.alpha_modes[0],
+        view_formats: vec![],
+        color_space: Default::default(),
+    })
+}
+
 /// Opens the window and runs until it is closed (or the frame limit);
 /// `first` is the solid as the file first compiled, if it did.
 pub fn run(options: ViewerOptions, first: Option<Compiled>, reload: Reload) -> Result<(), String> {
@@ -184,31 +213,11 @@ impl Viewer {
             .map_err(|e| format!("cannot draw into the window: {e}"))?;
         let gpu =
             GpuRenderer::with_instance(&instance, Some(&surface)).map_err(|e| e.to_string())?;
-        let caps = surface.get_capabilities(&gpu.adapter);
-        // The shader applies gamma itself: prefer a format that does not.
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| !f.is_srgb())
-            .or_else(|| caps.formats.first().copied())
-            .ok_or("the window surface offers no format")?;
-        let size = window.inner_size();
-        let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            format,
-            width: size.width.max(1),
-            height: size.height.max(1),
-            present_mode: wgpu::PresentMode::AutoVsync,
-            desired_maximum_frame_latency: 2,
-            alpha_mode: caps.alpha_modes[0],
-            view_formats: vec![],
-            color_space: Default::default(),
-        };
+        let config = surface_config(&surface, &gpu, window.inner_size())?;
         surface.configure(&gpu.device, &config);
         let pipeline = match &self.loaded {
             Some(loaded) => Some(
-                gpu.pipeline(loaded.compiled.naga_module(), format)
+                gpu.pipeline(loaded.compiled.naga_module(), config.format)
                     .map_err(|e| e.to_string())?,
             ),
             None => None,

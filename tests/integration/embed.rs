@@ -57,34 +57,14 @@ fn a_plane_and_the_solid_hide_each_other_by_depth() {
     let shader = PLANE_SHADER
         .replace("HALF", &format!("{HALF:.1}"))
         .replace("HEIGHT", &format!("{HEIGHT:.1}"));
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: None,
-        // tpps builds wgpu for naga IR alone: naga reads the WGSL.
-        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
-            naga::front::wgsl::parse_str(&shader).unwrap(),
-        )),
-    });
-    let plane = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: None,
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: Some(embed::depth_state(depth_format)),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(color_format.into())],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    // tpps builds wgpu for naga IR alone: naga reads the WGSL.
+    let plane = embed::scene_pipeline(
+        device,
+        &naga::front::wgsl::parse_str(&shader).unwrap(),
+        &[],
+        color_format,
+        depth_format,
+    );
     let clip = (view.projection * view.view).as_mat4().to_cols_array();
     let clip = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: None,
