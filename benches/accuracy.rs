@@ -25,8 +25,8 @@ fn main() {
         "adapter: {}; {width}×{height}, 8 views each",
         gpu.adapter_name()
     );
-    println!("| solid | pixels | exact, GPU | exact, CPU | paper, GPU | exact, GPU, face | exact, CPU, face | paper, GPU, face | exact, GPU, normal | exact, CPU, normal | paper, GPU, normal |");
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| solid | pixels | exact, GPU proxies | exact, GPU full-screen | exact, CPU | paper, GPU | proxies, face | full-screen, face | exact, CPU, face | paper, GPU, face | proxies, normal | full-screen, normal | exact, CPU, normal | paper, GPU, normal |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for path in examples::paths() {
         let source = std::fs::read_to_string(&path).unwrap();
         let exact = tpps::compile_with(&source, Method::Exact).unwrap();
@@ -34,15 +34,18 @@ fn main() {
         let a = measure(&gpu, &exact, &paper, width, height).unwrap();
         let name = path.file_stem().unwrap().to_string_lossy();
         println!(
-            "| {name} | {} | {} | {} | {} | {} | {} | {} | {:.1}° | {:.1}° | {:.1}° |",
+            "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1}° | {:.1}° | {:.1}° | {:.1}° |",
             a.pixels,
             a.exact_gpu.mask,
+            a.fullscreen_gpu.mask,
             a.exact_cpu.mask,
             a.paper_gpu.mask,
             a.exact_gpu.face,
+            a.fullscreen_gpu.face,
             a.exact_cpu.face,
             a.paper_gpu.face,
             a.exact_gpu.normal_deg,
+            a.fullscreen_gpu.normal_deg,
             a.exact_cpu.normal_deg,
             a.paper_gpu.normal_deg
         );

@@ -17,6 +17,7 @@ use std::time::{Duration, Instant};
 use tpps::render::cpu::CpuRenderer;
 use tpps::render::embed::{self, EmbeddedView};
 use tpps::render::gpu::{GpuRenderer, SolidPipeline, FORMAT};
+use tpps::render::proxy::ProxyPipeline;
 use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
 use tpps::Method;
 
@@ -180,8 +181,8 @@ fn main() {
             false => "from submit to readback",
         }
     );
-    println!("| solid | exact ms | paper ms | paper / exact | exact steps/solve | paper steps/solve | CPU exact ms | CPU / GPU | mesh ms | exact / mesh |");
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| solid | exact ms | paper ms | paper / exact | exact steps/solve | paper steps/solve | CPU exact ms | CPU / GPU | mesh ms | exact / mesh | proxies ms | full-screen ms | full-screen / proxies | proxies / mesh | boxes |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     let counts = RenderOptions {
         shade: ShadeMode::Counts,
         ..RenderOptions::default()
@@ -209,15 +210,36 @@ fn main() {
         };
         let gpu_frame = || gpu_frame_time(&gpu, &pe, &camera);
         let [tg, tc] = interleaved_ms([&gpu_frame, &cpu_frame], FRAMES);
+        // The proxy pipeline beside the full-screen one, both submit to
+        // readback, in turn.
+        let proxies = ProxyPipeline::new(&gpu, &exact, FORMAT).unwrap();
+        let options = RenderOptions::default();
+        let proxy_frame = || {
+            let start = Instant::now();
+            proxies.render(&gpu, &camera, &options, &hidden).unwrap();
+            start.elapsed()
+        };
+        let full_frame = || {
+            let start = Instant::now();
+            gpu.render_with(&pe, &camera, &options, &hidden).unwrap();
+            start.elapsed()
+        };
+        let [tx, tf] = interleaved_ms([&proxy_frame, &full_frame], FRAMES);
         // A folded solid has no mesh (its faces do not bound it).
-        let (mesh, ratio) = match mesh_ms(&gpu, &exact, &camera) {
-            Some(tm) => (format!("{tm:.2}"), format!("{:.1}×", te / tm)),
-            None => ("—".to_string(), "—".to_string()),
+        let (mesh, ratio, proxy_ratio) = match mesh_ms(&gpu, &exact, &camera) {
+            Some(tm) => (
+                format!("{tm:.2}"),
+                format!("{:.1}×", te / tm),
+                format!("{:.1}×", tx / tm),
+            ),
+            None => ("—".to_string(), "—".to_string(), "—".to_string()),
         };
         println!(
-            "| {name} | {te:.1} | {tp:.1} | {:.1}× | {se:.2} | {sp:.2} | {tc:.1} | {:.2}× | {mesh} | {ratio} |",
+            "| {name} | {te:.1} | {tp:.1} | {:.1}× | {se:.2} | {sp:.2} | {tc:.1} | {:.2}× | {mesh} | {ratio} | {tx:.1} | {tf:.1} | {:.1}× | {proxy_ratio} | {} |",
             tp / te,
-            tc / tg
+            tc / tg,
+            tf / tx,
+            proxies.count(),
         );
         if name == "tetrahedron" {
             let analytic =

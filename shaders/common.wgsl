@@ -1,8 +1,9 @@
-// The skeleton of every tpps ray-casting shader, in seven files joined in
+// The skeleton of every tpps ray-casting shader, in eight files joined in
 // this order (`shader::SKELETON`): common.wgsl (the camera, the uniform,
 // shading), exact.wgsl (tpps's method), section.wgsl (sections),
 // paper.wgsl (the paper's method), entry.wgsl (the method's dispatcher and
-// the entry points), embed.wgsl (the entry point that writes depth, for
+// the entry points), proxy.wgsl (the exact method drawn through boxes
+// around its cells), embed.wgsl (the entry point that writes depth, for
 // drawing into a caller's pass), standalone.wgsl (the ShaderToy form).
 // The compiler fills in the solid-specific stubs of one method, writes the
 // generated constants and the surface table, points `trace` at the method,

@@ -259,15 +259,32 @@ fn edge_on(n: vec3<f32>, dir: vec3<f32>) -> bool {
     return !(c * c >= GRAZING * GRAZING * dot(n, n));
 }
 
+// The cells of a surface a search visits: those in [first, last) of a grid
+// of `cells` over the face, passing over `skip` (outside the range for
+// none), with the largest reach of a cell, a block and a quarter of that
+// grid.
+struct CellGrid {
+    cells: vec2<u32>,
+    first: vec2<u32>,
+    last: vec2<u32>,
+    skip: vec2<u32>,
+    reach: vec3<f32>,
+}
+
+// The whole grid of a surface's Newton cells.
+fn newton_cells(surface: Surface) -> CellGrid {
+    return CellGrid(surface.cells, vec2<u32>(0u), surface.cells, surface.cells, surface.reach);
+}
+
 // The stages of `curved_hit`'s search: what a pass does with its one face
 // evaluation.
 const STAGE_BLOCK: u32 = 0u;
 const STAGE_CELL: u32 = 1u;
 const STAGE_NEWTON: u32 = 2u;
 
-// Newton in each cell of a grid over the face, started at the cell's centre
+// Newton in each cell of `grid` over the face, started at the cell's centre
 // and kept inside the (widened) cell: every converged root is considered.
-// Blocks of cells come first: a ray that passes clear of a block (by the
+// Blocks of cells come first (unless the range is one block): a ray that passes clear of a block (by the
 // block's sampled reach) skips its cells, one that passes clear of a cell
 // skips its Newton. Newton gives up on a cell after PATIENCE steps in a row
 // that want to leave it. A cell that the ray meets nearly edge-on (at its
@@ -285,25 +302,26 @@ const STAGE_NEWTON: u32 = 2u;
 // every cell where any of its pixels runs Newton, here only for its longest
 // pixel. Like the other loops here it tests at its end, which software
 // rasterisers also run faster.
-fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, origin: vec3<f32>, dir: vec3<f32>, flat: bool) -> vec2<u32> {
+fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, grid: CellGrid, t_near: f32, origin: vec3<f32>, dir: vec3<f32>, flat: bool) -> vec2<u32> {
     let tolerance = CONVERGENCE * RADIUS;
-    let surface = SURFACES[face];
-    let cells = surface.cells;
-    let plane = surface.plane;
+    let plane = SURFACES[face].plane;
+    let span = grid.last - grid.first;
     let t_plane = (plane.w - dot(plane.xyz, origin)) / dot(plane.xyz, dir);
     if flat && !(t_plane >= t_near && t_plane < (*best).t) {
-        return vec2<u32>(0u, cells.x * cells.y);
+        return vec2<u32>(0u, span.x * span.y);
     }
     let x = origin + dir * t_plane;
     let third = select(-dir, plane.xyz, flat);
-    let reach = surface.reach;
-    let size = (box_.hi - box_.lo) / vec2<f32>(cells);
-    let blocks = (cells + BLOCK_CELLS - 1u) / BLOCK_CELLS;
-    var stage = STAGE_BLOCK;
+    let reach = grid.reach;
+    let size = (box_.hi - box_.lo) / vec2<f32>(grid.cells);
+    let blocks = (span + BLOCK_CELLS - 1u) / BLOCK_CELLS;
+    // One block: its test would repeat the face's.
+    let one_block = blocks.x * blocks.y == 1u;
+    var stage = select(STAGE_BLOCK, STAGE_CELL, one_block);
     var b = 0u;
-    var first = vec2<u32>(0u);
-    var last = vec2<u32>(0u);
-    var cell = vec2<u32>(0u);
+    var first = grid.first;
+    var last = grid.last;
+    var cell = grid.first;
     var ab = vec2<f32>(0.0);
     var cell_lo = vec2<f32>(0.0);
     var cell_hi = vec2<f32>(0.0);
@@ -320,8 +338,8 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
     var region_size = size;
     loop {
         if stage == STAGE_BLOCK {
-            first = vec2<u32>(b % blocks.x, b / blocks.x) * BLOCK_CELLS;
-            last = min(first + BLOCK_CELLS, cells);
+            first = grid.first + vec2<u32>(b % blocks.x, b / blocks.x) * BLOCK_CELLS;
+            last = min(first + BLOCK_CELLS, grid.last);
             ab = box_.lo + 0.5 * vec2<f32>(first + last) * size;
         } else if stage == STAGE_CELL {
             // The cell, or its quarter `quarter` - 1.
@@ -353,7 +371,7 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
             let r = select(select(reach.x, reach.z, quarter > 0u), reach.y, stage == STAGE_BLOCK);
             let along = dot(e.point - origin, dir);
             let miss = select(length(e.point - (origin + dir * along)), length(e.point - x), flat);
-            let near = miss <= r && (flat || along - r < (*best).t);
+            let near = miss <= r && (flat || along - r < (*best).t) && !(stage == STAGE_CELL && quarter == 0u && all(cell == grid.skip));
             if stage == STAGE_BLOCK {
                 if near {
                     stage = STAGE_CELL;
@@ -398,7 +416,7 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
                 cell = vec2<u32>(first.x, cell.y + 1u);
                 if cell.y >= last.y {
                     stage = STAGE_BLOCK;
-                    b += 1u;
+                    b = select(b + 1u, blocks.x * blocks.y, one_block);
                 }
             }
         }
@@ -411,15 +429,15 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, t_near: f32, o
     if nearest.w > 0.0 {
         take(best, face, nearest, dir);
     }
-    return vec2<u32>(steps, cells.x * cells.y);
+    return vec2<u32>(steps, span.x * span.y);
 }
 
 // One face: skipped when the ray misses its sphere or enters it behind the
 // best hit (no nearer hit can be on it) or when it is a seam or has no
 // area, or when its path is not of the sweep asked for (`closed_form`),
-// else intersected by its path. `face` and `closed_form` are constants at
-// every call, and so is the surface's table entry, so once inlined only
-// that face's own path and function remain.
+// else intersected by its path over all its cells. `face` and
+// `closed_form` are constants at every call, and so is the surface's table
+// entry, so once inlined only that face's own path and function remain.
 fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_form: bool, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
     let surface = SURFACES[face];
     let kind = surface.kind;
@@ -428,9 +446,16 @@ fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_f
     if solved != closed_form || kind == KIND_SEAM || kind == KIND_DEGENERATE || near.x > near.y || near.x >= (*best).t {
         return;
     }
+    face_hit(best, work, face, newton_cells(surface), t_near, origin, dir);
+}
+
+// A boundary face by its path: a closed form on the whole face, or the
+// search over the cells of `grid`.
+fn face_hit(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, grid: CellGrid, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    let kind = SURFACES[face].kind;
     let box_ = face_box(face);
     if kind == KIND_CURVED || kind == KIND_FLAT {
-        *work += curved_hit(best, face, box_, t_near, origin, dir, kind == KIND_FLAT);
+        *work += curved_hit(best, face, box_, grid, t_near, origin, dir, kind == KIND_FLAT);
         return;
     }
     if kind == KIND_PLANE {
@@ -576,12 +601,6 @@ fn fold_newton(lo: vec3<f32>, hi: vec3<f32>, origin: vec3<f32>, dir: vec3<f32>, 
 // parameter box (within the edge tolerance), in front and nearer than the
 // best. Generated: called only where the solid folds.
 fn trace_folds(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(dir.x) > 0.7);
-    let e1 = normalize(cross(dir, helper));
-    let e2 = cross(dir, e1);
-    let box_lo = vec3<f32>(U_LO, V_LO, W_LO);
-    let box_hi = vec3<f32>(U_HI, V_HI, W_HI);
-    let slack = EDGE_TOLERANCE * (box_hi - box_lo);
     var steps = 0u;
     for (var k = 0u; k < FOLD_CELL_COUNT; k++) {
         let cell = fold_cell(k);
@@ -589,29 +608,43 @@ fn trace_folds(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u
         if near.x > near.y || near.x >= (*best).t || near.y < t_near {
             continue;
         }
-        // The cell (part 0), then its eighths.
-        for (var part = 0u; part < 9u; part++) {
-            var lo = cell.lo;
-            var hi = cell.hi;
-            if part > 0u {
-                let q = part - 1u;
-                let half = 0.5 * (cell.hi - cell.lo);
-                lo = cell.lo + vec3<f32>(f32(q & 1u), f32((q >> 1u) & 1u), f32(q >> 2u)) * half;
-                hi = lo + half;
-            }
-            let found = fold_newton(lo, hi, origin, dir, e1, e2, &steps);
-            let root = found.root;
-            let inside = all(root.xyz >= box_lo - slack) && all(root.xyz <= box_hi + slack);
-            if found.found && inside && root.w >= t_near && root.w < (*best).t {
-                hit_at(best, face, root.w, found.normal, dir);
-            }
-            let again = found.edge_on_centre || (found.found && edge_on(found.normal, dir));
-            if part == 0u && !again {
-                break;
-            }
-        }
+        fold_cell_hit(best, face, cell, t_near, origin, dir, &steps);
     }
     *work += vec2<u32>(steps, FOLD_CELL_COUNT);
+}
+
+// One cell of the fold: Newton from its centre, and again in its eighths
+// when the ray meets the fold nearly edge-on (at the centre or at the
+// root); a root counts when it is in the parameter box (within the edge
+// tolerance), in front and nearer than the best.
+fn fold_cell_hit(best: ptr<function, Hit>, face: u32, cell: FoldCell, t_near: f32, origin: vec3<f32>, dir: vec3<f32>, steps: ptr<function, u32>) {
+    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(dir.x) > 0.7);
+    let e1 = normalize(cross(dir, helper));
+    let e2 = cross(dir, e1);
+    let box_lo = vec3<f32>(U_LO, V_LO, W_LO);
+    let box_hi = vec3<f32>(U_HI, V_HI, W_HI);
+    let slack = EDGE_TOLERANCE * (box_hi - box_lo);
+    // The cell (part 0), then its eighths.
+    for (var part = 0u; part < 9u; part++) {
+        var lo = cell.lo;
+        var hi = cell.hi;
+        if part > 0u {
+            let q = part - 1u;
+            let half = 0.5 * (cell.hi - cell.lo);
+            lo = cell.lo + vec3<f32>(f32(q & 1u), f32((q >> 1u) & 1u), f32(q >> 2u)) * half;
+            hi = lo + half;
+        }
+        let found = fold_newton(lo, hi, origin, dir, e1, e2, steps);
+        let root = found.root;
+        let inside = all(root.xyz >= box_lo - slack) && all(root.xyz <= box_hi + slack);
+        if found.found && inside && root.w >= t_near && root.w < (*best).t {
+            hit_at(best, face, root.w, found.normal, dir);
+        }
+        let again = found.edge_on_centre || (found.found && edge_on(found.normal, dir));
+        if part == 0u && !again {
+            break;
+        }
+    }
 }
 
 fn trace_exact(origin: vec3<f32>, dir: vec3<f32>) -> Hit {

@@ -161,6 +161,19 @@ impl Compiled {
         backend::shadertoy(&module)
     }
 
+    /// The module of the proxy pipeline's stages (`render::proxy`), for
+    /// the exact method: the same solid, tables and tuning as
+    /// [`Compiled::naga_module`], with the proxy passes' entry points.
+    pub fn proxy_module(&self) -> Result<naga::Module, Diagnostics> {
+        let variant = Variant {
+            method: self.method,
+            section: self.section,
+        };
+        shader::build(&self.solid, variant, shader::Interface::Proxies)
+            .map(|built| built.module)
+            .map_err(|d| Diagnostics(vec![d]))
+    }
+
     /// HLSL, both stages.
     pub fn hlsl(&self) -> Result<String, BackendError> {
         backend::hlsl(&self.shader)

@@ -127,6 +127,9 @@ enum Command {
         /// Render on the GPU even where it is a software rasteriser.
         #[arg(long)]
         gpu: bool,
+        /// How the GPU draws the exact method.
+        #[arg(long, value_enum, default_value = "proxies")]
+        pipeline: PipelineArg,
         /// Render N frames of a full turn around the vertical axis, from
         /// --theta on, into an animation (by the output's extension: *.gif,
         /// or APNG for *.png and *.apng).
@@ -156,6 +159,9 @@ enum Command {
         /// Quit after this many frames.
         #[arg(long)]
         frames: Option<u32>,
+        /// How the GPU draws the exact method.
+        #[arg(long, value_enum, default_value = "proxies")]
+        pipeline: PipelineArg,
     },
 }
 
@@ -270,6 +276,24 @@ impl LookArgs {
     fn variant(&self) -> Result<Variant, String> {
         Variant::new(self.method.into(), self.section.is_some())
             .map_err(|e| format!("--section: {e}"))
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PipelineArg {
+    /// Boxes around the parts of the boundary, rasterised, tell each pixel
+    /// which part to search: the cost follows the pixels the solid covers.
+    Proxies,
+    /// Every pixel searches the whole boundary, as the exported shaders do.
+    Fullscreen,
+}
+
+impl From<PipelineArg> for render::Pipeline {
+    fn from(p: PipelineArg) -> render::Pipeline {
+        match p {
+            PipelineArg::Proxies => render::Pipeline::Proxies,
+            PipelineArg::Fullscreen => render::Pipeline::Fullscreen,
+        }
     }
 }
 
@@ -516,6 +540,7 @@ fn main() -> ExitCode {
             look,
             cpu,
             gpu,
+            pipeline,
             turntable,
             fps,
             depth,
@@ -524,11 +549,14 @@ fn main() -> ExitCode {
             (&output, depth.as_deref()),
             size,
             &look,
-            match (cpu, gpu) {
-                (true, _) => Backend::Cpu,
-                (_, true) => Backend::Gpu,
-                _ => Backend::Auto,
-            },
+            (
+                match (cpu, gpu) {
+                    (true, _) => Backend::Cpu,
+                    (_, true) => Backend::Gpu,
+                    _ => Backend::Auto,
+                },
+                pipeline.into(),
+            ),
             turntable.map(|frames| Turntable { frames, fps }),
         ),
         Command::View {
@@ -537,7 +565,14 @@ fn main() -> ExitCode {
             look,
             screenshot,
             frames,
-        } => view(file, size.width, size.height, &look, screenshot, frames),
+            pipeline,
+        } => view(
+            file,
+            (size.width, size.height),
+            &look,
+            (screenshot, frames),
+            pipeline.into(),
+        ),
     };
     match result {
         Ok(code) => code,
@@ -999,7 +1034,7 @@ fn render(
     (output, depth): (&Path, Option<&Path>),
     size: SizeArgs,
     look: &LookArgs,
-    backend: Backend,
+    (backend, pipeline): (Backend, render::Pipeline),
     turntable: Option<Turntable>,
 ) -> Result<ExitCode, String> {
     let SizeArgs { width, height } = size;
@@ -1049,7 +1084,7 @@ fn render(
     };
     view.validate_for(&compiled.solid)
         .map_err(|e| e.to_string())?;
-    let renderer = Renderer::new(&compiled, backend).map_err(|e| e.to_string())?;
+    let renderer = Renderer::new_with(&compiled, backend, pipeline).map_err(|e| e.to_string())?;
     let why = match renderer.fallback() {
         Some(fallback @ render::Fallback::Software(_)) => {
             format!("; {fallback} (--gpu uses it)")
@@ -1240,11 +1275,10 @@ struct Turntable {
 
 fn view(
     path: PathBuf,
-    width: u32,
-    height: u32,
+    (width, height): (u32, u32),
     look: &LookArgs,
-    screenshot: Option<PathBuf>,
-    frames: Option<u32>,
+    (screenshot, frames): (Option<PathBuf>, Option<u32>),
+    pipeline: render::Pipeline,
 ) -> Result<ExitCode, String> {
     look.view().validate().map_err(|e| e.to_string())?;
     let method = look.variant()?.method;
@@ -1284,6 +1318,7 @@ fn view(
         view: look.view(),
         render: look.options(),
         method,
+        pipeline,
         width,
         height,
         screenshot,

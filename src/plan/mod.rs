@@ -9,7 +9,11 @@
 //! corners) from its exact derivatives and samples over it; and, where the
 //! map folds, the fold surface det J = 0 (`fold`).
 
+mod cell_box;
 pub mod fold;
+pub mod proxy;
+
+pub use cell_box::CellBox;
 
 use crate::expr::{Graph, Param, Tape, Vec3};
 use crate::geom::{unit, DVec3, Plane, Sphere};

@@ -6,7 +6,7 @@
 use super::camera::{View, DEFAULT_DISTANCE_FACTOR};
 use super::cpu::{CpuRenderer, Search};
 use super::gpu::GpuRenderer;
-use super::{Image, Progress, RenderOptions, Renderer, ShadeMode};
+use super::{Image, Pipeline, Progress, RenderOptions, Renderer, ShadeMode};
 use crate::geom::DVec3;
 use crate::solid::Bounds;
 use crate::Compiled;
@@ -30,8 +30,10 @@ pub fn views(bounds: &Bounds) -> [View; 8] {
 pub struct Accuracy {
     /// The pixels each renderer drew, over all the views.
     pub pixels: usize,
-    /// The exact method on the GPU.
+    /// The exact method on the GPU, through the proxies (the default).
     pub exact_gpu: Wrong,
+    /// The exact method on the GPU, full-screen.
+    pub fullscreen_gpu: Wrong,
     /// The exact method on the CPU renderer.
     pub exact_cpu: Wrong,
     /// The paper's method on the GPU.
@@ -143,12 +145,15 @@ pub fn measure(
     let bounds = exact.solid.bounds();
     let cpu = CpuRenderer::new(&exact.solid);
     let exact_on_gpu = Renderer::on_gpu(gpu, exact).map_err(|e| e.to_string())?;
+    let fullscreen_on_gpu =
+        Renderer::on_gpu_with(gpu, exact, Pipeline::Fullscreen).map_err(|e| e.to_string())?;
     let paper_on_gpu = Renderer::on_gpu(gpu, paper).map_err(|e| e.to_string())?;
     let reference = CpuRenderer::with_search(&exact.solid, Search::REFERENCE);
     let hidden = Progress::hidden();
     let mut result = Accuracy {
         pixels: 0,
         exact_gpu: Wrong::default(),
+        fullscreen_gpu: Wrong::default(),
         exact_cpu: Wrong::default(),
         paper_gpu: Wrong::default(),
     };
@@ -167,6 +172,7 @@ pub fn measure(
             Ok((draw(&options)?, draw(&normals)?))
         };
         let gpu_exact = on_gpu(&exact_on_gpu)?;
+        let gpu_fullscreen = on_gpu(&fullscreen_on_gpu)?;
         let gpu_paper = on_gpu(&paper_on_gpu)?;
         let cpu_exact = (
             cpu.render(&camera, &options, &hidden),
@@ -175,6 +181,7 @@ pub fn measure(
         result.pixels += (width * height) as usize;
         for (total, image) in [
             (&mut result.exact_gpu, &gpu_exact),
+            (&mut result.fullscreen_gpu, &gpu_fullscreen),
             (&mut result.exact_cpu, &cpu_exact),
             (&mut result.paper_gpu, &gpu_paper),
         ] {

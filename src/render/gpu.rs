@@ -37,7 +37,7 @@ pub enum GpuError {
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Rows drawn per submission: keeps each submission short (software
 /// rasterisers and watchdogs) and lets a progress bar move.
-const BAND_ROWS: u32 = 64;
+pub(crate) const BAND_ROWS: u32 = 64;
 /// The `Camera` uniform of `shaders/common.wgsl`, field for field (a test
 /// holds its size and offsets to naga's layout of the parsed skeleton).
 #[repr(C)]

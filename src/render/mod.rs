@@ -9,6 +9,7 @@ pub mod cpu;
 pub mod embed;
 pub mod gpu;
 pub mod mesh;
+pub mod proxy;
 mod renderer;
 pub mod section;
 pub mod shading;
@@ -16,7 +17,7 @@ pub mod shading;
 pub mod window;
 
 pub use camera::Camera;
-pub use renderer::{turntable, Backend, Fallback, RenderError, Renderer};
+pub use renderer::{turntable, Backend, Fallback, GpuPipeline, Pipeline, RenderError, Renderer};
 pub use shading::{ShadeMode, Style};
 
 use std::sync::atomic::{AtomicU64, Ordering};

@@ -6,6 +6,7 @@
 use super::camera::{Camera, View};
 use super::cpu::CpuRenderer;
 use super::gpu::{GpuError, GpuRenderer, SolidPipeline, FORMAT};
+use super::proxy::{ProxyPipeline, ProxyTargets, Route};
 use super::{DepthImage, Image, Progress, RenderOptions, ShadeMode};
 use crate::solid::Solid;
 use crate::{Compiled, Method};
@@ -22,6 +23,19 @@ pub enum Backend {
     Gpu,
     /// The CPU renderer, without trying the GPU.
     Cpu,
+}
+
+/// How the GPU draws the exact method (the paper's is always full-screen).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Pipeline {
+    /// Boxes around the parts of the boundary, rasterised, tell each pixel
+    /// which part to search (`render::proxy`): the cost follows the pixels
+    /// the solid covers.
+    #[default]
+    Proxies,
+    /// Every pixel runs the whole search: the form of the exported shaders
+    /// (ShaderToy's too), kept for comparison.
+    Fullscreen,
 }
 
 /// Why a solid cannot be rendered as asked.
@@ -68,14 +82,80 @@ impl std::fmt::Display for Fallback {
 }
 
 enum Drawer {
-    Gpu(Box<(GpuRenderer, SolidPipeline)>),
+    Gpu(Box<(GpuRenderer, GpuPipeline)>),
     Cpu(Box<CpuRenderer>),
+}
+
+/// A compiled solid made ready to draw on the GPU through one pipeline.
+pub enum GpuPipeline {
+    /// The full-screen search.
+    Fullscreen(SolidPipeline),
+    /// The proxies.
+    Proxies(ProxyPipeline),
+}
+
+impl GpuPipeline {
+    /// Prepares `compiled` to draw into `format` through `pipeline` (the
+    /// paper's method always full-screen).
+    pub fn new(
+        gpu: &GpuRenderer,
+        compiled: &Compiled,
+        pipeline: Pipeline,
+        format: wgpu::TextureFormat,
+    ) -> Result<GpuPipeline, GpuError> {
+        Ok(match (compiled.method, pipeline) {
+            (Method::Exact, Pipeline::Proxies) => {
+                GpuPipeline::Proxies(ProxyPipeline::new(gpu, compiled, format)?)
+            }
+            _ => GpuPipeline::Fullscreen(gpu.pipeline(compiled.naga_module(), format)?),
+        })
+    }
+
+    /// Records one frame of `camera`'s whole image into `view`; the proxy
+    /// passes' textures are kept in `targets` (made again when the size
+    /// changes).
+    pub fn draw(
+        &self,
+        gpu: &GpuRenderer,
+        encoder: &mut wgpu::CommandEncoder,
+        view: &wgpu::TextureView,
+        (camera, options): (&Camera, &RenderOptions),
+        targets: &mut Option<ProxyTargets>,
+    ) {
+        let (width, height) = (camera.width, camera.height);
+        match self {
+            GpuPipeline::Fullscreen(p) => {
+                gpu.set_view(p, camera, options);
+                gpu.draw(encoder, p, view, width, 0..height, true, None);
+            }
+            GpuPipeline::Proxies(p) => {
+                if targets.as_ref().is_none_or(|t| t.size() != (width, height)) {
+                    *targets = Some(p.targets(gpu, (width, height)));
+                }
+                let targets = targets.as_ref().expect("made above");
+                let route = p.set_view(gpu, camera, options);
+                if route == Route::Proxies {
+                    p.draw_proxies(encoder, targets);
+                }
+                p.draw_resolve(encoder, targets, view, 0..height, (route, true));
+            }
+        }
+    }
 }
 
 impl Renderer {
     /// Prepares `compiled` for `backend`: the GPU's pipeline or the CPU's
     /// tables, built here once.
     pub fn new(compiled: &Compiled, backend: Backend) -> Result<Renderer, RenderError> {
+        Renderer::new_with(compiled, backend, Pipeline::default())
+    }
+
+    /// [`Renderer::new`], with the GPU drawing through `pipeline`.
+    pub fn new_with(
+        compiled: &Compiled,
+        backend: Backend,
+        pipeline: Pipeline,
+    ) -> Result<Renderer, RenderError> {
         let mut fallback = None;
         if backend != Backend::Cpu {
             match GpuRenderer::new() {
@@ -86,7 +166,7 @@ impl Renderer {
                 {
                     fallback = Some(Fallback::Software(gpu.adapter.get_info().name));
                 }
-                Ok(gpu) => return Renderer::on_gpu(&gpu, compiled),
+                Ok(gpu) => return Renderer::on_gpu_with(&gpu, compiled, pipeline),
                 Err(GpuError::NoAdapter(why)) if backend == Backend::Auto => {
                     fallback = Some(Fallback::NoAdapter(why))
                 }
@@ -106,7 +186,17 @@ impl Renderer {
     /// Prepares `compiled` on a GPU already open (shared: wgpu's handles
     /// are reference-counted).
     pub fn on_gpu(gpu: &GpuRenderer, compiled: &Compiled) -> Result<Renderer, RenderError> {
-        let pipeline = gpu.pipeline(compiled.naga_module(), FORMAT)?;
+        Renderer::on_gpu_with(gpu, compiled, Pipeline::default())
+    }
+
+    /// [`Renderer::on_gpu`] through `pipeline` (the paper's method always
+    /// full-screen).
+    pub fn on_gpu_with(
+        gpu: &GpuRenderer,
+        compiled: &Compiled,
+        pipeline: Pipeline,
+    ) -> Result<Renderer, RenderError> {
+        let pipeline = GpuPipeline::new(gpu, compiled, pipeline, FORMAT)?;
         Ok(Renderer {
             drawer: Drawer::Gpu(Box::new((gpu.clone(), pipeline))),
             section: compiled.section,
@@ -212,7 +302,10 @@ impl Renderer {
         progress: &Progress,
     ) -> Result<Image, RenderError> {
         match &self.drawer {
-            Drawer::Gpu(gpu) => Ok(gpu.0.render_with(&gpu.1, camera, options, progress)?),
+            Drawer::Gpu(gpu) => Ok(match &gpu.1 {
+                GpuPipeline::Fullscreen(p) => gpu.0.render_with(p, camera, options, progress)?,
+                GpuPipeline::Proxies(p) => p.render(&gpu.0, camera, options, progress)?,
+            }),
             Drawer::Cpu(cpu) => Ok(cpu.render(camera, options, progress)),
         }
     }

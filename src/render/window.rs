@@ -6,8 +6,9 @@
 //! appears with the first save that compiles.
 
 use super::camera::{Camera, View};
-use super::gpu::{GpuRenderer, SolidPipeline};
-use super::{Progress, RenderOptions, ShadeMode};
+use super::gpu::GpuRenderer;
+use super::proxy::ProxyTargets;
+use super::{GpuPipeline, Pipeline, Progress, RenderOptions, Renderer, ShadeMode};
 use crate::{Compiled, Method};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver};
@@ -48,6 +49,8 @@ pub struct ViewerOptions {
     pub render: RenderOptions,
     /// The method the solid is compiled with at first (M switches it).
     pub method: Method,
+    /// How the GPU draws the exact method.
+    pub pipeline: Pipeline,
     /// The window's width in pixels when it opens.
     pub width: u32,
     /// The window's height in pixels when it opens.
@@ -174,7 +177,9 @@ struct WindowState {
     config: wgpu::SurfaceConfiguration,
     gpu: GpuRenderer,
     /// The loaded solid's pipeline.
-    pipeline: Option<SolidPipeline>,
+    pipeline: Option<GpuPipeline>,
+    /// The proxy passes' textures, at the window's size.
+    targets: Option<ProxyTargets>,
 }
 
 struct Viewer {
@@ -217,7 +222,7 @@ impl Viewer {
         surface.configure(&gpu.device, &config);
         let pipeline = match &self.loaded {
             Some(loaded) => Some(
-                gpu.pipeline(loaded.compiled.naga_module(), config.format)
+                GpuPipeline::new(&gpu, &loaded.compiled, self.options.pipeline, config.format)
                     .map_err(|e| e.to_string())?,
             ),
             None => None,
@@ -228,6 +233,7 @@ impl Viewer {
             config,
             gpu,
             pipeline,
+            targets: None,
         })
     }
 
@@ -292,10 +298,8 @@ impl Viewer {
         }
         let title = self.title();
         if let (Some(state), Some(loaded)) = (&mut self.window, &self.loaded) {
-            match state
-                .gpu
-                .pipeline(loaded.compiled.naga_module(), state.config.format)
-            {
+            let pipeline = self.options.pipeline;
+            match GpuPipeline::new(&state.gpu, &loaded.compiled, pipeline, state.config.format) {
                 Ok(p) => state.pipeline = Some(p),
                 Err(e) => eprintln!("error: {e}"),
             }
@@ -328,10 +332,13 @@ impl Viewer {
                 if !loaded.compiled.section {
                     r.section = None;
                 }
-                state.gpu.set_view(pipeline, &camera, &r);
-                state
-                    .gpu
-                    .draw(&mut encoder, pipeline, &view, w, 0..h, true, None);
+                pipeline.draw(
+                    &state.gpu,
+                    &mut encoder,
+                    &view,
+                    (&camera, &r),
+                    &mut state.targets,
+                );
             }
             // Nothing compiled yet: the background alone.
             _ => {
@@ -378,14 +385,10 @@ impl Viewer {
         let camera = loaded
             .orbit
             .camera(&loaded.compiled, state.config.width, state.config.height);
-        let image = state
-            .gpu
-            .render(
-                &loaded.compiled,
-                &camera,
-                &self.options.render,
-                &Progress::hidden(),
-            )
+        let renderer = Renderer::on_gpu_with(&state.gpu, &loaded.compiled, self.options.pipeline)
+            .map_err(|e| e.to_string())?;
+        let image = renderer
+            .render(&camera, &self.options.render, &Progress::hidden())
             .map_err(|e| e.to_string())?;
         image.save_png(path).map_err(|e| e.to_string())?;
         eprintln!("saved {}", path.display());

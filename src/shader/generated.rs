@@ -6,8 +6,8 @@
 
 use super::edit::{set_constant, switch_on_values, Value};
 use super::look::{
-    ShadeMode, DEPTH_LOG2_SPAN, FACE_COLORS, FILL_LIGHT, FILL_WEIGHT, GAMMA, KEY_LIGHT, KEY_WEIGHT,
-    SECTION_FACE,
+    ShadeMode, DEPTH_LOG2_SPAN, FACE_COLORS, FILL_LIGHT, FILL_WEIGHT, FOLD_FACE, GAMMA, KEY_LIGHT,
+    KEY_WEIGHT, SECTION_FACE,
 };
 use crate::folds::ParamBox;
 use crate::plan::fold::{Fold, FoldCell};
@@ -34,6 +34,11 @@ pub fn write(
     scalar("KEY_WEIGHT", KEY_WEIGHT);
     scalar("FILL_WEIGHT", FILL_WEIGHT);
     scalar("SECTION_FACE", SECTION_FACE as f64);
+    scalar("FOLD_FACE", FOLD_FACE as f64);
+    for (name, value) in crate::plan::proxy::IDS {
+        scalar(name, value as f64);
+    }
+    scalar("PROXY_NEAR", crate::plan::proxy::NEAR);
     scalar("SURFACE_COUNT", plan.surfaces.len() as f64);
     let colors = FACE_COLORS
         .iter()

@@ -1,6 +1,6 @@
 //! Checked solid → a validated naga IR module of the whole ray caster.
 //!
-//! The fixed parts are hand-written WGSL, the skeleton in `shaders/` (seven
+//! The fixed parts are hand-written WGSL, the skeleton in `shaders/` (eight
 //! files joined in the order of `SKELETON`), parsed by naga's WGSL front
 //! end. It holds both methods. The compiler makes one function per surface
 //! of the boundary plan from the chosen method's template, with a body built
@@ -35,6 +35,7 @@ pub(crate) const SKELETON: &str = concat!(
     include_str!("../../shaders/section.wgsl"),
     include_str!("../../shaders/paper.wgsl"),
     include_str!("../../shaders/entry.wgsl"),
+    include_str!("../../shaders/proxy.wgsl"),
     include_str!("../../shaders/embed.wgsl"),
     include_str!("../../shaders/standalone.wgsl"),
 );
@@ -180,6 +181,11 @@ pub(crate) enum Interface {
     /// `fs_shadertoy` alone: the camera from the mouse, the look baked in
     /// (the source of `--target shadertoy`).
     Standalone(StandaloneLook),
+    /// The proxy pipeline's stages (`render::proxy`): `vs_proxy` with
+    /// `fs_proxy_nearest`, `fs_proxy_ring` and `fs_proxy_beyond`, and
+    /// `vs_main` with `fs_resolve`, reading the camera uniform and the
+    /// proxy passes' textures.
+    Proxies,
 }
 
 /// What a standalone shader bakes in: the orbit it starts from (angles in
@@ -216,6 +222,14 @@ impl Interface {
         match self {
             Interface::Pipeline => &["vs_main", "fs_main", "fs_embed"],
             Interface::Standalone(_) => &["fs_shadertoy"],
+            Interface::Proxies => &[
+                "vs_proxy",
+                "fs_proxy_nearest",
+                "fs_proxy_ring",
+                "fs_proxy_beyond",
+                "vs_main",
+                "fs_resolve",
+            ],
         }
     }
 }
@@ -284,6 +298,7 @@ pub(crate) fn build(
         .filter(|&k| plan.surfaces[k as usize].kind.is_boundary())
         .collect();
     edit::repeat_call(&mut module, "trace_faces", "trace_face", &boundary).map_err(internal)?;
+    edit::repeat_call(&mut module, "resolve_faces", "resolve_face", &boundary).map_err(internal)?;
     // The fold's function, where the solid folds; elsewhere its call goes
     // and compaction drops the rest.
     let fold_face = match fold {
@@ -353,7 +368,7 @@ pub(crate) fn build(
     let info = validate(&module)?;
     let (baked, _) =
         naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants)
-            .map_err(|e| internal(format!("baking the constants failed: {e}")))?;
+            .map_err(|e| internal(format!("baking the constants failed: {}", chain(&e))))?;
     // The pass leaves the override declarations behind, unused, and the
     // other method's and interface's functions are unreachable: drop them.
     // Validated again: the module written out is the baked one.
@@ -405,15 +420,22 @@ fn validate(module: &naga::Module) -> Result<ModuleInfo, Diagnostic> {
     Validator::new(ValidationFlags::all(), Capabilities::empty())
         .validate(module)
         .map_err(|e| {
-            // The whole chain: the inner errors say which expression.
-            let mut message = e.as_inner().to_string();
-            let mut source = std::error::Error::source(e.as_inner());
-            while let Some(cause) = source {
-                message = format!("{message}: {cause}");
-                source = cause.source();
-            }
-            internal(format!("the generated shader fails validation: {message}"))
+            internal(format!(
+                "the generated shader fails validation: {}",
+                chain(e.as_inner())
+            ))
         })
+}
+
+/// An error with its causes: naga's inner errors say which expression.
+fn chain(e: &dyn std::error::Error) -> String {
+    let mut message = e.to_string();
+    let mut source = e.source();
+    while let Some(cause) = source {
+        message = format!("{message}: {cause}");
+        source = cause.source();
+    }
+    message
 }
 
 /// Values of the skeleton's overrides for a solid (sections add their

@@ -13,6 +13,7 @@ mod first_look;
 mod folds;
 mod measure;
 mod paper_experiment;
+mod proxies;
 mod render;
 mod robustness;
 mod section;

@@ -43,6 +43,11 @@ fn gpu_agrees_with_cpu_on_every_example() {
     for (name, source) in common::examples() {
         let compiled = compile(&name, &source, Method::Exact);
         let cpu = CpuRenderer::new(&compiled.solid);
+        // The same search as the CPU's (the proxies' default is held to
+        // the full-screen one in `proxies`).
+        let full_screen =
+            tpps::render::Renderer::on_gpu_with(gpu, &compiled, tpps::render::Pipeline::Fullscreen)
+                .unwrap();
         for (theta, phi) in VIEWS {
             let view = View {
                 theta_deg: Some(theta),
@@ -50,8 +55,8 @@ fn gpu_agrees_with_cpu_on_every_example() {
                 ..View::default()
             };
             let camera = view.camera(&compiled.solid, 96, 72);
-            let on_gpu = gpu
-                .render(&compiled, &camera, &options, &Progress::hidden())
+            let on_gpu = full_screen
+                .render(&camera, &options, &Progress::hidden())
                 .unwrap();
             let on_cpu = cpu.render(&camera, &options, &Progress::hidden());
             let (mask, worst) = compare(&on_gpu, &on_cpu, background(&options));

@@ -4,8 +4,8 @@
 //! evaluates these per ray.
 
 use super::closed::Polygon;
-use crate::geom::{DVec2, DVec3, Ray};
-use crate::plan::{FaceKind, Surface, SurfacePoint, BLOCK_CELLS};
+use crate::geom::{DVec2, DVec3};
+use crate::plan::{CellBox, FaceKind, Surface, SurfacePoint, BLOCK_CELLS};
 use crate::shader::exact_method::{CELL_MARGIN, EDGE_TOLERANCE};
 
 /// A surface with its tables.
@@ -48,9 +48,6 @@ pub(super) struct Quarter {
 
 /// Samples per parameter of a Newton cell for its box.
 pub(super) const BOX_SAMPLES: usize = 7;
-/// Each side of a cell's box moves out by this fraction of its largest
-/// extent besides its bulges, for rounding.
-const BOX_ROUNDING: f64 = 1e-3;
 
 impl SurfaceTable {
     /// The tables of `surface`; `search` says whether it is searched by
@@ -101,10 +98,9 @@ impl SurfaceTable {
             let c = region.centre();
             surface.eval(c.x, c.y, scratch)
         };
-        // The cell's samples, n × n with n odd: each quarter's are the
-        // (n + 1) / 2 a side that it shares with the cell.
+        // A quarter's samples are the (n + 1) / 2 a side it shares with
+        // the cell's n × n (n odd).
         let n = BOX_SAMPLES;
-        let half = n.div_ceil(2);
         let cells = surface
             .reach
             .cells
@@ -112,29 +108,22 @@ impl SurfaceTable {
             .enumerate()
             .map(|(c, &reach)| {
                 let region = self.cell_region(c);
-                let points: Vec<DVec3> = (0..n * n)
-                    .map(|s| {
-                        let x = DVec2::new((s % n) as f64, (s / n) as f64) / (n - 1) as f64;
-                        let ab = region.lo + x * region.size;
-                        surface.point(ab.x, ab.y, scratch)
-                    })
-                    .collect();
                 let quarters = [0, 1, 2, 3].map(|q| {
-                    let first = [q % 2, q / 2].map(|k| k * (half - 1));
-                    let centre = centre(&region.quarter(q), scratch);
-                    let own: Vec<DVec3> = (0..half * half)
-                        .map(|s| points[(first[1] + s / half) * n + first[0] + s % half])
-                        .collect();
+                    let quarter = region.quarter(q);
                     Quarter {
-                        centre,
-                        cell_box: CellBox::around(&centre, &own, half),
+                        centre: centre(&quarter, scratch),
+                        cell_box: surface.region_box(
+                            quarter.lo,
+                            quarter.size,
+                            n.div_ceil(2),
+                            scratch,
+                        ),
                     }
                 });
-                let centre = centre(&region, scratch);
                 Cell {
-                    centre,
+                    centre: centre(&region, scratch),
                     reach,
-                    cell_box: CellBox::around(&centre, &points, n),
+                    cell_box: surface.region_box(region.lo, region.size, n, scratch),
                     quarters,
                 }
             })
@@ -239,90 +228,6 @@ impl Region {
             self.lo - CELL_MARGIN * self.size,
             self.lo + (1.0 + CELL_MARGIN) * self.size,
         )
-    }
-}
-
-/// A Newton cell's points in a frame at its centre: along ∂M/∂a, along the
-/// normal, and across both, with the range each coordinate takes (sampled,
-/// and widened by the margin). A ray that misses it misses the cell.
-#[derive(Clone, Copy)]
-pub(super) struct CellBox {
-    centre: DVec3,
-    axes: [DVec3; 3],
-    lo: DVec3,
-    hi: DVec3,
-}
-
-impl CellBox {
-    /// The box of a cell's `points`, an n × n grid over it (row by row
-    /// along a), in the frame at its `centre`.
-    fn around(centre: &SurfacePoint, points: &[DVec3], n: usize) -> Option<CellBox> {
-        let along = centre.d_a.normalize();
-        let normal = centre.d_a.cross(centre.d_b).normalize();
-        let axes = [along, normal, normal.cross(along)];
-        if !axes.iter().all(|a| a.is_finite()) {
-            return None;
-        }
-        let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-        for &p in points {
-            let gap = p - centre.point;
-            let x = DVec3::new(axes[0].dot(gap), axes[1].dot(gap), axes[2].dot(gap));
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
-        let extent = (hi - lo).max_element();
-        if !extent.is_finite() {
-            return None;
-        }
-        // Between the samples the cell departs from the bilinear
-        // interpolation of the nearest four (which the box holds, being
-        // convex) by about an eighth of the second differences along a and
-        // b: the box moves out by eight times that, and by a sliver of its
-        // extent for rounding.
-        let mut bend = [0.0f64; 2];
-        for j in 0..n {
-            for i in 1..n - 1 {
-                let at = |k: usize, along_a: bool| match along_a {
-                    true => points[j * n + k],
-                    false => points[k * n + j],
-                };
-                for (axis, along_a) in [true, false].into_iter().enumerate() {
-                    let [p, q, r] = [i - 1, i, i + 1].map(|k| at(k, along_a));
-                    bend[axis] = bend[axis].max((p - 2.0 * q + r).length());
-                }
-            }
-        }
-        let pad = bend[0] + bend[1] + BOX_ROUNDING * extent;
-        Some(CellBox {
-            centre: centre.point,
-            axes,
-            lo: lo - pad,
-            hi: hi + pad,
-        })
-    }
-
-    /// Where the ray enters the box, if it meets it and enters before
-    /// `limit`.
-    pub fn entry_before(&self, ray: &Ray, limit: f64) -> Option<f64> {
-        let gap = ray.origin - self.centre;
-        let (mut enter, mut leave) = (f64::NEG_INFINITY, f64::INFINITY);
-        for k in 0..3 {
-            let (o, d) = (self.axes[k].dot(gap), self.axes[k].dot(ray.dir));
-            let inv = 1.0 / d;
-            let (t0, t1) = ((self.lo[k] - o) * inv, (self.hi[k] - o) * inv);
-            enter = enter.max(t0.min(t1));
-            leave = leave.min(t0.max(t1));
-        }
-        (enter <= leave && enter < limit).then_some(enter)
-    }
-
-    /// Whether the point is in the box.
-    pub fn holds(&self, x: DVec3) -> bool {
-        let gap = x - self.centre;
-        (0..3).all(|k| {
-            let c = self.axes[k].dot(gap);
-            c >= self.lo[k] && c <= self.hi[k]
-        })
     }
 }
 

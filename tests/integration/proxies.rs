@@ -1,0 +1,136 @@
+//! The proxy pipeline (the default on the GPU) against the full-screen one:
+//! the same solid in every pixel, the same distances, and where the proxies
+//! cannot run (the eye inside a box, a section, supersampling) the same
+//! bytes.
+
+use crate::common;
+use tpps::geom::DVec3;
+use tpps::render::camera::View;
+use tpps::render::{Camera, Image, Pipeline, Progress, RenderOptions, Renderer};
+use tpps::Method;
+
+use common::{compiled as compile, gpu};
+
+const VIEWS: [(f64, f64); 4] = [(45.0, 60.0), (160.0, 75.0), (250.0, 40.0), (330.0, 110.0)];
+
+fn renderers(compiled: &tpps::Compiled) -> [Renderer; 2] {
+    [Pipeline::Proxies, Pipeline::Fullscreen]
+        .map(|p| Renderer::on_gpu_with(gpu(), compiled, p).unwrap())
+}
+
+fn render(renderer: &Renderer, camera: &Camera, options: &RenderOptions) -> Image {
+    renderer
+        .render(camera, options, &Progress::hidden())
+        .unwrap()
+}
+
+/// Every example from four sides: the same pixels hit, and each at the
+/// full-screen search's distance (within 1e-3 of the bounding radius) but
+/// for rays that graze the silhouette, where each search may find the other
+/// of two roots (at most 1% of the pixels, each beside a miss; the proxies
+/// find the nearer one more often: a cell's own search starts closer).
+#[test]
+fn proxies_draw_what_the_full_screen_search_draws() {
+    for (name, source) in common::examples() {
+        let compiled = compile(&name, &source, Method::Exact);
+        let [proxies, full] = renderers(&compiled);
+        let radius = compiled.solid.bounds().radius as f32;
+        for (theta, phi) in VIEWS {
+            let view = View {
+                theta_deg: Some(theta),
+                phi_deg: phi,
+                ..View::default()
+            };
+            let (width, height) = (96, 72);
+            let camera = view.camera(&compiled.solid, width, height);
+            let options = RenderOptions::default();
+            let [p, f] = [&proxies, &full].map(|r| r.depth(&camera, &options).unwrap());
+            let miss = |x: i64, y: i64| {
+                let inside = (0..width as i64).contains(&x) && (0..height as i64).contains(&y);
+                !inside || !f.at(x as u32, y as u32).is_finite()
+            };
+            let (mut hits, mut apart) = (0, 0);
+            for y in 0..height {
+                for x in 0..width {
+                    let (a, b) = (p.at(x, y), f.at(x, y));
+                    let here = format!("{name} θ={theta} φ={phi} ({x}, {y})");
+                    assert_eq!(a.is_finite(), b.is_finite(), "{here}: hit by one only");
+                    if !a.is_finite() {
+                        continue;
+                    }
+                    hits += 1;
+                    if (a - b).abs() > 1e-3 * radius {
+                        apart += 1;
+                        let (x, y) = (x as i64, y as i64);
+                        let silhouette = (-1..=1)
+                            .flat_map(|dy| (-1..=1).map(move |dx| (x + dx, y + dy)))
+                            .any(|(x, y)| miss(x, y));
+                        assert!(silhouette, "{here}: at {a}, not {b}, off the silhouette");
+                    }
+                }
+            }
+            assert!(hits > 200, "{name} θ={theta} φ={phi}: {hits} pixels hit");
+            assert!(
+                apart as f64 <= 0.01 * hits as f64,
+                "{name} θ={theta} φ={phi}: {apart} of {hits} pixels apart"
+            );
+        }
+    }
+}
+
+/// Where the eye is inside a proxy's box, with a section and with
+/// supersampling, every pixel runs the whole search: byte for byte the
+/// full-screen pipeline's picture.
+#[test]
+fn proxies_fall_back_to_the_whole_search() {
+    let source = std::fs::read_to_string(common::root().join("examples/cylinder.tpps")).unwrap();
+    let plain = compile("cylinder", &source, Method::Exact);
+    let sectioned =
+        tpps::compile_variant(&source, tpps::Variant::new(Method::Exact, true).unwrap())
+            .unwrap_or_else(|_| panic!("cylinder compiles with sections"));
+    let default = View::default().camera(&plain.solid, 64, 48);
+    // At the centre of a box, looking at the solid's centre.
+    let bounds = plain.solid.bounds();
+    let boxes = tpps::plan::proxy::proxies(plain.solid.plan(), bounds.radius);
+    let inside = View {
+        eye: Some(boxes[boxes.len() / 2].centre),
+        target: Some(bounds.center),
+        ..View::default()
+    };
+    let near = inside.camera(&plain.solid, 64, 48);
+    let section = tpps::render::section::Plane {
+        normal: DVec3::X,
+        offset: bounds.center.x,
+    };
+    let cases = [
+        (&plain, near, RenderOptions::default()),
+        (
+            &plain,
+            default,
+            RenderOptions {
+                samples: 2,
+                ..RenderOptions::default()
+            },
+        ),
+        (
+            &sectioned,
+            default,
+            RenderOptions {
+                section: Some(section),
+                ..RenderOptions::default()
+            },
+        ),
+    ];
+    for (k, (compiled, camera, options)) in cases.into_iter().enumerate() {
+        let [proxies, full] = renderers(compiled);
+        let image = render(&proxies, &camera, &options);
+        assert_eq!(image, render(&full, &camera, &options), "case {k}");
+        let background = options.style.background.map(tpps::render::to_byte);
+        let hits = image
+            .rgba
+            .chunks(4)
+            .filter(|p| p[..3] != background)
+            .count();
+        assert!(hits > 100, "case {k}: {hits} pixels show the solid");
+    }
+}
