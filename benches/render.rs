@@ -200,7 +200,10 @@ fn main() {
         let pp = gpu.pipeline(paper.naga_module(), FORMAT).unwrap();
         let (te, tp) = (gpu_ms(&gpu, &pe, &camera), gpu_ms(&gpu, &pp, &camera));
         let hidden = Progress::hidden();
-        let se = steps_per_solve(&gpu.render(&exact, &camera, &counts, &hidden).unwrap());
+        let full_screen =
+            tpps::render::Renderer::on_gpu_with(&gpu, &exact, tpps::render::Pipeline::Fullscreen)
+                .unwrap();
+        let se = steps_per_solve(&full_screen.render(&camera, &counts, &hidden).unwrap());
         let sp = steps_per_solve(&gpu.render(&paper, &camera, &counts, &hidden).unwrap());
         let cpu = CpuRenderer::new(&exact.solid);
         let cpu_frame = || {
@@ -251,9 +254,18 @@ fn main() {
             let analytic_frame = || gpu_frame_time(&gpu, &pa, &camera);
             let renders: [&dyn Fn() -> Duration; 2] = [&exact_frame, &analytic_frame];
             let [te, ta] = interleaved_ms(renders, INTERLEAVED_FRAMES);
+            // The proxies against it alike, submit to readback.
+            let analytic_frame = || {
+                let start = Instant::now();
+                gpu.render_with(&pa, &camera, &options, &hidden).unwrap();
+                start.elapsed()
+            };
+            let renders: [&dyn Fn() -> Duration; 2] = [&proxy_frame, &analytic_frame];
+            let [tx, tb] = interleaved_ms(renders, INTERLEAVED_FRAMES);
             println!(
-                "| tetrahedron, analytic shader | {ta:.1} | | exact / analytic {:.2}× (exact {te:.1} ms, alternating) | | | | |",
-                te / ta
+                "| tetrahedron, analytic shader | {ta:.1} | | exact / analytic {:.2}× (exact {te:.1} ms, alternating); proxies / analytic {:.2}× ({tx:.1} against {tb:.1} ms, submit to readback, alternating) | | | | |",
+                te / ta,
+                tx / tb
             );
         }
     }

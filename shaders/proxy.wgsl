@@ -39,7 +39,7 @@ struct ProxyFragment {
 // Generated: a part's id is its surface (the fold's face for a fold cell)
 // shifted by twice PROXY_AXIS_BITS, then the cell's row shifted by
 // PROXY_AXIS_BITS, then its column (a fold cell: its index in both). A
-// closed-form face is one part, cell (0, 0).
+// closed-form or flat face is one part, cell (0, 0).
 override PROXY_AXIS_BITS: u32;
 // Generated: the id where no box is (the first pass's clear value).
 override PROXY_NONE: u32;
@@ -54,25 +54,85 @@ const BOX_CORNERS = array<u32, 36>(
     0u, 2u, 3u, 0u, 3u, 1u, 4u, 5u, 7u, 4u, 7u, 6u,
 );
 
+// The near plane's distance from the eye, in bounding radii.
+override PROXY_NEAR: f32;
+
 // The camera of `ray_direction` as a projection: a point on the ray
 // through pixel p lands on p. Depth is reversed (the near plane at 1, the
 // far one at infinity at 0, compared greater): its precision is best far
 // off, where an f32 holds the ratio of distances best.
+fn project(world: vec3<f32>) -> vec4<f32> {
+    let gap = world - view.eye.xyz;
+    let focal = view.eye.w;
+    let x = 2.0 * focal * view.up.w / view.right.w * dot(gap, view.right.xyz);
+    let y = 2.0 * focal * dot(gap, view.up.xyz);
+    return vec4<f32>(x, y, PROXY_NEAR * RADIUS, dot(gap, view.forward.xyz));
+}
+
 @vertex
 fn vs_proxy(@builtin(vertex_index) index: u32, proxy: Proxy) -> ProxyFragment {
     let corner = BOX_CORNERS[index];
     let at = select(proxy.lo, proxy.hi, vec3<bool>((corner & 1u) != 0u, (corner & 2u) != 0u, (corner & 4u) != 0u));
     let world = proxy.centre + proxy.axis_0 * at.x + proxy.axis_1 * at.y + proxy.axis_2 * at.z;
-    let gap = world - view.eye.xyz;
-    let focal = view.eye.w;
-    let x = 2.0 * focal * view.up.w / view.right.w * dot(gap, view.right.xyz);
-    let y = 2.0 * focal * dot(gap, view.up.xyz);
-    let clip = vec4<f32>(x, y, PROXY_NEAR * RADIUS, dot(gap, view.forward.xyz));
-    return ProxyFragment(clip, world, proxy.id);
+    return ProxyFragment(project(world), world, proxy.id);
 }
 
-// The near plane's distance from the eye, in bounding radii.
-override PROXY_NEAR: f32;
+// A plane face is its own proxy: its outline (moved out past the face),
+// as triangles, with the face's plane n · x = d and its edges (each edge's
+// direction into the face, and its offset), as `polygon_hit` tests them.
+// Its fragments also pass the proxy passes' fragment stages (the face past
+// what they read).
+struct PolygonVertex {
+    @location(0) position: vec3<f32>,
+    @location(1) id: u32,
+    @location(2) plane: vec4<f32>,
+    @location(3) edge_0: vec4<f32>,
+    @location(4) edge_1: vec4<f32>,
+    @location(5) edge_2: vec4<f32>,
+    @location(6) edge_3: vec4<f32>,
+}
+
+struct PolygonFragment {
+    @builtin(position) position: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) @interpolate(flat) id: u32,
+    @location(2) @interpolate(flat) plane: vec4<f32>,
+    @location(3) @interpolate(flat) edge_0: vec4<f32>,
+    @location(4) @interpolate(flat) edge_1: vec4<f32>,
+    @location(5) @interpolate(flat) edge_2: vec4<f32>,
+    @location(6) @interpolate(flat) edge_3: vec4<f32>,
+}
+
+@vertex
+fn vs_polygon(v: PolygonVertex) -> PolygonFragment {
+    return PolygonFragment(project(v.position), v.position, v.id, v.plane, v.edge_0, v.edge_1, v.edge_2, v.edge_3);
+}
+
+// A solid whose boundary is plane faces only is drawn by its outlines
+// alone: each fragment meets its face's plane in one division and keeps the
+// point where it is inside every edge (the CPU's test), and the depth test
+// keeps the nearest, the plane's depth being the root's.
+@fragment
+fn fs_polygon(f: PolygonFragment) -> @location(0) vec4<f32> {
+    camera = view;
+    let origin = camera.eye.xyz;
+    let dir = ray_direction(f.position.xy);
+    let t = (f.plane.w - dot(f.plane.xyz, origin)) / dot(f.plane.xyz, dir);
+    let x = origin + dir * t;
+    let edges = mat4x4<f32>(f.edge_0, f.edge_1, f.edge_2, f.edge_3);
+    let inside = all(vec4<f32>(x, -1.0) * edges >= vec4<f32>(0.0));
+    if !inside {
+        discard;
+    }
+    var hit = no_hit();
+    hit_at(&hit, f.id >> (2u * PROXY_AXIS_BITS), t, f.plane.xyz, dir);
+    hit.iterations = 1u;
+    hit.solves = 1u;
+    if camera.mode.x == SHADE_DEPTH {
+        return depth_bytes(hit);
+    }
+    return vec4<f32>(shade(hit, dir), 1.0);
+}
 
 @fragment
 fn fs_proxy_nearest(fragment: ProxyFragment) -> @location(0) u32 {
@@ -127,17 +187,22 @@ fn resolve_faces(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, surfa
 
 // The cells [first, last) but `skip` of the proxy grid of face `face` (last
 // clamped to the grid), if it is `surface`: the whole face when it has a
-// closed form. `face` is a constant at every call: once inlined only that
+// closed form or is flat. `face` is a constant at every call: once inlined only that
 // face's path remains.
 fn resolve_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, surface: u32, first: vec2<u32>, last: vec2<u32>, skip: vec2<u32>, origin: vec3<f32>, dir: vec3<f32>) {
     if face != surface {
         return;
     }
     // The proxy grid halves the Newton cells: its cells are their
-    // quarters, its blocks within the Newton blocks' reach.
+    // quarters, with their reach for their own quarters too (its ranges are
+    // one block: no block is tested). A flat face is one part, searched
+    // whole.
     let s = SURFACES[face];
     let cells = 2u * s.cells;
-    let grid = CellGrid(cells, first, min(last, cells), skip, s.reach.zyz);
+    var grid = CellGrid(cells, first, min(last, cells), skip, s.reach.zyz);
+    if s.kind == KIND_FLAT {
+        grid = newton_cells(s);
+    }
     face_hit(best, work, face, grid, 0.0, origin, dir);
 }
 

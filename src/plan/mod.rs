@@ -11,9 +11,11 @@
 
 mod cell_box;
 pub mod fold;
+mod polygon;
 pub mod proxy;
 
 pub use cell_box::CellBox;
+pub use polygon::Polygon;
 
 use crate::expr::{Graph, Param, Tape, Vec3};
 use crate::geom::{unit, DVec3, Plane, Sphere};

@@ -1,12 +1,15 @@
 //! The plan's parts held by boxes, the proxies a rasteriser draws so that
 //! each pixel searches only the part its ray meets first (the GPU's proxy
 //! pipeline, `shaders/proxy.wgsl`). A part is what a search visits as one
-//! unit: a quarter of a Newton cell of a curved or flat face, a whole plane
-//! or bilinear face, a cell of the fold. Every point of a part, and every
-//! root the search of it accepts, lies inside its boxes.
+//! unit: a quarter of a Newton cell of a curved face, a whole plane,
+//! bilinear or flat face, a cell of the fold. Every point of a part, and every
+//! root the search of it accepts, lies inside its boxes; a plane face is its
+//! own proxy, a polygon (moved out by the edge tolerance), whose depth is
+//! its root's.
 
-use super::{BoundaryPlan, CellBox, FaceKind};
+use super::{BoundaryPlan, CellBox, FaceKind, Polygon};
 use crate::geom::{DVec2, DVec3};
+use crate::shader::exact_method::EDGE_TOLERANCE;
 use crate::shader::look::FOLD_FACE;
 
 /// Bits of a cell's row and of its column in a part's id; the surface is
@@ -23,7 +26,7 @@ pub const NEAR: f64 = 1e-3;
 /// own margins: a root counts up to the edge tolerance past a face's edge,
 /// outside the points the box was made to hold.
 const PAD: f64 = 1e-3;
-/// Samples per side of a quarter's box (the CPU's quarter boxes').
+/// Samples per side of a quarter's box.
 const QUARTER_SAMPLES: usize = 9;
 /// Boxes per side of a bilinear face: its sub-patches, each in the box of
 /// its corners, hold it tighter than one box of the whole.
@@ -82,13 +85,54 @@ impl Proxy {
     }
 }
 
+/// A plane face as its own proxy: its outline, the convex quadrilateral (a
+/// triangle where an edge collapses) of its corners moved out by
+/// `OUTLINE_MARGIN`, in winding order, which a rasteriser covers wherever
+/// the face is; the face's polygon, whose test the fragment runs; and its
+/// id.
+#[derive(Clone, Copy)]
+pub struct Outline {
+    /// The outline's corners, in winding order.
+    pub corners: [DVec3; 4],
+    /// The face.
+    pub polygon: Polygon,
+    /// The face's part.
+    pub id: u32,
+}
+
+/// How far past a plane face's range (a fraction of each parameter's
+/// width) its outline reaches: ten times the edge tolerance its test keeps,
+/// so that rasterising rounds no pixel of the face away.
+const OUTLINE_MARGIN: f64 = 10.0 * EDGE_TOLERANCE;
+
+/// The plane faces of `plan`'s boundary as outlines, for a solid of
+/// bounding radius `radius`.
+pub fn outlines(plan: &BoundaryPlan, radius: f64) -> Vec<Outline> {
+    let (lo, hi) = (-OUTLINE_MARGIN, 1.0 + OUTLINE_MARGIN);
+    (0..)
+        .zip(&plan.surfaces)
+        .filter(|(_, s)| s.kind == FaceKind::Plane)
+        .map(|(k, surface)| {
+            let [p00, p10, p11, p01] = surface.corners;
+            let at = |s: f64, r: f64| {
+                p00 + s * (p10 - p00) + r * (p01 - p00) + s * r * (p11 - p10 - p01 + p00)
+            };
+            Outline {
+                corners: [at(lo, lo), at(hi, lo), at(hi, hi), at(lo, hi)],
+                polygon: Polygon::new(surface.corners, radius),
+                id: id(k, 0, 0),
+            }
+        })
+        .collect()
+}
+
 /// The id of cell (column, row) of surface `surface`.
 pub fn id(surface: u32, column: u32, row: u32) -> u32 {
     surface << (2 * AXIS_BITS) | row << AXIS_BITS | column
 }
 
-/// The proxies of `plan`'s boundary, for a solid of bounding radius
-/// `radius`.
+/// The boxes of `plan`'s boundary (all but its plane faces), for a solid
+/// of bounding radius `radius`.
 pub fn proxies(plan: &BoundaryPlan, radius: f64) -> Vec<Proxy> {
     let pad = PAD * radius;
     let mut scratch = Vec::new();
@@ -126,12 +170,13 @@ pub fn proxies(plan: &BoundaryPlan, radius: f64) -> Vec<Proxy> {
             }
         };
         match surface.kind {
-            FaceKind::Plane => grid([BILINEAR_SPLIT; 2], 2, &|_, _| id(k, 0, 0)),
             FaceKind::Bilinear => grid([BILINEAR_SPLIT; 2], 2, &|_, _| id(k, 0, 0)),
-            FaceKind::Curved | FaceKind::Flat => {
-                grid(quarters, QUARTER_SAMPLES, &|column, row| id(k, column, row))
-            }
-            FaceKind::Seam | FaceKind::Degenerate => {}
+            FaceKind::Curved => grid(quarters, QUARTER_SAMPLES, &|column, row| id(k, column, row)),
+            // A flat face is searched whole: one division finds its point,
+            // and its cells' boxes (a disc's wedges, all about its centre)
+            // overlap too much to tell a cell.
+            FaceKind::Flat => grid(quarters, QUARTER_SAMPLES, &|_, _| id(k, 0, 0)),
+            FaceKind::Plane | FaceKind::Seam | FaceKind::Degenerate => {}
         }
     }
     for (c, cell) in plan.fold.iter().flat_map(|f| &f.cells).enumerate() {
@@ -169,16 +214,40 @@ mod tests {
             let plan = solid.plan();
             let boxes = proxies(plan, radius);
             let mut scratch = Vec::new();
+            let outlines = outlines(plan, radius);
             for (k, surface) in plan.surfaces.iter().enumerate() {
                 if !surface.kind.is_boundary() {
                     continue;
                 }
+                // A plane face's outline is in its plane, around it.
+                if let Some(outline) = outlines.iter().find(|o| o.id == id(k as u32, 0, 0)) {
+                    let n = outline.polygon.normal.normalize();
+                    for (corner, outer) in surface.corners.iter().zip(outline.corners) {
+                        let off = n.dot(outer - *corner);
+                        assert!(off.abs() <= 1e-9 * radius, "{}: {off}", path.display());
+                        let inside = outline
+                            .polygon
+                            .edges
+                            .iter()
+                            .all(|&(i, d)| outer.dot(i) >= d);
+                        let collapsed =
+                            outline.polygon.edges.iter().any(|&(i, _)| i == DVec3::ZERO);
+                        assert!(
+                            !inside || collapsed,
+                            "{}: an outline corner inside",
+                            path.display()
+                        );
+                    }
+                    continue;
+                }
                 let [ra, rb] = surface.map.ranges;
-                let grid = match surface.kind.is_closed_form() {
+                let whole = surface.kind != FaceKind::Curved;
+                let grid = match whole {
                     true => [1, 1],
                     false => surface.cells.map(|c| 2 * c),
                 };
-                let n = 4 * (QUARTER_SAMPLES - 1) * grid[0].max(grid[1]) as usize + 1;
+                let sides = surface.cells.map(|c| 2 * c);
+                let n = 4 * (QUARTER_SAMPLES - 1) * sides[0].max(sides[1]) as usize + 1;
                 let slack = [ra.hi - ra.lo, rb.hi - rb.lo].map(|w| EDGE_TOLERANCE * w);
                 for s in 0..n * n {
                     let x = [(s % n) as f64, (s / n) as f64].map(|c| c / (n - 1) as f64);
@@ -189,7 +258,7 @@ mod tests {
                     if !point.is_finite() {
                         continue;
                     }
-                    let part = match surface.kind.is_closed_form() {
+                    let part = match whole {
                         true => id(k as u32, 0, 0),
                         false => {
                             let [column, row] =

@@ -12,7 +12,7 @@
 use super::camera::Camera;
 use super::gpu::{CameraUniform, GpuError, GpuRenderer, BAND_ROWS};
 use super::{Image, Progress, RenderOptions};
-use crate::plan::proxy::{self, Proxy};
+use crate::plan::proxy::{self, Outline, Proxy};
 use crate::Compiled;
 use std::borrow::Cow;
 
@@ -38,6 +38,32 @@ struct ProxyInstance {
     id: u32,
 }
 
+/// One corner of an outline's triangles as `vs_polygon` reads it
+/// (`PolygonVertex` in the skeleton), with its face's plane and edges.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+struct PolygonCorner {
+    position: [f32; 3],
+    id: u32,
+    plane: [f32; 4],
+    edges: [[f32; 4]; 4],
+}
+
+impl PolygonCorner {
+    /// The corners of an outline's two triangles (a convex quadrilateral's
+    /// fan).
+    fn of(outline: &Outline) -> [PolygonCorner; 6] {
+        let polygon = &outline.polygon;
+        let v4 = |v: crate::geom::DVec3, w: f64| v.as_vec3().extend(w as f32).to_array();
+        [0, 1, 2, 0, 2, 3].map(|k| PolygonCorner {
+            position: outline.corners[k].as_vec3().to_array(),
+            id: outline.id,
+            plane: v4(polygon.normal, polygon.offset),
+            edges: polygon.edges.map(|(inward, offset)| v4(inward, offset)),
+        })
+    }
+}
+
 impl From<&Proxy> for ProxyInstance {
     fn from(p: &Proxy) -> ProxyInstance {
         let f3 = |v: crate::geom::DVec3| v.as_vec3().to_array();
@@ -54,9 +80,14 @@ impl From<&Proxy> for ProxyInstance {
 /// A compiled solid's proxies and the four pipelines that draw it into
 /// images of one colour format.
 pub struct ProxyPipeline {
-    nearest: wgpu::RenderPipeline,
-    ring: wgpu::RenderPipeline,
-    beyond: wgpu::RenderPipeline,
+    /// The three proxy passes (nearest, ring, beyond) for the boxes and for
+    /// the polygons, where there are any.
+    box_passes: Option<[wgpu::RenderPipeline; 3]>,
+    polygon_passes: Option<[wgpu::RenderPipeline; 3]>,
+    /// Where the boundary is plane faces only: their polygons shaded.
+    forward: Option<wgpu::RenderPipeline>,
+    polygon_corners: wgpu::Buffer,
+    corner_count: u32,
     resolve: wgpu::RenderPipeline,
     search: wgpu::RenderPipeline,
     nearest_layout: wgpu::BindGroupLayout,
@@ -91,6 +122,8 @@ impl ProxyTargets {
 pub enum Route {
     /// The proxies tell each pixel where to search.
     Proxies,
+    /// The boundary is plane faces only: their polygons are drawn shaded.
+    Forward,
     /// A box holds the eye (its entry is behind the eye), or the options ask
     /// for a section or supersampling: the whole search everywhere.
     Search,
@@ -159,24 +192,48 @@ impl ProxyPipeline {
             0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3,
             4 => Float32x3, 5 => Float32x3, 6 => Uint32
         ];
-        let boxes = |layout: &wgpu::PipelineLayout, entry_point, format, write_mask| {
+        let corner_attributes = wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Uint32, 2 => Float32x4,
+            3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
+        ];
+        // The boxes, one instance each, or the polygons' triangles.
+        let box_geometry = (
+            "vs_proxy",
+            wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<ProxyInstance>() as u64,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &attributes,
+            },
+            // The eye is outside every box drawn (else the frame searches):
+            // its front faces are where rays enter.
+            Some(wgpu::Face::Back),
+        );
+        let polygon_geometry = (
+            "vs_polygon",
+            wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<PolygonCorner>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &corner_attributes,
+            },
+            None,
+        );
+        let boxes = |geometry: &(&str, wgpu::VertexBufferLayout, Option<wgpu::Face>),
+                     layout: &wgpu::PipelineLayout,
+                     entry_point,
+                     format,
+                     write_mask| {
+            let (vertex_entry, buffer, cull_mode) = geometry;
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(entry_point),
                 layout: Some(layout),
                 vertex: wgpu::VertexState {
                     module: &module,
-                    entry_point: Some("vs_proxy"),
+                    entry_point: Some(vertex_entry),
                     compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<ProxyInstance>() as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
-                        attributes: &attributes,
-                    })],
+                    buffers: &[Some(buffer.clone())],
                 },
                 primitive: wgpu::PrimitiveState {
-                    // The eye is outside every box drawn (else the frame
-                    // searches): its front faces are where rays enter.
-                    cull_mode: Some(wgpu::Face::Back),
+                    cull_mode: *cull_mode,
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -203,14 +260,48 @@ impl ProxyPipeline {
         };
         let first = pipeline_layout(&[Some(&camera_layout)]);
         let filtered = pipeline_layout(&[Some(&camera_layout), Some(&nearest_layout)]);
-        let nearest = boxes(&first, "fs_proxy_nearest", NEAREST, wgpu::ColorWrites::ALL);
-        let ring = boxes(&filtered, "fs_proxy_ring", BEYOND, wgpu::ColorWrites::RED);
-        let beyond = boxes(
-            &filtered,
-            "fs_proxy_beyond",
-            BEYOND,
-            wgpu::ColorWrites::GREEN,
-        );
+        // The three proxy passes for one kind of geometry.
+        let passes = |geometry| {
+            [
+                boxes(
+                    geometry,
+                    &first,
+                    "fs_proxy_nearest",
+                    NEAREST,
+                    wgpu::ColorWrites::ALL,
+                ),
+                boxes(
+                    geometry,
+                    &filtered,
+                    "fs_proxy_ring",
+                    BEYOND,
+                    wgpu::ColorWrites::RED,
+                ),
+                boxes(
+                    geometry,
+                    &filtered,
+                    "fs_proxy_beyond",
+                    BEYOND,
+                    wgpu::ColorWrites::GREEN,
+                ),
+            ]
+        };
+        let radius = compiled.solid.bounds().radius;
+        let plan = compiled.solid.plan();
+        let proxies = proxy::proxies(plan, radius);
+        let polygons = proxy::outlines(plan, radius);
+        let box_passes = (!proxies.is_empty()).then(|| passes(&box_geometry));
+        let polygon_passes = (!polygons.is_empty()).then(|| passes(&polygon_geometry));
+        // Plane faces alone: their polygons shaded where they are nearest.
+        let forward = proxies.is_empty().then(|| {
+            boxes(
+                &polygon_geometry,
+                &first,
+                "fs_polygon",
+                format,
+                wgpu::ColorWrites::ALL,
+            )
+        });
         let all = pipeline_layout(&[
             Some(&camera_layout),
             Some(&nearest_layout),
@@ -266,28 +357,41 @@ impl ProxyPipeline {
             })
         };
         // The resolve marks what it drew; the search runs where it did not.
-        let resolve = full_screen(
-            &all,
-            &module,
-            "fs_resolve",
-            wgpu::CompareFunction::Always,
-            wgpu::StencilOperation::Replace,
-        );
-        let search = full_screen(
-            &first,
-            &full,
-            "fs_main",
-            wgpu::CompareFunction::NotEqual,
-            wgpu::StencilOperation::Keep,
-        );
-        let radius = compiled.solid.bounds().radius;
-        let proxies = proxy::proxies(compiled.solid.plan(), radius);
-        let data: Vec<ProxyInstance> = proxies.iter().map(ProxyInstance::from).collect();
-        let instances = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("tpps proxies"),
-            contents: bytemuck::cast_slice(&data),
-            usage: wgpu::BufferUsages::VERTEX,
+        // The two large stages compile at once (a driver compiles on the
+        // thread that makes the pipeline), so the first frame comes no later
+        // than the full-screen pipeline's.
+        let (resolve, search) = std::thread::scope(|scope| {
+            let search = scope.spawn(|| {
+                full_screen(
+                    &first,
+                    &full,
+                    "fs_main",
+                    wgpu::CompareFunction::NotEqual,
+                    wgpu::StencilOperation::Keep,
+                )
+            });
+            let resolve = full_screen(
+                &all,
+                &module,
+                "fs_resolve",
+                wgpu::CompareFunction::Always,
+                wgpu::StencilOperation::Replace,
+            );
+            (resolve, search.join())
         });
+        let search =
+            search.map_err(|_| GpuError::Failed("making the search's pipeline panicked".into()))?;
+        let vertices = |contents: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("tpps proxies"),
+                contents,
+                usage: wgpu::BufferUsages::VERTEX,
+            })
+        };
+        let data: Vec<ProxyInstance> = proxies.iter().map(ProxyInstance::from).collect();
+        let instances = vertices(bytemuck::cast_slice(&data));
+        let corners: Vec<PolygonCorner> = polygons.iter().flat_map(PolygonCorner::of).collect();
+        let polygon_corners = vertices(bytemuck::cast_slice(&corners));
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("camera"),
             size: std::mem::size_of::<CameraUniform>() as u64,
@@ -306,9 +410,11 @@ impl ProxyPipeline {
             return Err(GpuError::Failed(e.to_string()));
         }
         Ok(ProxyPipeline {
-            nearest,
-            ring,
-            beyond,
+            box_passes,
+            polygon_passes,
+            forward,
+            polygon_corners,
+            corner_count: corners.len() as u32,
             resolve,
             search,
             nearest_layout,
@@ -385,20 +491,23 @@ impl ProxyPipeline {
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniform));
         let margin = proxy::NEAR * self.radius;
         let inside = self.proxies.iter().any(|p| p.holds(camera.eye, margin));
-        match inside || options.section.is_some() || options.samples > 1 {
-            true => Route::Search,
-            false => Route::Proxies,
+        if inside || options.section.is_some() || options.samples > 1 {
+            Route::Search
+        } else if self.forward.is_some() {
+            Route::Forward
+        } else {
+            Route::Proxies
         }
     }
 
     /// Records the proxy passes of a frame into `targets`.
     pub fn draw_proxies(&self, encoder: &mut wgpu::CommandEncoder, targets: &ProxyTargets) {
         let passes = [
-            (&self.nearest, &targets.nearest, Some(proxy::NONE as f64)),
-            (&self.ring, &targets.beyond, Some(0.0)),
-            (&self.beyond, &targets.beyond, None),
+            (&targets.nearest, Some(proxy::NONE as f64)),
+            (&targets.beyond, Some(0.0)),
+            (&targets.beyond, None),
         ];
-        for (k, (pipeline, view, clear)) in passes.into_iter().enumerate() {
+        for (k, (view, clear)) in passes.into_iter().enumerate() {
             let load = match clear {
                 Some(r) => wgpu::LoadOp::Clear(wgpu::Color {
                     r,
@@ -431,14 +540,62 @@ impl ProxyPipeline {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &self.camera_group, &[]);
             if k > 0 {
                 pass.set_bind_group(1, &targets.nearest_group, &[]);
             }
-            pass.set_vertex_buffer(0, self.instances.slice(..));
-            pass.draw(0..36, 0..self.proxies.len() as u32);
+            if let Some(pipelines) = &self.box_passes {
+                pass.set_pipeline(&pipelines[k]);
+                pass.set_vertex_buffer(0, self.instances.slice(..));
+                pass.draw(0..36, 0..self.proxies.len() as u32);
+            }
+            if let Some(pipelines) = &self.polygon_passes {
+                pass.set_pipeline(&pipelines[k]);
+                pass.set_vertex_buffer(0, self.polygon_corners.slice(..));
+                pass.draw(0..self.corner_count, 0..1);
+            }
         }
+    }
+
+    /// Records a `Forward` frame into `view`: the polygons, shaded, over
+    /// what a miss shows (`miss`, in this frame's shading).
+    pub fn draw_forward(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &ProxyTargets,
+        view: &wgpu::TextureView,
+        miss: wgpu::Color,
+    ) {
+        let Some(forward) = &self.forward else {
+            return;
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("tpps polygons"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(miss),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(forward);
+        pass.set_bind_group(0, &self.camera_group, &[]);
+        pass.set_vertex_buffer(0, self.polygon_corners.slice(..));
+        pass.draw(0..self.corner_count, 0..1);
     }
 
     /// Records the full-screen passes over rows `rows` of `view` (cleared
@@ -520,6 +677,12 @@ impl ProxyPipeline {
         let route = self.set_view(gpu, camera, options);
         let view = image.create_view(&Default::default());
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        if route == Route::Forward {
+            self.draw_forward(&mut encoder, &targets, &view, miss_color(camera, options));
+            gpu.queue.submit([encoder.finish()]);
+            progress.advance(height as u64);
+            return gpu.read_image(&image);
+        }
         if route == Route::Proxies {
             self.draw_proxies(&mut encoder, &targets);
         }
@@ -535,4 +698,23 @@ impl ProxyPipeline {
         }
         gpu.read_image(&image)
     }
+}
+
+/// What a miss shows in `options`' shading (the background, or a miss's
+/// code in the ids, counts and depth modes), as the CPU renderer shades it:
+/// the clear colour of a `Forward` frame.
+pub fn miss_color(camera: &Camera, options: &RenderOptions) -> wgpu::Color {
+    use super::shading::{depth_bytes, shade, Hit};
+    let bytes = match options.shade {
+        super::ShadeMode::Depth => depth_bytes(&Hit::MISS),
+        _ => {
+            let lights = options.style.lights(&camera.frame());
+            let [r, g, b] = shade(&Hit::MISS, &lights, options)
+                .to_array()
+                .map(super::to_byte);
+            [r, g, b, 255]
+        }
+    };
+    let [r, g, b, a] = bytes.map(|c| c as f64 / 255.0);
+    wgpu::Color { r, g, b, a }
 }

@@ -181,10 +181,11 @@ pub(crate) enum Interface {
     /// `fs_shadertoy` alone: the camera from the mouse, the look baked in
     /// (the source of `--target shadertoy`).
     Standalone(StandaloneLook),
-    /// The proxy pipeline's stages (`render::proxy`): `vs_proxy` with
-    /// `fs_proxy_nearest`, `fs_proxy_ring` and `fs_proxy_beyond`, and
-    /// `vs_main` with `fs_resolve`, reading the camera uniform and the
-    /// proxy passes' textures.
+    /// The proxy pipeline's stages (`render::proxy`): `vs_proxy` and
+    /// `vs_polygon` with `fs_proxy_nearest`, `fs_proxy_ring` and
+    /// `fs_proxy_beyond`, `vs_polygon` with `fs_polygon`, and `vs_main`
+    /// with `fs_resolve`, reading the camera uniform and the proxy passes'
+    /// textures.
     Proxies,
 }
 
@@ -224,6 +225,8 @@ impl Interface {
             Interface::Standalone(_) => &["fs_shadertoy"],
             Interface::Proxies => &[
                 "vs_proxy",
+                "vs_polygon",
+                "fs_polygon",
                 "fs_proxy_nearest",
                 "fs_proxy_ring",
                 "fs_proxy_beyond",

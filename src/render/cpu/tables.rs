@@ -3,9 +3,8 @@
 //! and reach, a polygon face's edges. The shader, which has no cheap tables,
 //! evaluates these per ray.
 
-use super::closed::Polygon;
 use crate::geom::{DVec2, DVec3};
-use crate::plan::{CellBox, FaceKind, Surface, SurfacePoint, BLOCK_CELLS};
+use crate::plan::{CellBox, FaceKind, Polygon, Surface, SurfacePoint, BLOCK_CELLS};
 use crate::shader::exact_method::{CELL_MARGIN, EDGE_TOLERANCE};
 
 /// A surface with its tables.
