@@ -179,3 +179,21 @@ impl Compiled {
         backend::hlsl(&self.shader)
     }
 }
+
+/// The solids of `examples/`, each with its path (for the unit tests that
+/// run over every example).
+#[cfg(test)]
+pub(crate) fn example_solids() -> Vec<(std::path::PathBuf, solid::Solid)> {
+    let examples = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/examples"));
+    let mut solids: Vec<_> = examples
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| path.extension().is_some_and(|e| e == "tpps"))
+        .map(|path| {
+            let source = std::fs::read_to_string(&path).unwrap();
+            (path, check_source(&source).unwrap().solid)
+        })
+        .collect();
+    solids.sort_by(|a, b| a.0.cmp(&b.0));
+    solids
+}

@@ -202,14 +202,8 @@ mod tests {
     /// sphere in its cube.
     #[test]
     fn boxes_hold_their_parts() {
-        let examples = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/examples"));
         let mut checked = 0;
-        for path in examples.unwrap().map(|entry| entry.unwrap().path()) {
-            if path.extension().is_none_or(|e| e != "tpps") {
-                continue;
-            }
-            let source = std::fs::read_to_string(&path).unwrap();
-            let solid = crate::check_source(&source).unwrap().solid;
+        for (path, solid) in crate::example_solids() {
             let radius = solid.bounds().radius;
             let plan = solid.plan();
             let boxes = proxies(plan, radius);

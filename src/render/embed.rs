@@ -186,30 +186,13 @@ impl EmbeddedSolid {
             multiview_mask: None,
             cache: None,
         });
-        let buffer = |label: &str, size: usize| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: size as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
-        let camera = buffer("camera", std::mem::size_of::<CameraUniform>());
-        let embedding = buffer("embedding", std::mem::size_of::<EmbeddingUniform>());
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("tpps embedded solid"),
-            layout: &layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: camera.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: embedding.as_entire_binding(),
-                },
-            ],
-        });
+        let sizes = [
+            std::mem::size_of::<CameraUniform>(),
+            std::mem::size_of::<EmbeddingUniform>(),
+        ];
+        let (buffers, bind_group) = super::gpu::uniforms(device, &layout, &sizes.map(|s| s as u64));
+        let [camera, embedding]: [wgpu::Buffer; 2] =
+            buffers.try_into().expect("a buffer each size");
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
@@ -272,6 +255,16 @@ pub fn scene_pass<'e>(
     depth: &wgpu::TextureView,
     clear: wgpu::Color,
 ) -> wgpu::RenderPass<'e> {
+    depth_pass(encoder, (color, wgpu::LoadOp::Clear(clear)), (depth, 1.0))
+}
+
+/// A render pass into `color`, loaded as `load` says, and `depth`, cleared
+/// to `far` (the far plane: 1, or 0 for reversed depth).
+pub(crate) fn depth_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    (color, load): (&wgpu::TextureView, wgpu::LoadOp<wgpu::Color>),
+    (depth, far): (&wgpu::TextureView, f32),
+) -> wgpu::RenderPass<'e> {
     encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("tpps scene"),
         color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -279,14 +272,14 @@ pub fn scene_pass<'e>(
             depth_slice: None,
             resolve_target: None,
             ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(clear),
+                load,
                 store: wgpu::StoreOp::Store,
             },
         })],
         depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
             view: depth,
             depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(1.0),
+                load: wgpu::LoadOp::Clear(far),
                 store: wgpu::StoreOp::Store,
             }),
             stencil_ops: None,

@@ -224,20 +224,12 @@ impl GpuRenderer {
                 multiview_mask: None,
                 cache: None,
             });
-        let uniforms = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("camera"),
-            size: uniform_bytes,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("camera"),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniforms.as_entire_binding(),
-            }],
-        });
+        let (mut buffers, bind_group) = uniforms(
+            &self.device,
+            &pipeline.get_bind_group_layout(0),
+            &[uniform_bytes],
+        );
+        let uniforms = buffers.remove(0);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
@@ -548,6 +540,39 @@ impl GpuRenderer {
             .map(|_| ())
             .map_err(|e| GpuError::Failed(e.to_string()))
     }
+}
+
+/// Uniform buffers of these sizes (writable by the queue) at bindings 0,
+/// 1, … of a bind group of `layout`: a solid's uniforms.
+pub(crate) fn uniforms(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    sizes: &[u64],
+) -> (Vec<wgpu::Buffer>, wgpu::BindGroup) {
+    let buffers: Vec<wgpu::Buffer> = sizes
+        .iter()
+        .map(|&size| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("tpps uniforms"),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        })
+        .collect();
+    let entries: Vec<wgpu::BindGroupEntry> = (0..)
+        .zip(&buffers)
+        .map(|(binding, buffer)| wgpu::BindGroupEntry {
+            binding,
+            resource: buffer.as_entire_binding(),
+        })
+        .collect();
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("tpps uniforms"),
+        layout,
+        entries: &entries,
+    });
+    (buffers, bind_group)
 }
 
 /// The bytes of one row of an RGBA8 image as a copy to a buffer lays it

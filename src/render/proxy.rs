@@ -10,6 +10,7 @@
 //! pixel runs the whole search.
 
 use super::camera::Camera;
+use super::embed::depth_pass;
 use super::gpu::{CameraUniform, GpuError, GpuRenderer, BAND_ROWS};
 use super::{Image, Progress, RenderOptions};
 use crate::plan::proxy::{self, Outline, Proxy};
@@ -392,20 +393,12 @@ impl ProxyPipeline {
         let instances = vertices(bytemuck::cast_slice(&data));
         let corners: Vec<PolygonCorner> = polygons.iter().flat_map(PolygonCorner::of).collect();
         let polygon_corners = vertices(bytemuck::cast_slice(&corners));
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("camera"),
-            size: std::mem::size_of::<CameraUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let camera_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("camera"),
-            layout: &camera_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniforms.as_entire_binding(),
-            }],
-        });
+        let (mut buffers, camera_group) = super::gpu::uniforms(
+            device,
+            &camera_layout,
+            &[std::mem::size_of::<CameraUniform>() as u64],
+        );
+        let uniforms = buffers.remove(0);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
@@ -517,29 +510,7 @@ impl ProxyPipeline {
                 }),
                 None => wgpu::LoadOp::Load,
             };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("tpps proxies"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &targets.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(0.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass = depth_pass(encoder, (view, load), (&targets.depth, 0.0));
             pass.set_bind_group(0, &self.camera_group, &[]);
             if k > 0 {
                 pass.set_bind_group(1, &targets.nearest_group, &[]);
@@ -569,29 +540,11 @@ impl ProxyPipeline {
         let Some(forward) = &self.forward else {
             return;
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("tpps polygons"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(miss),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(0.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = depth_pass(
+            encoder,
+            (view, wgpu::LoadOp::Clear(miss)),
+            (&targets.depth, 0.0),
+        );
         pass.set_pipeline(forward);
         pass.set_bind_group(0, &self.camera_group, &[]);
         pass.set_vertex_buffer(0, self.polygon_corners.slice(..));

@@ -242,13 +242,7 @@ mod tests {
     fn cell_boxes_hold_their_cells() {
         let dense = 4 * (BOX_SAMPLES - 1) + 1;
         let mut checked = 0;
-        let examples = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/examples"));
-        for path in examples.unwrap().map(|entry| entry.unwrap().path()) {
-            if path.extension().is_none_or(|e| e != "tpps") {
-                continue;
-            }
-            let source = std::fs::read_to_string(&path).unwrap();
-            let solid = crate::check_source(&source).unwrap().solid;
+        for (path, solid) in crate::example_solids() {
             let radius = solid.bounds().radius;
             let mut scratch = Vec::new();
             for surface in solid.plan().boundary() {
