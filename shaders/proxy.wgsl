@@ -1,9 +1,9 @@
 // ---------------------------------------------------------------------------
 // The exact method at the cost of the pixels the solid covers
 // (`render::proxy`). Every part of the boundary a search visits as one
-// unit (a quarter of a curved or flat face's Newton cell, a plane or
-// bilinear face, a cell of the fold) is held by boxes, its proxies, each
-// with the part's id. Three raster passes draw the boxes' front faces with
+// unit (a quarter of a curved face's Newton cell, a bilinear or flat face,
+// a cell of the fold) is held by boxes, its proxies, each with the part's
+// id; a plane face is its own outline. Three raster passes draw the boxes' front faces with
 // the depth test: the first keeps the id of the nearest box at each pixel
 // (`fs_proxy_nearest`); the second the distance to the nearest box of a
 // neighbour of that part (its ring: the cells around a cell on the same
@@ -15,7 +15,8 @@
 // Where neither holds (silhouettes, a face seen behind another's edge) the
 // pixel is discarded, and a last pass runs the whole search (`fs_main`)
 // there alone (by the stencil the resolved pixels set). The answer is the
-// full-screen method's.
+// full-screen method's but where a ray grazes the silhouette: a part's own
+// search starts nearer the root, and may keep the other of two.
 
 // One box: its centre, a right-handed frame, and the range of each
 // coordinate along the frame's axes; and the part it holds.

@@ -1,5 +1,6 @@
-//! The box that holds a Newton cell's points: the CPU renderer culls its
-//! cells by it, and the GPU's proxies are drawn as it.
+//! The box that holds the points of a region of a face (a Newton cell, a
+//! quarter, a proxy's part): the CPU renderer culls its cells by it, and
+//! the GPU's proxies are drawn as it.
 
 use super::Surface;
 use super::SurfacePoint;

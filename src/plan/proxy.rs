@@ -2,10 +2,10 @@
 //! each pixel searches only the part its ray meets first (the GPU's proxy
 //! pipeline, `shaders/proxy.wgsl`). A part is what a search visits as one
 //! unit: a quarter of a Newton cell of a curved face, a whole plane,
-//! bilinear or flat face, a cell of the fold. Every point of a part, and every
-//! root the search of it accepts, lies inside its boxes; a plane face is its
-//! own proxy, a polygon (moved out by the edge tolerance), whose depth is
-//! its root's.
+//! bilinear or flat face, a cell of the fold. Every point of a part (out to
+//! the edge tolerance past its face's edges) lies inside its boxes; a plane
+//! face is its own proxy, its outline (moved out past the face), whose depth
+//! is its root's.
 
 use super::{BoundaryPlan, CellBox, FaceKind, Polygon};
 use crate::geom::{DVec2, DVec3};
@@ -98,6 +98,22 @@ pub struct Outline {
     pub polygon: Polygon,
     /// The face's part.
     pub id: u32,
+}
+
+impl Outline {
+    /// Whether `x` is within `margin` of the outline's plane, inside its
+    /// slab's edges moved out by `margin` too.
+    pub fn near(&self, x: DVec3, margin: f64) -> bool {
+        let n = self.polygon.normal;
+        let length = n.length();
+        let off_plane = (n.dot(x) - self.polygon.offset).abs() <= margin * length;
+        off_plane
+            && self
+                .polygon
+                .edges
+                .iter()
+                .all(|&(inward, offset)| x.dot(inward) >= offset - margin * inward.length())
+    }
 }
 
 /// How far past a plane face's range (a fraction of each parameter's
@@ -255,8 +271,11 @@ mod tests {
                     let part = match whole {
                         true => id(k as u32, 0, 0),
                         false => {
-                            let [column, row] =
-                                [0, 1].map(|i| ((x[i] * grid[i] as f64) as u32).min(grid[i] - 1));
+                            let fraction =
+                                [(a - ra.lo) / (ra.hi - ra.lo), (b - rb.lo) / (rb.hi - rb.lo)];
+                            let [column, row] = [0, 1].map(|i| {
+                                ((fraction[i].max(0.0) * grid[i] as f64) as u32).min(grid[i] - 1)
+                            });
                             id(k as u32, column, row)
                         }
                     };

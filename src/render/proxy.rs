@@ -5,8 +5,9 @@
 //! full-screen pass that searches that part (and, where needed, its ring;
 //! `shaders/proxy.wgsl`); where that proves nothing, a last full-screen
 //! pass runs the whole search (`fs_main`) on those pixels alone, culled by
-//! the stencil the others set. The picture is the full-screen method's;
-//! where a box holds the eye, or a section or supersampling is asked, every
+//! the stencil the others set. The picture is the full-screen method's (but
+//! where a ray grazes the silhouette: see `shaders/proxy.wgsl`); where a box
+//! holds the eye, or a section or supersampling is asked, every
 //! pixel runs the whole search.
 
 use super::camera::Camera;
@@ -78,8 +79,8 @@ impl From<&Proxy> for ProxyInstance {
     }
 }
 
-/// A compiled solid's proxies and the four pipelines that draw it into
-/// images of one colour format.
+/// A compiled solid's proxies and the pipelines that draw it into images of
+/// one colour format.
 pub struct ProxyPipeline {
     /// The three proxy passes (nearest, ring, beyond) for the boxes and for
     /// the polygons, where there are any.
@@ -95,6 +96,7 @@ pub struct ProxyPipeline {
     beyond_layout: wgpu::BindGroupLayout,
     instances: wgpu::Buffer,
     proxies: Vec<Proxy>,
+    outlines: Vec<Outline>,
     radius: f64,
     uniforms: wgpu::Buffer,
     camera_group: wgpu::BindGroup,
@@ -362,14 +364,20 @@ impl ProxyPipeline {
         // thread that makes the pipeline), so the first frame comes no later
         // than the full-screen pipeline's.
         let (resolve, search) = std::thread::scope(|scope| {
+            // Error scopes are per thread: this one has its own.
             let search = scope.spawn(|| {
-                full_screen(
+                let errors = device.push_error_scope(wgpu::ErrorFilter::Validation);
+                let pipeline = full_screen(
                     &first,
                     &full,
                     "fs_main",
                     wgpu::CompareFunction::NotEqual,
                     wgpu::StencilOperation::Keep,
-                )
+                );
+                match pollster::block_on(errors.pop()) {
+                    Some(e) => Err(GpuError::Failed(e.to_string())),
+                    None => Ok(pipeline),
+                }
             });
             let resolve = full_screen(
                 &all,
@@ -380,8 +388,8 @@ impl ProxyPipeline {
             );
             (resolve, search.join())
         });
-        let search =
-            search.map_err(|_| GpuError::Failed("making the search's pipeline panicked".into()))?;
+        let search = search
+            .map_err(|_| GpuError::Failed("making the search's pipeline panicked".into()))??;
         let vertices = |contents: &[u8]| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("tpps proxies"),
@@ -414,6 +422,7 @@ impl ProxyPipeline {
             beyond_layout,
             instances,
             proxies,
+            outlines: polygons,
             radius,
             uniforms,
             camera_group,
@@ -482,8 +491,10 @@ impl ProxyPipeline {
         let uniform = CameraUniform::new(camera, options);
         gpu.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniform));
+        // The near plane clips what lies that close to the eye.
         let margin = proxy::NEAR * self.radius;
-        let inside = self.proxies.iter().any(|p| p.holds(camera.eye, margin));
+        let inside = self.proxies.iter().any(|p| p.holds(camera.eye, margin))
+            || self.outlines.iter().any(|o| o.near(camera.eye, margin));
         if inside || options.section.is_some() || options.samples > 1 {
             Route::Search
         } else if self.forward.is_some() {

@@ -91,7 +91,7 @@ pub enum GpuPipeline {
     /// The full-screen search.
     Fullscreen(SolidPipeline),
     /// The proxies.
-    Proxies(ProxyPipeline),
+    Proxies(Box<ProxyPipeline>),
 }
 
 impl GpuPipeline {
@@ -105,7 +105,7 @@ impl GpuPipeline {
     ) -> Result<GpuPipeline, GpuError> {
         Ok(match (compiled.method, pipeline) {
             (Method::Exact, Pipeline::Proxies) => {
-                GpuPipeline::Proxies(ProxyPipeline::new(gpu, compiled, format)?)
+                GpuPipeline::Proxies(Box::new(ProxyPipeline::new(gpu, compiled, format)?))
             }
             _ => GpuPipeline::Fullscreen(gpu.pipeline(compiled.naga_module(), format)?),
         })
