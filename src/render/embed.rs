@@ -230,6 +230,18 @@ pub fn target(
     (width, height): (u32, u32),
     format: wgpu::TextureFormat,
 ) -> wgpu::Texture {
+    let usage = wgpu::TextureUsages::COPY_SRC;
+    attachment(device, (width, height), format, usage)
+}
+
+/// A 2D render attachment of this size and format, also usable as `usage`
+/// says.
+pub(crate) fn attachment(
+    device: &wgpu::Device,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some("tpps target"),
         size: wgpu::Extent3d {
@@ -241,7 +253,7 @@ pub fn target(
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | usage,
         view_formats: &[],
     })
 }

@@ -437,25 +437,11 @@ impl ProxyPipeline {
     /// The textures of the proxy passes for images of this size.
     pub fn targets(&self, gpu: &GpuRenderer, (width, height): (u32, u32)) -> ProxyTargets {
         let texture = |format, binding: bool| {
-            let mut usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
-            if binding {
-                usage |= wgpu::TextureUsages::TEXTURE_BINDING;
-            }
-            gpu.device
-                .create_texture(&wgpu::TextureDescriptor {
-                    label: Some("tpps proxies"),
-                    size: wgpu::Extent3d {
-                        width,
-                        height,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage,
-                    view_formats: &[],
-                })
+            let usage = match binding {
+                true => wgpu::TextureUsages::TEXTURE_BINDING,
+                false => wgpu::TextureUsages::empty(),
+            };
+            super::embed::attachment(&gpu.device, (width, height), format, usage)
                 .create_view(&Default::default())
         };
         let (nearest, beyond, depth, stencil) = (
