@@ -79,9 +79,25 @@ struct Camera {
 
 // The camera and style as the renderer sets them.
 @group(0) @binding(0) var<uniform> view: Camera;
-// What everything below reads: a copy of `view` in the renderer's pipeline,
-// or the camera a standalone shader makes for itself (`shadertoy_image`).
+// What everything below reads: a copy of `view` in the renderer's pipeline
+// (`view_at`), or the camera a standalone shader makes for itself
+// (`shadertoy_image`).
 var<private> camera: Camera;
+
+// `view` as read at a fragment whose pixel x is `x`: the same values, but
+// the fields that branches test (the eye, the section, the modes) through an
+// OR with a zero no compiler can prove zero. lavapipe (Mesa 22) compiles a
+// fragment shader again for the values of the uniforms its branches test,
+// on every new command buffer: every frame of the viewer (~150 ms a frame
+// for the tetrahedron's outlines, ~1 s for the pillow's proxies).
+fn view_at(x: f32) -> Camera {
+    let zero = vec4<u32>(u32(x < 0.0));
+    var c = view;
+    c.eye = bitcast<vec4<f32>>(bitcast<vec4<u32>>(view.eye) | zero);
+    c.section = bitcast<vec4<f32>>(bitcast<vec4<u32>>(view.section) | zero);
+    c.mode = view.mode | zero;
+    return c;
+}
 
 // What a ray found: `face` is -1 on a miss, SECTION_FACE on the cut face
 // of a section, whose `params` are u, v, w scaled to [0, 1]. `iterations`

@@ -26,7 +26,7 @@ struct EmbeddedFragment {
 
 @fragment
 fn fs_embed(@builtin(position) frag: vec4<f32>) -> EmbeddedFragment {
-    camera = view;
+    camera = view_at(frag.x);
     let at = (frag.xy - embedding.viewport.xy) / embedding.viewport.zw;
     let ndc = vec2<f32>(2.0 * at.x - 1.0, 1.0 - 2.0 * at.y);
     let near = embedding.unclip * vec4<f32>(ndc, 0.0, 1.0);

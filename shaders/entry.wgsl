@@ -8,7 +8,7 @@ fn trace(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
-    camera = view;
+    camera = view_at(frag.x);
     return pixel(frag.xy);
 }
 

@@ -115,7 +115,7 @@ fn vs_polygon(v: PolygonVertex) -> PolygonFragment {
 // keeps the nearest, the plane's depth being the root's.
 @fragment
 fn fs_polygon(f: PolygonFragment) -> @location(0) vec4<f32> {
-    camera = view;
+    camera = view_at(f.position.x);
     let origin = camera.eye.xyz;
     let dir = ray_direction(f.position.xy);
     let t = (f.plane.w - dot(f.plane.xyz, origin)) / dot(f.plane.xyz, dir);
@@ -265,7 +265,7 @@ fn resolve(pixel: vec2<f32>, origin: vec3<f32>, dir: vec3<f32>) -> Hit {
 
 @fragment
 fn fs_resolve(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
-    camera = view;
+    camera = view_at(frag.x);
     let dir = ray_direction(frag.xy);
     let hit = resolve(frag.xy, camera.eye.xyz, dir);
     if hit.face < -1 {
