@@ -82,6 +82,12 @@ pub enum Code {
     UnknownOperator,
     /// A control character (NUL and the like) in the text.
     ControlCharacter,
+    /// A solid's colour that is not a constant point in [0, 1]³.
+    BadColor,
+    /// `M` at the top level of a file of `solid` blocks.
+    SolidOutsideBlock,
+    /// A file of several solids where one is expected.
+    SceneNotSolid,
     /// A bug in the compiler, not a mistake in the source.
     InternalError,
     /// Coefficients of the points in `M` that do not sum to 1.
@@ -92,7 +98,7 @@ pub enum Code {
 
 impl Code {
     /// Every code, in order of its number.
-    pub const ALL: [Code; 37] = [
+    pub const ALL: [Code; 40] = [
         Code::Syntax,
         Code::UnknownName,
         Code::DuplicateDefinition,
@@ -127,6 +133,9 @@ impl Code {
         Code::ImplicitProduct,
         Code::UnknownOperator,
         Code::ControlCharacter,
+        Code::BadColor,
+        Code::SolidOutsideBlock,
+        Code::SceneNotSolid,
         Code::InternalError,
         Code::NotAffine,
         Code::Folds,
@@ -169,6 +178,9 @@ impl Code {
             Code::ImplicitProduct => "E0032",
             Code::UnknownOperator => "E0033",
             Code::ControlCharacter => "E0034",
+            Code::BadColor => "E0035",
+            Code::SolidOutsideBlock => "E0036",
+            Code::SceneNotSolid => "E0037",
             Code::InternalError => "E0100",
             Code::NotAffine => "W0001",
             Code::Folds => "W0002",

@@ -45,13 +45,80 @@ pub struct Checked {
     pub warnings: Diagnostics,
 }
 
-/// Parses and checks a solid file. Errors (and any warnings found with them)
-/// come back as diagnostics; a file with errors never yields a solid.
-pub fn check_source(source: &str) -> Result<Checked, Diagnostics> {
+pub use check::NamedSolid;
+
+/// The solids of a file that passed every check (one, `M`, for a file
+/// without `solid` blocks), with the warnings they produced.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The solids, in the order of the file.
+    pub solids: Vec<NamedSolid>,
+    /// What the check warned of.
+    pub warnings: Diagnostics,
+}
+
+/// Parses and checks a file of one solid or of several (a scene). Errors
+/// (and any warnings found with them) come back as diagnostics; a file with
+/// errors yields no solid.
+pub fn check_scene(source: &str) -> Result<Scene, Diagnostics> {
     let file = syntax::parse(source).map_err(|d| Diagnostics(vec![d]))?;
     match check::check(&file) {
-        (Some(solid), warnings) => Ok(Checked { solid, warnings }),
+        (Some(solids), warnings) => Ok(Scene { solids, warnings }),
         (None, diagnostics) => Err(diagnostics),
+    }
+}
+
+/// Parses and checks a file of one solid: [`check_scene`], and a file of
+/// several solids is an error (E0037) at its second.
+pub fn check_source(source: &str) -> Result<Checked, Diagnostics> {
+    check_scene(source)?.into_only()
+}
+
+impl Scene {
+    /// The names of its solids, in order.
+    pub fn names(&self) -> Vec<&str> {
+        self.solids.iter().map(|s| s.name.as_str()).collect()
+    }
+
+    /// Whether the file was written as a scene (`solid` blocks), not as
+    /// one `M`.
+    pub fn has_blocks(&self) -> bool {
+        self.solids.iter().any(|s| s.name != check::SOLID_NAME)
+    }
+
+    /// The solid named `name`, with the scene's warnings.
+    pub fn into_named(self, name: &str) -> Option<Checked> {
+        let warnings = self.warnings;
+        let found = self.solids.into_iter().find(|s| s.name == name)?;
+        Some(Checked {
+            solid: found.solid,
+            warnings,
+        })
+    }
+
+    /// Its one solid; a scene of several is an error (E0037) at its
+    /// second.
+    pub fn into_only(self) -> Result<Checked, Diagnostics> {
+        let Scene {
+            mut solids,
+            warnings,
+        } = self;
+        if solids.len() > 1 {
+            let names: Vec<&str> = solids.iter().map(|s| s.name.as_str()).collect();
+            let d = diagnostic::Diagnostic::new(
+                diagnostic::Code::SceneNotSolid,
+                format!("one solid was asked for; the file holds {}", solids.len()),
+            )
+            .with_primary(solids[1].span.clone(), "a second solid")
+            .with_secondary(solids[0].span.clone(), "the first")
+            .with_help(format!(
+                "name one of {} (`tpps` commands: --solid NAME; the library: check_scene)",
+                names.join(", ")
+            ));
+            return Err(Diagnostics(vec![d]));
+        }
+        let solid = solids.remove(0).solid;
+        Ok(Checked { solid, warnings })
     }
 }
 
@@ -90,7 +157,13 @@ pub fn compile_with(source: &str, method: Method) -> Result<Compiled, Diagnostic
 
 /// Checks and compiles a solid for a method, with or without sections.
 pub fn compile_variant(source: &str, variant: Variant) -> Result<Compiled, Diagnostics> {
-    let Checked { solid, warnings } = check_source(source)?;
+    compile_checked(check_source(source)?, variant)
+}
+
+/// Compiles a checked solid (one of a scene's, say) for a method, with or
+/// without sections.
+pub fn compile_checked(checked: Checked, variant: Variant) -> Result<Compiled, Diagnostics> {
+    let Checked { solid, warnings } = checked;
     let shader = shader::build(&solid, variant, shader::Interface::Pipeline)
         .map_err(|d| Diagnostics(vec![d]))?;
     Ok(Compiled {

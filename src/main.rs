@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use tpps::diagnostic::Diagnostics;
 use tpps::geom::DVec3;
 use tpps::intersect::Intersector;
+use tpps::mesh::Mesh;
 use tpps::render::animation::AnimationFormat;
 use tpps::render::camera::View;
 use tpps::render::section::Plane;
@@ -43,6 +44,9 @@ enum Command {
     Intersect {
         /// The solid's .tpps file.
         file: PathBuf,
+        /// In a scene, the solid to work on, by its name.
+        #[arg(long, value_name = "NAME")]
+        solid: Option<String>,
         /// Segment start P, as X,Y,Z.
         #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
         from: DVec3,
@@ -59,6 +63,9 @@ enum Command {
     Measure {
         /// The solid's .tpps file.
         file: PathBuf,
+        /// In a scene, the solid to work on, by its name.
+        #[arg(long, value_name = "NAME")]
+        solid: Option<String>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -67,6 +74,9 @@ enum Command {
     Compile {
         /// The solid's .tpps file.
         file: PathBuf,
+        /// In a scene, the solid to work on, by its name.
+        #[arg(long, value_name = "NAME")]
+        solid: Option<String>,
         #[arg(long, value_enum, default_value = "wgsl")]
         target: TargetArg,
         #[arg(long, value_enum, default_value = "exact")]
@@ -92,6 +102,10 @@ enum Command {
     Export {
         /// The solid's .tpps file.
         file: PathBuf,
+        /// In a scene, export only this solid, by its name (all by default, one
+        /// object each).
+        #[arg(long, value_name = "NAME")]
+        solid: Option<String>,
         /// The mesh to write: *.stl (binary) or *.obj (with normals).
         #[arg(short, long)]
         output: PathBuf,
@@ -111,6 +125,9 @@ enum Command {
     Render {
         /// The solid's .tpps file.
         file: PathBuf,
+        /// In a scene, draw only this solid, by its name (all by default).
+        #[arg(long, value_name = "NAME")]
+        solid: Option<String>,
         /// The image to write: *.png or *.jpg (with --turntable: *.gif,
         /// *.png or *.apng).
         #[arg(short, long)]
@@ -149,6 +166,9 @@ enum Command {
     View {
         /// The solid's .tpps file.
         file: PathBuf,
+        /// In a scene, the solid to work on, by its name.
+        #[arg(long, value_name = "NAME")]
+        solid: Option<String>,
         #[command(flatten)]
         size: SizeArgs,
         #[command(flatten)]
@@ -504,13 +524,15 @@ fn main() -> ExitCode {
         } => check(&files, deny_warnings, stats),
         Command::Intersect {
             file,
+            solid,
             from,
             to,
             json,
-        } => intersect(&file, from, to, json),
-        Command::Measure { file, json } => measure(&file, json),
+        } => intersect((&file, solid.as_deref()), from, to, json),
+        Command::Measure { file, solid, json } => measure((&file, solid.as_deref()), json),
         Command::Compile {
             file,
+            solid,
             target,
             method,
             stage,
@@ -518,7 +540,7 @@ fn main() -> ExitCode {
             stats,
             up,
         } => compile(
-            &file,
+            (&file, solid.as_deref()),
             target,
             method.into(),
             stage,
@@ -528,13 +550,21 @@ fn main() -> ExitCode {
         ),
         Command::Export {
             file,
+            solid,
             output,
             resolution,
             preview,
             size,
-        } => export(&file, &output, resolution, preview.as_deref(), size),
+        } => export(
+            (&file, solid.as_deref()),
+            &output,
+            resolution,
+            preview.as_deref(),
+            size,
+        ),
         Command::Render {
             file,
+            solid,
             output,
             size,
             look,
@@ -545,7 +575,7 @@ fn main() -> ExitCode {
             fps,
             depth,
         } => render(
-            &file,
+            (&file, solid.as_deref()),
             (&output, depth.as_deref()),
             size,
             &look,
@@ -561,13 +591,14 @@ fn main() -> ExitCode {
         ),
         Command::View {
             file,
+            solid,
             size,
             look,
             screenshot,
             frames,
             pipeline,
         } => view(
-            file,
+            (file, solid),
             (size.width, size.height),
             &look,
             (screenshot, frames),
@@ -639,39 +670,68 @@ fn print_diagnostics(source: &Source, diagnostics: &Diagnostics) {
     }
 }
 
-/// Checks a file, printing its diagnostics; the solid only when it has no errors.
-fn load(source: &Source) -> Option<tpps::Checked> {
-    match tpps::check_source(&source.text) {
-        Ok(checked) => {
-            print_diagnostics(source, &checked.warnings);
-            Some(checked)
+/// Prints a file's diagnostics and says how many errors stopped it.
+fn report_errors(source: &Source, diagnostics: &Diagnostics) {
+    print_diagnostics(source, diagnostics);
+    let n = diagnostics.error_count();
+    eprintln!(
+        "{}: {n} error{}, not compiled",
+        source.name,
+        if n == 1 { "" } else { "s" }
+    );
+}
+
+/// Checks a file of one solid or a scene, printing its diagnostics; the
+/// scene only when it has no errors.
+fn load_scene(source: &Source) -> Option<tpps::Scene> {
+    match tpps::check_scene(&source.text) {
+        Ok(scene) => {
+            print_diagnostics(source, &scene.warnings);
+            Some(scene)
         }
         Err(diagnostics) => {
-            print_diagnostics(source, &diagnostics);
-            let n = diagnostics.error_count();
-            eprintln!(
-                "{}: {n} error{}, not compiled",
-                source.name,
-                if n == 1 { "" } else { "s" }
-            );
+            report_errors(source, &diagnostics);
             None
         }
     }
 }
 
-/// Compiles a source, printing its diagnostics; the shader only when it has
-/// no errors.
-fn compile_source(source: &Source, variant: Variant) -> Option<tpps::Compiled> {
-    match tpps::compile_variant(&source.text, variant) {
-        Ok(compiled) => {
-            print_diagnostics(source, &compiled.warnings);
-            Some(compiled)
-        }
-        Err(diagnostics) => {
-            print_diagnostics(source, &diagnostics);
-            None
-        }
+/// The solid a command works on: the one named `pick` (an error where the
+/// file has none of that name), or the file's only one (a scene of several
+/// is E0037); printing the diagnostics. None when they hold errors.
+fn load(source: &Source, pick: Option<&str>) -> Result<Option<tpps::Checked>, String> {
+    let Some(scene) = load_scene(source) else {
+        return Ok(None);
+    };
+    let Some(name) = pick else {
+        return Ok(scene
+            .into_only()
+            .map_err(|d| report_errors(source, &d))
+            .ok());
+    };
+    let names = scene.names().join(", ");
+    match scene.into_named(name) {
+        Some(checked) => Ok(Some(checked)),
+        None => Err(format!(
+            "`{}` holds no solid `{name}`; it holds {names}",
+            source.name
+        )),
     }
+}
+
+/// Compiles the solid [`load`] picks; the shader only when it has no
+/// errors.
+fn compile_source(
+    source: &Source,
+    variant: Variant,
+    pick: Option<&str>,
+) -> Result<Option<tpps::Compiled>, String> {
+    let Some(checked) = load(source, pick)? else {
+        return Ok(None);
+    };
+    Ok(tpps::compile_checked(checked, variant)
+        .map_err(|d| report_errors(source, &d))
+        .ok())
 }
 
 /// Checks every file; fails if any has errors (or, denied, warnings). A
@@ -696,10 +756,10 @@ fn check(paths: &[PathBuf], deny_warnings: bool, stats: bool) -> Result<ExitCode
 
 fn check_one(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, String> {
     let source = read(path)?;
-    let Some(checked) = load(&source) else {
+    let Some(scene) = load_scene(&source) else {
         return Ok(ExitCode::FAILURE);
     };
-    let warnings = checked.warnings.warning_count();
+    let warnings = scene.warnings.warning_count();
     let counted = format!("{warnings} warning{}", if warnings == 1 { "" } else { "s" });
     let denied = deny_warnings && warnings > 0;
     if denied {
@@ -711,29 +771,13 @@ fn check_one(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, 
         outln!("{}: ok, {counted}", source.name)?;
     }
     if stats {
-        let s = checked.solid.stats();
-        outln!(
-            "nodes: M {}, M with ∂/∂u ∂/∂v ∂/∂w {}",
-            s.m_nodes,
-            s.with_derivatives
-        )?;
-        for (face, n) in FaceId::ALL.iter().zip(&s.face_nodes) {
-            let name = checked.solid.face_name(*face);
-            outln!("nodes: face {name} with both partials {n}")?;
+        outln!("solids: {}", scene.solids.len())?;
+        for named in &scene.solids {
+            if scene.has_blocks() {
+                outln!("solid {}:", named.name)?;
+            }
+            print_stats(&named.solid)?;
         }
-        let folds = checked.solid.folds();
-        let sampled = folds
-            .sampled
-            .map_or("no finite sample".to_string(), |(lo, hi)| {
-                format!("[{lo:.6e}, {hi:.6e}] at the samples")
-            });
-        outln!(
-            "det J: {sampled}, within [{:.6e}, {:.6e}] (intervals); sign undecided on {:.2}% of the box; {}",
-            folds.bound.lo,
-            folds.bound.hi,
-            100.0 * folds.undecided,
-            if folds.fold.is_some() { "folds" } else { "no fold found" }
-        )?;
     }
     Ok(if denied {
         ExitCode::FAILURE
@@ -742,9 +786,42 @@ fn check_one(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, 
     })
 }
 
-fn intersect(path: &Path, from: DVec3, to: DVec3, json: bool) -> Result<ExitCode, String> {
+/// What `check --stats` says of one solid: node counts, det J.
+fn print_stats(solid: &tpps::solid::Solid) -> Result<(), String> {
+    let s = solid.stats();
+    outln!(
+        "nodes: M {}, M with ∂/∂u ∂/∂v ∂/∂w {}",
+        s.m_nodes,
+        s.with_derivatives
+    )?;
+    for (face, n) in FaceId::ALL.iter().zip(&s.face_nodes) {
+        let name = solid.face_name(*face);
+        outln!("nodes: face {name} with both partials {n}")?;
+    }
+    let folds = solid.folds();
+    let sampled = folds
+        .sampled
+        .map_or("no finite sample".to_string(), |(lo, hi)| {
+            format!("[{lo:.6e}, {hi:.6e}] at the samples")
+        });
+    outln!(
+        "det J: {sampled}, within [{:.6e}, {:.6e}] (intervals); sign undecided on {:.2}% of the box; {}",
+        folds.bound.lo,
+        folds.bound.hi,
+        100.0 * folds.undecided,
+        if folds.fold.is_some() { "folds" } else { "no fold found" }
+    )?;
+    Ok(())
+}
+
+fn intersect(
+    (path, pick): (&Path, Option<&str>),
+    from: DVec3,
+    to: DVec3,
+    json: bool,
+) -> Result<ExitCode, String> {
     let source = read(path)?;
-    let Some(checked) = load(&source) else {
+    let Some(checked) = load(&source, pick)? else {
         return Ok(ExitCode::FAILURE);
     };
     let intersector = Intersector::new(&checked.solid);
@@ -821,10 +898,10 @@ fn intersect(path: &Path, from: DVec3, to: DVec3, json: bool) -> Result<ExitCode
     Ok(ExitCode::SUCCESS)
 }
 
-fn measure(path: &Path, json: bool) -> Result<ExitCode, String> {
+fn measure((path, pick): (&Path, Option<&str>), json: bool) -> Result<ExitCode, String> {
     use tpps::measure::Estimate;
     let source = read(path)?;
-    let Some(checked) = load(&source) else {
+    let Some(checked) = load(&source, pick)? else {
         return Ok(ExitCode::FAILURE);
     };
     let m = tpps::measure::Measures::of(&checked.solid);
@@ -872,7 +949,7 @@ fn measure(path: &Path, json: bool) -> Result<ExitCode, String> {
 }
 
 fn compile(
-    path: &Path,
+    (path, pick): (&Path, Option<&str>),
     target: TargetArg,
     method: Method,
     stage: Option<StageArg>,
@@ -896,7 +973,7 @@ fn compile(
         method,
         section: false,
     };
-    let Some(compiled) = compile_source(&source, variant) else {
+    let Some(compiled) = compile_source(&source, variant, pick)? else {
         return Ok(ExitCode::FAILURE);
     };
     let stage = match stage {
@@ -969,7 +1046,7 @@ fn compile(
 }
 
 fn export(
-    path: &Path,
+    (path, pick): (&Path, Option<&str>),
     output: &Path,
     resolution: u32,
     preview: Option<&Path>,
@@ -977,35 +1054,106 @@ fn export(
 ) -> Result<ExitCode, String> {
     let format = tpps::mesh::Format::from_path(output)?;
     let source = read(path)?;
-    let Some(checked) = load(&source) else {
+    let Some(scene) = load_scene(&source) else {
         return Ok(ExitCode::FAILURE);
     };
-    let (mesh, report) = tpps::mesh::tessellate(&checked.solid, resolution)
-        .map_err(|e| format!("{}: {e}", source.name))?;
+    let solids = picked(&source, scene, pick)?;
+    if solids.len() > 1 && format == tpps::mesh::Format::Stl {
+        return Err(format!(
+            "`{}` holds {} solids; an STL file holds one body: write *.obj (one object per solid), or pick one with --solid NAME",
+            source.name,
+            solids.len()
+        ));
+    }
+    if solids.len() > 1 && preview.is_some() {
+        return Err("--preview draws one solid's mesh: pick it with --solid NAME".to_string());
+    }
+    let mut meshes = Vec::with_capacity(solids.len());
+    for named in &solids {
+        let label = match solids.len() {
+            1 => source.name.clone(),
+            _ => format!("{}: solid `{}`", source.name, named.name),
+        };
+        meshes.push(mesh_of(&label, &named.solid, resolution)?);
+    }
+    let bytes = match solids.len() {
+        1 => format.write(&meshes[0]),
+        _ => {
+            let mtl = output.with_extension("mtl");
+            let mtl_name = mtl.file_name().expect("a file name").to_string_lossy();
+            let named: Vec<tpps::mesh::NamedMesh> = solids
+                .iter()
+                .zip(&meshes)
+                .map(|(s, mesh)| tpps::mesh::NamedMesh {
+                    name: &s.name,
+                    color: s.color.unwrap_or(Style::default().color),
+                    mesh,
+                })
+                .collect();
+            let (obj, materials) = tpps::mesh::write_obj_scene(&named, &mtl_name);
+            std::fs::write(&mtl, materials)
+                .map_err(|e| format!("cannot write `{}`: {e}", mtl.display()))?;
+            obj.into_bytes()
+        }
+    };
+    std::fs::write(output, bytes)
+        .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+    if let Some(png) = preview {
+        let camera = Camera::default_for(&solids[0].solid, size.width, size.height);
+        render::mesh::rasterize(&meshes[0], &camera, &Style::default(), true)
+            .save_png(png)
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The solids a command on the whole scene works on: the one named
+/// `pick`, or all.
+fn picked(
+    source: &Source,
+    scene: tpps::Scene,
+    pick: Option<&str>,
+) -> Result<Vec<tpps::NamedSolid>, String> {
+    let Some(name) = pick else {
+        return Ok(scene.solids);
+    };
+    let names = scene.names().join(", ");
+    let one: Vec<tpps::NamedSolid> = scene
+        .solids
+        .into_iter()
+        .filter(|s| s.name == name)
+        .collect();
+    if one.is_empty() {
+        return Err(format!(
+            "`{}` holds no solid `{name}`; it holds {names}",
+            source.name
+        ));
+    }
+    Ok(one)
+}
+
+/// Meshes a solid, saying (under `label`) what came out: the counts, the
+/// volume against the solid's, whether it is closed.
+fn mesh_of(label: &str, solid: &tpps::solid::Solid, resolution: u32) -> Result<Mesh, String> {
+    let (mesh, report) =
+        tpps::mesh::tessellate(solid, resolution).map_err(|e| format!("{label}: {e}"))?;
     if mesh.triangles.is_empty() {
-        let faces = checked.solid.plan().boundary().count();
+        let faces = solid.plan().boundary().count();
         return Err(if faces == 0 {
-            format!(
-                "{}: the solid has no boundary face with area to mesh",
-                source.name
-            )
+            format!("{label}: the solid has no boundary face with area to mesh")
         } else {
             format!(
-                "{}: at --resolution {resolution} every triangle of its {faces} boundary faces collapsed: give a higher --resolution",
-                source.name
+                "{label}: at --resolution {resolution} every triangle of its {faces} boundary faces collapsed: give a higher --resolution"
             )
         });
     }
-    std::fs::write(output, format.write(&mesh))
-        .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
     let [su, sv, sw] = report.segments;
     eprintln!(
-        "{}: {} triangles, {} vertices (segments u {su}, v {sv}, w {sw})",
-        output.display(),
+        "{label}: {} triangles, {} vertices (segments u {su}, v {sv}, w {sw})",
         mesh.triangles.len(),
         mesh.positions.len()
     );
-    let volume = tpps::measure::volume(&checked.solid);
+    let volume = tpps::measure::volume(solid);
     eprintln!(
         "volume {:.6} (the solid's: {volume:.6}, {:+.3}%)",
         report.volume,
@@ -1019,18 +1167,12 @@ fn export(
     } else {
         eprintln!("watertight: every edge is shared by two triangles, all facing out");
     }
-    if let Some(png) = preview {
-        let camera = Camera::default_for(&checked.solid, size.width, size.height);
-        render::mesh::rasterize(&mesh, &camera, &Style::default(), true)
-            .save_png(png)
-            .map_err(|e| e.to_string())?;
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(mesh)
 }
 
 /// `tpps render`: `outputs` are the image and, where asked, the depths.
 fn render(
-    path: &Path,
+    (path, pick): (&Path, Option<&str>),
     (output, depth): (&Path, Option<&Path>),
     size: SizeArgs,
     look: &LookArgs,
@@ -1079,10 +1221,38 @@ fn render(
     view.validate().map_err(|e| e.to_string())?;
     let variant = look.variant()?;
     let source = read(path)?;
-    let Some(compiled) = compile_source(&source, variant) else {
+    let Some(scene) = load_scene(&source) else {
         return Ok(ExitCode::FAILURE);
     };
-    view.validate_for(&compiled.solid)
+    if scene.has_blocks() || pick.is_some() {
+        if animation.is_some() {
+            return Err(
+                "a turntable draws one solid: pick it with --solid NAME (scenes turn in a later version)"
+                    .to_string(),
+            );
+        }
+        let solids = picked(&source, scene, pick)?;
+        let still = still.expect("a still's format was checked");
+        return render_scene(
+            &source,
+            &solids,
+            (output, still, depth),
+            size,
+            look,
+            (backend, pipeline),
+        );
+    }
+    let checked = scene
+        .into_only()
+        .expect("a file without blocks holds one solid");
+    let compiled = match tpps::compile_checked(checked, variant) {
+        Ok(compiled) => compiled,
+        Err(diagnostics) => {
+            report_errors(&source, &diagnostics);
+            return Ok(ExitCode::FAILURE);
+        }
+    };
+    view.validate_for(&compiled.solid.bounds())
         .map_err(|e| e.to_string())?;
     let renderer = Renderer::new_with(&compiled, backend, pipeline).map_err(|e| e.to_string())?;
     let why = match renderer.fallback() {
@@ -1153,6 +1323,81 @@ fn render(
     let bytes = render::animation::encode(&frames, delay_ms, format).map_err(|e| e.to_string())?;
     std::fs::write(output, bytes)
         .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `tpps render` of a scene's solids (all, or the one picked), each in
+/// its colour, one hiding another by depth.
+fn render_scene(
+    source: &Source,
+    solids: &[tpps::NamedSolid],
+    (output, still, depth): (&Path, render::StillFormat, Option<&Path>),
+    SizeArgs { width, height }: SizeArgs,
+    look: &LookArgs,
+    (backend, pipeline): (Backend, render::Pipeline),
+) -> Result<ExitCode, String> {
+    let view = look.view();
+    let variant = look.variant()?;
+    let mut compiled = Vec::with_capacity(solids.len());
+    for named in solids {
+        let checked = tpps::Checked {
+            solid: named.solid.clone(),
+            warnings: Diagnostics::default(),
+        };
+        match tpps::compile_checked(checked, variant) {
+            Ok(c) => compiled.push((c, named.color)),
+            Err(diagnostics) => {
+                report_errors(source, &diagnostics);
+                return Ok(ExitCode::FAILURE);
+            }
+        }
+    }
+    let all: Vec<&tpps::solid::Solid> = solids.iter().map(|s| &s.solid).collect();
+    let samples: Vec<DVec3> = all
+        .iter()
+        .flat_map(|s| s.samples().iter().copied())
+        .collect();
+    view.validate_for(&tpps::solid::Bounds::of_points(&samples))
+        .map_err(|e| e.to_string())?;
+    let renderer = render::scene::SceneRenderer::new(&compiled, backend, pipeline)
+        .map_err(|e| e.to_string())?;
+    let why = renderer
+        .fallback()
+        .map_or(String::new(), |f| format!("; {f}"));
+    eprintln!(
+        "{}: {width}×{height}, {} solids, {} method, on {}{why}",
+        output.display(),
+        solids.len(),
+        look.method.name(),
+        renderer.device()
+    );
+    let options = look.options();
+    if options.shade == ShadeMode::Faces {
+        let colors: Vec<String> = solids
+            .iter()
+            .enumerate()
+            .map(|(k, s)| {
+                let [r, g, b] = render::scene::solid_color(k).map(render::to_byte);
+                format!("{} #{r:02x}{g:02x}{b:02x}", s.name)
+            })
+            .collect();
+        eprintln!("solids: {}", colors.join(", "));
+    }
+    let camera = view.camera_of(&all, width, height);
+    let bar = Bar::new("solids");
+    let image = renderer
+        .render(&camera, &options, &bar.progress(solids.len() as u64))
+        .map_err(|e| e.to_string())?;
+    bar.finish();
+    image.save(output, still).map_err(|e| e.to_string())?;
+    if let Some(path) = depth {
+        let depths = renderer
+            .depth(&camera, &options)
+            .map_err(|e| e.to_string())?;
+        let bytes = depths.encode_npy().map_err(|e| e.to_string())?;
+        std::fs::write(path, bytes)
+            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -1274,7 +1519,7 @@ struct Turntable {
 }
 
 fn view(
-    path: PathBuf,
+    (path, pick): (PathBuf, Option<String>),
     (width, height): (u32, u32),
     look: &LookArgs,
     (screenshot, frames): (Option<PathBuf>, Option<u32>),
@@ -1294,7 +1539,13 @@ fn view(
                 return None;
             }
         };
-        let compiled = compile_source(&source, variant);
+        let compiled = match compile_source(&source, variant, pick.as_deref()) {
+            Ok(compiled) => compiled,
+            Err(e) => {
+                eprintln!("error: {e}");
+                None
+            }
+        };
         let message = match (&compiled, loaded) {
             (None, true) => "not reloaded; keeping the last good solid",
             (None, false) => "not compiled yet; the window waits for a save that compiles",

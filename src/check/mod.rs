@@ -43,11 +43,13 @@ impl Value {
     }
 }
 
+#[derive(Clone)]
 struct Binding {
     value: Value,
     span: Span,
 }
 
+#[derive(Clone)]
 struct Checker<'a> {
     graph: Graph,
     diagnostics: Diagnostics,
@@ -58,32 +60,145 @@ struct Checker<'a> {
     ranges: [Option<(Range, Span)>; 3],
 }
 
-/// Checks a parsed file. Returns the solid only when there are no errors;
-/// the diagnostics hold every error and warning found.
-pub fn check(file: &File) -> (Option<Solid>, Diagnostics) {
-    let mut checker = Checker {
+/// One solid of a checked file: `M` in a file of one solid, or a `solid`
+/// block of a scene.
+#[derive(Clone, Debug)]
+pub struct NamedSolid {
+    /// The block's name, or `M`.
+    pub name: String,
+    /// Where the name stands in the source.
+    pub span: Span,
+    /// The block's colour (RGB in [0, 1]), where it gives one.
+    pub color: Option<[f64; 3]>,
+    /// The solid.
+    pub solid: Solid,
+}
+
+/// Checks a parsed file: its one solid `M`, or the solids of its `solid`
+/// blocks (each sees the top-level names and ranges, and its own). Returns
+/// the solids only when there are no errors; the diagnostics hold every
+/// error and warning found.
+pub fn check(file: &File) -> (Option<Vec<NamedSolid>>, Diagnostics) {
+    let mut top = Checker {
         graph: Graph::new(),
         diagnostics: Diagnostics::default(),
         bindings: HashMap::new(),
         definitions: HashMap::new(),
         ranges: [None, None, None],
     };
+    top.define(&file.statements);
+    let mut blocks = Vec::new();
     for statement in &file.statements {
-        if let Statement::Binding { name, .. } = statement {
-            checker
-                .definitions
-                .entry(name.name.as_str())
-                .or_insert(name.span.clone());
+        match statement {
+            Statement::Solid {
+                name, color, body, ..
+            } => blocks.push((name, color, body)),
+            _ => top.statement(statement),
         }
     }
-    for statement in &file.statements {
-        checker.statement(statement);
+    if blocks.is_empty() {
+        let solid = top.finish(file, None);
+        let named = solid.map(|solid| {
+            let span = top.bindings[SOLID_NAME].span.clone();
+            vec![NamedSolid {
+                name: SOLID_NAME.to_string(),
+                span,
+                color: None,
+                solid,
+            }]
+        });
+        return (named, top.diagnostics);
     }
-    let solid = checker.finish(file);
-    (solid, checker.diagnostics)
+    if let Some(m) = top.bindings.remove(SOLID_NAME) {
+        top.error(
+            Diagnostic::new(
+                Code::SolidOutsideBlock,
+                "`M` at the top level of a file of `solid` blocks",
+            )
+            .with_primary(m.span, "outside every solid block")
+            .with_secondary(blocks[0].0.span.clone(), "a solid block")
+            .with_help(
+                "move `M = ...` into a `solid NAME { ... }` block, or give each solid its own block",
+            ),
+        );
+    }
+    // The top level's own diagnostics once; each block's after them.
+    let shared = top.diagnostics.0.len();
+    let mut diagnostics = top.diagnostics.clone();
+    let mut solids = Vec::new();
+    let mut seen: HashMap<&str, Span> = HashMap::new();
+    for (name, color, body) in blocks {
+        if let Some(first) = seen.get(name.name.as_str()) {
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::DuplicateDefinition,
+                    format!("the solid `{}` is defined twice", name.name),
+                )
+                .with_primary(name.span.clone(), "defined again here")
+                .with_secondary(first.clone(), "first defined here")
+                .with_help("each solid has its own name; rename one of them"),
+            );
+            continue;
+        }
+        seen.insert(&name.name, name.span.clone());
+        let mut block = top.clone();
+        block.define(body);
+        for statement in body {
+            block.statement(statement);
+        }
+        let color = color.as_ref().and_then(|e| block.color(e));
+        let solid = block.finish(file, Some(name));
+        diagnostics.0.extend(block.diagnostics.0.drain(shared..));
+        if let Some(solid) = solid {
+            solids.push(NamedSolid {
+                name: name.name.clone(),
+                span: name.span.clone(),
+                color,
+                solid,
+            });
+        }
+    }
+    let ok = !diagnostics.has_errors();
+    (ok.then_some(solids), diagnostics)
 }
 
 impl<'a> Checker<'a> {
+    /// Notes where each binding of `statements` first stands.
+    fn define(&mut self, statements: &'a [Statement]) {
+        for statement in statements {
+            if let Statement::Binding { name, .. } = statement {
+                self.definitions
+                    .entry(name.name.as_str())
+                    .or_insert(name.span.clone());
+            }
+        }
+    }
+
+    /// A solid's colour: a constant point in [0, 1]³.
+    fn color(&mut self, e: &'a Expr) -> Option<[f64; 3]> {
+        let value = self.expr(e);
+        let rgb = match value {
+            Value::Point { xyz, .. } => xyz.map(|c| self.graph.as_const(c)),
+            Value::Scalar(_) => [None; 3],
+            Value::Error => return None,
+        };
+        if let [Some(r), Some(g), Some(b)] = rgb {
+            if [r, g, b].iter().all(|c| (0.0..=1.0).contains(c)) {
+                return Some([r, g, b]);
+            }
+        }
+        let label = match value {
+            Value::Scalar(_) => "a scalar, not (r, g, b)",
+            _ => "not three constants in [0, 1]",
+        };
+        self.error(
+            Diagnostic::new(Code::BadColor, "a colour must be three constants in [0, 1]")
+                .with_primary(e.span.clone(), label)
+                .with_help("write the red, green and blue shares, e.g. `color (0.8, 0.3, 0.2)`"),
+        );
+        None
+    }
+
     fn error(&mut self, d: Diagnostic) -> Value {
         self.diagnostics.push(d);
         Value::Error
@@ -99,13 +214,12 @@ impl<'a> Checker<'a> {
                 self.bind(name, v);
             }
             Statement::Param { name, lo, hi, span } => self.param(name, lo, hi, span),
+            // Blocks are checked each on its own (`check`); the grammar
+            // nests none.
+            Statement::Solid { .. } => {}
         }
         if self.graph.len() > MAX_GRAPH_NODES {
-            let span = match statement {
-                Statement::Binding { name, .. } | Statement::Param { name, .. } => {
-                    name.span.clone()
-                }
-            };
+            let span = statement.name().span.clone();
             self.error(
                 Diagnostic::new(
                     Code::GraphTooLarge,
@@ -225,7 +339,8 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn finish(&mut self, file: &File) -> Option<Solid> {
+    /// The solid `M` as bound at the end of the file or of `block`.
+    fn finish(&mut self, file: &File, block: Option<&Ident>) -> Option<Solid> {
         // Past the graph limit the rest of the file was not checked.
         if self
             .diagnostics
@@ -236,9 +351,21 @@ impl<'a> Checker<'a> {
         }
         let solid = match self.bindings.get(SOLID_NAME) {
             None => {
+                let (message, span, label) = match block {
+                    Some(name) => (
+                        format!("the solid `{}` defines no `M`", name.name),
+                        name.span.clone(),
+                        "expected a line `M = ...` in this block",
+                    ),
+                    None => (
+                        "the file defines no solid `M`".to_string(),
+                        0..0,
+                        "expected a line `M = ...` in this file",
+                    ),
+                };
                 self.error(
-                    Diagnostic::new(Code::MissingSolid, "the file defines no solid `M`")
-                        .with_primary(0..0, "expected a line `M = ...` in this file")
+                    Diagnostic::new(Code::MissingSolid, message)
+                        .with_primary(span, label)
                         .with_help(
                             "add a point equation, e.g. `M = A*u + B*v + C*w + D*(1-u-v-w)`",
                         ),
@@ -604,13 +731,14 @@ impl<'a> Checker<'a> {
 /// The span of the value bound to the name at `name` (the name's own span
 /// when there is none).
 fn value_span(file: &File, name: Span) -> Span {
-    file.statements
-        .iter()
-        .find_map(|s| match s {
-            Statement::Binding { name: n, value } if n.span == name => Some(value.span.clone()),
+    fn find(statements: &[Statement], name: &Span) -> Option<Span> {
+        statements.iter().find_map(|s| match s {
+            Statement::Binding { name: n, value } if n.span == *name => Some(value.span.clone()),
+            Statement::Solid { body, .. } => find(body, name),
             _ => None,
         })
-        .unwrap_or(name)
+    }
+    find(&file.statements, &name).unwrap_or(name)
 }
 
 /// W0002: det J changes sign in `region` (the box of undecided boxes).

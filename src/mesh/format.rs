@@ -68,6 +68,42 @@ pub fn write_stl(mesh: &Mesh) -> Vec<u8> {
 /// the shortest form that reads back to the same f64.
 pub fn write_obj(mesh: &Mesh) -> String {
     let mut out = String::from("# tpps mesh\n");
+    write_obj_body(&mut out, mesh, (0, 0));
+    out
+}
+
+/// A solid's mesh with the name and colour a scene exports it under.
+#[derive(Clone, Copy, Debug)]
+pub struct NamedMesh<'a> {
+    /// The solid's name: the object's and its material's.
+    pub name: &'a str,
+    /// RGB in [0, 1].
+    pub color: [f64; 3],
+    /// The mesh.
+    pub mesh: &'a Mesh,
+}
+
+/// The OBJ of a scene, one object (`o`) per mesh with its material
+/// (`usemtl`), and the MTL file `mtl_name` it refers to (a diffuse colour
+/// per material).
+pub fn write_obj_scene(meshes: &[NamedMesh], mtl_name: &str) -> (String, String) {
+    let mut obj = format!("# tpps scene\nmtllib {mtl_name}\n");
+    let mut mtl = String::from("# tpps scene materials\n");
+    let mut offsets = (0, 0);
+    for m in meshes {
+        let _ = writeln!(obj, "o {}\nusemtl {}", m.name, m.name);
+        write_obj_body(&mut obj, m.mesh, offsets);
+        offsets.0 += m.mesh.positions.len() as u32;
+        offsets.1 += m.mesh.normals.len() as u32;
+        let [r, g, b] = m.color;
+        let _ = writeln!(mtl, "newmtl {}\nKd {r} {g} {b}", m.name);
+    }
+    (obj, mtl)
+}
+
+/// The `v`, `vn` and `f` lines of `mesh`, its indices past `offsets`
+/// (positions, normals) of the objects before it.
+fn write_obj_body(out: &mut String, mesh: &Mesh, (positions, normals): (u32, u32)) {
     for p in &mesh.positions {
         let _ = writeln!(out, "v {} {} {}", p[0], p[1], p[2]);
     }
@@ -75,8 +111,8 @@ pub fn write_obj(mesh: &Mesh) -> String {
         let _ = writeln!(out, "vn {} {} {}", n[0], n[1], n[2]);
     }
     for t in &mesh.triangles {
-        let [a, b, c] = [0, 1, 2].map(|k| (t.vertices[k] + 1, t.normals[k] + 1));
+        let [a, b, c] =
+            [0, 1, 2].map(|k| (t.vertices[k] + 1 + positions, t.normals[k] + 1 + normals));
         let _ = writeln!(out, "f {}//{} {}//{} {}//{}", a.0, a.1, b.0, b.1, c.0, c.1);
     }
-    out
 }

@@ -241,14 +241,13 @@ impl View {
         Ok(())
     }
 
-    /// [`View::validate`], and for `solid`: an eye given without a target
-    /// must not sit on the centre it then looks at.
-    pub fn validate_for(&self, solid: &Solid) -> Result<(), ViewError> {
+    /// [`View::validate`], and for a solid (or scene) within `bounds`: an
+    /// eye given without a target must not sit on the centre it then looks
+    /// at.
+    pub fn validate_for(&self, bounds: &Bounds) -> Result<(), ViewError> {
         self.validate()?;
         match (self.eye, self.target) {
-            (Some(eye), None)
-                if (eye - solid.bounds().center).length() <= 1e-12 * solid.bounds().radius =>
-            {
+            (Some(eye), None) if (eye - bounds.center).length() <= 1e-12 * bounds.radius => {
                 Err(ViewError::EyeAtTarget)
             }
             _ => Ok(()),
@@ -263,6 +262,18 @@ impl View {
             .camera_framing(solid.samples(), &solid.bounds(), width, height)
     }
 
+    /// [`View::camera`] for several solids seen together (a scene): framed
+    /// on all their samples, the azimuth chosen for all their faces.
+    pub fn camera_of(&self, solids: &[&Solid], width: u32, height: u32) -> Camera {
+        let samples: Vec<DVec3> = solids
+            .iter()
+            .flat_map(|s| s.samples().iter().copied())
+            .collect();
+        let bounds = Bounds::of_points(&samples);
+        self.with_azimuth_of(solids)
+            .camera_framing(&samples, &bounds, width, height)
+    }
+
     /// The view's azimuth, the first default where it gives none.
     fn theta(&self) -> f64 {
         self.theta_deg.unwrap_or(DEFAULT_AZIMUTHS_DEG[0])
@@ -272,10 +283,15 @@ impl View {
     /// of [`DEFAULT_AZIMUTHS_DEG`] from which the most of `solid`'s
     /// boundary faces show.
     pub fn with_azimuth(&self, solid: &Solid) -> View {
+        self.with_azimuth_of(&[solid])
+    }
+
+    /// [`View::with_azimuth`] for the faces of several solids.
+    pub fn with_azimuth_of(&self, solids: &[&Solid]) -> View {
         if self.theta_deg.is_some() {
             return *self;
         }
-        let areas = area_vectors(solid);
+        let areas: Vec<Vec<DVec3>> = solids.iter().flat_map(|s| area_vectors(s)).collect();
         let axes = OrbitAxes::new(self.up);
         let shown = |theta: f64| {
             let toward_eye = axes.direction(theta, self.phi_deg);

@@ -11,6 +11,7 @@ pub mod gpu;
 pub mod mesh;
 pub mod proxy;
 mod renderer;
+pub mod scene;
 pub mod section;
 pub mod shading;
 #[cfg(feature = "viewer")]

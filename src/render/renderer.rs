@@ -229,7 +229,15 @@ impl Renderer {
 
     /// Whether the GPU draws.
     pub fn is_gpu(&self) -> bool {
-        matches!(self.drawer, Drawer::Gpu(_))
+        self.gpu().is_some()
+    }
+
+    /// The GPU it draws on, where it does.
+    pub fn gpu(&self) -> Option<&GpuRenderer> {
+        match &self.drawer {
+            Drawer::Gpu(gpu) => Some(&gpu.0),
+            Drawer::Cpu(_) => None,
+        }
     }
 
     /// Renders one image. A heat map without a scale is first measured

@@ -24,6 +24,24 @@ pub enum Statement {
         hi: Expr,
         span: Span,
     },
+    /// `solid NAME [color (r, g, b)] { statements }`: a solid of a scene.
+    Solid {
+        name: Ident,
+        color: Option<Expr>,
+        body: Vec<Statement>,
+        span: Span,
+    },
+}
+
+impl Statement {
+    /// The name the statement defines (or ranges, for `param`).
+    pub fn name(&self) -> &Ident {
+        match self {
+            Statement::Binding { name, .. }
+            | Statement::Param { name, .. }
+            | Statement::Solid { name, .. } => name,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

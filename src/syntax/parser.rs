@@ -61,9 +61,7 @@ pub fn parse(source: &str) -> Result<File, Diagnostic> {
         .map(statement)
         .collect();
     if let Some(extra) = statements.get(MAX_STATEMENTS) {
-        let span = match extra {
-            Statement::Binding { name, .. } | Statement::Param { name, .. } => name.span.clone(),
-        };
+        let span = extra.name().span.clone();
         return Err(Diagnostic::new(
             Code::TooLarge,
             format!("the file has more than {MAX_STATEMENTS} statements"),
@@ -137,6 +135,9 @@ fn describe(rule: &Rule) -> &'static str {
         Rule::EOI => "end of line",
         Rule::file | Rule::statement => "a statement",
         Rule::param_decl => "`param NAME in [lo, hi]`",
+        Rule::solid_block => "`solid NAME { ... }`",
+        Rule::solid_color => "`color (r, g, b)`",
+        Rule::top_level => "a statement",
         Rule::binding => "`NAME = expression`",
         Rule::expr | Rule::operand | Rule::primary => "an expression",
         Rule::add | Rule::sub | Rule::mul | Rule::div | Rule::pow | Rule::infix => "an operator",
@@ -148,6 +149,8 @@ fn describe(rule: &Rule) -> &'static str {
         Rule::ident => "a name",
         Rule::separator => "end of line or `;`",
         Rule::WHITESPACE | Rule::COMMENT => "whitespace",
+        Rule::solid_kw => "`solid`",
+        Rule::color_kw => "`color`",
     }
 }
 
@@ -235,7 +238,11 @@ fn ident(pair: Pair<Rule>) -> Ident {
 fn statement(pair: Pair<Rule>) -> Statement {
     let span = span_of(&pair);
     let rule = pair.as_rule();
-    let mut inner = pair.into_inner();
+    // The keywords are tokens of their own, so that `solidity = 1` is a
+    // binding: they carry nothing.
+    let mut inner = pair
+        .into_inner()
+        .filter(|p| !matches!(p.as_rule(), Rule::solid_kw | Rule::color_kw));
     let name = ident(inner.next().expect("statement has a name"));
     match rule {
         Rule::binding => Statement::Binding {
@@ -248,6 +255,25 @@ fn statement(pair: Pair<Rule>) -> Statement {
             hi: expr(inner.next().expect("param has an upper bound")),
             span,
         },
+        Rule::solid_block => {
+            let mut color = None;
+            let mut body = Vec::new();
+            for p in inner {
+                match p.as_rule() {
+                    Rule::solid_color => {
+                        let value = p.into_inner().find(|p| p.as_rule() == Rule::expr);
+                        color = Some(expr(value.expect("a colour")))
+                    }
+                    _ => body.push(statement(p)),
+                }
+            }
+            Statement::Solid {
+                name,
+                color,
+                body,
+                span,
+            }
+        }
         other => unreachable!("not a statement rule: {other:?}"),
     }
 }
