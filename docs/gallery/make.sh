@@ -25,3 +25,5 @@ $tpps render examples/twisted-prism.tpps -o $out/twisted-prism-turntable.gif \
     --width 240 --height 180 --turntable 36
 $tpps export examples/torus-sector.tpps -o /tmp/tpps-gallery-torus.stl --resolution 24 \
     --preview $out/torus-sector-mesh.png --width 480 --height 360
+$tpps render examples/scenes/pavilion.tpps -o $out/pavilion.png $size
+$tpps render examples/scenes/pavilion.tpps -o $out/pavilion-faces.png $size --shade faces

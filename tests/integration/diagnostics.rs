@@ -26,7 +26,8 @@ fn bad_files() -> Vec<(String, String)> {
         .collect()
 }
 
-/// The diagnostics of a bad file's bytes, as `tpps check` finds them.
+/// The diagnostics of a bad file's bytes, as the library's `check_source`
+/// finds them (one solid asked for: E0037 for a scene).
 fn diagnostics_of(name: &str) -> tpps::diagnostic::Diagnostics {
     let path = common::root().join(format!("tests/diagnostics/{name}.tpps"));
     let bytes = std::fs::read(path).unwrap();

@@ -16,6 +16,7 @@ mod paper_experiment;
 mod proxies;
 mod render;
 mod robustness;
+mod scenes;
 mod section;
 mod shaders;
 mod shadertoy;

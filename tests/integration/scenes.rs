@@ -1,0 +1,183 @@
+//! Scenes: several solids of one file checked, drawn together (each hiding
+//! the others by depth, GPU and CPU alike) and exported one object each.
+
+use crate::common;
+use tpps::render::camera::View;
+use tpps::render::scene::SceneRenderer;
+use tpps::render::{Backend, Pipeline, Progress, RenderOptions};
+
+const SLAB_AND_COLUMN: &str = "
+h = 2
+solid slab color (0.5, 0.5, 0.5) {
+    M = (4*u, 4*v, 0.3*w)
+}
+solid column color (0.9, 0.2, 0.1) {
+    param w in [0.3, h]
+    M = (2 + 0.4*u*cos(2*pi*v), 2 + 0.4*u*sin(2*pi*v), w)
+}
+";
+
+fn compiled_scene(source: &str) -> Vec<(tpps::Compiled, Option<[f64; 3]>)> {
+    let scene = tpps::check_scene(source).unwrap();
+    scene
+        .solids
+        .into_iter()
+        .map(|named| {
+            let checked = tpps::Checked {
+                solid: named.solid,
+                warnings: Default::default(),
+            };
+            let compiled = tpps::compile_checked(checked, tpps::Variant::default()).unwrap();
+            (compiled, named.color)
+        })
+        .collect()
+}
+
+#[test]
+fn blocks_are_solids_with_their_names_colours_and_shared_names() {
+    let scene = tpps::check_scene(SLAB_AND_COLUMN).unwrap();
+    assert_eq!(scene.names(), ["slab", "column"]);
+    assert_eq!(scene.solids[1].color, Some([0.9, 0.2, 0.1]));
+    // The column sees the top-level `h`: it reaches z = 2.
+    let bounds = scene.solids[1].solid.bounds();
+    assert!((bounds.max.z - 2.0).abs() < 1e-9, "{bounds:?}");
+    // Asked for one solid, the library points at the second.
+    let e = tpps::check_source(SLAB_AND_COLUMN).unwrap_err();
+    assert_eq!(e.0[0].code, tpps::diagnostic::Code::SceneNotSolid);
+    // A plain file is a scene of one solid, `M`.
+    let one = tpps::check_scene("M = (u, v, w)").unwrap();
+    assert!(!one.has_blocks());
+    assert_eq!(one.names(), ["M"]);
+}
+
+#[test]
+fn nearer_solids_hide_farther_ones_on_gpu_and_cpu_alike() {
+    let solids = compiled_scene(SLAB_AND_COLUMN);
+    let all: Vec<&tpps::solid::Solid> = solids.iter().map(|(c, _)| &c.solid).collect();
+    let camera = View::default().camera_of(&all, 160, 120);
+    let options = RenderOptions::default();
+    let draw = |backend| {
+        let renderer = SceneRenderer::new(&solids, backend, Pipeline::default()).unwrap();
+        let image = renderer
+            .render(&camera, &options, &Progress::hidden())
+            .unwrap();
+        let depth = renderer.depth(&camera, &options).unwrap();
+        (image, depth)
+    };
+    let (cpu, cpu_depth) = draw(Backend::Cpu);
+    let (gpu, gpu_depth) = draw(Backend::Gpu);
+    // The column's axis halfway up lies in front of the slab: the pixel
+    // there is the column's red, at the column's near side.
+    let (x, y) = camera
+        .project(tpps::geom::DVec3::new(2.0, 2.0, 1.2))
+        .unwrap();
+    let (c, r) = (x as u32, y as u32);
+    for (image, depth) in [(&cpu, &cpu_depth), (&gpu, &gpu_depth)] {
+        let [red, green, blue, _] = image.pixel(c, r);
+        assert!(red > 2 * green && red > 2 * blue, "{:?}", image.pixel(c, r));
+        let to_axis = (camera.eye - tpps::geom::DVec3::new(2.0, 2.0, 1.2)).length();
+        let t = depth.at(c, r) as f64;
+        assert!(t < to_axis && t > to_axis - 0.5, "{t} against {to_axis}");
+    }
+    // The slab's near corner shows grey.
+    let (x, y) = camera
+        .project(tpps::geom::DVec3::new(3.9, 0.1, 0.3))
+        .unwrap();
+    let [red, green, blue, _] = cpu.pixel(x as u32, y as u32);
+    assert!(
+        red.abs_diff(green) < 8 && green.abs_diff(blue) < 8,
+        "{red} {green} {blue}"
+    );
+    // GPU and CPU agree but for a few silhouette pixels.
+    let background = options.style.background.map(tpps::render::to_byte);
+    let differ = common::end_to_end::mask_differences(&cpu, &gpu, background);
+    assert!(differ <= 160 * 120 / 100, "{differ} pixels differ in mask");
+    let apart = cpu_depth
+        .depth
+        .iter()
+        .zip(&gpu_depth.depth)
+        .filter(|(a, b)| (*a - *b).abs() > 1e-3 * a.abs().max(1.0) && a.is_finite())
+        .count();
+    assert!(apart <= 160 * 120 / 100, "{apart} depths differ");
+}
+
+#[test]
+fn commands_take_the_scene_or_one_solid() {
+    let dir = std::env::temp_dir().join(format!("tpps-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("scene.tpps");
+    std::fs::write(&scene, SLAB_AND_COLUMN).unwrap();
+    let scene = scene.to_str().unwrap();
+    let out = common::tpps(&["check", scene, "--stats"]);
+    common::assert_succeeded(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("solids: 2\nsolid slab:\n"), "{text}");
+    assert!(text.contains("solid column:"), "{text}");
+    // One OBJ object a solid, its colour in the MTL beside it.
+    let obj = dir.join("scene.obj");
+    common::assert_succeeded(&common::tpps(&[
+        "export",
+        scene,
+        "-o",
+        obj.to_str().unwrap(),
+    ]));
+    let text = std::fs::read_to_string(&obj).unwrap();
+    assert!(
+        text.contains("mtllib scene.mtl\no slab\nusemtl slab\n"),
+        "{text:.200}"
+    );
+    assert_eq!(text.matches("\no ").count(), 2);
+    let mtl = std::fs::read_to_string(dir.join("scene.mtl")).unwrap();
+    assert!(mtl.contains("newmtl column\nKd 0.9 0.2 0.1"), "{mtl}");
+    // An STL holds one body.
+    let stl = dir.join("scene.stl");
+    let out = common::tpps(&["export", scene, "-o", stl.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--solid NAME"));
+    // --solid picks one; a name the file lacks is an error naming those it has.
+    let png = dir.join("column.png");
+    let png = png.to_str().unwrap();
+    let args = [
+        "render", scene, "--solid", "column", "-o", png, "--cpu", "--width", "64", "--height", "48",
+    ];
+    common::assert_succeeded(&common::tpps(&args));
+    let out = common::tpps(&["measure", scene, "--solid", "colum"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no solid `colum`; it holds slab, column"),
+        "{err}"
+    );
+    // Without --solid, a one-solid command points at the second solid.
+    let out = common::tpps(&["measure", scene]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("E0037"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_example_scenes_check_and_render() {
+    let path = common::root().join("examples/scenes/pavilion.tpps");
+    let source = std::fs::read_to_string(path).unwrap();
+    let scene = tpps::check_scene(&source).unwrap();
+    assert_eq!(scene.solids.len(), 6);
+    assert!(scene.warnings.is_empty());
+    let solids = compiled_scene(&source);
+    let all: Vec<&tpps::solid::Solid> = solids.iter().map(|(c, _)| &c.solid).collect();
+    let camera = View::default().camera_of(&all, 96, 72);
+    let renderer = SceneRenderer::new(&solids, Backend::Cpu, Pipeline::default()).unwrap();
+    let image = renderer
+        .render(&camera, &RenderOptions::default(), &Progress::hidden())
+        .unwrap();
+    // Every solid shows somewhere: each colour of the file is seen.
+    let seen = |rgb: [f64; 3]| {
+        let lit = |c: f64| c * 0.3..=c * 1.05;
+        image.rgba.chunks(4).any(|p| {
+            (0..3).all(|k| lit(rgb[k] * 255.0).contains(&(p[k] as f64)))
+                && (p[0] as f64 / 255.0 / rgb[0] - p[2] as f64 / 255.0 / rgb[2]).abs() < 0.1
+        })
+    };
+    for named in &scene.solids {
+        assert!(seen(named.color.unwrap()), "{} not seen", named.name);
+    }
+}
