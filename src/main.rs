@@ -1288,12 +1288,7 @@ fn render(
         let format = still.expect("a still's format was checked");
         image.save(output, format).map_err(|e| e.to_string())?;
         if let Some(path) = depth {
-            let depths = renderer
-                .depth(&camera, &options)
-                .map_err(|e| e.to_string())?;
-            let bytes = depths.encode_npy().map_err(|e| e.to_string())?;
-            std::fs::write(path, bytes)
-                .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+            save_depth(path, renderer.depth(&camera, &options))?;
         }
         return Ok(ExitCode::SUCCESS);
     };
@@ -1391,12 +1386,7 @@ fn render_scene(
     bar.finish();
     image.save(output, still).map_err(|e| e.to_string())?;
     if let Some(path) = depth {
-        let depths = renderer
-            .depth(&camera, &options)
-            .map_err(|e| e.to_string())?;
-        let bytes = depths.encode_npy().map_err(|e| e.to_string())?;
-        std::fs::write(path, bytes)
-            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        save_depth(path, renderer.depth(&camera, &options))?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -1451,6 +1441,16 @@ fn warn_if_empty(compiled: &tpps::Compiled, options: &RenderOptions, images: &[&
         _ => "the camera does not see it (look at it with --look-at, or move the eye)",
     };
     eprintln!("warning: the image shows nothing of the solid: {why}");
+}
+
+/// Writes the depths a renderer gave (`--depth`) as a NumPy array.
+fn save_depth(
+    path: &Path,
+    depths: Result<render::DepthImage, render::RenderError>,
+) -> Result<(), String> {
+    let depths = depths.map_err(|e| e.to_string())?;
+    let bytes = depths.encode_npy().map_err(|e| e.to_string())?;
+    std::fs::write(path, bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
 }
 
 /// Refuses an output whose folder does not exist before any work is done
