@@ -55,6 +55,8 @@ pub struct Scene {
     pub solids: Vec<NamedSolid>,
     /// What the check warned of.
     pub warnings: Diagnostics,
+    /// Whether the file was written in `solid` blocks.
+    blocks: bool,
 }
 
 /// Parses and checks a file of one solid or of several (a scene). Errors
@@ -63,7 +65,11 @@ pub struct Scene {
 pub fn check_scene(source: &str) -> Result<Scene, Diagnostics> {
     let file = syntax::parse(source).map_err(|d| Diagnostics(vec![d]))?;
     match check::check(&file) {
-        (Some(solids), warnings) => Ok(Scene { solids, warnings }),
+        (Some(solids), warnings) => Ok(Scene {
+            solids,
+            warnings,
+            blocks: file.statements.iter().any(syntax::ast::Statement::is_solid),
+        }),
         (None, diagnostics) => Err(diagnostics),
     }
 }
@@ -83,17 +89,7 @@ impl Scene {
     /// Whether the file was written as a scene (`solid` blocks), not as
     /// one `M`.
     pub fn has_blocks(&self) -> bool {
-        self.solids.iter().any(|s| s.name != check::SOLID_NAME)
-    }
-
-    /// The solid named `name`, with the scene's warnings.
-    pub fn into_named(self, name: &str) -> Option<Checked> {
-        let warnings = self.warnings;
-        let found = self.solids.into_iter().find(|s| s.name == name)?;
-        Some(Checked {
-            solid: found.solid,
-            warnings,
-        })
+        self.blocks
     }
 
     /// Its one solid; a scene of several is an error (E0037) at its
@@ -102,6 +98,7 @@ impl Scene {
         let Scene {
             mut solids,
             warnings,
+            ..
         } = self;
         if solids.len() > 1 {
             let names: Vec<&str> = solids.iter().map(|s| s.name.as_str()).collect();

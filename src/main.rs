@@ -703,20 +703,18 @@ fn load(source: &Source, pick: Option<&str>) -> Result<Option<tpps::Checked>, St
     let Some(scene) = load_scene(source) else {
         return Ok(None);
     };
-    let Some(name) = pick else {
+    if pick.is_none() {
         return Ok(scene
             .into_only()
             .map_err(|d| report_errors(source, &d))
             .ok());
-    };
-    let names = scene.names().join(", ");
-    match scene.into_named(name) {
-        Some(checked) => Ok(Some(checked)),
-        None => Err(format!(
-            "`{}` holds no solid `{name}`; it holds {names}",
-            source.name
-        )),
     }
+    let warnings = scene.warnings.clone();
+    let named = picked(source, scene, pick)?.remove(0);
+    Ok(Some(tpps::Checked {
+        solid: named.solid,
+        warnings,
+    }))
 }
 
 /// Compiles the solid [`load`] picks; the shader only when it has no
@@ -1235,7 +1233,7 @@ fn render(
         let still = still.expect("a still's format was checked");
         return render_scene(
             &source,
-            &solids,
+            solids,
             (output, still, depth),
             size,
             look,
@@ -1325,7 +1323,7 @@ fn render(
 /// its colour, one hiding another by depth.
 fn render_scene(
     source: &Source,
-    solids: &[tpps::NamedSolid],
+    solids: Vec<tpps::NamedSolid>,
     (output, still, depth): (&Path, render::StillFormat, Option<&Path>),
     SizeArgs { width, height }: SizeArgs,
     look: &LookArgs,
@@ -1334,9 +1332,10 @@ fn render_scene(
     let view = look.view();
     let variant = look.variant()?;
     let mut compiled = Vec::with_capacity(solids.len());
+    let mut names = Vec::with_capacity(solids.len());
     for named in solids {
         let checked = tpps::Checked {
-            solid: named.solid.clone(),
+            solid: named.solid,
             warnings: Diagnostics::default(),
         };
         match tpps::compile_checked(checked, variant) {
@@ -1346,13 +1345,10 @@ fn render_scene(
                 return Ok(ExitCode::FAILURE);
             }
         }
+        names.push(named.name);
     }
-    let all: Vec<&tpps::solid::Solid> = solids.iter().map(|s| &s.solid).collect();
-    let samples: Vec<DVec3> = all
-        .iter()
-        .flat_map(|s| s.samples().iter().copied())
-        .collect();
-    view.validate_for(&tpps::solid::Bounds::of_points(&samples))
+    let all: Vec<&tpps::solid::Solid> = compiled.iter().map(|(c, _)| &c.solid).collect();
+    view.validate_for(&render::camera::framing(&all).1)
         .map_err(|e| e.to_string())?;
     let renderer = render::scene::SceneRenderer::new(&compiled, backend, pipeline)
         .map_err(|e| e.to_string())?;
@@ -1360,20 +1356,21 @@ fn render_scene(
         .fallback()
         .map_or(String::new(), |f| format!("; {f}"));
     eprintln!(
-        "{}: {width}×{height}, {} solids, {} method, on {}{why}",
+        "{}: {width}×{height}, {} solid{}, {} method, on {}{why}",
         output.display(),
-        solids.len(),
+        names.len(),
+        if names.len() == 1 { "" } else { "s" },
         look.method.name(),
         renderer.device()
     );
     let options = look.options();
     if options.shade == ShadeMode::Faces {
-        let colors: Vec<String> = solids
+        let colors: Vec<String> = names
             .iter()
             .enumerate()
-            .map(|(k, s)| {
+            .map(|(k, name)| {
                 let [r, g, b] = render::scene::solid_color(k).map(render::to_byte);
-                format!("{} #{r:02x}{g:02x}{b:02x}", s.name)
+                format!("{name} #{r:02x}{g:02x}{b:02x}")
             })
             .collect();
         eprintln!("solids: {}", colors.join(", "));
@@ -1381,7 +1378,7 @@ fn render_scene(
     let camera = view.camera_of(&all, width, height);
     let bar = Bar::new("solids");
     let image = renderer
-        .render(&camera, &options, &bar.progress(solids.len() as u64))
+        .render(&camera, &options, &bar.progress(names.len() as u64))
         .map_err(|e| e.to_string())?;
     bar.finish();
     image.save(output, still).map_err(|e| e.to_string())?;

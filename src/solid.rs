@@ -312,7 +312,7 @@ impl Bounds {
 
     /// The box and sphere around points; the unit sphere at the origin
     /// when there are none.
-    pub fn of_points(points: &[DVec3]) -> Bounds {
+    pub(crate) fn of_points(points: &[DVec3]) -> Bounds {
         let Some(&first) = points.first() else {
             return Bounds {
                 min: DVec3::NEG_ONE,

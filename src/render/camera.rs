@@ -265,11 +265,7 @@ impl View {
     /// [`View::camera`] for several solids seen together (a scene): framed
     /// on all their samples, the azimuth chosen for all their faces.
     pub fn camera_of(&self, solids: &[&Solid], width: u32, height: u32) -> Camera {
-        let samples: Vec<DVec3> = solids
-            .iter()
-            .flat_map(|s| s.samples().iter().copied())
-            .collect();
-        let bounds = Bounds::of_points(&samples);
+        let (samples, bounds) = framing(solids);
         self.with_azimuth_of(solids)
             .camera_framing(&samples, &bounds, width, height)
     }
@@ -463,6 +459,17 @@ impl View {
             samples: options.samples,
         })
     }
+}
+
+/// What frames several solids together: all their samples, and the
+/// bounds around them.
+pub fn framing(solids: &[&Solid]) -> (Vec<DVec3>, Bounds) {
+    let samples: Vec<DVec3> = solids
+        .iter()
+        .flat_map(|s| s.samples().iter().copied())
+        .collect();
+    let bounds = Bounds::of_points(&samples);
+    (samples, bounds)
 }
 
 /// The area vectors of each boundary face of `solid`, facing out: the

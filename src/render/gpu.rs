@@ -69,6 +69,22 @@ pub struct CameraUniform {
 /// The size of the `Camera` uniform.
 const CAMERA_BYTES: u64 = std::mem::size_of::<CameraUniform>() as u64;
 
+/// A colour attachment that loads as `load` says and keeps what is drawn.
+pub(crate) fn stored(
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> wgpu::RenderPassColorAttachment<'_> {
+    wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations {
+            load,
+            store: wgpu::StoreOp::Store,
+        },
+    }
+}
+
 /// An open GPU every draw goes through; a clone shares the same device.
 #[derive(Clone)]
 pub struct GpuRenderer {
@@ -215,11 +231,7 @@ impl GpuRenderer {
                     module: &fragment_module,
                     entry_point: Some(fragment.1),
                     compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
+                    targets: &[Some(format.into())],
                 }),
                 multiview_mask: None,
                 cache: None,
@@ -271,15 +283,7 @@ impl GpuRenderer {
         };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("tpps"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load,
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
+            color_attachments: &[Some(stored(view, load))],
             depth_stencil_attachment: None,
             timestamp_writes: timestamps,
             occlusion_query_set: None,

@@ -344,15 +344,10 @@ impl Viewer {
             _ => {
                 let [r, g, b] = self.options.render.style.background;
                 encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        resolve_target: None,
-                        depth_slice: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
+                    color_attachments: &[Some(super::gpu::stored(
+                        &view,
+                        wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                    ))],
                     ..Default::default()
                 });
             }

@@ -34,6 +34,11 @@ pub enum Statement {
 }
 
 impl Statement {
+    /// Whether it is a `solid` block.
+    pub fn is_solid(&self) -> bool {
+        matches!(self, Statement::Solid { .. })
+    }
+
     /// The name the statement defines (or ranges, for `param`).
     pub fn name(&self) -> &Ident {
         match self {
