@@ -88,6 +88,8 @@ pub enum Code {
     SolidOutsideBlock,
     /// A file of several solids where one is expected.
     SceneNotSolid,
+    /// A `for` range that is not two constant integers lo <= hi.
+    RepeatRange,
     /// A bug in the compiler, not a mistake in the source.
     InternalError,
     /// Coefficients of the points in `M` that do not sum to 1.
@@ -98,7 +100,7 @@ pub enum Code {
 
 impl Code {
     /// Every code, in order of its number.
-    pub const ALL: [Code; 40] = [
+    pub const ALL: [Code; 41] = [
         Code::Syntax,
         Code::UnknownName,
         Code::DuplicateDefinition,
@@ -136,6 +138,7 @@ impl Code {
         Code::BadColor,
         Code::SolidOutsideBlock,
         Code::SceneNotSolid,
+        Code::RepeatRange,
         Code::InternalError,
         Code::NotAffine,
         Code::Folds,
@@ -181,6 +184,7 @@ impl Code {
             Code::BadColor => "E0035",
             Code::SolidOutsideBlock => "E0036",
             Code::SceneNotSolid => "E0037",
+            Code::RepeatRange => "E0038",
             Code::InternalError => "E0100",
             Code::NotAffine => "W0001",
             Code::Folds => "W0002",

@@ -27,3 +27,4 @@ $tpps export examples/torus-sector.tpps -o /tmp/tpps-gallery-torus.stl --resolut
     --preview $out/torus-sector-mesh.png --width 480 --height 360
 $tpps render examples/scenes/pavilion.tpps -o $out/pavilion.png $size
 $tpps render examples/scenes/pavilion.tpps -o $out/pavilion-faces.png $size --shade faces
+$tpps render examples/scenes/stair.tpps -o $out/stair.png $size

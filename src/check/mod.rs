@@ -8,7 +8,7 @@ use crate::diagnostic::did_you_mean;
 use crate::diagnostic::{Code, Diagnostic, Diagnostics, Span};
 use crate::expr::{BinaryFn, Graph, NodeId, Param, Vec3};
 use crate::solid::{Range, Solid};
-use crate::syntax::ast::{BinaryOp, Expr, ExprKind, File, Ident, Statement};
+use crate::syntax::ast::{BinaryOp, Expr, ExprKind, File, Ident, SolidBody, Statement};
 use names::{function, Function, RESERVED};
 use std::collections::HashMap;
 
@@ -19,6 +19,13 @@ pub const SOLID_NAME: &str = "M";
 /// faces and derivatives the compiler adds are bounded by `MAX_GRAPH_NODES`
 /// times a small factor.
 pub const MAX_GRAPH_NODES: usize = 50_000;
+
+/// Solids in one scene, repeats expanded.
+pub const MAX_SOLIDS: usize = 1000;
+
+/// Calls of parts while a file is checked: a part calling the one before
+/// it twice, and so on, would take exponential time without it.
+pub const MAX_PART_CALLS: usize = 100_000;
 
 /// A checked value: a scalar, or a point with the weight it carries in the
 /// affine sum (a point literal or named point weighs 1, A*p weighs p).
@@ -58,7 +65,25 @@ struct Checker<'a> {
     /// later" apart from "never defined".
     definitions: HashMap<&'a str, Span>,
     ranges: [Option<(Range, Span)>; 3],
+    /// The parts defined so far.
+    parts: HashMap<&'a str, Part<'a>>,
+    /// Part calls evaluated so far (`MAX_PART_CALLS`).
+    calls: usize,
 }
+
+/// A part as defined: its parameters, its statements, and the names bound
+/// above it (what its statements see besides its parameters).
+#[derive(Clone)]
+struct Part<'a> {
+    name: &'a Ident,
+    params: &'a [Ident],
+    body: &'a [Statement],
+    scope: HashMap<&'a str, Binding>,
+}
+
+/// What a part's call gave: the value of its `M`, and the ranges its
+/// statements set (those of a solid made by the call).
+type PartValue = (Value, [Option<(Range, Span)>; 3]);
 
 /// One solid of a checked file: `M` in a file of one solid, or a `solid`
 /// block of a scene.
@@ -75,9 +100,10 @@ pub struct NamedSolid {
 }
 
 /// Checks a parsed file: its one solid `M`, or the solids of its `solid`
-/// blocks (each sees the top-level names and ranges, and its own). Returns
-/// the solids only when there are no errors; the diagnostics hold every
-/// error and warning found.
+/// statements (blocks and part calls, repeats expanded; each sees the
+/// top-level names, ranges and parts, and its own). Returns the solids only
+/// when there are no errors; the diagnostics hold every error and warning
+/// found.
 pub fn check(file: &File) -> (Option<Vec<NamedSolid>>, Diagnostics) {
     let mut top = Checker {
         graph: Graph::new(),
@@ -85,18 +111,18 @@ pub fn check(file: &File) -> (Option<Vec<NamedSolid>>, Diagnostics) {
         bindings: HashMap::new(),
         definitions: HashMap::new(),
         ranges: [None, None, None],
+        parts: HashMap::new(),
+        calls: 0,
     };
     top.define(&file.statements);
-    let mut blocks = Vec::new();
+    let mut solids = Vec::new();
     for statement in &file.statements {
         match statement {
-            Statement::Solid {
-                name, color, body, ..
-            } => blocks.push((name, color, body)),
+            Statement::Solid { .. } | Statement::Repeat { .. } => solids.push(statement),
             _ => top.statement(statement),
         }
     }
-    if blocks.is_empty() {
+    if solids.is_empty() {
         let solid = top.finish(file, None);
         let named = solid.map(|solid| {
             let span = top.bindings[SOLID_NAME].span.clone();
@@ -116,62 +142,345 @@ pub fn check(file: &File) -> (Option<Vec<NamedSolid>>, Diagnostics) {
                 "`M` at the top level of a file of `solid` blocks",
             )
             .with_primary(m.span, "outside every solid block")
-            .with_secondary(blocks[0].0.span.clone(), "a solid block")
+            .with_secondary(solids[0].name().span.clone(), "a solid block")
             .with_help(
                 "move `M = ...` into a `solid NAME { ... }` block, or give each solid its own block",
             ),
         );
     }
-    // The top level's own diagnostics once; each block's after them.
-    let shared = top.diagnostics.0.len();
-    let mut diagnostics = top.diagnostics.clone();
-    let mut solids = Vec::new();
-    let mut seen: HashMap<&str, Span> = HashMap::new();
-    for (name, color, body) in blocks {
-        if let Some(first) = seen.get(name.name.as_str()) {
-            diagnostics.push(
+    let mut scene = SceneCheck {
+        file,
+        shared: top.diagnostics.0.len(),
+        diagnostics: top.diagnostics.clone(),
+        top,
+        solids: Vec::new(),
+        seen: HashMap::new(),
+    };
+    for statement in solids {
+        match statement {
+            Statement::Repeat {
+                name, lo, hi, body, ..
+            } => {
+                let Some(counts) = scene.top.repeat_range(lo, hi) else {
+                    scene
+                        .diagnostics
+                        .0
+                        .extend(scene.top.diagnostics.0.drain(scene.shared..));
+                    continue;
+                };
+                for i in counts {
+                    for solid in body {
+                        scene.solid(solid, Some((name, i)));
+                    }
+                }
+            }
+            _ => scene.solid(statement, None),
+        }
+    }
+    let ok = !scene.diagnostics.has_errors();
+    (ok.then_some(scene.solids), scene.diagnostics)
+}
+
+/// The solids of a scene as they are checked, one a `solid` statement
+/// (each a repeat's count of times).
+struct SceneCheck<'a, 'f> {
+    file: &'f File,
+    /// The top level as checked: every solid starts from a copy.
+    top: Checker<'a>,
+    /// How many of the diagnostics are the top level's.
+    shared: usize,
+    diagnostics: Diagnostics,
+    solids: Vec<NamedSolid>,
+    seen: HashMap<String, Span>,
+}
+
+impl<'a> SceneCheck<'a, '_> {
+    /// Checks one `solid` statement, in a repeat at `counter` (its name and
+    /// this round's value).
+    fn solid(&mut self, statement: &'a Statement, counter: Option<(&'a Ident, i64)>) {
+        let Statement::Solid {
+            name,
+            index,
+            color,
+            body,
+            ..
+        } = statement
+        else {
+            return;
+        };
+        let mut block = self.top.clone();
+        if let Some(index) = index
+            .as_ref()
+            .filter(|ix| counter.is_none_or(|(var, _)| ix.name != var.name))
+        {
+            block.error(
+                Diagnostic::new(
+                    Code::UnknownName,
+                    format!("unknown counter `{}`", index.name),
+                )
+                .with_primary(index.span.clone(), "not the counter of a `for` around it")
+                .with_help("a solid's `[i]` names the counter of the `for` it stands in"),
+            );
+        }
+        let full_name = match (index, counter) {
+            (Some(_), Some((_, i))) => format!("{}[{i}]", name.name),
+            _ => name.name.clone(),
+        };
+        if self.solids.len() >= MAX_SOLIDS {
+            // `keep` says it once.
+            block.error(
+                Diagnostic::new(
+                    Code::TooLarge,
+                    format!("the scene has more than {MAX_SOLIDS} solids"),
+                )
+                .with_primary(name.span.clone(), "the limit is reached here"),
+            );
+            self.keep(block);
+            return;
+        }
+        if let Some(first) = self.seen.get(&full_name) {
+            let first = first.clone();
+            block.error(
                 Diagnostic::new(
                     Code::DuplicateDefinition,
-                    format!("the solid `{}` is defined twice", name.name),
+                    format!("the solid `{full_name}` is defined twice"),
                 )
                 .with_primary(name.span.clone(), "defined again here")
-                .with_secondary(first.clone(), "first defined here")
+                .with_secondary(first, "first defined here")
                 .with_help("each solid has its own name; rename one of them"),
             );
-            continue;
+            self.keep(block);
+            return;
         }
-        seen.insert(&name.name, name.span.clone());
-        let mut block = top.clone();
-        block.define(body);
-        for statement in body {
-            block.statement(statement);
+        self.seen.insert(full_name.clone(), name.span.clone());
+        if let Some((var, i)) = counter {
+            let value = Value::Scalar(block.graph.constant(i as f64));
+            block.bind(var, value);
+        }
+        match body {
+            SolidBody::Block(statements) => {
+                block.define(statements);
+                for statement in statements {
+                    block.statement(statement);
+                }
+            }
+            SolidBody::Call(call) => {
+                if let ExprKind::Call(part, args) = &call.kind {
+                    // A part that is not there was said: the solid is
+                    // then an error, not one without `M`.
+                    let (value, ranges) = block
+                        .solid_call(part, args, &call.span)
+                        .unwrap_or((Value::Error, [None, None, None]));
+                    block.ranges = ranges;
+                    let span = call.span.clone();
+                    block.bindings.insert(SOLID_NAME, Binding { value, span });
+                }
+            }
         }
         let color = color.as_ref().and_then(|e| block.color(e));
-        let solid = block.finish(file, Some(name));
-        diagnostics.0.extend(block.diagnostics.0.drain(shared..));
+        let solid = block.finish(self.file, Some(name));
+        self.keep(block);
         if let Some(solid) = solid {
-            solids.push(NamedSolid {
-                name: name.name.clone(),
+            self.solids.push(NamedSolid {
+                name: full_name,
                 span: name.span.clone(),
                 color,
                 solid,
             });
         }
     }
-    let ok = !diagnostics.has_errors();
-    (ok.then_some(solids), diagnostics)
+
+    /// Keeps what `block` found past the top level's diagnostics, once: a
+    /// repeat's rounds find the same mistakes again.
+    fn keep(&mut self, mut block: Checker<'a>) {
+        for d in block.diagnostics.0.drain(self.shared..) {
+            if !self.diagnostics.iter().any(|e| same_mistake(e, &d)) {
+                self.diagnostics.push(d);
+            }
+        }
+    }
+}
+
+/// Whether two diagnostics report one mistake: the same code and headline
+/// at the same place (whatever call they were found through).
+fn same_mistake(a: &Diagnostic, b: &Diagnostic) -> bool {
+    let primary = |d: &Diagnostic| d.labels.iter().find(|l| l.primary).map(|l| l.span.clone());
+    a.code == b.code && a.message == b.message && primary(a) == primary(b)
 }
 
 impl<'a> Checker<'a> {
     /// Notes where each binding of `statements` first stands.
     fn define(&mut self, statements: &'a [Statement]) {
         for statement in statements {
-            if let Statement::Binding { name, .. } = statement {
+            if let Statement::Binding { name, .. } | Statement::Part { name, .. } = statement {
                 self.definitions
                     .entry(name.name.as_str())
                     .or_insert(name.span.clone());
             }
         }
+    }
+
+    /// A repeat's counts: constant integers from `lo` to `hi`, at most
+    /// `MAX_SOLIDS` of them.
+    fn repeat_range(
+        &mut self,
+        lo: &'a Expr,
+        hi: &'a Expr,
+    ) -> Option<std::ops::RangeInclusive<i64>> {
+        let (l, h) = (self.constant_bound(lo), self.constant_bound(hi));
+        let (l, h) = (l?, h?);
+        let integer = |x: f64| x.fract() == 0.0 && x.abs() <= MAX_SOLIDS as f64;
+        if integer(l) && integer(h) && l <= h {
+            return Some(l as i64..=h as i64);
+        }
+        self.error(
+            Diagnostic::new(
+                Code::RepeatRange,
+                format!("a `for` counts over integers from lo to hi, not [{l}, {h}]"),
+            )
+            .with_primary(lo.span.start..hi.span.end, "not two integers lo <= hi")
+            .with_help(format!(
+                "write `for i in [1, 12]`: whole numbers within ±{MAX_SOLIDS}, the first not above the second"
+            )),
+        );
+        None
+    }
+
+    /// Defines a part, seeing the names bound above it.
+    fn part(&mut self, name: &'a Ident, params: &'a [Ident], body: &'a [Statement]) {
+        if self.parts.contains_key(name.name.as_str())
+            || self.bindings.contains_key(name.name.as_str())
+        {
+            self.error(
+                Diagnostic::new(
+                    Code::DuplicateDefinition,
+                    format!("`{}` is defined twice", name.name),
+                )
+                .with_primary(name.span.clone(), "defined again here")
+                .with_help("each name is defined once; rename one of them"),
+            );
+            return;
+        }
+        if RESERVED.contains(&name.name.as_str()) || function(&name.name).is_some() {
+            self.error(
+                Diagnostic::new(
+                    Code::ReservedName,
+                    format!("`{}` is reserved and cannot be defined", name.name),
+                )
+                .with_primary(name.span.clone(), "reserved name")
+                .with_help("u, v, w, pi and the functions are reserved; pick another name"),
+            );
+            return;
+        }
+        let part = Part {
+            name,
+            params,
+            body,
+            scope: self.bindings.clone(),
+        };
+        self.parts.insert(&name.name, part);
+    }
+
+    /// A solid's part call: the part's value and ranges, or None (said).
+    fn solid_call(&mut self, name: &'a Ident, args: &'a [Expr], span: &Span) -> Option<PartValue> {
+        let Some(part) = self.parts.get(name.name.as_str()).cloned() else {
+            let mut d = Diagnostic::new(
+                Code::UnknownFunction,
+                format!("unknown part `{}`", name.name),
+            )
+            .with_primary(name.span.clone(), "no such part");
+            if let Some(s) = did_you_mean(&name.name, self.parts.keys().copied()) {
+                d = d.with_help(format!("did you mean `{s}`?"));
+            }
+            self.error(d);
+            return None;
+        };
+        Some(self.call_part(&part, args, span))
+    }
+
+    /// Evaluates a call of `part`: its statements with its parameters bound
+    /// to the arguments. What goes wrong inside is labelled with the call.
+    fn call_part(&mut self, part: &Part<'a>, args: &'a [Expr], span: &Span) -> PartValue {
+        let none = [None, None, None];
+        let values: Vec<Value> = args.iter().map(|a| self.expr(a)).collect();
+        let name = &part.name.name;
+        let wanted = part.params.len();
+        if args.len() != wanted {
+            let plural = if wanted == 1 { "" } else { "s" };
+            let d = Diagnostic::new(
+                Code::Arity,
+                format!(
+                    "the part `{name}` takes {wanted} argument{plural}, but {} {} given",
+                    args.len(),
+                    if args.len() == 1 { "was" } else { "were" }
+                ),
+            )
+            .with_primary(span.clone(), format!("expected {wanted} argument{plural}"))
+            .with_secondary(part.name.span.clone(), "the part is defined here");
+            return (self.error(d), none);
+        }
+        if values.iter().any(|v| matches!(v, Value::Error)) {
+            return (Value::Error, none);
+        }
+        self.calls += 1;
+        if self.calls > MAX_PART_CALLS {
+            if self.calls == MAX_PART_CALLS + 1 {
+                self.error(
+                    Diagnostic::new(
+                        Code::TooLarge,
+                        format!("the file calls parts more than {MAX_PART_CALLS} times"),
+                    )
+                    .with_primary(span.clone(), "the limit is reached here")
+                    .with_help("a part that calls another twice doubles the work at every level"),
+                );
+            }
+            return (Value::Error, none);
+        }
+        let mut scope = part.scope.clone();
+        for (param, value) in part.params.iter().zip(values) {
+            scope.insert(
+                &param.name,
+                Binding {
+                    value,
+                    span: param.span.clone(),
+                },
+            );
+        }
+        let outer = (
+            std::mem::replace(&mut self.bindings, scope),
+            std::mem::take(&mut self.definitions),
+            std::mem::take(&mut self.ranges),
+        );
+        let before = self.diagnostics.0.len();
+        self.define(part.body);
+        for statement in part.body {
+            self.statement(statement);
+        }
+        let value = match self.bindings.get(SOLID_NAME) {
+            Some(b) => b.value,
+            None => self.error(
+                Diagnostic::new(
+                    Code::MissingSolid,
+                    format!("the part `{name}` defines no `M`"),
+                )
+                .with_primary(
+                    part.name.span.clone(),
+                    "expected a line `M = ...` in this part",
+                )
+                .with_help("a part's value is its `M`, a point or a scalar"),
+            ),
+        };
+        let ranges = std::mem::replace(&mut self.ranges, outer.2);
+        self.bindings = outer.0;
+        self.definitions = outer.1;
+        // Each mistake once, with the call it was found through.
+        let mut found: Vec<Diagnostic> = self.diagnostics.0.drain(before..).collect();
+        found.retain(|d| !self.diagnostics.iter().any(|e| same_mistake(e, d)));
+        for d in found {
+            let d = d.with_secondary(span.clone(), format!("in this call of `{name}`"));
+            self.diagnostics.push(d);
+        }
+        (value, ranges)
     }
 
     /// A solid's colour: a constant point in [0, 1]³.
@@ -214,9 +523,12 @@ impl<'a> Checker<'a> {
                 self.bind(name, v);
             }
             Statement::Param { name, lo, hi, span } => self.param(name, lo, hi, span),
-            // Blocks are checked each on its own (`check`); the grammar
+            Statement::Part {
+                name, params, body, ..
+            } => self.part(name, params, body),
+            // Solids are checked each on its own (`check`); the grammar
             // nests none.
-            Statement::Solid { .. } => {}
+            Statement::Solid { .. } | Statement::Repeat { .. } => {}
         }
         if self.graph.len() > MAX_GRAPH_NODES {
             let span = statement.name().span.clone();
@@ -675,14 +987,30 @@ impl<'a> Checker<'a> {
     }
 
     fn call(&mut self, name: &Ident, args: &'a [Expr], span: &Span) -> Value {
+        if let Some(part) = self.parts.get(name.name.as_str()).cloned() {
+            return self.call_part(&part, args, span).0;
+        }
         let values: Vec<Value> = args.iter().map(|a| self.expr(a)).collect();
         let Some(f) = function(&name.name) else {
+            if let Some(def) = self.definitions.get(name.name.as_str()) {
+                let def = def.clone();
+                return self.error(
+                    Diagnostic::new(
+                        Code::UseBeforeDefinition,
+                        format!("`{}` is used before it is defined", name.name),
+                    )
+                    .with_primary(name.span.clone(), "used here")
+                    .with_secondary(def, "defined later here")
+                    .with_help("move the definition above its first use"),
+                );
+            }
             let mut d = Diagnostic::new(
                 Code::UnknownFunction,
                 format!("unknown function `{}`", name.name),
             )
             .with_primary(name.span.clone(), "no such function");
-            if let Some(s) = did_you_mean(&name.name, names::FUNCTIONS.iter().map(|f| f.0)) {
+            let known = names::FUNCTIONS.iter().map(|f| f.0);
+            if let Some(s) = did_you_mean(&name.name, known.chain(self.parts.keys().copied())) {
                 d = d.with_help(format!("did you mean `{s}`?"));
             }
             return self.error(d);
@@ -734,7 +1062,11 @@ fn value_span(file: &File, name: Span) -> Span {
     fn find(statements: &[Statement], name: &Span) -> Option<Span> {
         statements.iter().find_map(|s| match s {
             Statement::Binding { name: n, value } if n.span == *name => Some(value.span.clone()),
-            Statement::Solid { body, .. } => find(body, name),
+            Statement::Solid {
+                body: SolidBody::Block(body),
+                ..
+            }
+            | Statement::Part { body, .. } => find(body, name),
             _ => None,
         })
     }

@@ -24,19 +24,46 @@ pub enum Statement {
         hi: Expr,
         span: Span,
     },
-    /// `solid NAME [color (r, g, b)] { statements }`: a solid of a scene.
+    /// `solid NAME[i] [color (r, g, b)] { statements }` or
+    /// `solid NAME[i] = PART(args) [color (r, g, b)]`: a solid of a scene
+    /// (`[i]`, a repeat's counter, optional).
     Solid {
         name: Ident,
+        index: Option<Ident>,
         color: Option<Expr>,
+        body: SolidBody,
+        span: Span,
+    },
+    /// `part NAME(params) { statements }`.
+    Part {
+        name: Ident,
+        params: Vec<Ident>,
+        body: Vec<Statement>,
+        span: Span,
+    },
+    /// `for VAR in [lo, hi] { solids }`.
+    Repeat {
+        name: Ident,
+        lo: Expr,
+        hi: Expr,
         body: Vec<Statement>,
         span: Span,
     },
 }
 
+/// What a `solid` is made of.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SolidBody {
+    /// Its own statements.
+    Block(Vec<Statement>),
+    /// A call of a part.
+    Call(Expr),
+}
+
 impl Statement {
-    /// Whether it is a `solid` block.
+    /// Whether it makes solids of a scene: a `solid`, or a `for` of them.
     pub fn is_solid(&self) -> bool {
-        matches!(self, Statement::Solid { .. })
+        matches!(self, Statement::Solid { .. } | Statement::Repeat { .. })
     }
 
     /// The name the statement defines (or ranges, for `param`).
@@ -44,7 +71,9 @@ impl Statement {
         match self {
             Statement::Binding { name, .. }
             | Statement::Param { name, .. }
-            | Statement::Solid { name, .. } => name,
+            | Statement::Solid { name, .. }
+            | Statement::Part { name, .. }
+            | Statement::Repeat { name, .. } => name,
         }
     }
 }

@@ -135,8 +135,11 @@ fn describe(rule: &Rule) -> &'static str {
         Rule::EOI => "end of line",
         Rule::file | Rule::statement => "a statement",
         Rule::param_decl => "`param NAME in [lo, hi]`",
-        Rule::solid_block => "`solid NAME { ... }`",
+        Rule::solid_block | Rule::solid_call | Rule::solid_name => "`solid NAME { ... }`",
         Rule::solid_color => "`color (r, g, b)`",
+        Rule::part_def => "`part NAME(a, b) { ... }`",
+        Rule::repeat => "`for i in [lo, hi] { ... }`",
+        Rule::solid_def => "a solid",
         Rule::top_level => "a statement",
         Rule::binding => "`NAME = expression`",
         Rule::expr | Rule::operand | Rule::primary => "an expression",
@@ -151,6 +154,8 @@ fn describe(rule: &Rule) -> &'static str {
         Rule::WHITESPACE | Rule::COMMENT => "whitespace",
         Rule::solid_kw => "`solid`",
         Rule::color_kw => "`color`",
+        Rule::part_kw => "`part`",
+        Rule::for_kw => "`for`",
     }
 }
 
@@ -240,10 +245,20 @@ fn statement(pair: Pair<Rule>) -> Statement {
     let rule = pair.as_rule();
     // The keywords are tokens of their own, so that `solidity = 1` is a
     // binding: they carry nothing.
-    let mut inner = pair
-        .into_inner()
-        .filter(|p| !matches!(p.as_rule(), Rule::solid_kw | Rule::color_kw));
-    let name = ident(inner.next().expect("statement has a name"));
+    let mut inner = pair.into_inner().filter(|p| {
+        !matches!(
+            p.as_rule(),
+            Rule::solid_kw | Rule::color_kw | Rule::part_kw | Rule::for_kw
+        )
+    });
+    let first = inner.next().expect("statement has a name");
+    // A solid's name, and its counter in a repeat, come in one pair.
+    let mut named = match first.as_rule() {
+        Rule::solid_name => first.into_inner().collect(),
+        _ => vec![first],
+    };
+    let name = ident(named.remove(0));
+    let mut inner = named.into_iter().chain(inner);
     match rule {
         Rule::binding => Statement::Binding {
             name,
@@ -255,25 +270,53 @@ fn statement(pair: Pair<Rule>) -> Statement {
             hi: expr(inner.next().expect("param has an upper bound")),
             span,
         },
-        Rule::solid_block => {
-            let mut color = None;
-            let mut body = Vec::new();
+        Rule::solid_block | Rule::solid_call => {
+            let (mut index, mut color, mut statements, mut call) = (None, None, Vec::new(), None);
             for p in inner {
                 match p.as_rule() {
+                    Rule::ident => index = Some(ident(p)),
                     Rule::solid_color => {
                         let value = p.into_inner().find(|p| p.as_rule() == Rule::expr);
                         color = Some(expr(value.expect("a colour")))
                     }
-                    _ => body.push(statement(p)),
+                    Rule::call => call = Some(primary(p)),
+                    _ => statements.push(statement(p)),
                 }
             }
             Statement::Solid {
                 name,
+                index,
                 color,
+                body: match call {
+                    Some(call) => SolidBody::Call(call),
+                    None => SolidBody::Block(statements),
+                },
+                span,
+            }
+        }
+        Rule::part_def => {
+            let mut params = Vec::new();
+            let mut body = Vec::new();
+            for p in inner {
+                match p.as_rule() {
+                    Rule::ident => params.push(ident(p)),
+                    _ => body.push(statement(p)),
+                }
+            }
+            Statement::Part {
+                name,
+                params,
                 body,
                 span,
             }
         }
+        Rule::repeat => Statement::Repeat {
+            name,
+            lo: expr(inner.next().expect("a repeat has a start")),
+            hi: expr(inner.next().expect("a repeat has an end")),
+            body: inner.map(statement).collect(),
+            span,
+        },
         other => unreachable!("not a statement rule: {other:?}"),
     }
 }

@@ -181,3 +181,60 @@ fn the_example_scenes_check_and_render() {
         assert!(seen(named.color.unwrap()), "{} not seen", named.name);
     }
 }
+
+/// Each solid of a checked scene as text: its name, colour, ranges and the
+/// coordinates of its M.
+fn describe(scene: &tpps::Scene) -> String {
+    let mut out = String::new();
+    for named in &scene.solids {
+        let solid = &named.solid;
+        let ranges: Vec<String> = solid
+            .ranges()
+            .iter()
+            .map(|r| format!("[{}, {}]", r.lo, r.hi))
+            .collect();
+        let xyz: Vec<String> = solid
+            .point()
+            .iter()
+            .map(|&c| solid.graph().display(c))
+            .collect();
+        out += &format!(
+            "{} {:?} u v w in {}\n  M = ({})\n",
+            named.name,
+            named.color,
+            ranges.join(" "),
+            xyz.join(", ")
+        );
+    }
+    out
+}
+
+#[test]
+fn parts_and_repeats_expand_as_written() {
+    let path = common::root().join("examples/scenes/stair.tpps");
+    let source = std::fs::read_to_string(path).unwrap();
+    let scene = tpps::check_scene(&source).unwrap();
+    assert_eq!(scene.solids.len(), 13);
+    assert_eq!(scene.names()[..3], ["step[0]", "step[1]", "step[2]"]);
+    // The k-th step stands k runs along and k+1 rises high.
+    let top = scene.solids[11].solid.bounds().max;
+    assert!((top.y - 12.0 * 0.28).abs() < 1e-9 && (top.z - 12.0 * 0.18).abs() < 1e-9);
+    insta::assert_snapshot!("stair-expanded", describe(&scene));
+}
+
+#[test]
+fn a_mistake_inside_a_part_shows_the_call_once() {
+    let source = "part p(a) {\n    M = (u, v, w/a)\n}\nsolid x = p(0)\nsolid y = p(2)\n\
+                  for i in [1, 3] {\n    solid z[i] = p(0)\n}\n";
+    let d = tpps::check_scene(source).unwrap_err();
+    let text = d.render("scene.tpps", source, false);
+    assert_eq!(d.0.len(), 1, "{text}");
+    assert_eq!(d.0[0].code, tpps::diagnostic::Code::DivisionByZero);
+    assert!(text.contains("in this call of `p`"), "{text}");
+    // A count past the scene's limit is refused before any solid is made.
+    let d = tpps::check_scene(
+        "part p(k) {\n M = (u, v + k, w)\n}\nfor i in [1, 5000] {\n solid s[i] = p(i)\n}\n",
+    )
+    .unwrap_err();
+    assert_eq!(d.0[0].code, tpps::diagnostic::Code::RepeatRange);
+}
