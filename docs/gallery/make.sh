@@ -28,3 +28,5 @@ $tpps export examples/torus-sector.tpps -o /tmp/tpps-gallery-torus.stl --resolut
 $tpps render examples/scenes/pavilion.tpps -o $out/pavilion.png $size
 $tpps render examples/scenes/pavilion.tpps -o $out/pavilion-faces.png $size --shade faces
 $tpps render examples/scenes/stair.tpps -o $out/stair.png $size
+$tpps render examples/scenes/hall.tpps -o $out/hall.png $size
+$tpps render examples/scenes/bolted-joint.tpps -o $out/bolted-joint.png $size

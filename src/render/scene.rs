@@ -89,6 +89,10 @@ impl SceneRenderer {
 
     /// Renders the scene as `camera` sees it; `progress` counts solids. A
     /// heat map without a scale gets the most steps of any solid's pixel.
+    /// Supersampling draws every solid at that many times the size, one
+    /// sample a pixel, and averages the composite: averaged in each solid's
+    /// own picture, a silhouette's pixel would blend with the background
+    /// where another solid stands behind it.
     pub fn render(
         &self,
         camera: &Camera,
@@ -103,9 +107,43 @@ impl SceneRenderer {
             }
             options.heat_scale = Some(scale);
         }
+        let one = RenderOptions {
+            samples: 1,
+            edges: false,
+            ..options
+        };
+        let n = match options.shade {
+            ShadeMode::Depth | ShadeMode::Ids | ShadeMode::Counts => 1,
+            _ => options.samples.max(1),
+        };
+        let fine = Camera {
+            width: camera.width * n,
+            height: camera.height * n,
+            ..*camera
+        };
+        let mut image = shrink(self.composite(&fine, &one, progress)?, n);
+        if options.edges && options.shade != ShadeMode::Depth {
+            let ids = RenderOptions {
+                shade: ShadeMode::Ids,
+                ..one
+            };
+            let ids = self.composite(camera, &ids, &Progress::hidden())?;
+            super::shading::draw_edges(&mut image, &ids);
+        }
+        Ok(image)
+    }
+
+    /// Every solid drawn as `options` say (one sample a pixel), each pixel
+    /// the nearest solid's.
+    fn composite(
+        &self,
+        camera: &Camera,
+        options: &RenderOptions,
+        progress: &Progress,
+    ) -> Result<Image, RenderError> {
         let mut nearest: Option<(Image, DepthImage)> = None;
         for (k, solid) in self.solids.iter().enumerate() {
-            let own = self.options_of(k, &options);
+            let own = self.options_of(k, options);
             let hidden = Progress::hidden();
             let image = solid.renderer.render(camera, &own, &hidden)?;
             let depth = solid.renderer.depth(camera, &own)?;
@@ -158,6 +196,35 @@ fn keep_nearer(kept: &mut Image, kept_depth: &mut DepthImage, image: &Image, dep
             *k = *d;
             kept.rgba[4 * i..4 * i + 4].copy_from_slice(&image.rgba[4 * i..4 * i + 4]);
         }
+    }
+}
+
+/// `image` with each n×n block of pixels averaged into one.
+fn shrink(image: Image, n: u32) -> Image {
+    if n == 1 {
+        return image;
+    }
+    let (width, height) = (image.width / n, image.height / n);
+    let mut rgba = Vec::with_capacity((4 * width * height) as usize);
+    for r in 0..height {
+        for c in 0..width {
+            let mut sum = [0u32; 4];
+            for dy in 0..n {
+                for dx in 0..n {
+                    let p = image.pixel(c * n + dx, r * n + dy);
+                    for (s, b) in sum.iter_mut().zip(p) {
+                        *s += b as u32;
+                    }
+                }
+            }
+            let count = n * n;
+            rgba.extend(sum.map(|s| ((s + count / 2) / count) as u8));
+        }
+    }
+    Image {
+        width,
+        height,
+        rgba,
     }
 }
 

@@ -157,6 +157,22 @@ fn commands_take_the_scene_or_one_solid() {
 
 #[test]
 fn the_example_scenes_check_and_render() {
+    let scenes = std::fs::read_dir(common::root().join("examples/scenes")).unwrap();
+    for path in scenes.map(|e| e.unwrap().path()) {
+        let source = std::fs::read_to_string(&path).unwrap();
+        let scene = tpps::check_scene(&source).unwrap_or_else(|d| {
+            panic!("{}", d.render(&path.display().to_string(), &source, false))
+        });
+        assert!(scene.warnings.is_empty(), "{}", path.display());
+        assert!(scene.has_blocks());
+    }
+    let hall = common::root().join("examples/scenes/hall.tpps");
+    let hall = tpps::check_scene(&std::fs::read_to_string(hall).unwrap()).unwrap();
+    assert!(
+        hall.solids.len() >= 50,
+        "the building has {}",
+        hall.solids.len()
+    );
     let path = common::root().join("examples/scenes/pavilion.tpps");
     let source = std::fs::read_to_string(path).unwrap();
     let scene = tpps::check_scene(&source).unwrap();
@@ -237,4 +253,36 @@ fn a_mistake_inside_a_part_shows_the_call_once() {
     )
     .unwrap_err();
     assert_eq!(d.0[0].code, tpps::diagnostic::Code::RepeatRange);
+}
+
+#[test]
+fn touching_pieces_draw_as_the_solid_they_make() {
+    // Two half cylinders, and the cylinder they make, supersampled: the
+    // halves meet in a plane through the axis.
+    let half = |name: &str, from: &str, to: &str| {
+        format!("solid {name} {{\n param v in [{from}, {to}]\n M = (u*cos(v), u*sin(v), w)\n}}\n")
+    };
+    let pieces = half("a", "0", "pi") + &half("b", "pi", "2*pi");
+    let whole = half("ab", "0", "2*pi");
+    let options = RenderOptions {
+        samples: 2,
+        ..RenderOptions::default()
+    };
+    let draw = |source: &str, camera: &tpps::render::Camera| {
+        SceneRenderer::new(&compiled_scene(source), Backend::Cpu, Pipeline::default())
+            .unwrap()
+            .render(camera, &options, &Progress::hidden())
+            .unwrap()
+    };
+    let solids = compiled_scene(&whole);
+    let camera = View::default().camera_of(&[&solids[0].0.solid], 120, 90);
+    let (a, b) = (draw(&pieces, &camera), draw(&whole, &camera));
+    let apart = a
+        .rgba
+        .chunks(4)
+        .zip(b.rgba.chunks(4))
+        .filter(|(p, q)| (0..3).any(|k| p[k].abs_diff(q[k]) > 12))
+        .count();
+    // The joint's face inside the box is never what shows.
+    assert!(apart <= 3, "{apart} pixels differ");
 }
