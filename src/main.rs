@@ -819,32 +819,69 @@ fn intersect(
     json: bool,
 ) -> Result<ExitCode, String> {
     let source = read(path)?;
-    let Some(checked) = load(&source, pick)? else {
+    let Some(scene) = load_scene(&source) else {
         return Ok(ExitCode::FAILURE);
     };
-    let intersector = Intersector::new(&checked.solid);
-    let result = intersector.intersect(from, to);
-    let face_name = |id: FaceId| checked.solid.face_name(id);
-    if json {
-        let hits: Vec<_> = result
-            .hits()
-            .map(|r| {
-                serde_json::json!({
-                    "face": face_name(r.face),
-                    "u": r.params[0], "v": r.params[1], "w": r.params[2], "t": r.t,
-                })
-            })
-            .chain(result.folds.iter().map(|f| {
-                serde_json::json!({
-                    "face": "fold",
-                    "u": f.params[0], "v": f.params[1], "w": f.params[2], "t": f.t,
-                })
-            }))
-            .collect();
-        let out = serde_json::json!({ "hits": hits, "inside": result.inside });
-        outln!("{out}")?;
-        return Ok(ExitCode::SUCCESS);
+    let blocks = scene.has_blocks();
+    let solids = picked(&source, scene, pick)?;
+    let mut objects = Vec::with_capacity(solids.len());
+    for named in &solids {
+        let result = Intersector::new(&named.solid).intersect(from, to);
+        if json {
+            let mut object = intersection_json(&named.solid, &result);
+            if blocks {
+                object["solid"] = serde_json::json!(named.name);
+            }
+            objects.push(object);
+            continue;
+        }
+        if blocks {
+            outln!("solid {}:", named.name)?;
+        }
+        print_intersection(&named.solid, &result)?;
     }
+    if json {
+        let out = match blocks {
+            true => serde_json::json!({ "solids": objects }),
+            false => objects.remove(0),
+        };
+        outln!("{out}")?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A solid's intersection with the segment as JSON: its hits and inside
+/// intervals.
+fn intersection_json(
+    solid: &tpps::solid::Solid,
+    result: &tpps::intersect::Intersection,
+) -> serde_json::Value {
+    let face_name = |id: FaceId| solid.face_name(id);
+    let hits: Vec<_> = result
+        .hits()
+        .map(|r| {
+            serde_json::json!({
+                "face": face_name(r.face),
+                "u": r.params[0], "v": r.params[1], "w": r.params[2], "t": r.t,
+            })
+        })
+        .chain(result.folds.iter().map(|f| {
+            serde_json::json!({
+                "face": "fold",
+                "u": f.params[0], "v": f.params[1], "w": f.params[2], "t": f.t,
+            })
+        }))
+        .collect();
+    serde_json::json!({ "hits": hits, "inside": result.inside })
+}
+
+/// A solid's intersection with the segment as a table: each face's
+/// solutions, then the inside intervals.
+fn print_intersection(
+    solid: &tpps::solid::Solid,
+    result: &tpps::intersect::Intersection,
+) -> Result<(), String> {
+    let face_name = |id: FaceId| solid.face_name(id);
     outln!(
         "{:<8} {:>12} {:>12} {:>12} {:>12}",
         "face",
@@ -893,55 +930,91 @@ fn intersect(
     for [a, b] in &result.inside {
         outln!("inside: t in [{a:.6}, {b:.6}]")?;
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
 fn measure((path, pick): (&Path, Option<&str>), json: bool) -> Result<ExitCode, String> {
     use tpps::measure::Estimate;
     let source = read(path)?;
-    let Some(checked) = load(&source, pick)? else {
+    let Some(scene) = load_scene(&source) else {
         return Ok(ExitCode::FAILURE);
     };
-    let m = tpps::measure::Measures::of(&checked.solid);
+    let blocks = scene.has_blocks();
+    let solids = picked(&source, scene, pick)?;
+    let measures: Vec<tpps::measure::Measures> = solids
+        .iter()
+        .map(|s| tpps::measure::Measures::of(&s.solid))
+        .collect();
+    // The solids' volumes add (where they do not overlap), and so do their
+    // error bounds.
+    let total = Estimate {
+        value: measures.iter().map(|m| m.volume.value).sum(),
+        error: measures.iter().map(|m| m.volume.error).sum(),
+    };
     if json {
         let e = |e: &Estimate| serde_json::json!({ "value": e.value, "error": e.error });
         let v = |v: &[Estimate; 3]| v.iter().map(e).collect::<Vec<_>>();
-        let out = serde_json::json!({
-            "volume": e(&m.volume),
-            "image_volume": m.image_volume.as_ref().map(e),
-            "signed_volume": e(&m.signed_volume),
-            "area": e(&m.area),
-            "centroid": v(&m.centroid),
-            "inertia": m.inertia.iter().map(v).collect::<Vec<_>>(),
-            "bounds": { "min": v(&m.bounds[0]), "max": v(&m.bounds[1]) },
-            "folds": m.folds,
-        });
+        let mut objects: Vec<serde_json::Value> = solids
+            .iter()
+            .zip(&measures)
+            .map(|(named, m)| {
+                let mut object = serde_json::json!({
+                    "volume": e(&m.volume),
+                    "image_volume": m.image_volume.as_ref().map(e),
+                    "signed_volume": e(&m.signed_volume),
+                    "area": e(&m.area),
+                    "centroid": v(&m.centroid),
+                    "inertia": m.inertia.iter().map(v).collect::<Vec<_>>(),
+                    "bounds": { "min": v(&m.bounds[0]), "max": v(&m.bounds[1]) },
+                    "folds": m.folds,
+                });
+                if blocks {
+                    object["solid"] = serde_json::json!(named.name);
+                }
+                object
+            })
+            .collect();
+        let out = match blocks {
+            true => serde_json::json!({ "solids": objects, "total_volume": e(&total) }),
+            false => objects.remove(0),
+        };
         outln!("{out}")?;
         return Ok(ExitCode::SUCCESS);
     }
     let e = |e: &Estimate| format!("{:.6} ± {:.1e}", e.value, e.error);
     let v = |v: &[Estimate; 3]| v.iter().map(e).collect::<Vec<_>>().join(", ");
-    outln!(
-        "volume      {}  (∫|det J|; ∫det J = {})",
-        e(&m.volume),
-        e(&m.signed_volume)
-    )?;
-    if let Some(image) = &m.image_volume {
+    for (named, m) in solids.iter().zip(&measures) {
+        if blocks {
+            outln!("solid {}:", named.name)?;
+        }
         outln!(
-            "image       {}  (the volume of the image it folds into)",
-            e(image)
+            "volume      {}  (∫|det J|; ∫det J = {})",
+            e(&m.volume),
+            e(&m.signed_volume)
         )?;
+        if let Some(image) = &m.image_volume {
+            outln!(
+                "image       {}  (the volume of the image it folds into)",
+                e(image)
+            )?;
+        }
+        outln!("area        {}", e(&m.area))?;
+        outln!("centroid    ({})", v(&m.centroid))?;
+        for (k, row) in m.inertia.iter().enumerate() {
+            let label = if k == 0 { "inertia" } else { "" };
+            outln!("{label:<11} [{}]", v(row))?;
+        }
+        outln!("bounds min  ({})", v(&m.bounds[0]))?;
+        outln!("bounds max  ({})", v(&m.bounds[1]))?;
+        if m.folds {
+            eprintln!("warning: the solid folds (W0002): `image` is the volume of what it covers; the integrals count points it covers twice, and the area its faces inside the image");
+        }
     }
-    outln!("area        {}", e(&m.area))?;
-    outln!("centroid    ({})", v(&m.centroid))?;
-    for (k, row) in m.inertia.iter().enumerate() {
-        let label = if k == 0 { "inertia" } else { "" };
-        outln!("{label:<11} [{}]", v(row))?;
-    }
-    outln!("bounds min  ({})", v(&m.bounds[0]))?;
-    outln!("bounds max  ({})", v(&m.bounds[1]))?;
-    if m.folds {
-        eprintln!("warning: the solid folds (W0002): `image` is the volume of what it covers; the integrals count points it covers twice, and the area its faces inside the image");
+    if blocks {
+        outln!(
+            "total volume {}  (the solids' sum, counting overlaps twice)",
+            e(&total)
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -1223,18 +1296,15 @@ fn render(
         return Ok(ExitCode::FAILURE);
     };
     if scene.has_blocks() || pick.is_some() {
-        if animation.is_some() {
-            return Err(
-                "a turntable draws one solid: pick it with --solid NAME (scenes turn in a later version)"
-                    .to_string(),
-            );
-        }
         let solids = picked(&source, scene, pick)?;
-        let still = still.expect("a still's format was checked");
+        let written = match animation {
+            Some(turntable) => Written::Turntable(turntable),
+            None => Written::Still(still.expect("a still's format was checked"), depth),
+        };
         return render_scene(
             &source,
             solids,
-            (output, still, depth),
+            (output, written),
             size,
             look,
             (backend, pipeline),
@@ -1290,7 +1360,7 @@ fn render(
         }
         return Ok(ExitCode::SUCCESS);
     };
-    let views = render::turntable(&view, solid, turntable.frames, width, height);
+    let views = render::turntable(&view, &[solid], turntable.frames, width, height);
     if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
         let mut scale = 1;
         for view in &views {
@@ -1312,11 +1382,26 @@ fn render(
     }
     bar.finish();
     warn_if_empty(&compiled, &options, &frames.iter().collect::<Vec<_>>());
-    let delay_ms = (1000.0 / turntable.fps).round().clamp(1.0, u16::MAX as f64) as u16;
-    let bytes = render::animation::encode(&frames, delay_ms, format).map_err(|e| e.to_string())?;
-    std::fs::write(output, bytes)
-        .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+    save_animation(output, &frames, (turntable, format))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// What `render` writes: a still (and the depths, where asked), or a
+/// turntable.
+enum Written<'a> {
+    Still(render::StillFormat, Option<&'a Path>),
+    Turntable((Turntable, AnimationFormat)),
+}
+
+/// Writes a turntable's frames as an animation.
+fn save_animation(
+    output: &Path,
+    frames: &[render::Image],
+    (turntable, format): (Turntable, AnimationFormat),
+) -> Result<(), String> {
+    let delay_ms = (1000.0 / turntable.fps).round().clamp(1.0, u16::MAX as f64) as u16;
+    let bytes = render::animation::encode(frames, delay_ms, format).map_err(|e| e.to_string())?;
+    std::fs::write(output, bytes).map_err(|e| format!("cannot write `{}`: {e}", output.display()))
 }
 
 /// `tpps render` of a scene's solids (all, or the one picked), each in
@@ -1324,7 +1409,7 @@ fn render(
 fn render_scene(
     source: &Source,
     solids: Vec<tpps::NamedSolid>,
-    (output, still, depth): (&Path, render::StillFormat, Option<&Path>),
+    (output, written): (&Path, Written),
     SizeArgs { width, height }: SizeArgs,
     look: &LookArgs,
     (backend, pipeline): (Backend, render::Pipeline),
@@ -1375,6 +1460,36 @@ fn render_scene(
             .collect();
         eprintln!("solids: {}", colors.join(", "));
     }
+    let (still, depth) = match written {
+        Written::Still(still, depth) => (still, depth),
+        Written::Turntable(turntable) => {
+            let views = render::turntable(&view, &all, turntable.0.frames, width, height);
+            let cameras: Vec<Camera> = views
+                .iter()
+                .map(|v| v.camera_of(&all, width, height))
+                .collect();
+            let mut options = options;
+            if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
+                let mut scale = 1;
+                for camera in &cameras {
+                    let most = renderer.heat_scale(camera, &options);
+                    scale = scale.max(most.map_err(|e| e.to_string())?);
+                }
+                options.heat_scale = Some(scale);
+            }
+            let bar = Bar::new("frames");
+            let progress = bar.progress(cameras.len() as u64);
+            let mut frames = Vec::with_capacity(cameras.len());
+            for camera in &cameras {
+                let frame = renderer.render(camera, &options, &render::Progress::hidden());
+                frames.push(frame.map_err(|e| e.to_string())?);
+                progress.advance(1);
+            }
+            bar.finish();
+            save_animation(output, &frames, turntable)?;
+            return Ok(ExitCode::SUCCESS);
+        }
+    };
     let camera = view.camera_of(&all, width, height);
     let bar = Bar::new("solids");
     let image = renderer

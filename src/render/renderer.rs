@@ -325,14 +325,20 @@ impl Renderer {
     }
 }
 
-/// The views of a turntable of `solid` in `width`×`height` frames: `frames`
-/// eyes a full turn around the vertical through the target, starting at
-/// `view`. The target (the solid's centre where the view gives none) and
-/// the distance (where it gives none, the least that frames every turn)
-/// stay fixed, so the solid turns in place.
-pub fn turntable(view: &View, solid: &Solid, frames: u32, width: u32, height: u32) -> Vec<View> {
-    let bounds = solid.bounds();
-    let first = view.with_azimuth(solid);
+/// The views of a turntable of `solids` (one, or a scene's) in
+/// `width`×`height` frames: `frames` eyes a full turn around the vertical
+/// through the target, starting at `view`. The target (the solids' centre
+/// where the view gives none) and the distance (where it gives none, the
+/// least that frames every turn) stay fixed, so the solids turn in place.
+pub fn turntable(
+    view: &View,
+    solids: &[&Solid],
+    frames: u32,
+    width: u32,
+    height: u32,
+) -> Vec<View> {
+    let (samples, bounds) = super::camera::framing(solids);
+    let first = view.with_azimuth_of(solids);
     let turned = |k: u32| View {
         theta_deg: first
             .theta_deg
@@ -342,7 +348,7 @@ pub fn turntable(view: &View, solid: &Solid, frames: u32, width: u32, height: u3
     };
     let distance = view.distance.unwrap_or_else(|| {
         (0..frames)
-            .map(|k| turned(k).fit(solid.samples(), &bounds, width, height).1)
+            .map(|k| turned(k).fit(&samples, &bounds, width, height).1)
             .fold(0.0, f64::max)
     });
     (0..frames)

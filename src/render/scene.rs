@@ -101,11 +101,7 @@ impl SceneRenderer {
     ) -> Result<Image, RenderError> {
         let mut options = *options;
         if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
-            let mut scale = 1;
-            for solid in &self.solids {
-                scale = scale.max(solid.renderer.heat_scale(camera, &options)?);
-            }
-            options.heat_scale = Some(scale);
+            options.heat_scale = Some(self.heat_scale(camera, &options)?);
         }
         let one = RenderOptions {
             samples: 1,
@@ -157,6 +153,16 @@ impl SceneRenderer {
             progress.advance(1);
         }
         Ok(nearest.expect("a scene has a solid").0)
+    }
+
+    /// The most Newton steps any pixel of any solid takes in this picture
+    /// (at least one): a heat map's scale ([`Renderer::heat_scale`]).
+    pub fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
+        let mut scale = 1;
+        for solid in &self.solids {
+            scale = scale.max(solid.renderer.heat_scale(camera, options)?);
+        }
+        Ok(scale)
     }
 
     /// The distance along each pixel's ray to the nearest solid (+inf on a

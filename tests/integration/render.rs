@@ -434,7 +434,7 @@ fn turntables_are_full_turns_of_the_still_pictures() {
     )
     .unwrap()
     .solid;
-    let views = tpps::render::turntable(&View::default(), &solid, 4, 48, 36);
+    let views = tpps::render::turntable(&View::default(), &[&solid], 4, 48, 36);
     let first = View::default().with_azimuth(&solid).theta_deg.unwrap();
     let cpu = CpuRenderer::new(&solid);
     for (k, view) in views.iter().enumerate() {

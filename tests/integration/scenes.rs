@@ -141,15 +141,61 @@ fn commands_take_the_scene_or_one_solid() {
         "render", scene, "--solid", "column", "-o", png, "--cpu", "--width", "64", "--height", "48",
     ];
     common::assert_succeeded(&common::tpps(&args));
-    let out = common::tpps(&["measure", scene, "--solid", "colum"]);
+    let out = common::tpps(&["compile", scene, "--solid", "colum"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("no solid `colum`; it holds slab, column"),
         "{err}"
     );
+    // Intersect reports each solid: a vertical line through the column's
+    // axis is inside the slab, then inside the column.
+    let out = common::tpps(&[
+        "intersect",
+        scene,
+        "--from",
+        "2,2,-1",
+        "--to",
+        "2,2,3",
+        "--json",
+    ]);
+    common::assert_succeeded(&out);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let solids = json["solids"].as_array().unwrap();
+    assert_eq!(solids.len(), 2);
+    assert_eq!(solids[1]["solid"], "column");
+    let inside = |k: usize| solids[k]["inside"][0].as_array().unwrap().clone();
+    let z = |t: &serde_json::Value| -1.0 + 4.0 * t.as_f64().unwrap();
+    let (slab, column) = (inside(0), inside(1));
+    assert!((z(&slab[0]) - 0.0).abs() < 1e-6 && (z(&slab[1]) - 0.3).abs() < 1e-6);
+    assert!((z(&column[0]) - 0.3).abs() < 1e-6 && (z(&column[1]) - 2.0).abs() < 1e-6);
+    // Measure gives each solid and the total volume.
+    let out = common::tpps(&["measure", scene, "--json"]);
+    common::assert_succeeded(&out);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let total = json["total_volume"]["value"].as_f64().unwrap();
+    let column = std::f64::consts::PI * 0.4 * 0.4 * 1.7;
+    assert!((total - (4.8 + column)).abs() < 1e-6, "{total}");
+    assert_eq!(json["solids"][0]["solid"], "slab");
+    // A turntable of the scene.
+    let gif = dir.join("scene.gif");
+    let args = [
+        "render",
+        scene,
+        "--turntable",
+        "3",
+        "-o",
+        gif.to_str().unwrap(),
+        "--cpu",
+        "--width",
+        "40",
+        "--height",
+        "30",
+    ];
+    common::assert_succeeded(&common::tpps(&args));
+    assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
     // Without --solid, a one-solid command points at the second solid.
-    let out = common::tpps(&["measure", scene]);
+    let out = common::tpps(&["compile", scene]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("E0037"));
     std::fs::remove_dir_all(&dir).unwrap();
