@@ -97,8 +97,8 @@ enum Command {
         #[arg(long, value_parser = parse_direction, allow_hyphen_values = true)]
         up: Option<DVec3>,
     },
-    /// Write the solid's boundary as a closed triangle mesh (STL or OBJ, by
-    /// the output's extension).
+    /// Write the solid's boundary as a closed triangle mesh (STL, OBJ or
+    /// 3MF, by the output's extension; a scene one object per solid).
     Export {
         /// The solid's .tpps file.
         file: PathBuf,
@@ -106,7 +106,8 @@ enum Command {
         /// object each).
         #[arg(long, value_name = "NAME")]
         solid: Option<String>,
-        /// The mesh to write: *.stl (binary) or *.obj (with normals).
+        /// The mesh to write: *.stl (binary), *.obj (with normals; a scene's
+        /// materials in *.mtl beside it) or *.3mf (named, coloured objects).
         #[arg(short, long)]
         output: PathBuf,
         /// Segments along a parameter whose faces turn a full circle (fewer
@@ -1131,7 +1132,7 @@ fn export(
     let solids = picked(&source, scene, pick)?;
     if solids.len() > 1 && format == tpps::mesh::Format::Stl {
         return Err(format!(
-            "`{}` holds {} solids; an STL file holds one body: write *.obj (one object per solid), or pick one with --solid NAME",
+            "`{}` holds {} solids; an STL file holds one body: write *.3mf or *.obj (one object per solid), or pick one with --solid NAME",
             source.name,
             solids.len()
         ));
@@ -1147,20 +1148,21 @@ fn export(
         };
         meshes.push(mesh_of(&label, &named.solid, resolution)?);
     }
-    let bytes = match solids.len() {
-        1 => format.write(&meshes[0]),
+    let named: Vec<tpps::mesh::NamedMesh> = solids
+        .iter()
+        .zip(&meshes)
+        .map(|(s, mesh)| tpps::mesh::NamedMesh {
+            name: &s.name,
+            color: s.color.unwrap_or(Style::default().color),
+            mesh,
+        })
+        .collect();
+    let bytes = match (named.len(), format) {
+        (1, _) => format.write(&named[0])?,
+        (_, tpps::mesh::Format::ThreeMf) => tpps::mesh::write_3mf(&named)?,
         _ => {
             let mtl = output.with_extension("mtl");
             let mtl_name = mtl.file_name().expect("a file name").to_string_lossy();
-            let named: Vec<tpps::mesh::NamedMesh> = solids
-                .iter()
-                .zip(&meshes)
-                .map(|(s, mesh)| tpps::mesh::NamedMesh {
-                    name: &s.name,
-                    color: s.color.unwrap_or(Style::default().color),
-                    mesh,
-                })
-                .collect();
             let (obj, materials) = tpps::mesh::write_obj_scene(&named, &mtl_name);
             std::fs::write(&mtl, materials)
                 .map_err(|e| format!("cannot write `{}`: {e}", mtl.display()))?;

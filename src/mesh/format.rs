@@ -1,5 +1,6 @@
 //! Mesh → file bytes: binary STL (the usual exchange format of CAD and 3D
-//! printing) and Wavefront OBJ with normals.
+//! printing), Wavefront OBJ with normals, and 3MF (several named objects,
+//! each with its colour: what slicers and CAD tools open as one model).
 
 use super::Mesh;
 use std::fmt::Write;
@@ -12,6 +13,8 @@ pub enum Format {
     Stl,
     /// Wavefront OBJ with normals (`*.obj`).
     Obj,
+    /// 3MF (`*.3mf`): objects with names and colours.
+    ThreeMf,
 }
 
 impl Format {
@@ -25,19 +28,22 @@ impl Format {
         match ext.as_deref() {
             Some("stl") => Ok(Format::Stl),
             Some("obj") => Ok(Format::Obj),
+            Some("3mf") => Ok(Format::ThreeMf),
             _ => Err(format!(
-                "cannot tell the mesh format of `{}`: name it *.stl or *.obj",
+                "cannot tell the mesh format of `{}`: name it *.stl, *.obj or *.3mf",
                 path.display()
             )),
         }
     }
 
-    /// The file's bytes for `mesh` in this format.
-    pub fn write(self, mesh: &Mesh) -> Vec<u8> {
-        match self {
-            Format::Stl => write_stl(mesh),
-            Format::Obj => write_obj(mesh).into_bytes(),
-        }
+    /// The file's bytes for `mesh` (named and coloured as `3MF` keeps)
+    /// in this format.
+    pub fn write(self, mesh: &NamedMesh) -> Result<Vec<u8>, String> {
+        Ok(match self {
+            Format::Stl => write_stl(mesh.mesh),
+            Format::Obj => write_obj(mesh.mesh).into_bytes(),
+            Format::ThreeMf => write_3mf(std::slice::from_ref(mesh))?,
+        })
     }
 }
 
@@ -115,4 +121,42 @@ fn write_obj_body(out: &mut String, mesh: &Mesh, (positions, normals): (u32, u32
             [0, 1, 2].map(|k| (t.vertices[k] + 1 + positions, t.normals[k] + 1 + normals));
         let _ = writeln!(out, "f {}//{} {}//{} {}//{}", a.0, a.1, b.0, b.1, c.0, c.1);
     }
+}
+
+/// A 3MF package of the meshes: one object each, named, with its colour as
+/// a base material of one group.
+pub fn write_3mf(meshes: &[NamedMesh]) -> Result<Vec<u8>, String> {
+    use lib3mf::{
+        BaseMaterial, BaseMaterialGroup, BuildItem, Extension, Model, Object, Triangle, Vertex,
+    };
+    let mut model = Model::new();
+    // Declares the `m:` namespace the colours are written in.
+    model.required_extensions.push(Extension::Material);
+    let mut group = BaseMaterialGroup::new(1);
+    for (k, m) in meshes.iter().enumerate() {
+        let [r, g, b] = m.color.map(crate::render::to_byte);
+        group
+            .materials
+            .push(BaseMaterial::new(m.name.to_string(), (r, g, b, 255)));
+        let mut mesh = lib3mf::Mesh::new();
+        for p in &m.mesh.positions {
+            mesh.vertices.push(Vertex::new(p[0], p[1], p[2]));
+        }
+        for t in &m.mesh.triangles {
+            let [a, b, c] = t.vertices.map(|v| v as usize);
+            mesh.triangles.push(Triangle::new(a, b, c));
+        }
+        let mut object = Object::new(k + 2);
+        object.name = Some(m.name.to_string());
+        object.mesh = Some(mesh);
+        object.pid = Some(1);
+        object.pindex = Some(k);
+        model.resources.objects.push(object);
+        model.build.items.push(BuildItem::new(k + 2));
+    }
+    model.resources.base_material_groups.push(group);
+    let package = model
+        .to_writer(std::io::Cursor::new(Vec::new()))
+        .map_err(|e| format!("cannot write the 3MF package: {e}"))?;
+    Ok(package.into_inner())
 }

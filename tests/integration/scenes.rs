@@ -129,6 +129,25 @@ fn commands_take_the_scene_or_one_solid() {
     assert_eq!(text.matches("\no ").count(), 2);
     let mtl = std::fs::read_to_string(dir.join("scene.mtl")).unwrap();
     assert!(mtl.contains("newmtl column\nKd 0.9 0.2 0.1"), "{mtl}");
+    // 3MF: an object a solid, named, coloured by a base material.
+    let package = dir.join("scene.3mf");
+    common::assert_succeeded(&common::tpps(&[
+        "export",
+        scene,
+        "-o",
+        package.to_str().unwrap(),
+    ]));
+    let model = lib3mf::Model::from_reader(std::fs::File::open(&package).unwrap()).unwrap();
+    let objects = &model.resources.objects;
+    let names: Vec<_> = objects.iter().map(|o| o.name.clone().unwrap()).collect();
+    assert_eq!(names, ["slab", "column"]);
+    let materials = &model.resources.base_material_groups[0].materials;
+    let column = &materials[objects[1].pindex.unwrap()];
+    assert_eq!(column.displaycolor, (230, 51, 26, 255));
+    assert_eq!(model.build.items.len(), 2);
+    assert!(objects
+        .iter()
+        .all(|o| o.mesh.as_ref().unwrap().triangles.len() >= 12));
     // An STL holds one body.
     let stl = dir.join("scene.stl");
     let out = common::tpps(&["export", scene, "-o", stl.to_str().unwrap()]);
