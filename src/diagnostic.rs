@@ -2,7 +2,7 @@
 //! into the source, and help lines, rendered with codespan-reporting.
 
 use codespan_reporting::diagnostic as cs;
-use codespan_reporting::files::SimpleFile;
+use codespan_reporting::files::SimpleFiles;
 use codespan_reporting::term;
 use std::ops::Range;
 
@@ -90,6 +90,11 @@ pub enum Code {
     SceneNotSolid,
     /// A `for` range that is not two constant integers lo <= hi.
     RepeatRange,
+    /// A file that imports itself, through others or directly.
+    ImportCycle,
+    /// An imported file that cannot be read (or an import without a file
+    /// to resolve it from).
+    ImportFailed,
     /// A bug in the compiler, not a mistake in the source.
     InternalError,
     /// Coefficients of the points in `M` that do not sum to 1.
@@ -100,7 +105,7 @@ pub enum Code {
 
 impl Code {
     /// Every code, in order of its number.
-    pub const ALL: [Code; 41] = [
+    pub const ALL: [Code; 43] = [
         Code::Syntax,
         Code::UnknownName,
         Code::DuplicateDefinition,
@@ -139,6 +144,8 @@ impl Code {
         Code::SolidOutsideBlock,
         Code::SceneNotSolid,
         Code::RepeatRange,
+        Code::ImportCycle,
+        Code::ImportFailed,
         Code::InternalError,
         Code::NotAffine,
         Code::Folds,
@@ -185,6 +192,8 @@ impl Code {
             Code::SolidOutsideBlock => "E0036",
             Code::SceneNotSolid => "E0037",
             Code::RepeatRange => "E0038",
+            Code::ImportCycle => "E0039",
+            Code::ImportFailed => "E0040",
             Code::InternalError => "E0100",
             Code::NotAffine => "W0001",
             Code::Folds => "W0002",
@@ -281,7 +290,7 @@ impl Diagnostic {
         self.severity() == Severity::Error
     }
 
-    fn to_codespan(&self) -> cs::Diagnostic<()> {
+    fn to_codespan(&self, sources: &Sources) -> cs::Diagnostic<usize> {
         let base = match self.severity() {
             Severity::Error => cs::Diagnostic::error(),
             Severity::Warning => cs::Diagnostic::warning(),
@@ -292,10 +301,11 @@ impl Diagnostic {
                 self.labels
                     .iter()
                     .map(|l| {
+                        let (file, span) = sources.locate(&l.span);
                         let label = if l.primary {
-                            cs::Label::primary((), l.span.clone())
+                            cs::Label::primary(file, span)
                         } else {
-                            cs::Label::secondary((), l.span.clone())
+                            cs::Label::secondary(file, span)
                         };
                         label.with_message(&l.message)
                     })
@@ -343,36 +353,94 @@ impl Diagnostics {
     /// Renders every diagnostic against the source, as a terminal would show it.
     /// `color` is for terminals; tests and pipes get plain text.
     pub fn render(&self, file_name: &str, source: &str, color: bool) -> String {
-        // A one-byte control character draws as nothing (and may move the
-        // terminal's cursor): show a space in its place, so a caret under
-        // it has a column.
-        let shown: String = source
-            .chars()
-            .map(|c| {
-                let invisible = c.is_control() && !matches!(c, '\n' | '\r' | '\t');
-                if invisible && c.len_utf8() == 1 {
-                    ' '
-                } else {
-                    c
-                }
-            })
-            .collect();
-        let file = SimpleFile::new(file_name, shown.as_str());
+        self.render_sources(&Sources::one(file_name, source), color)
+    }
+
+    /// [`Diagnostics::render`] against the files of `sources` (a file and
+    /// those it imports), each span shown in the file it falls in.
+    pub fn render_sources(&self, sources: &Sources, color: bool) -> String {
+        let mut files = SimpleFiles::new();
+        for f in &sources.files {
+            // A one-byte control character draws as nothing (and may move
+            // the terminal's cursor): show a space in its place, so a
+            // caret under it has a column.
+            let shown: String = f
+                .text
+                .chars()
+                .map(|c| {
+                    let invisible = c.is_control() && !matches!(c, '\n' | '\r' | '\t');
+                    if invisible && c.len_utf8() == 1 {
+                        ' '
+                    } else {
+                        c
+                    }
+                })
+                .collect();
+            files.add(f.name.clone(), shown);
+        }
         let config = term::Config::default();
         let mut out = String::new();
         for d in &self.0 {
-            let diag = d.to_codespan();
+            let diag = d.to_codespan(sources);
             if color {
                 let mut buffer = term::termcolor::Buffer::ansi();
-                let _ = term::emit_to_write_style(&mut buffer, &config, &file, &diag);
+                let _ = term::emit_to_write_style(&mut buffer, &config, &files, &diag);
                 out.push_str(&String::from_utf8_lossy(buffer.as_slice()));
             } else {
                 let mut buffer = String::new();
-                let _ = term::emit_to_string(&mut buffer, &config, &file, &diag);
+                let _ = term::emit_to_string(&mut buffer, &config, &files, &diag);
                 out.push_str(&buffer);
             }
         }
         out
+    }
+}
+
+/// The source files spans point into: a file and the files it imports,
+/// one span space for all (each file's spans start at its `base`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Sources {
+    /// The files, the importing one first.
+    pub files: Vec<SourceFile>,
+}
+
+/// One file of [`Sources`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SourceFile {
+    /// The name shown with its diagnostics (its path).
+    pub name: String,
+    /// Its text.
+    pub text: String,
+    /// Where its spans start.
+    pub base: usize,
+}
+
+impl Sources {
+    /// A single file, its spans from 0.
+    pub fn one(name: &str, text: &str) -> Sources {
+        Sources {
+            files: vec![SourceFile {
+                name: name.to_string(),
+                text: text.to_string(),
+                base: 0,
+            }],
+        }
+    }
+
+    /// Where the next file's spans start: past every file so far.
+    pub fn next_base(&self) -> usize {
+        self.files.last().map_or(0, |f| f.base + f.text.len() + 1)
+    }
+
+    /// The file a span falls in and the span within it.
+    fn locate(&self, span: &Span) -> (usize, Span) {
+        let k = self
+            .files
+            .iter()
+            .rposition(|f| f.base <= span.start)
+            .unwrap_or(0);
+        let base = self.files.get(k).map_or(0, |f| f.base);
+        (k, span.start - base..span.end - base)
     }
 }
 

@@ -63,8 +63,42 @@ pub struct Scene {
 /// (and any warnings found with them) come back as diagnostics; a file with
 /// errors yields no solid.
 pub fn check_scene(source: &str) -> Result<Scene, Diagnostics> {
-    let file = syntax::parse(source).map_err(|d| Diagnostics(vec![d]))?;
-    match check::check(&file) {
+    check_scene_in(source, None).0
+}
+
+/// [`check_scene`] of the file at `path`, whose text is `source`: its
+/// imports are read relative to it. With the result come the sources its
+/// diagnostics point into: the file's and those it imports
+/// ([`Diagnostics::render_sources`]).
+pub fn check_scene_at(
+    source: &str,
+    path: &std::path::Path,
+) -> (Result<Scene, Diagnostics>, diagnostic::Sources) {
+    check_scene_in(source, Some(path))
+}
+
+fn check_scene_in(
+    source: &str,
+    path: Option<&std::path::Path>,
+) -> (Result<Scene, Diagnostics>, diagnostic::Sources) {
+    let name = path.map_or("source".to_string(), |p| p.display().to_string());
+    let mut sources = diagnostic::Sources::one(&name, source);
+    let mut file = match syntax::parse(source) {
+        Ok(file) => file,
+        Err(d) => return (Err(Diagnostics(vec![d])), sources),
+    };
+    let mut imports = syntax::import::Imports::new(&mut sources, path);
+    imports.resolve(&mut file, path.and_then(std::path::Path::parent));
+    // What an import lacks, every use of it would report again.
+    if imports.diagnostics.has_errors() {
+        let diagnostics = imports.diagnostics;
+        return (Err(diagnostics), sources);
+    }
+    (checked_scene(&file), sources)
+}
+
+fn checked_scene(file: &syntax::ast::File) -> Result<Scene, Diagnostics> {
+    match check::check(file) {
         (Some(solids), warnings) => Ok(Scene {
             solids,
             warnings,

@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use tpps::diagnostic::Diagnostics;
+use tpps::diagnostic::{Diagnostics, Sources};
 use tpps::geom::DVec3;
 use tpps::intersect::Intersector;
 use tpps::mesh::Mesh;
@@ -619,6 +619,8 @@ fn main() -> ExitCode {
 struct Source {
     name: String,
     text: String,
+    /// Where it was read from: its imports are read relative to it.
+    path: PathBuf,
 }
 
 /// Reads a source file. Text that is not UTF-8 gets its diagnostic, shown
@@ -631,11 +633,13 @@ fn read(path: &Path) -> Result<Source, String> {
         Ok(text) => Ok(Source {
             name,
             text: text.to_string(),
+            path: path.to_path_buf(),
         }),
         Err(diagnostic) => {
             let shown = Source {
                 name,
                 text: String::from_utf8_lossy(&bytes).into_owned(),
+                path: path.to_path_buf(),
             };
             print_diagnostics(&shown, &Diagnostics(vec![diagnostic]));
             Err(format!("{}: 1 error, not compiled", shown.name))
@@ -663,17 +667,32 @@ macro_rules! outln {
 }
 
 fn print_diagnostics(source: &Source, diagnostics: &Diagnostics) {
+    print_in(&Sources::one(&source.name, &source.text), diagnostics);
+}
+
+/// Prints diagnostics against the files they point into.
+fn print_in(sources: &Sources, diagnostics: &Diagnostics) {
     if !diagnostics.is_empty() {
         // https://no-color.org: a set, non-empty NO_COLOR turns colour off.
         let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
         let color = std::io::stderr().is_terminal() && !no_color;
-        eprint!("{}", diagnostics.render(&source.name, &source.text, color));
+        eprint!("{}", diagnostics.render_sources(sources, color));
     }
 }
 
 /// Prints a file's diagnostics and says how many errors stopped it.
 fn report_errors(source: &Source, diagnostics: &Diagnostics) {
-    print_diagnostics(source, diagnostics);
+    report_errors_in(
+        source,
+        &Sources::one(&source.name, &source.text),
+        diagnostics,
+    );
+}
+
+/// [`report_errors`], the diagnostics pointing into `sources` (the file
+/// and its imports).
+fn report_errors_in(source: &Source, sources: &Sources, diagnostics: &Diagnostics) {
+    print_in(sources, diagnostics);
     let n = diagnostics.error_count();
     eprintln!(
         "{}: {n} error{}, not compiled",
@@ -685,13 +704,14 @@ fn report_errors(source: &Source, diagnostics: &Diagnostics) {
 /// Checks a file of one solid or a scene, printing its diagnostics; the
 /// scene only when it has no errors.
 fn load_scene(source: &Source) -> Option<tpps::Scene> {
-    match tpps::check_scene(&source.text) {
+    let (scene, sources) = tpps::check_scene_at(&source.text, &source.path);
+    match scene {
         Ok(scene) => {
-            print_diagnostics(source, &scene.warnings);
+            print_in(&sources, &scene.warnings);
             Some(scene)
         }
         Err(diagnostics) => {
-            report_errors(source, &diagnostics);
+            report_errors_in(source, &sources, &diagnostics);
             None
         }
     }

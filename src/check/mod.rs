@@ -527,8 +527,9 @@ impl<'a> Checker<'a> {
                 name, params, body, ..
             } => self.part(name, params, body),
             // Solids are checked each on its own (`check`); the grammar
-            // nests none.
-            Statement::Solid { .. } | Statement::Repeat { .. } => {}
+            // nests none. Imports were replaced by what they import
+            // (`syntax::resolve_imports`), or said.
+            Statement::Solid { .. } | Statement::Repeat { .. } | Statement::Import { .. } => {}
         }
         if self.graph.len() > MAX_GRAPH_NODES {
             let span = statement.name().span.clone();

@@ -41,6 +41,9 @@ pub enum Statement {
         body: Vec<Statement>,
         span: Span,
     },
+    /// `import "PATH"`: `name` holds the path as written, its span the
+    /// quoted text.
+    Import { name: Ident },
     /// `for VAR in [lo, hi] { solids }`.
     Repeat {
         name: Ident,
@@ -73,7 +76,75 @@ impl Statement {
             | Statement::Param { name, .. }
             | Statement::Solid { name, .. }
             | Statement::Part { name, .. }
+            | Statement::Import { name }
             | Statement::Repeat { name, .. } => name,
+        }
+    }
+
+    /// Moves every span by `by` (a file's spans into the span space of
+    /// the file that imports it).
+    pub fn shift(&mut self, by: usize) {
+        let span = |s: &mut Span| *s = s.start + by..s.end + by;
+        match self {
+            Statement::Binding { name, value } => {
+                span(&mut name.span);
+                value.shift(by);
+            }
+            Statement::Param {
+                name,
+                lo,
+                hi,
+                span: s,
+            }
+            | Statement::Repeat {
+                name,
+                lo,
+                hi,
+                span: s,
+                ..
+            } => {
+                span(&mut name.span);
+                span(s);
+                lo.shift(by);
+                hi.shift(by);
+            }
+            Statement::Import { name } => span(&mut name.span),
+            Statement::Solid { .. } | Statement::Part { .. } => {}
+        }
+        match self {
+            Statement::Solid {
+                name,
+                index,
+                color,
+                body,
+                span: s,
+            } => {
+                for ident in std::iter::once(name).chain(index.as_mut()) {
+                    span(&mut ident.span);
+                }
+                span(s);
+                if let Some(c) = color {
+                    c.shift(by);
+                }
+                match body {
+                    SolidBody::Block(statements) => statements.iter_mut().for_each(|s| s.shift(by)),
+                    SolidBody::Call(call) => call.shift(by),
+                }
+            }
+            Statement::Part {
+                name,
+                params,
+                body,
+                span: s,
+            } => {
+                for ident in std::iter::once(name).chain(params.iter_mut()) {
+                    span(&mut ident.span);
+                }
+                span(s);
+                body.iter_mut().for_each(|s| s.shift(by));
+            }
+            Statement::Repeat { body, .. } => body.iter_mut().for_each(|s| s.shift(by)),
+            _ => {}
         }
     }
 }
@@ -91,6 +162,26 @@ pub enum BinaryOp {
 pub struct Expr {
     pub kind: ExprKind,
     pub span: Span,
+}
+
+impl Expr {
+    /// Moves every span by `by` ([`Statement::shift`]).
+    fn shift(&mut self, by: usize) {
+        self.span = self.span.start + by..self.span.end + by;
+        match &mut self.kind {
+            ExprKind::Number(_) | ExprKind::Name(_) => {}
+            ExprKind::Point(xyz) => xyz.iter_mut().for_each(|e| e.shift(by)),
+            ExprKind::Negate(e) | ExprKind::Complement(e) => e.shift(by),
+            ExprKind::Binary(_, a, b) => {
+                a.shift(by);
+                b.shift(by);
+            }
+            ExprKind::Call(name, args) => {
+                name.span = name.span.start + by..name.span.end + by;
+                args.iter_mut().for_each(|e| e.shift(by));
+            }
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

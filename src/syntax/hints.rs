@@ -8,6 +8,8 @@ use crate::diagnostic::{did_you_mean, Code, Diagnostic};
 
 /// The keyword a statement may start with.
 const PARAM: &str = "param";
+/// The words that start a statement other than `NAME = ...`.
+const KEYWORDS: [&str; 5] = [PARAM, "solid", "part", "for", "import"];
 
 /// The likely mistake at byte `at` of `source`, where parsing stopped.
 pub fn hint(source: &str, at: usize) -> Option<Diagnostic> {
@@ -178,19 +180,24 @@ fn statement(source: &str, at: usize) -> Option<Diagnostic> {
     if at > after_first + second.len() {
         return None;
     }
+    // A statement of a keyword went wrong further on: the parser's own
+    // message says where.
+    if KEYWORDS[1..].contains(&first) {
+        return None;
+    }
     let span = start..start + first.len();
     let mut diagnostic = Diagnostic::new(
         Code::MalformedStatement,
         format!("`{first} {second}` does not start a statement"),
     );
-    if did_you_mean(first, [PARAM]).is_some() {
+    if let Some(keyword) = did_you_mean(first, KEYWORDS) {
         diagnostic = diagnostic
             .with_primary(span, "unknown word")
-            .with_help(format!("did you mean `{PARAM}`?"));
+            .with_help(format!("did you mean `{keyword}`?"));
     } else {
         diagnostic = diagnostic
             .with_primary(span, "expected `=` after this name")
-            .with_help("a statement is `NAME = expression` or `param NAME in [lo, hi]`");
+            .with_help("a statement is `NAME = expression`, `param NAME in [lo, hi]`, `solid`, `part`, `for` or `import` (grammar/README.md)");
     }
     Some(diagnostic)
 }

@@ -2,6 +2,7 @@
 
 pub(crate) mod ast;
 mod hints;
+pub(crate) mod import;
 mod parser;
 
 pub(crate) use parser::parse;

@@ -140,6 +140,8 @@ fn describe(rule: &Rule) -> &'static str {
         Rule::part_def => "`part NAME(a, b) { ... }`",
         Rule::repeat => "`for i in [lo, hi] { ... }`",
         Rule::solid_def => "a solid",
+        Rule::import | Rule::import_path => "`import \"FILE\"`",
+        Rule::import_kw => "`import`",
         Rule::top_level => "a statement",
         Rule::binding => "`NAME = expression`",
         Rule::expr | Rule::operand | Rule::primary => "an expression",
@@ -248,7 +250,7 @@ fn statement(pair: Pair<Rule>) -> Statement {
     let mut inner = pair.into_inner().filter(|p| {
         !matches!(
             p.as_rule(),
-            Rule::solid_kw | Rule::color_kw | Rule::part_kw | Rule::for_kw
+            Rule::solid_kw | Rule::color_kw | Rule::part_kw | Rule::for_kw | Rule::import_kw
         )
     });
     let first = inner.next().expect("statement has a name");
@@ -310,6 +312,12 @@ fn statement(pair: Pair<Rule>) -> Statement {
                 span,
             }
         }
+        Rule::import => Statement::Import {
+            name: Ident {
+                name: name.name.trim_matches('"').to_string(),
+                span: name.span,
+            },
+        },
         Rule::repeat => Statement::Repeat {
             name,
             lo: expr(inner.next().expect("a repeat has a start")),

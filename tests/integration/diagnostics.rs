@@ -26,16 +26,20 @@ fn bad_files() -> Vec<(String, String)> {
         .collect()
 }
 
-/// The diagnostics of a bad file's bytes, as the library's `check_source`
-/// finds them (one solid asked for: E0037 for a scene).
+/// The diagnostics of a bad file's bytes.
 fn diagnostics_of(name: &str) -> tpps::diagnostic::Diagnostics {
     let path = common::root().join(format!("tests/diagnostics/{name}.tpps"));
-    let bytes = std::fs::read(path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
     let source = match tpps::syntax::decode(&bytes) {
         Ok(source) => source,
         Err(d) => return tpps::diagnostic::Diagnostics(vec![d]),
     };
-    match tpps::check_source(source) {
+    // By its path, as `tpps check` reads it (imports are relative to it),
+    // one solid asked for (E0037 for a scene).
+    match tpps::check_scene_at(source, &path)
+        .0
+        .and_then(|s| s.into_only())
+    {
         Ok(checked) => checked.warnings,
         Err(diagnostics) => diagnostics,
     }

@@ -223,16 +223,17 @@ fn commands_take_the_scene_or_one_solid() {
 #[test]
 fn the_example_scenes_check_and_render() {
     let scenes = std::fs::read_dir(common::root().join("examples/scenes")).unwrap();
-    for path in scenes.map(|e| e.unwrap().path()) {
+    let files = scenes.map(|e| e.unwrap().path());
+    for path in files.filter(|p| p.extension().is_some_and(|e| e == "tpps")) {
         let source = std::fs::read_to_string(&path).unwrap();
-        let scene = tpps::check_scene(&source).unwrap_or_else(|d| {
-            panic!("{}", d.render(&path.display().to_string(), &source, false))
-        });
+        let (scene, sources) = tpps::check_scene_at(&source, &path);
+        let scene = scene.unwrap_or_else(|d| panic!("{}", d.render_sources(&sources, false)));
         assert!(scene.warnings.is_empty(), "{}", path.display());
         assert!(scene.has_blocks());
     }
-    let hall = common::root().join("examples/scenes/hall.tpps");
-    let hall = tpps::check_scene(&std::fs::read_to_string(hall).unwrap()).unwrap();
+    let path = common::root().join("examples/scenes/hall.tpps");
+    let hall = tpps::check_scene_at(&std::fs::read_to_string(&path).unwrap(), &path);
+    let hall = hall.0.unwrap();
     assert!(
         hall.solids.len() >= 50,
         "the building has {}",
@@ -350,4 +351,30 @@ fn touching_pieces_draw_as_the_solid_they_make() {
         .count();
     // The joint's face inside the box is never what shows.
     assert!(apart <= 3, "{apart} pixels differ");
+}
+
+#[test]
+fn imports_bring_parts_and_point_into_their_files() {
+    let dir = std::env::temp_dir().join(format!("tpps-import-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("lib")).unwrap();
+    let parts = "r = 0.25\npart column(x, h) {\n    M = (x + r*u*cos(2*pi*v), r*u*sin(2*pi*v), h*w/(h - 3))\n}\n";
+    std::fs::write(dir.join("lib/parts.tpps"), parts).unwrap();
+    let scene = "import \"lib/parts.tpps\"\nsolid a = column(0, 2)\nsolid b = column(1, 3)\n";
+    let path = dir.join("scene.tpps");
+    let (checked, sources) = tpps::check_scene_at(scene, &path);
+    let d = checked.unwrap_err();
+    // The mistake stands in the imported file; the call in the scene.
+    let text = d.render_sources(&sources, false);
+    assert_eq!(d.0.len(), 1, "{text}");
+    assert!(text.contains("parts.tpps:3:"), "{text}");
+    assert!(text.contains("scene.tpps:3:11"), "{text}");
+    // Fixed, the scene's solids are the imported part's.
+    let scene = scene.replace("column(1, 3)", "column(1, 2)");
+    let checked = tpps::check_scene_at(&scene, &path).0.unwrap();
+    assert_eq!(checked.names(), ["a", "b"]);
+    assert!((checked.solids[1].solid.bounds().center.x - 1.0).abs() < 1e-9);
+    // Without a file to read it from, an import is an error at it.
+    let e = tpps::check_scene(&scene).unwrap_err();
+    assert_eq!(e.0[0].code, tpps::diagnostic::Code::ImportFailed);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
