@@ -10,7 +10,9 @@ use crate::expr::{BinaryFn, Graph, NodeId, Param, Vec3};
 use crate::solid::{Range, Solid};
 use crate::syntax::ast::{BinaryOp, Expr, ExprKind, File, Ident, SolidBody, Statement};
 use names::{function, Function, RESERVED};
+use std::cell::Cell;
 use std::collections::HashMap;
+use std::rc::Rc;
 
 /// The name of the solid in every file.
 pub const SOLID_NAME: &str = "M";
@@ -26,6 +28,9 @@ pub const MAX_SOLIDS: usize = 1000;
 /// Calls of parts while a file is checked: a part calling the one before
 /// it twice, and so on, would take exponential time without it.
 pub const MAX_PART_CALLS: usize = 100_000;
+
+/// Part calls within part calls: as deep as brackets may nest.
+pub const MAX_CALL_DEPTH: usize = crate::syntax::MAX_NESTING;
 
 /// A checked value: a scalar, or a point with the weight it carries in the
 /// affine sum (a point literal or named point weighs 1, A*p weighs p).
@@ -66,15 +71,22 @@ struct Checker<'a> {
     definitions: HashMap<&'a str, Span>,
     ranges: [Option<(Range, Span)>; 3],
     /// The parts defined so far.
-    parts: HashMap<&'a str, Part<'a>>,
-    /// Part calls evaluated so far (`MAX_PART_CALLS`).
-    calls: usize,
+    parts: HashMap<&'a str, Rc<Part<'a>>>,
+    /// Inside a part's call, the parts it may call: those defined above it
+    /// (by their order), so that none recurses.
+    callable: usize,
+    /// How many part calls the checker is inside.
+    depth: usize,
+    /// Part calls evaluated so far in the whole file, every solid's
+    /// (`MAX_PART_CALLS`).
+    calls: Rc<Cell<usize>>,
 }
 
 /// A part as defined: its parameters, its statements, and the names bound
 /// above it (what its statements see besides its parameters).
-#[derive(Clone)]
 struct Part<'a> {
+    /// How many parts were defined before it.
+    order: usize,
     name: &'a Ident,
     params: &'a [Ident],
     body: &'a [Statement],
@@ -112,7 +124,9 @@ pub fn check(file: &File) -> (Option<Vec<NamedSolid>>, Diagnostics) {
         definitions: HashMap::new(),
         ranges: [None, None, None],
         parts: HashMap::new(),
-        calls: 0,
+        callable: usize::MAX,
+        depth: 0,
+        calls: Rc::new(Cell::new(0)),
     };
     top.define(&file.statements);
     let mut solids = Vec::new();
@@ -271,7 +285,12 @@ impl<'a> SceneCheck<'a, '_> {
                     let (value, ranges) = block
                         .solid_call(part, args, &call.span)
                         .unwrap_or((Value::Error, [None, None, None]));
-                    block.ranges = ranges;
+                    // The part's ranges, else the top level's.
+                    for (own, part) in block.ranges.iter_mut().zip(ranges) {
+                        if part.is_some() {
+                            *own = part;
+                        }
+                    }
                     let span = call.span.clone();
                     block.bindings.insert(SOLID_NAME, Binding { value, span });
                 }
@@ -346,44 +365,88 @@ impl<'a> Checker<'a> {
         None
     }
 
-    /// Defines a part, seeing the names bound above it.
+    /// Defines a part, seeing the names bound above it and calling the
+    /// parts above it.
     fn part(&mut self, name: &'a Ident, params: &'a [Ident], body: &'a [Statement]) {
-        if self.parts.contains_key(name.name.as_str())
-            || self.bindings.contains_key(name.name.as_str())
-        {
-            self.error(
-                Diagnostic::new(
-                    Code::DuplicateDefinition,
-                    format!("`{}` is defined twice", name.name),
-                )
-                .with_primary(name.span.clone(), "defined again here")
-                .with_help("each name is defined once; rename one of them"),
-            );
+        if !self.definable(name) {
             return;
         }
-        if RESERVED.contains(&name.name.as_str()) || function(&name.name).is_some() {
-            self.error(
-                Diagnostic::new(
-                    Code::ReservedName,
-                    format!("`{}` is reserved and cannot be defined", name.name),
+        for (k, param) in params.iter().enumerate() {
+            if let Some(first) = params[..k].iter().find(|p| p.name == param.name) {
+                let d = Diagnostic::new(
+                    Code::DuplicateDefinition,
+                    format!("the parameter `{}` is named twice", param.name),
                 )
-                .with_primary(name.span.clone(), "reserved name")
-                .with_help("u, v, w, pi and the functions are reserved; pick another name"),
-            );
-            return;
+                .with_primary(param.span.clone(), "named again here")
+                .with_secondary(first.span.clone(), "first named here");
+                self.error(d);
+                return;
+            }
+            if RESERVED.contains(&param.name.as_str()) || function(&param.name).is_some() {
+                self.reserved(param);
+                return;
+            }
         }
         let part = Part {
+            order: self.parts.len(),
             name,
             params,
             body,
             scope: self.bindings.clone(),
         };
-        self.parts.insert(&name.name, part);
+        self.parts.insert(&name.name, Rc::new(part));
+    }
+
+    /// Whether `name` may be defined here: not reserved, not a name or part
+    /// defined already (said where not).
+    fn definable(&mut self, name: &Ident) -> bool {
+        if RESERVED.contains(&name.name.as_str()) || function(&name.name).is_some() {
+            self.reserved(name);
+            return false;
+        }
+        let first = match (
+            self.bindings.get(name.name.as_str()),
+            self.parts.get(name.name.as_str()),
+        ) {
+            (Some(b), _) => b.span.clone(),
+            (None, Some(p)) => p.name.span.clone(),
+            (None, None) => return true,
+        };
+        self.error(
+            Diagnostic::new(
+                Code::DuplicateDefinition,
+                format!("`{}` is defined twice", name.name),
+            )
+            .with_primary(name.span.clone(), "defined again here")
+            .with_secondary(first, "first defined here")
+            .with_help("each name is defined once; rename one of them"),
+        );
+        false
+    }
+
+    /// E0005 at `name`.
+    fn reserved(&mut self, name: &Ident) {
+        self.error(
+            Diagnostic::new(
+                Code::ReservedName,
+                format!("`{}` is reserved and cannot be defined", name.name),
+            )
+            .with_primary(name.span.clone(), "reserved name")
+            .with_help("u, v, w are the parameters, pi is a constant; pick another name"),
+        );
+    }
+
+    /// The part `name` as a call here may reach it.
+    fn callable_part(&self, name: &str) -> Option<Rc<Part<'a>>> {
+        self.parts
+            .get(name)
+            .filter(|p| p.order < self.callable)
+            .cloned()
     }
 
     /// A solid's part call: the part's value and ranges, or None (said).
     fn solid_call(&mut self, name: &'a Ident, args: &'a [Expr], span: &Span) -> Option<PartValue> {
-        let Some(part) = self.parts.get(name.name.as_str()).cloned() else {
+        let Some(part) = self.callable_part(&name.name) else {
             let mut d = Diagnostic::new(
                 Code::UnknownFunction,
                 format!("unknown part `{}`", name.name),
@@ -422,9 +485,10 @@ impl<'a> Checker<'a> {
         if values.iter().any(|v| matches!(v, Value::Error)) {
             return (Value::Error, none);
         }
-        self.calls += 1;
-        if self.calls > MAX_PART_CALLS {
-            if self.calls == MAX_PART_CALLS + 1 {
+        let calls = self.calls.get() + 1;
+        self.calls.set(calls);
+        if calls > MAX_PART_CALLS {
+            if calls == MAX_PART_CALLS + 1 {
                 self.error(
                     Diagnostic::new(
                         Code::TooLarge,
@@ -435,6 +499,14 @@ impl<'a> Checker<'a> {
                 );
             }
             return (Value::Error, none);
+        }
+        if self.depth >= MAX_CALL_DEPTH {
+            let d = Diagnostic::new(
+                Code::TooDeep,
+                format!("parts call parts deeper than {MAX_CALL_DEPTH} levels"),
+            )
+            .with_primary(span.clone(), "too deep here");
+            return (self.error(d), none);
         }
         let mut scope = part.scope.clone();
         for (param, value) in part.params.iter().zip(values) {
@@ -450,7 +522,9 @@ impl<'a> Checker<'a> {
             std::mem::replace(&mut self.bindings, scope),
             std::mem::take(&mut self.definitions),
             std::mem::take(&mut self.ranges),
+            std::mem::replace(&mut self.callable, part.order),
         );
+        self.depth += 1;
         let before = self.diagnostics.0.len();
         self.define(part.body);
         for statement in part.body {
@@ -473,6 +547,8 @@ impl<'a> Checker<'a> {
         let ranges = std::mem::replace(&mut self.ranges, outer.2);
         self.bindings = outer.0;
         self.definitions = outer.1;
+        self.callable = outer.3;
+        self.depth -= 1;
         // Each mistake once, with the call it was found through.
         let mut found: Vec<Diagnostic> = self.diagnostics.0.drain(before..).collect();
         found.retain(|d| !self.diagnostics.iter().any(|e| same_mistake(e, d)));
@@ -545,28 +621,7 @@ impl<'a> Checker<'a> {
     }
 
     fn bind(&mut self, name: &'a Ident, value: Value) {
-        if RESERVED.contains(&name.name.as_str()) || function(&name.name).is_some() {
-            self.error(
-                Diagnostic::new(
-                    Code::ReservedName,
-                    format!("`{}` is reserved and cannot be defined", name.name),
-                )
-                .with_primary(name.span.clone(), "reserved name")
-                .with_help("u, v, w are the parameters, pi is a constant; pick another name"),
-            );
-            return;
-        }
-        if let Some(first) = self.bindings.get(name.name.as_str()) {
-            let first = first.span.clone();
-            self.error(
-                Diagnostic::new(
-                    Code::DuplicateDefinition,
-                    format!("`{}` is defined twice", name.name),
-                )
-                .with_primary(name.span.clone(), "defined again here")
-                .with_secondary(first, "first defined here")
-                .with_help("each name is defined once; rename one of them"),
-            );
+        if !self.definable(name) {
             return;
         }
         self.bindings.insert(
@@ -873,6 +928,16 @@ impl<'a> Checker<'a> {
         if let Some(b) = self.bindings.get(name) {
             return b.value;
         }
+        if self.parts.contains_key(name) {
+            return self.error(
+                Diagnostic::new(
+                    Code::UnknownName,
+                    format!("`{name}` is a part, not a value"),
+                )
+                .with_primary(span.clone(), "used as a value")
+                .with_help(format!("call it with its arguments: `{name}(...)`")),
+            );
+        }
         if function(name).is_some() {
             return self.error(
                 Diagnostic::new(
@@ -988,8 +1053,30 @@ impl<'a> Checker<'a> {
     }
 
     fn call(&mut self, name: &Ident, args: &'a [Expr], span: &Span) -> Value {
-        if let Some(part) = self.parts.get(name.name.as_str()).cloned() {
+        if let Some(part) = self.callable_part(&name.name) {
             return self.call_part(&part, args, span).0;
+        }
+        if let Some(part) = self.parts.get(name.name.as_str()) {
+            let defined = part.name.span.clone();
+            return self.error(
+                Diagnostic::new(
+                    Code::UnknownFunction,
+                    format!("`{}` is not defined above this part", name.name),
+                )
+                .with_primary(name.span.clone(), "called here")
+                .with_secondary(defined, "defined here")
+                .with_help("a part calls only the parts defined above it: none calls itself"),
+            );
+        }
+        if self.bindings.contains_key(name.name.as_str()) {
+            return self.error(
+                Diagnostic::new(
+                    Code::UnknownFunction,
+                    format!("`{}` is a value, not a function or part", name.name),
+                )
+                .with_primary(name.span.clone(), "called here")
+                .with_help("multiply with `*`: `k*(u)`"),
+            );
         }
         let values: Vec<Value> = args.iter().map(|a| self.expr(a)).collect();
         let Some(f) = function(&name.name) else {
@@ -1067,7 +1154,8 @@ fn value_span(file: &File, name: Span) -> Span {
                 body: SolidBody::Block(body),
                 ..
             }
-            | Statement::Part { body, .. } => find(body, name),
+            | Statement::Part { body, .. }
+            | Statement::Repeat { body, .. } => find(body, name),
             _ => None,
         })
     }

@@ -48,6 +48,19 @@ pub enum RenderError {
     /// only.
     #[error("the CPU renderer runs the exact method only; the paper's method needs a GPU")]
     PaperOnCpu,
+    /// A scene supersampled draws each solid at the samples times the
+    /// size: past what tpps renders.
+    #[error("a scene supersampled draws each solid at {width}×{height} ({samples} samples a side), more than {max}×{max}: use fewer --samples or a smaller image")]
+    SupersampledTooLarge {
+        /// The size drawn.
+        width: u64,
+        /// The size drawn.
+        height: u64,
+        /// Samples a side.
+        samples: u32,
+        /// The largest side.
+        max: u32,
+    },
     /// A section plane was asked of a solid compiled without sections.
     #[error("a section needs a solid compiled with sections (tpps::compile_variant)")]
     NotSectioned,

@@ -112,9 +112,22 @@ impl SceneRenderer {
             ShadeMode::Depth | ShadeMode::Ids | ShadeMode::Counts => 1,
             _ => options.samples.max(1),
         };
+        let (width, height) = (
+            camera.width as u64 * n as u64,
+            camera.height as u64 * n as u64,
+        );
+        let max = super::MAX_IMAGE_SIDE;
+        if width > max as u64 || height > max as u64 {
+            return Err(RenderError::SupersampledTooLarge {
+                width,
+                height,
+                samples: n,
+                max,
+            });
+        }
         let fine = Camera {
-            width: camera.width * n,
-            height: camera.height * n,
+            width: width as u32,
+            height: height as u32,
             ..*camera
         };
         let mut image = shrink(self.composite(&fine, &one, progress)?, n);

@@ -88,7 +88,8 @@ impl<'s> Imports<'s> {
                 // Its definitions are in already.
                 continue;
             }
-            if self.read.len() >= MAX_IMPORTS {
+            // `read` holds the importing file too.
+            if self.read.len() > MAX_IMPORTS {
                 let why = format!("more than {MAX_IMPORTS} files are imported");
                 self.fail(Code::TooLarge, &statement, why, "import fewer files");
                 continue;
@@ -111,7 +112,7 @@ impl<'s> Imports<'s> {
         let bytes = match std::fs::read(path) {
             Ok(bytes) => bytes,
             Err(e) => {
-                let why = format!("cannot read `{}`: {e}", name_of(import));
+                let why = format!("cannot read `{}`: {e}", import.name().name);
                 self.fail(
                     Code::ImportFailed,
                     import,
@@ -152,11 +153,6 @@ impl<'s> Imports<'s> {
                 .with_help(help),
         );
     }
-}
-
-/// The path an import names, as written.
-fn name_of(import: &Statement) -> &str {
-    &import.name().name
 }
 
 /// What an import takes of a file: its parts and names, not its `M`, ranges

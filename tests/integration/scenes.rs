@@ -378,3 +378,37 @@ fn imports_bring_parts_and_point_into_their_files() {
     assert_eq!(e.0[0].code, tpps::diagnostic::Code::ImportFailed);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn parts_do_not_recurse_and_take_the_top_level_ranges() {
+    use tpps::diagnostic::Code;
+    // A part that calls itself (or one below it) is an error, not a stack
+    // overflow.
+    let source = "part f(x) {\n    M = f(x)\n}\nsolid s = f(1)\n";
+    let d = tpps::check_scene(source).unwrap_err();
+    assert_eq!(d.0[0].code, Code::UnknownFunction);
+    // Two parts calling each other: the first cannot reach the second.
+    let source = "part a(x) {\n    M = b(x)\n}\npart b(x) {\n    M = a(x)\n}\nsolid s = b(1)\n";
+    assert!(tpps::check_scene(source).is_err());
+    // A part-call solid keeps the top-level ranges its part does not set.
+    let source = "param v in [0, 2]\npart p(x) {\n    param u in [0, 3]\n    M = (x + u, v, w)\n}\nsolid s = p(1)\n";
+    let scene = tpps::check_scene(source).unwrap();
+    let ranges = scene.solids[0].solid.ranges();
+    assert_eq!((ranges[0].hi, ranges[1].hi, ranges[2].hi), (3.0, 2.0, 1.0));
+}
+
+#[test]
+fn supersampling_a_scene_past_the_largest_image_is_refused() {
+    let solids = compiled_scene(SLAB_AND_COLUMN);
+    let all: Vec<&tpps::solid::Solid> = solids.iter().map(|(c, _)| &c.solid).collect();
+    let camera = View::default().camera_of(&all, 9000, 10);
+    let options = RenderOptions {
+        samples: 2,
+        ..RenderOptions::default()
+    };
+    let renderer = SceneRenderer::new(&solids, Backend::Cpu, Pipeline::default()).unwrap();
+    let e = renderer
+        .render(&camera, &options, &Progress::hidden())
+        .unwrap_err();
+    assert!(e.to_string().contains("fewer --samples"), "{e}");
+}
