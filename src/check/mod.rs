@@ -948,17 +948,8 @@ impl<'a> Checker<'a> {
                 .with_help(format!("call it: `{name}(x)`")),
             );
         }
-        if let Some(def) = self.definitions.get(name) {
-            let def = def.clone();
-            return self.error(
-                Diagnostic::new(
-                    Code::UseBeforeDefinition,
-                    format!("`{name}` is used before it is defined"),
-                )
-                .with_primary(span.clone(), "used here")
-                .with_secondary(def, "defined later here")
-                .with_help("move the definition above its first use"),
-            );
+        if let Some(error) = self.defined_later(name, span) {
+            return error;
         }
         let known = self
             .bindings
@@ -1052,6 +1043,22 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// E0004 where `name`, used at `span`, is defined further down.
+    fn defined_later(&mut self, name: &str, span: &Span) -> Option<Value> {
+        let def = self.definitions.get(name)?.clone();
+        Some(
+            self.error(
+                Diagnostic::new(
+                    Code::UseBeforeDefinition,
+                    format!("`{name}` is used before it is defined"),
+                )
+                .with_primary(span.clone(), "used here")
+                .with_secondary(def, "defined later here")
+                .with_help("move the definition above its first use"),
+            ),
+        )
+    }
+
     fn call(&mut self, name: &Ident, args: &'a [Expr], span: &Span) -> Value {
         if let Some(part) = self.callable_part(&name.name) {
             return self.call_part(&part, args, span).0;
@@ -1080,17 +1087,8 @@ impl<'a> Checker<'a> {
         }
         let values: Vec<Value> = args.iter().map(|a| self.expr(a)).collect();
         let Some(f) = function(&name.name) else {
-            if let Some(def) = self.definitions.get(name.name.as_str()) {
-                let def = def.clone();
-                return self.error(
-                    Diagnostic::new(
-                        Code::UseBeforeDefinition,
-                        format!("`{}` is used before it is defined", name.name),
-                    )
-                    .with_primary(name.span.clone(), "used here")
-                    .with_secondary(def, "defined later here")
-                    .with_help("move the definition above its first use"),
-                );
+            if let Some(error) = self.defined_later(&name.name, &name.span) {
+                return error;
             }
             let mut d = Diagnostic::new(
                 Code::UnknownFunction,

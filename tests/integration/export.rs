@@ -197,7 +197,7 @@ fn cli_writes_meshes_and_refuses_unknown_formats() {
         dir.join("cone.ply").to_str().unwrap(),
     ]);
     assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("*.stl or *.obj"));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("*.stl, *.obj or *.3mf"));
     let undefined = dir.join("undefined.tpps");
     std::fs::write(&undefined, "M = (2*u, 2*v, 2*w + 0.1/(u - 0.5))\n").unwrap();
     let holes = common::tpps(&[
