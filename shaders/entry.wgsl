@@ -12,12 +12,12 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     return pixel(frag.xy);
 }
 
-// The colour at a position in pixel coordinates (row 0 at the top).
+// The colour at a position in pixel coordinates (row 0 at the top). The
+// ray is traced at one place (an inlining compiler copies the search into
+// each), for depth at the pixel's centre.
 fn pixel(frag: vec2<f32>) -> vec4<f32> {
-    if camera.mode.x == SHADE_DEPTH {
-        return depth_bytes(trace(camera.eye.xyz, ray_direction(frag)));
-    }
-    let n = max(camera.mode.y, 1u);
+    let depth = camera.mode.x == SHADE_DEPTH;
+    let n = select(max(camera.mode.y, 1u), 1u, depth);
     var sum = vec3<f32>(0.0);
     // n×n samples, as a loop that tests at its end: software rasterisers
     // run the one-sample case as fast as straight-line code this way.
@@ -25,7 +25,11 @@ fn pixel(frag: vec2<f32>) -> vec4<f32> {
     loop {
         let offset = (vec2<f32>(f32(s % n), f32(s / n)) + 0.5) / f32(n) - 0.5;
         let dir = ray_direction(frag + offset);
-        sum += shade(trace(camera.eye.xyz, dir), dir);
+        let hit = trace(camera.eye.xyz, dir);
+        if depth {
+            return depth_bytes(hit);
+        }
+        sum += shade(hit, dir);
         s += 1u;
         if s >= n * n {
             break;
@@ -33,4 +37,3 @@ fn pixel(frag: vec2<f32>) -> vec4<f32> {
     }
     return vec4<f32>(sum / f32(n * n), 1.0);
 }
-

@@ -432,49 +432,77 @@ fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, grid: CellGrid
     return vec2<u32>(steps, span.x * span.y);
 }
 
-// One face: skipped when the ray misses its sphere or enters it behind the
-// best hit (no nearer hit can be on it) or when it is a seam or has no
-// area, or when its path is not of the sweep asked for (`closed_form`),
-// else intersected by its path over all its cells. `face` and
-// `closed_form` are constants at every call, and so is the surface's table
-// entry, so once inlined only that face's own path and function remain.
-fn trace_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_form: bool, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    let surface = SURFACES[face];
-    let kind = surface.kind;
-    let near = sphere_span(origin, dir, surface.sphere.xyz, surface.sphere.w);
-    let solved = kind == KIND_PLANE || kind == KIND_BILINEAR;
-    if solved != closed_form || kind == KIND_SEAM || kind == KIND_DEGENERATE || near.x > near.y || near.x >= (*best).t {
-        return;
-    }
-    face_hit(best, work, face, newton_cells(surface), t_near, origin, dir);
+// Whether a ray may meet surface `face` before the best hit: it meets its
+// sphere, and enters it before the best hit.
+fn reaches(best: ptr<function, Hit>, face: u32, origin: vec3<f32>, dir: vec3<f32>) -> bool {
+    let sphere = SURFACES[face].sphere;
+    let near = sphere_span(origin, dir, sphere.xyz, sphere.w);
+    return near.x <= near.y && near.x < (*best).t;
 }
 
-// A boundary face by its path: a closed form on the whole face, or the
-// search over the cells of `grid`.
-fn face_hit(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, grid: CellGrid, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    let kind = SURFACES[face].kind;
+// A plane face by its closed form.
+fn plane_hit(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    polygon_hit(best, face, face_box(face), t_near, origin, dir);
+    *work += vec2<u32>(1u);
+}
+
+// A bilinear face by its closed form.
+fn bilinear_hit(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
     let box_ = face_box(face);
-    if kind == KIND_CURVED || kind == KIND_FLAT {
-        *work += curved_hit(best, face, box_, grid, t_near, origin, dir, kind == KIND_FLAT);
-        return;
-    }
-    if kind == KIND_PLANE {
-        polygon_hit(best, face, box_, t_near, origin, dir);
-        *work += vec2<u32>(1u);
-        return;
-    }
     let roots = bilinear_roots(face, box_, origin, dir);
     *work += vec2<u32>(roots.steps, roots.solves);
     consider(best, face, box_, roots.first, t_near, dir);
     consider(best, face, box_, roots.second, t_near, dir);
 }
 
-// The surfaces whose path is a closed form (plane, bilinear) or, without
-// `closed_form`, those whose path is a search (curved, flat). Generated: one
-// call of the template call here per boundary surface of the plan, each
-// with its own index in place of the 0u.
-fn trace_faces(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, closed_form: bool, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    trace_face(best, work, closed_form, 0u, t_near, origin, dir);
+// A curved or flat face by the search over the cells of `grid`.
+fn search_hit(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, grid: CellGrid, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    *work += curved_hit(best, face, face_box(face), grid, t_near, origin, dir, SURFACES[face].kind == KIND_FLAT);
+}
+
+// A boundary face by its path, whichever it is (the proxies' resolve asks
+// at an index that varies).
+fn face_hit(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, grid: CellGrid, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    let kind = SURFACES[face].kind;
+    if kind == KIND_CURVED || kind == KIND_FLAT {
+        search_hit(best, work, face, grid, t_near, origin, dir);
+    } else if kind == KIND_PLANE {
+        plane_hit(best, work, face, t_near, origin, dir);
+    } else {
+        bilinear_hit(best, work, face, t_near, origin, dir);
+    }
+}
+
+// The full search's face of each path, where the ray may reach it.
+fn trace_plane(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    if reaches(best, face, origin, dir) {
+        plane_hit(best, work, face, t_near, origin, dir);
+    }
+}
+
+fn trace_bilinear(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    if reaches(best, face, origin, dir) {
+        bilinear_hit(best, work, face, t_near, origin, dir);
+    }
+}
+
+fn trace_search(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    if reaches(best, face, origin, dir) {
+        search_hit(best, work, face, newton_cells(SURFACES[face]), t_near, origin, dir);
+    }
+}
+
+// The boundary surfaces, those with closed forms (plane, bilinear) first:
+// their hit culls the searches (curved, flat). Generated: the template
+// calls here become one call per boundary surface, to its path's function
+// with its own index in place of the 0u, in that order; a path no surface
+// takes is called nowhere, and compaction drops it. (Calling one function
+// that branches on the kind left every path in every call until a driver
+// folded it: an inlining compiler, SwiftShader's, took minutes.)
+fn trace_faces(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    trace_plane(best, work, 0u, t_near, origin, dir);
+    trace_bilinear(best, work, 0u, t_near, origin, dir);
+    trace_search(best, work, 0u, t_near, origin, dir);
 }
 
 // ---------------------------------------------------------------------------
@@ -662,9 +690,7 @@ fn trace_between(origin: vec3<f32>, dir: vec3<f32>, t_lo: f32, t_hi: f32) -> Hit
     }
     // Steps and solves.
     var work = vec2<u32>(0u);
-    // The faces with closed forms first: their hit culls the searches.
-    trace_faces(&best, &work, true, span.x, origin, dir);
-    trace_faces(&best, &work, false, span.x, origin, dir);
+    trace_faces(&best, &work, span.x, origin, dir);
     trace_folds(&best, &work, 0u, span.x, origin, dir);
     best.iterations = work.x;
     best.solves = work.y;

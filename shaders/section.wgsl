@@ -83,35 +83,41 @@ fn cut_face(best: ptr<function, Hit>, origin: vec3<f32>, dir: vec3<f32>, t: f32)
 }
 
 fn trace_section(origin: vec3<f32>, dir: vec3<f32>) -> Hit {
-    if camera.mode.z == 0u {
-        return trace_exact(origin, dir);
-    }
-    let n = camera.section.xyz;
-    // Positive: the eye is on the side cut away.
-    let side = dot(n, origin) - camera.section.w;
-    let rate = dot(n, dir);
-    let t_plane = -side / rate;
-    if side > 0.0 {
-        // Nothing before the ray enters the kept side; there, the cut face
-        // if the solid holds that point, else the boundary beyond.
-        if rate >= 0.0 {
-            return no_hit();
+    // The span of the ray on the kept side, searched by one call (each call
+    // is a copy of the whole search where a compiler inlines).
+    var t_lo = 0.0;
+    var t_hi = 1e30;
+    var t_plane = 0.0;
+    var before = no_hit();
+    var cut_after = false;
+    if camera.mode.z != 0u {
+        let n = camera.section.xyz;
+        // Positive: the eye is on the side cut away.
+        let side = dot(n, origin) - camera.section.w;
+        let rate = dot(n, dir);
+        t_plane = -side / rate;
+        if side > 0.0 {
+            // Nothing before the ray enters the kept side; there, the cut
+            // face if the solid holds that point, else the boundary beyond.
+            if rate >= 0.0 {
+                return no_hit();
+            }
+            cut_face(&before, origin, dir, t_plane);
+            if before.face == SECTION_FACE {
+                return before;
+            }
+            t_lo = t_plane;
+        } else if rate > 0.0 {
+            // The boundary before the ray leaves the kept side, else the
+            // cut face where it leaves.
+            t_hi = t_plane;
+            cut_after = true;
         }
-        var cut = no_hit();
-        cut_face(&cut, origin, dir, t_plane);
-        if cut.face == SECTION_FACE {
-            return cut;
-        }
-        var hit = trace_between(origin, dir, t_plane, 1e30);
-        hit.iterations += cut.iterations;
-        hit.solves += cut.solves;
-        return hit;
     }
-    // The boundary before the ray leaves the kept side, else the cut face
-    // where it leaves.
-    let t_leave = select(1e30, t_plane, rate > 0.0);
-    var hit = trace_between(origin, dir, 0.0, t_leave);
-    if hit.face < 0 && rate > 0.0 {
+    var hit = trace_between(origin, dir, t_lo, t_hi);
+    hit.iterations += before.iterations;
+    hit.solves += before.solves;
+    if hit.face < 0 && cut_after {
         cut_face(&hit, origin, dir, t_plane);
     }
     return hit;

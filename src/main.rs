@@ -92,10 +92,34 @@ enum Command {
         /// generated function (to stderr).
         #[arg(long)]
         stats: bool,
-        /// For ShaderToy, the world's vertical X,Y,Z the mouse orbits about
-        /// (z by default).
+        /// For ShaderToy and the HTML page, the world's vertical X,Y,Z the
+        /// mouse orbits about (z by default).
         #[arg(long, value_parser = parse_direction, allow_hyphen_values = true)]
         up: Option<DVec3>,
+        /// For the HTML page: cut the solid by the plane "a*x + b*y + c*z =
+        /// d", as `render --section` does ([ and ] move it in the page).
+        #[arg(long, value_parser = Plane::parse, allow_hyphen_values = true)]
+        section: Option<Plane>,
+    },
+    /// Serve the solid's page (as `compile --target html` writes it) on
+    /// 127.0.0.1, redrawn in the browser on every save of the file, or
+    /// showing its diagnostics.
+    Serve {
+        /// The solid's .tpps file.
+        file: PathBuf,
+        /// In a scene, the solid to work on, by its name.
+        #[arg(long, value_name = "NAME")]
+        solid: Option<String>,
+        /// The port (0: any free one; the address is printed).
+        #[arg(long, default_value_t = 8040)]
+        port: u16,
+        /// The world's vertical X,Y,Z the page orbits about.
+        #[arg(long, value_parser = parse_direction, allow_hyphen_values = true)]
+        up: Option<DVec3>,
+        /// Cut the solid by the plane "a*x + b*y + c*z = d", as `render
+        /// --section` does.
+        #[arg(long, value_parser = Plane::parse, allow_hyphen_values = true)]
+        section: Option<Plane>,
     },
     /// Write the solid's boundary as a closed triangle mesh (STL, OBJ or
     /// 3MF, by the output's extension; a scene one object per solid).
@@ -190,10 +214,10 @@ enum Command {
 #[derive(clap::Args, Clone, Copy)]
 struct SizeArgs {
     /// Picture width in pixels.
-    #[arg(long, default_value_t = 800)]
+    #[arg(long, default_value_t = render::camera::DEFAULT_SIZE.0)]
     width: u32,
     /// Picture height in pixels.
-    #[arg(long, default_value_t = 600)]
+    #[arg(long, default_value_t = render::camera::DEFAULT_SIZE.1)]
     height: u32,
 }
 
@@ -350,6 +374,9 @@ enum TargetArg {
     GlslEs,
     /// GLSL ES 3.00 that pastes into ShaderToy (camera from the mouse).
     Shadertoy,
+    /// One self-contained HTML page that draws the solid with WebGPU:
+    /// open it in a browser (drag, wheel or pinch; S: shading).
+    Html,
     Msl,
     Hlsl,
 }
@@ -540,6 +567,7 @@ fn main() -> ExitCode {
             output,
             stats,
             up,
+            section,
         } => compile(
             (&file, solid.as_deref()),
             target,
@@ -547,8 +575,15 @@ fn main() -> ExitCode {
             stage,
             output.as_deref(),
             stats,
-            up,
+            (up, section),
         ),
+        Command::Serve {
+            file,
+            solid,
+            port,
+            up,
+            section,
+        } => serve((file, solid), port, (up, section)),
         Command::Export {
             file,
             solid,
@@ -667,51 +702,80 @@ macro_rules! outln {
 }
 
 fn print_diagnostics(source: &Source, diagnostics: &Diagnostics) {
-    print_in(&Sources::one(&source.name, &source.text), diagnostics);
+    Report::Terminal.diagnostics(&Sources::one(&source.name, &source.text), diagnostics);
 }
 
-/// Prints diagnostics against the files they point into.
-fn print_in(sources: &Sources, diagnostics: &Diagnostics) {
-    if !diagnostics.is_empty() {
-        // https://no-color.org: a set, non-empty NO_COLOR turns colour off.
-        let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
-        let color = std::io::stderr().is_terminal() && !no_color;
-        eprint!("{}", diagnostics.render_sources(sources, color));
+/// Where a command's diagnostics go: the terminal, or a text for a page to
+/// show (`tpps serve`), as the terminal shows it but without colour.
+enum Report {
+    Terminal,
+    Text(String),
+}
+
+impl Report {
+    /// Diagnostics against the files they point into.
+    fn diagnostics(&mut self, sources: &Sources, diagnostics: &Diagnostics) {
+        if diagnostics.is_empty() {
+            return;
+        }
+        match self {
+            Report::Terminal => {
+                // https://no-color.org: a set, non-empty NO_COLOR turns colour off.
+                let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+                let color = std::io::stderr().is_terminal() && !no_color;
+                eprint!("{}", diagnostics.render_sources(sources, color));
+            }
+            Report::Text(text) => *text += &diagnostics.render_sources(sources, false),
+        }
+    }
+
+    /// A line of its own.
+    fn line(&mut self, line: &str) {
+        match self {
+            Report::Terminal => eprintln!("{line}"),
+            Report::Text(text) => *text += &format!("{line}\n"),
+        }
     }
 }
 
-/// Prints a file's diagnostics and says how many errors stopped it.
-fn report_errors(source: &Source, diagnostics: &Diagnostics) {
+/// Reports a file's diagnostics and says how many errors stopped it.
+fn report_errors(source: &Source, diagnostics: &Diagnostics, report: &mut Report) {
     report_errors_in(
         source,
         &Sources::one(&source.name, &source.text),
         diagnostics,
+        report,
     );
 }
 
 /// [`report_errors`], the diagnostics pointing into `sources` (the file
 /// and its imports).
-fn report_errors_in(source: &Source, sources: &Sources, diagnostics: &Diagnostics) {
-    print_in(sources, diagnostics);
+fn report_errors_in(
+    source: &Source,
+    sources: &Sources,
+    diagnostics: &Diagnostics,
+    report: &mut Report,
+) {
+    report.diagnostics(sources, diagnostics);
     let n = diagnostics.error_count();
-    eprintln!(
+    report.line(&format!(
         "{}: {n} error{}, not compiled",
         source.name,
         if n == 1 { "" } else { "s" }
-    );
+    ));
 }
 
-/// Checks a file of one solid or a scene, printing its diagnostics; the
+/// Checks a file of one solid or a scene, reporting its diagnostics; the
 /// scene only when it has no errors.
-fn load_scene(source: &Source) -> Option<tpps::Scene> {
+fn load_scene(source: &Source, report: &mut Report) -> Option<tpps::Scene> {
     let (scene, sources) = tpps::check_scene_at(&source.text, &source.path);
     match scene {
         Ok(scene) => {
-            print_in(&sources, &scene.warnings);
+            report.diagnostics(&sources, &scene.warnings);
             Some(scene)
         }
         Err(diagnostics) => {
-            report_errors_in(source, &sources, &diagnostics);
+            report_errors_in(source, &sources, &diagnostics, report);
             None
         }
     }
@@ -720,14 +784,18 @@ fn load_scene(source: &Source) -> Option<tpps::Scene> {
 /// The solid a command works on: the one named `pick` (an error where the
 /// file has none of that name), or the file's only one (a scene of several
 /// is E0037); printing the diagnostics. None when they hold errors.
-fn load(source: &Source, pick: Option<&str>) -> Result<Option<tpps::Checked>, String> {
-    let Some(scene) = load_scene(source) else {
+fn load(
+    source: &Source,
+    pick: Option<&str>,
+    report: &mut Report,
+) -> Result<Option<tpps::Checked>, String> {
+    let Some(scene) = load_scene(source, report) else {
         return Ok(None);
     };
     if pick.is_none() {
         return Ok(scene
             .into_only()
-            .map_err(|d| report_errors(source, &d))
+            .map_err(|d| report_errors(source, &d, report))
             .ok());
     }
     let warnings = scene.warnings.clone();
@@ -744,12 +812,13 @@ fn compile_source(
     source: &Source,
     variant: Variant,
     pick: Option<&str>,
+    report: &mut Report,
 ) -> Result<Option<tpps::Compiled>, String> {
-    let Some(checked) = load(source, pick)? else {
+    let Some(checked) = load(source, pick, report)? else {
         return Ok(None);
     };
     Ok(tpps::compile_checked(checked, variant)
-        .map_err(|d| report_errors(source, &d))
+        .map_err(|d| report_errors(source, &d, report))
         .ok())
 }
 
@@ -775,7 +844,7 @@ fn check(paths: &[PathBuf], deny_warnings: bool, stats: bool) -> Result<ExitCode
 
 fn check_one(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, String> {
     let source = read(path)?;
-    let Some(scene) = load_scene(&source) else {
+    let Some(scene) = load_scene(&source, &mut Report::Terminal) else {
         return Ok(ExitCode::FAILURE);
     };
     let warnings = scene.warnings.warning_count();
@@ -840,7 +909,7 @@ fn intersect(
     json: bool,
 ) -> Result<ExitCode, String> {
     let source = read(path)?;
-    let Some(scene) = load_scene(&source) else {
+    let Some(scene) = load_scene(&source, &mut Report::Terminal) else {
         return Ok(ExitCode::FAILURE);
     };
     let blocks = scene.has_blocks();
@@ -957,7 +1026,7 @@ fn print_intersection(
 fn measure((path, pick): (&Path, Option<&str>), json: bool) -> Result<ExitCode, String> {
     use tpps::measure::Estimate;
     let source = read(path)?;
-    let Some(scene) = load_scene(&source) else {
+    let Some(scene) = load_scene(&source, &mut Report::Terminal) else {
         return Ok(ExitCode::FAILURE);
     };
     let blocks = scene.has_blocks();
@@ -1047,7 +1116,7 @@ fn compile(
     stage: Option<StageArg>,
     output: Option<&Path>,
     stats: bool,
-    up: Option<DVec3>,
+    (up, section): (Option<DVec3>, Option<Plane>),
 ) -> Result<ExitCode, String> {
     let glsl = matches!(target, TargetArg::Glsl | TargetArg::GlslEs);
     if stage.is_some() && !glsl {
@@ -1055,17 +1124,20 @@ fn compile(
             "--stage picks the GLSL stage (one per file); this target holds both".to_string(),
         );
     }
-    if up.is_some() && !matches!(target, TargetArg::Shadertoy) {
+    let orbits = matches!(target, TargetArg::Shadertoy | TargetArg::Html);
+    if up.is_some() && !orbits {
         return Err(
-            "--up sets the orbit of --target shadertoy; the other targets take the camera from the uniform".to_string(),
+            "--up sets the orbit of --target shadertoy and html; the other targets take the camera from the uniform".to_string(),
+        );
+    }
+    if section.is_some() && !matches!(target, TargetArg::Html) {
+        return Err(
+            "--section sets the cut of --target html; the other targets are compiled without sections".to_string(),
         );
     }
     let source = read(path)?;
-    let variant = Variant {
-        method,
-        section: false,
-    };
-    let Some(compiled) = compile_source(&source, variant, pick)? else {
+    let variant = Variant::new(method, section.is_some()).map_err(|e| format!("--section: {e}"))?;
+    let Some(compiled) = compile_source(&source, variant, pick, &mut Report::Terminal)? else {
         return Ok(ExitCode::FAILURE);
     };
     let stage = match stage {
@@ -1088,6 +1160,10 @@ fn compile(
             };
             let look = view.standalone(&RenderOptions::default(), &compiled.solid, 16, 9)?;
             compiled.shadertoy(&look).map(String::into_bytes)
+        }
+        TargetArg::Html => {
+            let options = page_options(path, pick, up, section);
+            render::page::page(&compiled, &options).map(String::into_bytes)
         }
         TargetArg::Msl => compiled.msl().map(String::into_bytes),
         TargetArg::Hlsl => compiled.hlsl().map(String::into_bytes),
@@ -1146,7 +1222,7 @@ fn export(
 ) -> Result<ExitCode, String> {
     let format = tpps::mesh::Format::from_path(output)?;
     let source = read(path)?;
-    let Some(scene) = load_scene(&source) else {
+    let Some(scene) = load_scene(&source, &mut Report::Terminal) else {
         return Ok(ExitCode::FAILURE);
     };
     let solids = picked(&source, scene, pick)?;
@@ -1314,7 +1390,7 @@ fn render(
     view.validate().map_err(|e| e.to_string())?;
     let variant = look.variant()?;
     let source = read(path)?;
-    let Some(scene) = load_scene(&source) else {
+    let Some(scene) = load_scene(&source, &mut Report::Terminal) else {
         return Ok(ExitCode::FAILURE);
     };
     if scene.has_blocks() || pick.is_some() {
@@ -1338,7 +1414,7 @@ fn render(
     let compiled = match tpps::compile_checked(checked, variant) {
         Ok(compiled) => compiled,
         Err(diagnostics) => {
-            report_errors(&source, &diagnostics);
+            report_errors(&source, &diagnostics, &mut Report::Terminal);
             return Ok(ExitCode::FAILURE);
         }
     };
@@ -1448,7 +1524,7 @@ fn render_scene(
         match tpps::compile_checked(checked, variant) {
             Ok(c) => compiled.push((c, named.color)),
             Err(diagnostics) => {
-                report_errors(source, &diagnostics);
+                report_errors(source, &diagnostics, &mut Report::Terminal);
                 return Ok(ExitCode::FAILURE);
             }
         }
@@ -1652,6 +1728,74 @@ struct Turntable {
     fps: f64,
 }
 
+/// How a page shows the solid: `tpps render`'s default view and look at
+/// its default size, about `up`, cut by `section`; named for the solid
+/// picked or the file.
+fn page_options(
+    path: &Path,
+    pick: Option<&str>,
+    up: Option<DVec3>,
+    section: Option<Plane>,
+) -> render::page::PageOptions {
+    let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+    render::page::PageOptions {
+        name: pick.map_or_else(|| stem.into_owned(), str::to_string),
+        view: View {
+            up: up.unwrap_or(render::camera::DEFAULT_UP),
+            ..View::default()
+        },
+        render: RenderOptions {
+            section,
+            ..RenderOptions::default()
+        },
+        size: render::camera::DEFAULT_SIZE,
+    }
+}
+
+fn serve(
+    (path, pick): (PathBuf, Option<String>),
+    port: u16,
+    (up, section): (Option<DVec3>, Option<Plane>),
+) -> Result<ExitCode, String> {
+    let variant =
+        Variant::new(Method::Exact, section.is_some()).map_err(|e| format!("--section: {e}"))?;
+    let options = page_options(&path, pick.as_deref(), up, section);
+    let server = render::page::serve::Server::bind(port)
+        .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))?;
+    let watched = path.clone();
+    // Each save's diagnostics go to the page and to the terminal.
+    let build: render::page::serve::Build = Box::new(move || {
+        let mut report = Report::Text(String::new());
+        let compiled = read(&watched)
+            .and_then(|source| compile_source(&source, variant, pick.as_deref(), &mut report));
+        let text = match report {
+            Report::Text(text) => text,
+            Report::Terminal => String::new(),
+        };
+        eprint!("{text}");
+        match compiled {
+            Ok(Some(compiled)) => {
+                eprintln!("{}: compiled", watched.display());
+                Ok(compiled)
+            }
+            Ok(None) => Err(text),
+            Err(e) => {
+                eprintln!("error: {e}");
+                Err(format!("{text}error: {e}\n"))
+            }
+        }
+    });
+    eprintln!(
+        "serving {} at http://{}/ (Ctrl-C stops)",
+        path.display(),
+        server.address()
+    );
+    server
+        .run(&path, options, build)
+        .map_err(|e| format!("the server failed: {e}"))?;
+    Ok(ExitCode::SUCCESS)
+}
+
 fn view(
     (path, pick): (PathBuf, Option<String>),
     (width, height): (u32, u32),
@@ -1673,13 +1817,14 @@ fn view(
                 return None;
             }
         };
-        let compiled = match compile_source(&source, variant, pick.as_deref()) {
-            Ok(compiled) => compiled,
-            Err(e) => {
-                eprintln!("error: {e}");
-                None
-            }
-        };
+        let compiled =
+            match compile_source(&source, variant, pick.as_deref(), &mut Report::Terminal) {
+                Ok(compiled) => compiled,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    None
+                }
+            };
         let message = match (&compiled, loaded) {
             (None, true) => "not reloaded; keeping the last good solid",
             (None, false) => "not compiled yet; the window waits for a save that compiles",

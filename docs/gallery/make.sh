@@ -30,3 +30,5 @@ $tpps render examples/scenes/pavilion.tpps -o $out/pavilion-faces.png $size --sh
 $tpps render examples/scenes/stair.tpps -o $out/stair.png $size
 $tpps render examples/scenes/hall.tpps -o $out/hall.png $size
 $tpps render examples/scenes/bolted-joint.tpps -o $out/bolted-joint.png $size
+# The page screenshot (docs/gallery/page.png) is the picture the page test reads back
+# from headless Chromium: cargo test page && cp target/page-screenshot.png docs/gallery/page.png

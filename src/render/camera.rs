@@ -11,6 +11,9 @@
 use crate::geom::{DVec2, DVec3};
 use crate::solid::{Bounds, Solid};
 
+/// The picture's size in pixels where none is given (the command line's
+/// `--width` and `--height`, and the size a page is framed for).
+pub const DEFAULT_SIZE: (u32, u32) = (800, 600);
 /// The paper's focal length: a vertical field of view of 2·atan(1/2).
 pub const DEFAULT_FOCAL: f64 = 1.0;
 /// The world's vertical by default: z, as the paper's solids (and CAD and
@@ -37,6 +40,21 @@ pub const FRAME_FILL: f64 = 0.8;
 /// The narrowest and widest vertical field of view, in degrees, a camera
 /// takes: outside, the picture is a point or everything behind the eye.
 pub const FOV_RANGE_DEG: (f64, f64) = (0.1, 179.0);
+
+/// How a viewer's drag turns its orbit: degrees of θ (across) and φ (up
+/// and down) per pixel the pointer moves.
+pub const ORBIT_DEGREES_PER_PIXEL: f64 = 0.4;
+/// The range φ keeps while a viewer orbits, in degrees: off the vertical,
+/// where the image's up would turn over.
+pub const ORBIT_PHI_RANGE_DEG: (f64, f64) = (1.0, 179.0);
+/// One step of a viewer's wheel (a line) brings the eye this factor of
+/// its distance nearer.
+pub const ZOOM_PER_STEP: f64 = 0.9;
+/// The pixels of a wheel's pixel-precise scroll that make one step.
+pub const WHEEL_PIXELS_PER_STEP: f64 = 40.0;
+/// A viewer's [ and ] move the section plane by this fraction of the
+/// solid's bounding radius.
+pub const SECTION_STEP: f64 = 0.02;
 
 /// A pinhole camera: its eye, the point it looks at, the world's vertical,
 /// its focal length and the image size.

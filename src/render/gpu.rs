@@ -66,6 +66,26 @@ pub struct CameraUniform {
     pub fill_light: [f32; 4],
 }
 
+impl CameraUniform {
+    /// The byte offset of each field, in the order of
+    /// `shader::look::CAMERA_FIELDS`.
+    pub const FIELD_OFFSETS: [usize; 10] = {
+        use std::mem::offset_of;
+        [
+            offset_of!(CameraUniform, eye),
+            offset_of!(CameraUniform, right),
+            offset_of!(CameraUniform, up),
+            offset_of!(CameraUniform, forward),
+            offset_of!(CameraUniform, color),
+            offset_of!(CameraUniform, background),
+            offset_of!(CameraUniform, section),
+            offset_of!(CameraUniform, mode),
+            offset_of!(CameraUniform, key_light),
+            offset_of!(CameraUniform, fill_light),
+        ]
+    };
+}
+
 /// The size of the `Camera` uniform.
 const CAMERA_BYTES: u64 = std::mem::size_of::<CameraUniform>() as u64;
 
@@ -627,31 +647,23 @@ impl CameraUniform {
 #[cfg(test)]
 mod tests {
     use super::CameraUniform;
-    use std::mem::{offset_of, size_of};
+    use std::mem::size_of;
 
     /// The Rust struct and the skeleton's WGSL struct, laid out by naga as
     /// a uniform: the same size, each member at the same offset; the
     /// generated files' interface comment names the same fields.
     #[test]
     fn camera_uniform_matches_the_skeleton() {
-        let offsets = [
-            offset_of!(CameraUniform, eye),
-            offset_of!(CameraUniform, right),
-            offset_of!(CameraUniform, up),
-            offset_of!(CameraUniform, forward),
-            offset_of!(CameraUniform, color),
-            offset_of!(CameraUniform, background),
-            offset_of!(CameraUniform, section),
-            offset_of!(CameraUniform, mode),
-            offset_of!(CameraUniform, key_light),
-            offset_of!(CameraUniform, fill_light),
-        ];
         let names = crate::shader::look::CAMERA_FIELDS.map(|(name, _)| name);
         assert_eq!(
             crate::shader::skeleton_layout("Camera"),
             (
                 size_of::<CameraUniform>(),
-                names.map(String::from).into_iter().zip(offsets).collect()
+                names
+                    .map(String::from)
+                    .into_iter()
+                    .zip(CameraUniform::FIELD_OFFSETS)
+                    .collect()
             )
         );
     }

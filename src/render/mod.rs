@@ -9,6 +9,7 @@ pub mod cpu;
 pub mod embed;
 pub mod gpu;
 pub mod mesh;
+pub mod page;
 pub mod proxy;
 mod renderer;
 pub mod scene;

@@ -5,10 +5,13 @@
 //! too: the window shows the background, its title says so, and the solid
 //! appears with the first save that compiles.
 
-use super::camera::{Camera, View};
+use super::camera::{
+    Camera, View, ORBIT_DEGREES_PER_PIXEL, ORBIT_PHI_RANGE_DEG, SECTION_STEP,
+    WHEEL_PIXELS_PER_STEP, ZOOM_PER_STEP,
+};
 use super::gpu::GpuRenderer;
 use super::proxy::ProxyTargets;
-use super::{GpuPipeline, Pipeline, Progress, RenderOptions, Renderer, ShadeMode};
+use super::{GpuPipeline, Pipeline, Progress, RenderOptions, Renderer};
 use crate::{Compiled, Method};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver};
@@ -416,7 +419,7 @@ impl Viewer {
                         .map(|l| l.compiled.solid.bounds().radius);
                     if let (Some(plane), Some(radius)) = (&mut self.options.render.section, radius)
                     {
-                        let step = 0.02 * radius;
+                        let step = SECTION_STEP * radius;
                         plane.offset += if c.as_str() == "]" { step } else { -step };
                         eprintln!("section offset: {:.4}", plane.offset);
                         if let Some(state) = &self.window {
@@ -425,15 +428,7 @@ impl Viewer {
                     }
                 }
                 "s" => {
-                    self.options.render.shade = match self.options.render.shade {
-                        ShadeMode::Lambert => ShadeMode::Normals,
-                        ShadeMode::Normals => ShadeMode::Iterations,
-                        ShadeMode::Iterations => ShadeMode::Faces,
-                        ShadeMode::Faces
-                        | ShadeMode::Counts
-                        | ShadeMode::Ids
-                        | ShadeMode::Depth => ShadeMode::Lambert,
-                    };
+                    self.options.render.shade = self.options.render.shade.next_interactive();
                     eprintln!("shading: {:?}", self.options.render.shade);
                 }
                 "p" => {
@@ -508,9 +503,13 @@ impl ApplicationHandler for Viewer {
                     if x.is_finite() {
                         if let Some(loaded) = &mut self.loaded {
                             let view = &mut loaded.orbit.0;
-                            view.theta_deg = view.theta_deg.map(|t| t - 0.4 * (position.x - x));
-                            view.phi_deg =
-                                (view.phi_deg - 0.4 * (position.y - y)).clamp(1.0, 179.0);
+                            view.theta_deg = view
+                                .theta_deg
+                                .map(|t| t - ORBIT_DEGREES_PER_PIXEL * (position.x - x));
+                            let (lo, hi) = ORBIT_PHI_RANGE_DEG;
+                            view.phi_deg = (view.phi_deg
+                                - ORBIT_DEGREES_PER_PIXEL * (position.y - y))
+                                .clamp(lo, hi);
                         }
                         if let Some(state) = &self.window {
                             state.window.request_redraw();
@@ -522,14 +521,14 @@ impl ApplicationHandler for Viewer {
             WindowEvent::MouseWheel { delta, .. } => {
                 let steps = match delta {
                     MouseScrollDelta::LineDelta(_, y) => y as f64,
-                    MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
+                    MouseScrollDelta::PixelDelta(p) => p.y / WHEEL_PIXELS_PER_STEP,
                 };
                 if let Some(distance) = self
                     .loaded
                     .as_mut()
                     .and_then(|l| l.orbit.0.distance.as_mut())
                 {
-                    *distance *= 0.9f64.powf(steps);
+                    *distance *= ZOOM_PER_STEP.powf(steps);
                 }
                 if let Some(state) = &self.window {
                     state.window.request_redraw();

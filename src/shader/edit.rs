@@ -188,40 +188,89 @@ pub fn repeat_call(
     callee: &str,
     indices: &[u32],
 ) -> Result<(), String> {
-    let callee = find_function(module, callee)?;
+    let calls: Vec<(&str, u32)> = indices.iter().map(|&k| (callee, k)).collect();
+    call_each(module, function, &[callee], &calls)
+}
+
+/// Replaces the template calls of `function`, one to each of `callees`
+/// (each with a `0u` argument), by `calls` in their order, where the first
+/// template was: each a call of its callee like that callee's template,
+/// with its index (a `u32` literal) in place of the `0u`. A callee that
+/// `calls` never names is called nowhere.
+pub fn call_each(
+    module: &mut Module,
+    function: &str,
+    callees: &[&str],
+    calls: &[(&str, u32)],
+) -> Result<(), String> {
+    let handles = callees
+        .iter()
+        .map(|&name| find_function(module, name))
+        .collect::<Result<Vec<_>, _>>()?;
     let handle = find_function(module, function)?;
     let f = &mut module.functions[handle];
-    let position = f
-        .body
-        .iter()
-        .position(|s| matches!(s, Statement::Call { function, .. } if *function == callee))
-        .ok_or_else(|| format!("`{function}` has no template call"))?;
-    let Statement::Call { arguments, .. } = f.body[position].clone() else {
-        unreachable!("found as a call")
-    };
-    let slot = arguments
-        .iter()
-        .position(|&a| matches!(f.expressions[a], Expression::Literal(Literal::U32(0))))
-        .ok_or_else(|| format!("`{function}`'s template call has no 0u argument"))?;
+    // Each callee's template: where it is, its arguments, its 0u's slot.
+    let mut templates = Vec::with_capacity(handles.len());
+    for (&name, &callee) in callees.iter().zip(&handles) {
+        let (position, arguments) = f
+            .body
+            .iter()
+            .enumerate()
+            .find_map(|(k, s)| match s {
+                Statement::Call {
+                    function,
+                    arguments,
+                    result: None,
+                } if *function == callee => Some((k, arguments.clone())),
+                _ => None,
+            })
+            .ok_or_else(|| format!("`{function}` has no template call of `{name}`"))?;
+        let slot = arguments
+            .iter()
+            .position(|&a| matches!(f.expressions[a], Expression::Literal(Literal::U32(0))))
+            .ok_or_else(|| {
+                format!("`{function}`'s template call of `{name}` has no 0u argument")
+            })?;
+        templates.push((position, arguments, slot));
+    }
+    let first = templates.iter().map(|t| t.0).min().unwrap_or(0);
     let span = f
         .body
         .span_iter()
-        .nth(position)
+        .nth(first)
         .map_or(Span::UNDEFINED, |(_, s)| *s);
-    let mut calls = Block::with_capacity(indices.len());
-    for &k in indices {
-        let mut arguments = arguments.clone();
-        arguments[slot] = f
+    let mut generated = Block::with_capacity(calls.len());
+    for &(name, k) in calls {
+        let which = callees
+            .iter()
+            .position(|&c| c == name)
+            .ok_or_else(|| format!("`{name}` is not a template call of `{function}`"))?;
+        let (_, template, slot) = &templates[which];
+        let mut arguments = template.clone();
+        arguments[*slot] = f
             .expressions
             .append(Expression::Literal(Literal::U32(k)), span);
-        let call = Statement::Call {
-            function: callee,
-            arguments,
-            result: None,
-        };
-        calls.push(call, span);
+        generated.push(
+            Statement::Call {
+                function: handles[which],
+                arguments,
+                result: None,
+            },
+            span,
+        );
     }
-    f.body.splice(position..position + 1, calls);
+    // The templates go, the generated calls where the first was.
+    let mut body = Block::with_capacity(f.body.len() + calls.len());
+    let old = std::mem::take(&mut f.body);
+    for (k, (statement, statement_span)) in old.span_into_iter().enumerate() {
+        if k == first {
+            body.append(&mut generated);
+        }
+        if !templates.iter().any(|t| t.0 == k) {
+            body.push(statement, statement_span);
+        }
+    }
+    f.body = body;
     Ok(())
 }
 

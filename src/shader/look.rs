@@ -39,6 +39,23 @@ impl ShadeMode {
         (ShadeMode::Ids, "SHADE_IDS"),
         (ShadeMode::Depth, "SHADE_DEPTH"),
     ];
+
+    /// The modes a viewer steps through (its S key), in order, with the
+    /// names `--shade` gives them.
+    pub const INTERACTIVE: [(ShadeMode, &'static str); 4] = [
+        (ShadeMode::Lambert, "lambert"),
+        (ShadeMode::Normals, "normals"),
+        (ShadeMode::Iterations, "iterations"),
+        (ShadeMode::Faces, "faces"),
+    ];
+
+    /// The mode after this one in [`ShadeMode::INTERACTIVE`] (the first
+    /// after the last, or after a mode not in it).
+    pub fn next_interactive(self) -> ShadeMode {
+        let modes = ShadeMode::INTERACTIVE.map(|(mode, _)| mode);
+        let next = modes.iter().position(|&m| m == self).map_or(0, |k| k + 1);
+        modes[next % modes.len()]
+    }
 }
 
 /// The key light's direction in the camera's frame (right, up, back

@@ -300,7 +300,22 @@ pub(crate) fn build(
     let boundary: Vec<u32> = (0..plan.surfaces.len() as u32)
         .filter(|&k| plan.surfaces[k as usize].kind.is_boundary())
         .collect();
-    edit::repeat_call(&mut module, "trace_faces", "trace_face", &boundary).map_err(internal)?;
+    // The full search: the closed forms first, each surface by its path.
+    let path = |k: u32| match plan.surfaces[k as usize].kind {
+        FaceKind::Plane => "trace_plane",
+        FaceKind::Bilinear => "trace_bilinear",
+        _ => "trace_search",
+    };
+    let closed = |k: &u32| plan.surfaces[*k as usize].kind.is_closed_form();
+    let (first, then): (Vec<u32>, Vec<u32>) = boundary.iter().copied().partition(closed);
+    let calls: Vec<(&str, u32)> = first.iter().chain(&then).map(|&k| (path(k), k)).collect();
+    edit::call_each(
+        &mut module,
+        "trace_faces",
+        &["trace_plane", "trace_bilinear", "trace_search"],
+        &calls,
+    )
+    .map_err(internal)?;
     edit::repeat_call(&mut module, "resolve_faces", "resolve_face", &boundary).map_err(internal)?;
     // The fold's function, where the solid folds; elsewhere its call goes
     // and compaction drops the rest.

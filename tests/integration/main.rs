@@ -12,6 +12,7 @@ mod faces;
 mod first_look;
 mod folds;
 mod measure;
+mod page;
 mod paper_experiment;
 mod proxies;
 mod render;

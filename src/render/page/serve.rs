@@ -1,0 +1,264 @@
+//! A solid's page served on the loopback interface, live: each save of the
+//! file sends the open pages the new solid, or the diagnostics of a broken
+//! save, as server-sent events (`/events`), and the page redraws or shows
+//! them, as the native viewer does.
+//!
+//! It binds 127.0.0.1 only, answers only requests addressed to that host
+//! (a page elsewhere cannot reach it through a name that resolves there),
+//! and serves the page and its events and nothing else: a path out of the
+//! solid's folder is refused, any other path is not found.
+
+use super::{html, PageOptions, SolidData};
+use crate::Compiled;
+use serde_json::Value;
+use std::io::{self, BufRead, BufReader, Write};
+use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, SystemTime};
+
+/// Checks and compiles the file again: the solid, or its diagnostics as
+/// the terminal shows them (without colour).
+pub type Build = Box<dyn FnMut() -> Result<Compiled, String> + Send>;
+
+/// How often the file is looked at; a save is built once the file has
+/// stayed the same for one look (an editor may write it in steps).
+const POLL: Duration = Duration::from_millis(100);
+/// How long a request may take to arrive, and the longest head read.
+const REQUEST_TIMEOUT: Duration = Duration::from_secs(5);
+const MAX_REQUEST_HEAD: usize = 16 * 1024;
+/// Where the page listens for the solid's updates.
+const EVENTS: &str = "/events";
+
+/// A bound server, not yet serving.
+pub struct Server {
+    listener: TcpListener,
+    address: SocketAddr,
+}
+
+/// The latest event (every page that connects gets it first) and the open
+/// event streams.
+struct Shared {
+    event: String,
+    streams: Vec<TcpStream>,
+}
+
+impl Server {
+    /// Binds 127.0.0.1 at `port` (0: a free port the system picks).
+    pub fn bind(port: u16) -> io::Result<Server> {
+        let listener = TcpListener::bind(("127.0.0.1", port))?;
+        let address = listener.local_addr()?;
+        Ok(Server { listener, address })
+    }
+
+    /// Where it listens.
+    pub fn address(&self) -> SocketAddr {
+        self.address
+    }
+
+    /// Serves the page of the file at `path` until the process ends:
+    /// builds it now and after each save.
+    pub fn run(self, path: &Path, options: PageOptions, mut build: Build) -> io::Result<()> {
+        let first = event(&options, build());
+        let shared = Arc::new(Mutex::new(Shared {
+            event: first,
+            streams: Vec::new(),
+        }));
+        let watched = path.to_path_buf();
+        let watcher = Arc::clone(&shared);
+        let page_options = options.clone();
+        std::thread::spawn(move || watch(&watched, &page_options, build, &watcher));
+        let page = html(&options.name, None, Some(EVENTS));
+        let host = self.address;
+        for stream in self.listener.incoming() {
+            let Ok(stream) = stream else { continue };
+            let shared = Arc::clone(&shared);
+            let page = page.clone();
+            std::thread::spawn(move || {
+                // A client that went away is no concern of the others.
+                let _ = answer(stream, host, &page, &shared);
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The event a build gives the page.
+fn event(options: &PageOptions, built: Result<Compiled, String>) -> String {
+    let data = built
+        .and_then(|compiled| SolidData::new(&compiled, options).map_err(|e| format!("error: {e}")));
+    match data {
+        Ok(solid) => format!("event: solid\ndata: {}\n\n", solid.to_json()),
+        Err(text) => format!("event: diagnostics\ndata: {}\n\n", Value::from(text)),
+    }
+}
+
+/// Looks at the file every [`POLL`]; builds each save and sends it to every
+/// open stream.
+fn watch(path: &Path, options: &PageOptions, mut build: Build, shared: &Mutex<Shared>) {
+    let stamp = |path: &PathBuf| {
+        std::fs::metadata(path)
+            .ok()
+            .map(|m| (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()))
+    };
+    let path = path.to_path_buf();
+    let mut built = stamp(&path);
+    let mut seen = built;
+    loop {
+        std::thread::sleep(POLL);
+        let now = stamp(&path);
+        if now == seen && now != built {
+            built = now;
+            let event = event(options, build());
+            let mut shared = shared.lock().unwrap_or_else(|e| e.into_inner());
+            shared
+                .streams
+                .retain_mut(|stream| stream.write_all(event.as_bytes()).is_ok());
+            shared.event = event;
+        }
+        seen = now;
+    }
+}
+
+/// Answers one request: the page at `/`, the event stream at [`EVENTS`].
+fn answer(
+    mut stream: TcpStream,
+    host: SocketAddr,
+    page: &str,
+    shared: &Mutex<Shared>,
+) -> io::Result<()> {
+    stream.set_read_timeout(Some(REQUEST_TIMEOUT))?;
+    let Some(request) = read_head(&stream)? else {
+        return respond(
+            &mut stream,
+            "400 Bad Request",
+            "text/plain",
+            b"bad request\n",
+        );
+    };
+    let mut lines = request.lines();
+    let mut words = lines.next().unwrap_or_default().split(' ');
+    let (method, target) = (
+        words.next().unwrap_or_default(),
+        words.next().unwrap_or_default(),
+    );
+    let hosts = [
+        format!("127.0.0.1:{}", host.port()),
+        format!("localhost:{}", host.port()),
+    ];
+    let addressed = lines.any(|line| {
+        line.split_once(':').is_some_and(|(name, value)| {
+            name.eq_ignore_ascii_case("host") && hosts.iter().any(|h| h == value.trim())
+        })
+    });
+    if !addressed {
+        return respond(
+            &mut stream,
+            "403 Forbidden",
+            "text/plain",
+            b"this server answers only to its loopback address\n",
+        );
+    }
+    if method != "GET" {
+        return respond(
+            &mut stream,
+            "405 Method Not Allowed",
+            "text/plain",
+            b"only GET\n",
+        );
+    }
+    let path = decode(target.split(['?', '#']).next().unwrap_or_default());
+    if path.split(['/', '\\']).any(|segment| segment == "..") {
+        return respond(
+            &mut stream,
+            "403 Forbidden",
+            "text/plain",
+            b"outside the solid's folder\n",
+        );
+    }
+    match path.as_str() {
+        "/" | "/index.html" => respond(
+            &mut stream,
+            "200 OK",
+            "text/html; charset=utf-8",
+            page.as_bytes(),
+        ),
+        EVENTS => {
+            stream.write_all(
+                b"HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n\r\n",
+            )?;
+            let mut shared = shared.lock().unwrap_or_else(|e| e.into_inner());
+            stream.write_all(shared.event.as_bytes())?;
+            shared.streams.push(stream);
+            Ok(())
+        }
+        _ => respond(
+            &mut stream,
+            "404 Not Found",
+            "text/plain",
+            b"not found: this server serves the solid's page only\n",
+        ),
+    }
+}
+
+/// The request's head, up to the blank line; None when it is too long or
+/// not text.
+fn read_head(stream: &TcpStream) -> io::Result<Option<String>> {
+    let mut reader = BufReader::new(stream);
+    let mut head = String::new();
+    loop {
+        let mut line = String::new();
+        if reader.read_line(&mut line)? == 0 {
+            return Ok(None);
+        }
+        head += &line;
+        if head.len() > MAX_REQUEST_HEAD {
+            return Ok(None);
+        }
+        if line == "\r\n" || line == "\n" {
+            return Ok(Some(head));
+        }
+    }
+}
+
+fn respond(stream: &mut TcpStream, status: &str, kind: &str, body: &[u8]) -> io::Result<()> {
+    let head = format!(
+        "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n",
+        body.len()
+    );
+    stream.write_all(head.as_bytes())?;
+    stream.write_all(body)
+}
+
+/// A path with its %XX escapes decoded (bytes that are not UTF-8 as
+/// U+FFFD).
+fn decode(path: &str) -> String {
+    let bytes = path.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut k = 0;
+    while k < bytes.len() {
+        let hex = bytes
+            .get(k + 1..k + 3)
+            .filter(|h| h.iter().all(u8::is_ascii_hexdigit))
+            .and_then(|h| u8::from_str_radix(std::str::from_utf8(h).ok()?, 16).ok());
+        match (bytes[k], hex) {
+            (b'%', Some(byte)) => {
+                out.push(byte);
+                k += 3;
+            }
+            (byte, _) => {
+                out.push(byte);
+                k += 1;
+            }
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn escapes_decode() {
+        assert_eq!(super::decode("/%2e%2E/a%20b%zz%+1"), "/../a b%zz%+1");
+    }
+}
