@@ -86,7 +86,8 @@ impl Graph {
                         let n = self.sub(da, q);
                         self.div(n, b)
                     }
-                    BinaryFn::Pow => self.derive_pow(id, a, b, da, db),
+                    BinaryFn::Pow => self.derive_pow(a, b, da),
+                    BinaryFn::RealPow => self.derive_real_pow(id, a, b, da, db),
                     BinaryFn::Atan2 => {
                         // atan2(y, x)' = (x y' - y x') / (x² + y²)
                         let xy = self.mul(b, da);
@@ -102,15 +103,26 @@ impl Graph {
         }
     }
 
-    fn derive_pow(&mut self, id: NodeId, a: NodeId, b: NodeId, da: NodeId, db: NodeId) -> NodeId {
-        if let Some(c) = self.as_const(b) {
-            // c a^(c-1) a', defined for a negative base when c is an integer.
-            let cm1 = self.constant(c - 1.0);
-            let lower = self.binary(BinaryFn::Pow, a, cm1);
-            let k = self.constant(c);
-            let f = self.mul(k, lower);
-            return self.mul(f, da);
-        }
+    /// (a^c)' for a constant c.
+    fn derive_pow(&mut self, a: NodeId, b: NodeId, da: NodeId) -> NodeId {
+        let c = self.as_const(b).expect("a power's exponent is constant");
+        // c a^(c-1) a', defined for a negative base when c is an integer.
+        let cm1 = self.constant(c - 1.0);
+        let lower = self.binary(BinaryFn::Pow, a, cm1);
+        let k = self.constant(c);
+        let f = self.mul(k, lower);
+        self.mul(f, da)
+    }
+
+    /// (a^b)' of a real power `id` (NaN where a < 0, as the power is).
+    fn derive_real_pow(
+        &mut self,
+        id: NodeId,
+        a: NodeId,
+        b: NodeId,
+        da: NodeId,
+        db: NodeId,
+    ) -> NodeId {
         // a^b (b' ln a + b a'/a)
         let ln_a = self.unary(UnaryFn::Ln, a);
         let x = self.mul(db, ln_a);

@@ -25,7 +25,7 @@ impl Graph {
             Node::Unary(UnaryFn::Neg, _) => 2,
             Node::Binary(BinaryFn::Add | BinaryFn::Sub, ..) => 1,
             Node::Binary(BinaryFn::Mul | BinaryFn::Div, ..) => 2,
-            Node::Binary(BinaryFn::Pow, ..) => 3,
+            Node::Binary(BinaryFn::Pow | BinaryFn::RealPow, ..) => 3,
             _ => 9,
         }
     }

@@ -47,7 +47,6 @@ impl Tape {
                 Node::Param(p) => params.push((i, p)),
                 Node::Unary(f, a) => ops.push((i, Op::Unary(f, slot[a.index()]))),
                 Node::Binary(f, a, b) => {
-                    let constant_exponent = graph.as_const(b).is_some();
                     let (a, b) = (slot[a.index()], slot[b.index()]);
                     ops.push((
                         i,
@@ -55,7 +54,7 @@ impl Tape {
                             BinaryFn::Add => Op::Add(a, b),
                             BinaryFn::Sub => Op::Sub(a, b),
                             BinaryFn::Mul => Op::Mul(a, b),
-                            BinaryFn::Pow if !constant_exponent => Op::RealPow(a, b),
+                            BinaryFn::RealPow => Op::RealPow(a, b),
                             _ => Op::Binary(f, a, b),
                         },
                     ));
@@ -126,7 +125,7 @@ impl Tape {
                 Op::Sub(a, b) => at(a) - at(b),
                 Op::Mul(a, b) => at(a) * at(b),
                 Op::Unary(f, a) => at(a).unary(f),
-                Op::RealPow(a, b) => at(a).binary(BinaryFn::Pow, at(b), false),
+                Op::RealPow(a, b) => at(a).binary(BinaryFn::RealPow, at(b), false),
                 Op::Binary(f, a, b) => at(a).binary(f, at(b), true),
             };
             v[i as usize] = value;

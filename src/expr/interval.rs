@@ -228,7 +228,7 @@ impl Interval {
             BinaryFn::Pow if constant_exponent && o.lo == o.hi && is_integer_exponent(o.lo) => {
                 self.powi(o.lo as i32)
             }
-            BinaryFn::Pow => self.real_pow(o),
+            BinaryFn::Pow | BinaryFn::RealPow => self.real_pow(o),
             BinaryFn::Atan2 => {
                 if !self.is_known() || !o.is_known() {
                     Interval::UNKNOWN

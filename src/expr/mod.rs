@@ -94,8 +94,13 @@ pub enum BinaryFn {
     Mul,
     /// Quotient, `a / b`.
     Div,
-    /// Power, `a^b`: see [`pow`] and [`real_pow`].
+    /// Power, `a^b`, with a constant exponent: see [`pow`].
     Pow,
+    /// Power, `a^b`, with an exponent that varies: see [`real_pow`]. It
+    /// stays one where substituting a parameter makes its exponent a
+    /// constant (a face), so the face means what the solid does there
+    /// (`Graph::binary` makes a power with a varying exponent this).
+    RealPow,
     /// `atan2(y, x)`, the angle of the point (x, y), in radians.
     Atan2,
 }
@@ -129,8 +134,7 @@ impl UnaryFn {
 }
 
 impl BinaryFn {
-    /// Evaluates the function at `(a, b)` in f64, `Pow` as [`pow`]: right for a
-    /// constant exponent only (a varying one is a [`real_pow`]).
+    /// Evaluates the function at `(a, b)` in f64.
     pub fn apply(self, a: f64, b: f64) -> f64 {
         match self {
             BinaryFn::Add => a + b,
@@ -138,6 +142,7 @@ impl BinaryFn {
             BinaryFn::Mul => a * b,
             BinaryFn::Div => a / b,
             BinaryFn::Pow => pow(a, b),
+            BinaryFn::RealPow => real_pow(a, b),
             BinaryFn::Atan2 => a.atan2(b),
         }
     }
@@ -317,6 +322,10 @@ impl Graph {
                     self.intern(Node::Binary(f, a, b))
                 }
             }
+            // A varying exponent: a real power, whatever it becomes.
+            BinaryFn::Pow if cb.is_none() => self.binary(BinaryFn::RealPow, a, b),
+            BinaryFn::RealPow if ca == Some(1.0) => self.constant(1.0),
+            BinaryFn::RealPow => self.intern(Node::Binary(f, a, b)),
             BinaryFn::Pow => match (ca, cb) {
                 (_, Some(0.0)) | (Some(1.0), _) => self.constant(1.0),
                 (_, Some(1.0)) => a,
@@ -605,6 +614,35 @@ impl Graph {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A power with a varying exponent means on a face what it means in
+    /// the solid: NaN for a negative base, though the face fixes the
+    /// exponent (the GPU's face drew points the solid does not have).
+    #[test]
+    fn a_real_power_stays_real_where_its_exponent_is_fixed() {
+        let mut g = Graph::new();
+        let (u, v) = (g.param(Param::U), g.param(Param::V));
+        let uu = g.binary(BinaryFn::Pow, u, u);
+        let at = g.substitute(&[uu], Param::U, -1.0)[0];
+        assert!(
+            g.as_const(at).is_some_and(f64::is_nan),
+            "(-1)^(-1) of a real power"
+        );
+        let vu = g.binary(BinaryFn::Pow, v, u);
+        let face = g.substitute(&[vu], Param::U, 2.0)[0];
+        assert!(matches!(
+            g.node(face),
+            Node::Binary(BinaryFn::RealPow, _, _)
+        ));
+        let tape = crate::expr::eval::Tape::new(&g, &[face]);
+        assert!(
+            tape.eval([0.0, -0.5, 0.0])[0].is_nan(),
+            "v^2 of a real power at v < 0"
+        );
+        let two = g.constant(2.0);
+        let square = g.binary(BinaryFn::Pow, v, two);
+        assert!(matches!(g.node(square), Node::Binary(BinaryFn::Pow, _, _)));
+    }
 
     #[test]
     fn simplification_rules() {

@@ -96,7 +96,7 @@ pub fn lower(
     // 0.0, for the sign test of a real power's base, only where needed.
     let zero = order
         .iter()
-        .any(|&id| matches!(graph.node(id), Node::Binary(BinaryFn::Pow, a, b) if integer_exponent(graph, b).is_none() && !graph.as_const(a).is_some_and(|c| c >= 0.0)))
+        .any(|&id| matches!(graph.node(id), Node::Binary(f @ (BinaryFn::Pow | BinaryFn::RealPow), a, b) if (f == BinaryFn::RealPow || integer_exponent(graph, b).is_none()) && !graph.as_const(a).is_some_and(|c| c >= 0.0)))
         .then(|| exprs.append(Expression::Literal(Literal::F32(0.0)), Span::UNDEFINED));
 
     let start = exprs.len();
@@ -112,22 +112,24 @@ pub fn lower(
             }
             Node::Const(_) | Node::Param(_) => continue,
             Node::Unary(f, a) => unary(exprs, f, handle[&a]),
-            Node::Binary(BinaryFn::Pow, a, b) => match integer_exponent(graph, b) {
-                Some(n) => integer_power(exprs, &mut squares, handle[&a], n, one),
-                None => match graph.as_const(a) {
-                    // A positive constant base needs no sign test.
-                    Some(c) if c >= 0.0 => {
-                        math(exprs, MathFunction::Pow, handle[&a], Some(handle[&b]))
-                    }
-                    _ => real_power(
-                        exprs,
-                        handle[&a],
-                        handle[&b],
-                        zero.expect("made above"),
-                        graph.as_const(a).is_some(),
-                    ),
-                },
-            },
+            Node::Binary(f @ (BinaryFn::Pow | BinaryFn::RealPow), a, b) => {
+                match integer_exponent(graph, b).filter(|_| f == BinaryFn::Pow) {
+                    Some(n) => integer_power(exprs, &mut squares, handle[&a], n, one),
+                    None => match graph.as_const(a) {
+                        // A positive constant base needs no sign test.
+                        Some(c) if c >= 0.0 => {
+                            math(exprs, MathFunction::Pow, handle[&a], Some(handle[&b]))
+                        }
+                        _ => real_power(
+                            exprs,
+                            handle[&a],
+                            handle[&b],
+                            zero.expect("made above"),
+                            graph.as_const(a).is_some(),
+                        ),
+                    },
+                }
+            }
             Node::Binary(f, a, b) => binary(exprs, f, handle[&a], handle[&b]),
         };
         handle.insert(id, h);
@@ -227,7 +229,7 @@ fn binary(
         BinaryFn::Mul => BinaryOperator::Multiply,
         BinaryFn::Div => BinaryOperator::Divide,
         BinaryFn::Atan2 => return math(exprs, MathFunction::Atan2, a, Some(b)),
-        BinaryFn::Pow => return math(exprs, MathFunction::Pow, a, Some(b)),
+        BinaryFn::Pow | BinaryFn::RealPow => return math(exprs, MathFunction::Pow, a, Some(b)),
     };
     exprs.append(
         Expression::Binary {
