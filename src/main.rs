@@ -706,7 +706,7 @@ fn print_diagnostics(source: &Source, diagnostics: &Diagnostics) {
 }
 
 /// Where a command's diagnostics go: the terminal, or a text for a page to
-/// show (`tpps serve`), as the terminal shows it but without colour.
+/// show (`tpps serve`), as a terminal shows it, colours and all.
 enum Report {
     Terminal,
     Text(String),
@@ -720,12 +720,12 @@ impl Report {
         }
         match self {
             Report::Terminal => {
-                // https://no-color.org: a set, non-empty NO_COLOR turns colour off.
-                let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
-                let color = std::io::stderr().is_terminal() && !no_color;
-                eprint!("{}", diagnostics.render_sources(sources, color));
+                eprint!(
+                    "{}",
+                    diagnostics.render_sources(sources, colour_on_stderr())
+                );
             }
-            Report::Text(text) => *text += &diagnostics.render_sources(sources, false),
+            Report::Text(text) => *text += &diagnostics.render_sources(sources, true),
         }
     }
 
@@ -736,6 +736,13 @@ impl Report {
             Report::Text(text) => *text += &format!("{line}\n"),
         }
     }
+}
+
+/// Whether stderr takes colours: a terminal, and no NO_COLOR
+/// (https://no-color.org: set and not empty turns colour off).
+fn colour_on_stderr() -> bool {
+    let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+    std::io::stderr().is_terminal() && !no_color
 }
 
 /// Reports a file's diagnostics and says how many errors stopped it.
@@ -1772,7 +1779,11 @@ fn serve(
             Report::Text(text) => text,
             Report::Terminal => String::new(),
         };
-        eprint!("{text}");
+        if colour_on_stderr() {
+            eprint!("{text}");
+        } else {
+            eprint!("{}", render::page::terminal::plain(&text));
+        }
         match compiled {
             Ok(Some(compiled)) => {
                 eprintln!("{}: compiled", watched.display());

@@ -114,7 +114,9 @@ impl Graph {
         self.mul(f, da)
     }
 
-    /// (a^b)' of a real power `id` (NaN where a < 0, as the power is).
+    /// (a^b)' of a real power `id`: a^b ln a b' + b a^(b-1) a' (NaN where
+    /// a < 0, as the power is). The second term is a power of its own, not
+    /// a^b a'/a, so where a face fixes b it is 0 at a = 0 for b > 1.
     fn derive_real_pow(
         &mut self,
         id: NodeId,
@@ -123,12 +125,14 @@ impl Graph {
         da: NodeId,
         db: NodeId,
     ) -> NodeId {
-        // a^b (b' ln a + b a'/a)
         let ln_a = self.unary(UnaryFn::Ln, a);
         let x = self.mul(db, ln_a);
-        let ba = self.mul(b, da);
-        let y = self.div(ba, a);
-        let s = self.add(x, y);
-        self.mul(id, s)
+        let x = self.mul(id, x);
+        let one = self.constant(1.0);
+        let bm1 = self.sub(b, one);
+        let lower = self.binary(BinaryFn::RealPow, a, bm1);
+        let y = self.mul(b, lower);
+        let y = self.mul(y, da);
+        self.add(x, y)
     }
 }

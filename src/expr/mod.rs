@@ -634,11 +634,13 @@ mod tests {
             g.node(face),
             Node::Binary(BinaryFn::RealPow, _, _)
         ));
-        let tape = crate::expr::eval::Tape::new(&g, &[face]);
-        assert!(
-            tape.eval([0.0, -0.5, 0.0])[0].is_nan(),
-            "v^2 of a real power at v < 0"
-        );
+        // Its derivative on the face: 2 v, so 0 at v = 0 (not 0 * inf).
+        let d = g.derivative(vu, Param::V);
+        let d_face = g.substitute(&[d], Param::U, 2.0)[0];
+        let tape = crate::expr::eval::Tape::new(&g, &[face, d_face]);
+        let [at_negative, at_zero] = [-0.5, 0.0].map(|v| tape.eval([0.0, v, 0.0]));
+        assert!(at_negative[0].is_nan(), "v^2 of a real power at v < 0");
+        assert_eq!(at_zero, vec![0.0, 0.0]);
         let two = g.constant(2.0);
         let square = g.binary(BinaryFn::Pow, v, two);
         assert!(matches!(g.node(square), Node::Binary(BinaryFn::Pow, _, _)));

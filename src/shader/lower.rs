@@ -88,9 +88,10 @@ pub fn lower(
         };
         handle.insert(id, exprs.append(e, Span::UNDEFINED));
     }
-    // 1.0, for x^-n = 1/x^n and ±inf = ±1/0, only where needed.
+    // 1.0, for x^-n = 1/x^n, a real power's x^0 (the graph folds the
+    // others') and ±inf = ±1/0, only where needed.
     let one = (non_finite
-        || order.iter().any(|&id| matches!(graph.node(id), Node::Binary(BinaryFn::Pow, _, b) if integer_exponent(graph, b).is_some_and(|n| n < 0))))
+        || order.iter().any(|&id| matches!(graph.node(id), Node::Binary(BinaryFn::Pow | BinaryFn::RealPow, _, b) if integer_exponent(graph, b).is_some_and(|n| n <= 0))))
     .then(|| exprs.append(Expression::Literal(Literal::F32(1.0)), Span::UNDEFINED));
 
     // 0.0, for the sign test of a real power's base, only where needed.
@@ -113,21 +114,24 @@ pub fn lower(
             Node::Const(_) | Node::Param(_) => continue,
             Node::Unary(f, a) => unary(exprs, f, handle[&a]),
             Node::Binary(f @ (BinaryFn::Pow | BinaryFn::RealPow), a, b) => {
-                match integer_exponent(graph, b).filter(|_| f == BinaryFn::Pow) {
-                    Some(n) => integer_power(exprs, &mut squares, handle[&a], n, one),
-                    None => match graph.as_const(a) {
-                        // A positive constant base needs no sign test.
-                        Some(c) if c >= 0.0 => {
-                            math(exprs, MathFunction::Pow, handle[&a], Some(handle[&b]))
-                        }
-                        _ => real_power(
-                            exprs,
-                            handle[&a],
-                            handle[&b],
-                            zero.expect("made above"),
-                            graph.as_const(a).is_some(),
-                        ),
-                    },
+                let (x, y) = (handle[&a], handle[&b]);
+                let integer = integer_exponent(graph, b);
+                // An integer exponent multiplies (exact, where pow is not),
+                // a real power's too.
+                let power = match integer {
+                    Some(0) => one.expect("made above"),
+                    Some(n) => integer_power(exprs, &mut squares, x, n, one),
+                    None => math(exprs, MathFunction::Pow, x, Some(y)),
+                };
+                let real = f == BinaryFn::RealPow || integer.is_none();
+                match graph.as_const(a) {
+                    // A positive constant base needs no sign test.
+                    Some(c) if c >= 0.0 => power,
+                    _ if !real => power,
+                    constant => {
+                        let z = if constant.is_some() { y } else { x };
+                        nan_where_negative(exprs, x, power, z, zero.expect("made above"))
+                    }
                 }
             }
             Node::Binary(f, a, b) => binary(exprs, f, handle[&a], handle[&b]),
@@ -280,19 +284,17 @@ fn integer_exponent(graph: &Graph, exponent: NodeId) -> Option<i32> {
         .map(|n| n as i32)
 }
 
-/// x^y for a y that is not a constant integer: NaN for a negative x, as on
-/// the CPU ([`crate::expr::real_pow`]), where WGSL leaves `pow` undefined. The
-/// NaN is (z − z)/(z − z) of an operand z that is not constant (x, or y
-/// where x is a constant), since a constant expression may not be NaN.
-fn real_power(
+/// A real power x^y (`power`): NaN for a negative x, as on the CPU
+/// ([`crate::expr::real_pow`]), where WGSL leaves `pow` undefined. The NaN
+/// is (z − z)/(z − z) of an operand z that is not constant (x, or y where x
+/// is a constant), since a constant expression may not be NaN.
+fn nan_where_negative(
     exprs: &mut naga::Arena<Expression>,
     x: Handle<Expression>,
-    y: Handle<Expression>,
+    power: Handle<Expression>,
+    z: Handle<Expression>,
     zero: Handle<Expression>,
-    constant_base: bool,
 ) -> Handle<Expression> {
-    let power = math(exprs, MathFunction::Pow, x, Some(y));
-    let z = if constant_base { y } else { x };
     let negative = exprs.append(
         Expression::Binary {
             op: BinaryOperator::Less,

@@ -100,6 +100,9 @@
   let gpu = null; // { device, context (none with readback), format, texture (with readback) }
   let shown = null; // the solid drawn: { solid, pipeline, bindGroup, buffer, view, load, reported }
   let loads = 0;
+  // The latest solid or diagnostics asked for: a load that an event newer
+  // than its own overtook while it compiled gives up.
+  let latest = 0;
   let pending = false;
   let drawing = false;
   let again = false;
@@ -120,9 +123,17 @@
   }
 
   async function load(solid) {
+    const ticket = ++latest;
     const { device, format } = gpu;
+    // The compilation info says what is wrong; the scope keeps the same
+    // error from arriving a second time, less clearly.
+    device.pushErrorScope("validation");
     const module = device.createShaderModule({ label: solid.name, code: solid.wgsl });
     const info = await module.getCompilationInfo();
+    await device.popErrorScope();
+    if (ticket !== latest) {
+      return;
+    }
     const errors = info.messages.filter((m) => m.type === "error");
     if (errors.length > 0) {
       const lines = errors.map((m) => `line ${m.lineNum}:${m.linePos}: ${m.message}`);
@@ -140,6 +151,9 @@
       });
     } catch (e) {
       fail("this browser's WebGPU cannot build the pipeline: " + e.message);
+      return;
+    }
+    if (ticket !== latest) {
       return;
     }
     const buffer = device.createBuffer({
@@ -286,7 +300,12 @@
     const lift = (e) => pointers.delete(e.pointerId);
     canvas.addEventListener("pointerup", lift);
     canvas.addEventListener("pointercancel", lift);
+    canvas.addEventListener("lostpointercapture", lift);
     canvas.addEventListener("pointermove", (e) => {
+      // A mouse whose release went elsewhere no longer drags.
+      if (e.pointerType === "mouse" && e.buttons === 0) {
+        lift(e);
+      }
       if (!shown || !pointers.has(e.pointerId)) {
         return;
       }
@@ -317,7 +336,10 @@
           return;
         }
         const controls = shown.solid.controls;
-        const steps = e.deltaMode === WheelEvent.DOM_DELTA_PIXEL ? -e.deltaY / controls.wheelPixelsPerStep : -e.deltaY;
+        // A notch is a step, as in the native viewer: browsers that count
+        // lines count three a notch.
+        const steps =
+          e.deltaMode === WheelEvent.DOM_DELTA_PIXEL ? -e.deltaY / controls.wheelPixelsPerStep : -e.deltaY / 3;
         shown.view.distance *= Math.pow(controls.zoomPerStep, steps);
         redraw();
       },
@@ -359,8 +381,11 @@
     const events = new EventSource(address);
     events.addEventListener("solid", (e) => load(JSON.parse(e.data)).catch((x) => fail(String(x))));
     events.addEventListener("diagnostics", (e) => {
-      const text = JSON.parse(e.data);
-      show(text);
+      latest += 1;
+      // The terminal's text, its colours as spans (escaped by tpps).
+      const { text, html } = JSON.parse(e.data);
+      message.innerHTML = html;
+      message.classList.add("shown");
       report("diagnostics " + text.split("\n")[0]);
     });
   }

@@ -18,6 +18,7 @@
 //! [`serve`] serves the same page with live reload.
 
 pub mod serve;
+pub mod terminal;
 
 use super::camera::OrbitAxes;
 use super::camera::{

@@ -4,26 +4,34 @@
 //! them, as the native viewer does.
 //!
 //! It binds 127.0.0.1 only, answers only requests addressed to that host
-//! (a page elsewhere cannot reach it through a name that resolves there),
-//! and serves the page and its events and nothing else: a path out of the
-//! solid's folder is refused, any other path is not found.
+//! (a page elsewhere cannot reach it through a name that resolves there)
+//! and not another site's requests, and serves the page and its events and
+//! nothing else: it reads no file but the solid's, a path that climbs out
+//! of the folder (`..`) is refused, any other path is not found.
 
-use super::{html, PageOptions, SolidData};
+use super::{html, terminal, PageOptions, SolidData};
 use crate::Compiled;
-use serde_json::Value;
-use std::io::{self, BufRead, BufReader, Write};
+use serde_json::json;
+use std::io::{self, BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, SystemTime};
 
 /// Checks and compiles the file again: the solid, or its diagnostics as
-/// the terminal shows them (without colour).
+/// the terminal shows them (its colours as escape sequences:
+/// [`super::terminal`]).
 pub type Build = Box<dyn FnMut() -> Result<Compiled, String> + Send>;
 
 /// How often the file is looked at; a save is built once the file has
 /// stayed the same for one look (an editor may write it in steps).
 const POLL: Duration = Duration::from_millis(100);
+/// How often an idle event stream gets a comment, so the streams of
+/// closed pages are found and dropped.
+const HEARTBEAT: Duration = Duration::from_secs(15);
+/// How long a write to a page may block: a page that stops reading is
+/// dropped, never waited for.
+const WRITE_TIMEOUT: Duration = Duration::from_secs(2);
 /// How long a request may take to arrive, and the longest head read.
 const REQUEST_TIMEOUT: Duration = Duration::from_secs(5);
 const MAX_REQUEST_HEAD: usize = 16 * 1024;
@@ -59,6 +67,8 @@ impl Server {
     /// Serves the page of the file at `path` until the process ends:
     /// builds it now and after each save.
     pub fn run(self, path: &Path, options: PageOptions, mut build: Build) -> io::Result<()> {
+        // Stamped before the first build: a save during it is built next.
+        let stamp = stamp(path);
         let first = event(&options, build());
         let shared = Arc::new(Mutex::new(Shared {
             event: first,
@@ -67,7 +77,7 @@ impl Server {
         let watched = path.to_path_buf();
         let watcher = Arc::clone(&shared);
         let page_options = options.clone();
-        std::thread::spawn(move || watch(&watched, &page_options, build, &watcher));
+        std::thread::spawn(move || watch(&watched, stamp, &page_options, build, &watcher));
         let page = html(&options.name, None, Some(EVENTS));
         let host = self.address;
         for stream in self.listener.incoming() {
@@ -89,34 +99,58 @@ fn event(options: &PageOptions, built: Result<Compiled, String>) -> String {
         .and_then(|compiled| SolidData::new(&compiled, options).map_err(|e| format!("error: {e}")));
     match data {
         Ok(solid) => format!("event: solid\ndata: {}\n\n", solid.to_json()),
-        Err(text) => format!("event: diagnostics\ndata: {}\n\n", Value::from(text)),
+        Err(text) => {
+            let data = json!({"text": terminal::plain(&text), "html": terminal::html(&text)});
+            format!("event: diagnostics\ndata: {data}\n\n")
+        }
     }
 }
 
+/// What tells a save: the file's modification time and length.
+type Stamp = Option<(SystemTime, u64)>;
+
+fn stamp(path: &Path) -> Stamp {
+    std::fs::metadata(path)
+        .ok()
+        .map(|m| (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()))
+}
+
 /// Looks at the file every [`POLL`]; builds each save and sends it to every
-/// open stream.
-fn watch(path: &Path, options: &PageOptions, mut build: Build, shared: &Mutex<Shared>) {
-    let stamp = |path: &PathBuf| {
-        std::fs::metadata(path)
-            .ok()
-            .map(|m| (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()))
-    };
-    let path = path.to_path_buf();
-    let mut built = stamp(&path);
+/// open stream (and a heartbeat every [`HEARTBEAT`]). A stream that fails
+/// or blocks past [`WRITE_TIMEOUT`] is dropped.
+fn watch(
+    path: &Path,
+    mut built: Stamp,
+    options: &PageOptions,
+    mut build: Build,
+    shared: &Mutex<Shared>,
+) {
     let mut seen = built;
+    let mut quiet = Duration::ZERO;
     loop {
         std::thread::sleep(POLL);
-        let now = stamp(&path);
-        if now == seen && now != built {
+        quiet += POLL;
+        let now = stamp(path);
+        let message = if now == seen && now != built {
             built = now;
             let event = event(options, build());
+            Some((event.clone(), Some(event)))
+        } else if quiet >= HEARTBEAT {
+            Some((":\n\n".to_string(), None))
+        } else {
+            None
+        };
+        seen = now;
+        if let Some((text, latest)) = message {
+            quiet = Duration::ZERO;
             let mut shared = shared.lock().unwrap_or_else(|e| e.into_inner());
             shared
                 .streams
-                .retain_mut(|stream| stream.write_all(event.as_bytes()).is_ok());
-            shared.event = event;
+                .retain_mut(|stream| stream.write_all(text.as_bytes()).is_ok());
+            if let Some(event) = latest {
+                shared.event = event;
+            }
         }
-        seen = now;
     }
 }
 
@@ -142,16 +176,26 @@ fn answer(
         words.next().unwrap_or_default(),
         words.next().unwrap_or_default(),
     );
-    let hosts = [
-        format!("127.0.0.1:{}", host.port()),
-        format!("localhost:{}", host.port()),
-    ];
-    let addressed = lines.any(|line| {
-        line.split_once(':').is_some_and(|(name, value)| {
-            name.eq_ignore_ascii_case("host") && hosts.iter().any(|h| h == value.trim())
-        })
-    });
-    if !addressed {
+    let port = host.port();
+    let mut hosts = vec![format!("127.0.0.1:{port}"), format!("localhost:{port}")];
+    if port == 80 {
+        hosts.extend(["127.0.0.1".to_string(), "localhost".to_string()]);
+    }
+    let headers: Vec<(&str, &str)> = lines
+        .filter_map(|line| line.split_once(':'))
+        .map(|(name, value)| (name.trim(), value.trim()))
+        .collect();
+    let header = |wanted: &str| {
+        headers
+            .iter()
+            .find(|(name, _)| name.eq_ignore_ascii_case(wanted))
+            .map(|&(_, value)| value)
+    };
+    let addressed = header("host").is_some_and(|h| hosts.iter().any(|ours| ours == h));
+    // A page of another site may not open the stream (the browser says
+    // whose request it is).
+    let cross_site = header("sec-fetch-site") == Some("cross-site");
+    if !addressed || cross_site {
         return respond(
             &mut stream,
             "403 Forbidden",
@@ -162,7 +206,7 @@ fn answer(
     if method != "GET" {
         return respond(
             &mut stream,
-            "405 Method Not Allowed",
+            "405 Method Not Allowed\r\nAllow: GET",
             "text/plain",
             b"only GET\n",
         );
@@ -177,13 +221,14 @@ fn answer(
         );
     }
     match path.as_str() {
-        "/" | "/index.html" => respond(
+        "/" => respond(
             &mut stream,
             "200 OK",
             "text/html; charset=utf-8",
             page.as_bytes(),
         ),
         EVENTS => {
+            stream.set_write_timeout(Some(WRITE_TIMEOUT))?;
             stream.write_all(
                 b"HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n\r\n",
             )?;
@@ -204,7 +249,8 @@ fn answer(
 /// The request's head, up to the blank line; None when it is too long or
 /// not text.
 fn read_head(stream: &TcpStream) -> io::Result<Option<String>> {
-    let mut reader = BufReader::new(stream);
+    // Read through a limit: a line that never ends ends there.
+    let mut reader = BufReader::new(stream).take(MAX_REQUEST_HEAD as u64 + 1);
     let mut head = String::new();
     loop {
         let mut line = String::new();
