@@ -126,7 +126,7 @@ impl SolidData {
     /// event stream's `data:` line: every `<` escaped, so no `</script>`
     /// or `<!--` can close or open anything.
     pub fn to_json(&self) -> String {
-        self.0.to_string().replace('<', "\\u003c")
+        script_json(&self.0)
     }
 }
 
@@ -137,18 +137,24 @@ pub fn page(compiled: &Compiled, options: &PageOptions) -> Result<String, Backen
     Ok(html(&options.name, Some(&solid), None))
 }
 
+/// `value` as JSON on one line with every `<` escaped, so no `</script>`
+/// or `<!--` in it can close or open anything.
+fn script_json(value: &Value) -> String {
+    value.to_string().replace('<', "\\u003c")
+}
+
 /// The page's HTML around `solid` (none: the page waits for one) and
 /// `live`, the address of the event stream that brings each new solid or
 /// its diagnostics ([`serve`]).
 fn html(name: &str, solid: Option<&SolidData>, live: Option<&str>) -> String {
-    let live = SolidData(live.map_or(Value::Null, Value::from));
+    let live = live.map_or(Value::Null, Value::from);
     let values = [
         ("TITLE", escape_html(name)),
         (
             "SOLID",
             solid.map_or("null".to_string(), SolidData::to_json),
         ),
-        ("LIVE", live.to_json()),
+        ("LIVE", script_json(&live)),
         ("HARNESS", HARNESS.to_string()),
     ];
     // One pass over the template: a value holding `{{…}}` stays as it is.
