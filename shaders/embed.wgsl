@@ -10,11 +10,17 @@
 // The caller's camera: `clip` takes the solid's coordinates to clip space
 // (wgpu's: x, y in [-1, 1], depth z / w in [0, 1], 0 at the near plane),
 // `unclip` is its inverse, and `viewport` the part of the target the pass
-// draws into (xy: its top-left corner, zw: its size, in pixels).
+// draws into (xy: its top-left corner, zw: its size, in pixels). Where the
+// solid is a shape placed in a scene, `placement` takes its coordinates to
+// the world's (the camera's eye, lights and section are the world's: the
+// section as the shape's coordinates see it) and `normals` its normals (the
+// inverse transpose); both are the identity for a solid drawn as it is.
 struct Embedding {
     clip: mat4x4<f32>,
     unclip: mat4x4<f32>,
     viewport: vec4<f32>,
+    placement: mat4x4<f32>,
+    normals: mat3x3<f32>,
 }
 
 @group(0) @binding(1) var<uniform> embedding: Embedding;
@@ -37,7 +43,16 @@ fn fs_embed(@builtin(position) frag: vec4<f32>) -> EmbeddedFragment {
     if hit.face < 0 {
         discard;
     }
-    let clip = embedding.clip * vec4<f32>(origin + dir * hit.t, 1.0);
-    return EmbeddedFragment(vec4<f32>(shade(hit, dir), 1.0), clip.z / clip.w);
+    let local = vec4<f32>(origin + dir * hit.t, 1.0);
+    let clip = embedding.clip * local;
+    // Shaded in the world: its normal, and its distance from the eye.
+    var seen = hit;
+    seen.normal = normalize(embedding.normals * hit.normal);
+    seen.t = distance((embedding.placement * local).xyz, camera.eye.xyz);
+    var color = vec4<f32>(shade(seen, dir), 1.0);
+    if camera.mode.x == SHADE_DEPTH {
+        color = depth_bytes(seen);
+    }
+    return EmbeddedFragment(color, clip.z / clip.w);
 }
 

@@ -96,6 +96,18 @@ impl Plane {
     pub fn crossing(&self, ray: &Ray) -> f64 {
         -self.side(ray.origin) / self.normal.dot(ray.dir)
     }
+
+    /// The plane as the coordinates that `map` takes into this plane's see
+    /// it: the points p with map(p) on this plane, each on the same side.
+    pub fn pulled_back(&self, map: &glam::DAffine3) -> Plane {
+        // n · (L p + d) = c is (Lᵀ n) · p = c − n · d.
+        let normal = map.matrix3.transpose() * self.normal;
+        let len = normal.length();
+        Plane {
+            normal: normal / len,
+            offset: (self.offset - self.normal.dot(map.translation)) / len,
+        }
+    }
 }
 
 /// The unit vector along `v`, if it has a direction (longer than 1e-12).

@@ -31,6 +31,7 @@ pub mod mesh;
 pub mod plan;
 pub mod render;
 pub mod shader;
+pub mod shapes;
 pub mod solid;
 pub mod syntax;
 
@@ -118,6 +119,13 @@ impl Scene {
     /// The names of its solids, in order.
     pub fn names(&self) -> Vec<&str> {
         self.solids.iter().map(|s| s.name.as_str()).collect()
+    }
+
+    /// Its distinct shapes: solids that are one solid placed by an affine
+    /// map share one ([`shapes::distinct`]).
+    pub fn shapes(&self) -> Vec<shapes::Shape> {
+        let solids: Vec<&solid::Solid> = self.solids.iter().map(|s| &s.solid).collect();
+        shapes::distinct(&solids)
     }
 
     /// Whether the file was written as a scene (`solid` blocks), not as

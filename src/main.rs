@@ -169,7 +169,8 @@ enum Command {
         /// Render on the GPU even where it is a software rasteriser.
         #[arg(long)]
         gpu: bool,
-        /// How the GPU draws the exact method.
+        /// How the GPU draws the exact method (of one solid: a scene's
+        /// solids are searched each within its bounds, in one pass).
         #[arg(long, value_enum, default_value = "proxies")]
         pipeline: PipelineArg,
         /// Render N frames of a full turn around the vertical axis, from
@@ -867,9 +868,28 @@ fn check_one(path: &Path, deny_warnings: bool, stats: bool) -> Result<ExitCode, 
     }
     if stats {
         outln!("solids: {}", scene.solids.len())?;
-        for named in &scene.solids {
+        let shapes = scene.shapes();
+        let shape_of: std::collections::HashMap<usize, &tpps::shapes::Shape> = shapes
+            .iter()
+            .flat_map(|shape| shape.instances.iter().map(move |i| (i.solid, shape)))
+            .collect();
+        if scene.has_blocks() {
+            outln!(
+                "shapes: {} (solids that are one solid moved, turned or scaled share one)",
+                shapes.len()
+            )?;
+        }
+        for (k, named) in scene.solids.iter().enumerate() {
             if scene.has_blocks() {
-                outln!("solid {}:", named.name)?;
+                let template = shape_of[&k].template;
+                match template == k {
+                    true => outln!("solid {}:", named.name)?,
+                    false => outln!(
+                        "solid {}: the shape of {}, placed",
+                        named.name,
+                        scene.solids[template].name
+                    )?,
+                }
             }
             print_stats(&named.solid)?;
         }
@@ -1406,14 +1426,7 @@ fn render(
             Some(turntable) => Written::Turntable(turntable),
             None => Written::Still(still.expect("a still's format was checked"), depth),
         };
-        return render_scene(
-            &source,
-            solids,
-            (output, written),
-            size,
-            look,
-            (backend, pipeline),
-        );
+        return render_scene(&source, solids, (output, written), size, look, backend);
     }
     let checked = scene
         .into_only()
@@ -1517,7 +1530,7 @@ fn render_scene(
     (output, written): (&Path, Written),
     SizeArgs { width, height }: SizeArgs,
     look: &LookArgs,
-    (backend, pipeline): (Backend, render::Pipeline),
+    backend: Backend,
 ) -> Result<ExitCode, String> {
     let view = look.view();
     let variant = look.variant()?;
@@ -1540,8 +1553,8 @@ fn render_scene(
     let all: Vec<&tpps::solid::Solid> = compiled.iter().map(|(c, _)| &c.solid).collect();
     view.validate_for(&render::camera::framing(&all).1)
         .map_err(|e| e.to_string())?;
-    let renderer = render::scene::SceneRenderer::new(&compiled, backend, pipeline)
-        .map_err(|e| e.to_string())?;
+    let renderer =
+        render::scene::SceneRenderer::new(&compiled, backend).map_err(|e| e.to_string())?;
     let why = renderer
         .fallback()
         .map_or(String::new(), |f| format!("; {f}"));

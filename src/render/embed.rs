@@ -28,6 +28,7 @@ use super::gpu::{CameraUniform, GpuError};
 use super::RenderOptions;
 use crate::geom::{DMat4, DVec3};
 use crate::Compiled;
+use glam::DAffine3;
 use std::borrow::Cow;
 
 /// The skeleton's `Embedding` uniform, field for field (std140): the
@@ -41,6 +42,12 @@ pub struct EmbeddingUniform {
     pub unclip: [[f32; 4]; 4],
     /// xy: the viewport's top-left corner; zw: its size; in pixels.
     pub viewport: [f32; 4],
+    /// The solid's coordinates to the world's: the identity, but for a
+    /// shape placed in a scene.
+    pub placement: [[f32; 4]; 4],
+    /// The inverse transpose of `placement`'s linear part, for normals
+    /// (columns, each padded to four as std140 lays out a mat3x3).
+    pub normals: [[f32; 4]; 3],
 }
 
 /// The caller's camera: where the eye is and what it sees, as the
@@ -85,6 +92,17 @@ impl EmbeddedView {
     /// shading, section; the lights in the eye's frame as
     /// [`super::Style::lights`] places them).
     pub fn uniforms(&self, options: &RenderOptions) -> (CameraUniform, EmbeddingUniform) {
+        self.placed_uniforms(options, &DAffine3::IDENTITY)
+    }
+
+    /// [`EmbeddedView::uniforms`] for a shape placed in the world by
+    /// `placement` (its coordinates to the world's): the rays are traced in
+    /// the shape's coordinates, and the section plane with them.
+    pub fn placed_uniforms(
+        &self,
+        options: &RenderOptions,
+        placement: &DAffine3,
+    ) -> (CameraUniform, EmbeddingUniform) {
         let to_world = self.view.inverse();
         let eye = to_world.transform_point3(DVec3::ZERO);
         let frame = Frame {
@@ -97,13 +115,21 @@ impl EmbeddedView {
         // takes its rays from the matrices.
         let focal = 0.5 * self.projection.y_axis.y;
         let [_, _, width, height] = self.viewport;
+        let placed = RenderOptions {
+            section: options.section.map(|plane| plane.pulled_back(placement)),
+            ..*options
+        };
         let camera =
-            CameraUniform::with_frame(eye, &frame, focal, (width as f64, height as f64), options);
-        let clip = self.projection * self.view;
+            CameraUniform::with_frame(eye, &frame, focal, (width as f64, height as f64), &placed);
+        let to_world = DMat4::from(*placement);
+        let clip = self.projection * self.view * to_world;
+        let normals = placement.matrix3.inverse().transpose().as_mat3();
         let embedding = EmbeddingUniform {
             clip: clip.as_mat4().to_cols_array_2d(),
             unclip: clip.inverse().as_mat4().to_cols_array_2d(),
             viewport: self.viewport,
+            placement: to_world.as_mat4().to_cols_array_2d(),
+            normals: [normals.x_axis, normals.y_axis, normals.z_axis].map(|c| c.extend(0.0).into()),
         };
         (camera, embedding)
     }
@@ -112,9 +138,47 @@ impl EmbeddedView {
 /// A compiled solid ready to draw into a caller's render pass.
 pub struct EmbeddedSolid {
     pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    own: EmbeddedInstance,
+}
+
+/// The uniforms of one draw of an [`EmbeddedSolid`]: a shape drawn at
+/// several places in one submission has one each.
+pub struct EmbeddedInstance {
     camera: wgpu::Buffer,
     embedding: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
+}
+
+impl EmbeddedInstance {
+    fn new(device: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> EmbeddedInstance {
+        let sizes = [
+            std::mem::size_of::<CameraUniform>(),
+            std::mem::size_of::<EmbeddingUniform>(),
+        ];
+        let (buffers, bind_group) = super::gpu::uniforms(device, layout, &sizes.map(|s| s as u64));
+        let [camera, embedding]: [wgpu::Buffer; 2] =
+            buffers.try_into().expect("a buffer each size");
+        EmbeddedInstance {
+            camera,
+            embedding,
+            bind_group,
+        }
+    }
+
+    /// Writes the camera, the look and where the shape stands (its
+    /// coordinates to the world's) for the next draws of this instance.
+    pub fn set_view(
+        &self,
+        queue: &wgpu::Queue,
+        view: &EmbeddedView,
+        options: &RenderOptions,
+        placement: &DAffine3,
+    ) {
+        let (camera, embedding) = view.placed_uniforms(options, placement);
+        queue.write_buffer(&self.camera, 0, bytemuck::bytes_of(&camera));
+        queue.write_buffer(&self.embedding, 0, bytemuck::bytes_of(&embedding));
+    }
 }
 
 impl EmbeddedSolid {
@@ -182,29 +246,20 @@ impl EmbeddedSolid {
             multiview_mask: None,
             cache: None,
         });
-        let sizes = [
-            std::mem::size_of::<CameraUniform>(),
-            std::mem::size_of::<EmbeddingUniform>(),
-        ];
-        let (buffers, bind_group) = super::gpu::uniforms(device, &layout, &sizes.map(|s| s as u64));
-        let [camera, embedding]: [wgpu::Buffer; 2] =
-            buffers.try_into().expect("a buffer each size");
+        let own = EmbeddedInstance::new(device, &layout);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
         Ok(EmbeddedSolid {
             pipeline,
-            camera,
-            embedding,
-            bind_group,
+            layout,
+            own,
         })
     }
 
     /// Writes the camera and the look for the next draws.
     pub fn set_view(&self, queue: &wgpu::Queue, view: &EmbeddedView, options: &RenderOptions) {
-        let (camera, embedding) = view.uniforms(options);
-        queue.write_buffer(&self.camera, 0, bytemuck::bytes_of(&camera));
-        queue.write_buffer(&self.embedding, 0, bytemuck::bytes_of(&embedding));
+        self.own.set_view(queue, view, options, &DAffine3::IDENTITY);
     }
 
     /// Records the solid's draw into the caller's pass (its pipeline and
@@ -212,8 +267,19 @@ impl EmbeddedSolid {
     /// the solid nearer than what the depth attachment holds take its
     /// colour and depth.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        self.draw_instance(pass, &self.own);
+    }
+
+    /// Uniforms for one more draw of the solid in the same submission
+    /// (another place in a scene, or another view).
+    pub fn instance(&self, device: &wgpu::Device) -> EmbeddedInstance {
+        EmbeddedInstance::new(device, &self.layout)
+    }
+
+    /// [`EmbeddedSolid::draw`] with the uniforms of `instance`.
+    pub fn draw_instance(&self, pass: &mut wgpu::RenderPass<'_>, instance: &EmbeddedInstance) {
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_bind_group(0, &instance.bind_group, &[]);
         pass.draw(0..3, 0..1);
     }
 }
@@ -353,6 +419,8 @@ mod tests {
             offset_of!(EmbeddingUniform, clip),
             offset_of!(EmbeddingUniform, unclip),
             offset_of!(EmbeddingUniform, viewport),
+            offset_of!(EmbeddingUniform, placement),
+            offset_of!(EmbeddingUniform, normals),
         ];
         let names = crate::shader::look::EMBEDDING_FIELDS.map(|(name, _)| name);
         assert_eq!(

@@ -162,6 +162,47 @@ impl GpuPipeline {
     }
 }
 
+/// A GPU in words: its adapter's name and API.
+pub(crate) fn gpu_words(gpu: &GpuRenderer) -> String {
+    let info = gpu.adapter.get_info();
+    format!("the GPU ({}, {:?})", info.name, info.backend)
+}
+
+/// Where a solid (or a scene) draws.
+pub(crate) enum Device {
+    /// On this GPU.
+    Gpu(GpuRenderer),
+    /// On the CPU, where `Backend::Auto` chose it for this reason.
+    Cpu(Option<Fallback>),
+}
+
+impl Device {
+    /// Where `backend` draws a solid compiled for `method`: `Auto` takes
+    /// the CPU where the only adapter is a software one (faster there for
+    /// the exact method) or there is none.
+    pub(crate) fn choose(backend: Backend, method: Method) -> Result<Device, RenderError> {
+        let mut fallback = None;
+        if backend != Backend::Cpu {
+            match GpuRenderer::new() {
+                Ok(gpu)
+                    if backend == Backend::Auto && gpu.is_software() && method == Method::Exact =>
+                {
+                    fallback = Some(Fallback::Software(gpu.adapter.get_info().name));
+                }
+                Ok(gpu) => return Ok(Device::Gpu(gpu)),
+                Err(GpuError::NoAdapter(why)) if backend == Backend::Auto => {
+                    fallback = Some(Fallback::NoAdapter(why))
+                }
+                Err(e) => return Err(e.into()),
+            }
+        }
+        if method == Method::Paper {
+            return Err(RenderError::PaperOnCpu);
+        }
+        Ok(Device::Cpu(fallback))
+    }
+}
+
 impl Renderer {
     /// Prepares `compiled` for `backend`: the GPU's pipeline or the CPU's
     /// tables, built here once.
@@ -175,26 +216,10 @@ impl Renderer {
         backend: Backend,
         pipeline: Pipeline,
     ) -> Result<Renderer, RenderError> {
-        let mut fallback = None;
-        if backend != Backend::Cpu {
-            match GpuRenderer::new() {
-                Ok(gpu)
-                    if backend == Backend::Auto
-                        && gpu.is_software()
-                        && compiled.method == Method::Exact =>
-                {
-                    fallback = Some(Fallback::Software(gpu.adapter.get_info().name));
-                }
-                Ok(gpu) => return Renderer::on_gpu_with(&gpu, compiled, pipeline),
-                Err(GpuError::NoAdapter(why)) if backend == Backend::Auto => {
-                    fallback = Some(Fallback::NoAdapter(why))
-                }
-                Err(e) => return Err(e.into()),
-            }
-        }
-        if compiled.method == Method::Paper {
-            return Err(RenderError::PaperOnCpu);
-        }
+        let fallback = match Device::choose(backend, compiled.method)? {
+            Device::Gpu(gpu) => return Renderer::on_gpu_with(&gpu, compiled, pipeline),
+            Device::Cpu(fallback) => fallback,
+        };
         Ok(Renderer {
             drawer: Drawer::Cpu(Box::new(CpuRenderer::new(&compiled.solid))),
             section: compiled.section,
@@ -232,10 +257,7 @@ impl Renderer {
     /// renderer and its threads.
     pub fn device(&self) -> String {
         match &self.drawer {
-            Drawer::Gpu(gpu) => {
-                let info = gpu.0.adapter.get_info();
-                format!("the GPU ({}, {:?})", info.name, info.backend)
-            }
+            Drawer::Gpu(gpu) => gpu_words(&gpu.0),
             Drawer::Cpu(_) => format!("the CPU ({} threads)", rayon::current_num_threads()),
         }
     }

@@ -4,7 +4,7 @@
 use crate::common;
 use tpps::render::camera::View;
 use tpps::render::scene::SceneRenderer;
-use tpps::render::{Backend, Pipeline, Progress, RenderOptions};
+use tpps::render::{Backend, Progress, RenderOptions};
 
 const SLAB_AND_COLUMN: &str = "
 h = 2
@@ -57,7 +57,7 @@ fn nearer_solids_hide_farther_ones_on_gpu_and_cpu_alike() {
     let camera = View::default().camera_of(&all, 160, 120);
     let options = RenderOptions::default();
     let draw = |backend| {
-        let renderer = SceneRenderer::new(&solids, backend, Pipeline::default()).unwrap();
+        let renderer = SceneRenderer::new(&solids, backend).unwrap();
         let image = renderer
             .render(&camera, &options, &Progress::hidden())
             .unwrap();
@@ -101,6 +101,97 @@ fn nearer_solids_hide_farther_ones_on_gpu_and_cpu_alike() {
     assert!(apart <= 160 * 120 / 100, "{apart} depths differ");
 }
 
+/// Copies of two parts, moved, scaled, mirrored and turned about z: two
+/// shapes for seven solids (the beams at three heights: coplanar faces of
+/// two solids are a tie the GPU's f32 depth breaks pixel by pixel).
+const PLACED_COPIES: &str = "
+part post(x, y, s) {
+    M = (x + s*0.3*u*cos(2*pi*v), y + 0.3*u*sin(2*pi*v), 2*s*w)
+}
+part beam(x, t, h) {
+    M = (x + (3*u - 1.5)*cos(t) - (0.4*v - 0.2)*sin(t), (3*u - 1.5)*sin(t) + (0.4*v - 0.2)*cos(t), h + 0.3*w)
+}
+solid a = post(0, 0, 1) color (0.9, 0.3, 0.2)
+solid b = post(1.5, 0, 0.8) color (0.2, 0.8, 0.3)
+solid c = post(0, 1.5, -1.2) color (0.2, 0.3, 0.9)
+solid d = post(1.5, 1.5, 1.1) color (0.9, 0.8, 0.2)
+solid e = beam(0.75, 0, 2) color (0.6, 0.6, 0.6)
+solid f = beam(0.75, 1.2, 2.2) color (0.8, 0.4, 0.8)
+solid g = beam(0.75, -0.6, 2.4) color (0.4, 0.8, 0.8)
+";
+
+#[test]
+fn placed_shapes_on_the_gpu_match_each_solid_on_the_cpu() {
+    let scene = tpps::check_scene(PLACED_COPIES).unwrap();
+    let shapes = scene.shapes();
+    assert_eq!(shapes.len(), 2, "{shapes:?}");
+    assert_eq!(shapes[0].instances.len(), 4);
+    let variant = tpps::Variant {
+        section: true,
+        ..Default::default()
+    };
+    let solids: Vec<_> = scene
+        .solids
+        .into_iter()
+        .map(|named| {
+            let checked = tpps::Checked {
+                solid: named.solid,
+                warnings: Default::default(),
+            };
+            (
+                tpps::compile_checked(checked, variant).unwrap(),
+                named.color,
+            )
+        })
+        .collect();
+    let all: Vec<&tpps::solid::Solid> = solids.iter().map(|(c, _)| &c.solid).collect();
+    let camera = View::default().camera_of(&all, 160, 120);
+    let background = RenderOptions::default()
+        .style
+        .background
+        .map(tpps::render::to_byte);
+    let cut = tpps::geom::Plane::new(tpps::geom::DVec3::new(1.0, 1.0, 0.5), 2.0).unwrap();
+    let (cpu, gpu) = (
+        SceneRenderer::new(&solids, Backend::Cpu).unwrap(),
+        SceneRenderer::new(&solids, Backend::Gpu).unwrap(),
+    );
+    for section in [None, Some(cut)] {
+        let options = RenderOptions {
+            section,
+            ..RenderOptions::default()
+        };
+        let [c, g] =
+            [&cpu, &gpu].map(|r| r.render(&camera, &options, &Progress::hidden()).unwrap());
+        let differ = common::end_to_end::mask_differences(&c, &g, background);
+        // Colours: the solid seen and its light, but for silhouettes.
+        let shaded = c
+            .rgba
+            .chunks(4)
+            .zip(g.rgba.chunks(4))
+            .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 6))
+            .count();
+        assert!(
+            differ <= 160 * 120 / 1000,
+            "{section:?}: {differ} pixels differ in mask"
+        );
+        assert!(
+            shaded <= 160 * 120 / 200,
+            "{section:?}: {shaded} pixels differ in colour"
+        );
+        let [dc, dg] = [&cpu, &gpu].map(|r| r.depth(&camera, &options).unwrap());
+        let apart = dc
+            .depth
+            .iter()
+            .zip(&dg.depth)
+            .filter(|(a, b)| a.is_finite() && (*a - *b).abs() > 1e-3 * a.abs())
+            .count();
+        assert!(
+            apart <= 160 * 120 / 1000,
+            "{section:?}: {apart} depths differ"
+        );
+    }
+}
+
 #[test]
 fn commands_take_the_scene_or_one_solid() {
     let dir = std::env::temp_dir().join(format!("tpps-scene-{}", std::process::id()));
@@ -111,7 +202,10 @@ fn commands_take_the_scene_or_one_solid() {
     let out = common::tpps(&["check", scene, "--stats"]);
     common::assert_succeeded(&out);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("solids: 2\nsolid slab:\n"), "{text}");
+    assert!(
+        text.contains("solids: 2\nshapes: 2 ") && text.contains("\nsolid slab:\n"),
+        "{text}"
+    );
     assert!(text.contains("solid column:"), "{text}");
     // One OBJ object a solid, its colour in the MTL beside it.
     let obj = dir.join("scene.obj");
@@ -247,7 +341,7 @@ fn the_example_scenes_check_and_render() {
     let solids = compiled_scene(&source);
     let all: Vec<&tpps::solid::Solid> = solids.iter().map(|(c, _)| &c.solid).collect();
     let camera = View::default().camera_of(&all, 96, 72);
-    let renderer = SceneRenderer::new(&solids, Backend::Cpu, Pipeline::default()).unwrap();
+    let renderer = SceneRenderer::new(&solids, Backend::Cpu).unwrap();
     let image = renderer
         .render(&camera, &RenderOptions::default(), &Progress::hidden())
         .unwrap();
@@ -335,7 +429,7 @@ fn touching_pieces_draw_as_the_solid_they_make() {
         ..RenderOptions::default()
     };
     let draw = |source: &str, camera: &tpps::render::Camera| {
-        SceneRenderer::new(&compiled_scene(source), Backend::Cpu, Pipeline::default())
+        SceneRenderer::new(&compiled_scene(source), Backend::Cpu)
             .unwrap()
             .render(camera, &options, &Progress::hidden())
             .unwrap()
@@ -406,7 +500,7 @@ fn supersampling_a_scene_past_the_largest_image_is_refused() {
         samples: 2,
         ..RenderOptions::default()
     };
-    let renderer = SceneRenderer::new(&solids, Backend::Cpu, Pipeline::default()).unwrap();
+    let renderer = SceneRenderer::new(&solids, Backend::Cpu).unwrap();
     let e = renderer
         .render(&camera, &options, &Progress::hidden())
         .unwrap_err();

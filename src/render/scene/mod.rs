@@ -1,22 +1,32 @@
-//! The solids of a scene drawn together: each by its own [`Renderer`] (the
-//! GPU's pipeline or the CPU's tables), into a colour and a depth image of
-//! the same camera, kept pixel by pixel where its depth is the nearest. The
-//! depth is the distance along the pixel's ray, exact on either backend, so
-//! one solid hides another as it would in one picture.
+//! The solids of a scene drawn together, one hiding another as it would
+//! in one picture. On the GPU in one pass ([`gpu`]): each distinct shape
+//! once, drawn at each place a solid puts it, the depth test keeping the
+//! nearest. On the CPU each solid by its own [`Renderer`] into a colour and
+//! a depth image of the same camera, kept pixel by pixel where its depth
+//! (the distance along the pixel's ray, in f64) is the nearest: the
+//! oracle the GPU's placed shapes are tested against.
 
-use super::renderer::{Backend, Fallback, Pipeline, RenderError, Renderer};
+mod gpu;
+
+use super::renderer::{Backend, Device, Fallback, Pipeline, RenderError, Renderer};
 use super::{Camera, DepthImage, Image, Progress, RenderOptions, ShadeMode};
 use crate::Compiled;
 
-/// A solid of a scene made ready to draw, with its colour.
-struct SceneSolid {
-    renderer: Renderer,
-    color: Option<[f64; 3]>,
+/// What draws the scene.
+enum Drawer {
+    /// The GPU, in one pass of placed shapes.
+    Gpu(Box<gpu::GpuScene>),
+    /// The CPU, a renderer per solid.
+    Cpu(Vec<Renderer>),
 }
 
 /// The solids of a scene made ready to draw, as often as wanted.
 pub struct SceneRenderer {
-    solids: Vec<SceneSolid>,
+    drawer: Drawer,
+    colors: Vec<Option<[f64; 3]>>,
+    /// Whether every solid was compiled with sections.
+    sectioned: bool,
+    fallback: Option<Fallback>,
 }
 
 /// What `--shade faces` gives the k-th solid of a scene (lit, so that its
@@ -38,39 +48,53 @@ pub fn solid_color(k: usize) -> [f64; 3] {
 }
 
 impl SceneRenderer {
-    /// Prepares each solid (compiled, with its colour where the scene gives
-    /// one) for `backend`: one GPU device for all, or the CPU.
+    /// Prepares the solids (compiled, with their colours where the scene
+    /// gives them) for `backend`: on the GPU a pipeline for each distinct
+    /// shape ([`crate::shapes::distinct`], each solid's pixels searched by
+    /// `fs_embed` within its bounds), on the CPU tables for each solid.
     pub fn new(
         solids: &[(Compiled, Option<[f64; 3]>)],
         backend: Backend,
-        pipeline: Pipeline,
     ) -> Result<SceneRenderer, RenderError> {
-        let mut prepared: Vec<SceneSolid> = Vec::with_capacity(solids.len());
-        for (compiled, color) in solids {
-            let renderer = match prepared.first().and_then(|s| s.renderer.gpu()) {
-                Some(gpu) => Renderer::on_gpu_with(gpu, compiled, pipeline)?,
-                None => match prepared.first() {
-                    // The first decided between the GPU and the CPU.
-                    Some(_) => Renderer::new_with(compiled, Backend::Cpu, pipeline)?,
-                    None => Renderer::new_with(compiled, backend, pipeline)?,
-                },
-            };
-            prepared.push(SceneSolid {
-                renderer,
-                color: *color,
-            });
-        }
-        Ok(SceneRenderer { solids: prepared })
+        assert!(!solids.is_empty(), "a scene has a solid");
+        let method = solids[0].0.method;
+        let (drawer, fallback) = match Device::choose(backend, method)? {
+            Device::Gpu(device) => {
+                let compiled: Vec<&Compiled> = solids.iter().map(|(c, _)| c).collect();
+                let all: Vec<&crate::solid::Solid> = compiled.iter().map(|c| &c.solid).collect();
+                let shapes = crate::shapes::distinct(&all);
+                let scene = gpu::GpuScene::new(device, &compiled, &shapes)?;
+                (Drawer::Gpu(Box::new(scene)), None)
+            }
+            Device::Cpu(fallback) => {
+                let renderers = solids
+                    .iter()
+                    .map(|(compiled, _)| {
+                        Renderer::new_with(compiled, Backend::Cpu, Pipeline::default())
+                    })
+                    .collect::<Result<_, _>>()?;
+                (Drawer::Cpu(renderers), fallback)
+            }
+        };
+        Ok(SceneRenderer {
+            drawer,
+            colors: solids.iter().map(|(_, color)| *color).collect(),
+            sectioned: solids.iter().all(|(c, _)| c.section),
+            fallback,
+        })
     }
 
     /// What draws, in words ([`Renderer::device`]).
     pub fn device(&self) -> String {
-        self.solids[0].renderer.device()
+        match &self.drawer {
+            Drawer::Gpu(scene) => super::renderer::gpu_words(&scene.gpu),
+            Drawer::Cpu(renderers) => renderers[0].device(),
+        }
     }
 
     /// Why the CPU draws under `Backend::Auto`.
     pub fn fallback(&self) -> Option<&Fallback> {
-        self.solids[0].renderer.fallback()
+        self.fallback.as_ref()
     }
 
     /// The options a solid is drawn with: its colour (the scene's, else
@@ -81,7 +105,7 @@ impl SceneRenderer {
         if options.shade == ShadeMode::Faces {
             own.shade = ShadeMode::Lambert;
             own.style.color = solid_color(k);
-        } else if let Some(color) = self.solids[k].color {
+        } else if let Some(color) = self.colors[k] {
             own.style.color = color;
         }
         own
@@ -99,6 +123,9 @@ impl SceneRenderer {
         options: &RenderOptions,
         progress: &Progress,
     ) -> Result<Image, RenderError> {
+        if options.section.is_some() && !self.sectioned {
+            return Err(RenderError::NotSectioned);
+        }
         let mut options = *options;
         if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
             options.heat_scale = Some(self.heat_scale(camera, &options)?);
@@ -150,32 +177,58 @@ impl SceneRenderer {
         options: &RenderOptions,
         progress: &Progress,
     ) -> Result<Image, RenderError> {
-        let mut nearest: Option<(Image, DepthImage)> = None;
-        for (k, solid) in self.solids.iter().enumerate() {
+        let renderers = match &self.drawer {
+            Drawer::Gpu(scene) => {
+                let clear = super::proxy::miss_color(camera, options);
+                let image = scene.draw(camera, |k| self.options_of(k, options), clear)?;
+                progress.advance(self.colors.len() as u64);
+                return Ok(image);
+            }
+            Drawer::Cpu(renderers) => renderers,
+        };
+        // A miss everywhere, as far as can be: a solid takes the pixels it
+        // is nearer at (ties keep the earlier solid).
+        let clear = super::proxy::miss_color(camera, options);
+        let miss = [clear.r, clear.g, clear.b, clear.a].map(|c| (c * 255.0).round() as u8);
+        let pixels = (camera.width * camera.height) as usize;
+        let mut kept = Image {
+            width: camera.width,
+            height: camera.height,
+            rgba: miss.repeat(pixels),
+        };
+        let mut kept_depth = DepthImage {
+            width: camera.width,
+            height: camera.height,
+            depth: vec![f32::INFINITY; pixels],
+        };
+        for (k, renderer) in renderers.iter().enumerate() {
             let own = self.options_of(k, options);
             let hidden = Progress::hidden();
-            let image = solid.renderer.render(camera, &own, &hidden)?;
-            let depth = solid.renderer.depth(camera, &own)?;
-            nearest = Some(match nearest {
-                None => (image, depth),
-                Some((mut kept, mut kept_depth)) => {
-                    keep_nearer(&mut kept, &mut kept_depth, &image, &depth);
-                    (kept, kept_depth)
-                }
-            });
+            let image = renderer.render(camera, &own, &hidden)?;
+            let depth = renderer.depth(camera, &own)?;
+            keep_nearer(&mut kept, &mut kept_depth, &image, &depth);
             progress.advance(1);
         }
-        Ok(nearest.expect("a scene has a solid").0)
+        Ok(kept)
     }
 
-    /// The most Newton steps any pixel of any solid takes in this picture
-    /// (at least one): a heat map's scale ([`Renderer::heat_scale`]).
+    /// The most Newton steps a pixel of this picture takes for the solid
+    /// it shows (at least one): a heat map's scale
+    /// ([`Renderer::heat_scale`]).
     pub fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
-        let mut scale = 1;
-        for solid in &self.solids {
-            scale = scale.max(solid.renderer.heat_scale(camera, options)?);
-        }
-        Ok(scale)
+        let counts = RenderOptions {
+            shade: ShadeMode::Counts,
+            samples: 1,
+            edges: false,
+            ..*options
+        };
+        let image = self.composite(camera, &counts, &Progress::hidden())?;
+        let most = image
+            .rgba
+            .chunks_exact(4)
+            .map(|p| p[0] as u32 + 256 * p[1] as u32)
+            .max();
+        Ok(most.unwrap_or(0).max(1))
     }
 
     /// The distance along each pixel's ray to the nearest solid (+inf on a
@@ -185,25 +238,22 @@ impl SceneRenderer {
         camera: &Camera,
         options: &RenderOptions,
     ) -> Result<DepthImage, RenderError> {
-        let mut nearest: Option<DepthImage> = None;
-        for solid in &self.solids {
-            let depth = solid.renderer.depth(camera, options)?;
-            nearest = Some(match nearest {
-                None => depth,
-                Some(mut kept) => {
-                    for (a, b) in kept.depth.iter_mut().zip(&depth.depth) {
-                        *a = a.min(*b);
-                    }
-                    kept
-                }
-            });
+        if options.section.is_some() && !self.sectioned {
+            return Err(RenderError::NotSectioned);
         }
-        Ok(nearest.expect("a scene has a solid"))
+        let depth = RenderOptions {
+            shade: ShadeMode::Depth,
+            samples: 1,
+            edges: false,
+            ..*options
+        };
+        let image = self.composite(camera, &depth, &Progress::hidden())?;
+        Ok(DepthImage::from_bytes(&image))
     }
 }
 
 /// Where `depth` is nearer than `kept_depth`, the pixel of `image` replaces
-/// `kept`'s (ties keep the earlier solid).
+/// `kept`'s (ties keep the earlier).
 fn keep_nearer(kept: &mut Image, kept_depth: &mut DepthImage, image: &Image, depth: &DepthImage) {
     for (i, (d, k)) in depth
         .depth

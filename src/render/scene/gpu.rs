@@ -1,0 +1,180 @@
+//! A scene drawn on the GPU in one pass: each distinct shape's pipeline
+//! (`fs_embed`) made once, drawn once per solid that places it, into one
+//! colour and one depth attachment. The depth test keeps the nearest solid
+//! at each pixel; a scissor around each solid's bounds keeps the work to
+//! the pixels it may cover, so a frame costs what its solids cover, not
+//! the number of solids.
+
+use super::super::camera::Camera;
+use super::super::embed::{self, EmbeddedInstance, EmbeddedSolid, EmbeddedView};
+use super::super::gpu::{GpuError, GpuRenderer, FORMAT};
+use super::super::{Image, RenderOptions};
+use crate::geom::{DMat4, DVec3};
+use crate::shapes::Shape;
+use crate::Compiled;
+use glam::DAffine3;
+use glam::DVec4;
+
+/// The depth attachment's format.
+const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// The nearest the near plane comes, as a fraction of the far plane's
+/// distance, where the eye stands inside a solid's bounds (depth in f32
+/// resolves 2⁻²⁴ of the range near the far plane).
+const NEAREST_NEAR: f64 = 1e-4;
+
+/// One solid of the scene: a shape and where it stands.
+struct Placed {
+    shape: usize,
+    placement: DAffine3,
+    uniforms: EmbeddedInstance,
+    /// The cube around the shape's bounding sphere, in its coordinates.
+    cube: [DVec3; 2],
+}
+
+/// The shapes of a scene made ready to draw on one GPU.
+pub(super) struct GpuScene {
+    pub(super) gpu: GpuRenderer,
+    shapes: Vec<EmbeddedSolid>,
+    solids: Vec<Placed>,
+}
+
+impl GpuScene {
+    /// Builds a pipeline for each of `shapes` (from its template's
+    /// compiled module in `solids`) and uniforms for each solid.
+    pub(super) fn new(
+        gpu: GpuRenderer,
+        solids: &[&Compiled],
+        shapes: &[Shape],
+    ) -> Result<GpuScene, GpuError> {
+        let mut pipelines = Vec::with_capacity(shapes.len());
+        let mut placed: Vec<Option<Placed>> = (0..solids.len()).map(|_| None).collect();
+        for (k, shape) in shapes.iter().enumerate() {
+            let template = solids[shape.template];
+            let pipeline = EmbeddedSolid::new(&gpu.device, template, FORMAT, DEPTH)?;
+            let sphere = template.solid.bounds().sphere();
+            let reach = DVec3::splat(sphere.radius);
+            for instance in &shape.instances {
+                placed[instance.solid] = Some(Placed {
+                    shape: k,
+                    placement: instance.placement,
+                    uniforms: pipeline.instance(&gpu.device),
+                    cube: [sphere.center - reach, sphere.center + reach],
+                });
+            }
+            pipelines.push(pipeline);
+        }
+        Ok(GpuScene {
+            gpu,
+            shapes: pipelines,
+            solids: placed
+                .into_iter()
+                .map(|p| p.expect("every solid is an instance of a shape"))
+                .collect(),
+        })
+    }
+
+    /// Draws every solid as `camera` sees it, the k-th with the options
+    /// `options_of(k)` gives (one sample a pixel), onto `clear` (the
+    /// colour of a miss).
+    pub(super) fn draw(
+        &self,
+        camera: &Camera,
+        options_of: impl Fn(usize) -> RenderOptions,
+        clear: wgpu::Color,
+    ) -> Result<Image, GpuError> {
+        let (width, height) = (camera.width, camera.height);
+        let max = self.gpu.max_texture_size();
+        if width > max || height > max {
+            return Err(GpuError::TooLarge { width, height, max });
+        }
+        let device = &self.gpu.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let color = embed::target(device, (width, height), FORMAT);
+        let depth = embed::attachment(device, (width, height), DEPTH, wgpu::TextureUsages::empty());
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Failed(e.to_string()));
+        }
+        let (near, far) = self.depth_range(camera);
+        let view = EmbeddedView::of(camera, near, far);
+        let clip = view.projection * view.view;
+        for (k, solid) in self.solids.iter().enumerate() {
+            solid
+                .uniforms
+                .set_view(&self.gpu.queue, &view, &options_of(k), &solid.placement);
+        }
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let (color_view, depth_view) = (
+                color.create_view(&Default::default()),
+                depth.create_view(&Default::default()),
+            );
+            let mut pass = embed::scene_pass(&mut encoder, &color_view, &depth_view, clear);
+            for solid in &self.solids {
+                let Some([x, y, w, h]) = solid.scissor(&clip, (width, height)) else {
+                    continue;
+                };
+                pass.set_scissor_rect(x, y, w, h);
+                self.shapes[solid.shape].draw_instance(&mut pass, &solid.uniforms);
+            }
+        }
+        self.gpu.queue.submit([encoder.finish()]);
+        self.gpu.read_image(&color)
+    }
+
+    /// The near and far planes' distances: around every solid's bounds,
+    /// the near plane no nearer than `NEAREST_NEAR` of the far one.
+    fn depth_range(&self, camera: &Camera) -> (f64, f64) {
+        let forward = camera.frame().forward;
+        let (mut nearest, mut farthest) = (f64::INFINITY, 0.0f64);
+        for solid in &self.solids {
+            for corner in solid.corners() {
+                let along = (corner - camera.eye).dot(forward);
+                nearest = nearest.min(along);
+                farthest = farthest.max(along);
+            }
+        }
+        let far = (farthest * 1.01).max(1e-6);
+        (nearest.clamp(far * NEAREST_NEAR, far * 0.5) * 0.99, far)
+    }
+}
+
+impl Placed {
+    /// The corners of its bounding cube, in the world.
+    fn corners(&self) -> impl Iterator<Item = DVec3> + '_ {
+        let [lo, hi] = self.cube;
+        (0..8).map(move |i| {
+            let pick = |bit: u32, a: f64, b: f64| if i & bit == 0 { a } else { b };
+            let corner = DVec3::new(
+                pick(1, lo.x, hi.x),
+                pick(2, lo.y, hi.y),
+                pick(4, lo.z, hi.z),
+            );
+            self.placement.transform_point3(corner)
+        })
+    }
+
+    /// The pixels (x, y, width, height) its bounds may cover in an image
+    /// of `size` that `clip` projects onto; the whole image where a corner
+    /// lies behind the eye, None where they cover none.
+    fn scissor(&self, clip: &DMat4, (width, height): (u32, u32)) -> Option<[u32; 4]> {
+        let (mut lo, mut hi) = (glam::DVec2::INFINITY, glam::DVec2::NEG_INFINITY);
+        for corner in self.corners() {
+            let c: DVec4 = *clip * corner.extend(1.0);
+            if c.w <= 0.0 {
+                return Some([0, 0, width, height]);
+            }
+            let at = glam::DVec2::new(
+                (c.x / c.w + 1.0) * 0.5 * width as f64,
+                (1.0 - c.y / c.w) * 0.5 * height as f64,
+            );
+            lo = lo.min(at);
+            hi = hi.max(at);
+        }
+        // A pixel of margin for rounding.
+        let x0 = (lo.x.floor() - 1.0).clamp(0.0, width as f64) as u32;
+        let y0 = (lo.y.floor() - 1.0).clamp(0.0, height as f64) as u32;
+        let x1 = (hi.x.ceil() + 1.0).clamp(0.0, width as f64) as u32;
+        let y1 = (hi.y.ceil() + 1.0).clamp(0.0, height as f64) as u32;
+        (x1 > x0 && y1 > y0).then_some([x0, y0, x1 - x0, y1 - y0])
+    }
+}
