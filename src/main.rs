@@ -187,8 +187,8 @@ enum Command {
         #[arg(long, value_name = "FILE.npy", conflicts_with = "turntable")]
         depth: Option<PathBuf>,
     },
-    /// Open the solid in a window: drag to orbit, scroll to zoom; the file is
-    /// reloaded on every save.
+    /// Open the solid (or a scene's solids) in a window: drag to orbit,
+    /// scroll to zoom; the file is reloaded on every save.
     View {
         /// The solid's .tpps file.
         file: PathBuf,
@@ -828,6 +828,52 @@ fn compile_source(
     Ok(tpps::compile_checked(checked, variant)
         .map_err(|d| report_errors(source, &d, report))
         .ok())
+}
+
+/// Compiles each of `solids` (of `source`), with its colour; None (the
+/// errors reported) where one fails.
+fn compile_solids(
+    source: &Source,
+    solids: Vec<tpps::NamedSolid>,
+    variant: Variant,
+    report: &mut Report,
+) -> Option<Vec<(tpps::Compiled, Option<[f64; 3]>)>> {
+    let mut compiled = Vec::with_capacity(solids.len());
+    for named in solids {
+        let checked = tpps::Checked {
+            solid: named.solid,
+            warnings: Diagnostics::default(),
+        };
+        match tpps::compile_checked(checked, variant) {
+            Ok(c) => compiled.push((c, named.color)),
+            Err(diagnostics) => {
+                report_errors(source, &diagnostics, report);
+                return None;
+            }
+        }
+    }
+    Some(compiled)
+}
+
+/// Compiles what `view` shows of a file: the solid `pick` names, or every
+/// solid (a scene's, or a plain file's one).
+fn compile_file(
+    source: &Source,
+    variant: Variant,
+    pick: Option<&str>,
+    report: &mut Report,
+) -> Result<Option<render::window::Loadable>, String> {
+    let Some(scene) = load_scene(source, report) else {
+        return Ok(None);
+    };
+    let blocks = scene.has_blocks();
+    let solids = picked(source, scene, pick)?;
+    Ok(
+        compile_solids(source, solids, variant, report).map(|solids| render::window::Loadable {
+            solids,
+            scene: blocks,
+        }),
+    )
 }
 
 /// Checks every file; fails if any has errors (or, denied, warnings). A
@@ -1534,22 +1580,10 @@ fn render_scene(
 ) -> Result<ExitCode, String> {
     let view = look.view();
     let variant = look.variant()?;
-    let mut compiled = Vec::with_capacity(solids.len());
-    let mut names = Vec::with_capacity(solids.len());
-    for named in solids {
-        let checked = tpps::Checked {
-            solid: named.solid,
-            warnings: Diagnostics::default(),
-        };
-        match tpps::compile_checked(checked, variant) {
-            Ok(c) => compiled.push((c, named.color)),
-            Err(diagnostics) => {
-                report_errors(source, &diagnostics, &mut Report::Terminal);
-                return Ok(ExitCode::FAILURE);
-            }
-        }
-        names.push(named.name);
-    }
+    let names: Vec<String> = solids.iter().map(|s| s.name.clone()).collect();
+    let Some(compiled) = compile_solids(source, solids, variant, &mut Report::Terminal) else {
+        return Ok(ExitCode::FAILURE);
+    };
     let all: Vec<&tpps::solid::Solid> = compiled.iter().map(|(c, _)| &c.solid).collect();
     view.validate_for(&render::camera::framing(&all).1)
         .map_err(|e| e.to_string())?;
@@ -1832,7 +1866,7 @@ fn view(
     let section = look.section.is_some();
     let reload_path = path.clone();
     let (mut loaded, mut tried) = (false, false);
-    let mut reload = move |method: Method| -> Option<tpps::Compiled> {
+    let mut reload = move |method: Method| -> Option<render::window::Loadable> {
         let variant = Variant { method, section };
         let source = match read(&reload_path) {
             Ok(s) => s,
@@ -1841,14 +1875,14 @@ fn view(
                 return None;
             }
         };
-        let compiled =
-            match compile_source(&source, variant, pick.as_deref(), &mut Report::Terminal) {
-                Ok(compiled) => compiled,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    None
-                }
-            };
+        let compiled = match compile_file(&source, variant, pick.as_deref(), &mut Report::Terminal)
+        {
+            Ok(compiled) => compiled,
+            Err(e) => {
+                eprintln!("error: {e}");
+                None
+            }
+        };
         let message = match (&compiled, loaded) {
             (None, true) => "not reloaded; keeping the last good solid",
             (None, false) => "not compiled yet; the window waits for a save that compiles",

@@ -429,8 +429,8 @@ impl View {
     /// The same view as an orbit with its target and distance fixed (an
     /// eye it gives is turned into the orbit's angles and radius): what a
     /// viewer turns and zooms.
-    pub fn orbiting(&self, solid: &Solid, width: u32, height: u32) -> View {
-        let camera = self.camera(solid, width, height);
+    pub fn orbiting(&self, solids: &[&Solid], width: u32, height: u32) -> View {
+        let camera = self.camera_of(solids, width, height);
         let axes = OrbitAxes::new(self.up);
         let back = camera.eye - camera.target;
         let distance = back.length();
@@ -662,7 +662,10 @@ mod tests {
             eye: Some(DVec3::new(3.0, -2.0, 4.0)),
             ..View::default()
         };
-        let (a, b) = (view.camera(&solid, 40, 30), view.orbiting(&solid, 40, 30));
+        let (a, b) = (
+            view.camera(&solid, 40, 30),
+            view.orbiting(&[&solid], 40, 30),
+        );
         let b = b.camera(&solid, 40, 30);
         assert!((a.eye - b.eye).length() < 1e-9 && (a.target - b.target).length() < 1e-9);
     }

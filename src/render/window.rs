@@ -1,4 +1,5 @@
-//! The interactive viewer: a winit window drawn by the wgpu renderer. Drag to
+//! The interactive viewer: a winit window drawn by the wgpu renderer (a
+//! scene's solids in one pass, each in its colour). Drag to
 //! orbit, scroll to zoom; the solid's file is watched and every save is
 //! recompiled, keeping the last good solid on screen when the new text has
 //! errors (or the file is gone or half-written). A file with errors opens
@@ -11,7 +12,9 @@ use super::camera::{
 };
 use super::gpu::GpuRenderer;
 use super::proxy::ProxyTargets;
+use super::scene::{GpuScene, SceneRenderer};
 use super::{GpuPipeline, Pipeline, Progress, RenderOptions, Renderer};
+use crate::solid::Solid;
 use crate::{Compiled, Method};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver};
@@ -37,9 +40,20 @@ pub fn controls(section: bool) -> String {
     }
 }
 
+/// What the watched file compiled to.
+pub struct Loadable {
+    /// Its solids (one, or a scene's), each with its colour where the file
+    /// gives one.
+    pub solids: Vec<(Compiled, Option<[f64; 3]>)>,
+    /// Whether the file is written as a scene: its solids are drawn
+    /// together, each in its colour (one solid of a plain file by its own
+    /// pipeline, as `tpps render` draws it).
+    pub scene: bool,
+}
+
 /// Recompiles the watched file with a method; `None` when it has errors (the
 /// caller reports them).
-pub type Reload = Box<dyn FnMut(Method) -> Option<Compiled>>;
+pub type Reload = Box<dyn FnMut(Method) -> Option<Loadable>>;
 
 /// What the viewer opens: the watched file, the first view and look, and
 /// the window's size.
@@ -94,8 +108,8 @@ pub fn surface_config(
 }
 
 /// Opens the window and runs until it is closed (or the frame limit);
-/// `first` is the solid as the file first compiled, if it did.
-pub fn run(options: ViewerOptions, first: Option<Compiled>, reload: Reload) -> Result<(), String> {
+/// `first` is the file as it first compiled, if it did.
+pub fn run(options: ViewerOptions, first: Option<Loadable>, reload: Reload) -> Result<(), String> {
     let event_loop = EventLoop::new().map_err(|e| match e {
         winit::error::EventLoopError::Os(_) | winit::error::EventLoopError::NotSupported(_) => {
             "no display to open a window on (is DISPLAY or WAYLAND_DISPLAY set?)".to_string()
@@ -123,8 +137,7 @@ pub fn run(options: ViewerOptions, first: Option<Compiled>, reload: Reload) -> R
     };
     notify::Watcher::watch(&mut watcher, &folder, notify::RecursiveMode::NonRecursive)
         .map_err(|e| format!("cannot watch `{}`: {e}", folder.display()))?;
-    let loaded =
-        first.map(|compiled| Loaded::new(compiled, &options.view, options.width, options.height));
+    let loaded = first.map(|file| Loaded::new(file, &options.view, options.width, options.height));
     let mut app = Viewer {
         options,
         reload,
@@ -150,27 +163,62 @@ pub fn run(options: ViewerOptions, first: Option<Compiled>, reload: Reload) -> R
 #[derive(Clone, Copy)]
 struct Orbit(View);
 
-impl Orbit {
-    /// `view` framed on `compiled`'s solid in a `width`×`height` window.
-    fn framing(view: &View, compiled: &Compiled, width: u32, height: u32) -> Orbit {
-        Orbit(view.orbiting(&compiled.solid, width, height))
-    }
-
-    fn camera(&self, compiled: &Compiled, width: u32, height: u32) -> Camera {
-        self.0.camera(&compiled.solid, width, height)
-    }
-}
-
-/// A solid that compiled, and the orbit it is seen by.
+/// A file that compiled, and the orbit it is seen by.
 struct Loaded {
-    compiled: Compiled,
+    file: Loadable,
     orbit: Orbit,
 }
 
 impl Loaded {
-    fn new(compiled: Compiled, view: &View, width: u32, height: u32) -> Loaded {
-        let orbit = Orbit::framing(view, &compiled, width, height);
-        Loaded { compiled, orbit }
+    fn new(file: Loadable, view: &View, width: u32, height: u32) -> Loaded {
+        let orbit = Orbit(view.orbiting(&solids(&file), width, height));
+        Loaded { file, orbit }
+    }
+
+    fn camera(&self, width: u32, height: u32) -> Camera {
+        self.orbit.0.camera_of(&solids(&self.file), width, height)
+    }
+
+    /// The bounds of all its solids.
+    fn bounds(&self) -> crate::solid::Bounds {
+        super::camera::framing(&solids(&self.file)).1
+    }
+
+    /// Whether every solid was compiled with sections.
+    fn sectioned(&self) -> bool {
+        self.file.solids.iter().all(|(c, _)| c.section)
+    }
+}
+
+fn solids(file: &Loadable) -> Vec<&Solid> {
+    file.solids.iter().map(|(c, _)| &c.solid).collect()
+}
+
+/// What draws the loaded file into the window.
+enum Drawing {
+    /// One solid, by its pipeline.
+    Solid(GpuPipeline),
+    /// A scene's solids, in one pass.
+    Scene(GpuScene),
+}
+
+impl Drawing {
+    fn new(
+        gpu: &GpuRenderer,
+        file: &Loadable,
+        pipeline: Pipeline,
+        format: wgpu::TextureFormat,
+    ) -> Result<Drawing, String> {
+        let drawing = match file.scene {
+            true => {
+                Drawing::Scene(GpuScene::of(gpu, &file.solids, format).map_err(|e| e.to_string())?)
+            }
+            false => Drawing::Solid(
+                GpuPipeline::new(gpu, &file.solids[0].0, pipeline, format)
+                    .map_err(|e| e.to_string())?,
+            ),
+        };
+        Ok(drawing)
     }
 }
 
@@ -179,10 +227,12 @@ struct WindowState {
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     gpu: GpuRenderer,
-    /// The loaded solid's pipeline.
-    pipeline: Option<GpuPipeline>,
+    /// What draws the loaded file.
+    drawing: Option<Drawing>,
     /// The proxy passes' textures, at the window's size.
     targets: Option<ProxyTargets>,
+    /// A scene's depth attachment, at the window's size.
+    depth: Option<wgpu::Texture>,
 }
 
 struct Viewer {
@@ -223,11 +273,13 @@ impl Viewer {
             GpuRenderer::with_instance(&instance, Some(&surface)).map_err(|e| e.to_string())?;
         let config = surface_config(&surface, &gpu, window.inner_size())?;
         surface.configure(&gpu.device, &config);
-        let pipeline = match &self.loaded {
-            Some(loaded) => Some(
-                GpuPipeline::new(&gpu, &loaded.compiled, self.options.pipeline, config.format)
-                    .map_err(|e| e.to_string())?,
-            ),
+        let drawing = match &self.loaded {
+            Some(loaded) => Some(Drawing::new(
+                &gpu,
+                &loaded.file,
+                self.options.pipeline,
+                config.format,
+            )?),
             None => None,
         };
         Ok(WindowState {
@@ -235,8 +287,9 @@ impl Viewer {
             surface,
             config,
             gpu,
-            pipeline,
+            drawing,
             targets: None,
+            depth: None,
         })
     }
 
@@ -267,7 +320,7 @@ impl Viewer {
     fn reframe(&mut self, view: &View) {
         let (width, height) = self.size();
         if let Some(loaded) = &mut self.loaded {
-            loaded.orbit = Orbit::framing(view, &loaded.compiled, width, height);
+            loaded.orbit = Orbit(view.orbiting(&solids(&loaded.file), width, height));
         }
     }
 
@@ -281,14 +334,15 @@ impl Viewer {
     }
 
     fn recompile(&mut self) {
-        let Some(compiled) = (self.reload)(self.options.method) else {
+        let Some(file) = (self.reload)(self.options.method) else {
             return;
         };
         let (width, height) = self.size();
         match &mut self.loaded {
             Some(loaded) => {
-                let (old, new) = (loaded.compiled.solid.bounds(), compiled.solid.bounds());
-                loaded.compiled = compiled;
+                let old = loaded.bounds();
+                loaded.file = file;
+                let new = loaded.bounds();
                 // A solid that grew, shrank or moved by a tenth of its size
                 // is framed again, from the same direction.
                 let moved = (old.center - new.center).length() + (old.radius - new.radius).abs();
@@ -297,13 +351,13 @@ impl Viewer {
                     self.reframe(&view);
                 }
             }
-            None => self.loaded = Some(Loaded::new(compiled, &self.options.view, width, height)),
+            None => self.loaded = Some(Loaded::new(file, &self.options.view, width, height)),
         }
         let title = self.title();
         if let (Some(state), Some(loaded)) = (&mut self.window, &self.loaded) {
             let pipeline = self.options.pipeline;
-            match GpuPipeline::new(&state.gpu, &loaded.compiled, pipeline, state.config.format) {
-                Ok(p) => state.pipeline = Some(p),
+            match Drawing::new(&state.gpu, &loaded.file, pipeline, state.config.format) {
+                Ok(d) => state.drawing = Some(d),
                 Err(e) => eprintln!("error: {e}"),
             }
             state.window.set_title(&title);
@@ -328,20 +382,41 @@ impl Viewer {
         let (w, h) = (state.config.width, state.config.height);
         let view = frame.texture.create_view(&Default::default());
         let mut encoder = state.gpu.device.create_command_encoder(&Default::default());
-        match (&self.loaded, &state.pipeline) {
-            (Some(loaded), Some(pipeline)) => {
-                let camera = loaded.orbit.camera(&loaded.compiled, w, h);
+        match (&self.loaded, &state.drawing) {
+            (Some(loaded), Some(drawing)) => {
+                let camera = loaded.camera(w, h);
                 let mut r = self.options.render;
-                if !loaded.compiled.section {
+                if !loaded.sectioned() {
                     r.section = None;
                 }
-                pipeline.draw(
-                    &state.gpu,
-                    &mut encoder,
-                    &view,
-                    (&camera, &r),
-                    &mut state.targets,
-                );
+                match drawing {
+                    Drawing::Solid(pipeline) => pipeline.draw(
+                        &state.gpu,
+                        &mut encoder,
+                        &view,
+                        (&camera, &r),
+                        &mut state.targets,
+                    ),
+                    Drawing::Scene(scene) => {
+                        let fits = state
+                            .depth
+                            .as_ref()
+                            .is_some_and(|d| (d.width(), d.height()) == (w, h));
+                        if !fits {
+                            state.depth = Some(scene.depth_target((w, h)));
+                        }
+                        let depth = state.depth.as_ref().expect("made above");
+                        let depth = depth.create_view(&Default::default());
+                        let colors: Vec<_> = loaded.file.solids.iter().map(|(_, c)| *c).collect();
+                        scene.record(
+                            &mut encoder,
+                            (&view, &depth),
+                            &camera,
+                            |k| super::scene::solid_options(k, colors[k], &r),
+                            super::proxy::miss_color(&camera, &r),
+                        );
+                    }
+                }
             }
             // Nothing compiled yet: the background alone.
             _ => {
@@ -380,14 +455,17 @@ impl Viewer {
         let (Some(state), Some(loaded)) = (&self.window, &self.loaded) else {
             return Err("nothing to save: the file has not compiled yet".to_string());
         };
-        let camera = loaded
-            .orbit
-            .camera(&loaded.compiled, state.config.width, state.config.height);
-        let renderer = Renderer::on_gpu_with(&state.gpu, &loaded.compiled, self.options.pipeline)
-            .map_err(|e| e.to_string())?;
-        let image = renderer
-            .render(&camera, &self.options.render, &Progress::hidden())
-            .map_err(|e| e.to_string())?;
+        let camera = loaded.camera(state.config.width, state.config.height);
+        let (options, hidden) = (&self.options.render, &Progress::hidden());
+        let image = match loaded.file.scene {
+            true => SceneRenderer::on_gpu(&state.gpu, &loaded.file.solids)
+                .and_then(|scene| scene.render(&camera, options, hidden)),
+            false => {
+                Renderer::on_gpu_with(&state.gpu, &loaded.file.solids[0].0, self.options.pipeline)
+                    .and_then(|renderer| renderer.render(&camera, options, hidden))
+            }
+        }
+        .map_err(|e| e.to_string())?;
         image.save_png(path).map_err(|e| e.to_string())?;
         eprintln!("saved {}", path.display());
         Ok(())
@@ -413,10 +491,7 @@ impl Viewer {
                 "[" | "]" => {
                     // Move the section plane along its normal by 2% of the
                     // solid's size.
-                    let radius = self
-                        .loaded
-                        .as_ref()
-                        .map(|l| l.compiled.solid.bounds().radius);
+                    let radius = self.loaded.as_ref().map(|l| l.bounds().radius);
                     if let (Some(plane), Some(radius)) = (&mut self.options.render.section, radius)
                     {
                         let step = SECTION_STEP * radius;

@@ -82,6 +82,8 @@ fn viewer_opens_draws_and_saves_what_render_draws() {
     for (file, look) in [
         ("examples/tetrahedron.tpps", &[][..]),
         ("examples/ball.tpps", &["--section", "y = 0.5"][..]),
+        // A scene: its solids in one pass, each in its colour.
+        ("examples/scenes/stair.tpps", &["--section", "x = 0.6"][..]),
     ] {
         let shot = temp("shot.png");
         let out = x

@@ -64,7 +64,7 @@ impl SolidData {
         let wgsl = compiled.wgsl()?;
         let solid = &compiled.solid;
         let (width, height) = options.size;
-        let orbit = options.view.orbiting(solid, width, height);
+        let orbit = options.view.orbiting(&[solid], width, height);
         let axes = OrbitAxes::new(options.view.up);
         let bounds = solid.bounds();
         let style = &options.render.style;

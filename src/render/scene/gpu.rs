@@ -32,25 +32,44 @@ struct Placed {
 }
 
 /// The shapes of a scene made ready to draw on one GPU.
-pub(super) struct GpuScene {
-    pub(super) gpu: GpuRenderer,
+pub(crate) struct GpuScene {
+    pub(crate) gpu: GpuRenderer,
     shapes: Vec<EmbeddedSolid>,
     solids: Vec<Placed>,
 }
 
 impl GpuScene {
+    /// [`GpuScene::new`] for the distinct shapes of `solids` (compiled,
+    /// with their colours).
+    pub(crate) fn of(
+        gpu: &GpuRenderer,
+        solids: &[(Compiled, Option<[f64; 3]>)],
+        format: wgpu::TextureFormat,
+    ) -> Result<GpuScene, GpuError> {
+        let compiled: Vec<&Compiled> = solids.iter().map(|(c, _)| c).collect();
+        let all: Vec<&crate::solid::Solid> = compiled.iter().map(|c| &c.solid).collect();
+        GpuScene::new(
+            gpu.clone(),
+            &compiled,
+            &crate::shapes::distinct(&all),
+            format,
+        )
+    }
+
     /// Builds a pipeline for each of `shapes` (from its template's
-    /// compiled module in `solids`) and uniforms for each solid.
-    pub(super) fn new(
+    /// compiled module in `solids`) drawing into `format`, and uniforms for
+    /// each solid.
+    pub(crate) fn new(
         gpu: GpuRenderer,
         solids: &[&Compiled],
         shapes: &[Shape],
+        format: wgpu::TextureFormat,
     ) -> Result<GpuScene, GpuError> {
         let mut pipelines = Vec::with_capacity(shapes.len());
         let mut placed: Vec<Option<Placed>> = (0..solids.len()).map(|_| None).collect();
         for (k, shape) in shapes.iter().enumerate() {
             let template = solids[shape.template];
-            let pipeline = EmbeddedSolid::new(&gpu.device, template, FORMAT, DEPTH)?;
+            let pipeline = EmbeddedSolid::new(&gpu.device, template, format, DEPTH)?;
             let sphere = template.solid.bounds().sphere();
             let reach = DVec3::splat(sphere.radius);
             for instance in &shape.instances {
@@ -75,7 +94,8 @@ impl GpuScene {
 
     /// Draws every solid as `camera` sees it, the k-th with the options
     /// `options_of(k)` gives (one sample a pixel), onto `clear` (the
-    /// colour of a miss).
+    /// colour of a miss), and reads the picture back (the scene made for
+    /// [`FORMAT`]).
     pub(super) fn draw(
         &self,
         camera: &Camera,
@@ -90,10 +110,43 @@ impl GpuScene {
         let device = &self.gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let color = embed::target(device, (width, height), FORMAT);
-        let depth = embed::attachment(device, (width, height), DEPTH, wgpu::TextureUsages::empty());
+        let depth = self.depth_target((width, height));
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
+        let mut encoder = device.create_command_encoder(&Default::default());
+        let views = (
+            color.create_view(&Default::default()),
+            depth.create_view(&Default::default()),
+        );
+        self.record(
+            &mut encoder,
+            (&views.0, &views.1),
+            camera,
+            options_of,
+            clear,
+        );
+        self.gpu.queue.submit([encoder.finish()]);
+        self.gpu.read_image(&color)
+    }
+
+    /// A depth attachment for [`GpuScene::record`] of this size.
+    pub(crate) fn depth_target(&self, (width, height): (u32, u32)) -> wgpu::Texture {
+        let usage = wgpu::TextureUsages::empty();
+        embed::attachment(&self.gpu.device, (width, height), DEPTH, usage)
+    }
+
+    /// Writes every solid's uniforms and records the pass that draws them
+    /// into `color` (of the format the scene was made for) and `depth` (of
+    /// the same size, from [`GpuScene::depth_target`]), both cleared first.
+    pub(crate) fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        (color, depth): (&wgpu::TextureView, &wgpu::TextureView),
+        camera: &Camera,
+        options_of: impl Fn(usize) -> RenderOptions,
+        clear: wgpu::Color,
+    ) {
         let (near, far) = self.depth_range(camera);
         let view = EmbeddedView::of(camera, near, far);
         let clip = view.projection * view.view;
@@ -102,23 +155,14 @@ impl GpuScene {
                 .uniforms
                 .set_view(&self.gpu.queue, &view, &options_of(k), &solid.placement);
         }
-        let mut encoder = device.create_command_encoder(&Default::default());
-        {
-            let (color_view, depth_view) = (
-                color.create_view(&Default::default()),
-                depth.create_view(&Default::default()),
-            );
-            let mut pass = embed::scene_pass(&mut encoder, &color_view, &depth_view, clear);
-            for solid in &self.solids {
-                let Some([x, y, w, h]) = solid.scissor(&clip, (width, height)) else {
-                    continue;
-                };
-                pass.set_scissor_rect(x, y, w, h);
-                self.shapes[solid.shape].draw_instance(&mut pass, &solid.uniforms);
-            }
+        let mut pass = embed::scene_pass(encoder, color, depth, clear);
+        for solid in &self.solids {
+            let Some([x, y, w, h]) = solid.scissor(&clip, (camera.width, camera.height)) else {
+                continue;
+            };
+            pass.set_scissor_rect(x, y, w, h);
+            self.shapes[solid.shape].draw_instance(&mut pass, &solid.uniforms);
         }
-        self.gpu.queue.submit([encoder.finish()]);
-        self.gpu.read_image(&color)
     }
 
     /// The near and far planes' distances: around every solid's bounds,

@@ -8,6 +8,9 @@
 
 mod gpu;
 
+pub(crate) use gpu::GpuScene;
+
+use super::gpu::GpuRenderer;
 use super::renderer::{Backend, Device, Fallback, Pipeline, RenderError, Renderer};
 use super::{Camera, DepthImage, Image, Progress, RenderOptions, ShadeMode};
 use crate::Compiled;
@@ -47,6 +50,20 @@ pub fn solid_color(k: usize) -> [f64; 3] {
     [r, g, b].map(|c| 0.25 + 0.65 * c)
 }
 
+/// The options the k-th solid of a scene is drawn with: its colour (the
+/// scene's, else `options`'), and in `ShadeMode::Faces` the k-th of
+/// [`solid_color`] lit, so that the solids tell apart.
+pub fn solid_options(k: usize, color: Option<[f64; 3]>, options: &RenderOptions) -> RenderOptions {
+    let mut own = *options;
+    if options.shade == ShadeMode::Faces {
+        own.shade = ShadeMode::Lambert;
+        own.style.color = solid_color(k);
+    } else if let Some(color) = color {
+        own.style.color = color;
+    }
+    own
+}
+
 impl SceneRenderer {
     /// Prepares the solids (compiled, with their colours where the scene
     /// gives them) for `backend`: on the GPU a pipeline for each distinct
@@ -59,13 +76,7 @@ impl SceneRenderer {
         assert!(!solids.is_empty(), "a scene has a solid");
         let method = solids[0].0.method;
         let (drawer, fallback) = match Device::choose(backend, method)? {
-            Device::Gpu(device) => {
-                let compiled: Vec<&Compiled> = solids.iter().map(|(c, _)| c).collect();
-                let all: Vec<&crate::solid::Solid> = compiled.iter().map(|c| &c.solid).collect();
-                let shapes = crate::shapes::distinct(&all);
-                let scene = gpu::GpuScene::new(device, &compiled, &shapes)?;
-                (Drawer::Gpu(Box::new(scene)), None)
-            }
+            Device::Gpu(gpu) => return SceneRenderer::on_gpu(&gpu, solids),
             Device::Cpu(fallback) => {
                 let renderers = solids
                     .iter()
@@ -84,6 +95,20 @@ impl SceneRenderer {
         })
     }
 
+    /// [`SceneRenderer::new`] on a GPU already open.
+    pub fn on_gpu(
+        gpu: &GpuRenderer,
+        solids: &[(Compiled, Option<[f64; 3]>)],
+    ) -> Result<SceneRenderer, RenderError> {
+        let scene = GpuScene::of(gpu, solids, super::gpu::FORMAT)?;
+        Ok(SceneRenderer {
+            drawer: Drawer::Gpu(Box::new(scene)),
+            colors: solids.iter().map(|(_, color)| *color).collect(),
+            sectioned: solids.iter().all(|(c, _)| c.section),
+            fallback: None,
+        })
+    }
+
     /// What draws, in words ([`Renderer::device`]).
     pub fn device(&self) -> String {
         match &self.drawer {
@@ -97,22 +122,13 @@ impl SceneRenderer {
         self.fallback.as_ref()
     }
 
-    /// The options a solid is drawn with: its colour (the scene's, else
-    /// `options`'), and in `ShadeMode::Faces` the k-th of [`solid_color`]
-    /// lit, so that the solids tell apart.
+    /// The options the k-th solid is drawn with ([`solid_options`]).
     fn options_of(&self, k: usize, options: &RenderOptions) -> RenderOptions {
-        let mut own = *options;
-        if options.shade == ShadeMode::Faces {
-            own.shade = ShadeMode::Lambert;
-            own.style.color = solid_color(k);
-        } else if let Some(color) = self.colors[k] {
-            own.style.color = color;
-        }
-        own
+        solid_options(k, self.colors[k], options)
     }
 
     /// Renders the scene as `camera` sees it; `progress` counts solids. A
-    /// heat map without a scale gets the most steps of any solid's pixel.
+    /// heat map without a scale gets the most steps of any pixel's solid.
     /// Supersampling draws every solid at that many times the size, one
     /// sample a pixel, and averages the composite: averaged in each solid's
     /// own picture, a silhouette's pixel would blend with the background
