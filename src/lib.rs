@@ -292,6 +292,157 @@ impl Compiled {
     }
 }
 
+/// A scene compiled to one validated module: each distinct shape's
+/// `fs_embed` (`fs_embed_a`, `fs_embed_b`, … where there are several;
+/// `vs_main` shared) over what the shapes share once, and where each solid places
+/// its shape. The
+/// module grows with the shapes, not the solids: twelve steps of one part
+/// are one shape, drawn twelve times with their placements as data (the
+/// `Embedding` uniform's `placement` and `normals`, as `render::embed`
+/// writes them).
+#[derive(Clone, Debug)]
+pub struct CompiledScene {
+    /// The shapes, in the order of their first solid.
+    pub shapes: Vec<SceneShape>,
+    /// What the check warned of.
+    pub warnings: Diagnostics,
+    shader: shader::ShaderModule,
+}
+
+/// One shape of a compiled scene: the solids that place it.
+#[derive(Clone, Debug)]
+pub struct SceneShape {
+    /// The solid the shape is (placed by the identity).
+    pub template: solid::Solid,
+    /// Its fragment entry point, `fs_embed` of one solid.
+    pub entry_point: String,
+    /// Each solid that places it, the template first.
+    pub solids: Vec<PlacedSolid>,
+}
+
+/// A solid of a compiled scene: which, and where it puts its shape.
+#[derive(Clone, Debug)]
+pub struct PlacedSolid {
+    /// Its index among the scene's solids.
+    pub index: usize,
+    /// Its name.
+    pub name: String,
+    /// Its colour, where the scene gives one.
+    pub color: Option<[f64; 3]>,
+    /// The shape's coordinates to the solid's.
+    pub placement: glam::DAffine3,
+}
+
+/// Compiles every solid of a scene into one module ([`CompiledScene`]):
+/// each distinct shape ([`Scene::shapes`]) built once, for `variant`.
+pub fn compile_scene(scene: Scene, variant: Variant) -> Result<CompiledScene, Diagnostics> {
+    CompiledScene::new(&scene.solids, scene.warnings.clone(), variant)
+}
+
+/// A scene module's comment after the uniforms: its entry points, then each
+/// shape's solids with their placements (rows of the 3×4 matrix, in f32 as
+/// the uniform takes them).
+fn describe_scene(shapes: &[SceneShape], entries: &[String]) -> String {
+    let solids: usize = shapes.iter().map(|s| s.solids.len()).sum();
+    let mut out = format!(
+        "// {solids} solids, {} shapes. Entry points: vs_main (vertex: 3 vertices, no buffers,\n\
+         // the full-screen triangle) and a fragment one a shape: fs_embed of one solid, tracing\n\
+         // the shape where `embedding.placement` puts it (`embedding.normals` its inverse\n\
+         // transpose; the section in the shape's coordinates). A solid is one draw of its shape:\n",
+        shapes.len()
+    );
+    for (shape, entry) in shapes.iter().zip(entries) {
+        out += &format!("// {entry}:\n");
+        for PlacedSolid {
+            name,
+            color,
+            placement,
+            ..
+        } in &shape.solids
+        {
+            let m = glam::DMat4::from(*placement).as_mat4();
+            let rows: Vec<String> = (0..3)
+                .map(|r| {
+                    let row = m.row(r);
+                    format!("{} {} {} {}", row.x, row.y, row.z, row.w)
+                })
+                .collect();
+            let color = color.map_or(String::new(), |[r, g, b]| {
+                format!(", color ({r}, {g}, {b})")
+            });
+            out += &format!("//   {name}: placement [{}]{color}\n", rows.join("; "));
+        }
+    }
+    out
+}
+
+impl CompiledScene {
+    /// Compiles `solids` (a scene's, each with its name and colour) into
+    /// one module for `variant`, each distinct shape once.
+    pub fn new(
+        solids: &[NamedSolid],
+        warnings: Diagnostics,
+        variant: Variant,
+    ) -> Result<CompiledScene, Diagnostics> {
+        let all: Vec<&solid::Solid> = solids.iter().map(|s| &s.solid).collect();
+        let mut shapes: Vec<SceneShape> = shapes::distinct(&all)
+            .into_iter()
+            .map(|shape| SceneShape {
+                template: solids[shape.template].solid.clone(),
+                entry_point: String::new(),
+                solids: shape
+                    .instances
+                    .iter()
+                    .map(|i| PlacedSolid {
+                        index: i.solid,
+                        name: solids[i.solid].name.clone(),
+                        color: solids[i.solid].color,
+                        placement: i.placement,
+                    })
+                    .collect(),
+            })
+            .collect();
+        let templates: Vec<&solid::Solid> = shapes.iter().map(|s| &s.template).collect();
+        let (shader, entries) = shader::build_scene(&templates, variant, |entries| {
+            describe_scene(&shapes, entries)
+        })
+        .map_err(|d| Diagnostics(vec![d]))?;
+        for (shape, entry) in shapes.iter_mut().zip(entries) {
+            shape.entry_point = entry;
+        }
+        Ok(CompiledScene {
+            shapes,
+            warnings,
+            shader,
+        })
+    }
+
+    /// The validated naga module.
+    pub fn naga_module(&self) -> &naga::Module {
+        &self.shader.module
+    }
+
+    /// WGSL, every entry point.
+    pub fn wgsl(&self) -> Result<String, BackendError> {
+        backend::wgsl(&self.shader)
+    }
+
+    /// SPIR-V words, every entry point.
+    pub fn spirv(&self) -> Result<Vec<u32>, BackendError> {
+        backend::spirv(&self.shader)
+    }
+
+    /// Metal Shading Language, every entry point.
+    pub fn msl(&self) -> Result<String, BackendError> {
+        backend::msl(&self.shader)
+    }
+
+    /// HLSL, every entry point.
+    pub fn hlsl(&self) -> Result<String, BackendError> {
+        backend::hlsl(&self.shader)
+    }
+}
+
 /// The solids of `examples/`, each with its path (for the unit tests that
 /// run over every example).
 #[cfg(test)]

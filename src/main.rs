@@ -800,6 +800,16 @@ fn load(
     let Some(scene) = load_scene(source, report) else {
         return Ok(None);
     };
+    only(source, scene, pick, report)
+}
+
+/// The one solid of a checked `scene` a command works on ([`load`]).
+fn only(
+    source: &Source,
+    scene: tpps::Scene,
+    pick: Option<&str>,
+    report: &mut Report,
+) -> Result<Option<tpps::Checked>, String> {
     if pick.is_none() {
         return Ok(scene
             .into_only()
@@ -1210,7 +1220,19 @@ fn compile(
     }
     let source = read(path)?;
     let variant = Variant::new(method, section.is_some()).map_err(|e| format!("--section: {e}"))?;
-    let Some(compiled) = compile_source(&source, variant, pick, &mut Report::Terminal)? else {
+    let report = &mut Report::Terminal;
+    let Some(scene) = load_scene(&source, report) else {
+        return Ok(ExitCode::FAILURE);
+    };
+    if scene.has_blocks() && pick.is_none() {
+        return compile_scene(&source, scene, target, variant, (output, stats));
+    }
+    let Some(checked) = only(&source, scene, pick, report)? else {
+        return Ok(ExitCode::FAILURE);
+    };
+    let Ok(compiled) =
+        tpps::compile_checked(checked, variant).map_err(|d| report_errors(&source, &d, report))
+    else {
         return Ok(ExitCode::FAILURE);
     };
     let stage = match stage {
@@ -1275,13 +1297,77 @@ fn compile(
             );
         }
     }
+    write_output(output, &bytes, matches!(target, TargetArg::Spirv))
+}
+
+/// `tpps compile` of a whole scene: one module of its shapes.
+fn compile_scene(
+    source: &Source,
+    scene: tpps::Scene,
+    target: TargetArg,
+    variant: Variant,
+    (output, stats): (Option<&Path>, bool),
+) -> Result<ExitCode, String> {
+    let one_entry = match target {
+        TargetArg::Glsl | TargetArg::GlslEs => Some("GLSL holds one entry point a file"),
+        TargetArg::Shadertoy => Some("a ShaderToy shader draws one solid"),
+        TargetArg::Html => Some("the page draws one solid"),
+        _ => None,
+    };
+    if let Some(why) = one_entry {
+        return Err(format!(
+            "{why}: pick a solid of the scene with --solid NAME (it holds {}), or compile the whole scene to wgsl, spirv, msl or hlsl",
+            scene.names().join(", ")
+        ));
+    }
+    let compiled = match tpps::compile_scene(scene, variant) {
+        Ok(c) => c,
+        Err(d) => {
+            report_errors(source, &d, &mut Report::Terminal);
+            return Ok(ExitCode::FAILURE);
+        }
+    };
+    let bytes: Vec<u8> = match target {
+        TargetArg::Spirv => compiled
+            .spirv()
+            .map(|words| words.iter().flat_map(|w| w.to_le_bytes()).collect()),
+        TargetArg::Msl => compiled.msl().map(String::into_bytes),
+        TargetArg::Hlsl => compiled.hlsl().map(String::into_bytes),
+        _ => compiled.wgsl().map(String::into_bytes),
+    }
+    .map_err(|e| e.to_string())?;
+    if stats {
+        let module = compiled.naga_module();
+        eprintln!(
+            "{} solids, {} shapes: {} functions, {} entry points, {} constants",
+            compiled
+                .shapes
+                .iter()
+                .map(|s| s.solids.len())
+                .sum::<usize>(),
+            compiled.shapes.len(),
+            module.functions.len(),
+            module.entry_points.len(),
+            module.constants.len()
+        );
+        for (k, shape) in compiled.shapes.iter().enumerate() {
+            let names: Vec<&str> = shape.solids.iter().map(|s| s.name.as_str()).collect();
+            eprintln!("shape {k}: {}", names.join(", "));
+        }
+    }
+    write_output(output, &bytes, matches!(target, TargetArg::Spirv))
+}
+
+/// Writes a compiled file to `output`, or to stdout (not binary to a
+/// terminal).
+fn write_output(output: Option<&Path>, bytes: &[u8], binary: bool) -> Result<ExitCode, String> {
     match output {
-        Some(out) => std::fs::write(out, &bytes)
+        Some(out) => std::fs::write(out, bytes)
             .map_err(|e| format!("cannot write `{}`: {e}", out.display()))?,
-        None if matches!(target, TargetArg::Spirv) && std::io::stdout().is_terminal() => {
+        None if binary && std::io::stdout().is_terminal() => {
             return Err("SPIR-V is binary: give an output file with -o, or pipe stdout".to_string())
         }
-        None => write_stdout(&bytes)?,
+        None => write_stdout(bytes)?,
     }
     Ok(ExitCode::SUCCESS)
 }

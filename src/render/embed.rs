@@ -214,11 +214,24 @@ impl EmbeddedSolid {
         color: wgpu::TextureFormat,
         depth: wgpu::TextureFormat,
     ) -> Result<EmbeddedSolid, GpuError> {
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("tpps embedded solid"),
             source: wgpu::ShaderSource::Naga(Cow::Owned(compiled.naga_module().clone())),
         });
+        EmbeddedSolid::with_shader(device, &module, "fs_embed", color, depth)
+    }
+
+    /// [`EmbeddedSolid::new`] from a shader module made already (a
+    /// scene's, [`crate::CompiledScene`]) and its entry point `entry`, an
+    /// `fs_embed`.
+    pub fn with_shader(
+        device: &wgpu::Device,
+        module: &wgpu::ShaderModule,
+        entry: &str,
+        color: wgpu::TextureFormat,
+        depth: wgpu::TextureFormat,
+    ) -> Result<EmbeddedSolid, GpuError> {
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let layout = Self::bind_group_layout(device);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("tpps embedded solid"),
@@ -229,7 +242,7 @@ impl EmbeddedSolid {
             label: Some("tpps embedded solid"),
             layout: Some(&pipeline_layout),
             vertex: wgpu::VertexState {
-                module: &module,
+                module,
                 entry_point: Some("vs_main"),
                 compilation_options: Default::default(),
                 buffers: &[],
@@ -238,8 +251,8 @@ impl EmbeddedSolid {
             depth_stencil: Some(depth_state(depth)),
             multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_embed"),
+                module,
+                entry_point: Some(entry),
                 compilation_options: Default::default(),
                 targets: &[Some(color.into())],
             }),

@@ -14,6 +14,7 @@
 
 mod edit;
 mod generated;
+pub(crate) mod link;
 mod lower;
 
 pub use lower::{FunctionStats, MAX_INLINE_DEPTH};
@@ -246,6 +247,74 @@ pub(crate) struct ShaderModule {
     pub functions: Vec<FunctionStats>,
     /// How the exact method intersects each surface of the plan.
     pub face_kinds: Vec<FaceKind>,
+    /// In a scene's module, what its files say of it after the uniforms:
+    /// its entry points, shapes and solids (comment lines).
+    pub scene: Option<String>,
+}
+
+/// The module of a scene's shapes, each built for `variant` and drawn
+/// through its `fs_embed` (`fs_main`, which knows no placement, left
+/// out), linked, trimmed of what no entry point reaches, and validated;
+/// `describe` is what its files say of it. With it come the names of the
+/// shapes' `fs_embed` in it (suffixed `_a`, `_b`, … where there are
+/// several: [`shape_suffix`]).
+pub(crate) fn build_scene(
+    solids: &[&Solid],
+    variant: Variant,
+    describe: impl Fn(&[String]) -> String,
+) -> Result<(ShaderModule, Vec<String>), Diagnostic> {
+    let mut built: Vec<ShaderModule> = solids
+        .iter()
+        .map(|solid| build(solid, variant, Interface::Pipeline))
+        .collect::<Result<_, _>>()?;
+    for shape in &mut built {
+        shape.module.entry_points.retain(|e| e.name != "fs_main");
+    }
+    let modules: Vec<&naga::Module> = built.iter().map(|b| &b.module).collect();
+    let suffixes: Vec<String> = (0..built.len()).map(shape_suffix).collect();
+    let linked = link::link(&modules, &suffixes)
+        .map_err(|e| internal(format!("the shapes' modules do not link: {}", e.0)))?;
+    let embed = built[0]
+        .module
+        .entry_points
+        .iter()
+        .position(|e| e.name == "fs_embed")
+        .ok_or_else(|| internal("the skeleton has no fs_embed".to_string()))?;
+    let entries: Vec<String> = linked
+        .entry_points
+        .iter()
+        .map(|names| names[embed].clone())
+        .collect();
+    let mut module = linked.module;
+    // Compaction wants a valid module.
+    validate(&module)?;
+    naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
+    let info = validate(&module)?;
+    let shader = ShaderModule {
+        module,
+        info,
+        functions: Vec::new(),
+        face_kinds: Vec::new(),
+        scene: Some(describe(&entries)),
+    };
+    Ok((shader, entries))
+}
+
+/// The suffix of shape k's entry point in a scene's module: `_a` to `_z`,
+/// then `_ba`, … (letters, as back ends append `_` to a name ending in a
+/// digit).
+pub(crate) fn shape_suffix(k: usize) -> String {
+    let mut letters = Vec::new();
+    let mut n = k;
+    loop {
+        letters.push(b'a' + (n % 26) as u8);
+        n /= 26;
+        if n == 0 {
+            break;
+        }
+    }
+    letters.reverse();
+    format!("_{}", String::from_utf8(letters).expect("ASCII letters"))
 }
 
 /// Builds and validates the ray-casting module for `solid`. A failure here is
@@ -398,6 +467,7 @@ pub(crate) fn build(
         info,
         functions,
         face_kinds: plan.kinds(),
+        scene: None,
     })
 }
 
@@ -553,4 +623,17 @@ fn internal(message: String) -> Diagnostic {
     )
     .with_primary(0..0, "while compiling this solid")
     .with_help("this is a bug in tpps: please report it together with this file")
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn shape_suffixes_are_letters_each_its_own() {
+        let suffixes: Vec<String> = (0..700).map(super::shape_suffix).collect();
+        assert_eq!(suffixes[..3], ["_a", "_b", "_c"]);
+        assert_eq!((suffixes[25].as_str(), suffixes[26].as_str()), ("_z", "_ba"));
+        let distinct: std::collections::HashSet<&String> = suffixes.iter().collect();
+        assert_eq!(distinct.len(), suffixes.len());
+        assert!(suffixes.iter().all(|s| s[1..].bytes().all(|b| b.is_ascii_lowercase())));
+    }
 }

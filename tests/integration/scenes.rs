@@ -307,11 +307,93 @@ fn commands_take_the_scene_or_one_solid() {
     ];
     common::assert_succeeded(&common::tpps(&args));
     assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
-    // Without --solid, a one-solid command points at the second solid.
+    // The whole scene compiles to one module, its shapes' entry points
+    // named; a target of one entry point a file asks for one solid.
     let out = common::tpps(&["compile", scene]);
+    common::assert_succeeded(&out);
+    let wgsl = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        wgsl.contains("fn fs_embed_a(") && wgsl.contains("fn fs_embed_b("),
+        "{wgsl}"
+    );
+    let out = common::tpps(&["compile", scene, "--target", "glsl"]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("E0037"));
+    let text = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        text.contains("--solid NAME") && text.contains("slab, column"),
+        "{text}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The stair of `examples/` with `steps` steps.
+fn stair(steps: usize) -> String {
+    let path = common::root().join("examples/scenes/stair.tpps");
+    let source = std::fs::read_to_string(path).unwrap();
+    assert!(source.contains("for i in [0, 11]"));
+    source.replace("for i in [0, 11]", &format!("for i in [0, {}]", steps - 1))
+}
+
+#[test]
+fn a_scene_compiles_to_one_module_that_grows_with_its_shapes_not_its_solids() {
+    let compile = |source: &str| {
+        let scene = tpps::check_scene(source).unwrap();
+        tpps::compile_scene(scene, tpps::Variant::default()).unwrap()
+    };
+    let (three, twelve) = (compile(&stair(3)), compile(&stair(12)));
+    assert_eq!(twelve.shapes.len(), 2);
+    assert_eq!(twelve.shapes[0].solids.len(), 12);
+    // The module of twelve steps is the module of three: only the comment
+    // listing the solids is longer.
+    let code = |c: &tpps::CompiledScene| {
+        let wgsl = c.wgsl().unwrap();
+        wgsl.lines()
+            .filter(|l| !l.starts_with("//"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(code(&three), code(&twelve));
+    let entries: Vec<&str> = twelve
+        .naga_module()
+        .entry_points
+        .iter()
+        .map(|e| e.name.as_str())
+        .collect();
+    assert_eq!(entries, ["vs_main", "fs_embed_a", "fs_embed_b"]);
+    // What the shapes share is there once: fewer functions than two
+    // solids' modules hold.
+    let one = tpps::compile("M = (u, v, w)").unwrap();
+    let functions = twelve.naga_module().functions.len();
+    assert!(
+        functions < 2 * one.naga_module().functions.len(),
+        "{functions} functions"
+    );
+    // Every consumer takes it: naga reads its WGSL back, spirv-val passes
+    // its SPIR-V, and the MSL and HLSL writers write it.
+    let wgsl = twelve.wgsl().unwrap();
+    let module = naga::front::wgsl::parse_str(&wgsl).unwrap();
+    naga::valid::Validator::new(Default::default(), Default::default())
+        .validate(&module)
+        .unwrap();
+    let spv = common::end_to_end::scratch_file("spv");
+    let words = twelve.spirv().unwrap();
+    std::fs::write(
+        &spv,
+        words
+            .iter()
+            .flat_map(|w| w.to_le_bytes())
+            .collect::<Vec<u8>>(),
+    )
+    .unwrap();
+    let out = common::run_tool("spirv-val", &[spv.as_os_str()]);
+    std::fs::remove_file(&spv).unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(twelve.msl().unwrap().contains("fs_embed_b"));
+    assert!(twelve.hlsl().unwrap().contains("fs_embed_b"));
 }
 
 #[test]

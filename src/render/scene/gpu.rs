@@ -1,5 +1,7 @@
-//! A scene drawn on the GPU in one pass: each distinct shape's pipeline
-//! (`fs_embed`) made once, drawn once per solid that places it, into one
+//! A scene drawn on the GPU in one pass: the scene's one module
+//! ([`CompiledScene`], what `tpps compile` writes of it), a pipeline for
+//! each distinct shape's `fs_embed` made once, drawn once per solid that
+//! places it, into one
 //! colour and one depth attachment. The depth test keeps the nearest solid
 //! at each pixel; a scissor around each solid's bounds keeps the work to
 //! the pixels it may cover, so a frame costs what its solids cover, not
@@ -10,8 +12,7 @@ use super::super::embed::{self, EmbeddedInstance, EmbeddedSolid, EmbeddedView};
 use super::super::gpu::{GpuError, GpuRenderer, FORMAT};
 use super::super::{Image, RenderOptions};
 use crate::geom::{DMat4, DVec3};
-use crate::shapes::Shape;
-use crate::Compiled;
+use crate::{Compiled, CompiledScene, NamedSolid, Variant};
 use glam::DAffine3;
 use glam::DVec4;
 
@@ -39,43 +40,69 @@ pub(crate) struct GpuScene {
 }
 
 impl GpuScene {
-    /// [`GpuScene::new`] for the distinct shapes of `solids` (compiled,
-    /// with their colours).
+    /// [`GpuScene::new`] for `solids` (compiled, with their colours).
     pub(crate) fn of(
         gpu: &GpuRenderer,
         solids: &[(Compiled, Option<[f64; 3]>)],
         format: wgpu::TextureFormat,
     ) -> Result<GpuScene, GpuError> {
-        let compiled: Vec<&Compiled> = solids.iter().map(|(c, _)| c).collect();
-        let all: Vec<&crate::solid::Solid> = compiled.iter().map(|c| &c.solid).collect();
-        GpuScene::new(
-            gpu.clone(),
-            &compiled,
-            &crate::shapes::distinct(&all),
-            format,
-        )
+        let named: Vec<NamedSolid> = solids
+            .iter()
+            .enumerate()
+            .map(|(k, (compiled, color))| NamedSolid {
+                name: format!("solid {k}"),
+                span: 0..0,
+                color: *color,
+                solid: compiled.solid.clone(),
+            })
+            .collect();
+        let variant = Variant {
+            method: solids[0].0.method,
+            section: solids.iter().all(|(c, _)| c.section),
+        };
+        let scene = CompiledScene::new(&named, Default::default(), variant).map_err(|d| {
+            GpuError::Failed(
+                d.0.iter()
+                    .map(|d| d.message.as_str())
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            )
+        })?;
+        GpuScene::new(gpu.clone(), &scene, format)
     }
 
-    /// Builds a pipeline for each of `shapes` (from its template's
-    /// compiled module in `solids`) drawing into `format`, and uniforms for
-    /// each solid.
+    /// Builds a pipeline for each shape of `scene` drawing into `format`,
+    /// and uniforms for each solid.
     pub(crate) fn new(
         gpu: GpuRenderer,
-        solids: &[&Compiled],
-        shapes: &[Shape],
+        scene: &CompiledScene,
         format: wgpu::TextureFormat,
     ) -> Result<GpuScene, GpuError> {
-        let mut pipelines = Vec::with_capacity(shapes.len());
-        let mut placed: Vec<Option<Placed>> = (0..solids.len()).map(|_| None).collect();
-        for (k, shape) in shapes.iter().enumerate() {
-            let template = solids[shape.template];
-            let pipeline = EmbeddedSolid::new(&gpu.device, template, format, DEPTH)?;
-            let sphere = template.solid.bounds().sphere();
+        let module = gpu
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("tpps scene"),
+                source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
+                    scene.naga_module().clone(),
+                )),
+            });
+        let count: usize = scene.shapes.iter().map(|s| s.solids.len()).sum();
+        let mut pipelines = Vec::with_capacity(scene.shapes.len());
+        let mut placed: Vec<Option<Placed>> = (0..count).map(|_| None).collect();
+        for (k, shape) in scene.shapes.iter().enumerate() {
+            let pipeline = EmbeddedSolid::with_shader(
+                &gpu.device,
+                &module,
+                &shape.entry_point,
+                format,
+                DEPTH,
+            )?;
+            let sphere = shape.template.bounds().sphere();
             let reach = DVec3::splat(sphere.radius);
-            for instance in &shape.instances {
-                placed[instance.solid] = Some(Placed {
+            for solid in &shape.solids {
+                placed[solid.index] = Some(Placed {
                     shape: k,
-                    placement: instance.placement,
+                    placement: solid.placement,
                     uniforms: pipeline.instance(&gpu.device),
                     cube: [sphere.center - reach, sphere.center + reach],
                 });

@@ -175,7 +175,7 @@ fn little_endian(words: &[u32]) -> Vec<u8> {
 
 /// A fresh file name in the temporary folder, one per call (the proptests
 /// run in threads).
-fn scratch_file(extension: &str) -> PathBuf {
+pub fn scratch_file(extension: &str) -> PathBuf {
     static NEXT: AtomicUsize = AtomicUsize::new(0);
     let n = NEXT.fetch_add(1, Ordering::Relaxed);
     std::env::temp_dir().join(format!("tpps-e2e-{}-{n}.{extension}", std::process::id()))
