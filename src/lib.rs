@@ -335,7 +335,7 @@ pub struct PlacedSolid {
 
 /// Compiles every solid of a scene into one module ([`CompiledScene`]):
 /// each distinct shape ([`Scene::shapes`]) built once, for `variant`.
-pub fn compile_scene(scene: Scene, variant: Variant) -> Result<CompiledScene, Diagnostics> {
+pub fn compile_scene(scene: &Scene, variant: Variant) -> Result<CompiledScene, Diagnostics> {
     CompiledScene::new(&scene.solids, scene.warnings.clone(), variant)
 }
 

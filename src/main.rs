@@ -789,21 +789,10 @@ fn load_scene(source: &Source, report: &mut Report) -> Option<tpps::Scene> {
     }
 }
 
-/// The solid a command works on: the one named `pick` (an error where the
-/// file has none of that name), or the file's only one (a scene of several
-/// is E0037); printing the diagnostics. None when they hold errors.
-fn load(
-    source: &Source,
-    pick: Option<&str>,
-    report: &mut Report,
-) -> Result<Option<tpps::Checked>, String> {
-    let Some(scene) = load_scene(source, report) else {
-        return Ok(None);
-    };
-    only(source, scene, pick, report)
-}
-
-/// The one solid of a checked `scene` a command works on ([`load`]).
+/// The solid of a checked `scene` a command works on: the one named
+/// `pick` (an error where the file has none of that name), or the file's
+/// only one (a scene of several is E0037); printing the diagnostics. None
+/// when they hold errors.
 fn only(
     source: &Source,
     scene: tpps::Scene,
@@ -822,22 +811,6 @@ fn only(
         solid: named.solid,
         warnings,
     }))
-}
-
-/// Compiles the solid [`load`] picks; the shader only when it has no
-/// errors.
-fn compile_source(
-    source: &Source,
-    variant: Variant,
-    pick: Option<&str>,
-    report: &mut Report,
-) -> Result<Option<tpps::Compiled>, String> {
-    let Some(checked) = load(source, pick, report)? else {
-        return Ok(None);
-    };
-    Ok(tpps::compile_checked(checked, variant)
-        .map_err(|d| report_errors(source, &d, report))
-        .ok())
 }
 
 /// Compiles each of `solids` (of `source`), with its colour; None (the
@@ -1225,7 +1198,8 @@ fn compile(
         return Ok(ExitCode::FAILURE);
     };
     if scene.has_blocks() && pick.is_none() {
-        return compile_scene(&source, scene, target, variant, (output, stats));
+        let page = page_options(path, None, up, section);
+        return compile_scene(&source, scene, (target, variant, page), (output, stats));
     }
     let Some(checked) = only(&source, scene, pick, report)? else {
         return Ok(ExitCode::FAILURE);
@@ -1304,23 +1278,21 @@ fn compile(
 fn compile_scene(
     source: &Source,
     scene: tpps::Scene,
-    target: TargetArg,
-    variant: Variant,
+    (target, variant, page): (TargetArg, Variant, render::page::PageOptions),
     (output, stats): (Option<&Path>, bool),
 ) -> Result<ExitCode, String> {
     let one_entry = match target {
         TargetArg::Glsl | TargetArg::GlslEs => Some("GLSL holds one entry point a file"),
         TargetArg::Shadertoy => Some("a ShaderToy shader draws one solid"),
-        TargetArg::Html => Some("the page draws one solid"),
         _ => None,
     };
     if let Some(why) = one_entry {
         return Err(format!(
-            "{why}: pick a solid of the scene with --solid NAME (it holds {}), or compile the whole scene to wgsl, spirv, msl or hlsl",
+            "{why}: pick a solid of the scene with --solid NAME (it holds {}), or compile the whole scene to wgsl, spirv, msl, hlsl or html",
             scene.names().join(", ")
         ));
     }
-    let compiled = match tpps::compile_scene(scene, variant) {
+    let compiled = match tpps::compile_scene(&scene, variant) {
         Ok(c) => c,
         Err(d) => {
             report_errors(source, &d, &mut Report::Terminal);
@@ -1333,6 +1305,10 @@ fn compile_scene(
             .map(|words| words.iter().flat_map(|w| w.to_le_bytes()).collect()),
         TargetArg::Msl => compiled.msl().map(String::into_bytes),
         TargetArg::Hlsl => compiled.hlsl().map(String::into_bytes),
+        TargetArg::Html => {
+            let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
+            render::page::scene_page(&compiled, &solids, &page).map(String::into_bytes)
+        }
         _ => compiled.wgsl().map(String::into_bytes),
     }
     .map_err(|e| e.to_string())?;
@@ -1892,6 +1868,39 @@ fn page_options(
     }
 }
 
+/// The page's data of a file: its whole scene (a file of `solid` blocks,
+/// none picked), or its one solid; None where it has errors (reported).
+fn page_data(
+    source: &Source,
+    (variant, pick): (Variant, Option<&str>),
+    options: &render::page::PageOptions,
+    report: &mut Report,
+) -> Result<Option<render::page::SolidData>, String> {
+    let Some(scene) = load_scene(source, report) else {
+        return Ok(None);
+    };
+    let data = if scene.has_blocks() && pick.is_none() {
+        let Ok(compiled) =
+            tpps::compile_scene(&scene, variant).map_err(|d| report_errors(source, &d, report))
+        else {
+            return Ok(None);
+        };
+        let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
+        render::page::SolidData::scene(&compiled, &solids, options)
+    } else {
+        let Some(checked) = only(source, scene, pick, report)? else {
+            return Ok(None);
+        };
+        let Ok(compiled) =
+            tpps::compile_checked(checked, variant).map_err(|d| report_errors(source, &d, report))
+        else {
+            return Ok(None);
+        };
+        render::page::SolidData::new(&compiled, options)
+    };
+    data.map(Some).map_err(|e| e.to_string())
+}
+
 fn serve(
     (path, pick): (PathBuf, Option<String>),
     port: u16,
@@ -1904,10 +1913,11 @@ fn serve(
         .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))?;
     let watched = path.clone();
     // Each save's diagnostics go to the page and to the terminal.
-    let build: render::page::serve::Build = Box::new(move || {
+    let build: render::page::serve::Build = Box::new(move |options| {
         let mut report = Report::Text(String::new());
-        let compiled = read(&watched)
-            .and_then(|source| compile_source(&source, variant, pick.as_deref(), &mut report));
+        let compiled = read(&watched).and_then(|source| {
+            page_data(&source, (variant, pick.as_deref()), options, &mut report)
+        });
         let text = match report {
             Report::Text(text) => text,
             Report::Terminal => String::new(),

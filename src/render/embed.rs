@@ -50,6 +50,21 @@ pub struct EmbeddingUniform {
     pub normals: [[f32; 4]; 3],
 }
 
+impl EmbeddingUniform {
+    /// Each field's offset in bytes, in the order of
+    /// [`crate::shader::look::EMBEDDING_FIELDS`].
+    pub const FIELD_OFFSETS: [usize; 5] = {
+        use std::mem::offset_of;
+        [
+            offset_of!(EmbeddingUniform, clip),
+            offset_of!(EmbeddingUniform, unclip),
+            offset_of!(EmbeddingUniform, viewport),
+            offset_of!(EmbeddingUniform, placement),
+            offset_of!(EmbeddingUniform, normals),
+        ]
+    };
+}
+
 /// The caller's camera: where the eye is and what it sees, as the
 /// caller's own geometry is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -422,19 +437,13 @@ pub fn depth_state(format: wgpu::TextureFormat) -> wgpu::DepthStencilState {
 #[cfg(test)]
 mod tests {
     use super::EmbeddingUniform;
-    use std::mem::{offset_of, size_of};
+    use std::mem::size_of;
 
     /// The Rust struct and the skeleton's `Embedding`, laid out by naga as a
     /// uniform: the same size, each member at the same offset.
     #[test]
     fn embedding_uniform_matches_the_skeleton() {
-        let offsets = [
-            offset_of!(EmbeddingUniform, clip),
-            offset_of!(EmbeddingUniform, unclip),
-            offset_of!(EmbeddingUniform, viewport),
-            offset_of!(EmbeddingUniform, placement),
-            offset_of!(EmbeddingUniform, normals),
-        ];
+        let offsets = EmbeddingUniform::FIELD_OFFSETS;
         let names = crate::shader::look::EMBEDDING_FIELDS.map(|(name, _)| name);
         assert_eq!(
             crate::shader::skeleton_layout("Embedding"),

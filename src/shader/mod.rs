@@ -631,9 +631,14 @@ mod tests {
     fn shape_suffixes_are_letters_each_its_own() {
         let suffixes: Vec<String> = (0..700).map(super::shape_suffix).collect();
         assert_eq!(suffixes[..3], ["_a", "_b", "_c"]);
-        assert_eq!((suffixes[25].as_str(), suffixes[26].as_str()), ("_z", "_ba"));
+        assert_eq!(
+            (suffixes[25].as_str(), suffixes[26].as_str()),
+            ("_z", "_ba")
+        );
         let distinct: std::collections::HashSet<&String> = suffixes.iter().collect();
         assert_eq!(distinct.len(), suffixes.len());
-        assert!(suffixes.iter().all(|s| s[1..].bytes().all(|b| b.is_ascii_lowercase())));
+        assert!(suffixes
+            .iter()
+            .all(|s| s[1..].bytes().all(|b| b.is_ascii_lowercase())));
     }
 }

@@ -167,13 +167,14 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// The exported page of an example (compiled with `options`), opened from
-/// a file, draws what `tpps render` draws with them at its size, the
-/// silhouette's few pixels aside, and says so on the console without an
-/// error; its picture.
-fn page_draws_what_render_draws(name: &str, options: &[&str]) -> tpps::render::Image {
+/// The exported page of an example (`examples/{path}.tpps`, compiled with
+/// `options`), opened from a file, draws what `tpps render` draws with them
+/// at its size, the silhouette's few pixels aside, and says so on the
+/// console without an error; its picture.
+fn page_draws_what_render_draws(path: &str, options: &[&str]) -> tpps::render::Image {
+    let name = path.rsplit('/').next().unwrap();
     let dir = scratch(name);
-    let example = common::root().join(format!("examples/{name}.tpps"));
+    let example = common::root().join(format!("examples/{path}.tpps"));
     let example = example.to_str().unwrap();
     let page = dir.join(format!("{name}.html"));
     let compile = [example, "--target", "html", "-o", page.to_str().unwrap()];
@@ -221,6 +222,15 @@ fn page_draws_what_render_draws(name: &str, options: &[&str]) -> tpps::render::I
         WIDTH * HEIGHT
     );
     drawn
+}
+
+/// A scene: each solid a draw of its shape's `fs_embed` in one pass, cut.
+#[test]
+fn exported_page_of_a_scene_draws_what_render_draws() {
+    let drawn = page_draws_what_render_draws("scenes/stair", &["--section", "x = 0.6"]);
+    drawn
+        .save_png(&common::root().join("target/page-scene-screenshot.png"))
+        .unwrap();
 }
 
 #[test]

@@ -338,7 +338,7 @@ fn stair(steps: usize) -> String {
 fn a_scene_compiles_to_one_module_that_grows_with_its_shapes_not_its_solids() {
     let compile = |source: &str| {
         let scene = tpps::check_scene(source).unwrap();
-        tpps::compile_scene(scene, tpps::Variant::default()).unwrap()
+        tpps::compile_scene(&scene, tpps::Variant::default()).unwrap()
     };
     let (three, twelve) = (compile(&stair(3)), compile(&stair(12)));
     assert_eq!(twelve.shapes.len(), 2);

@@ -1,4 +1,6 @@
 // The harness of a tpps page: draws a solid compiled by tpps with WebGPU
+// (or a scene's solids, each a draw of its shape's `fs_embed` into one
+// pass with a depth attachment, as `render::scene` draws them natively)
 // and lets the reader turn it as `tpps view` does. What it draws comes from
 // the JSON block `tpps-solid` (written by src/render/page/mod.rs, which
 // says what each field is); a page that `tpps serve` serves takes each new
@@ -44,11 +46,45 @@
   const radians = (degrees) => (degrees * Math.PI) / 180;
   const clamp = (x, lo, hi) => Math.min(Math.max(x, lo), hi);
 
+  // 4×4 matrices as 16 numbers, column after column (glam's order).
+  const multiply = (a, b) => {
+    const out = new Array(16).fill(0);
+    for (let c = 0; c < 4; c++) {
+      for (let r = 0; r < 4; r++) {
+        for (let k = 0; k < 4; k++) {
+          out[4 * c + r] += a[4 * k + r] * b[4 * c + k];
+        }
+      }
+    }
+    return out;
+  };
+  const apply = (m, [x, y, z], w = 1) => [0, 1, 2, 3].map((r) => m[r] * x + m[4 + r] * y + m[8 + r] * z + m[12 + r] * w);
+  // The inverse by cofactors.
+  function inverse(m) {
+    const inv = new Array(16);
+    const at = (c, r) => m[4 * c + r];
+    for (let c = 0; c < 4; c++) {
+      for (let r = 0; r < 4; r++) {
+        // The minor without column r and row c, signed: the adjugate's entry.
+        const cols = [0, 1, 2, 3].filter((k) => k !== r);
+        const rows = [0, 1, 2, 3].filter((k) => k !== c);
+        const e = (i, j) => at(cols[i], rows[j]);
+        const minor =
+          e(0, 0) * (e(1, 1) * e(2, 2) - e(2, 1) * e(1, 2)) -
+          e(1, 0) * (e(0, 1) * e(2, 2) - e(2, 1) * e(0, 2)) +
+          e(2, 0) * (e(0, 1) * e(1, 2) - e(1, 1) * e(0, 2));
+        inv[4 * c + r] = ((r + c) % 2 === 0 ? 1 : -1) * minor;
+      }
+    }
+    const det = m[0] * inv[0] + m[4] * inv[1] + m[8] * inv[2] + m[12] * inv[3];
+    return inv.map((x) => x / det);
+  }
+
   // The camera of an orbit seen on a canvas of this size: `OrbitAxes::
-  // direction`, `Frame::looking` and `CameraUniform::with_frame`. A canvas
-  // narrower than the one the solid was framed for moves the eye back so
-  // the solid still fits across.
-  function uniform(solid, view, width, height) {
+  // direction` and `Frame::looking`. A canvas narrower than the one the
+  // solid was framed for moves the eye back so the solid still fits
+  // across.
+  function cameraOf(solid, view, width, height) {
     const o = solid.orbit;
     const t = radians(view.theta);
     const p = radians(view.phi);
@@ -65,26 +101,103 @@
     }
     right = normalize(right);
     const up = cross(right, forward);
+    return { eye, right, up, forward, focal: o.focal, width, height };
+  }
+
+  // The camera uniform (`CameraUniform::with_frame`) of `cam`, drawn as
+  // `look` says (the colour, the shading, the section: the view's for one
+  // solid, a scene's solid's own).
+  function uniform(solid, cam, look) {
+    const { eye, right, up, forward, width, height } = cam;
     const toWorld = ([r, u, b]) => normalize(sub(add(scale(right, r), scale(up, u)), scale(forward, b)));
-    const look = solid.look;
-    const key = look.light ?? toWorld(look.keyLight);
-    const fill = toWorld(look.fillLight);
-    const section = view.section;
+    const key = solid.look.light ?? toWorld(solid.look.keyLight);
+    const fill = toWorld(solid.look.fillLight);
+    const section = look.section;
     const bytes = new ArrayBuffer(solid.uniform.bytes);
     const floats = new Float32Array(bytes);
     const words = new Uint32Array(bytes);
     const put = (field, values, array = floats) => array.set(values, solid.uniform.offsets[field] / 4);
-    put("eye", [...eye, o.focal]);
+    put("eye", [...eye, cam.focal]);
     put("right", [...right, width]);
     put("up", [...up, height]);
-    put("forward", [...forward, look.ambient]);
+    put("forward", [...forward, solid.look.ambient]);
     put("color", [...look.color, 1]);
-    put("background", [...look.background, 1]);
+    put("background", [...solid.look.background, 1]);
     put("section", section ? [...section.normal, section.offset] : [0, 0, 0, 0]);
-    put("mode", [view.shade, look.samples, section ? 1 : 0, look.heatMax], words);
+    put("mode", [look.shade, solid.look.samples, section ? 1 : 0, solid.look.heatMax], words);
     put("key_light", [...key, 0]);
     put("fill_light", [...fill, 0]);
     return bytes;
+  }
+
+  // One frame of a scene's solids (`render::scene`'s `GpuScene::record`):
+  // the depth range around every solid's bounds, and for each solid its
+  // uniforms (the section pulled back into its shape's coordinates, its
+  // colour, `solid_options`' look in the faces shading) and the pixels its
+  // bounds may cover.
+  function sceneDraws(solid, view, cam) {
+    const scene = solid.scene;
+    const corners = (placed) =>
+      [0, 1, 2, 3, 4, 5, 6, 7].map((i) => {
+        const [lo, hi] = placed.cube;
+        const corner = [i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]];
+        return apply(placed.placement, corner).slice(0, 3);
+      });
+    let [nearest, farthest] = [Infinity, 0];
+    for (const placed of scene.solids) {
+      for (const c of corners(placed)) {
+        const along = dot(sub(c, cam.eye), cam.forward);
+        nearest = Math.min(nearest, along);
+        farthest = Math.max(farthest, along);
+      }
+    }
+    const far = Math.max(farthest * 1.01, 1e-6);
+    const near = clamp(nearest, far * scene.nearestNear, far * 0.5) * 0.99;
+    // `EmbeddedView::of`: the eye's frame, and wgpu's perspective.
+    const toWorld = [...cam.right, 0, ...cam.up, 0, ...scale(cam.forward, -1), 0, ...cam.eye, 1];
+    const h = 2 * cam.focal;
+    const r = far / (near - far);
+    const projection = [h / (cam.width / cam.height), 0, 0, 0, 0, h, 0, 0, 0, 0, r, -1, 0, 0, r * near, 0];
+    const worldClip = multiply(projection, inverse(toWorld));
+    return scene.solids.map((placed) => {
+      const p = placed.placement;
+      let section = view.section;
+      if (section) {
+        // n · (L x + d) <= c is (Lᵀ n) · x <= c − n · d.
+        const n = [0, 4, 8].map((c) => dot(p.slice(c, c + 3), section.normal));
+        const len = length(n);
+        section = { normal: scale(n, 1 / len), offset: (section.offset - dot(section.normal, p.slice(12, 15))) / len };
+      }
+      const faces = view.shade === scene.faces;
+      const look = {
+        shade: faces ? scene.lambert : view.shade,
+        color: faces ? placed.faceColor : (placed.color ?? solid.look.color),
+        section,
+      };
+      const clip = multiply(worldClip, p);
+      const bytes = new ArrayBuffer(scene.embedding.bytes);
+      const floats = new Float32Array(bytes);
+      const put = (field, values) => floats.set(values, scene.embedding.offsets[field] / 4);
+      put("clip", clip);
+      put("unclip", inverse(clip));
+      put("viewport", [0, 0, cam.width, cam.height]);
+      put("placement", p);
+      put("normals", placed.normals);
+      // The pixels its bounds may cover, a pixel of margin; all where a
+      // corner lies behind the eye.
+      let box = [0, 0, cam.width, cam.height];
+      const projected = corners(placed).map((c) => apply(worldClip, c));
+      if (projected.every((c) => c[3] > 0)) {
+        const xs = projected.map((c) => ((c[0] / c[3] + 1) / 2) * cam.width);
+        const ys = projected.map((c) => ((1 - c[1] / c[3]) / 2) * cam.height);
+        const x0 = clamp(Math.floor(Math.min(...xs)) - 1, 0, cam.width);
+        const y0 = clamp(Math.floor(Math.min(...ys)) - 1, 0, cam.height);
+        const x1 = clamp(Math.ceil(Math.max(...xs)) + 1, 0, cam.width);
+        const y1 = clamp(Math.ceil(Math.max(...ys)) + 1, 0, cam.height);
+        box = [x0, y0, x1 - x0, y1 - y0];
+      }
+      return { camera: uniform(solid, cam, look), embedding: bytes, box };
+    });
   }
 
   // The view a solid starts from: its orbit, its shading, its section.
@@ -140,15 +253,22 @@
       fail("this browser's WebGPU rejects the shader:\n" + lines.join("\n"));
       return;
     }
-    let pipeline;
+    // One solid: the full-screen pipeline. A scene: a pipeline for each
+    // shape's `fs_embed`, tested against a depth attachment.
+    const entries = solid.scene ? [...new Set(solid.scene.solids.map((s) => s.entry))] : ["fs_main"];
+    const pipelines = new Map();
     try {
-      pipeline = await device.createRenderPipelineAsync({
-        label: solid.name,
-        layout: "auto",
-        vertex: { module, entryPoint: "vs_main" },
-        fragment: { module, entryPoint: "fs_main", targets: [{ format }] },
-        primitive: { topology: "triangle-list" },
-      });
+      for (const entry of entries) {
+        const pipeline = await device.createRenderPipelineAsync({
+          label: `${solid.name} ${entry}`,
+          layout: "auto",
+          vertex: { module, entryPoint: "vs_main" },
+          fragment: { module, entryPoint: entry, targets: [{ format }] },
+          primitive: { topology: "triangle-list" },
+          depthStencil: solid.scene && { format: "depth32float", depthWriteEnabled: true, depthCompare: "less" },
+        });
+        pipelines.set(entry, pipeline);
+      }
     } catch (e) {
       fail("this browser's WebGPU cannot build the pipeline: " + e.message);
       return;
@@ -156,14 +276,20 @@
     if (ticket !== latest) {
       return;
     }
-    const buffer = device.createBuffer({
-      label: "tpps camera",
-      size: solid.uniform.bytes,
-      usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
-    });
-    const bindGroup = device.createBindGroup({
-      layout: pipeline.getBindGroupLayout(0),
-      entries: [{ binding: 0, resource: { buffer } }],
+    const buffer = (label, size) =>
+      device.createBuffer({ label, size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    // Each draw: its pipeline, its uniforms and their bind group.
+    const draws = (solid.scene ? solid.scene.solids : [{ entry: "fs_main" }]).map((placed) => {
+      const pipeline = pipelines.get(placed.entry);
+      const camera = buffer("tpps camera", solid.uniform.bytes);
+      const resources = [{ binding: 0, resource: { buffer: camera } }];
+      let embedding = null;
+      if (solid.scene) {
+        embedding = buffer("tpps embedding", solid.scene.embedding.bytes);
+        resources.push({ binding: 1, resource: { buffer: embedding } });
+      }
+      const bindGroup = device.createBindGroup({ layout: pipeline.getBindGroupLayout(0), entries: resources });
+      return { pipeline, camera, embedding, bindGroup };
     });
     let view = firstView(solid);
     if (shown) {
@@ -174,10 +300,13 @@
       const moved = length(sub(a.center, b.center)) + Math.abs(a.radius - b.radius);
       const kept = moved > 0.1 * Math.max(a.radius, b.radius) ? { target: view.target, distance: view.distance } : {};
       view = { ...shown.view, ...kept, section: view.section && (shown.view.section ?? view.section) };
-      shown.buffer.destroy();
+      for (const d of shown.draws) {
+        d.camera.destroy();
+        d.embedding?.destroy();
+      }
     }
     loads += 1;
-    shown = { solid, pipeline, bindGroup, buffer, view, load: loads, reported: false };
+    shown = { solid, draws, view, load: loads, reported: false };
     message.classList.remove("shown");
     describe();
     redraw();
@@ -224,7 +353,20 @@
       canvas.width = width;
       canvas.height = height;
     }
-    device.queue.writeBuffer(drawn.buffer, 0, uniform(drawn.solid, drawn.view, width, height));
+    const { solid, view } = drawn;
+    const cam = cameraOf(solid, view, width, height);
+    let boxes = null;
+    if (solid.scene) {
+      const frame = sceneDraws(solid, view, cam);
+      frame.forEach((f, i) => {
+        device.queue.writeBuffer(drawn.draws[i].camera, 0, f.camera);
+        device.queue.writeBuffer(drawn.draws[i].embedding, 0, f.embedding);
+      });
+      boxes = frame.map((f) => f.box);
+    } else {
+      const look = { shade: view.shade, color: solid.look.color, section: view.section };
+      device.queue.writeBuffer(drawn.draws[0].camera, 0, uniform(solid, cam, look));
+    }
     let texture;
     if (context) {
       texture = context.getCurrentTexture();
@@ -241,14 +383,44 @@
       texture = gpu.texture;
     }
     const encoder = device.createCommandEncoder();
+    let clearValue = [0, 0, 0, 1];
+    let depthStencilAttachment;
+    if (solid.scene) {
+      // What a pixel no solid covers shows: a miss in this shading.
+      const miss = solid.scene.misses.find(([mode]) => mode === view.shade);
+      clearValue = [...(miss ? miss[1] : solid.look.background), 1];
+      if (!gpu.depth || gpu.depth.width !== width || gpu.depth.height !== height) {
+        gpu.depth?.destroy();
+        gpu.depth = device.createTexture({
+          label: "tpps depth",
+          size: [width, height],
+          format: "depth32float",
+          usage: GPUTextureUsage.RENDER_ATTACHMENT,
+        });
+      }
+      depthStencilAttachment = {
+        view: gpu.depth.createView(),
+        depthClearValue: 1,
+        depthLoadOp: "clear",
+        depthStoreOp: "store",
+      };
+    }
     const pass = encoder.beginRenderPass({
-      colorAttachments: [
-        { view: texture.createView(), loadOp: "clear", clearValue: [0, 0, 0, 1], storeOp: "store" },
-      ],
+      colorAttachments: [{ view: texture.createView(), loadOp: "clear", clearValue, storeOp: "store" }],
+      depthStencilAttachment,
     });
-    pass.setPipeline(drawn.pipeline);
-    pass.setBindGroup(0, drawn.bindGroup);
-    pass.draw(3);
+    drawn.draws.forEach((d, i) => {
+      if (boxes) {
+        const [x, y, w, h] = boxes[i];
+        if (w <= 0 || h <= 0) {
+          return;
+        }
+        pass.setScissorRect(x, y, w, h);
+      }
+      pass.setPipeline(d.pipeline);
+      pass.setBindGroup(0, d.bindGroup);
+      pass.draw(3);
+    });
     pass.end();
     const first = !drawn.reported;
     drawn.reported = true;

@@ -11,6 +11,10 @@
 //! uniform's offsets, the orbit's controls, the lights, the modes) come
 //! from the Rust definitions here, so there is one source for each.
 //!
+//! A scene's page holds its one module ([`crate::CompiledScene`]) and
+//! each solid's shape entry point, placement, colour and bounds: the
+//! harness draws them as `render::scene` does natively.
+//!
 //! For tests the page reports to the browser console: `tpps: frame …` with
 //! the canvas size when it has drawn a solid's first frame, `tpps: error:
 //! …` for any WebGPU or shader error, and with `?readback` in its address
@@ -20,18 +24,21 @@
 pub mod serve;
 pub mod terminal;
 
+use super::camera::Camera;
 use super::camera::OrbitAxes;
 use super::camera::{
     View, ORBIT_DEGREES_PER_PIXEL, ORBIT_PHI_RANGE_DEG, SECTION_STEP, WHEEL_PIXELS_PER_STEP,
     ZOOM_PER_STEP,
 };
+use super::embed::EmbeddingUniform;
 use super::gpu::CameraUniform;
 use super::shading::{FILL_LIGHT, HEAT_MAX, KEY_LIGHT};
 use super::{RenderOptions, ShadeMode};
 use crate::backend::BackendError;
+use crate::geom::DMat4;
 use crate::geom::DVec3;
-use crate::shader::look::CAMERA_FIELDS;
-use crate::Compiled;
+use crate::shader::look::{CAMERA_FIELDS, EMBEDDING_FIELDS};
+use crate::{Compiled, CompiledScene};
 use serde_json::{json, Value};
 
 /// The page's frame: its styles and the elements the harness draws into.
@@ -61,12 +68,79 @@ pub struct SolidData(pub Value);
 impl SolidData {
     /// `compiled` as `options` show it; a failure is the WGSL backend's.
     pub fn new(compiled: &Compiled, options: &PageOptions) -> Result<SolidData, BackendError> {
-        let wgsl = compiled.wgsl()?;
-        let solid = &compiled.solid;
+        Ok(SolidData::of(&[&compiled.solid], compiled.wgsl()?, options))
+    }
+
+    /// A compiled scene as `options` show it, framed on `solids` (the
+    /// scene's, in its order): its module's WGSL, and each solid as the
+    /// harness draws it (its shape's `fs_embed`, placement, colour and
+    /// bounds, as [`crate::render::scene`] draws it natively).
+    pub fn scene(
+        scene: &CompiledScene,
+        solids: &[&crate::solid::Solid],
+        options: &PageOptions,
+    ) -> Result<SolidData, BackendError> {
+        let mut placed_solids: Vec<(usize, Value)> = Vec::new();
+        for shape in &scene.shapes {
+            let sphere = shape.template.bounds().sphere();
+            for placed in &shape.solids {
+                let to_world = DMat4::from(placed.placement).as_mat4();
+                let normals = placed.placement.matrix3.inverse().transpose().as_mat3();
+                let reach = DVec3::splat(sphere.radius);
+                let normals = [normals.x_axis, normals.y_axis, normals.z_axis]
+                    .map(|c| c.extend(0.0).to_array());
+                placed_solids.push((
+                    placed.index,
+                    json!({
+                        "entry": shape.entry_point,
+                        "placement": to_world.to_cols_array(),
+                        "normals": normals.concat(),
+                        "color": placed.color,
+                        "faceColor": super::scene::solid_color(placed.index),
+                        "cube": [(sphere.center - reach).to_array(), (sphere.center + reach).to_array()],
+                    }),
+                ));
+            }
+        }
+        placed_solids.sort_by_key(|(index, _)| *index);
+        let mut data = SolidData::of(solids, scene.wgsl()?, options).0;
+        let offsets: serde_json::Map<String, Value> = EMBEDDING_FIELDS
+            .iter()
+            .zip(EmbeddingUniform::FIELD_OFFSETS)
+            .map(|(&(name, _), offset)| (name.to_string(), Value::from(offset)))
+            .collect();
+        let misses: Vec<Value> = ShadeMode::INTERACTIVE
+            .iter()
+            .map(|&(mode, _)| {
+                let look = RenderOptions {
+                    shade: mode,
+                    ..options.render
+                };
+                let c = super::proxy::miss_color(&Camera::default_for(solids[0], 1, 1), &look);
+                json!([mode as u32, [c.r, c.g, c.b]])
+            })
+            .collect();
+        data["scene"] = json!({
+            "solids": placed_solids.into_iter().map(|(_, s)| s).collect::<Vec<_>>(),
+            "embedding": {
+                "bytes": std::mem::size_of::<EmbeddingUniform>(),
+                "offsets": offsets,
+            },
+            "misses": misses,
+            "faces": ShadeMode::Faces as u32,
+            "lambert": ShadeMode::Lambert as u32,
+            "nearestNear": super::scene::NEAREST_NEAR,
+        });
+        Ok(SolidData(data))
+    }
+
+    /// The data of `solids` (one, or a scene's seen together) drawn by
+    /// `wgsl`.
+    fn of(solids: &[&crate::solid::Solid], wgsl: String, options: &PageOptions) -> SolidData {
         let (width, height) = options.size;
-        let orbit = options.view.orbiting(&[solid], width, height);
+        let orbit = options.view.orbiting(solids, width, height);
         let axes = OrbitAxes::new(options.view.up);
-        let bounds = solid.bounds();
+        let bounds = super::camera::framing(solids).1;
         let style = &options.render.style;
         let v = |p: DVec3| json!([p.x, p.y, p.z]);
         let offsets: serde_json::Map<String, Value> = CAMERA_FIELDS
@@ -74,7 +148,7 @@ impl SolidData {
             .zip(CameraUniform::FIELD_OFFSETS)
             .map(|(&(name, _), offset)| (name.to_string(), Value::from(offset)))
             .collect();
-        Ok(SolidData(json!({
+        SolidData(json!({
             "name": options.name,
             "wgsl": wgsl,
             "uniform": {
@@ -119,7 +193,7 @@ impl SolidData {
                 "normal": v(p.normal),
                 "offset": p.offset,
             })),
-        })))
+        }))
     }
 
     /// The JSON on one line, safe inside a `<script>` element and an
@@ -134,6 +208,16 @@ impl SolidData {
 /// inline.
 pub fn page(compiled: &Compiled, options: &PageOptions) -> Result<String, BackendError> {
     let solid = SolidData::new(compiled, options)?;
+    Ok(html(&options.name, Some(&solid), None))
+}
+
+/// The page of a compiled scene (of `solids`, in its order), whole.
+pub fn scene_page(
+    scene: &CompiledScene,
+    solids: &[&crate::solid::Solid],
+    options: &PageOptions,
+) -> Result<String, BackendError> {
+    let solid = SolidData::scene(scene, solids, options)?;
     Ok(html(&options.name, Some(&solid), None))
 }
 

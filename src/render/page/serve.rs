@@ -10,7 +10,6 @@
 //! of the folder (`..`) is refused, any other path is not found.
 
 use super::{html, terminal, PageOptions, SolidData};
-use crate::Compiled;
 use serde_json::json;
 use std::io::{self, BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
@@ -18,10 +17,10 @@ use std::path::Path;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, SystemTime};
 
-/// Checks and compiles the file again: the solid, or its diagnostics as
-/// the terminal shows them (its colours as escape sequences:
-/// [`super::terminal`]).
-pub type Build = Box<dyn FnMut() -> Result<Compiled, String> + Send>;
+/// Checks and compiles the file again: the page's data of its solid (or
+/// scene) as the options show it, or its diagnostics as the terminal shows
+/// them (its colours as escape sequences: [`super::terminal`]).
+pub type Build = Box<dyn FnMut(&PageOptions) -> Result<SolidData, String> + Send>;
 
 /// How often the file is looked at; a save is built once the file has
 /// stayed the same for one look (an editor may write it in steps).
@@ -69,7 +68,7 @@ impl Server {
     pub fn run(self, path: &Path, options: PageOptions, mut build: Build) -> io::Result<()> {
         // Stamped before the first build: a save during it is built next.
         let stamp = stamp(path);
-        let first = event(&options, build());
+        let first = event(build(&options));
         let shared = Arc::new(Mutex::new(Shared {
             event: first,
             streams: Vec::new(),
@@ -94,10 +93,8 @@ impl Server {
 }
 
 /// The event a build gives the page.
-fn event(options: &PageOptions, built: Result<Compiled, String>) -> String {
-    let data = built
-        .and_then(|compiled| SolidData::new(&compiled, options).map_err(|e| format!("error: {e}")));
-    match data {
+fn event(built: Result<SolidData, String>) -> String {
+    match built {
         Ok(solid) => format!("event: solid\ndata: {}\n\n", solid.to_json()),
         Err(text) => {
             let data = json!({"text": terminal::plain(&text), "html": terminal::html(&text)});
@@ -133,7 +130,7 @@ fn watch(
         let now = stamp(path);
         let message = if now == seen && now != built {
             built = now;
-            let event = event(options, build());
+            let event = event(build(options));
             Some((event.clone(), Some(event)))
         } else if quiet >= HEARTBEAT {
             Some((":\n\n".to_string(), None))

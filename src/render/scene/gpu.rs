@@ -21,7 +21,7 @@ const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// The nearest the near plane comes, as a fraction of the far plane's
 /// distance, where the eye stands inside a solid's bounds (depth in f32
 /// resolves 2⁻²⁴ of the range near the far plane).
-const NEAREST_NEAR: f64 = 1e-4;
+pub(crate) const NEAREST_NEAR: f64 = 1e-4;
 
 /// One solid of the scene: a shape and where it stands.
 struct Placed {

@@ -8,7 +8,7 @@
 
 mod gpu;
 
-pub(crate) use gpu::GpuScene;
+pub(crate) use gpu::{GpuScene, NEAREST_NEAR};
 
 use super::gpu::GpuRenderer;
 use super::renderer::{Backend, Device, Fallback, Pipeline, RenderError, Renderer};
