@@ -776,7 +776,18 @@ fn report_errors_in(
 /// Checks a file of one solid or a scene, reporting its diagnostics; the
 /// scene only when it has no errors.
 fn load_scene(source: &Source, report: &mut Report) -> Option<tpps::Scene> {
+    load_scene_reading(source, report, &mut Vec::new())
+}
+
+/// [`load_scene`], putting the files it read in `read`: the file's
+/// imports (the file itself is the caller's).
+fn load_scene_reading(
+    source: &Source,
+    report: &mut Report,
+    read: &mut Vec<PathBuf>,
+) -> Option<tpps::Scene> {
     let (scene, sources) = tpps::check_scene_at(&source.text, &source.path);
+    read.extend(sources.files.iter().skip(1).map(|f| PathBuf::from(&f.name)));
     match scene {
         Ok(scene) => {
             report.diagnostics(&sources, &scene.warnings);
@@ -842,11 +853,11 @@ fn compile_solids(
 /// solid (a scene's, or a plain file's one).
 fn compile_file(
     source: &Source,
-    variant: Variant,
-    pick: Option<&str>,
+    (variant, pick): (Variant, Option<&str>),
     report: &mut Report,
+    read: &mut Vec<PathBuf>,
 ) -> Result<Option<render::window::Loadable>, String> {
-    let Some(scene) = load_scene(source, report) else {
+    let Some(scene) = load_scene_reading(source, report, read) else {
         return Ok(None);
     };
     let blocks = scene.has_blocks();
@@ -1874,9 +1885,9 @@ fn page_data(
     source: &Source,
     (variant, pick): (Variant, Option<&str>),
     options: &render::page::PageOptions,
-    report: &mut Report,
+    (report, read): (&mut Report, &mut Vec<PathBuf>),
 ) -> Result<Option<render::page::SolidData>, String> {
-    let Some(scene) = load_scene(source, report) else {
+    let Some(scene) = load_scene_reading(source, report, read) else {
         return Ok(None);
     };
     let data = if scene.has_blocks() && pick.is_none() {
@@ -1915,8 +1926,10 @@ fn serve(
     // Each save's diagnostics go to the page and to the terminal.
     let build: render::page::serve::Build = Box::new(move |options| {
         let mut report = Report::Text(String::new());
+        let mut files = vec![watched.clone()];
         let compiled = read(&watched).and_then(|source| {
-            page_data(&source, (variant, pick.as_deref()), options, &mut report)
+            let state = (&mut report, &mut files);
+            page_data(&source, (variant, pick.as_deref()), options, state)
         });
         let text = match report {
             Report::Text(text) => text,
@@ -1927,7 +1940,7 @@ fn serve(
         } else {
             eprint!("{}", render::page::terminal::plain(&text));
         }
-        match compiled {
+        let data = match compiled {
             Ok(Some(compiled)) => {
                 eprintln!("{}: compiled", watched.display());
                 Ok(compiled)
@@ -1937,7 +1950,8 @@ fn serve(
                 eprintln!("error: {e}");
                 Err(format!("{text}error: {e}\n"))
             }
-        }
+        };
+        render::page::serve::Built { data, files }
     });
     eprintln!(
         "serving {} at http://{}/ (Ctrl-C stops)",
@@ -1962,17 +1976,21 @@ fn view(
     let section = look.section.is_some();
     let reload_path = path.clone();
     let (mut loaded, mut tried) = (false, false);
-    let mut reload = move |method: Method| -> Option<render::window::Loadable> {
+    let mut reload = move |method: Method| -> render::window::Reloaded {
         let variant = Variant { method, section };
+        let mut files = Vec::new();
         let source = match read(&reload_path) {
             Ok(s) => s,
             Err(e) => {
                 eprintln!("error: {e}; keeping the last good solid");
-                return None;
+                return render::window::Reloaded {
+                    file: None,
+                    read: files,
+                };
             }
         };
-        let compiled = match compile_file(&source, variant, pick.as_deref(), &mut Report::Terminal)
-        {
+        let report = &mut Report::Terminal;
+        let compiled = match compile_file(&source, (variant, pick.as_deref()), report, &mut files) {
             Ok(compiled) => compiled,
             Err(e) => {
                 eprintln!("error: {e}");
@@ -1991,7 +2009,10 @@ fn view(
         if !message.is_empty() {
             eprintln!("{}: {message}", source.name);
         }
-        compiled
+        render::window::Reloaded {
+            file: compiled,
+            read: files,
+        }
     };
     // A file with errors opens too: the window waits for a save that
     // compiles. One that cannot be read is an error.

@@ -51,9 +51,31 @@ pub struct Loadable {
     pub scene: bool,
 }
 
-/// Recompiles the watched file with a method; `None` when it has errors (the
-/// caller reports them).
-pub type Reload = Box<dyn FnMut(Method) -> Option<Loadable>>;
+/// What a reload read: the file compiled (`None` when it has errors, which
+/// the reload reports), and the files it read (the file and those it
+/// imports), whose saves reload it next.
+pub struct Reloaded {
+    /// The file compiled, where it did.
+    pub file: Option<Loadable>,
+    /// The files read.
+    pub read: Vec<PathBuf>,
+}
+
+/// Recompiles the watched file with a method.
+pub type Reload = Box<dyn FnMut(Method) -> Reloaded>;
+
+/// The files a viewer reloads on: each as its folder (made absolute) and
+/// its name, so that a file an editor replaces is still that file.
+type Watched = Arc<std::sync::Mutex<Vec<(PathBuf, std::ffi::OsString)>>>;
+
+/// Where `path` lies: its folder, made absolute, and its name.
+fn place(path: &Path) -> Option<(PathBuf, std::ffi::OsString)> {
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    Some((std::fs::canonicalize(folder).ok()?, path.file_name()?.to_owned()))
+}
 
 /// What the viewer opens: the watched file, the first view and look, and
 /// the window's size.
@@ -109,7 +131,7 @@ pub fn surface_config(
 
 /// Opens the window and runs until it is closed (or the frame limit);
 /// `first` is the file as it first compiled, if it did.
-pub fn run(options: ViewerOptions, first: Option<Loadable>, reload: Reload) -> Result<(), String> {
+pub fn run(options: ViewerOptions, first: Reloaded, reload: Reload) -> Result<(), String> {
     let event_loop = EventLoop::new().map_err(|e| match e {
         winit::error::EventLoopError::Os(_) | winit::error::EventLoopError::NotSupported(_) => {
             "no display to open a window on (is DISPLAY or WAYLAND_DISPLAY set?)".to_string()
@@ -117,31 +139,32 @@ pub fn run(options: ViewerOptions, first: Option<Loadable>, reload: Reload) -> R
         e => format!("cannot open a window: {e}"),
     })?;
     let (sender, changes) = channel();
-    let file_name = options.path.file_name().map(|n| n.to_owned());
-    let mut watcher = notify::recommended_watcher(move |event: notify::Result<notify::Event>| {
-        if let Ok(event) = event {
-            if event
-                .paths
-                .iter()
-                .any(|p| p.file_name() == file_name.as_deref())
-            {
-                let _ = sender.send(());
-            }
+    let watched: Watched = Arc::default();
+    let filter = Arc::clone(&watched);
+    let watcher = notify::recommended_watcher(move |event: notify::Result<notify::Event>| {
+        let Ok(event) = event else { return };
+        let files = filter.lock().unwrap_or_else(|e| e.into_inner());
+        if event
+            .paths
+            .iter()
+            .any(|p| place(p).is_some_and(|at| files.contains(&at)))
+        {
+            let _ = sender.send(());
         }
     })
     .map_err(|e| format!("cannot watch `{}`: {e}", options.path.display()))?;
-    // Watch the folder: editors often save by replacing the file.
-    let folder = match options.path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    notify::Watcher::watch(&mut watcher, &folder, notify::RecursiveMode::NonRecursive)
-        .map_err(|e| format!("cannot watch `{}`: {e}", folder.display()))?;
-    let loaded = first.map(|file| Loaded::new(file, &options.view, options.width, options.height));
+    let loaded = first
+        .file
+        .map(|file| Loaded::new(file, &options.view, options.width, options.height));
     let mut app = Viewer {
         options,
         reload,
         loaded,
+        watcher: Watcher {
+            watcher,
+            files: watched,
+            folders: Vec::new(),
+        },
         changes,
         drag: None,
         window: None,
@@ -149,6 +172,12 @@ pub fn run(options: ViewerOptions, first: Option<Loadable>, reload: Reload) -> R
         frames_drawn: 0,
         screenshots: 0,
     };
+    // The file itself, even where it could not be read yet.
+    let mut read = first.read;
+    if !read.contains(&app.options.path) {
+        read.push(app.options.path.clone());
+    }
+    app.watcher.watch(&read)?;
     event_loop
         .run_app(&mut app)
         .map_err(|e| format!("the window failed: {e}"))?;
@@ -235,9 +264,35 @@ struct WindowState {
     depth: Option<wgpu::Texture>,
 }
 
+/// The file watcher and what it reloads on.
+struct Watcher {
+    watcher: notify::RecommendedWatcher,
+    files: Watched,
+    /// The folders watched (editors often save by replacing a file, so a
+    /// file's folder is watched, not the file).
+    folders: Vec<PathBuf>,
+}
+
+impl Watcher {
+    /// Reloads on saves of `files` from now on.
+    fn watch(&mut self, files: &[PathBuf]) -> Result<(), String> {
+        let places: Vec<(PathBuf, std::ffi::OsString)> = files.iter().filter_map(|f| place(f)).collect();
+        for (folder, _) in &places {
+            if !self.folders.contains(folder) {
+                notify::Watcher::watch(&mut self.watcher, folder, notify::RecursiveMode::NonRecursive)
+                    .map_err(|e| format!("cannot watch `{}`: {e}", folder.display()))?;
+                self.folders.push(folder.clone());
+            }
+        }
+        *self.files.lock().unwrap_or_else(|e| e.into_inner()) = places;
+        Ok(())
+    }
+}
+
 struct Viewer {
     options: ViewerOptions,
     reload: Reload,
+    watcher: Watcher,
     /// None until the file first compiles.
     loaded: Option<Loaded>,
     changes: Receiver<()>,
@@ -334,7 +389,13 @@ impl Viewer {
     }
 
     fn recompile(&mut self) {
-        let Some(file) = (self.reload)(self.options.method) else {
+        let reloaded = (self.reload)(self.options.method);
+        let mut read = reloaded.read;
+        read.insert(0, self.options.path.clone());
+        if let Err(e) = self.watcher.watch(&read) {
+            eprintln!("error: {e}");
+        }
+        let Some(file) = reloaded.file else {
             return;
         };
         let (width, height) = self.size();

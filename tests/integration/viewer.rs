@@ -155,6 +155,45 @@ fn viewer_keeps_the_last_good_solid_and_reloads_fixes() {
     );
 }
 
+/// A scene whose part lives in another folder: a save of the imported file
+/// reloads the scene too, a broken one is reported as the file's own.
+#[test]
+fn viewer_reloads_on_saves_of_an_imported_file() {
+    let x = Xvfb::start();
+    let folder = temp("imports");
+    let _ = std::fs::remove_dir_all(&folder);
+    std::fs::create_dir_all(folder.join("parts")).unwrap();
+    let part = folder.join("parts/post.tpps");
+    let post = "part post(x) { M = (x + 0.2*u, 0.2*v, w) }\n";
+    std::fs::write(&part, post).unwrap();
+    let scene = folder.join("scene.tpps");
+    std::fs::write(
+        &scene,
+        "import \"parts/post.tpps\"\nsolid a = post(0)\nsolid b = post(1)\n",
+    )
+    .unwrap();
+    let mut child = watch(&x, &scene);
+    std::thread::sleep(Duration::from_millis(1500));
+    std::fs::write(&part, "part post(x) { M = (x + 0.2*u, 0.2*v,\n").unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    std::fs::write(&part, post.replace("w)", "2*w)")).unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let alive = child.try_wait().unwrap().is_none();
+    let _ = child.kill();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(alive, "the viewer stays open: {stderr}");
+    assert!(
+        stderr.contains("parts/post.tpps") && stderr.contains("keeping the last good solid"),
+        "the broken import is reported: {stderr}"
+    );
+    assert!(
+        stderr.contains("reloaded"),
+        "the fixed import reloads the scene: {stderr}"
+    );
+    std::fs::remove_dir_all(&folder).unwrap();
+}
+
 /// A file with errors opens (one can start a file in the viewer and write
 /// it live): its diagnostics are shown, and the first save that compiles
 /// shows the solid.

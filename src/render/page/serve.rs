@@ -13,14 +13,23 @@ use super::{html, terminal, PageOptions, SolidData};
 use serde_json::json;
 use std::io::{self, BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, SystemTime};
 
-/// Checks and compiles the file again: the page's data of its solid (or
-/// scene) as the options show it, or its diagnostics as the terminal shows
-/// them (its colours as escape sequences: [`super::terminal`]).
-pub type Build = Box<dyn FnMut(&PageOptions) -> Result<SolidData, String> + Send>;
+/// What a build of the file gives.
+pub struct Built {
+    /// The page's data of its solid (or scene) as the options show it, or
+    /// its diagnostics as the terminal shows them (its colours as escape
+    /// sequences: [`super::terminal`]).
+    pub data: Result<SolidData, String>,
+    /// The files it read (the file and those it imports): a save of any
+    /// is built next.
+    pub files: Vec<PathBuf>,
+}
+
+/// Checks and compiles the file again.
+pub type Build = Box<dyn FnMut(&PageOptions) -> Built + Send>;
 
 /// How often the file is looked at; a save is built once the file has
 /// stayed the same for one look (an editor may write it in steps).
@@ -66,17 +75,23 @@ impl Server {
     /// Serves the page of the file at `path` until the process ends:
     /// builds it now and after each save.
     pub fn run(self, path: &Path, options: PageOptions, mut build: Build) -> io::Result<()> {
-        // Stamped before the first build: a save during it is built next.
-        let stamp = stamp(path);
-        let first = event(build(&options));
+        // The file is stamped before the first build, so that a save during
+        // it is built next; what it imports, once the build has found it.
+        let before = stamp(&[path.to_path_buf()]);
+        let first = build(&options);
+        let files = first.files;
+        let mut stamp = stamp(&files);
+        if files.first().map(PathBuf::as_path) == Some(path) {
+            stamp[0] = before[0];
+        }
+        let first = event(first.data);
         let shared = Arc::new(Mutex::new(Shared {
             event: first,
             streams: Vec::new(),
         }));
-        let watched = path.to_path_buf();
         let watcher = Arc::clone(&shared);
         let page_options = options.clone();
-        std::thread::spawn(move || watch(&watched, stamp, &page_options, build, &watcher));
+        std::thread::spawn(move || watch(files, stamp, &page_options, build, &watcher));
         let page = html(&options.name, None, Some(EVENTS));
         let host = self.address;
         for stream in self.listener.incoming() {
@@ -103,34 +118,46 @@ fn event(built: Result<SolidData, String>) -> String {
     }
 }
 
-/// What tells a save: the file's modification time and length.
-type Stamp = Option<(SystemTime, u64)>;
+/// What tells a save: each file's modification time and length.
+type Stamp = Vec<Option<(SystemTime, u64)>>;
 
-fn stamp(path: &Path) -> Stamp {
-    std::fs::metadata(path)
-        .ok()
-        .map(|m| (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()))
+fn stamp(files: &[PathBuf]) -> Stamp {
+    files
+        .iter()
+        .map(|path| {
+            std::fs::metadata(path)
+                .ok()
+                .map(|m| (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()))
+        })
+        .collect()
 }
 
-/// Looks at the file every [`POLL`]; builds each save and sends it to every
-/// open stream (and a heartbeat every [`HEARTBEAT`]). A stream that fails
-/// or blocks past [`WRITE_TIMEOUT`] is dropped.
+/// Looks at the files every [`POLL`]; builds each save and sends it to
+/// every open stream (and a heartbeat every [`HEARTBEAT`]). A stream that
+/// fails or blocks past [`WRITE_TIMEOUT`] is dropped.
 fn watch(
-    path: &Path,
+    mut files: Vec<PathBuf>,
     mut built: Stamp,
     options: &PageOptions,
     mut build: Build,
     shared: &Mutex<Shared>,
 ) {
-    let mut seen = built;
+    let mut seen = built.clone();
     let mut quiet = Duration::ZERO;
     loop {
         std::thread::sleep(POLL);
         quiet += POLL;
-        let now = stamp(path);
+        let mut now = stamp(&files);
         let message = if now == seen && now != built {
-            built = now;
-            let event = event(build(options));
+            built = now.clone();
+            let next = build(options);
+            if next.files != files {
+                // Imports came or went: what was read is stamped now.
+                files = next.files;
+                now = stamp(&files);
+                built = now.clone();
+            }
+            let event = event(next.data);
             Some((event.clone(), Some(event)))
         } else if quiet >= HEARTBEAT {
             Some((":\n\n".to_string(), None))
