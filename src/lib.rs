@@ -384,6 +384,12 @@ impl CompiledScene {
         warnings: Diagnostics,
         variant: Variant,
     ) -> Result<CompiledScene, Diagnostics> {
+        if solids.is_empty() {
+            let d =
+                diagnostic::Diagnostic::new(diagnostic::Code::MissingSolid, "a scene of no solids")
+                    .with_help("a scene compiles from one solid or more");
+            return Err(Diagnostics(vec![d]));
+        }
         let all: Vec<&solid::Solid> = solids.iter().map(|s| &s.solid).collect();
         let mut shapes: Vec<SceneShape> = shapes::distinct(&all)
             .into_iter()
@@ -402,6 +408,29 @@ impl CompiledScene {
                     .collect(),
             })
             .collect();
+        // A copy is its shape's values through its placement, which the
+        // uniform takes in f32.
+        for shape in &shapes {
+            for placed in &shape.solids {
+                let m = glam::DMat4::from(placed.placement);
+                if let Some(x) = m
+                    .to_cols_array()
+                    .into_iter()
+                    .find(|x| x.abs() > f32::MAX as f64)
+                {
+                    let d = diagnostic::Diagnostic::new(
+                        diagnostic::Code::F32Range,
+                        "the solid's values leave the range of 32-bit floats",
+                    )
+                    .with_primary(
+                        solids[placed.index].span.clone(),
+                        format!("this solid places its shape with a factor of {x:e}"),
+                    )
+                    .with_help("scale the scene's units down");
+                    return Err(Diagnostics(vec![d]));
+                }
+            }
+        }
         let templates: Vec<&solid::Solid> = shapes.iter().map(|s| &s.template).collect();
         let (shader, entries) = shader::build_scene(&templates, variant, |entries| {
             describe_scene(&shapes, entries)

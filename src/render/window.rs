@@ -74,7 +74,10 @@ fn place(path: &Path) -> Option<(PathBuf, std::ffi::OsString)> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    Some((std::fs::canonicalize(folder).ok()?, path.file_name()?.to_owned()))
+    Some((
+        std::fs::canonicalize(folder).ok()?,
+        path.file_name()?.to_owned(),
+    ))
 }
 
 /// What the viewer opens: the watched file, the first view and look, and
@@ -276,11 +279,16 @@ struct Watcher {
 impl Watcher {
     /// Reloads on saves of `files` from now on.
     fn watch(&mut self, files: &[PathBuf]) -> Result<(), String> {
-        let places: Vec<(PathBuf, std::ffi::OsString)> = files.iter().filter_map(|f| place(f)).collect();
+        let places: Vec<(PathBuf, std::ffi::OsString)> =
+            files.iter().filter_map(|f| place(f)).collect();
         for (folder, _) in &places {
             if !self.folders.contains(folder) {
-                notify::Watcher::watch(&mut self.watcher, folder, notify::RecursiveMode::NonRecursive)
-                    .map_err(|e| format!("cannot watch `{}`: {e}", folder.display()))?;
+                notify::Watcher::watch(
+                    &mut self.watcher,
+                    folder,
+                    notify::RecursiveMode::NonRecursive,
+                )
+                .map_err(|e| format!("cannot watch `{}`: {e}", folder.display()))?;
                 self.folders.push(folder.clone());
             }
         }

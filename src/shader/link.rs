@@ -11,6 +11,9 @@
 //! their users). An entry point that differs between modules is named
 //! with that module's suffix; one they all share keeps its name. Names the
 //! shapes' functions share are told apart by each back end's namer.
+//! Items are compared by their `Debug` text, spans included: two items
+//! alike but for where their text stood stay two (sharing missed, never a
+//! wrong one).
 
 use naga::{
     ArraySize, Block, Constant, EntryPoint, Expression, Function, GlobalVariable, Handle, Module,
@@ -59,6 +62,20 @@ pub(crate) fn link(modules: &[&Module], suffixes: &[String]) -> Result<Linked, L
     let mut linker = Linker::default();
     let mut entry_points: Vec<Vec<EntryPoint>> = Vec::with_capacity(modules.len());
     for module in modules {
+        // What the skeleton never uses has no copy.
+        let unused = format!("{:?}", module.special_types)
+            != format!("{:?}", naga::SpecialTypes::default())
+            || module.entry_points.iter().any(|e| {
+                e.workgroup_size_overrides.is_some()
+                    || e.mesh_info.is_some()
+                    || e.task_payload.is_some()
+                    || e.incoming_ray_payload.is_some()
+            });
+        if unused {
+            return Err(LinkError(
+                "a module with special types or a compute, mesh or ray stage".to_string(),
+            ));
+        }
         let maps = linker.take(module)?;
         entry_points.push(
             module
@@ -74,15 +91,15 @@ pub(crate) fn link(modules: &[&Module], suffixes: &[String]) -> Result<Linked, L
     }
     // An entry point every module has alike is one; any other is each
     // module's own.
+    let texts: Vec<Vec<String>> = entry_points
+        .iter()
+        .map(|points| points.iter().map(|p| format!("{p:?}")).collect())
+        .collect();
     let mut names = Vec::with_capacity(modules.len());
     for (k, points) in entry_points.iter().enumerate() {
         let mut own = Vec::with_capacity(points.len());
-        for point in points {
-            let shared = entry_points.iter().all(|others| {
-                others
-                    .iter()
-                    .any(|o| o.name == point.name && format!("{o:?}") == format!("{point:?}"))
-            });
+        for (point, text) in points.iter().zip(&texts[k]) {
+            let shared = texts.iter().all(|others| others.contains(text));
             let mut point = point.clone();
             if !shared {
                 point.name += &suffixes[k];
@@ -106,7 +123,7 @@ impl Linker {
     fn take(&mut self, module: &Module) -> Result<Maps, LinkError> {
         let mut maps = Maps::default();
         for (_, ty) in module.types.iter() {
-            let inner = maps.type_inner(&ty.inner);
+            let inner = maps.type_inner(&ty.inner)?;
             let linked = Type {
                 name: ty.name.clone(),
                 inner,
@@ -193,7 +210,7 @@ impl Linker {
 }
 
 impl Maps {
-    fn type_inner(&self, inner: &TypeInner) -> TypeInner {
+    fn type_inner(&self, inner: &TypeInner) -> Result<TypeInner, LinkError> {
         let mut inner = inner.clone();
         match &mut inner {
             TypeInner::Pointer { base, .. } | TypeInner::BindingArray { base, .. } => {
@@ -201,8 +218,9 @@ impl Maps {
             }
             TypeInner::Array { base, size, .. } => {
                 *base = self.types[base.index()];
-                if let ArraySize::Pending(o) = size {
-                    *o = self.overrides[o.index()];
+                // Types are copied before overrides (which have types).
+                if let ArraySize::Pending(_) = size {
+                    return Err(LinkError("an array sized by an override".to_string()));
                 }
             }
             TypeInner::Struct { members, .. } => {
@@ -212,7 +230,7 @@ impl Maps {
             }
             _ => {}
         }
-        inner
+        Ok(inner)
     }
 
     /// A constant expression of the module, its operands among the linked

@@ -129,7 +129,7 @@ pub const CAMERA_FIELDS: [(&str, &str); 10] = [
 /// std140), which only `fs_embed` reads; `render::embed::EmbeddingUniform`
 /// is its Rust form.
 pub const EMBEDDING_FIELDS: [(&str, &str); 5] = [
-    ("clip", "mat4x4: the solid's coordinates to clip space (wgpu's depth, z / w in 0..1, 0 at the near plane; depth test less)"),
+    ("clip", "mat4x4: the solid's (a placed shape's: the shape's) coordinates to clip space (wgpu's depth, z / w in 0..1, 0 at the near plane; depth test less)"),
     ("unclip", "mat4x4: the inverse of clip"),
     ("viewport", "xy: the viewport's top-left corner; zw: its size; in framebuffer pixels"),
     ("placement", "mat4x4: the solid's coordinates to the world's (the identity but for a shape placed in a scene)"),

@@ -116,7 +116,8 @@ impl SolidData {
                     shade: mode,
                     ..options.render
                 };
-                let c = super::proxy::miss_color(&Camera::default_for(solids[0], 1, 1), &look);
+                let camera = Camera::default_for(&scene.shapes[0].template, 1, 1);
+                let c = super::proxy::miss_color(&camera, &look);
                 json!([mode as u32, [c.r, c.g, c.b]])
             })
             .collect();

@@ -19,8 +19,11 @@ use glam::DVec4;
 /// The depth attachment's format.
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// The nearest the near plane comes, as a fraction of the far plane's
-/// distance, where the eye stands inside a solid's bounds (depth in f32
-/// resolves 2⁻²⁴ of the range near the far plane).
+/// distance, where the eye stands inside a solid's bounds. Depth in f32
+/// then tells apart, near the far plane, distances about 2⁻²⁴·far/
+/// `NEAREST_NEAR` (6e-4 of it) apart; with the eye outside every solid's
+/// bounds the near plane is the nearest bound's, and the depth as fine as
+/// f32 allows.
 pub(crate) const NEAREST_NEAR: f64 = 1e-4;
 
 /// One solid of the scene: a shape and where it stands.
@@ -56,8 +59,11 @@ impl GpuScene {
                 solid: compiled.solid.clone(),
             })
             .collect();
+        let Some((first, _)) = solids.first() else {
+            return Err(GpuError::Failed("a scene of no solids".to_string()));
+        };
         let variant = Variant {
-            method: solids[0].0.method,
+            method: first.method,
             section: solids.iter().all(|(c, _)| c.section),
         };
         let scene = CompiledScene::new(&named, Default::default(), variant).map_err(|d| {

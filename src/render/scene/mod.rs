@@ -3,8 +3,8 @@
 //! once, drawn at each place a solid puts it, the depth test keeping the
 //! nearest. On the CPU each solid by its own [`Renderer`] into a colour and
 //! a depth image of the same camera, kept pixel by pixel where its depth
-//! (the distance along the pixel's ray, in f64) is the nearest: the
-//! oracle the GPU's placed shapes are tested against.
+//! (the distance along the pixel's ray, found in f64, kept as f32) is the
+//! nearest: the oracle the GPU's placed shapes are tested against.
 
 mod gpu;
 
