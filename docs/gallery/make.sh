@@ -32,3 +32,5 @@ $tpps render examples/scenes/hall.tpps -o $out/hall.png $size
 $tpps render examples/scenes/bolted-joint.tpps -o $out/bolted-joint.png $size
 # The page screenshot (docs/gallery/page.png) is the picture the page test reads back
 # from headless Chromium: cargo test page && cp target/page-screenshot.png docs/gallery/page.png
+# (and docs/gallery/page-scene.png, the stair's page cut at x = 0.6: cp
+# target/page-scene-screenshot.png docs/gallery/page-scene.png)

@@ -48,6 +48,30 @@ pub struct RenderOptions {
     pub edges: bool,
 }
 
+impl RenderOptions {
+    /// These options as a picture of data is drawn: `shade` (depth, ids,
+    /// counts), one sample a pixel, no edges.
+    pub fn data(&self, shade: ShadeMode) -> RenderOptions {
+        RenderOptions {
+            shade,
+            samples: 1,
+            edges: false,
+            ..*self
+        }
+    }
+}
+
+/// The most Newton steps of any pixel of a `ShadeMode::Counts` image, at
+/// least one: a heat map's own scale.
+pub fn most_steps(counts: &Image) -> u32 {
+    let most = counts
+        .rgba
+        .chunks_exact(4)
+        .map(|p| p[0] as u32 + 256 * p[1] as u32)
+        .max();
+    most.unwrap_or(0).max(1)
+}
+
 impl Default for RenderOptions {
     fn default() -> Self {
         RenderOptions {

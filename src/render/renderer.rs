@@ -318,11 +318,7 @@ impl Renderer {
         if options.section.is_some() && !self.section {
             return Err(RenderError::NotSectioned);
         }
-        let depth = RenderOptions {
-            shade: ShadeMode::Depth,
-            samples: 1,
-            ..*options
-        };
+        let depth = options.data(ShadeMode::Depth);
         let image = self.draw(camera, &depth, &Progress::hidden())?;
         Ok(DepthImage::from_bytes(&image))
     }
@@ -330,18 +326,12 @@ impl Renderer {
     /// The most Newton steps any pixel of this picture takes (at least
     /// one): the heat map's own scale.
     pub fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
-        let counts = RenderOptions {
-            shade: ShadeMode::Counts,
-            samples: 1,
-            ..*options
-        };
-        let image = self.draw(camera, &counts, &Progress::hidden())?;
-        let most = image
-            .rgba
-            .chunks_exact(4)
-            .map(|p| p[0] as u32 + 256 * p[1] as u32)
-            .max();
-        Ok(most.unwrap_or(0).max(1))
+        let counts = options.data(ShadeMode::Counts);
+        Ok(super::most_steps(&self.draw(
+            camera,
+            &counts,
+            &Progress::hidden(),
+        )?))
     }
 
     fn draw(

@@ -18,6 +18,13 @@ solid column color (0.9, 0.2, 0.1) {
 ";
 
 fn compiled_scene(source: &str) -> Vec<(tpps::Compiled, Option<[f64; 3]>)> {
+    compiled_scene_for(source, tpps::Variant::default())
+}
+
+fn compiled_scene_for(
+    source: &str,
+    variant: tpps::Variant,
+) -> Vec<(tpps::Compiled, Option<[f64; 3]>)> {
     let scene = tpps::check_scene(source).unwrap();
     scene
         .solids
@@ -27,7 +34,7 @@ fn compiled_scene(source: &str) -> Vec<(tpps::Compiled, Option<[f64; 3]>)> {
                 solid: named.solid,
                 warnings: Default::default(),
             };
-            let compiled = tpps::compile_checked(checked, tpps::Variant::default()).unwrap();
+            let compiled = tpps::compile_checked(checked, variant).unwrap();
             (compiled, named.color)
         })
         .collect()
@@ -130,20 +137,7 @@ fn placed_shapes_on_the_gpu_match_each_solid_on_the_cpu() {
         section: true,
         ..Default::default()
     };
-    let solids: Vec<_> = scene
-        .solids
-        .into_iter()
-        .map(|named| {
-            let checked = tpps::Checked {
-                solid: named.solid,
-                warnings: Default::default(),
-            };
-            (
-                tpps::compile_checked(checked, variant).unwrap(),
-                named.color,
-            )
-        })
-        .collect();
+    let solids = compiled_scene_for(PLACED_COPIES, variant);
     let all: Vec<&tpps::solid::Solid> = solids.iter().map(|(c, _)| &c.solid).collect();
     let camera = View::default().camera_of(&all, 160, 120);
     let background = RenderOptions::default()

@@ -232,19 +232,12 @@ impl SceneRenderer {
     /// it shows (at least one): a heat map's scale
     /// ([`Renderer::heat_scale`]).
     pub fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
-        let counts = RenderOptions {
-            shade: ShadeMode::Counts,
-            samples: 1,
-            edges: false,
-            ..*options
-        };
-        let image = self.composite(camera, &counts, &Progress::hidden())?;
-        let most = image
-            .rgba
-            .chunks_exact(4)
-            .map(|p| p[0] as u32 + 256 * p[1] as u32)
-            .max();
-        Ok(most.unwrap_or(0).max(1))
+        let counts = options.data(ShadeMode::Counts);
+        Ok(super::most_steps(&self.composite(
+            camera,
+            &counts,
+            &Progress::hidden(),
+        )?))
     }
 
     /// The distance along each pixel's ray to the nearest solid (+inf on a
@@ -257,12 +250,7 @@ impl SceneRenderer {
         if options.section.is_some() && !self.sectioned {
             return Err(RenderError::NotSectioned);
         }
-        let depth = RenderOptions {
-            shade: ShadeMode::Depth,
-            samples: 1,
-            edges: false,
-            ..*options
-        };
+        let depth = options.data(ShadeMode::Depth);
         let image = self.composite(camera, &depth, &Progress::hidden())?;
         Ok(DepthImage::from_bytes(&image))
     }
