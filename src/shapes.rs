@@ -373,6 +373,58 @@ mod tests {
         assert!(shapes[0].instances[2].placement.matrix3.determinant() < 0.0);
     }
 
+    /// `solid` placed by `map`, built on its own graph as a part's call
+    /// would build it: each coordinate L·M + d from M's nodes.
+    fn placed(solid: &Solid, map: &DAffine3) -> Solid {
+        let mut graph = solid.graph().clone();
+        let m = solid.point();
+        let l = map.matrix3;
+        let point = [0, 1, 2].map(|r| {
+            let mut sum = graph.constant(map.translation[r]);
+            for (c, &node) in m.iter().enumerate() {
+                let factor = graph.constant(l.col(c)[r]);
+                let term = graph.mul(factor, node);
+                sum = graph.add(sum, term);
+            }
+            sum
+        });
+        Solid::new(graph, point, solid.ranges())
+    }
+
+    /// Every example, moved, turned, scaled and mirrored, is found to be
+    /// the example placed, by the placement it was given; no two examples
+    /// are taken for one.
+    #[test]
+    fn every_example_placed_is_its_shape_and_no_two_examples_are_one() {
+        let examples = crate::example_solids();
+        let turn = glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 2.0).normalize(), 0.7);
+        let maps = [
+            DAffine3::from_translation(DVec3::new(3.0, -1.0, 2.5)),
+            DAffine3::from_scale_rotation_translation(DVec3::new(2.0, 0.5, 1.5), turn, DVec3::X),
+            DAffine3::from_scale(DVec3::new(-1.0, 1.0, 3.0)),
+        ];
+        for (path, solid) in &examples {
+            let copies: Vec<Solid> = maps.iter().map(|m| placed(solid, m)).collect();
+            let all: Vec<&Solid> = std::iter::once(solid).chain(&copies).collect();
+            let shapes = distinct(&all);
+            assert_eq!(shapes.len(), 1, "{}: {shapes:?}", path.display());
+            for (instance, map) in shapes[0].instances[1..].iter().zip(&maps) {
+                let off = (instance.placement.to_cols_array_2d().concat().iter())
+                    .zip(map.to_cols_array_2d().concat().iter())
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    off < 1e-9,
+                    "{}: {:?} against {map:?}",
+                    path.display(),
+                    instance.placement
+                );
+            }
+        }
+        let all: Vec<&Solid> = examples.iter().map(|(_, s)| s).collect();
+        assert_eq!(distinct(&all).len(), examples.len());
+    }
+
     #[test]
     fn shapes_that_differ_beyond_a_placement_stay_apart() {
         // Another radius inside a non-linear piece; another range; another
