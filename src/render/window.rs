@@ -199,21 +199,37 @@ struct Orbit(View);
 struct Loaded {
     file: Loadable,
     orbit: Orbit,
+    /// The samples and bounds of all its solids, gathered once a load (a
+    /// scene's frame would gather them again).
+    framing: (Vec<crate::geom::DVec3>, crate::solid::Bounds),
 }
 
 impl Loaded {
     fn new(file: Loadable, view: &View, width: u32, height: u32) -> Loaded {
         let orbit = Orbit(view.orbiting(&solids(&file), width, height));
-        Loaded { file, orbit }
+        let framing = super::camera::framing(&solids(&file));
+        Loaded {
+            file,
+            orbit,
+            framing,
+        }
+    }
+
+    /// Another save of the file, seen by the same orbit.
+    fn replace(&mut self, file: Loadable) {
+        self.framing = super::camera::framing(&solids(&file));
+        self.file = file;
     }
 
     fn camera(&self, width: u32, height: u32) -> Camera {
-        self.orbit.0.camera_of(&solids(&self.file), width, height)
+        let (samples, bounds) = &self.framing;
+        let view = self.orbit.0.with_azimuth_of(&solids(&self.file));
+        view.camera_framing(samples, bounds, width, height)
     }
 
     /// The bounds of all its solids.
     fn bounds(&self) -> crate::solid::Bounds {
-        super::camera::framing(&solids(&self.file)).1
+        self.framing.1
     }
 
     /// Whether every solid was compiled with sections.
@@ -410,7 +426,7 @@ impl Viewer {
         match &mut self.loaded {
             Some(loaded) => {
                 let old = loaded.bounds();
-                loaded.file = file;
+                loaded.replace(file);
                 let new = loaded.bounds();
                 // A solid that grew, shrank or moved by a tenth of its size
                 // is framed again, from the same direction.
