@@ -12,6 +12,11 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     return pixel(frag.xy);
 }
 
+// Sample s of a pixel's n×n: where it lies from the pixel's centre.
+fn sample_offset(s: u32, n: u32) -> vec2<f32> {
+    return (vec2<f32>(f32(s % n), f32(s / n)) + 0.5) / f32(n) - 0.5;
+}
+
 // The colour at a position in pixel coordinates (row 0 at the top). The
 // ray is traced at one place (an inlining compiler copies the search into
 // each), for depth at the pixel's centre.
@@ -23,8 +28,7 @@ fn pixel(frag: vec2<f32>) -> vec4<f32> {
     // run the one-sample case as fast as straight-line code this way.
     var s = 0u;
     loop {
-        let offset = (vec2<f32>(f32(s % n), f32(s / n)) + 0.5) / f32(n) - 0.5;
-        let dir = ray_direction(frag + offset);
+        let dir = ray_direction(frag + sample_offset(s, n));
         let hit = trace(camera.eye.xyz, dir);
         if depth {
             return depth_bytes(hit);

@@ -306,6 +306,8 @@ pub struct CompiledScene {
     pub shapes: Vec<SceneShape>,
     /// What the check warned of.
     pub warnings: Diagnostics,
+    /// The ray–face method the shapes are traced with.
+    pub method: Method,
     shader: shader::ShaderModule,
 }
 
@@ -442,6 +444,7 @@ impl CompiledScene {
         Ok(CompiledScene {
             shapes,
             warnings,
+            method: variant.method,
             shader,
         })
     }
@@ -469,6 +472,47 @@ impl CompiledScene {
     /// HLSL, every entry point.
     pub fn hlsl(&self) -> Result<String, BackendError> {
         backend::hlsl(&self.shader)
+    }
+
+    /// One GLSL ES 3.00 file that pastes into ShaderToy as it is, as
+    /// [`Compiled::shadertoy`] for a solid: each shape once, every solid a
+    /// row of a table (its shape, the world to the shape's coordinates, its
+    /// colour, else `look`'s), each pixel's ray traced through every solid
+    /// and the nearest kept.
+    pub fn shadertoy(&self, look: &shader::StandaloneLook) -> Result<String, BackendError> {
+        let templates: Vec<&solid::Solid> = self.shapes.iter().map(|s| &s.template).collect();
+        let mut placed: Vec<(&PlacedSolid, usize)> = self
+            .shapes
+            .iter()
+            .enumerate()
+            .flat_map(|(k, shape)| shape.solids.iter().map(move |p| (p, k)))
+            .collect();
+        // In the scene's order.
+        placed.sort_by_key(|(p, _)| p.index);
+        let solids: Vec<shader::Placement> = placed
+            .iter()
+            .map(|(p, k)| shader::Placement {
+                shape: *k,
+                placement: p.placement,
+                color: p.color.unwrap_or(look.color),
+            })
+            .collect();
+        let mut describe = format!(
+            "// {} solids, {} shapes: PLACED holds each solid's shape, the map from the world to\n\
+             // the shape's coordinates (columns) and its colour, in the scene's order:\n",
+            solids.len(),
+            templates.len()
+        );
+        for (row, (p, k)) in placed.iter().enumerate() {
+            describe += &format!("//   PLACED[{row}]: {}, shape {k}\n", p.name);
+        }
+        let module =
+            shader::build_scene_standalone(&templates, &solids, *look, self.method, describe)
+                .map_err(|d| BackendError {
+                    target: Target::ShaderToy,
+                    message: d.message,
+                })?;
+        backend::shadertoy(&module)
     }
 }
 

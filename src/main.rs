@@ -1233,12 +1233,8 @@ fn compile(
         TargetArg::Glsl => compiled.glsl(stage, false).map(String::into_bytes),
         TargetArg::GlslEs => compiled.glsl(stage, true).map(String::into_bytes),
         TargetArg::Shadertoy => {
-            // Framed for ShaderToy's 16:9 canvas.
-            let view = View {
-                up: up.unwrap_or(render::camera::DEFAULT_UP),
-                ..View::default()
-            };
-            let look = view.standalone(&RenderOptions::default(), &compiled.solid, 16, 9)?;
+            let view = page_options(path, pick, up, section).view;
+            let look = shadertoy_look(&view, &[&compiled.solid])?;
             compiled.shadertoy(&look).map(String::into_bytes)
         }
         TargetArg::Html => {
@@ -1292,14 +1288,9 @@ fn compile_scene(
     (target, variant, page): (TargetArg, Variant, render::page::PageOptions),
     (output, stats): (Option<&Path>, bool),
 ) -> Result<ExitCode, String> {
-    let one_entry = match target {
-        TargetArg::Glsl | TargetArg::GlslEs => Some("GLSL holds one entry point a file"),
-        TargetArg::Shadertoy => Some("a ShaderToy shader draws one solid"),
-        _ => None,
-    };
-    if let Some(why) = one_entry {
+    if matches!(target, TargetArg::Glsl | TargetArg::GlslEs) {
         return Err(format!(
-            "{why}: pick a solid of the scene with --solid NAME (it holds {}), or compile the whole scene to wgsl, spirv, msl, hlsl or html",
+            "GLSL holds one entry point a file: pick a solid of the scene with --solid NAME (it holds {}), or compile the whole scene to wgsl, spirv, msl, hlsl, shadertoy or html",
             scene.names().join(", ")
         ));
     }
@@ -1310,6 +1301,7 @@ fn compile_scene(
             return Ok(ExitCode::FAILURE);
         }
     };
+    let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
     let bytes: Vec<u8> = match target {
         TargetArg::Spirv => compiled
             .spirv()
@@ -1317,9 +1309,11 @@ fn compile_scene(
         TargetArg::Msl => compiled.msl().map(String::into_bytes),
         TargetArg::Hlsl => compiled.hlsl().map(String::into_bytes),
         TargetArg::Html => {
-            let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
             render::page::scene_page(&compiled, &solids, &page).map(String::into_bytes)
         }
+        TargetArg::Shadertoy => compiled
+            .shadertoy(&shadertoy_look(&page.view, &solids)?)
+            .map(String::into_bytes),
         _ => compiled.wgsl().map(String::into_bytes),
     }
     .map_err(|e| e.to_string())?;
@@ -1343,6 +1337,15 @@ fn compile_scene(
         }
     }
     write_output(output, &bytes, matches!(target, TargetArg::Spirv))
+}
+
+/// The look `--target shadertoy` bakes: `view` about `solids`, framed for
+/// ShaderToy's 16:9 canvas.
+fn shadertoy_look(
+    view: &View,
+    solids: &[&tpps::solid::Solid],
+) -> Result<tpps::shader::StandaloneLook, String> {
+    view.standalone(&RenderOptions::default(), solids, 16, 9)
 }
 
 /// Writes a compiled file to `output`, or to stdout (not binary to a

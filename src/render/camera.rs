@@ -447,12 +447,13 @@ impl View {
     }
 
     /// What a standalone (ShaderToy) shader starts from: this orbit around
-    /// the framed centre of `solid`, drawn as `options` say. Its eye is
-    /// the mouse's, so a view that fixes it has no standalone form.
+    /// the framed centre of `solids` (one, or a scene's), drawn as
+    /// `options` say. Its eye is the mouse's, so a view that fixes it has
+    /// no standalone form.
     pub fn standalone(
         &self,
         options: &super::RenderOptions,
-        solid: &Solid,
+        solids: &[&Solid],
         width: u32,
         height: u32,
     ) -> Result<crate::shader::StandaloneLook, String> {
@@ -460,8 +461,9 @@ impl View {
             return Err("a standalone shader orbits the solid: set --theta, --phi and --distance, not --eye".to_string());
         }
         self.validate().map_err(|e| e.to_string())?;
-        let view = self.with_azimuth(solid);
-        let (target, distance) = view.fit(solid.samples(), &solid.bounds(), width, height);
+        let view = self.with_azimuth_of(solids);
+        let (samples, bounds) = framing(solids);
+        let (target, distance) = view.fit(&samples, &bounds, width, height);
         let axes = OrbitAxes::new(self.up);
         Ok(crate::shader::StandaloneLook {
             theta: view.theta().to_radians(),

@@ -15,6 +15,8 @@ use naga::{
 pub enum Value {
     Number(f64),
     Vector(Vec<f64>),
+    /// A matrix, by its columns.
+    Columns(Vec<Vec<f64>>),
     Struct(Vec<(&'static str, Value)>),
     /// Its length replaces the skeleton's.
     Array(Vec<Value>),
@@ -93,20 +95,20 @@ fn visit_calls(block: &mut Block, f: &mut impl FnMut(&mut Handle<Function>)) {
     }
 }
 
-/// Makes the one `switch` of `dispatcher` (whose only case is the default,
+/// Makes the one `switch` of the function `handle` (whose only case is the default,
 /// returning the template's call) a case per callee: `case k` calls
 /// `callees[k]`, the last one being the default.
 pub fn dispatch(
     module: &mut Module,
-    dispatcher: &str,
+    handle: Handle<Function>,
     callees: &[Handle<Function>],
 ) -> Result<(), String> {
-    if callees.is_empty() {
-        return Err(format!("`{dispatcher}` has no surface to dispatch to"));
-    }
-    let handle = find_function(module, dispatcher)?;
     let function = &mut module.functions[handle];
-    let cases = template_cases(&mut function.body, dispatcher)?;
+    let dispatcher = function.name.clone().unwrap_or_default();
+    if callees.is_empty() {
+        return Err(format!("`{dispatcher}` has nothing to dispatch to"));
+    }
+    let cases = template_cases(&mut function.body, &dispatcher)?;
     let template = cases[0].body.clone();
     let mut generated = Vec::with_capacity(callees.len());
     for (k, &callee) in callees.iter().enumerate() {
@@ -366,6 +368,37 @@ fn build(
             let mut components = Vec::with_capacity(xs.len());
             for &x in xs {
                 components.push(append(module, Expression::Literal(literal(*scalar, x)?)));
+            }
+            Ok((ty, append(module, Expression::Compose { ty, components })))
+        }
+        (
+            TypeInner::Matrix {
+                columns,
+                rows,
+                scalar,
+            },
+            Value::Columns(cs),
+        ) => {
+            if cs.len() != *columns as usize {
+                return Err(format!(
+                    "{} columns for a matrix of {}",
+                    cs.len(),
+                    *columns as u8
+                ));
+            }
+            let column = module.types.insert(
+                Type {
+                    name: None,
+                    inner: TypeInner::Vector {
+                        size: *rows,
+                        scalar: *scalar,
+                    },
+                },
+                Span::UNDEFINED,
+            );
+            let mut components = Vec::with_capacity(cs.len());
+            for c in cs {
+                components.push(build(module, column, &Value::Vector(c.clone()))?.1);
             }
             Ok((ty, append(module, Expression::Compose { ty, components })))
         }

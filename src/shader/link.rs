@@ -54,6 +54,9 @@ pub(crate) struct Linked {
     /// For each module, its entry points' names in the linked module, in
     /// its order.
     pub entry_points: Vec<Vec<String>>,
+    /// For each module, the linked handle of each of its functions, in its
+    /// arena's order.
+    pub functions: Vec<Vec<Handle<Function>>>,
 }
 
 /// Links `modules` into one; module k's entry points that differ from the
@@ -61,6 +64,7 @@ pub(crate) struct Linked {
 pub(crate) fn link(modules: &[&Module], suffixes: &[String]) -> Result<Linked, LinkError> {
     let mut linker = Linker::default();
     let mut entry_points: Vec<Vec<EntryPoint>> = Vec::with_capacity(modules.len());
+    let mut functions = Vec::with_capacity(modules.len());
     for module in modules {
         // What the skeleton never uses has no copy.
         let unused = format!("{:?}", module.special_types)
@@ -88,6 +92,7 @@ pub(crate) fn link(modules: &[&Module], suffixes: &[String]) -> Result<Linked, L
                 })
                 .collect(),
         );
+        functions.push(maps.functions);
     }
     // An entry point every module has alike is one; any other is each
     // module's own.
@@ -114,6 +119,7 @@ pub(crate) fn link(modules: &[&Module], suffixes: &[String]) -> Result<Linked, L
     Ok(Linked {
         module: linker.module,
         entry_points: names,
+        functions,
     })
 }
 

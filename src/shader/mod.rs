@@ -13,6 +13,7 @@
 //! entry points no longer reach.
 
 mod edit;
+use edit::Value;
 mod generated;
 pub(crate) mod link;
 mod lower;
@@ -182,6 +183,9 @@ pub(crate) enum Interface {
     /// `fs_shadertoy` alone: the camera from the mouse, the look baked in
     /// (the source of `--target shadertoy`).
     Standalone(StandaloneLook),
+    /// `fs_shadertoy_scene` alone: one shape of a scene's standalone
+    /// shader ([`build_scene_standalone`]).
+    StandaloneScene(StandaloneLook),
     /// The proxy pipeline's stages (`render::proxy`): `vs_proxy` and
     /// `vs_polygon` with `fs_proxy_nearest`, `fs_proxy_ring` and
     /// `fs_proxy_beyond`, `vs_polygon` with `fs_polygon`, and `vs_main`
@@ -224,6 +228,7 @@ impl Interface {
         match self {
             Interface::Pipeline => &["vs_main", "fs_main", "fs_embed"],
             Interface::Standalone(_) => &["fs_shadertoy"],
+            Interface::StandaloneScene(_) => &["fs_shadertoy_scene"],
             Interface::Proxies => &[
                 "vs_proxy",
                 "vs_polygon",
@@ -270,10 +275,7 @@ pub(crate) fn build_scene(
     for shape in &mut built {
         shape.module.entry_points.retain(|e| e.name != "fs_main");
     }
-    let modules: Vec<&naga::Module> = built.iter().map(|b| &b.module).collect();
-    let suffixes: Vec<String> = (0..built.len()).map(shape_suffix).collect();
-    let linked = link::link(&modules, &suffixes)
-        .map_err(|e| internal(format!("the shapes' modules do not link: {}", e.0)))?;
+    let linked = link_shapes(&built)?;
     let embed = built[0]
         .module
         .entry_points
@@ -285,19 +287,110 @@ pub(crate) fn build_scene(
         .iter()
         .map(|names| names[embed].clone())
         .collect();
+    let shader = finish_scene(linked.module, describe(&entries))?;
+    Ok((shader, entries))
+}
+
+/// A solid of a scene's standalone shader: the index of the shape it
+/// places, where (the shape's coordinates to the world's), and its colour.
+pub(crate) struct Placement {
+    pub shape: usize,
+    pub placement: glam::DAffine3,
+    pub color: [f64; 3],
+}
+
+/// The standalone (ShaderToy) module of a scene: `shapes` built for
+/// `method` and linked, `solids` in the table `PLACED`, and one entry
+/// point, `fs_shadertoy_scene`, that traces every solid in its shape's
+/// coordinates and shades the nearest; `describe` is what its file says
+/// of it.
+pub(crate) fn build_scene_standalone(
+    shapes: &[&Solid],
+    solids: &[Placement],
+    look: StandaloneLook,
+    method: Method,
+    describe: String,
+) -> Result<ShaderModule, Diagnostic> {
+    let variant = Variant {
+        method,
+        section: false,
+    };
+    let built: Vec<ShaderModule> = shapes
+        .iter()
+        .map(|solid| build(solid, variant, Interface::StandaloneScene(look)))
+        .collect::<Result<_, _>>()?;
+    let linked = link_shapes(&built)?;
+    let linked_function = |k: usize, name: &str| {
+        find_function(&built[k].module, name).map(|f| linked.functions[k][f.index()])
+    };
+    // The last shape's entry point and dispatcher follow every shape's
+    // `trace` in the arena, as a caller must follow its callees.
+    let last = built.len() - 1;
+    let traces: Vec<_> = (0..built.len())
+        .map(|k| linked_function(k, "trace"))
+        .collect::<Result<_, _>>()?;
+    let dispatcher = linked_function(last, "trace_shape")?;
+    let entry = linked.entry_points[last][0].clone();
     let mut module = linked.module;
+    module.entry_points.retain(|e| e.name == entry);
+    module.entry_points[0].name = "fs_shadertoy_scene".to_string();
+    edit::dispatch(&mut module, dispatcher, &traces).map_err(internal)?;
+    // Compacted first, so that one `PLACED` is left: the entry point's.
+    validate(&module)?;
+    naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
+    let table: Vec<Value> = solids
+        .iter()
+        .map(|s| {
+            let to_shape = s.placement.inverse();
+            let columns = [
+                to_shape.matrix3.x_axis,
+                to_shape.matrix3.y_axis,
+                to_shape.matrix3.z_axis,
+                to_shape.translation,
+            ];
+            Value::Struct(vec![
+                ("shape", Value::Number(s.shape as f64)),
+                (
+                    "to_shape",
+                    Value::Columns(columns.iter().map(|c| c.to_array().to_vec()).collect()),
+                ),
+                ("color", Value::Vector(s.color.to_vec())),
+            ])
+        })
+        .collect();
+    edit::set_constant(&mut module, "PLACED", &Value::Array(table)).map_err(internal)?;
+    edit::set_constant(
+        &mut module,
+        "PLACED_COUNT",
+        &Value::Number(solids.len() as f64),
+    )
+    .map_err(internal)?;
+    finish_scene(module, describe)
+}
+
+/// The shapes' modules linked, each one's differing entry points named with
+/// its [`shape_suffix`].
+fn link_shapes(built: &[ShaderModule]) -> Result<link::Linked, Diagnostic> {
+    let modules: Vec<&naga::Module> = built.iter().map(|b| &b.module).collect();
+    let suffixes: Vec<String> = (0..built.len()).map(shape_suffix).collect();
+    link::link(&modules, &suffixes)
+        .map_err(|e| internal(format!("the shapes' modules do not link: {}", e.0)))
+}
+
+/// A scene's linked module trimmed of what no entry point reaches, and
+/// validated.
+fn finish_scene(mut module: naga::Module, describe: String) -> Result<ShaderModule, Diagnostic> {
     // Compaction wants a valid module.
     validate(&module)?;
     naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
     let info = validate(&module)?;
-    let shader = ShaderModule {
+    Ok(ShaderModule {
         module,
         info,
         functions: Vec::new(),
         face_kinds: Vec::new(),
-        scene: Some(describe(&entries)),
-    };
-    Ok((shader, entries))
+        scene: Some(describe),
+    })
 }
 
 /// The suffix of shape k's entry point in a scene's module: `_a` to `_z`,
@@ -337,7 +430,7 @@ pub(crate) fn build(
         .entry_points
         .retain(|e| keep.contains(&e.name.as_str()));
     let mut constants = baked_constants(solid);
-    if let Interface::Standalone(look) = interface {
+    if let Interface::Standalone(look) | Interface::StandaloneScene(look) = interface {
         bake_look(&mut constants, &look);
     }
     // The fold is the exact method's: the paper's traces the faces alone.
@@ -365,7 +458,8 @@ pub(crate) fn build(
         generated.push(function);
     }
     let handles = edit::insert_functions(&mut module, template, generated);
-    edit::dispatch(&mut module, method.dispatcher(), &handles).map_err(internal)?;
+    let dispatcher = find_function(&module, method.dispatcher())?;
+    edit::dispatch(&mut module, dispatcher, &handles).map_err(internal)?;
     let boundary: Vec<u32> = (0..plan.surfaces.len() as u32)
         .filter(|&k| plan.surfaces[k as usize].kind.is_boundary())
         .collect();

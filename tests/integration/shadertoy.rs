@@ -16,7 +16,7 @@ use tpps::Method;
 /// framed for a 16:9 canvas.
 fn look(compiled: &tpps::Compiled) -> StandaloneLook {
     View::default()
-        .standalone(&RenderOptions::default(), &compiled.solid, 16, 9)
+        .standalone(&RenderOptions::default(), &[&compiled.solid], 16, 9)
         .unwrap()
 }
 
@@ -77,16 +77,24 @@ fn every_example_pastes_into_shadertoy() {
     }
 }
 
-/// Renders the exported shader through the Vulkan prelude.
+/// Renders an exported shader, `code`, through the Vulkan prelude, after
+/// the full-screen triangle of `vertex` (a module of tpps's skeleton).
 fn render_exported(
     gpu: &GpuRenderer,
-    compiled: &tpps::Compiled,
+    (code, vertex): (&str, &naga::Module),
     size: (u32, u32),
     mouse: [f32; 2],
 ) -> Image {
-    let frag = temp("vulkan.frag");
-    let spv = temp("vulkan.spv");
-    std::fs::write(&frag, vulkan_prelude(&shadertoy(compiled))).unwrap();
+    // Named for the code: tests run side by side.
+    let stem = format!("vulkan-{:016x}", {
+        use std::hash::{Hash, Hasher};
+        let mut hasher = std::collections::hash_map::DefaultHasher::new();
+        code.hash(&mut hasher);
+        hasher.finish()
+    });
+    let frag = temp(&format!("{stem}.frag"));
+    let spv = temp(&format!("{stem}.spv"));
+    std::fs::write(&frag, vulkan_prelude(code)).unwrap();
     let out = common::run_tool(
         "glslangValidator",
         &[
@@ -108,12 +116,7 @@ fn render_exported(
         .expect("naga reads glslang's SPIR-V");
     // The full-screen triangle is the ray caster's own vertex stage.
     let pipeline = gpu
-        .pipeline_from(
-            (compiled.naga_module(), "vs_main"),
-            (&module, "main"),
-            FORMAT,
-            32,
-        )
+        .pipeline_from((vertex, "vs_main"), (&module, "main"), FORMAT, 32)
         .unwrap();
     let floats = [
         size.0 as f32,
@@ -173,7 +176,8 @@ fn the_exported_shader_draws_what_tpps_render_draws() {
                     &Progress::hidden(),
                 )
                 .unwrap();
-            let exported = render_exported(gpu, &compiled, size, mouse);
+            let code = shadertoy(&compiled);
+            let exported = render_exported(gpu, (&code, compiled.naga_module()), size, mouse);
             let hits = expected
                 .rgba
                 .chunks(4)
@@ -198,4 +202,100 @@ fn the_cli_writes_the_same_file() {
     let source = std::fs::read_to_string(common::root().join("examples/cone.tpps")).unwrap();
     let compiled = tpps::compile(&source).unwrap();
     assert_eq!(String::from_utf8(out.stdout).unwrap(), shadertoy(&compiled));
+    // A scene's, framed about all its solids.
+    let out = common::tpps(&[
+        "compile",
+        "examples/scenes/stair.tpps",
+        "--target",
+        "shadertoy",
+    ]);
+    common::assert_succeeded(&out);
+    let path = common::root().join("examples/scenes/stair.tpps");
+    let (scene, _) = tpps::check_scene_at(&std::fs::read_to_string(&path).unwrap(), &path);
+    let scene = scene.unwrap();
+    let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
+    let look = View::default()
+        .standalone(&RenderOptions::default(), &solids, 16, 9)
+        .unwrap();
+    let compiled = tpps::compile_scene(&scene, tpps::Variant::default()).unwrap();
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap(),
+        compiled.shadertoy(&look).unwrap()
+    );
+}
+
+#[test]
+fn a_scenes_shader_pastes_and_draws_what_the_scene_renderer_draws() {
+    let gpu = common::gpu();
+    let size = (96, 72);
+    for name in ["stair", "pavilion"] {
+        let path = common::root().join(format!("examples/scenes/{name}.tpps"));
+        let (scene, _) = tpps::check_scene_at(&std::fs::read_to_string(&path).unwrap(), &path);
+        let scene = scene.unwrap();
+        let compiled = tpps::compile_scene(&scene, tpps::Variant::default()).unwrap();
+        let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
+        let baked = View::default()
+            .standalone(&RenderOptions::default(), &solids, 16, 9)
+            .unwrap();
+        let code = compiled.shadertoy(&baked).unwrap();
+        assert!(
+            code.contains(&format!("const uint PLACED_COUNT = {}u;", solids.len())),
+            "{name}: a row a solid"
+        );
+        let webgl = temp(&format!("{name}-scene.frag"));
+        std::fs::write(&webgl, webgl_prelude(&code)).unwrap();
+        let out = common::run_tool("glslangValidator", &[webgl.as_os_str()]);
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+        let renderer = tpps::render::scene::SceneRenderer::new(
+            &scene
+                .solids
+                .iter()
+                .map(|s| {
+                    let checked = tpps::Checked {
+                        solid: s.solid.clone(),
+                        warnings: Default::default(),
+                    };
+                    (
+                        tpps::compile_checked(checked, tpps::Variant::default()).unwrap(),
+                        s.color,
+                    )
+                })
+                .collect::<Vec<_>>(),
+            tpps::render::Backend::Cpu,
+        )
+        .unwrap();
+        for (mouse, theta, phi) in [
+            ([0.0, 0.0], baked.theta.to_degrees(), baked.phi.to_degrees()),
+            ([72.0, 30.0], 270.0, 105.0),
+        ] {
+            let view = View {
+                theta_deg: Some(theta),
+                phi_deg: phi,
+                target: Some(baked.target),
+                distance: Some(baked.distance),
+                ..View::default()
+            };
+            let camera = view.camera_of(&solids, size.0, size.1);
+            let expected = renderer
+                .render(&camera, &RenderOptions::default(), &Progress::hidden())
+                .unwrap();
+            let exported = render_exported(gpu, (&code, compiled.naga_module()), size, mouse);
+            // Every solid's colour is its own: more than one colour shows.
+            let colours: std::collections::HashSet<[u8; 3]> = exported
+                .rgba
+                .chunks(4)
+                .map(|p| [p[0] / 32, p[1] / 32, p[2] / 32])
+                .collect();
+            assert!(colours.len() > 3, "{name} at {mouse:?}: {colours:?}");
+            let differ = differing(&expected, &exported);
+            assert!(
+                differ <= size.0 as usize * size.1 as usize / 1000,
+                "{name} at {mouse:?}: {differ} pixels differ"
+            );
+        }
+    }
 }
