@@ -12,16 +12,44 @@ use tpps::render::{Image, Progress, RenderOptions};
 use tpps::shader::StandaloneLook;
 use tpps::Method;
 
-/// The look `tpps compile --target shadertoy` bakes: the default view,
-/// framed for a 16:9 canvas.
-fn look(compiled: &tpps::Compiled) -> StandaloneLook {
+/// The look `tpps compile --target shadertoy` bakes: the default view of
+/// `solids` (one, or a scene's), framed for a 16:9 canvas.
+fn look(solids: &[&tpps::solid::Solid]) -> StandaloneLook {
     View::default()
-        .standalone(&RenderOptions::default(), &[&compiled.solid], 16, 9)
+        .standalone(&RenderOptions::default(), solids, 16, 9)
         .unwrap()
 }
 
 fn shadertoy(compiled: &tpps::Compiled) -> String {
-    compiled.shadertoy(&look(compiled)).unwrap()
+    compiled.shadertoy(&look(&[&compiled.solid])).unwrap()
+}
+
+/// The scene of `examples/scenes/{name}.tpps`.
+fn example_scene(name: &str) -> tpps::Scene {
+    let path = common::root().join(format!("examples/scenes/{name}.tpps"));
+    let (scene, _) = tpps::check_scene_at(&std::fs::read_to_string(&path).unwrap(), &path);
+    scene.unwrap()
+}
+
+/// Asserts that `code` pastes into ShaderToy: a `mainImage`, nothing
+/// ShaderToy provides itself, and glslangValidator's pass in ShaderToy's
+/// prelude (the file `{name}.frag`).
+fn assert_pastes(name: &str, code: &str) {
+    assert!(code.contains("void mainImage(out vec4 fragColor, in vec2 fragCoord)"));
+    for own in ["#version", "uniform", "layout(", "void main("] {
+        assert!(
+            !code.contains(own),
+            "{name}: ShaderToy provides `{own}` itself"
+        );
+    }
+    let path = temp(&format!("{name}.frag"));
+    std::fs::write(&path, webgl_prelude(code)).unwrap();
+    let out = common::run_tool("glslangValidator", &[path.as_os_str()]);
+    assert!(
+        out.status.success(),
+        "{name}: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
 }
 
 /// What ShaderToy puts around the Image tab's code (WebGL 2).
@@ -57,22 +85,7 @@ fn every_example_pastes_into_shadertoy() {
     for (name, source) in common::examples() {
         for method in [Method::Exact, Method::Paper] {
             let compiled = tpps::compile_with(&source, method).unwrap();
-            let code = shadertoy(&compiled);
-            assert!(code.contains("void mainImage(out vec4 fragColor, in vec2 fragCoord)"));
-            for own in ["#version", "uniform", "layout(", "void main("] {
-                assert!(
-                    !code.contains(own),
-                    "{name}: ShaderToy provides `{own}` itself"
-                );
-            }
-            let path = temp(&format!("{name}-{method:?}.frag"));
-            std::fs::write(&path, webgl_prelude(&code)).unwrap();
-            let out = common::run_tool("glslangValidator", &[path.as_os_str()]);
-            assert!(
-                out.status.success(),
-                "{name} {method:?}: {}",
-                String::from_utf8_lossy(&out.stdout)
-            );
+            assert_pastes(&format!("{name}-{method:?}"), &shadertoy(&compiled));
         }
     }
 }
@@ -143,6 +156,27 @@ fn differing(a: &Image, b: &Image) -> usize {
         .count()
 }
 
+/// The view a standalone shader shows at `mouse` on a canvas of `size`:
+/// the baked one until the mouse is pressed; then x is a full turn and y
+/// runs from phi = 180° at the bottom to 0° at the top, about the baked
+/// target.
+fn mouse_view(baked: &StandaloneLook, mouse: [f32; 2], size: (u32, u32)) -> View {
+    let (theta, phi) = match mouse {
+        [0.0, 0.0] => (baked.theta.to_degrees(), baked.phi.to_degrees()),
+        [x, y] => (
+            360.0 * x as f64 / size.0 as f64,
+            180.0 * (1.0 - y as f64 / size.1 as f64),
+        ),
+    };
+    View {
+        theta_deg: Some(theta),
+        phi_deg: phi,
+        target: Some(baked.target),
+        distance: Some(baked.distance),
+        ..View::default()
+    }
+}
+
 #[test]
 fn the_exported_shader_draws_what_tpps_render_draws() {
     let gpu = common::gpu();
@@ -151,23 +185,9 @@ fn the_exported_shader_draws_what_tpps_render_draws() {
         let source =
             std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
         let compiled = tpps::compile(&source).unwrap();
-        let baked = look(&compiled);
-        // The baked view until the mouse is pressed; then x is a full turn
-        // and y runs from phi = 180° at the bottom to 0° at the top, about
-        // the baked target.
-        for (mouse, theta, phi) in [
-            ([0.0, 0.0], baked.theta.to_degrees(), baked.phi.to_degrees()),
-            ([24.0, 36.0], 90.0, 90.0),
-            ([80.0, 54.0], 300.0, 45.0),
-        ] {
-            let view = View {
-                theta_deg: Some(theta),
-                phi_deg: phi,
-                target: Some(baked.target),
-                distance: Some(baked.distance),
-                ..View::default()
-            };
-            let camera = view.camera(&compiled.solid, size.0, size.1);
+        let baked = look(&[&compiled.solid]);
+        for mouse in [[0.0, 0.0], [24.0, 36.0], [80.0, 54.0]] {
+            let camera = mouse_view(&baked, mouse, size).camera(&compiled.solid, size.0, size.1);
             let expected = gpu
                 .render(
                     &compiled,
@@ -210,17 +230,12 @@ fn the_cli_writes_the_same_file() {
         "shadertoy",
     ]);
     common::assert_succeeded(&out);
-    let path = common::root().join("examples/scenes/stair.tpps");
-    let (scene, _) = tpps::check_scene_at(&std::fs::read_to_string(&path).unwrap(), &path);
-    let scene = scene.unwrap();
+    let scene = example_scene("stair");
     let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
-    let look = View::default()
-        .standalone(&RenderOptions::default(), &solids, 16, 9)
-        .unwrap();
     let compiled = tpps::compile_scene(&scene, tpps::Variant::default()).unwrap();
     assert_eq!(
         String::from_utf8(out.stdout).unwrap(),
-        compiled.shadertoy(&look).unwrap()
+        compiled.shadertoy(&look(&solids)).unwrap()
     );
 }
 
@@ -229,27 +244,16 @@ fn a_scenes_shader_pastes_and_draws_what_the_scene_renderer_draws() {
     let gpu = common::gpu();
     let size = (96, 72);
     for name in ["stair", "pavilion"] {
-        let path = common::root().join(format!("examples/scenes/{name}.tpps"));
-        let (scene, _) = tpps::check_scene_at(&std::fs::read_to_string(&path).unwrap(), &path);
-        let scene = scene.unwrap();
+        let scene = example_scene(name);
         let compiled = tpps::compile_scene(&scene, tpps::Variant::default()).unwrap();
         let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
-        let baked = View::default()
-            .standalone(&RenderOptions::default(), &solids, 16, 9)
-            .unwrap();
+        let baked = look(&solids);
         let code = compiled.shadertoy(&baked).unwrap();
         assert!(
             code.contains(&format!("const uint PLACED_COUNT = {}u;", solids.len())),
             "{name}: a row a solid"
         );
-        let webgl = temp(&format!("{name}-scene.frag"));
-        std::fs::write(&webgl, webgl_prelude(&code)).unwrap();
-        let out = common::run_tool("glslangValidator", &[webgl.as_os_str()]);
-        assert!(
-            out.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&out.stdout)
-        );
+        assert_pastes(&format!("{name}-scene"), &code);
         let renderer = tpps::render::scene::SceneRenderer::new(
             &scene
                 .solids
@@ -268,18 +272,8 @@ fn a_scenes_shader_pastes_and_draws_what_the_scene_renderer_draws() {
             tpps::render::Backend::Cpu,
         )
         .unwrap();
-        for (mouse, theta, phi) in [
-            ([0.0, 0.0], baked.theta.to_degrees(), baked.phi.to_degrees()),
-            ([72.0, 30.0], 270.0, 105.0),
-        ] {
-            let view = View {
-                theta_deg: Some(theta),
-                phi_deg: phi,
-                target: Some(baked.target),
-                distance: Some(baked.distance),
-                ..View::default()
-            };
-            let camera = view.camera_of(&solids, size.0, size.1);
+        for mouse in [[0.0, 0.0], [72.0, 30.0]] {
+            let camera = mouse_view(&baked, mouse, size).camera_of(&solids, size.0, size.1);
             let expected = renderer
                 .render(&camera, &RenderOptions::default(), &Progress::hidden())
                 .unwrap();
