@@ -243,8 +243,20 @@ fn the_cli_writes_the_same_file() {
 fn a_scenes_shader_pastes_and_draws_what_the_scene_renderer_draws() {
     let gpu = common::gpu();
     let size = (96, 72);
-    for name in ["stair", "pavilion"] {
-        let scene = example_scene(name);
+    // A curved part and its mirror image: one shape, placed with det < 0.
+    let mirrored = tpps::check_scene(
+        "part horn(x, m) {\n    M = (x + m*0.5*u*cos(pi*v), 0.5*u*sin(pi*v), w*(0.3 + 0.2*u))\n}\n\
+         solid left = horn(0, 1) color (0.9, 0.3, 0.2)\n\
+         solid right = horn(1.2, -1) color (0.2, 0.5, 0.9)\n",
+    )
+    .unwrap();
+    assert_eq!(mirrored.shapes().len(), 1);
+    let scenes = [
+        ("stair", example_scene("stair")),
+        ("pavilion", example_scene("pavilion")),
+        ("mirrored", mirrored),
+    ];
+    for (name, scene) in scenes {
         let compiled = tpps::compile_scene(&scene, tpps::Variant::default()).unwrap();
         let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
         let baked = look(&solids);
