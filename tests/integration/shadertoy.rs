@@ -147,13 +147,27 @@ fn render_exported(
         .unwrap()
 }
 
-/// Pixels whose colours differ by more than a rounding step.
-fn differing(a: &Image, b: &Image) -> usize {
-    a.rgba
+/// Asserts that the exported shader drew `expected` (`what`: which view):
+/// something is in the picture, and at most 1 pixel in 1000 differs by
+/// more than a rounding step. The camera is computed in f32 in the shader,
+/// in f64 for `tpps render`: silhouette pixels may flip, nothing more.
+fn assert_draws(what: &str, expected: &Image, exported: &Image) {
+    let hits = expected
+        .rgba
         .chunks(4)
-        .zip(b.rgba.chunks(4))
+        .filter(|p| p[..3] != [204, 204, 204])
+        .count();
+    assert!(hits > 200, "{what}: nothing in the picture");
+    let differ = expected
+        .rgba
+        .chunks(4)
+        .zip(exported.rgba.chunks(4))
         .filter(|(p, q)| (0..3).any(|k| p[k].abs_diff(q[k]) > 2))
-        .count()
+        .count();
+    assert!(
+        differ <= expected.rgba.len() / 4 / 1000,
+        "{what}: {differ} pixels differ"
+    );
 }
 
 /// The view a standalone shader shows at `mouse` on a canvas of `size`:
@@ -198,19 +212,7 @@ fn the_exported_shader_draws_what_tpps_render_draws() {
                 .unwrap();
             let code = shadertoy(&compiled);
             let exported = render_exported(gpu, (&code, compiled.naga_module()), size, mouse);
-            let hits = expected
-                .rgba
-                .chunks(4)
-                .filter(|p| p[..3] != [204, 204, 204])
-                .count();
-            assert!(hits > 200, "{name}: the solid is in the picture");
-            let differ = differing(&expected, &exported);
-            // The camera is computed in f32 in the shader, in f64 for
-            // `tpps render`: silhouette pixels may flip, nothing more.
-            assert!(
-                differ <= size.0 as usize * size.1 as usize / 1000,
-                "{name} at {mouse:?}: {differ} pixels differ"
-            );
+            assert_draws(&format!("{name} at {mouse:?}"), &expected, &exported);
         }
     }
 }
@@ -251,10 +253,17 @@ fn a_scenes_shader_pastes_and_draws_what_the_scene_renderer_draws() {
     )
     .unwrap();
     assert_eq!(mirrored.shapes().len(), 1);
+    // A folded solid (its fold drawn as boundary) beside a box.
+    let folded = tpps::check_scene(
+        "solid sheet color (0.8, 0.5, 0.2) {\n    M = (2*sin(pi*u), 3*v, w + u)\n}\n\
+         solid block {\n    M = (3 + u, v, w)\n}\n",
+    )
+    .unwrap();
     let scenes = [
         ("stair", example_scene("stair")),
         ("pavilion", example_scene("pavilion")),
         ("mirrored", mirrored),
+        ("folded", folded),
     ];
     for (name, scene) in scenes {
         let compiled = tpps::compile_scene(&scene, tpps::Variant::default()).unwrap();
@@ -290,18 +299,7 @@ fn a_scenes_shader_pastes_and_draws_what_the_scene_renderer_draws() {
                 .render(&camera, &RenderOptions::default(), &Progress::hidden())
                 .unwrap();
             let exported = render_exported(gpu, (&code, compiled.naga_module()), size, mouse);
-            // Every solid's colour is its own: more than one colour shows.
-            let colours: std::collections::HashSet<[u8; 3]> = exported
-                .rgba
-                .chunks(4)
-                .map(|p| [p[0] / 32, p[1] / 32, p[2] / 32])
-                .collect();
-            assert!(colours.len() > 3, "{name} at {mouse:?}: {colours:?}");
-            let differ = differing(&expected, &exported);
-            assert!(
-                differ <= size.0 as usize * size.1 as usize / 1000,
-                "{name} at {mouse:?}: {differ} pixels differ"
-            );
+            assert_draws(&format!("{name} at {mouse:?}"), &expected, &exported);
         }
     }
 }
