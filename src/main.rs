@@ -171,8 +171,11 @@ enum Command {
         gpu: bool,
         /// How the GPU draws the exact method (of one solid: a scene's
         /// solids are searched each within its bounds, in one pass).
-        #[arg(long, value_enum, default_value = "proxies")]
-        pipeline: PipelineArg,
+        /// Default: fullscreen for a still (the proxies' shaders take longer
+        /// to compile than they save on one picture), proxies for a
+        /// turntable.
+        #[arg(long, value_enum)]
+        pipeline: Option<PipelineArg>,
         /// Render N frames of a full turn around the vertical axis, from
         /// --theta on, into an animation (by the output's extension: *.gif,
         /// or APNG for *.png and *.apng).
@@ -205,7 +208,8 @@ enum Command {
         /// Quit after this many frames.
         #[arg(long)]
         frames: Option<u32>,
-        /// How the GPU draws the exact method.
+        /// How the GPU draws the exact method. The proxies are built while
+        /// the first frames are drawn by the full-screen search.
         #[arg(long, value_enum, default_value = "proxies")]
         pipeline: PipelineArg,
     },
@@ -622,7 +626,13 @@ fn main() -> ExitCode {
                     (_, true) => Backend::Gpu,
                     _ => Backend::Auto,
                 },
-                pipeline.into(),
+                pipeline.map_or(
+                    match turntable {
+                        Some(_) => render::Pipeline::Proxies,
+                        None => render::Pipeline::FIRST,
+                    },
+                    render::Pipeline::from,
+                ),
             ),
             turntable.map(|frames| Turntable { frames, fps }),
         ),

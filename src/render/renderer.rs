@@ -26,6 +26,10 @@ pub enum Backend {
 }
 
 /// How the GPU draws the exact method (the paper's is always full-screen).
+/// The proxies' extra shaders take longer to compile than they save on one
+/// picture (0.1–1.1 s more to the first picture on lavapipe): a still is
+/// drawn first by the full-screen search ([`Pipeline::FIRST`]), frames drawn
+/// one after another by the proxies.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Pipeline {
     /// Boxes around the parts of the boundary, rasterised, tell each pixel
@@ -36,6 +40,12 @@ pub enum Pipeline {
     /// Every pixel runs the whole search: the form of the exported shaders
     /// (ShaderToy's too), kept for comparison.
     Fullscreen,
+}
+
+impl Pipeline {
+    /// What shows a picture soonest: a still's pipeline, and the viewer's
+    /// until its proxies are built.
+    pub const FIRST: Pipeline = Pipeline::Fullscreen;
 }
 
 /// Why a solid cannot be rendered as asked.

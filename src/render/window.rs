@@ -10,7 +10,7 @@ use super::camera::{
     Camera, View, ORBIT_DEGREES_PER_PIXEL, ORBIT_PHI_RANGE_DEG, SECTION_STEP,
     WHEEL_PIXELS_PER_STEP, ZOOM_PER_STEP,
 };
-use super::gpu::GpuRenderer;
+use super::gpu::{GpuError, GpuRenderer};
 use super::proxy::ProxyTargets;
 use super::scene::{GpuScene, SceneRenderer};
 use super::{GpuPipeline, Pipeline, Progress, RenderOptions, Renderer};
@@ -244,10 +244,24 @@ fn solids(file: &Loadable) -> Vec<&Solid> {
 
 /// What draws the loaded file into the window.
 enum Drawing {
-    /// One solid, by its pipeline.
-    Solid(GpuPipeline),
+    /// One solid, by its pipeline: the full-screen search until the proxies
+    /// (where they are asked) are built.
+    Solid(GpuPipeline, Proxies),
     /// A scene's solids, in one pass.
     Scene(GpuScene),
+}
+
+/// The proxies of a solid the window draws by the full-screen search in
+/// the meantime ([`Pipeline::FIRST`]: their shaders take longer to compile
+/// than the first frame).
+enum Proxies {
+    /// None coming: asked for none, or taken.
+    None,
+    /// To be built once the first frame is shown (built beside it, on a
+    /// machine of few cores, they would slow it).
+    Waiting(Box<Compiled>, wgpu::TextureFormat),
+    /// Being built on a thread.
+    Building(Receiver<Result<GpuPipeline, GpuError>>),
 }
 
 impl Drawing {
@@ -261,12 +275,64 @@ impl Drawing {
             true => {
                 Drawing::Scene(GpuScene::of(gpu, &file.solids, format).map_err(|e| e.to_string())?)
             }
-            false => Drawing::Solid(
-                GpuPipeline::new(gpu, &file.solids[0].0, pipeline, format)
-                    .map_err(|e| e.to_string())?,
-            ),
+            false => {
+                let compiled = &file.solids[0].0;
+                // The paper's method is full-screen whatever is asked.
+                let (first, proxies) =
+                    match pipeline == Pipeline::Proxies && compiled.method == Method::Exact {
+                        true => (
+                            Pipeline::FIRST,
+                            Proxies::Waiting(Box::new(compiled.clone()), format),
+                        ),
+                        false => (pipeline, Proxies::None),
+                    };
+                let drawn =
+                    GpuPipeline::new(gpu, compiled, first, format).map_err(|e| e.to_string())?;
+                Drawing::Solid(drawn, proxies)
+            }
         };
         Ok(drawing)
+    }
+
+    /// Draws by the proxies from now on where their build has finished.
+    fn take_proxies(&mut self) {
+        let Drawing::Solid(drawn, proxies) = self else {
+            return;
+        };
+        let Proxies::Building(built) = proxies else {
+            return;
+        };
+        match built.try_recv() {
+            Ok(Ok(pipeline)) => *drawn = pipeline,
+            Ok(Err(e)) => {
+                eprintln!(
+                    "error: the proxies could not be built ({e}): the full-screen search draws on"
+                )
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => return,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {}
+        }
+        *proxies = Proxies::None;
+    }
+
+    /// Starts building the proxies, where they wait (after a frame).
+    fn build_proxies(&mut self, gpu: &GpuRenderer) {
+        let Drawing::Solid(_, proxies) = self else {
+            return;
+        };
+        if let Proxies::Waiting(..) = proxies {
+            let Proxies::Waiting(compiled, format) = std::mem::replace(proxies, Proxies::None)
+            else {
+                unreachable!("matched above");
+            };
+            let (send, built) = channel();
+            let gpu = gpu.clone();
+            std::thread::spawn(move || {
+                // The window may be gone by the time they are built.
+                let _ = send.send(GpuPipeline::new(&gpu, &compiled, Pipeline::Proxies, format));
+            });
+            *proxies = Proxies::Building(built);
+        }
     }
 }
 
@@ -465,6 +531,9 @@ impl Viewer {
             }
         };
         let (w, h) = (state.config.width, state.config.height);
+        if let Some(drawing) = &mut state.drawing {
+            drawing.take_proxies();
+        }
         let view = frame.texture.create_view(&Default::default());
         let mut encoder = state.gpu.device.create_command_encoder(&Default::default());
         match (&self.loaded, &state.drawing) {
@@ -475,7 +544,7 @@ impl Viewer {
                     r.section = None;
                 }
                 match drawing {
-                    Drawing::Solid(pipeline) => pipeline.draw(
+                    Drawing::Solid(pipeline, _) => pipeline.draw(
                         &state.gpu,
                         &mut encoder,
                         &view,
@@ -523,7 +592,11 @@ impl Viewer {
             .options
             .frames
             .or(self.options.screenshot.as_ref().map(|_| 1));
-        if limit.is_some_and(|n| self.frames_drawn >= n) {
+        let last = limit.is_some_and(|n| self.frames_drawn >= n);
+        if let (Some(drawing), false) = (&mut state.drawing, last) {
+            drawing.build_proxies(&state.gpu);
+        }
+        if last {
             if let Some(path) = self.options.screenshot.clone() {
                 if let Err(e) = self.save(&path) {
                     return self.fail(event_loop, e);
@@ -545,10 +618,9 @@ impl Viewer {
         let image = match loaded.file.scene {
             true => SceneRenderer::on_gpu(&state.gpu, &loaded.file.solids)
                 .and_then(|scene| scene.render(&camera, options, hidden)),
-            false => {
-                Renderer::on_gpu_with(&state.gpu, &loaded.file.solids[0].0, self.options.pipeline)
-                    .and_then(|renderer| renderer.render(&camera, options, hidden))
-            }
+            // A still, as `tpps render` draws one.
+            false => Renderer::on_gpu_with(&state.gpu, &loaded.file.solids[0].0, Pipeline::FIRST)
+                .and_then(|renderer| renderer.render(&camera, options, hidden)),
         }
         .map_err(|e| e.to_string())?;
         image.save_png(path).map_err(|e| e.to_string())?;
