@@ -220,7 +220,13 @@ pub fn shadertoy(m: &ShaderModule) -> Result<String, BackendError> {
         message: format!("naga's GLSL has no {what} to replace"),
     };
     let [entry] = &m.module.entry_points[..] else {
-        return Err(broken("single entry point"));
+        return Err(BackendError {
+            target: Target::ShaderToy,
+            message: format!(
+                "a standalone module has one entry point, not {}",
+                m.module.entry_points.len()
+            ),
+        });
     };
     let image = entry
         .function

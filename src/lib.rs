@@ -493,7 +493,7 @@ impl CompiledScene {
             .iter()
             .map(|(p, k)| shader::Placement {
                 shape: *k,
-                placement: p.placement,
+                to_world: p.placement,
                 color: p.color.unwrap_or(look.color),
             })
             .collect();

@@ -208,10 +208,11 @@ enum Command {
         /// Quit after this many frames.
         #[arg(long)]
         frames: Option<u32>,
-        /// How the GPU draws the exact method. The proxies are built while
-        /// the first frames are drawn by the full-screen search.
-        #[arg(long, value_enum, default_value = "proxies")]
-        pipeline: PipelineArg,
+        /// How the GPU draws the exact method. Default: proxies, built on a
+        /// thread while the first frames are drawn by the full-screen
+        /// search; a --screenshot is drawn as `tpps render` draws a still.
+        #[arg(long, value_enum)]
+        pipeline: Option<PipelineArg>,
     },
 }
 
@@ -629,7 +630,7 @@ fn main() -> ExitCode {
                 pipeline.map_or(
                     match turntable {
                         Some(_) => render::Pipeline::Proxies,
-                        None => render::Pipeline::FIRST,
+                        None => render::Pipeline::STILL,
                     },
                     render::Pipeline::from,
                 ),
@@ -649,7 +650,7 @@ fn main() -> ExitCode {
             (size.width, size.height),
             &look,
             (screenshot, frames),
-            pipeline.into(),
+            pipeline.map(render::Pipeline::from),
         ),
     };
     match result {
@@ -1982,7 +1983,7 @@ fn view(
     (width, height): (u32, u32),
     look: &LookArgs,
     (screenshot, frames): (Option<PathBuf>, Option<u32>),
-    pipeline: render::Pipeline,
+    pipeline: Option<render::Pipeline>,
 ) -> Result<ExitCode, String> {
     look.view().validate().map_err(|e| e.to_string())?;
     let method = look.variant()?.method;

@@ -27,9 +27,9 @@ pub enum Backend {
 
 /// How the GPU draws the exact method (the paper's is always full-screen).
 /// The proxies' extra shaders take longer to compile than they save on one
-/// picture (0.1–1.1 s more to the first picture on lavapipe): a still is
-/// drawn first by the full-screen search ([`Pipeline::FIRST`]), frames drawn
-/// one after another by the proxies.
+/// picture (0.1–1.1 s more to the first picture on lavapipe): tpps's
+/// commands draw a still by the full-screen search ([`Pipeline::STILL`]),
+/// frames one after another by the proxies (the default).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Pipeline {
     /// Boxes around the parts of the boundary, rasterised, tell each pixel
@@ -43,9 +43,9 @@ pub enum Pipeline {
 }
 
 impl Pipeline {
-    /// What shows a picture soonest: a still's pipeline, and the viewer's
-    /// until its proxies are built.
-    pub const FIRST: Pipeline = Pipeline::Fullscreen;
+    /// What shows one picture soonest: a still's pipeline, and the
+    /// viewer's until its proxies are built.
+    pub const STILL: Pipeline = Pipeline::Fullscreen;
 }
 
 /// Why a solid cannot be rendered as asked.

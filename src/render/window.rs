@@ -91,8 +91,9 @@ pub struct ViewerOptions {
     pub render: RenderOptions,
     /// The method the solid is compiled with at first (M switches it).
     pub method: Method,
-    /// How the GPU draws the exact method.
-    pub pipeline: Pipeline,
+    /// How the GPU draws the exact method, where asked; else frames by the
+    /// proxies and a screenshot as `tpps render` draws a still.
+    pub pipeline: Option<Pipeline>,
     /// The window's width in pixels when it opens.
     pub width: u32,
     /// The window's height in pixels when it opens.
@@ -252,7 +253,7 @@ enum Drawing {
 }
 
 /// The proxies of a solid the window draws by the full-screen search in
-/// the meantime ([`Pipeline::FIRST`]: their shaders take longer to compile
+/// the meantime ([`Pipeline::STILL`]: their shaders take longer to compile
 /// than the first frame).
 enum Proxies {
     /// None coming: asked for none, or taken.
@@ -281,7 +282,7 @@ impl Drawing {
                 let (first, proxies) =
                     match pipeline == Pipeline::Proxies && compiled.method == Method::Exact {
                         true => (
-                            Pipeline::FIRST,
+                            Pipeline::STILL,
                             Proxies::Waiting(Box::new(compiled.clone()), format),
                         ),
                         false => (pipeline, Proxies::None),
@@ -310,7 +311,9 @@ impl Drawing {
                 )
             }
             Err(std::sync::mpsc::TryRecvError::Empty) => return,
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => {}
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                eprintln!("error: the proxies' build stopped: the full-screen search draws on")
+            }
         }
         *proxies = Proxies::None;
     }
@@ -422,7 +425,7 @@ impl Viewer {
             Some(loaded) => Some(Drawing::new(
                 &gpu,
                 &loaded.file,
-                self.options.pipeline,
+                self.options.pipeline.unwrap_or_default(),
                 config.format,
             )?),
             None => None,
@@ -506,7 +509,7 @@ impl Viewer {
         }
         let title = self.title();
         if let (Some(state), Some(loaded)) = (&mut self.window, &self.loaded) {
-            let pipeline = self.options.pipeline;
+            let pipeline = self.options.pipeline.unwrap_or_default();
             match Drawing::new(&state.gpu, &loaded.file, pipeline, state.config.format) {
                 Ok(d) => state.drawing = Some(d),
                 Err(e) => eprintln!("error: {e}"),
@@ -618,9 +621,12 @@ impl Viewer {
         let image = match loaded.file.scene {
             true => SceneRenderer::on_gpu(&state.gpu, &loaded.file.solids)
                 .and_then(|scene| scene.render(&camera, options, hidden)),
-            // A still, as `tpps render` draws one.
-            false => Renderer::on_gpu_with(&state.gpu, &loaded.file.solids[0].0, Pipeline::FIRST)
-                .and_then(|renderer| renderer.render(&camera, options, hidden)),
+            // A still, as `tpps render` draws one unless a pipeline is asked.
+            false => {
+                let pipeline = self.options.pipeline.unwrap_or(Pipeline::STILL);
+                Renderer::on_gpu_with(&state.gpu, &loaded.file.solids[0].0, pipeline)
+                    .and_then(|renderer| renderer.render(&camera, options, hidden))
+            }
         }
         .map_err(|e| e.to_string())?;
         image.save_png(path).map_err(|e| e.to_string())?;

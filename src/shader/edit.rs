@@ -326,15 +326,20 @@ pub fn switch_on_values(
     Ok(())
 }
 
-/// Gives the constant `name` the value `value` (an array constant takes
-/// the value's length).
+/// Gives the constant `name`, which must be the only one of that name,
+/// the value `value` (an array constant takes the value's length).
 pub fn set_constant(module: &mut Module, name: &str, value: &Value) -> Result<(), String> {
-    let (handle, constant) = module
+    let named: Vec<_> = module
         .constants
         .iter()
-        .find(|(_, c)| c.name.as_deref() == Some(name))
-        .ok_or_else(|| format!("the skeleton has no constant `{name}`"))?;
-    let ty = constant.ty;
+        .filter(|(_, c)| c.name.as_deref() == Some(name))
+        .map(|(h, c)| (h, c.ty))
+        .collect();
+    let (handle, ty) = match named[..] {
+        [one] => one,
+        [] => return Err(format!("the skeleton has no constant `{name}`")),
+        _ => return Err(format!("the module holds the constant `{name}` twice")),
+    };
     let (ty, init) = build(module, ty, value).map_err(|e| format!("`{name}`: {e}"))?;
     let constant = &mut module.constants[handle];
     constant.ty = ty;

@@ -30,7 +30,7 @@ use crate::solid::Solid;
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 
 /// The skeleton: its files joined in this order, each using what the
-/// earlier ones declare.
+/// earlier ones declare. A scene's standalone shader adds [`SCENE_PART`].
 pub(crate) const SKELETON: &str = concat!(
     include_str!("../../shaders/common.wgsl"),
     include_str!("../../shaders/exact.wgsl"),
@@ -41,6 +41,11 @@ pub(crate) const SKELETON: &str = concat!(
     include_str!("../../shaders/embed.wgsl"),
     include_str!("../../shaders/standalone.wgsl"),
 );
+
+/// What a scene's standalone shader adds to the skeleton (left out of every
+/// other module, which would carry its table unused: compaction keeps
+/// named constants).
+const SCENE_PART: &str = include_str!("../../shaders/scene.wgsl");
 
 /// The exact method's tuning. The compiler bakes these into the shader and
 /// the CPU renderer reads them, so both run one algorithm.
@@ -295,7 +300,7 @@ pub(crate) fn build_scene(
 /// places, where (the shape's coordinates to the world's), and its colour.
 pub(crate) struct Placement {
     pub shape: usize,
-    pub placement: glam::DAffine3,
+    pub to_world: glam::DAffine3,
     pub color: [f64; 3],
 }
 
@@ -335,13 +340,12 @@ pub(crate) fn build_scene_standalone(
     module.entry_points.retain(|e| e.name == entry);
     module.entry_points[0].name = "fs_shadertoy_scene".to_string();
     edit::dispatch(&mut module, dispatcher, &traces).map_err(internal)?;
-    // Compacted first, so that one `PLACED` is left: the entry point's.
-    validate(&module)?;
-    naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
+    // The shapes' tables were alike, so the linker kept one (`set_constant`
+    // refuses a name held twice).
     let table: Vec<Value> = solids
         .iter()
         .map(|s| {
-            let to_shape = s.placement.inverse();
+            let to_shape = s.to_world.inverse();
             let columns = [
                 to_shape.matrix3.x_axis,
                 to_shape.matrix3.y_axis,
@@ -420,7 +424,11 @@ pub(crate) fn build(
     let method = variant.method;
     let plan = solid.plan();
     let graph = solid.graph();
-    let mut module = naga::front::wgsl::parse_str(SKELETON)
+    let source = match interface {
+        Interface::StandaloneScene(_) => std::borrow::Cow::Owned(format!("{SKELETON}{SCENE_PART}")),
+        _ => std::borrow::Cow::Borrowed(SKELETON),
+    };
+    let mut module = naga::front::wgsl::parse_str(&source)
         .map_err(|e| internal(format!("the shader skeleton does not parse: {e}")))?;
     select_trace(&mut module, variant.trace_function()?)?;
     // Before baking: the pass drops overrides nothing reachable uses, and
