@@ -446,10 +446,13 @@ impl View {
         }
     }
 
-    /// What a standalone (ShaderToy) shader starts from: this orbit around
-    /// the framed centre of `solids` (one, or a scene's), drawn as
-    /// `options` say. Its eye is the mouse's, so a view that fixes it has
-    /// no standalone form.
+    /// What a standalone (ShaderToy) shader starts from: this orbit (its
+    /// direction) around the centre of the bounds of `solids` (one, or a
+    /// scene's), drawn as `options` say. The mouse turns it every way, so
+    /// the eye is far enough for the bounding sphere to fill at most
+    /// [`FRAME_FILL`] of the canvas's narrower side from any direction
+    /// (the view's own target and distance where it gives them). Its eye
+    /// is the mouse's, so a view that fixes it has no standalone form.
     pub fn standalone(
         &self,
         options: &super::RenderOptions,
@@ -462,8 +465,14 @@ impl View {
         }
         self.validate().map_err(|e| e.to_string())?;
         let view = self.with_azimuth_of(solids);
-        let (samples, bounds) = framing(solids);
-        let (target, distance) = view.fit(&samples, &bounds, width, height);
+        let (_, bounds) = framing(solids);
+        // The tangent of the half angle the sphere may take, against the
+        // focal length (both in image heights).
+        let half = 0.5 * FRAME_FILL * width.min(height) as f64 / height.max(1) as f64;
+        let target = self.target.unwrap_or(bounds.center);
+        let distance = self
+            .distance
+            .unwrap_or(bounds.radius * (1.0 + (self.focal / half).powi(2)).sqrt());
         let axes = OrbitAxes::new(self.up);
         Ok(crate::shader::StandaloneLook {
             theta: view.theta().to_radians(),
