@@ -1350,6 +1350,15 @@ fn compile_scene(
     write_output(output, &bytes, matches!(target, TargetArg::Spirv))
 }
 
+/// What the render line says of a GPU passed over for the CPU, if any.
+fn fallback_note(fallback: Option<&render::Fallback>) -> String {
+    match fallback {
+        Some(software @ render::Fallback::Software(_)) => format!("; {software} (--gpu uses it)"),
+        Some(other) => format!("; {other}"),
+        None => String::new(),
+    }
+}
+
 /// The look `--target shadertoy` bakes: `view` about `solids`, framed for
 /// ShaderToy's 16:9 canvas.
 fn shadertoy_look(
@@ -1446,15 +1455,19 @@ fn picked(
     let Some(name) = pick else {
         return Ok(scene.solids);
     };
-    let names = scene.names().join(", ");
+    let scene_names: Vec<String> = scene.names().into_iter().map(String::from).collect();
+    let names = scene_names.join(", ");
     let one: Vec<tpps::NamedSolid> = scene
         .solids
         .into_iter()
         .filter(|s| s.name == name)
         .collect();
     if one.is_empty() {
+        let suggestion =
+            tpps::diagnostic::did_you_mean(name, scene_names.iter().map(String::as_str))
+                .map_or(String::new(), |s| format!(" (did you mean `{s}`?)"));
         return Err(format!(
-            "`{}` holds no solid `{name}`; it holds {names}",
+            "`{}` holds no solid `{name}`{suggestion}; it holds {names}",
             source.name
         ));
     }
@@ -1574,13 +1587,7 @@ fn render(
     view.validate_for(&compiled.solid.bounds())
         .map_err(|e| e.to_string())?;
     let renderer = Renderer::new_with(&compiled, backend, pipeline).map_err(|e| e.to_string())?;
-    let why = match renderer.fallback() {
-        Some(fallback @ render::Fallback::Software(_)) => {
-            format!("; {fallback} (--gpu uses it)")
-        }
-        Some(fallback) => format!("; {fallback}"),
-        None => String::new(),
-    };
+    let why = fallback_note(renderer.fallback());
     eprintln!(
         "{}: {width}×{height}, {} method, on {}{why}",
         output.display(),
@@ -1676,9 +1683,7 @@ fn render_scene(
         .map_err(|e| e.to_string())?;
     let renderer =
         render::scene::SceneRenderer::new(&compiled, backend).map_err(|e| e.to_string())?;
-    let why = renderer
-        .fallback()
-        .map_or(String::new(), |f| format!("; {f}"));
+    let why = fallback_note(renderer.fallback());
     eprintln!(
         "{}: {width}×{height}, {} solid{}, {} method, on {}{why}",
         output.display(),

@@ -52,5 +52,8 @@ mod tests {
             Some("sin")
         );
         assert_eq!(did_you_mean("xyz", ["A", "B"]), None);
+        // Two neighbouring letters swapped are one edit.
+        assert_eq!(did_you_mean("lge", ["leg", "top"]), Some("leg"));
+        assert_eq!(did_you_mean("Leg", ["leg", "top"]), Some("leg"));
     }
 }

@@ -98,7 +98,10 @@ impl std::fmt::Display for Fallback {
         match self {
             Fallback::NoAdapter(why) => write!(f, "no GPU adapter ({why})"),
             Fallback::Software(name) => {
-                write!(f, "the GPU `{name}` is a software one, slower here")
+                write!(
+                    f,
+                    "the GPU `{name}` is a software one, which the CPU outpaces on most solids"
+                )
             }
         }
     }

@@ -252,7 +252,7 @@ fn commands_take_the_scene_or_one_solid() {
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("no solid `colum`; it holds slab, column"),
+        err.contains("no solid `colum` (did you mean `column`?); it holds slab, column"),
         "{err}"
     );
     // Intersect reports each solid: a vertical line through the column's
