@@ -254,15 +254,28 @@ impl<'a> SceneCheck<'a, '_> {
         }
         if let Some(first) = self.seen.get(&full_name) {
             let first = first.clone();
-            block.error(
-                Diagnostic::new(
-                    Code::DuplicateDefinition,
-                    format!("the solid `{full_name}` is defined twice"),
-                )
-                .with_primary(name.span.clone(), "defined again here")
-                .with_secondary(first, "first defined here")
-                .with_help("each solid has its own name; rename one of them"),
+            // The same statement again: a `for` repeats a name without its
+            // counter.
+            let help = match (counter, index) {
+                (Some((var, _)), None) if first == name.span => format!(
+                    "the `for` repeats this solid: name each round's by the counter, `solid {}[{}]`",
+                    name.name, var.name
+                ),
+                _ => "each solid has its own name; rename one of them".to_string(),
+            };
+            let diagnostic = Diagnostic::new(
+                Code::DuplicateDefinition,
+                format!("the solid `{full_name}` is defined twice"),
             );
+            let diagnostic = match first == name.span {
+                true => {
+                    diagnostic.with_primary(name.span.clone(), "defined again in the next round")
+                }
+                false => diagnostic
+                    .with_primary(name.span.clone(), "defined again here")
+                    .with_secondary(first, "first defined here"),
+            };
+            block.error(diagnostic.with_help(help));
             self.keep(block);
             return;
         }

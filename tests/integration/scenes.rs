@@ -489,6 +489,14 @@ fn a_mistake_inside_a_part_shows_the_call_once() {
     )
     .unwrap_err();
     assert_eq!(d.0[0].code, tpps::diagnostic::Code::RepeatRange);
+    // A solid a `for` repeats without its counter is named twice: once
+    // said, with the name to write.
+    let source = "part p(k) {\n M = (u + k, v, w)\n}\nfor i in [0, 3] {\n solid s = p(i)\n}\n";
+    let d = tpps::check_scene(source).unwrap_err();
+    let text = d.render("scene.tpps", source, false);
+    assert_eq!(d.0.len(), 1, "{text}");
+    assert_eq!(d.0[0].code, tpps::diagnostic::Code::DuplicateDefinition);
+    assert!(text.contains("`solid s[i]`"), "{text}");
 }
 
 #[test]
