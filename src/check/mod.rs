@@ -589,10 +589,25 @@ impl<'a> Checker<'a> {
             Value::Scalar(_) => "a scalar, not (r, g, b)",
             _ => "not three constants in [0, 1]",
         };
+        // Bytes, as a paint program gives them: the shares are them / 255.
+        let help = match rgb {
+            [Some(r), Some(g), Some(b)]
+                if [r, g, b].iter().all(|c| (0.0..=255.0).contains(c) && c.fract() == 0.0) =>
+            {
+                let share = |c: f64| format!("{:.3}", c / 255.0);
+                format!(
+                    "for 0–255 values, divide by 255: `color ({}, {}, {})`",
+                    share(r),
+                    share(g),
+                    share(b)
+                )
+            }
+            _ => "write the red, green and blue shares, e.g. `color (0.8, 0.3, 0.2)`".to_string(),
+        };
         self.error(
             Diagnostic::new(Code::BadColor, "a colour must be three constants in [0, 1]")
                 .with_primary(e.span.clone(), label)
-                .with_help("write the red, green and blue shares, e.g. `color (0.8, 0.3, 0.2)`"),
+                .with_help(help),
         );
         None
     }
