@@ -1455,6 +1455,12 @@ fn picked(
     let Some(name) = pick else {
         return Ok(scene.solids);
     };
+    if !scene.has_blocks() {
+        return Err(format!(
+            "`{}` is one solid (`M = …`, no `solid` blocks): --solid picks a solid of a scene; leave it out",
+            source.name
+        ));
+    }
     let scene_names: Vec<String> = scene.names().into_iter().map(String::from).collect();
     let names = scene_names.join(", ");
     let one: Vec<tpps::NamedSolid> = scene
