@@ -592,7 +592,9 @@ impl<'a> Checker<'a> {
         // Bytes, as a paint program gives them: the shares are them / 255.
         let help = match rgb {
             [Some(r), Some(g), Some(b)]
-                if [r, g, b].iter().all(|c| (0.0..=255.0).contains(c) && c.fract() == 0.0) =>
+                if [r, g, b]
+                    .iter()
+                    .all(|c| (0.0..=255.0).contains(c) && c.fract() == 0.0) =>
             {
                 let share = |c: f64| format!("{:.3}", c / 255.0);
                 format!(
