@@ -1243,11 +1243,9 @@ fn compile(
             .map(|words| words.iter().flat_map(|w| w.to_le_bytes()).collect()),
         TargetArg::Glsl => compiled.glsl(stage, false).map(String::into_bytes),
         TargetArg::GlslEs => compiled.glsl(stage, true).map(String::into_bytes),
-        TargetArg::Shadertoy => {
-            let view = page_options(path, pick, up, section).view;
-            let look = shadertoy_look(&view, &[&compiled.solid])?;
-            compiled.shadertoy(&look).map(String::into_bytes)
-        }
+        TargetArg::Shadertoy => compiled
+            .shadertoy(&shadertoy_look(&orbit_view(up), &[&compiled.solid])?)
+            .map(String::into_bytes),
         TargetArg::Html => {
             let options = page_options(path, pick, up, section);
             render::page::page(&compiled, &options).map(String::into_bytes)
@@ -1883,6 +1881,15 @@ struct Turntable {
 /// How a page shows the solid: `tpps render`'s default view and look at
 /// its default size, about `up`, cut by `section`; named for the solid
 /// picked or the file.
+/// The default view about the vertical `--up` gives (z where none): what
+/// the page and ShaderToy orbit from.
+fn orbit_view(up: Option<DVec3>) -> View {
+    View {
+        up: up.unwrap_or(render::camera::DEFAULT_UP),
+        ..View::default()
+    }
+}
+
 fn page_options(
     path: &Path,
     pick: Option<&str>,
@@ -1892,10 +1899,7 @@ fn page_options(
     let stem = path.file_stem().unwrap_or_default().to_string_lossy();
     render::page::PageOptions {
         name: pick.map_or_else(|| stem.into_owned(), str::to_string),
-        view: View {
-            up: up.unwrap_or(render::camera::DEFAULT_UP),
-            ..View::default()
-        },
+        view: orbit_view(up),
         render: RenderOptions {
             section,
             ..RenderOptions::default()

@@ -323,19 +323,18 @@ impl Drawing {
         let Drawing::Solid(_, proxies) = self else {
             return;
         };
-        if let Proxies::Waiting(..) = proxies {
-            let Proxies::Waiting(compiled, format) = std::mem::replace(proxies, Proxies::None)
-            else {
-                unreachable!("matched above");
-            };
-            let (send, built) = channel();
-            let gpu = gpu.clone();
-            std::thread::spawn(move || {
-                // The window may be gone by the time they are built.
-                let _ = send.send(GpuPipeline::new(&gpu, &compiled, Pipeline::Proxies, format));
-            });
-            *proxies = Proxies::Building(built);
-        }
+        *proxies = match std::mem::replace(proxies, Proxies::None) {
+            Proxies::Waiting(compiled, format) => {
+                let (send, built) = channel();
+                let gpu = gpu.clone();
+                std::thread::spawn(move || {
+                    // The window may be gone by the time they are built.
+                    let _ = send.send(GpuPipeline::new(&gpu, &compiled, Pipeline::Proxies, format));
+                });
+                Proxies::Building(built)
+            }
+            other => other,
+        };
     }
 }
 

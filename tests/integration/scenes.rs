@@ -25,19 +25,7 @@ fn compiled_scene_for(
     source: &str,
     variant: tpps::Variant,
 ) -> Vec<(tpps::Compiled, Option<[f64; 3]>)> {
-    let scene = tpps::check_scene(source).unwrap();
-    scene
-        .solids
-        .into_iter()
-        .map(|named| {
-            let checked = tpps::Checked {
-                solid: named.solid,
-                warnings: Default::default(),
-            };
-            let compiled = tpps::compile_checked(checked, variant).unwrap();
-            (compiled, named.color)
-        })
-        .collect()
+    common::compiled_solids(&tpps::check_scene(source).unwrap(), variant)
 }
 
 #[test]

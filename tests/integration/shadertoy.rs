@@ -276,20 +276,7 @@ fn a_scenes_shader_pastes_and_draws_what_the_scene_renderer_draws() {
         );
         assert_pastes(&format!("{name}-scene"), &code);
         let renderer = tpps::render::scene::SceneRenderer::new(
-            &scene
-                .solids
-                .iter()
-                .map(|s| {
-                    let checked = tpps::Checked {
-                        solid: s.solid.clone(),
-                        warnings: Default::default(),
-                    };
-                    (
-                        tpps::compile_checked(checked, tpps::Variant::default()).unwrap(),
-                        s.color,
-                    )
-                })
-                .collect::<Vec<_>>(),
+            &common::compiled_solids(&scene, tpps::Variant::default()),
             tpps::render::Backend::Cpu,
         )
         .unwrap();

@@ -76,3 +76,23 @@ pub fn run_tool(tool: &str, args: &[&std::ffi::OsStr]) -> std::process::Output {
             panic!("cannot run `{tool}` ({e}); install spirv-tools and glslang-tools")
         })
 }
+
+/// Each solid of `scene` compiled for `variant`, with its colour: what a
+/// scene renderer takes.
+pub fn compiled_solids(
+    scene: &tpps::Scene,
+    variant: tpps::Variant,
+) -> Vec<(tpps::Compiled, Option<[f64; 3]>)> {
+    scene
+        .solids
+        .iter()
+        .map(|named| {
+            let checked = tpps::Checked {
+                solid: named.solid.clone(),
+                warnings: Default::default(),
+            };
+            let compiled = tpps::compile_checked(checked, variant).unwrap();
+            (compiled, named.color)
+        })
+        .collect()
+}
