@@ -242,7 +242,7 @@ fn main() {
             tp / te,
             tc / tg,
             tf / tx,
-            proxies.count(),
+            proxies.triangles(),
         );
         if name == "tetrahedron" {
             let analytic =

@@ -1,22 +1,24 @@
 // ---------------------------------------------------------------------------
 // The exact method at the cost of the pixels the solid covers
-// (`render::proxy`). Every part of the boundary a search visits as one
-// unit (a quarter of a curved face's Newton cell, a bilinear or flat face,
-// a cell of the fold) is held by boxes, its proxies, each with the part's
-// id; a plane face is its own outline. Three raster passes draw the boxes' front faces with
-// the depth test: the first keeps the id of the nearest box at each pixel
-// (`fs_proxy_nearest`); the second the distance to the nearest box of a
-// neighbour of that part (its ring: the cells around a cell on the same
-// face, `fs_proxy_ring`), the third to the nearest box of any other part
-// (`fs_proxy_beyond`). A root lies behind where its ray enters its part's
-// box, so the full-screen pass (`fs_resolve`) needs only the nearest part:
-// its nearest root is the answer where no other box starts before it, else
-// with the ring searched too where nothing farther starts before the best.
-// Where neither holds (silhouettes, a face seen behind another's edge) the
-// pixel is discarded, and a last pass runs the whole search (`fs_main`)
-// there alone (by the stencil the resolved pixels set). The answer is the
-// full-screen method's but where a ray grazes the silhouette: a part's own
-// search starts nearer the root, and may keep the other of two.
+// (`render::proxy`): every boundary surface is drawn as geometry around it,
+// its proxies, in one depth-tested pass, and each fragment solves only its
+// own surface near where its proxy lies, writing the exact depth of what it
+// finds, so that the depth test keeps the nearest root. A curved or flat
+// face is a shell: its parameter grid pushed out and in along the normals
+// by more than the face strays from the grid's triangles, closed at the
+// face's borders (`plan::proxy::shells`), each corner carrying its
+// parameters; a ray meets the face only inside the shell, so it crosses one
+// of the shell's triangles before its root. The fragment starts Newton from
+// the interpolated parameters, in the two free parameters with the ray as
+// two planes (`fs_shell`). A bilinear face is held by boxes whose fragments
+// run its closed form, a cell of the fold by a cube whose fragments search
+// the cell (`fs_box`), a plane face is its own outline (`fs_polygon`).
+// A shell fragment whose Newton proves nothing (it does not converge, or
+// converges far from where it started: a ray that grazes the face)
+// writes the depth where its ray crosses the shell, nearer than any root
+// it may have missed, and marks its pixel; where a mark is nearest, a
+// last pass runs the whole search (`fs_mark` sets the stencil the search's
+// pipeline tests).
 
 // One box: its centre, a right-handed frame, and the range of each
 // coordinate along the frame's axes; and the part it holds.
@@ -32,18 +34,13 @@ struct Proxy {
 
 struct ProxyFragment {
     @builtin(position) position: vec4<f32>,
-    // The point of the box, for its distance along the pixel's ray.
-    @location(0) world: vec3<f32>,
     @location(1) @interpolate(flat) id: u32,
 }
 
 // Generated: a part's id is its surface (the fold's face for a fold cell)
-// shifted by twice PROXY_AXIS_BITS, then the cell's row shifted by
-// PROXY_AXIS_BITS, then its column (a fold cell: its index in both). A
-// closed-form or flat face is one part, cell (0, 0).
+// shifted by twice PROXY_AXIS_BITS, then a fold cell's index (its low
+// bits; 0 for a face).
 override PROXY_AXIS_BITS: u32;
-// Generated: the id where no box is (the first pass's clear value).
-override PROXY_NONE: u32;
 // Generated: the face of the fold's hits.
 override FOLD_FACE: u32;
 
@@ -75,14 +72,12 @@ fn vs_proxy(@builtin(vertex_index) index: u32, proxy: Proxy) -> ProxyFragment {
     let corner = BOX_CORNERS[index];
     let at = select(proxy.lo, proxy.hi, vec3<bool>((corner & 1u) != 0u, (corner & 2u) != 0u, (corner & 4u) != 0u));
     let world = proxy.centre + proxy.axis_0 * at.x + proxy.axis_1 * at.y + proxy.axis_2 * at.z;
-    return ProxyFragment(project(world), world, proxy.id);
+    return ProxyFragment(project(world), proxy.id);
 }
 
 // A plane face is its own proxy: its outline (moved out past the face),
 // as triangles, with the face's plane n · x = d and its edges (each edge's
 // direction into the face, and its offset), as `polygon_hit` tests them.
-// Its fragments also pass the proxy passes' fragment stages (the face past
-// what they read).
 struct PolygonVertex {
     @location(0) position: vec3<f32>,
     @location(1) id: u32,
@@ -109,12 +104,72 @@ fn vs_polygon(v: PolygonVertex) -> PolygonFragment {
     return PolygonFragment(project(v.position), v.position, v.id, v.plane, v.edge_0, v.edge_1, v.edge_2, v.edge_3);
 }
 
-// A solid whose boundary is plane faces only is drawn by its outlines
-// alone: each fragment meets its face's plane in one division and keeps the
-// point where it is inside every edge (the CPU's test), and the depth test
-// keeps the nearest, the plane's depth being the root's.
+// One corner of a shell's triangle: its point, the parameters of the face
+// there, the surface, and how far from the fragment's point on the shell
+// a root may lie to count as its own (the same at the three corners).
+// The prism's outward normals lie within `facing.w` (radians) of the
+// axis `facing.xyz`; `sphere` (centre, radius) holds it.
+struct ShellVertex {
+    @location(0) position: vec3<f32>,
+    @location(1) params: vec2<f32>,
+    @location(2) surface: u32,
+    @location(3) reach: f32,
+    @location(4) facing: vec4<f32>,
+    @location(5) sphere: vec4<f32>,
+}
+
+struct ShellFragment {
+    @builtin(position) position: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) params: vec2<f32>,
+    @location(2) @interpolate(flat) surface: u32,
+    @location(3) @interpolate(flat) reach: f32,
+}
+
+// A prism whose every outward normal faces away from every ray that meets
+// it holds no nearest root (a ray from outside the solid enters it there,
+// against the normal): its corners go to one point, and it is not drawn.
+@vertex
+fn vs_shell(v: ShellVertex) -> ShellFragment {
+    let gap = v.sphere.xyz - view.eye.xyz;
+    let distance = length(gap);
+    // The rays that meet the sphere, within this angle of its centre's.
+    let rays = asin(min(v.sphere.w / distance, 1.0));
+    let turn = v.facing.w + rays;
+    let away = turn < 1.5707963 && dot(gap, v.facing.xyz) > distance * sin(turn);
+    let position = select(project(v.position), vec4<f32>(0.0), away);
+    return ShellFragment(position, v.position, v.params, v.surface, v.reach);
+}
+
+// What every fragment of the pass writes: the colour, whether the pixel
+// needs the whole search (1) and the depth of `project`.
+struct Drawn {
+    @location(0) color: vec4<f32>,
+    @location(1) mark: u32,
+    @builtin(frag_depth) depth: f32,
+}
+
+// The fragment's answer: `hit` shaded at its exact depth; a miss
+// discarded; where the fragment proved nothing (face below -1), a mark at
+// `depth`, where its ray crosses its proxy.
+fn drawn(hit: Hit, dir: vec3<f32>, depth: f32) -> Drawn {
+    if hit.face == -1 {
+        discard;
+    }
+    if hit.face < -1 {
+        return Drawn(vec4<f32>(0.0), 1u, depth);
+    }
+    let exact = PROXY_NEAR * RADIUS / (hit.t * dot(dir, camera.forward.xyz));
+    if camera.mode.x == SHADE_DEPTH {
+        return Drawn(depth_bytes(hit), 0u, exact);
+    }
+    return Drawn(vec4<f32>(shade(hit, dir), 1.0), 0u, exact);
+}
+
+// A plane face: each fragment meets its face's plane in one division and
+// keeps the point where it is inside every edge (the CPU's test).
 @fragment
-fn fs_polygon(f: PolygonFragment) -> @location(0) vec4<f32> {
+fn fs_polygon(f: PolygonFragment) -> Drawn {
     camera = view_at(f.position.x);
     let origin = camera.eye.xyz;
     let dir = ray_direction(f.position.xy);
@@ -122,157 +177,128 @@ fn fs_polygon(f: PolygonFragment) -> @location(0) vec4<f32> {
     let x = origin + dir * t;
     let edges = mat4x4<f32>(f.edge_0, f.edge_1, f.edge_2, f.edge_3);
     let inside = all(vec4<f32>(x, -1.0) * edges >= vec4<f32>(0.0));
-    if !inside {
-        discard;
-    }
     var hit = no_hit();
-    hit_at(&hit, f.id >> (2u * PROXY_AXIS_BITS), t, f.plane.xyz, dir);
-    hit.iterations = 1u;
-    hit.solves = 1u;
-    if camera.mode.x == SHADE_DEPTH {
-        return depth_bytes(hit);
+    if inside && t >= 0.0 {
+        hit_at(&hit, f.id >> (2u * PROXY_AXIS_BITS), t, f.plane.xyz, dir);
+        hit.iterations = 1u;
+        hit.solves = 1u;
     }
-    return vec4<f32>(shade(hit, dir), 1.0);
+    return drawn(hit, dir, f.position.z);
 }
 
-@fragment
-fn fs_proxy_nearest(fragment: ProxyFragment) -> @location(0) u32 {
-    return fragment.id;
-}
-
-// The part of the nearest box at the pixel.
-@group(1) @binding(0) var proxy_nearest: texture_2d<u32>;
-
-// Whether part `id` is in the ring of part `nearest`: another cell of the
-// same face (not the fold's) at most one row and one column away.
-fn in_ring(id: u32, nearest: u32) -> bool {
-    let shift = 2u * PROXY_AXIS_BITS;
-    let mask = (1u << PROXY_AXIS_BITS) - 1u;
-    let surface = id >> shift;
-    let apart = abs(vec2<i32>(vec2<u32>(id & mask, (id >> PROXY_AXIS_BITS) & mask)) - vec2<i32>(vec2<u32>(nearest & mask, (nearest >> PROXY_AXIS_BITS) & mask)));
-    return surface == nearest >> shift && surface != FOLD_FACE && id != nearest && all(apart <= vec2<i32>(1));
-}
-
-// The distance along the pixel's ray to where it enters the box.
-fn entry_distance(fragment: ProxyFragment) -> vec2<f32> {
-    return vec2<f32>(length(fragment.world - view.eye.xyz));
-}
-
-@fragment
-fn fs_proxy_ring(fragment: ProxyFragment) -> @location(0) vec2<f32> {
-    let nearest = textureLoad(proxy_nearest, vec2<i32>(fragment.position.xy), 0).x;
-    if !in_ring(fragment.id, nearest) {
-        discard;
-    }
-    return entry_distance(fragment);
-}
-
-@fragment
-fn fs_proxy_beyond(fragment: ProxyFragment) -> @location(0) vec2<f32> {
-    let nearest = textureLoad(proxy_nearest, vec2<i32>(fragment.position.xy), 0).x;
-    if fragment.id == nearest || in_ring(fragment.id, nearest) {
-        discard;
-    }
-    return entry_distance(fragment);
-}
-
-// x: where the ray enters the nearest box of the ring, y: of the other
-// parts; 0 where there is none.
-@group(2) @binding(0) var proxy_beyond: texture_2d<f32>;
-
-// Generated: one call of the template per boundary surface, each with its
+// Generated: one call of each template per surface of its kind (curved
+// and flat faces: `shell_face`; bilinear ones: `box_face`), each with its
 // own index in place of the 0u.
-fn resolve_faces(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, surface: u32, first: vec2<u32>, last: vec2<u32>, skip: vec2<u32>, origin: vec3<f32>, dir: vec3<f32>) {
-    resolve_face(best, work, 0u, surface, first, last, skip, origin, dir);
+fn shell_faces(hit: ptr<function, Hit>, surface: u32, seed: vec2<f32>, near: vec3<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    shell_face(hit, 0u, surface, seed, near, reach, origin, dir);
 }
 
-// The cells [first, last) but `skip` of the proxy grid of face `face` (last
-// clamped to the grid), if it is `surface`: the whole face when it has a
-// closed form or is flat. `face` is a constant at every call: once inlined only that
-// face's path remains.
-fn resolve_face(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, surface: u32, first: vec2<u32>, last: vec2<u32>, skip: vec2<u32>, origin: vec3<f32>, dir: vec3<f32>) {
+fn box_faces(hit: ptr<function, Hit>, surface: u32, origin: vec3<f32>, dir: vec3<f32>) {
+    box_face(hit, 0u, surface, origin, dir);
+}
+
+// Newton steps from a shell fragment's start, at most (`plan::proxy`).
+override SHELL_STEPS: u32;
+
+// Face `face`'s root near `near` (on its shell, with the face's parameters
+// `seed` there), if it is `surface`: Newton in the two free parameters on
+// the two planes through the ray, from `seed`. A converged root in front,
+// within `reach` of `near` is the hit where it is on the face (within the
+// edge tolerance), a miss where it is not; else nothing is proven (face
+// -2). `face` is a constant at every
+// call: once inlined only that face's path remains.
+fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>, near: vec3<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>) {
     if face != surface {
         return;
     }
-    // The proxy grid halves the Newton cells: its cells are their
-    // quarters, with their reach for their own quarters too (its ranges are
-    // one block: no block is tested). A flat face is one part, searched
-    // whole.
-    let s = SURFACES[face];
-    let cells = 2u * s.cells;
-    var grid = CellGrid(cells, first, min(last, cells), skip, s.reach.zyz);
-    if s.kind == KIND_FLAT {
-        grid = newton_cells(s);
-    }
-    face_hit(best, work, face, grid, 0.0, origin, dir);
-}
-
-// The nearest root along the ray through pixel `pixel`, from its proxies;
-// its face is below -1 where they prove nothing.
-fn resolve(pixel: vec2<f32>, origin: vec3<f32>, dir: vec3<f32>) -> Hit {
-    let at = vec2<i32>(pixel);
-    let nearest = textureLoad(proxy_nearest, at, 0).x;
-    if nearest == PROXY_NONE {
-        return no_hit();
-    }
-    let beyond = textureLoad(proxy_beyond, at, 0).xy;
-    // What a miss leaves in `Hit::t`.
-    let none = no_hit().t;
-    let ring = select(none, beyond.x, beyond.x > 0.0);
-    let far = select(none, beyond.y, beyond.y > 0.0);
-    let shift = 2u * PROXY_AXIS_BITS;
-    let mask = (1u << PROXY_AXIS_BITS) - 1u;
-    let surface = nearest >> shift;
-    let cell = vec2<u32>(nearest & mask, (nearest >> PROXY_AXIS_BITS) & mask);
-    // Roots beyond every other box's entry cannot be shown proven.
-    var best = no_hit();
-    best.t = far;
-    var work = vec2<u32>(0u);
-    var proven = false;
-    if surface == FOLD_FACE {
-        var steps = 0u;
-        fold_cell_hit(&best, FOLD_FACE, fold_cell(nearest & ((1u << shift) - 1u)), 0.0, origin, dir, &steps);
-        work += vec2<u32>(steps, 1u);
-        proven = (best.face >= 0 || far >= none) && best.t <= ring;
-    } else {
-        // The part's cell, then (unless that proves the root, or no box of
-        // the ring starts before the best) the ring's: one call, so that a
-        // driver that inlines it copies each face's path once.
-        var first = cell;
-        var last = cell + 1u;
-        var skip = vec2<u32>(mask + 1u);
-        for (var round = 0u; round < 2u; round++) {
-            resolve_faces(&best, &work, surface, first, last, skip, origin, dir);
-            // No box of another part starts before the root (or before
-            // nothing): after the ring, of a part outside it.
-            let bound = select(ring, far, round == 1u);
-            proven = (best.face >= 0 || far >= none) && best.t <= bound;
-            if proven || !(ring < best.t) {
-                break;
-            }
-            first = max(cell, vec2<u32>(1u)) - 1u;
-            last = cell + 2u;
-            skip = cell;
+    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(dir.x) > 0.7);
+    let e1 = normalize(cross(dir, helper));
+    let e2 = cross(dir, e1);
+    let tolerance = CONVERGENCE * RADIUS;
+    var ab = seed;
+    var e = eval_face(face, ab.x, ab.y);
+    var gap = e.point - origin;
+    var off = vec2<f32>(dot(e1, gap), dot(e2, gap));
+    var steps = 0u;
+    loop {
+        let j = mat2x2<f32>(dot(e1, e.d_a), dot(e2, e.d_a), dot(e1, e.d_b), dot(e2, e.d_b));
+        let det = determinant(j);
+        ab -= vec2<f32>(j[1].y * off.x - j[1].x * off.y, j[0].x * off.y - j[0].y * off.x) / det;
+        e = eval_face(face, ab.x, ab.y);
+        gap = e.point - origin;
+        off = vec2<f32>(dot(e1, gap), dot(e2, gap));
+        steps += 1u;
+        continuing {
+            break if steps >= SHELL_STEPS || !(length(off) >= tolerance);
         }
     }
-    if !proven {
-        best.face = -2;
+    let t = dot(gap, dir);
+    let root = vec4<f32>(ab, t, 1.0);
+    // Converged near the fragment but off the face (or behind the eye):
+    // the ray crosses the surface there, past the face, a miss.
+    var found = no_hit();
+    if !(length(off) < tolerance && length(e.point - near) <= reach) {
+        found.face = -2;
+    } else if improves(&found, face_box(face), root, 0.0) {
+        take(&found, face, root, dir);
     }
-    best.iterations = work.x;
-    best.solves = work.y;
-    return best;
+    found.iterations = steps;
+    found.solves = 1u;
+    *hit = found;
+}
+
+// Bilinear face `face`'s nearest root by its closed form, if it is
+// `surface`: a proven hit or miss.
+fn box_face(hit: ptr<function, Hit>, face: u32, surface: u32, origin: vec3<f32>, dir: vec3<f32>) {
+    if face != surface {
+        return;
+    }
+    var work = vec2<u32>(0u);
+    bilinear_hit(hit, &work, face, 0.0, origin, dir);
+    (*hit).iterations = work.x;
+    (*hit).solves = work.y;
 }
 
 @fragment
-fn fs_resolve(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
-    camera = view_at(frag.x);
-    let dir = ray_direction(frag.xy);
-    let hit = resolve(frag.xy, camera.eye.xyz, dir);
-    if hit.face < -1 {
+fn fs_shell(f: ShellFragment) -> Drawn {
+    camera = view_at(f.position.x);
+    let origin = camera.eye.xyz;
+    let dir = ray_direction(f.position.xy);
+    var hit = no_hit();
+    shell_faces(&hit, f.surface, f.params, f.world, f.reach, origin, dir);
+    return drawn(hit, dir, f.position.z);
+}
+
+// A bilinear face's box or a cell of the fold's cube: the face's closed
+// form, or the cell's search (whose miss counts as proven, as the whole
+// search, which runs the same, would find no more there).
+@fragment
+fn fs_box(f: ProxyFragment) -> Drawn {
+    camera = view_at(f.position.x);
+    let origin = camera.eye.xyz;
+    let dir = ray_direction(f.position.xy);
+    let shift = 2u * PROXY_AXIS_BITS;
+    let surface = f.id >> shift;
+    var hit = no_hit();
+    if surface == FOLD_FACE {
+        var steps = 0u;
+        fold_cell_hit(&hit, FOLD_FACE, fold_cell(f.id & ((1u << shift) - 1u)), 0.0, origin, dir, &steps);
+        hit.iterations = steps;
+        hit.solves = 1u;
+    } else {
+        box_faces(&hit, surface, origin, dir);
+    }
+    return drawn(hit, dir, f.position.z);
+}
+
+// Whether the forward pass marked the pixel for the whole search.
+@group(1) @binding(0) var proxy_marks: texture_2d<u32>;
+
+// Keeps the marked pixels (the stencil the search tests), no colour.
+@fragment
+fn fs_mark(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    if textureLoad(proxy_marks, vec2<i32>(frag.xy), 0).x == 0u {
         discard;
     }
-    if camera.mode.x == SHADE_DEPTH {
-        return depth_bytes(hit);
-    }
-    return vec4<f32>(shade(hit, dir), 1.0);
+    return vec4<f32>(0.0);
 }

@@ -1,24 +1,38 @@
-//! The plan's parts held by boxes, the proxies a rasteriser draws so that
-//! each pixel searches only the part its ray meets first (the GPU's proxy
-//! pipeline, `shaders/proxy.wgsl`). A part is what a search visits as one
-//! unit: a quarter of a Newton cell of a curved face, a whole plane,
-//! bilinear or flat face, a cell of the fold. Every point of a part (out to
-//! the edge tolerance past its face's edges) lies inside its boxes; a plane
-//! face is its own proxy, its outline (moved out past the face), whose depth
-//! is its root's.
+//! The plan's surfaces as geometry a rasteriser draws around them, the
+//! GPU's proxies (`shaders/proxy.wgsl`): each fragment of a proxy solves
+//! only its own surface, near where the proxy lies. A curved or flat face
+//! is a shell ([`Shell`]): its parameter grid pushed out and in along the
+//! normals by more than the face strays from the grid's triangles, closed
+//! at the face's borders, so that a ray meets the face only inside it. A
+//! bilinear face is held by boxes, a cell of the fold by a cube about its
+//! sphere ([`Proxy`]). A plane face is its own outline (moved out past the
+//! face), whose depth is its root's.
 
 use super::{BoundaryPlan, CellBox, FaceKind, Polygon};
+use crate::geom::Sphere;
 use crate::geom::{DVec2, DVec3};
 use crate::shader::exact_method::EDGE_TOLERANCE;
 use crate::shader::look::FOLD_FACE;
+use crate::solid::Solid;
 
 /// Bits of a cell's row and of its column in a part's id; the surface is
 /// above them (the shader's `PROXY_AXIS_BITS`).
 pub const AXIS_BITS: u32 = 12;
-/// The id where no box is.
-pub const NONE: u32 = u32::MAX;
-/// The values the shader's proxy ids are read with.
-pub const IDS: [(&str, u32); 2] = [("PROXY_AXIS_BITS", AXIS_BITS), ("PROXY_NONE", NONE)];
+/// The values the shader's proxy ids and shells are read with.
+pub const IDS: [(&str, u32); 2] = [("PROXY_AXIS_BITS", AXIS_BITS), ("SHELL_STEPS", SHELL_STEPS)];
+/// Newton steps from a shell fragment's start, at most: from the
+/// parameters interpolated over a shell's triangle a root converges in two
+/// or three.
+pub const SHELL_STEPS: u32 = 8;
+/// A shell's grid squares per Newton cell along each parameter: a cell
+/// turns by up to 45°, a square by about 6°.
+const SHELL_SPLIT: u32 = 8;
+/// Samples per side of a grid square where the face's distance from the
+/// square's two triangles is measured.
+const SHELL_SAMPLES: usize = 5;
+/// A shell's half-thickness, in the largest distance sampled (between the
+/// samples the face may stray further), besides `PAD`.
+const SHELL_SAFETY: f64 = 2.0;
 /// The proxies' near plane, in bounding radii from the eye: an eye this
 /// close to a box counts as inside it.
 pub const NEAR: f64 = 1e-3;
@@ -26,8 +40,6 @@ pub const NEAR: f64 = 1e-3;
 /// own margins: a root counts up to the edge tolerance past a face's edge,
 /// outside the points the box was made to hold.
 const PAD: f64 = 1e-3;
-/// Samples per side of a quarter's box.
-const QUARTER_SAMPLES: usize = 9;
 /// Boxes per side of a bilinear face: its sub-patches, each in the box of
 /// its corners, hold it tighter than one box of the whole.
 const BILINEAR_SPLIT: u32 = 8;
@@ -147,52 +159,33 @@ pub fn id(surface: u32, column: u32, row: u32) -> u32 {
     surface << (2 * AXIS_BITS) | row << AXIS_BITS | column
 }
 
-/// The boxes of `plan`'s boundary (all but its plane faces), for a solid
-/// of bounding radius `radius`.
+/// The boxes of `plan`'s bilinear faces and of its fold's cells, for a
+/// solid of bounding radius `radius`.
 pub fn proxies(plan: &BoundaryPlan, radius: f64) -> Vec<Proxy> {
     let pad = PAD * radius;
     let mut scratch = Vec::new();
     let mut out = Vec::new();
     for (k, surface) in plan.surfaces.iter().enumerate() {
-        let k = k as u32;
+        if surface.kind != FaceKind::Bilinear {
+            continue;
+        }
         let [ra, rb] = surface.map.ranges;
         let lo = DVec2::new(ra.lo, rb.lo);
-        let size = DVec2::new(ra.hi - ra.lo, rb.hi - rb.lo);
-        // Boxes of an n × n grid of regions, with the id of each region
-        // and its samples a side; where a region's frame degenerates (a
-        // pole), the cube of its reach (the quarter grid's, or the face's
-        // sphere) about its centre.
-        let quarters = surface.cells.map(|c| 2 * c);
-        let mut grid = |n: [u32; 2], samples: usize, id_of: &dyn Fn(u32, u32) -> u32| {
-            let part = size / DVec2::new(n[0] as f64, n[1] as f64);
-            for row in 0..n[1] {
-                for column in 0..n[0] {
-                    let corner = lo + DVec2::new(column as f64, row as f64) * part;
-                    let id = id_of(column, row);
-                    match surface.region_box(corner, part, samples, &mut scratch) {
-                        Some(cell_box) => out.push(Proxy::new(&cell_box, id, pad)),
-                        None => {
-                            let quarter = (row * n[0] + column) as usize;
-                            let reach = (n == quarters)
-                                .then(|| surface.reach.quarters.get(quarter).copied())
-                                .flatten();
-                            let centre = corner + 0.5 * part;
-                            let centre = surface.point(centre.x, centre.y, &mut scratch);
-                            let r = reach.unwrap_or(surface.sphere.radius) + pad;
-                            out.push(Proxy::cube(centre, r, id));
-                        }
-                    }
+        let part = DVec2::new(ra.hi - ra.lo, rb.hi - rb.lo) / BILINEAR_SPLIT as f64;
+        for s in 0..BILINEAR_SPLIT * BILINEAR_SPLIT {
+            let corner =
+                lo + DVec2::new((s % BILINEAR_SPLIT) as f64, (s / BILINEAR_SPLIT) as f64) * part;
+            let id = id(k as u32, 0, 0);
+            // Where a region's frame degenerates (a collapsed edge), the
+            // cube of the face's sphere about the region's centre.
+            out.push(match surface.region_box(corner, part, 2, &mut scratch) {
+                Some(cell_box) => Proxy::new(&cell_box, id, pad),
+                None => {
+                    let centre = corner + 0.5 * part;
+                    let centre = surface.point(centre.x, centre.y, &mut scratch);
+                    Proxy::cube(centre, surface.sphere.radius + pad, id)
                 }
-            }
-        };
-        match surface.kind {
-            FaceKind::Bilinear => grid([BILINEAR_SPLIT; 2], 2, &|_, _| id(k, 0, 0)),
-            FaceKind::Curved => grid(quarters, QUARTER_SAMPLES, &|column, row| id(k, column, row)),
-            // A flat face is searched whole: one division finds its point,
-            // and its cells' boxes (a disc's wedges, all about its centre)
-            // overlap too much to tell a cell.
-            FaceKind::Flat => grid(quarters, QUARTER_SAMPLES, &|_, _| id(k, 0, 0)),
-            FaceKind::Plane | FaceKind::Seam | FaceKind::Degenerate => {}
+            });
         }
     }
     for (c, cell) in plan.fold.iter().flat_map(|f| &f.cells).enumerate() {
@@ -207,15 +200,398 @@ pub fn proxies(plan: &BoundaryPlan, radius: f64) -> Vec<Proxy> {
     out
 }
 
+/// One corner of a shell's triangle: where it is, the face's parameters
+/// there, the surface, and how far from a fragment's point on the
+/// triangle a root may lie to be the fragment's (the same at its three
+/// corners).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShellCorner {
+    /// The corner.
+    pub position: DVec3,
+    /// The face's free parameters a, b at the grid point it was pushed
+    /// from.
+    pub params: DVec2,
+    /// The surface's index in the plan.
+    pub surface: u32,
+    /// Twice the longest side of the grid square, and the shell's
+    /// thickness.
+    pub reach: f64,
+    /// The prism's `Prism::facing`: its normals' cone.
+    pub facing: Facing,
+    /// Around the prism.
+    pub sphere: Sphere,
+}
+
+/// The outward normals of a prism's part of the face: within `spread`
+/// (radians) of `axis`. A ray from outside the solid enters it at its
+/// nearest root, where the outward normal faces the ray: where every
+/// normal of a prism faces away from the eye, the prism holds no nearest
+/// root and is not drawn. A folded solid's faces do not bound it: their
+/// prisms are always drawn (a spread of π).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Facing {
+    /// The unit axis (zero where the spread is π).
+    pub axis: DVec3,
+    /// The largest angle from the axis, in radians.
+    pub spread: f64,
+}
+
+impl Facing {
+    /// Always drawn.
+    const ANY: Facing = Facing {
+        axis: DVec3::ZERO,
+        spread: std::f64::consts::PI,
+    };
+}
+
+/// A grid square's prism: its corners M pushed out along the face's
+/// normal and in (by the shell's thickness), and out along the face away
+/// from the square (each side by the thickness or more), with the
+/// parameters at each corner.
+#[derive(Clone, Copy, Debug)]
+pub struct Prism {
+    /// The corners (0, 0), (1, 0), (1, 1), (0, 1) of the square, pushed
+    /// out along the normal, then in.
+    pub sheets: [[DVec3; 4]; 2],
+    /// The face's parameters at those corners.
+    pub params: [DVec2; 4],
+    /// `ShellCorner::reach`.
+    pub reach: f64,
+    /// Its part of the face's outward normals.
+    pub facing: Facing,
+}
+
+impl Prism {
+    /// Its closed surface as twelve triangles (each quadrilateral split
+    /// along one diagonal), each corner a corner of the square and its
+    /// sheet (0 outer, 1 inner), all anticlockwise seen from outside
+    /// where the outer sheet lies along the normal of the square's turn
+    /// from (0, 0) to (1, 0) to (1, 1).
+    const TRIANGLES: [[(usize, usize); 3]; 12] = {
+        let (o, i) = (0, 1);
+        [
+            [(0, o), (1, o), (2, o)],
+            [(0, o), (2, o), (3, o)],
+            [(0, i), (2, i), (1, i)],
+            [(0, i), (3, i), (2, i)],
+            [(0, i), (1, i), (1, o)],
+            [(0, i), (1, o), (0, o)],
+            [(1, i), (2, i), (2, o)],
+            [(1, i), (2, o), (1, o)],
+            [(2, i), (3, i), (3, o)],
+            [(2, i), (3, o), (2, o)],
+            [(3, i), (0, i), (0, o)],
+            [(3, i), (0, o), (3, o)],
+        ]
+    };
+
+    /// Its closed surface as triangles.
+    pub fn faces(&self) -> [[DVec3; 3]; 12] {
+        Prism::TRIANGLES.map(|t| t.map(|(k, sheet)| self.sheets[sheet][k]))
+    }
+
+    /// The volume its surface encloses, negative where its triangles
+    /// face in.
+    fn volume(&self) -> f64 {
+        self.faces()
+            .iter()
+            .map(|[a, b, c]| a.dot(b.cross(*c)))
+            .sum::<f64>()
+            / 6.0
+    }
+
+    /// Whether `x` is within `margin` of its box.
+    fn near(&self, x: DVec3, margin: f64) -> bool {
+        let corners = self.sheets.iter().flatten();
+        let lo = corners.clone().fold(DVec3::INFINITY, |lo, &c| lo.min(c));
+        let hi = corners.fold(DVec3::NEG_INFINITY, |hi, &c| hi.max(c));
+        x.cmpge(lo - margin).all() && x.cmple(hi + margin).all()
+    }
+
+    /// The sphere about its corners' centroid through the farthest.
+    pub fn sphere(&self) -> Sphere {
+        let corners = self.sheets.iter().flatten();
+        let center = corners.clone().sum::<DVec3>() / 8.0;
+        let radius = corners.map(|c| (*c - center).length()).fold(0.0, f64::max);
+        Sphere { center, radius }
+    }
+}
+
+/// A curved or flat face's shell: a grid over its parameters (out to the
+/// edge tolerance past its range) whose squares' prisms each hold the
+/// square's part of the face, the face straying from the square's two
+/// triangles by less than half the thickness (sampled). A ray meets the
+/// face only inside a prism, after crossing its surface, which the
+/// rasteriser draws.
+#[derive(Clone, Debug)]
+pub struct Shell {
+    /// The surface's index in the plan.
+    pub surface: u32,
+    /// How far each corner is pushed out and in.
+    pub thickness: f64,
+    /// Grid squares along a and b.
+    pub squares: [usize; 2],
+    /// The squares' prisms, row by row along a.
+    pub prisms: Vec<Prism>,
+}
+
+impl Shell {
+    /// The triangles a rasteriser draws: every prism's surface.
+    pub fn corners(&self) -> impl Iterator<Item = [ShellCorner; 3]> + '_ {
+        self.prisms.iter().flat_map(move |prism| {
+            let sphere = prism.sphere();
+            Prism::TRIANGLES.map(|t| {
+                t.map(|(k, sheet)| ShellCorner {
+                    position: prism.sheets[sheet][k],
+                    params: prism.params[k],
+                    surface: self.surface,
+                    reach: prism.reach,
+                    facing: prism.facing,
+                    sphere,
+                })
+            })
+        })
+    }
+
+    /// Whether `x` is within `margin` of the box around some prism.
+    pub fn near(&self, x: DVec3, margin: f64) -> bool {
+        self.prisms.iter().any(|p| p.near(x, margin))
+    }
+}
+
+/// The shells of `solid`'s curved and flat faces; None where a face's
+/// point at its grid is not finite (undefined there: no shell can be
+/// made).
+pub fn shells(solid: &Solid) -> Option<Vec<Shell>> {
+    let plan = solid.plan();
+    (0..)
+        .zip(&plan.surfaces)
+        .filter(|(_, s)| matches!(s.kind, FaceKind::Curved | FaceKind::Flat))
+        .map(|(k, surface)| shell(k, surface, solid))
+        .collect()
+}
+
+/// Which way the outward normal of `surface` turns from its ∂M/∂a ×
+/// ∂M/∂b: 1 or -1, where det J keeps one sign over the solid's samples
+/// (0 where it changes: a folded solid's faces do not bound it). The
+/// solid lies on the side of the face its fixed parameter moves into.
+fn outward(surface: &super::Surface, solid: &Solid) -> f64 {
+    let (lo, hi) = match solid.folds().sampled {
+        Some(range) => range,
+        None => return 0.0,
+    };
+    if lo <= 0.0 && hi >= 0.0 {
+        return 0.0;
+    }
+    let mut scratch = Vec::new();
+    let [ra, rb] = surface.map.ranges;
+    let (a, b) = (ra.lerp(0.5), rb.lerp(0.5));
+    let e = surface.eval(a, b, &mut scratch);
+    let fixed = surface.map.fixed;
+    let range = solid.range(fixed);
+    let mut inside = surface.map.params(a, b);
+    let into = match surface.map.value <= range.lerp(0.5) {
+        true => 1.0,
+        false => -1.0,
+    };
+    inside[fixed as usize] += into * 1e-3 * range.width();
+    let tape = solid.point_tape();
+    let point = |p: [f64; 3]| DVec3::from_slice(&tape.eval(p));
+    let inward = point(inside) - point(surface.map.params(a, b));
+    -inward.dot(e.d_a.cross(e.d_b)).signum()
+}
+
+/// How far past the largest angle between the samples' normals and their
+/// mean a square's normals may turn between the samples, in radians (a
+/// square turns by about 6°, its samples a quarter of that apart).
+const FACING_MARGIN: f64 = 0.1;
+
+/// The cone of `normals`, the outward normals sampled over a square (any
+/// where a sample has none: an apex, a pole; or the solid folds).
+fn facing(normals: &[DVec3]) -> Facing {
+    let axis = normals.iter().sum::<DVec3>().normalize_or_zero();
+    if axis == DVec3::ZERO || normals.contains(&DVec3::ZERO) {
+        return Facing::ANY;
+    }
+    let spread = normals
+        .iter()
+        .map(|n| n.dot(axis).clamp(-1.0, 1.0).acos())
+        .fold(0.0, f64::max);
+    Facing {
+        axis,
+        spread: spread + FACING_MARGIN,
+    }
+}
+
+/// The shell of `surface`, the plan's `k`th, of `solid`.
+fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
+    let radius = solid.bounds().radius;
+    let outward = outward(surface, solid);
+    let mut scratch = Vec::new();
+    let [na, nb] = surface.cells.map(|c| (c * SHELL_SPLIT) as usize);
+    let [ra, rb] = surface.map.ranges;
+    let width = DVec2::new(ra.hi - ra.lo, rb.hi - rb.lo);
+    let lo = DVec2::new(ra.lo, rb.lo) - EDGE_TOLERANCE * width;
+    let step = (1.0 + 2.0 * EDGE_TOLERANCE) * width / DVec2::new(na as f64, nb as f64);
+    let at = |s: f64, r: f64| lo + DVec2::new(s, r) * step;
+    let index = |i: usize, j: usize| j * (na + 1) + i;
+    let params: Vec<DVec2> = (0..=nb)
+        .flat_map(|j| (0..=na).map(move |i| at(i as f64, j as f64)))
+        .collect();
+    let points: Vec<DVec3> = params
+        .iter()
+        .map(|p| surface.point(p.x, p.y, &mut scratch))
+        .collect();
+    if !points.iter().all(|p| p.is_finite()) {
+        return None;
+    }
+    // The unit normal at each grid point: a flat face's plane's (a folded
+    // one's vanishes along the fold); where the face's vanishes (a pole,
+    // an apex), the one a little inside the range, as the shader nudges;
+    // turned as that one is (past a pole, out to the edge tolerance, the
+    // parametrisation turns over).
+    let centre = at(0.5 * na as f64, 0.5 * nb as f64);
+    let mut normal = |p: DVec2| {
+        let e = surface.eval(p.x, p.y, &mut scratch);
+        e.d_a.cross(e.d_b).normalize_or_zero()
+    };
+    let normals: Vec<DVec3> = params
+        .iter()
+        .map(|&p| {
+            let inside = normal(p.lerp(centre, 1e-3));
+            match (surface.plane, normal(p)) {
+                (Some(plane), _) => plane.normal,
+                (None, DVec3::ZERO) => inside,
+                (None, n) if n.dot(inside) < 0.0 => -n,
+                (None, n) => n,
+            }
+        })
+        .collect();
+    // How far the face strays from each square's two triangles, and its
+    // outward normals there, sampled.
+    let corners_of = |i: usize, j: usize| {
+        [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)].map(|(i, j)| index(i, j))
+    };
+    let mut stray = 0.0f64;
+    let mut facings = Vec::with_capacity(na * nb);
+    let last = (SHELL_SAMPLES - 1) as f64;
+    for j in 0..nb {
+        for i in 0..na {
+            let mut normals = Vec::with_capacity(SHELL_SAMPLES * SHELL_SAMPLES);
+            let [p00, p10, p11, p01] = corners_of(i, j).map(|k| points[k]);
+            for y in 0..SHELL_SAMPLES {
+                for x in 0..SHELL_SAMPLES {
+                    let (s, r) = (x as f64 / last, y as f64 / last);
+                    let flat = match s >= r {
+                        true => p00 + s * (p10 - p00) + r * (p11 - p10),
+                        false => p00 + r * (p01 - p00) + s * (p11 - p01),
+                    };
+                    let ab = at(i as f64 + s, j as f64 + r);
+                    let e = surface.eval(ab.x, ab.y, &mut scratch);
+                    if !e.point.is_finite() {
+                        return None;
+                    }
+                    stray = stray.max((e.point - flat).length());
+                    normals.push(outward * e.d_a.cross(e.d_b).normalize_or_zero());
+                }
+            }
+            // A ray may meet a face out past its border (by the edge
+            // tolerance) on the side turned away, where it grazes the
+            // border: the border's squares are always drawn.
+            let border = i == 0 || j == 0 || i + 1 == na || j + 1 == nb;
+            facings.push(match border {
+                true => Facing::ANY,
+                false => facing(&normals),
+            });
+        }
+    }
+    let thickness = SHELL_SAFETY * stray + PAD * radius;
+    let (points, normals, facings) = (&points, &normals, &facings);
+    let prisms = (0..nb)
+        .flat_map(|j| (0..na).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let corners = corners_of(i, j);
+            let middle = corners.iter().map(|&k| points[k]).sum::<DVec3>() / 4.0;
+            let side = corners
+                .iter()
+                .flat_map(|&p| {
+                    corners
+                        .iter()
+                        .map(move |&q| (points[p] - points[q]).length())
+                })
+                .fold(0.0, f64::max);
+            // Each corner out along the face square to each of its two
+            // sides (away from the square), so that each side moves out
+            // by the thickness or more.
+            let out: [DVec3; 4] = std::array::from_fn(|c| {
+                let (k, n) = (corners[c], normals[corners[c]]);
+                [corners[(c + 1) % 4], corners[(c + 3) % 4]]
+                    .into_iter()
+                    .map(|q| {
+                        let square = n.cross(points[q] - points[k]).normalize_or_zero();
+                        let away = 0.5 * (points[q] + points[k]) - middle;
+                        square * square.dot(away).signum()
+                    })
+                    .sum()
+            });
+            let sheet = |side: f64| {
+                std::array::from_fn(|c| {
+                    let k = corners[c];
+                    points[k] + thickness * (side * normals[k] + out[c])
+                })
+            };
+            let prism = Prism {
+                sheets: [sheet(1.0), sheet(-1.0)],
+                params: corners.map(|k| params[k]),
+                reach: 2.0 * side + 2.0 * thickness,
+                facing: facings[j * na + i],
+            };
+            // Its triangles face out (anticlockwise seen from outside)
+            // where the sheet pushed along the normal is the outer one,
+            // a positive volume; else the two change places.
+            match prism.volume() < 0.0 {
+                true => Prism {
+                    sheets: [prism.sheets[1], prism.sheets[0]],
+                    ..prism
+                },
+                false => prism,
+            }
+        })
+        .collect();
+    Some(Shell {
+        surface: k,
+        thickness,
+        squares: [na, nb],
+        prisms,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shader::exact_method::EDGE_TOLERANCE;
 
-    /// Every part's points, sampled four times as densely as its boxes
-    /// were made from and out to the edge tolerance past the face's edges,
-    /// lie in one of the part's boxes, on every example; a fold cell's
-    /// sphere in its cube.
+    /// Points of `surface` on an n × n grid over its range, out past its
+    /// edges by the edge tolerance, with their parameters (those where it
+    /// is finite).
+    fn samples(surface: &super::super::Surface, n: usize) -> Vec<(DVec2, DVec3)> {
+        let [ra, rb] = surface.map.ranges;
+        let slack = [ra.hi - ra.lo, rb.hi - rb.lo].map(|w| EDGE_TOLERANCE * w);
+        let mut scratch = Vec::new();
+        (0..n * n)
+            .filter_map(|s| {
+                let x = [(s % n) as f64, (s / n) as f64].map(|c| c / (n - 1) as f64);
+                let a = ra.lo - slack[0] + x[0] * (ra.hi - ra.lo + 2.0 * slack[0]);
+                let b = rb.lo - slack[1] + x[1] * (rb.hi - rb.lo + 2.0 * slack[1]);
+                let point = surface.point(a, b, &mut scratch);
+                point.is_finite().then_some((DVec2::new(a, b), point))
+            })
+            .collect()
+    }
+
+    /// A bilinear face's points, sampled densely out to the edge tolerance
+    /// past its edges, lie in one of its boxes; a fold cell's sphere in its
+    /// cube; a plane face's outline is in its plane, around it; on every
+    /// example.
     #[test]
     fn boxes_hold_their_parts() {
         let mut checked = 0;
@@ -223,67 +599,101 @@ mod tests {
             let radius = solid.bounds().radius;
             let plan = solid.plan();
             let boxes = proxies(plan, radius);
-            let mut scratch = Vec::new();
             let outlines = outlines(plan, radius);
             for (k, surface) in plan.surfaces.iter().enumerate() {
-                if !surface.kind.is_boundary() {
-                    continue;
-                }
-                // A plane face's outline is in its plane, around it.
-                if let Some(outline) = outlines.iter().find(|o| o.id == id(k as u32, 0, 0)) {
-                    let n = outline.polygon.normal.normalize();
-                    for (corner, outer) in surface.corners.iter().zip(outline.corners) {
-                        let off = n.dot(outer - *corner);
-                        assert!(off.abs() <= 1e-9 * radius, "{}: {off}", path.display());
-                        let inside = outline
-                            .polygon
-                            .edges
-                            .iter()
-                            .all(|&(i, d)| outer.dot(i) >= d);
-                        let collapsed =
-                            outline.polygon.edges.iter().any(|&(i, _)| i == DVec3::ZERO);
+                let part = id(k as u32, 0, 0);
+                if surface.kind == FaceKind::Bilinear {
+                    for (ab, point) in samples(surface, 8 * BILINEAR_SPLIT as usize + 1) {
+                        let held = boxes.iter().any(|p| p.id == part && p.holds(point, 0.0));
                         assert!(
-                            !inside || collapsed,
-                            "{}: an outline corner inside",
+                            held,
+                            "{}: surface {k}, M{ab} outside its boxes",
                             path.display()
                         );
+                        checked += 1;
                     }
-                    continue;
                 }
-                let [ra, rb] = surface.map.ranges;
-                let whole = surface.kind != FaceKind::Curved;
-                let grid = match whole {
-                    true => [1, 1],
-                    false => surface.cells.map(|c| 2 * c),
+                let Some(outline) = outlines.iter().find(|o| o.id == part) else {
+                    continue;
                 };
-                let sides = surface.cells.map(|c| 2 * c);
-                let n = 4 * (QUARTER_SAMPLES - 1) * sides[0].max(sides[1]) as usize + 1;
-                let slack = [ra.hi - ra.lo, rb.hi - rb.lo].map(|w| EDGE_TOLERANCE * w);
-                for s in 0..n * n {
-                    let x = [(s % n) as f64, (s / n) as f64].map(|c| c / (n - 1) as f64);
-                    // Out past the edges by the tolerance.
-                    let a = ra.lo - slack[0] + x[0] * (ra.hi - ra.lo + 2.0 * slack[0]);
-                    let b = rb.lo - slack[1] + x[1] * (rb.hi - rb.lo + 2.0 * slack[1]);
-                    let point = surface.point(a, b, &mut scratch);
-                    if !point.is_finite() {
-                        continue;
+                let n = outline.polygon.normal.normalize();
+                for (corner, outer) in surface.corners.iter().zip(outline.corners) {
+                    let off = n.dot(outer - *corner);
+                    assert!(off.abs() <= 1e-9 * radius, "{}: {off}", path.display());
+                    let inside = outline
+                        .polygon
+                        .edges
+                        .iter()
+                        .all(|&(i, d)| outer.dot(i) >= d);
+                    let collapsed = outline.polygon.edges.iter().any(|&(i, _)| i == DVec3::ZERO);
+                    assert!(
+                        !inside || collapsed,
+                        "{}: an outline corner inside",
+                        path.display()
+                    );
+                }
+            }
+            for (c, cell) in plan.fold.iter().flat_map(|f| &f.cells).enumerate() {
+                let part = id(FOLD_FACE as u32, c as u32, 0);
+                let cube = boxes.iter().find(|p| p.id == part).expect("a cube a cell");
+                for axis in [DVec3::X, DVec3::Y, DVec3::Z] {
+                    for side in [-1.0, 1.0] {
+                        let point = cell.sphere.center + side * cell.sphere.radius * axis;
+                        assert!(cube.holds(point, 0.0), "{}: fold cell {c}", path.display());
                     }
-                    let part = match whole {
-                        true => id(k as u32, 0, 0),
-                        false => {
-                            let fraction =
-                                [(a - ra.lo) / (ra.hi - ra.lo), (b - rb.lo) / (rb.hi - rb.lo)];
-                            let [column, row] = [0, 1].map(|i| {
-                                ((fraction[i].max(0.0) * grid[i] as f64) as u32).min(grid[i] - 1)
-                            });
-                            id(k as u32, column, row)
-                        }
-                    };
-                    let held = boxes.iter().any(|p| p.id == part && p.holds(point, 0.0));
+                }
+            }
+        }
+        assert!(checked > 10_000, "only {checked} points checked");
+    }
+
+    /// How many times the closed surface `faces` winds round `x` (the sum
+    /// of the solid angles its triangles span, over 4π): ±1 inside, 0
+    /// outside.
+    pub(super) fn winding(x: DVec3, faces: &[[DVec3; 3]]) -> f64 {
+        let angle: f64 = faces
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|p| p - x);
+                let (la, lb, lc) = (a.length(), b.length(), c.length());
+                let numerator = a.dot(b.cross(c));
+                let denominator = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+                2.0 * numerator.atan2(denominator)
+            })
+            .sum();
+        angle / (4.0 * std::f64::consts::PI)
+    }
+
+    /// Every curved and flat face's points, sampled at twice the density
+    /// and between the samples its shell was measured at, out to the edge
+    /// tolerance past its edges, lie inside the prism of their grid square
+    /// (past a pole, across it: inside another's), on every example.
+    #[test]
+    fn shells_hold_their_faces() {
+        let mut checked = 0;
+        for (path, solid) in crate::example_solids() {
+            let plan = solid.plan();
+            let shells = shells(&solid).expect("every example's faces are finite");
+            for shell in &shells {
+                let surface = &plan.surfaces[shell.surface as usize];
+                let [na, nb] = shell.squares;
+                let lo = shell.prisms[0].params[0];
+                let step = shell.prisms[0].params[2] - lo;
+                let n = 2 * (SHELL_SAMPLES - 1) * na.max(nb) + 3;
+                let inside = |prism: &Prism, x: DVec3| winding(x, &prism.faces()).abs() > 0.5;
+                for (ab, point) in samples(surface, n) {
+                    let square = ((ab - lo) / step).floor();
+                    let (i, j) = (
+                        (square.x as usize).min(na - 1),
+                        (square.y as usize).min(nb - 1),
+                    );
+                    let held = inside(&shell.prisms[j * na + i], point)
+                        || shell.prisms.iter().any(|p| inside(p, point));
                     assert!(
                         held,
-                        "{}: surface {k}, M({a}, {b}) outside its part's boxes",
-                        path.display()
+                        "{}: surface {}, M{ab} outside its shell",
+                        path.display(),
+                        shell.surface
                     );
                     checked += 1;
                 }

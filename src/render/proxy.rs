@@ -1,34 +1,29 @@
 //! The exact method on the GPU at the cost of the pixels the solid covers:
-//! the plan's proxies (`plan::proxy`, boxes around the parts of its
-//! boundary) rasterised in three passes that tell each pixel which part
-//! its ray meets first and where the nearest other parts begin, then one
-//! full-screen pass that searches that part (and, where needed, its ring;
-//! `shaders/proxy.wgsl`); where that proves nothing, a last full-screen
-//! pass runs the whole search (`fs_main`) on those pixels alone, culled by
-//! the stencil the others set. The picture is the full-screen method's (but
-//! where a ray grazes the silhouette: see `shaders/proxy.wgsl`); where a box
-//! holds the eye, or a section or supersampling is asked, every
-//! pixel runs the whole search.
+//! the plan's proxies (`plan::proxy`: a shell around each curved or flat
+//! face, boxes around the bilinear faces and the fold's cells, the plane
+//! faces' outlines) drawn in one depth-tested pass, each fragment solving
+//! its own surface and writing the exact depth of its root
+//! (`shaders/proxy.wgsl`); where a shell's fragment proved nothing and is
+//! nearest, a last full-screen pass runs the whole search (`fs_main`) on
+//! those pixels alone, by the stencil the marks set. The picture is the
+//! full-screen method's (but where a ray grazes the silhouette: see
+//! `shaders/proxy.wgsl`); where the eye is inside a proxy, or a section or
+//! supersampling is asked, every pixel runs the whole search.
 
 use super::camera::Camera;
-use super::embed::depth_pass;
 use super::gpu::{CameraUniform, GpuError, GpuRenderer, BAND_ROWS};
 use super::{Image, Progress, RenderOptions};
-use crate::plan::proxy::{self, Outline, Proxy};
+use crate::plan::proxy::{self, Outline, Proxy, Shell, ShellCorner};
 use crate::Compiled;
 use std::borrow::Cow;
 
-/// The first pass's target: the id of the nearest box's part.
-const NEAREST: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
-/// The ring and beyond passes' target: where the ray enters the nearest box
-/// of each (red, green).
-const BEYOND: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
-/// The proxy passes' depth, reversed (`vs_proxy`).
+/// The proxy pass's second target: 1 where the whole search must run.
+const MARKS: wgpu::TextureFormat = wgpu::TextureFormat::R8Uint;
+/// The proxy pass's depth, reversed (`project` in the skeleton).
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// The full-screen passes' stencil: 1 where the proxies resolved the pixel.
+/// The full-screen pass's stencil: `SEARCHED` where the search runs.
 const STENCIL: wgpu::TextureFormat = wgpu::TextureFormat::Stencil8;
-const RESOLVED: u32 = 1;
-
+const SEARCHED: u32 = 1;
 /// One box as `vs_proxy` reads it (`Proxy` in the skeleton), per instance.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -79,38 +74,79 @@ impl From<&Proxy> for ProxyInstance {
     }
 }
 
+/// One corner of a shell's triangle as `vs_shell` reads it (`ShellVertex`
+/// in the skeleton).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+struct ShellVertex {
+    position: [f32; 3],
+    params: [f32; 2],
+    surface: u32,
+    reach: f32,
+    facing: [f32; 4],
+    sphere: [f32; 4],
+}
+
+impl From<&ShellCorner> for ShellVertex {
+    fn from(c: &ShellCorner) -> ShellVertex {
+        ShellVertex {
+            position: c.position.as_vec3().to_array(),
+            params: c.params.as_vec2().to_array(),
+            surface: c.surface,
+            reach: c.reach as f32,
+            facing: c
+                .facing
+                .axis
+                .as_vec3()
+                .extend(c.facing.spread as f32)
+                .to_array(),
+            sphere: c
+                .sphere
+                .center
+                .as_vec3()
+                .extend(c.sphere.radius as f32)
+                .to_array(),
+        }
+    }
+}
+
+/// A vertex buffer and how many vertices (or instances) it holds.
+struct Geometry {
+    buffer: wgpu::Buffer,
+    count: u32,
+}
+
 /// A compiled solid's proxies and the pipelines that draw it into images of
 /// one colour format.
 pub struct ProxyPipeline {
-    /// The three proxy passes (nearest, ring, beyond) for the boxes and for
-    /// the polygons, where there are any.
-    box_passes: Option<[wgpu::RenderPipeline; 3]>,
-    polygon_passes: Option<[wgpu::RenderPipeline; 3]>,
-    /// Where the boundary is plane faces only: their polygons shaded.
-    forward: Option<wgpu::RenderPipeline>,
-    polygon_corners: wgpu::Buffer,
-    corner_count: u32,
-    resolve: wgpu::RenderPipeline,
+    /// The proxy pass's pipeline and geometry for each kind of proxy there
+    /// is: the outlines, the shells' triangles, the boxes (instances).
+    polygons: Option<(wgpu::RenderPipeline, Geometry)>,
+    shells: Option<(wgpu::RenderPipeline, Geometry)>,
+    boxes: Option<(wgpu::RenderPipeline, Geometry)>,
+    mark: wgpu::RenderPipeline,
     search: wgpu::RenderPipeline,
-    nearest_layout: wgpu::BindGroupLayout,
-    beyond_layout: wgpu::BindGroupLayout,
-    instances: wgpu::Buffer,
+    marks_layout: wgpu::BindGroupLayout,
+    /// What the eye must be outside of for the proxies to draw the frame.
     proxies: Vec<Proxy>,
     outlines: Vec<Outline>,
+    /// None where a face has no shell (its point is not finite on the
+    /// shell's grid): every frame searches.
+    shelled: Option<Vec<Shell>>,
+    /// The sphere the eye must be outside of.
+    bounds: crate::geom::Sphere,
     radius: f64,
     uniforms: wgpu::Buffer,
     camera_group: wgpu::BindGroup,
 }
 
-/// The proxy passes' textures for images of one size.
+/// The proxy pass's textures for images of one size.
 pub struct ProxyTargets {
     size: (u32, u32),
-    nearest: wgpu::TextureView,
-    beyond: wgpu::TextureView,
+    marks: wgpu::TextureView,
     depth: wgpu::TextureView,
     stencil: wgpu::TextureView,
-    nearest_group: wgpu::BindGroup,
-    beyond_group: wgpu::BindGroup,
+    marks_group: wgpu::BindGroup,
 }
 
 impl ProxyTargets {
@@ -123,12 +159,15 @@ impl ProxyTargets {
 /// Whether a frame runs the proxies, or sends every pixel to the search.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Route {
-    /// The proxies tell each pixel where to search.
+    /// The proxies draw the frame, the search the pixels they mark.
     Proxies,
-    /// The boundary is plane faces only: their polygons are drawn shaded.
+    /// No proxy can mark a pixel (the boundary has no curved or flat
+    /// face): the proxy pass alone.
     Forward,
-    /// A box holds the eye (its entry is behind the eye), or the options ask
-    /// for a section or supersampling: the whole search everywhere.
+    /// The eye is inside a proxy (its rays may start past where they
+    /// would cross it) or the solid's bounding sphere, a face has no
+    /// shell, or the options ask for a section or supersampling: the
+    /// whole search everywhere.
     Search,
 }
 
@@ -163,11 +202,6 @@ impl ProxyPipeline {
                 entries,
             })
         };
-        let texture = |sample_type| wgpu::BindingType::Texture {
-            sample_type,
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        };
         let camera_layout = layout(&[entry(
             0,
             wgpu::ShaderStages::VERTEX_FRAGMENT,
@@ -177,12 +211,14 @@ impl ProxyPipeline {
                 min_binding_size: None,
             },
         )]);
-        let fragment = wgpu::ShaderStages::FRAGMENT;
-        let nearest_layout = layout(&[entry(0, fragment, texture(wgpu::TextureSampleType::Uint))]);
-        let beyond_layout = layout(&[entry(
+        let marks_layout = layout(&[entry(
             0,
-            fragment,
-            texture(wgpu::TextureSampleType::Float { filterable: false }),
+            wgpu::ShaderStages::FRAGMENT,
+            wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Uint,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
         )]);
         let pipeline_layout = |groups: &[Option<&wgpu::BindGroupLayout>]| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -191,52 +227,23 @@ impl ProxyPipeline {
                 immediate_size: 0,
             })
         };
-        let attributes = wgpu::vertex_attr_array![
-            0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3,
-            4 => Float32x3, 5 => Float32x3, 6 => Uint32
-        ];
-        let corner_attributes = wgpu::vertex_attr_array![
-            0 => Float32x3, 1 => Uint32, 2 => Float32x4,
-            3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
-        ];
-        // The boxes, one instance each, or the polygons' triangles.
-        let box_geometry = (
-            "vs_proxy",
-            wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<ProxyInstance>() as u64,
-                step_mode: wgpu::VertexStepMode::Instance,
-                attributes: &attributes,
-            },
-            // The eye is outside every box drawn (else the frame searches):
-            // its front faces are where rays enter.
-            Some(wgpu::Face::Back),
-        );
-        let polygon_geometry = (
-            "vs_polygon",
-            wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<PolygonCorner>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &corner_attributes,
-            },
-            None,
-        );
-        let boxes = |geometry: &(&str, wgpu::VertexBufferLayout, Option<wgpu::Face>),
-                     layout: &wgpu::PipelineLayout,
-                     entry_point,
-                     format,
-                     write_mask| {
-            let (vertex_entry, buffer, cull_mode) = geometry;
+        let first = pipeline_layout(&[Some(&camera_layout)]);
+        // The proxy pass's pipeline for one kind of proxy: its vertex and
+        // fragment stages, its vertices, and which faces it culls.
+        let drawn = |(vertex_entry, fragment_entry): (&str, &str),
+                     buffer: wgpu::VertexBufferLayout,
+                     cull_mode| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(entry_point),
-                layout: Some(layout),
+                label: Some(fragment_entry),
+                layout: Some(&first),
                 vertex: wgpu::VertexState {
                     module: &module,
                     entry_point: Some(vertex_entry),
                     compilation_options: Default::default(),
-                    buffers: &[Some(buffer.clone())],
+                    buffers: &[Some(buffer)],
                 },
                 primitive: wgpu::PrimitiveState {
-                    cull_mode: *cull_mode,
+                    cull_mode,
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -249,143 +256,16 @@ impl ProxyPipeline {
                 multisample: wgpu::MultisampleState::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: &module,
-                    entry_point: Some(entry_point),
+                    entry_point: Some(fragment_entry),
                     compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: None,
-                        write_mask,
-                    })],
+                    targets: &[Some(format.into()), Some(MARKS.into())],
                 }),
                 multiview_mask: None,
                 cache: None,
             })
-        };
-        let first = pipeline_layout(&[Some(&camera_layout)]);
-        let filtered = pipeline_layout(&[Some(&camera_layout), Some(&nearest_layout)]);
-        // The three proxy passes for one kind of geometry.
-        let passes = |geometry| {
-            [
-                boxes(
-                    geometry,
-                    &first,
-                    "fs_proxy_nearest",
-                    NEAREST,
-                    wgpu::ColorWrites::ALL,
-                ),
-                boxes(
-                    geometry,
-                    &filtered,
-                    "fs_proxy_ring",
-                    BEYOND,
-                    wgpu::ColorWrites::RED,
-                ),
-                boxes(
-                    geometry,
-                    &filtered,
-                    "fs_proxy_beyond",
-                    BEYOND,
-                    wgpu::ColorWrites::GREEN,
-                ),
-            ]
         };
         let radius = compiled.solid.bounds().radius;
         let plan = compiled.solid.plan();
-        let proxies = proxy::proxies(plan, radius);
-        let polygons = proxy::outlines(plan, radius);
-        let box_passes = (!proxies.is_empty()).then(|| passes(&box_geometry));
-        let polygon_passes = (!polygons.is_empty()).then(|| passes(&polygon_geometry));
-        // Plane faces alone: their polygons shaded where they are nearest.
-        let forward = proxies.is_empty().then(|| {
-            boxes(
-                &polygon_geometry,
-                &first,
-                "fs_polygon",
-                format,
-                wgpu::ColorWrites::ALL,
-            )
-        });
-        let all = pipeline_layout(&[
-            Some(&camera_layout),
-            Some(&nearest_layout),
-            Some(&beyond_layout),
-        ]);
-        // The whole search's module: the compiled solid's own.
-        let full = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("tpps solid"),
-            source: wgpu::ShaderSource::Naga(Cow::Owned(compiled.naga_module().clone())),
-        });
-        let full_screen = |layout: &wgpu::PipelineLayout, module, entry_point, compare, pass_op| {
-            let face = wgpu::StencilFaceState {
-                compare,
-                fail_op: wgpu::StencilOperation::Keep,
-                depth_fail_op: wgpu::StencilOperation::Keep,
-                pass_op,
-            };
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(entry_point),
-                layout: Some(layout),
-                vertex: wgpu::VertexState {
-                    module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: STENCIL,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(wgpu::CompareFunction::Always),
-                    stencil: wgpu::StencilState {
-                        front: face,
-                        back: face,
-                        read_mask: 0xff,
-                        write_mask: 0xff,
-                    },
-                    bias: Default::default(),
-                }),
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module,
-                    entry_point: Some(entry_point),
-                    compilation_options: Default::default(),
-                    targets: &[Some(format.into())],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        // The resolve marks what it drew; the search runs where it did not.
-        // The two large stages compile at once (a driver compiles on the
-        // thread that makes the pipeline), so the first frame comes no later
-        // than the full-screen pipeline's.
-        let (resolve, search) = std::thread::scope(|scope| {
-            // Error scopes are per thread: this one has its own.
-            let search = scope.spawn(|| {
-                let errors = device.push_error_scope(wgpu::ErrorFilter::Validation);
-                let pipeline = full_screen(
-                    &first,
-                    &full,
-                    "fs_main",
-                    wgpu::CompareFunction::NotEqual,
-                    wgpu::StencilOperation::Keep,
-                );
-                match pollster::block_on(errors.pop()) {
-                    Some(e) => Err(GpuError::Failed(e.to_string())),
-                    None => Ok(pipeline),
-                }
-            });
-            let resolve = full_screen(
-                &all,
-                &module,
-                "fs_resolve",
-                wgpu::CompareFunction::Always,
-                wgpu::StencilOperation::Replace,
-            );
-            (resolve, search.join())
-        });
-        let search = search
-            .map_err(|_| GpuError::Failed("making the search's pipeline panicked".into()))??;
         let vertices = |contents: &[u8]| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("tpps proxies"),
@@ -393,10 +273,147 @@ impl ProxyPipeline {
                 usage: wgpu::BufferUsages::VERTEX,
             })
         };
-        let data: Vec<ProxyInstance> = proxies.iter().map(ProxyInstance::from).collect();
-        let instances = vertices(bytemuck::cast_slice(&data));
-        let corners: Vec<PolygonCorner> = polygons.iter().flat_map(PolygonCorner::of).collect();
-        let polygon_corners = vertices(bytemuck::cast_slice(&corners));
+        let outlines = proxy::outlines(plan, radius);
+        let corners: Vec<PolygonCorner> = outlines.iter().flat_map(PolygonCorner::of).collect();
+        let polygons = (!corners.is_empty()).then(|| {
+            let attributes = wgpu::vertex_attr_array![
+                0 => Float32x3, 1 => Uint32, 2 => Float32x4,
+                3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
+            ];
+            let buffer = wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<PolygonCorner>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &attributes,
+            };
+            let geometry = Geometry {
+                buffer: vertices(bytemuck::cast_slice(&corners)),
+                count: corners.len() as u32,
+            };
+            (drawn(("vs_polygon", "fs_polygon"), buffer, None), geometry)
+        });
+        let shelled = proxy::shells(&compiled.solid);
+        let triangles: Vec<ShellVertex> = shelled
+            .iter()
+            .flatten()
+            .flat_map(Shell::corners)
+            .flatten()
+            .map(|c| ShellVertex::from(&c))
+            .collect();
+        let shells = (!triangles.is_empty()).then(|| {
+            let attributes = wgpu::vertex_attr_array![
+                0 => Float32x3, 1 => Float32x2, 2 => Uint32, 3 => Float32,
+                4 => Float32x4, 5 => Float32x4
+            ];
+            let buffer = wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<ShellVertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &attributes,
+            };
+            let geometry = Geometry {
+                buffer: vertices(bytemuck::cast_slice(&triangles)),
+                count: triangles.len() as u32,
+            };
+            // A ray enters each prism that holds its root before the root
+            // (the eye is outside every prism, else the frame searches):
+            // their front faces are where rays enter. A prism whose
+            // normals all face away is not drawn (`vs_shell`): the eye
+            // must be outside the solid, which it is outside the bounding
+            // sphere.
+            (
+                drawn(("vs_shell", "fs_shell"), buffer, Some(wgpu::Face::Back)),
+                geometry,
+            )
+        });
+        let proxies = proxy::proxies(plan, radius);
+        let boxes = (!proxies.is_empty()).then(|| {
+            let attributes = wgpu::vertex_attr_array![
+                0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3,
+                4 => Float32x3, 5 => Float32x3, 6 => Uint32
+            ];
+            let buffer = wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<ProxyInstance>() as u64,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &attributes,
+            };
+            let data: Vec<ProxyInstance> = proxies.iter().map(ProxyInstance::from).collect();
+            let geometry = Geometry {
+                buffer: vertices(bytemuck::cast_slice(&data)),
+                count: proxies.len() as u32,
+            };
+            // The eye is outside every box drawn (else the frame searches):
+            // its front faces are where rays enter.
+            (
+                drawn(("vs_proxy", "fs_box"), buffer, Some(wgpu::Face::Back)),
+                geometry,
+            )
+        });
+        // The whole search's module: the compiled solid's own.
+        let full = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("tpps solid"),
+            source: wgpu::ShaderSource::Naga(Cow::Owned(compiled.naga_module().clone())),
+        });
+        let full_screen =
+            |layout: &wgpu::PipelineLayout, module, entry_point, compare, pass_op, write_mask| {
+                let face = wgpu::StencilFaceState {
+                    compare,
+                    fail_op: wgpu::StencilOperation::Keep,
+                    depth_fail_op: wgpu::StencilOperation::Keep,
+                    pass_op,
+                };
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(entry_point),
+                    layout: Some(layout),
+                    vertex: wgpu::VertexState {
+                        module,
+                        entry_point: Some("vs_main"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: wgpu::PrimitiveState::default(),
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: STENCIL,
+                        depth_write_enabled: Some(false),
+                        depth_compare: Some(wgpu::CompareFunction::Always),
+                        stencil: wgpu::StencilState {
+                            front: face,
+                            back: face,
+                            read_mask: 0xff,
+                            write_mask: 0xff,
+                        },
+                        bias: Default::default(),
+                    }),
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module,
+                        entry_point: Some(entry_point),
+                        compilation_options: Default::default(),
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format,
+                            blend: None,
+                            write_mask,
+                        })],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            };
+        let marked = pipeline_layout(&[Some(&camera_layout), Some(&marks_layout)]);
+        let mark = full_screen(
+            &marked,
+            &module,
+            "fs_mark",
+            wgpu::CompareFunction::Always,
+            wgpu::StencilOperation::Replace,
+            wgpu::ColorWrites::empty(),
+        );
+        let search = full_screen(
+            &first,
+            &full,
+            "fs_main",
+            wgpu::CompareFunction::Equal,
+            wgpu::StencilOperation::Keep,
+            wgpu::ColorWrites::ALL,
+        );
         let (mut buffers, camera_group) = super::gpu::uniforms(
             device,
             &camera_layout,
@@ -407,148 +424,129 @@ impl ProxyPipeline {
             return Err(GpuError::Failed(e.to_string()));
         }
         Ok(ProxyPipeline {
-            box_passes,
-            polygon_passes,
-            forward,
-            polygon_corners,
-            corner_count: corners.len() as u32,
-            resolve,
+            polygons,
+            shells,
+            boxes,
+            mark,
             search,
-            nearest_layout,
-            beyond_layout,
-            instances,
+            marks_layout,
             proxies,
-            outlines: polygons,
+            outlines,
+            shelled,
+            bounds: compiled.solid.bounds().sphere(),
             radius,
             uniforms,
             camera_group,
         })
     }
 
-    /// How many boxes it draws.
-    pub fn count(&self) -> usize {
-        self.proxies.len()
+    /// How many triangles the proxy pass draws.
+    pub fn triangles(&self) -> usize {
+        let count = |g: &Option<(wgpu::RenderPipeline, Geometry)>| {
+            g.as_ref().map_or(0, |(_, g)| g.count as usize)
+        };
+        (count(&self.polygons) + count(&self.shells)) / 3 + 12 * count(&self.boxes)
     }
 
-    /// The textures of the proxy passes for images of this size.
+    /// The textures of the proxy pass for images of this size.
     pub fn targets(&self, gpu: &GpuRenderer, (width, height): (u32, u32)) -> ProxyTargets {
-        let texture = |format, binding: bool| {
-            let usage = match binding {
-                true => wgpu::TextureUsages::TEXTURE_BINDING,
-                false => wgpu::TextureUsages::empty(),
-            };
+        let texture = |format, usage| {
             super::embed::attachment(&gpu.device, (width, height), format, usage)
                 .create_view(&Default::default())
         };
-        let (nearest, beyond, depth, stencil) = (
-            texture(NEAREST, true),
-            texture(BEYOND, true),
-            texture(DEPTH, false),
-            texture(STENCIL, false),
-        );
-        let group = |layout, view| {
-            gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("tpps proxies"),
-                layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(view),
-                }],
-            })
-        };
+        let none = wgpu::TextureUsages::empty();
+        let marks = texture(MARKS, wgpu::TextureUsages::TEXTURE_BINDING);
+        let marks_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("tpps proxies"),
+            layout: &self.marks_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&marks),
+            }],
+        });
         ProxyTargets {
             size: (width, height),
-            nearest_group: group(&self.nearest_layout, &nearest),
-            beyond_group: group(&self.beyond_layout, &beyond),
-            nearest,
-            beyond,
-            depth,
-            stencil,
+            marks,
+            depth: texture(DEPTH, none),
+            stencil: texture(STENCIL, none),
+            marks_group,
         }
     }
 
     /// Writes the camera, style and section for the next frame, and says
-    /// whether it runs the proxies.
+    /// how it is drawn.
     pub fn set_view(&self, gpu: &GpuRenderer, camera: &Camera, options: &RenderOptions) -> Route {
         let uniform = CameraUniform::new(camera, options);
         gpu.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniform));
         // The near plane clips what lies that close to the eye.
         let margin = proxy::NEAR * self.radius;
-        let inside = self.proxies.iter().any(|p| p.holds(camera.eye, margin))
-            || self.outlines.iter().any(|o| o.near(camera.eye, margin));
+        let eye = camera.eye;
+        let Some(shelled) = &self.shelled else {
+            return Route::Search;
+        };
+        let inside = self.proxies.iter().any(|p| p.holds(eye, margin))
+            || self.outlines.iter().any(|o| o.near(eye, margin))
+            || shelled.iter().any(|s| s.near(eye, margin))
+            || (self.bounds.center - eye).length() <= self.bounds.radius + margin;
         if inside || options.section.is_some() || options.samples > 1 {
             Route::Search
-        } else if self.forward.is_some() {
+        } else if self.shells.is_none() {
             Route::Forward
         } else {
             Route::Proxies
         }
     }
 
-    /// Records the proxy passes of a frame into `targets`.
-    pub fn draw_proxies(&self, encoder: &mut wgpu::CommandEncoder, targets: &ProxyTargets) {
-        let passes = [
-            (&targets.nearest, Some(proxy::NONE as f64)),
-            (&targets.beyond, Some(0.0)),
-            (&targets.beyond, None),
-        ];
-        for (k, (view, clear)) in passes.into_iter().enumerate() {
-            let load = match clear {
-                Some(r) => wgpu::LoadOp::Clear(wgpu::Color {
-                    r,
-                    g: 0.0,
-                    b: 0.0,
-                    a: 0.0,
-                }),
-                None => wgpu::LoadOp::Load,
-            };
-            let mut pass = depth_pass(encoder, (view, load), (&targets.depth, 0.0));
-            pass.set_bind_group(0, &self.camera_group, &[]);
-            if k > 0 {
-                pass.set_bind_group(1, &targets.nearest_group, &[]);
-            }
-            if let Some(pipelines) = &self.box_passes {
-                pass.set_pipeline(&pipelines[k]);
-                pass.set_vertex_buffer(0, self.instances.slice(..));
-                pass.draw(0..36, 0..self.proxies.len() as u32);
-            }
-            if let Some(pipelines) = &self.polygon_passes {
-                pass.set_pipeline(&pipelines[k]);
-                pass.set_vertex_buffer(0, self.polygon_corners.slice(..));
-                pass.draw(0..self.corner_count, 0..1);
-            }
-        }
-    }
-
-    /// Records a `Forward` frame into `view`: the polygons, shaded, over
-    /// what a miss shows (`miss`, in this frame's shading).
-    pub fn draw_forward(
+    /// Records the proxy pass of a `Proxies` or `Forward` frame into
+    /// `view`, over what a miss shows (`miss`, in this frame's shading),
+    /// and its marks into `targets`.
+    pub fn draw_proxies(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         targets: &ProxyTargets,
         view: &wgpu::TextureView,
         miss: wgpu::Color,
     ) {
-        let Some(forward) = &self.forward else {
-            return;
-        };
-        let mut pass = depth_pass(
-            encoder,
-            (view, wgpu::LoadOp::Clear(miss)),
-            (&targets.depth, 0.0),
-        );
-        pass.set_pipeline(forward);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("tpps proxies"),
+            color_attachments: &[
+                Some(super::gpu::stored(view, wgpu::LoadOp::Clear(miss))),
+                Some(super::gpu::stored(
+                    &targets.marks,
+                    wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                )),
+            ],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
         pass.set_bind_group(0, &self.camera_group, &[]);
-        pass.set_vertex_buffer(0, self.polygon_corners.slice(..));
-        pass.draw(0..self.corner_count, 0..1);
+        for (pipeline, geometry) in [&self.polygons, &self.shells].into_iter().flatten() {
+            pass.set_pipeline(pipeline);
+            pass.set_vertex_buffer(0, geometry.buffer.slice(..));
+            pass.draw(0..geometry.count, 0..1);
+        }
+        if let Some((pipeline, geometry)) = &self.boxes {
+            pass.set_pipeline(pipeline);
+            pass.set_vertex_buffer(0, geometry.buffer.slice(..));
+            pass.draw(0..36, 0..geometry.count);
+        }
     }
 
-    /// Records the full-screen passes over rows `rows` of `view` (cleared
-    /// first where `clear`): for `Proxies`, after `draw_proxies` into
-    /// `targets`, the resolve, then the search where it proved nothing; for
-    /// `Search`, the search.
-    pub fn draw_resolve(
+    /// Records the full-screen pass over rows `rows` of `view`: for
+    /// `Proxies`, after `draw_proxies`, the search where the marks are; for
+    /// `Search`, the search everywhere (clearing `view` first where
+    /// `clear`).
+    pub fn draw_search(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         targets: &ProxyTargets,
@@ -556,21 +554,19 @@ impl ProxyPipeline {
         rows: std::ops::Range<u32>,
         (route, clear): (Route, bool),
     ) {
-        let (load, stencil) = match clear {
-            true => (
-                wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                wgpu::LoadOp::Clear(0),
-            ),
-            false => (wgpu::LoadOp::Load, wgpu::LoadOp::Load),
+        let load = match route == Route::Search && clear {
+            true => wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+            false => wgpu::LoadOp::Load,
         };
+        let everywhere = route == Route::Search;
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("tpps resolve"),
+            label: Some("tpps search"),
             color_attachments: &[Some(super::gpu::stored(view, load))],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &targets.stencil,
                 depth_ops: None,
                 stencil_ops: Some(wgpu::Operations {
-                    load: stencil,
+                    load: wgpu::LoadOp::Clear(if everywhere { SEARCHED } else { 0 }),
                     store: wgpu::StoreOp::Store,
                 }),
             }),
@@ -579,19 +575,36 @@ impl ProxyPipeline {
             multiview_mask: None,
         });
         pass.set_scissor_rect(0, rows.start, targets.size.0, rows.end - rows.start);
-        pass.set_stencil_reference(RESOLVED);
+        pass.set_stencil_reference(SEARCHED);
         pass.set_bind_group(0, &self.camera_group, &[]);
-        if route == Route::Proxies {
-            pass.set_pipeline(&self.resolve);
-            pass.set_bind_group(1, &targets.nearest_group, &[]);
-            pass.set_bind_group(2, &targets.beyond_group, &[]);
+        if !everywhere {
+            pass.set_pipeline(&self.mark);
+            pass.set_bind_group(1, &targets.marks_group, &[]);
             pass.draw(0..3, 0..1);
         }
         pass.set_pipeline(&self.search);
         pass.draw(0..3, 0..1);
     }
 
-    /// Renders one image as `camera` sees it: the proxy passes in one
+    /// Records one frame of `camera`'s image into `view` by `route` (what
+    /// `set_view` said), the full-screen pass over rows `rows`.
+    pub fn draw(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &ProxyTargets,
+        view: &wgpu::TextureView,
+        (camera, options): (&Camera, &RenderOptions),
+        route: Route,
+    ) {
+        if route != Route::Search {
+            self.draw_proxies(encoder, targets, view, miss_color(camera, options));
+        }
+        if route != Route::Forward {
+            self.draw_search(encoder, targets, view, 0..camera.height, (route, true));
+        }
+    }
+
+    /// Renders one image as `camera` sees it: the proxy pass in one
     /// submission, the full-screen pass band by band (`BAND_ROWS` rows a
     /// submission, as the full-screen pipeline draws).
     pub fn render(
@@ -615,21 +628,19 @@ impl ProxyPipeline {
         let route = self.set_view(gpu, camera, options);
         let view = image.create_view(&Default::default());
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        if route != Route::Search {
+            self.draw_proxies(&mut encoder, &targets, &view, miss_color(camera, options));
+        }
+        gpu.queue.submit([encoder.finish()]);
         if route == Route::Forward {
-            self.draw_forward(&mut encoder, &targets, &view, miss_color(camera, options));
-            gpu.queue.submit([encoder.finish()]);
             progress.advance(height as u64);
             return gpu.read_image(&image);
         }
-        if route == Route::Proxies {
-            self.draw_proxies(&mut encoder, &targets);
-        }
-        gpu.queue.submit([encoder.finish()]);
         for band in 0..height.div_ceil(BAND_ROWS) {
             let rows = band * BAND_ROWS..((band + 1) * BAND_ROWS).min(height);
             let count = (rows.end - rows.start) as u64;
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            self.draw_resolve(&mut encoder, &targets, &view, rows, (route, band == 0));
+            self.draw_search(&mut encoder, &targets, &view, rows, (route, band == 0));
             gpu.queue.submit([encoder.finish()]);
             gpu.wait()?;
             progress.advance(count);

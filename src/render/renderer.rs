@@ -6,7 +6,7 @@
 use super::camera::{Camera, View};
 use super::cpu::CpuRenderer;
 use super::gpu::{GpuError, GpuRenderer, SolidPipeline, FORMAT};
-use super::proxy::{miss_color, ProxyPipeline, ProxyTargets, Route};
+use super::proxy::{ProxyPipeline, ProxyTargets};
 use super::{DepthImage, Image, Progress, RenderOptions, ShadeMode};
 use crate::solid::Solid;
 use crate::{Compiled, Method};
@@ -159,17 +159,8 @@ impl GpuPipeline {
                     *targets = Some(p.targets(gpu, (width, height)));
                 }
                 let targets = targets.as_ref().expect("made above");
-                match p.set_view(gpu, camera, options) {
-                    Route::Forward => {
-                        p.draw_forward(encoder, targets, view, miss_color(camera, options))
-                    }
-                    route => {
-                        if route == Route::Proxies {
-                            p.draw_proxies(encoder, targets);
-                        }
-                        p.draw_resolve(encoder, targets, view, 0..height, (route, true));
-                    }
-                }
+                let route = p.set_view(gpu, camera, options);
+                p.draw(encoder, targets, view, (camera, options), route);
             }
         }
     }

@@ -191,11 +191,10 @@ pub(crate) enum Interface {
     /// `fs_shadertoy_scene` alone: one shape of a scene's standalone
     /// shader ([`build_scene_standalone`]).
     StandaloneScene(StandaloneLook),
-    /// The proxy pipeline's stages (`render::proxy`): `vs_proxy` and
-    /// `vs_polygon` with `fs_proxy_nearest`, `fs_proxy_ring` and
-    /// `fs_proxy_beyond`, `vs_polygon` with `fs_polygon`, and `vs_main`
-    /// with `fs_resolve`, reading the camera uniform and the proxy passes'
-    /// textures.
+    /// The proxy pipeline's stages (`render::proxy`): `vs_polygon` with
+    /// `fs_polygon`, `vs_shell` with `fs_shell`, `vs_proxy` with `fs_box`,
+    /// and `vs_main` with `fs_mark`, reading the camera uniform and the
+    /// proxy pass's marks.
     Proxies,
 }
 
@@ -237,12 +236,12 @@ impl Interface {
             Interface::Proxies => &[
                 "vs_proxy",
                 "vs_polygon",
+                "vs_shell",
                 "fs_polygon",
-                "fs_proxy_nearest",
-                "fs_proxy_ring",
-                "fs_proxy_beyond",
+                "fs_shell",
+                "fs_box",
                 "vs_main",
-                "fs_resolve",
+                "fs_mark",
             ],
         }
     }
@@ -487,7 +486,18 @@ pub(crate) fn build(
         &calls,
     )
     .map_err(internal)?;
-    edit::repeat_call(&mut module, "resolve_faces", "resolve_face", &boundary).map_err(internal)?;
+    // The proxies' fragments: each surface of a kind its own path.
+    let of_kind = |kinds: &[FaceKind]| -> Vec<u32> {
+        boundary
+            .iter()
+            .copied()
+            .filter(|&k| kinds.contains(&plan.surfaces[k as usize].kind))
+            .collect()
+    };
+    let shelled = of_kind(&[FaceKind::Curved, FaceKind::Flat]);
+    edit::repeat_call(&mut module, "shell_faces", "shell_face", &shelled).map_err(internal)?;
+    let boxed = of_kind(&[FaceKind::Bilinear]);
+    edit::repeat_call(&mut module, "box_faces", "box_face", &boxed).map_err(internal)?;
     // The fold's function, where the solid folds; elsewhere its call goes
     // and compaction drops the rest.
     let fold_face = match fold {

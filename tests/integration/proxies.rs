@@ -78,7 +78,7 @@ fn proxies_draw_what_the_full_screen_search_draws() {
     }
 }
 
-/// Where the eye is inside a proxy's box, with a section and with
+/// Where the eye is inside a proxy (on a face, in its shell), with a section and with
 /// supersampling, every pixel runs the whole search: byte for byte the
 /// full-screen pipeline's picture.
 #[test]
@@ -89,11 +89,18 @@ fn proxies_fall_back_to_the_whole_search() {
         tpps::compile_variant(&source, tpps::Variant::new(Method::Exact, true).unwrap())
             .unwrap_or_else(|_| panic!("cylinder compiles with sections"));
     let default = View::default().camera(&plain.solid, 64, 48);
-    // At the centre of a box, looking at the solid's centre.
+    // On the curved face (inside its shell), looking at the solid's centre.
     let bounds = plain.solid.bounds();
-    let boxes = tpps::plan::proxy::proxies(plain.solid.plan(), bounds.radius);
+    let side = plain
+        .solid
+        .plan()
+        .surfaces
+        .iter()
+        .find(|s| s.kind == tpps::plan::FaceKind::Curved)
+        .unwrap();
+    let [a, b] = side.map.ranges.map(|r| r.lerp(0.5));
     let inside = View {
-        eye: Some(boxes[boxes.len() / 2].centre),
+        eye: Some(side.point(a, b, &mut Vec::new())),
         target: Some(bounds.center),
         ..View::default()
     };
