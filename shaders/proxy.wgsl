@@ -166,10 +166,18 @@ fn drawn(hit: Hit, dir: vec3<f32>, depth: f32) -> Drawn {
     return Drawn(vec4<f32>(shade(hit, dir), 1.0), 0u, exact);
 }
 
+// What a plane face's fragment writes: `Drawn` but the depth, which is
+// the rasteriser's (the outline lies in the face's plane), so that the
+// depth test may run before the fragment does.
+struct DrawnFlat {
+    @location(0) color: vec4<f32>,
+    @location(1) mark: u32,
+}
+
 // A plane face: each fragment meets its face's plane in one division and
 // keeps the point where it is inside every edge (the CPU's test).
 @fragment
-fn fs_polygon(f: PolygonFragment) -> Drawn {
+fn fs_polygon(f: PolygonFragment) -> DrawnFlat {
     camera = view_at(f.position.x);
     let origin = camera.eye.xyz;
     let dir = ray_direction(f.position.xy);
@@ -183,7 +191,8 @@ fn fs_polygon(f: PolygonFragment) -> Drawn {
         hit.iterations = 1u;
         hit.solves = 1u;
     }
-    return drawn(hit, dir, f.position.z);
+    let out = drawn(hit, dir, f.position.z);
+    return DrawnFlat(out.color, out.mark);
 }
 
 // Generated: one call of each template per surface of its kind (curved
@@ -259,7 +268,10 @@ fn box_face(hit: ptr<function, Hit>, face: u32, surface: u32, origin: vec3<f32>,
     (*hit).solves = work.y;
 }
 
+// The root lies behind where the ray enters the prism: the depth written
+// is at most the rasteriser's, which a driver may test first.
 @fragment
+@early_depth_test(less_equal)
 fn fs_shell(f: ShellFragment) -> Drawn {
     camera = view_at(f.position.x);
     let origin = camera.eye.xyz;
@@ -273,6 +285,7 @@ fn fs_shell(f: ShellFragment) -> Drawn {
 // form, or the cell's search (whose miss counts as proven, as the whole
 // search, which runs the same, would find no more there).
 @fragment
+@early_depth_test(less_equal)
 fn fs_box(f: ProxyFragment) -> Drawn {
     camera = view_at(f.position.x);
     let origin = camera.eye.xyz;

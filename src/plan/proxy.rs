@@ -40,9 +40,11 @@ pub const NEAR: f64 = 1e-3;
 /// own margins: a root counts up to the edge tolerance past a face's edge,
 /// outside the points the box was made to hold.
 const PAD: f64 = 1e-3;
-/// Boxes per side of a bilinear face: its sub-patches, each in the box of
-/// its corners, hold it tighter than one box of the whole.
-const BILINEAR_SPLIT: u32 = 8;
+/// Boxes per side of a bilinear face, each its sub-patch's: every fragment
+/// of a box runs the face's closed form, so few boxes cost the fewest
+/// fragments a pixel (the hexahedron at 1024×1024 on lavapipe: 122 ms with
+/// 2 a side, 137 with 4, 157 with 8).
+const BILINEAR_SPLIT: u32 = 2;
 
 /// A box that holds (part of) a part, and the part's id.
 #[derive(Clone, Copy, Debug)]
@@ -603,7 +605,7 @@ mod tests {
             for (k, surface) in plan.surfaces.iter().enumerate() {
                 let part = id(k as u32, 0, 0);
                 if surface.kind == FaceKind::Bilinear {
-                    for (ab, point) in samples(surface, 8 * BILINEAR_SPLIT as usize + 1) {
+                    for (ab, point) in samples(surface, 65) {
                         let held = boxes.iter().any(|p| p.id == part && p.holds(point, 0.0));
                         assert!(
                             held,
@@ -667,7 +669,8 @@ mod tests {
     /// Every curved and flat face's points, sampled at twice the density
     /// and between the samples its shell was measured at, out to the edge
     /// tolerance past its edges, lie inside the prism of their grid square
-    /// (past a pole, across it: inside another's), on every example.
+    /// (past a pole, across it: inside another's), and their outward
+    /// normals within the prism's cone, on every example.
     #[test]
     fn shells_hold_their_faces() {
         let mut checked = 0;
@@ -681,14 +684,26 @@ mod tests {
                 let step = shell.prisms[0].params[2] - lo;
                 let n = 2 * (SHELL_SAMPLES - 1) * na.max(nb) + 3;
                 let inside = |prism: &Prism, x: DVec3| winding(x, &prism.faces()).abs() > 0.5;
+                let outward = outward(surface, &solid);
+                let mut scratch = Vec::new();
                 for (ab, point) in samples(surface, n) {
                     let square = ((ab - lo) / step).floor();
                     let (i, j) = (
                         (square.x as usize).min(na - 1),
                         (square.y as usize).min(nb - 1),
                     );
-                    let held = inside(&shell.prisms[j * na + i], point)
-                        || shell.prisms.iter().any(|p| inside(p, point));
+                    let own = &shell.prisms[j * na + i];
+                    // Its outward normal is in its square's cone.
+                    let e = surface.eval(ab.x, ab.y, &mut scratch);
+                    let normal = outward * e.d_a.cross(e.d_b).normalize_or_zero();
+                    let angle = normal.dot(own.facing.axis).clamp(-1.0, 1.0).acos();
+                    assert!(
+                        own.facing == Facing::ANY || angle <= own.facing.spread,
+                        "{}: surface {}, M{ab}'s normal {angle} from its prism's axis",
+                        path.display(),
+                        shell.surface
+                    );
+                    let held = inside(own, point) || shell.prisms.iter().any(|p| inside(p, point));
                     assert!(
                         held,
                         "{}: surface {}, M{ab} outside its shell",
@@ -700,5 +715,29 @@ mod tests {
             }
         }
         assert!(checked > 100_000, "only {checked} points checked");
+    }
+
+    /// The ball's outward normals point away from its centre; a folded
+    /// solid's faces have none.
+    #[test]
+    fn outward_normals_face_out() {
+        let solids = crate::example_solids();
+        let named = |name: &str| &solids.iter().find(|(p, _)| p.ends_with(name)).unwrap().1;
+        let ball = named("ball.tpps");
+        let sphere = ball
+            .plan()
+            .surfaces
+            .iter()
+            .find(|s| s.kind == FaceKind::Curved)
+            .unwrap();
+        let e = sphere.eval(1.0, 2.0, &mut Vec::new());
+        let out = outward(sphere, ball) * e.d_a.cross(e.d_b);
+        assert!(out.dot(e.point - ball.bounds().center) > 0.0);
+        let folded = named("folded-sheet.tpps");
+        assert!(folded
+            .plan()
+            .surfaces
+            .iter()
+            .all(|s| outward(s, folded) == 0.0));
     }
 }

@@ -170,8 +170,12 @@ impl GpuRenderer {
                 .request_device(&wgpu::DeviceDescriptor {
                     label: Some("tpps"),
                     // Timestamps, where the adapter has them, time frames
-                    // for the benchmarks (`draw_time`).
-                    required_features: adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
+                    // for the benchmarks (`draw_time`); early depth tests
+                    // let the proxies' fragments that write depth be culled
+                    // first (`render::proxy`).
+                    required_features: adapter.features()
+                        & (wgpu::Features::TIMESTAMP_QUERY
+                            | wgpu::Features::SHADER_EARLY_DEPTH_TEST),
                     required_limits: adapter.limits(),
                     ..Default::default()
                 })

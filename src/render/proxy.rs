@@ -180,11 +180,19 @@ impl ProxyPipeline {
         format: wgpu::TextureFormat,
     ) -> Result<ProxyPipeline, GpuError> {
         use wgpu::util::DeviceExt;
-        let module = compiled.proxy_module().map_err(|d| {
+        let mut module = compiled.proxy_module().map_err(|d| {
             let messages: Vec<String> = d.0.iter().map(|d| d.message.clone()).collect();
             GpuError::Failed(messages.join("; "))
         })?;
         let device = &gpu.device;
+        if !device
+            .features()
+            .contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST)
+        {
+            for entry in &mut module.entry_points {
+                entry.early_depth_test = None;
+            }
+        }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("tpps proxies"),

@@ -616,8 +616,11 @@ fn select_trace(module: &mut naga::Module, trace_function: &str) -> Result<(), D
     }
 }
 
+/// Validates `module`. Early depth tests are allowed: only the proxies'
+/// stages ask for them, which `render::proxy` drops where the device has
+/// no such feature.
 fn validate(module: &naga::Module) -> Result<ModuleInfo, Diagnostic> {
-    Validator::new(ValidationFlags::all(), Capabilities::empty())
+    Validator::new(ValidationFlags::all(), Capabilities::EARLY_DEPTH_TEST)
         .validate(module)
         .map_err(|e| {
             internal(format!(
