@@ -181,7 +181,7 @@ fn main() {
             false => "from submit to readback",
         }
     );
-    println!("| solid | exact ms | paper ms | paper / exact | exact steps/solve | paper steps/solve | CPU exact ms | CPU / GPU | mesh ms | exact / mesh | proxies ms | full-screen ms | full-screen / proxies | proxies / mesh | boxes |");
+    println!("| solid | exact ms | paper ms | paper / exact | exact steps/solve | paper steps/solve | CPU exact ms | CPU / GPU | mesh ms | exact / mesh | proxies ms | full-screen ms | full-screen / proxies | proxies / mesh | proxy triangles |");
     println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     let counts = RenderOptions {
         shade: ShadeMode::Counts,

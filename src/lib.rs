@@ -275,7 +275,7 @@ impl Compiled {
 
     /// The module of the proxy pipeline's stages (`render::proxy`), for
     /// the exact method: the same solid, tables and tuning as
-    /// [`Compiled::naga_module`], with the proxy passes' entry points.
+    /// [`Compiled::naga_module`], with the proxy pass's entry points.
     pub fn proxy_module(&self) -> Result<naga::Module, Diagnostics> {
         let variant = Variant {
             method: self.method,

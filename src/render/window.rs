@@ -345,7 +345,7 @@ struct WindowState {
     gpu: GpuRenderer,
     /// What draws the loaded file.
     drawing: Option<Drawing>,
-    /// The proxy passes' textures, at the window's size.
+    /// The proxy pass's textures, at the window's size.
     targets: Option<ProxyTargets>,
     /// A scene's depth attachment, at the window's size.
     depth: Option<wgpu::Texture>,
