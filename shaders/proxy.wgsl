@@ -174,13 +174,19 @@ struct DrawnFlat {
     @location(1) mark: u32,
 }
 
+// The camera at a fragment at `position` (`view_at`), and its ray's
+// direction.
+fn fragment_ray(position: vec4<f32>) -> vec3<f32> {
+    camera = view_at(position.x);
+    return ray_direction(position.xy);
+}
+
 // A plane face: each fragment meets its face's plane in one division and
 // keeps the point where it is inside every edge (the CPU's test).
 @fragment
 fn fs_polygon(f: PolygonFragment) -> DrawnFlat {
-    camera = view_at(f.position.x);
+    let dir = fragment_ray(f.position);
     let origin = camera.eye.xyz;
-    let dir = ray_direction(f.position.xy);
     let t = (f.plane.w - dot(f.plane.xyz, origin)) / dot(f.plane.xyz, dir);
     let x = origin + dir * t;
     let edges = mat4x4<f32>(f.edge_0, f.edge_1, f.edge_2, f.edge_3);
@@ -273,9 +279,8 @@ fn box_face(hit: ptr<function, Hit>, face: u32, surface: u32, origin: vec3<f32>,
 @fragment
 @early_depth_test(less_equal)
 fn fs_shell(f: ShellFragment) -> Drawn {
-    camera = view_at(f.position.x);
+    let dir = fragment_ray(f.position);
     let origin = camera.eye.xyz;
-    let dir = ray_direction(f.position.xy);
     var hit = no_hit();
     shell_faces(&hit, f.surface, f.params, f.world, f.reach, origin, dir);
     return drawn(hit, dir, f.position.z);
@@ -287,9 +292,8 @@ fn fs_shell(f: ShellFragment) -> Drawn {
 @fragment
 @early_depth_test(less_equal)
 fn fs_box(f: ProxyFragment) -> Drawn {
-    camera = view_at(f.position.x);
+    let dir = fragment_ray(f.position);
     let origin = camera.eye.xyz;
-    let dir = ray_direction(f.position.xy);
     let shift = 2u * PROXY_AXIS_BITS;
     let surface = f.id >> shift;
     var hit = no_hit();
