@@ -52,7 +52,7 @@ pub const ORBIT_PHI_RANGE_DEG: (f64, f64) = (1.0, 179.0);
 pub const ZOOM_PER_STEP: f64 = 0.9;
 /// The pixels of a wheel's pixel-precise scroll that make one step.
 pub const WHEEL_PIXELS_PER_STEP: f64 = 40.0;
-/// A viewer's [ and ] move the section plane by this fraction of the
+/// A viewer's `[` and `]` move the section plane by this fraction of the
 /// solid's bounding radius.
 pub const SECTION_STEP: f64 = 0.02;
 

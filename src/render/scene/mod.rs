@@ -1,5 +1,5 @@
 //! The solids of a scene drawn together, one hiding another as it would
-//! in one picture. On the GPU in one pass ([`gpu`]): each distinct shape
+//! in one picture. On the GPU in one pass (`gpu`): each distinct shape
 //! once, drawn at each place a solid puts it, the depth test keeping the
 //! nearest. On the CPU each solid by its own [`Renderer`] into a colour and
 //! a depth image of the same camera, kept pixel by pixel where its depth
