@@ -329,8 +329,6 @@ impl Prism {
 pub struct Shell {
     /// The surface's index in the plan.
     pub surface: u32,
-    /// How far each corner is pushed out and in.
-    pub thickness: f64,
     /// Grid squares along a and b.
     pub squares: [usize; 2],
     /// The squares' prisms, row by row along a.
@@ -562,7 +560,6 @@ fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
         .collect();
     Some(Shell {
         surface: k,
-        thickness,
         squares: [na, nb],
         prisms,
     })

@@ -282,22 +282,40 @@ impl ProxyPipeline {
             })
         };
         let outlines = proxy::outlines(plan, radius);
+        // One kind of proxy: its stages, its vertices (or instances) and
+        // their layout, and which faces it culls.
+        let kind =
+            |entries,
+             attributes: &[wgpu::VertexAttribute],
+             (contents, stride, step_mode, count): (&[u8], usize, wgpu::VertexStepMode, usize),
+             cull_mode| {
+                let buffer = wgpu::VertexBufferLayout {
+                    array_stride: stride as u64,
+                    step_mode,
+                    attributes,
+                };
+                let geometry = Geometry {
+                    buffer: vertices(contents),
+                    count: count as u32,
+                };
+                (drawn(entries, buffer, cull_mode), geometry)
+            };
         let corners: Vec<PolygonCorner> = outlines.iter().flat_map(PolygonCorner::of).collect();
         let polygons = (!corners.is_empty()).then(|| {
-            let attributes = wgpu::vertex_attr_array![
-                0 => Float32x3, 1 => Uint32, 2 => Float32x4,
-                3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
-            ];
-            let buffer = wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<PolygonCorner>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &attributes,
-            };
-            let geometry = Geometry {
-                buffer: vertices(bytemuck::cast_slice(&corners)),
-                count: corners.len() as u32,
-            };
-            (drawn(("vs_polygon", "fs_polygon"), buffer, None), geometry)
+            kind(
+                ("vs_polygon", "fs_polygon"),
+                &wgpu::vertex_attr_array![
+                    0 => Float32x3, 1 => Uint32, 2 => Float32x4,
+                    3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
+                ],
+                (
+                    bytemuck::cast_slice(&corners),
+                    std::mem::size_of::<PolygonCorner>(),
+                    wgpu::VertexStepMode::Vertex,
+                    corners.len(),
+                ),
+                None,
+            )
         });
         let shelled = proxy::shells(&compiled.solid);
         let triangles: Vec<ShellVertex> = shelled
@@ -307,52 +325,45 @@ impl ProxyPipeline {
             .flatten()
             .map(|c| ShellVertex::from(&c))
             .collect();
+        // A ray enters each prism that holds its root before the root (the
+        // eye is outside every prism, else the frame searches): their front
+        // faces are where rays enter. A prism whose normals all face away is
+        // not drawn (`vs_shell`): the eye must be outside the solid, which
+        // it is outside the bounding sphere.
         let shells = (!triangles.is_empty()).then(|| {
-            let attributes = wgpu::vertex_attr_array![
-                0 => Float32x3, 1 => Float32x2, 2 => Uint32, 3 => Float32,
-                4 => Float32x4, 5 => Float32x4
-            ];
-            let buffer = wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<ShellVertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &attributes,
-            };
-            let geometry = Geometry {
-                buffer: vertices(bytemuck::cast_slice(&triangles)),
-                count: triangles.len() as u32,
-            };
-            // A ray enters each prism that holds its root before the root
-            // (the eye is outside every prism, else the frame searches):
-            // their front faces are where rays enter. A prism whose
-            // normals all face away is not drawn (`vs_shell`): the eye
-            // must be outside the solid, which it is outside the bounding
-            // sphere.
-            (
-                drawn(("vs_shell", "fs_shell"), buffer, Some(wgpu::Face::Back)),
-                geometry,
+            kind(
+                ("vs_shell", "fs_shell"),
+                &wgpu::vertex_attr_array![
+                    0 => Float32x3, 1 => Float32x2, 2 => Uint32, 3 => Float32,
+                    4 => Float32x4, 5 => Float32x4
+                ],
+                (
+                    bytemuck::cast_slice(&triangles),
+                    std::mem::size_of::<ShellVertex>(),
+                    wgpu::VertexStepMode::Vertex,
+                    triangles.len(),
+                ),
+                Some(wgpu::Face::Back),
             )
         });
         let proxies = proxy::proxies(plan, radius);
-        let boxes = (!proxies.is_empty()).then(|| {
-            let attributes = wgpu::vertex_attr_array![
-                0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3,
-                4 => Float32x3, 5 => Float32x3, 6 => Uint32
-            ];
-            let buffer = wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<ProxyInstance>() as u64,
-                step_mode: wgpu::VertexStepMode::Instance,
-                attributes: &attributes,
-            };
-            let data: Vec<ProxyInstance> = proxies.iter().map(ProxyInstance::from).collect();
-            let geometry = Geometry {
-                buffer: vertices(bytemuck::cast_slice(&data)),
-                count: proxies.len() as u32,
-            };
-            // The eye is outside every box drawn (else the frame searches):
-            // its front faces are where rays enter.
-            (
-                drawn(("vs_proxy", "fs_box"), buffer, Some(wgpu::Face::Back)),
-                geometry,
+        let instances: Vec<ProxyInstance> = proxies.iter().map(ProxyInstance::from).collect();
+        // The eye is outside every box drawn (else the frame searches): its
+        // front faces are where rays enter.
+        let boxes = (!instances.is_empty()).then(|| {
+            kind(
+                ("vs_proxy", "fs_box"),
+                &wgpu::vertex_attr_array![
+                    0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3,
+                    4 => Float32x3, 5 => Float32x3, 6 => Uint32
+                ],
+                (
+                    bytemuck::cast_slice(&instances),
+                    std::mem::size_of::<ProxyInstance>(),
+                    wgpu::VertexStepMode::Instance,
+                    instances.len(),
+                ),
+                Some(wgpu::Face::Back),
             )
         });
         // The whole search's module: the compiled solid's own.
