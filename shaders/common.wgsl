@@ -84,6 +84,19 @@ struct Camera {
 // (`shadertoy_image`).
 var<private> camera: Camera;
 
+// Generated: the shading mode of every frame where the module is built for
+// one (the proxies' fragments), else SHADE_ANY (no mode's value): the
+// uniform's `mode.x` picks. A software rasteriser (lavapipe) runs both
+// sides of a branch under a mask, so every mode's code on every fragment;
+// with the mode fixed, the others' fold away.
+override SHADE_FIXED: u32;
+override SHADE_ANY: u32;
+
+// The shading mode of this frame.
+fn shade_mode() -> u32 {
+    return select(camera.mode.x, SHADE_FIXED, SHADE_FIXED != SHADE_ANY);
+}
+
 // `view` as read at a fragment whose pixel x is `x`: the same values, but
 // the fields that branches test (the eye, the section, the modes) through an
 // OR with a zero no compiler can prove zero. lavapipe (Mesa 22) compiles a
@@ -211,7 +224,7 @@ fn depth_bytes(hit: Hit) -> vec4<f32> {
 }
 
 fn shade(hit: Hit, dir: vec3<f32>) -> vec3<f32> {
-    let mode = camera.mode.x;
+    let mode = shade_mode();
     if mode == SHADE_ITERATIONS {
         return heat(f32(hit.iterations) / f32(camera.mode.w));
     }

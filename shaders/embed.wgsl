@@ -50,7 +50,7 @@ fn fs_embed(@builtin(position) frag: vec4<f32>) -> EmbeddedFragment {
     seen.normal = normalize(embedding.normals * hit.normal);
     seen.t = distance((embedding.placement * local).xyz, camera.eye.xyz);
     var color = vec4<f32>(shade(seen, dir), 1.0);
-    if camera.mode.x == SHADE_DEPTH {
+    if shade_mode() == SHADE_DEPTH {
         color = depth_bytes(seen);
     }
     return EmbeddedFragment(color, clip.z / clip.w);

@@ -21,7 +21,7 @@ fn sample_offset(s: u32, n: u32) -> vec2<f32> {
 // ray is traced at one place (an inlining compiler copies the search into
 // each), for depth at the pixel's centre.
 fn pixel(frag: vec2<f32>) -> vec4<f32> {
-    let depth = camera.mode.x == SHADE_DEPTH;
+    let depth = shade_mode() == SHADE_DEPTH;
     let n = select(max(camera.mode.y, 1u), 1u, depth);
     var sum = vec3<f32>(0.0);
     // n×n samples, as a loop that tests at its end: software rasterisers

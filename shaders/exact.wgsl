@@ -224,19 +224,27 @@ fn hit_at(best: ptr<function, Hit>, face: u32, t: f32, n: vec3<f32>, dir: vec3<f
     (*best).normal = select(unit, -unit, dot(unit, dir) > 0.0);
 }
 
-// Makes `root` the best hit, with the exact normal there; at a singular
-// point of the parametrisation (a pole, an apex: the normal vanishes) the
-// normal NUDGE of the way to the face's centre, the limit of those around
-// it. One eval_face call in a loop (a driver inlines each call site).
-fn take(best: ptr<function, Hit>, face: u32, root: vec4<f32>, dir: vec3<f32>) {
+// Whether `n`, ∂M/∂a × ∂M/∂b of `face` at a point, is small enough to be
+// a singular point's of the parametrisation (a pole, an apex: the normal
+// vanishes).
+fn singular(face: u32, n: vec3<f32>) -> bool {
     let box_ = face_box(face);
     let area = (box_.hi.x - box_.lo.x) * (box_.hi.y - box_.lo.y);
+    return !(length(n) * area >= SINGULAR_NORMAL * RADIUS * RADIUS);
+}
+
+// Makes `root` the best hit, with the exact normal there; at a singular
+// point the normal NUDGE of the way to the face's centre, the limit of
+// those around it. One eval_face call in a loop (a driver inlines each
+// call site).
+fn take(best: ptr<function, Hit>, face: u32, root: vec4<f32>, dir: vec3<f32>) {
+    let box_ = face_box(face);
     var ab = root.xy;
     var n = vec3<f32>(0.0);
     for (var attempt = 0; attempt < 2; attempt++) {
         let e = eval_face(face, ab.x, ab.y);
         n = cross(e.d_a, e.d_b);
-        if length(n) * area >= SINGULAR_NORMAL * RADIUS * RADIUS {
+        if !singular(face, n) {
             break;
         }
         ab = mix(root.xy, 0.5 * (box_.lo + box_.hi), NUDGE);

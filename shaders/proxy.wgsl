@@ -160,7 +160,7 @@ fn drawn(hit: Hit, dir: vec3<f32>, depth: f32) -> Drawn {
         return Drawn(vec4<f32>(0.0), 1u, depth);
     }
     let exact = PROXY_NEAR * RADIUS / (hit.t * dot(dir, camera.forward.xyz));
-    if camera.mode.x == SHADE_DEPTH {
+    if shade_mode() == SHADE_DEPTH {
         return Drawn(depth_bytes(hit), 0u, exact);
     }
     return Drawn(vec4<f32>(shade(hit, dir), 1.0), 0u, exact);
@@ -220,8 +220,11 @@ override SHELL_STEPS: u32;
 // the two planes through the ray, from `seed`. A converged root in front,
 // within `reach` of `near` is the hit where it is on the face (within the
 // edge tolerance), a miss where it is not; else nothing is proven (face
-// -2). `face` is a constant at every
-// call: once inlined only that face's path remains.
+// -2). The normal is the last step's (`take`'s, evaluated once more a
+// little inside where the root is a singular point: one call of eval_face
+// for both, which a software rasteriser runs only as often as some
+// fragment of its block needs). `face` is a constant at every call: once
+// inlined only that face's path remains.
 fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>, near: vec3<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>) {
     if face != surface {
         return;
@@ -230,21 +233,34 @@ fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>,
     let e1 = normalize(cross(dir, helper));
     let e2 = cross(dir, e1);
     let tolerance = CONVERGENCE * RADIUS;
+    let box_ = face_box(face);
     var ab = seed;
     var e = eval_face(face, ab.x, ab.y);
     var gap = e.point - origin;
     var off = vec2<f32>(dot(e1, gap), dot(e2, gap));
+    var n = vec3<f32>(0.0);
     var steps = 0u;
     loop {
-        let j = mat2x2<f32>(dot(e1, e.d_a), dot(e2, e.d_a), dot(e1, e.d_b), dot(e2, e.d_b));
-        let det = determinant(j);
-        ab -= vec2<f32>(j[1].y * off.x - j[1].x * off.y, j[0].x * off.y - j[0].y * off.x) / det;
-        e = eval_face(face, ab.x, ab.y);
+        // Only a root at a singular point goes on once converged.
+        let nudge = steps > 0u && !(length(off) >= tolerance);
+        var at = mix(ab, 0.5 * (box_.lo + box_.hi), NUDGE);
+        if !nudge {
+            let j = mat2x2<f32>(dot(e1, e.d_a), dot(e2, e.d_a), dot(e1, e.d_b), dot(e2, e.d_b));
+            let det = determinant(j);
+            ab -= vec2<f32>(j[1].y * off.x - j[1].x * off.y, j[0].x * off.y - j[0].y * off.x) / det;
+            at = ab;
+            steps += 1u;
+        }
+        let next = eval_face(face, at.x, at.y);
+        n = cross(next.d_a, next.d_b);
+        if nudge {
+            break;
+        }
+        e = next;
         gap = e.point - origin;
         off = vec2<f32>(dot(e1, gap), dot(e2, gap));
-        steps += 1u;
         continuing {
-            break if steps >= SHELL_STEPS || !(length(off) >= tolerance);
+            break if select(steps >= SHELL_STEPS, !singular(face, n), !(length(off) >= tolerance));
         }
     }
     let t = dot(gap, dir);
@@ -254,8 +270,8 @@ fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>,
     var found = no_hit();
     if !(length(off) < tolerance && length(e.point - near) <= reach) {
         found.face = -2;
-    } else if improves(&found, face_box(face), root, 0.0) {
-        take(&found, face, root, dir);
+    } else if improves(&found, box_, root, 0.0) {
+        hit_at(&found, face, t, n, dir);
     }
     found.iterations = steps;
     found.solves = 1u;

@@ -275,13 +275,17 @@ impl Compiled {
 
     /// The module of the proxy pipeline's stages (`render::proxy`), for
     /// the exact method: the same solid, tables and tuning as
-    /// [`Compiled::naga_module`], with the proxy pass's entry points.
-    pub fn proxy_module(&self) -> Result<naga::Module, Diagnostics> {
+    /// [`Compiled::naga_module`], with the proxy pass's entry points, its
+    /// fragments shading every frame in `shade` (the uniform's mode unread).
+    pub fn proxy_module(
+        &self,
+        shade: shader::look::ShadeMode,
+    ) -> Result<naga::Module, Diagnostics> {
         let variant = Variant {
             method: self.method,
             section: self.section,
         };
-        shader::build(&self.solid, variant, shader::Interface::Proxies)
+        shader::build(&self.solid, variant, shader::Interface::Proxies(shade))
             .map(|built| built.module)
             .map_err(|d| Diagnostics(vec![d]))
     }

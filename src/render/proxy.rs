@@ -14,8 +14,10 @@ use super::camera::Camera;
 use super::gpu::{CameraUniform, GpuError, GpuRenderer, BAND_ROWS};
 use super::{Image, Progress, RenderOptions};
 use crate::plan::proxy::{self, Outline, Proxy, Shell, ShellCorner};
+use crate::shader::look::ShadeMode;
 use crate::Compiled;
 use std::borrow::Cow;
+use std::sync::Mutex;
 
 /// The proxy pass's second target: 1 where the whole search must run.
 const MARKS: wgpu::TextureFormat = wgpu::TextureFormat::R8Uint;
@@ -110,20 +112,106 @@ impl From<&ShellCorner> for ShellVertex {
     }
 }
 
+/// `PolygonCorner`'s, `ShellVertex`'s and `ProxyInstance`'s layouts.
+const POLYGON_ATTRIBUTES: [wgpu::VertexAttribute; 7] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Uint32, 2 => Float32x4,
+    3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
+];
+const SHELL_ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Float32x2, 2 => Uint32, 3 => Float32,
+    4 => Float32x4, 5 => Float32x4
+];
+const BOX_ATTRIBUTES: [wgpu::VertexAttribute; 7] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3,
+    4 => Float32x3, 5 => Float32x3, 6 => Uint32
+];
+
+/// The proxy pass's pipeline of each of `kinds`, its stages from `module`,
+/// drawing into `format`.
+fn pass_pipelines(
+    device: &wgpu::Device,
+    (layout, module, format): (
+        &wgpu::PipelineLayout,
+        &wgpu::ShaderModule,
+        wgpu::TextureFormat,
+    ),
+    kinds: &[Kind],
+) -> Pass {
+    kinds
+        .iter()
+        .map(|kind| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(kind.entries.1),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some(kind.entries.0),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: kind.stride as u64,
+                        step_mode: kind.step_mode,
+                        attributes: kind.attributes,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: kind.cull_mode,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Greater),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some(kind.entries.1),
+                    compilation_options: Default::default(),
+                    targets: &[Some(format.into()), Some(MARKS.into())],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        })
+        .collect()
+}
+
 /// A vertex buffer and how many vertices (or instances) it holds.
 struct Geometry {
     buffer: wgpu::Buffer,
     count: u32,
 }
 
-/// A compiled solid's proxies and the pipelines that draw it into images of
+/// One kind of proxy there is: its stages, its vertices (or instances) and
+/// their layout, and which faces it culls.
+struct Kind {
+    entries: (&'static str, &'static str),
+    attributes: &'static [wgpu::VertexAttribute],
+    stride: usize,
+    step_mode: wgpu::VertexStepMode,
+    cull_mode: Option<wgpu::Face>,
+    geometry: Geometry,
+}
+
+/// The proxy pass's pipelines of one shading mode, one a kind.
+type Pass = Vec<wgpu::RenderPipeline>;
+
+/// A compiled solid's proxies and the pipelines that draw them into images of
 /// one colour format.
 pub struct ProxyPipeline {
-    /// The proxy pass's pipeline and geometry for each kind of proxy there
-    /// is: the outlines, the shells' triangles, the boxes (instances).
-    polygons: Option<(wgpu::RenderPipeline, Geometry)>,
-    shells: Option<(wgpu::RenderPipeline, Geometry)>,
-    boxes: Option<(wgpu::RenderPipeline, Geometry)>,
+    /// The kinds of proxy there are, in the order drawn: the outlines, the
+    /// shells' triangles, the boxes (instances).
+    kinds: Vec<Kind>,
+    /// Whether a shell is among them (its fragments may mark pixels).
+    marking: bool,
+    /// The proxy pass of each shading mode (its fragments built for it:
+    /// `Compiled::proxy_module`), made when a frame first asks for it.
+    passes: Mutex<[Option<Pass>; ShadeMode::ALL.len()]>,
+    compiled: Compiled,
+    format: wgpu::TextureFormat,
+    layout: wgpu::PipelineLayout,
     mark: wgpu::RenderPipeline,
     search: wgpu::RenderPipeline,
     marks_layout: wgpu::BindGroupLayout,
@@ -171,33 +259,45 @@ pub enum Route {
     Search,
 }
 
+/// The proxy stages of `compiled` with its fragments shading in `shade`,
+/// as a module of `device` (without early depth tests where the device has
+/// none).
+fn proxy_shader(
+    device: &wgpu::Device,
+    compiled: &Compiled,
+    shade: ShadeMode,
+) -> Result<wgpu::ShaderModule, GpuError> {
+    let mut module = compiled.proxy_module(shade).map_err(|d| {
+        let messages: Vec<String> = d.0.iter().map(|d| d.message.clone()).collect();
+        GpuError::Failed(messages.join("; "))
+    })?;
+    if !device
+        .features()
+        .contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST)
+    {
+        for entry in &mut module.entry_points {
+            entry.early_depth_test = None;
+        }
+    }
+    Ok(device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("tpps proxies"),
+        source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
+    }))
+}
+
 impl ProxyPipeline {
     /// Builds the proxies of `compiled` (the exact method) and the pipelines
-    /// that draw them, the last into `format`.
+    /// that draw them, the last into `format`; the proxy pass for the
+    /// default shading (the others' when a frame first asks).
     pub fn new(
         gpu: &GpuRenderer,
         compiled: &Compiled,
         format: wgpu::TextureFormat,
     ) -> Result<ProxyPipeline, GpuError> {
         use wgpu::util::DeviceExt;
-        let mut module = compiled.proxy_module().map_err(|d| {
-            let messages: Vec<String> = d.0.iter().map(|d| d.message.clone()).collect();
-            GpuError::Failed(messages.join("; "))
-        })?;
         let device = &gpu.device;
-        if !device
-            .features()
-            .contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST)
-        {
-            for entry in &mut module.entry_points {
-                entry.early_depth_test = None;
-            }
-        }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("tpps proxies"),
-            source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
-        });
+        let module = proxy_shader(device, compiled, ShadeMode::default())?;
         let entry = |binding, visibility, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility,
@@ -236,42 +336,6 @@ impl ProxyPipeline {
             })
         };
         let first = pipeline_layout(&[Some(&camera_layout)]);
-        // The proxy pass's pipeline for one kind of proxy: its vertex and
-        // fragment stages, its vertices, and which faces it culls.
-        let drawn = |(vertex_entry, fragment_entry): (&str, &str),
-                     buffer: wgpu::VertexBufferLayout,
-                     cull_mode| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(fragment_entry),
-                layout: Some(&first),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some(vertex_entry),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(buffer)],
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Greater),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(fragment_entry),
-                    compilation_options: Default::default(),
-                    targets: &[Some(format.into()), Some(MARKS.into())],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
         let radius = compiled.solid.bounds().radius;
         let plan = compiled.solid.plan();
         let vertices = |contents: &[u8]| {
@@ -282,32 +346,26 @@ impl ProxyPipeline {
             })
         };
         let outlines = proxy::outlines(plan, radius);
-        // One kind of proxy: its stages, its vertices (or instances) and
-        // their layout, and which faces it culls.
         let kind =
             |entries,
-             attributes: &[wgpu::VertexAttribute],
+             attributes,
              (contents, stride, step_mode, count): (&[u8], usize, wgpu::VertexStepMode, usize),
-             cull_mode| {
-                let buffer = wgpu::VertexBufferLayout {
-                    array_stride: stride as u64,
-                    step_mode,
-                    attributes,
-                };
-                let geometry = Geometry {
+             cull_mode| Kind {
+                entries,
+                attributes,
+                stride,
+                step_mode,
+                cull_mode,
+                geometry: Geometry {
                     buffer: vertices(contents),
                     count: count as u32,
-                };
-                (drawn(entries, buffer, cull_mode), geometry)
+                },
             };
         let corners: Vec<PolygonCorner> = outlines.iter().flat_map(PolygonCorner::of).collect();
         let polygons = (!corners.is_empty()).then(|| {
             kind(
                 ("vs_polygon", "fs_polygon"),
-                &wgpu::vertex_attr_array![
-                    0 => Float32x3, 1 => Uint32, 2 => Float32x4,
-                    3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
-                ],
+                &POLYGON_ATTRIBUTES,
                 (
                     bytemuck::cast_slice(&corners),
                     std::mem::size_of::<PolygonCorner>(),
@@ -333,10 +391,7 @@ impl ProxyPipeline {
         let shells = (!triangles.is_empty()).then(|| {
             kind(
                 ("vs_shell", "fs_shell"),
-                &wgpu::vertex_attr_array![
-                    0 => Float32x3, 1 => Float32x2, 2 => Uint32, 3 => Float32,
-                    4 => Float32x4, 5 => Float32x4
-                ],
+                &SHELL_ATTRIBUTES,
                 (
                     bytemuck::cast_slice(&triangles),
                     std::mem::size_of::<ShellVertex>(),
@@ -346,6 +401,7 @@ impl ProxyPipeline {
                 Some(wgpu::Face::Back),
             )
         });
+        let marking = shells.is_some();
         let proxies = proxy::proxies(plan, radius);
         let instances: Vec<ProxyInstance> = proxies.iter().map(ProxyInstance::from).collect();
         // The eye is outside every box drawn (else the frame searches): its
@@ -353,10 +409,7 @@ impl ProxyPipeline {
         let boxes = (!instances.is_empty()).then(|| {
             kind(
                 ("vs_proxy", "fs_box"),
-                &wgpu::vertex_attr_array![
-                    0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3,
-                    4 => Float32x3, 5 => Float32x3, 6 => Uint32
-                ],
+                &BOX_ATTRIBUTES,
                 (
                     bytemuck::cast_slice(&instances),
                     std::mem::size_of::<ProxyInstance>(),
@@ -366,6 +419,7 @@ impl ProxyPipeline {
                 Some(wgpu::Face::Back),
             )
         });
+        let kinds: Vec<Kind> = [polygons, shells, boxes].into_iter().flatten().collect();
         // The whole search's module: the compiled solid's own.
         let full = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("tpps solid"),
@@ -439,13 +493,19 @@ impl ProxyPipeline {
             &[std::mem::size_of::<CameraUniform>() as u64],
         );
         let uniforms = buffers.remove(0);
+        let pass = pass_pipelines(device, (&first, &module, format), &kinds);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
+        let mut passes: [Option<Pass>; ShadeMode::ALL.len()] = Default::default();
+        passes[ShadeMode::default() as usize] = Some(pass);
         Ok(ProxyPipeline {
-            polygons,
-            shells,
-            boxes,
+            kinds,
+            marking,
+            passes: Mutex::new(passes),
+            compiled: compiled.clone(),
+            format,
+            layout: first,
             mark,
             search,
             marks_layout,
@@ -459,12 +519,35 @@ impl ProxyPipeline {
         })
     }
 
+    /// Whether the proxy pass of `shade` is made, making it where it is
+    /// not (false where that fails).
+    fn prepare(&self, gpu: &GpuRenderer, shade: ShadeMode) -> bool {
+        let mut passes = self.passes.lock().unwrap_or_else(|e| e.into_inner());
+        let slot = &mut passes[shade as usize];
+        if slot.is_none() {
+            let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let made = proxy_shader(&gpu.device, &self.compiled, shade).map(|module| {
+                pass_pipelines(
+                    &gpu.device,
+                    (&self.layout, &module, self.format),
+                    &self.kinds,
+                )
+            });
+            let failed = pollster::block_on(scope.pop()).is_some();
+            *slot = made.ok().filter(|_| !failed);
+        }
+        slot.is_some()
+    }
+
     /// How many triangles the proxy pass draws.
     pub fn triangles(&self) -> usize {
-        let count = |g: &Option<(wgpu::RenderPipeline, Geometry)>| {
-            g.as_ref().map_or(0, |(_, g)| g.count as usize)
-        };
-        (count(&self.polygons) + count(&self.shells)) / 3 + 12 * count(&self.boxes)
+        self.kinds
+            .iter()
+            .map(|k| match k.step_mode {
+                wgpu::VertexStepMode::Vertex => k.geometry.count as usize / 3,
+                wgpu::VertexStepMode::Instance => 12 * k.geometry.count as usize,
+            })
+            .sum()
     }
 
     /// The textures of the proxy pass for images of this size.
@@ -508,9 +591,15 @@ impl ProxyPipeline {
             || self.outlines.iter().any(|o| o.near(eye, margin))
             || shelled.iter().any(|s| s.near(eye, margin))
             || (self.bounds.center - eye).length() <= self.bounds.radius + margin;
-        if inside || options.section.is_some() || options.samples > 1 {
+        // A proxy pass that cannot be made for the mode: the search draws
+        // the frame as well.
+        if inside
+            || options.section.is_some()
+            || options.samples > 1
+            || !self.prepare(gpu, options.shade)
+        {
             Route::Search
-        } else if self.shells.is_none() {
+        } else if !self.marking {
             Route::Forward
         } else {
             Route::Proxies
@@ -518,15 +607,21 @@ impl ProxyPipeline {
     }
 
     /// Records the proxy pass of a `Proxies` or `Forward` frame into
-    /// `view`, over what a miss shows (`miss`, in this frame's shading),
-    /// and its marks into `targets`.
+    /// `view`, shaded in `shade` over what a miss shows (`miss`, in that
+    /// shading), and its marks into `targets`: after `set_view` said so
+    /// for `shade` (which makes its pipelines; without them, nothing is
+    /// drawn).
     pub fn draw_proxies(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         targets: &ProxyTargets,
         view: &wgpu::TextureView,
-        miss: wgpu::Color,
+        (shade, miss): (ShadeMode, wgpu::Color),
     ) {
+        let passes = self.passes.lock().unwrap_or_else(|e| e.into_inner());
+        let Some(pipelines) = &passes[shade as usize] else {
+            return;
+        };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("tpps proxies"),
             color_attachments: &[
@@ -549,15 +644,14 @@ impl ProxyPipeline {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.camera_group, &[]);
-        for (pipeline, geometry) in [&self.polygons, &self.shells].into_iter().flatten() {
+        for (kind, pipeline) in self.kinds.iter().zip(pipelines) {
+            let geometry = &kind.geometry;
             pass.set_pipeline(pipeline);
             pass.set_vertex_buffer(0, geometry.buffer.slice(..));
-            pass.draw(0..geometry.count, 0..1);
-        }
-        if let Some((pipeline, geometry)) = &self.boxes {
-            pass.set_pipeline(pipeline);
-            pass.set_vertex_buffer(0, geometry.buffer.slice(..));
-            pass.draw(0..36, 0..geometry.count);
+            match kind.step_mode {
+                wgpu::VertexStepMode::Vertex => pass.draw(0..geometry.count, 0..1),
+                wgpu::VertexStepMode::Instance => pass.draw(0..36, 0..geometry.count),
+            }
         }
     }
 
@@ -616,7 +710,8 @@ impl ProxyPipeline {
         route: Route,
     ) {
         if route != Route::Search {
-            self.draw_proxies(encoder, targets, view, miss_color(camera, options));
+            let miss = miss_color(camera, options);
+            self.draw_proxies(encoder, targets, view, (options.shade, miss));
         }
         if route != Route::Forward {
             self.draw_search(encoder, targets, view, 0..camera.height, (route, true));
@@ -648,7 +743,8 @@ impl ProxyPipeline {
         let view = image.create_view(&Default::default());
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         if route != Route::Search {
-            self.draw_proxies(&mut encoder, &targets, &view, miss_color(camera, options));
+            let miss = miss_color(camera, options);
+            self.draw_proxies(&mut encoder, &targets, &view, (options.shade, miss));
         }
         gpu.queue.submit([encoder.finish()]);
         if route == Route::Forward {

@@ -26,6 +26,7 @@ pub fn write(
     for (mode, name) in ShadeMode::ALL {
         scalar(name, mode as u32 as f64);
     }
+    scalar("SHADE_ANY", ShadeMode::ANY as f64);
     for kind in FaceKind::ALL {
         scalar(kind.constant_name(), kind as u32 as f64);
     }

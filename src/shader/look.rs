@@ -40,6 +40,10 @@ impl ShadeMode {
         (ShadeMode::Depth, "SHADE_DEPTH"),
     ];
 
+    /// The `SHADE_ANY` of the shaders: a value no mode has, the
+    /// `SHADE_FIXED` of a shader whose uniform picks the mode each frame.
+    pub const ANY: u32 = ShadeMode::ALL.len() as u32;
+
     /// The modes a viewer steps through (its S key), in order, with the
     /// names `--shade` gives them.
     pub const INTERACTIVE: [(ShadeMode, &'static str); 4] = [

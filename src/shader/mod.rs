@@ -27,6 +27,7 @@ use crate::expr::NodeId;
 use crate::geom::DVec3;
 use crate::plan::{FaceKind, BLOCK_CELLS};
 use crate::solid::Solid;
+use look::ShadeMode;
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 
 /// The skeleton: its files joined in this order, each using what the
@@ -194,8 +195,8 @@ pub(crate) enum Interface {
     /// The proxy pipeline's stages (`render::proxy`): `vs_polygon` with
     /// `fs_polygon`, `vs_shell` with `fs_shell`, `vs_proxy` with `fs_box`,
     /// and `vs_main` with `fs_mark`, reading the camera uniform and the
-    /// proxy pass's marks.
-    Proxies,
+    /// proxy pass's marks; every frame shaded in this mode (`SHADE_FIXED`).
+    Proxies(ShadeMode),
 }
 
 /// What a standalone shader bakes in: the orbit it starts from (angles in
@@ -233,7 +234,7 @@ impl Interface {
             Interface::Pipeline => &["vs_main", "fs_main", "fs_embed"],
             Interface::Standalone(_) => &["fs_shadertoy"],
             Interface::StandaloneScene(_) => &["fs_shadertoy_scene"],
-            Interface::Proxies => &[
+            Interface::Proxies(_) => &[
                 "vs_proxy",
                 "vs_polygon",
                 "vs_shell",
@@ -440,6 +441,11 @@ pub(crate) fn build(
     if let Interface::Standalone(look) | Interface::StandaloneScene(look) = interface {
         bake_look(&mut constants, &look);
     }
+    let fixed = match interface {
+        Interface::Proxies(mode) => mode as u32,
+        _ => ShadeMode::ANY,
+    };
+    constants.insert("SHADE_FIXED".to_string(), fixed as f64);
     // The fold is the exact method's: the paper's traces the faces alone.
     let fold = plan.fold.as_ref().filter(|_| method == Method::Exact);
     generated::write(&mut module, plan, fold, &mut constants).map_err(internal)?;
