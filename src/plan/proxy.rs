@@ -261,9 +261,15 @@ pub struct Prism {
     pub reach: f64,
     /// Its part of the face's outward normals.
     pub facing: Facing,
+    /// Whether its sides are drawn, not only its two sheets (`shell`).
+    pub walls: bool,
 }
 
 impl Prism {
+    /// How many of `TRIANGLES`, first, are its two sheets; the rest are
+    /// its sides.
+    const SHEET_TRIANGLES: usize = 4;
+
     /// Its closed surface as twelve triangles (each quadrilateral split
     /// along one diagonal), each corner a corner of the square and its
     /// sheet (0 outer, 1 inner), all anticlockwise seen from outside
@@ -336,11 +342,16 @@ pub struct Shell {
 }
 
 impl Shell {
-    /// The triangles a rasteriser draws: every prism's surface.
+    /// The triangles a rasteriser draws: every prism's two sheets, and its
+    /// sides where they are drawn (`Prism::walls`).
     pub fn corners(&self) -> impl Iterator<Item = [ShellCorner; 3]> + '_ {
         self.prisms.iter().flat_map(move |prism| {
             let sphere = prism.sphere();
-            Prism::TRIANGLES.map(|t| {
+            let drawn = match prism.walls {
+                true => Prism::TRIANGLES.len(),
+                false => Prism::SHEET_TRIANGLES,
+            };
+            Prism::TRIANGLES[..drawn].iter().map(move |t| {
                 t.map(|(k, sheet)| ShellCorner {
                     position: prism.sheets[sheet][k],
                     params: prism.params[k],
@@ -405,6 +416,11 @@ fn outward(surface: &super::Surface, solid: &Solid) -> f64 {
 /// mean a square's normals may turn between the samples, in radians (a
 /// square turns by about 6°, its samples a quarter of that apart).
 const FACING_MARGIN: f64 = 0.1;
+
+/// The squares within this many of a face's border keep their sides
+/// (`Prism::walls`): a fragment takes a root within its prism's reach,
+/// two squares.
+const WALL_RING: usize = 2;
 
 /// The cone of `normals`, the outward normals sampled over a square (any
 /// where a sample has none: an apex, a pole; or the solid folds).
@@ -545,6 +561,22 @@ fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
                 params: corners.map(|k| params[k]),
                 reach: 2.0 * side + 2.0 * thickness,
                 facing: facings[j * na + i],
+                // A ray from outside meets the face from the side its
+                // outward normal points to, through the sheet the prisms'
+                // sheets make together (each pushed out past its square's
+                // sides, so neighbours overlap): a prism's sides lie inside
+                // its neighbours' and need not be drawn. But near the
+                // face's border, the prism a ray enters may lead Newton to
+                // the surface's continuation past the border (a root off
+                // the face: a miss) while the ray's root lies in a square
+                // it enters through a side; and a folded face's rays (a
+                // facing of any direction, as at the border) meet it from
+                // either side. There the sides are drawn.
+                walls: facings[j * na + i] == Facing::ANY
+                    || [i, j]
+                        .into_iter()
+                        .zip([na, nb])
+                        .any(|(k, n)| k < WALL_RING || k + WALL_RING >= n),
             };
             // Its triangles face out (anticlockwise seen from outside)
             // where the sheet pushed along the normal is the outer one,
