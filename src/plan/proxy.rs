@@ -261,17 +261,19 @@ pub struct Prism {
     pub reach: f64,
     /// Its part of the face's outward normals.
     pub facing: Facing,
-    /// Whether its sides are drawn, not only its two sheets (`shell`).
-    pub walls: bool,
+    /// Where only its sheet on the face's outward side is drawn (`shell`
+    /// says why the rest need not be), that sheet's index in `sheets`;
+    /// None where all of it is drawn.
+    pub outer: Option<usize>,
 }
 
 impl Prism {
-    /// How many of `TRIANGLES`, first, are its two sheets; the rest are
-    /// its sides.
-    const SHEET_TRIANGLES: usize = 4;
+    /// How many of `TRIANGLES` make one sheet.
+    const SHEET_TRIANGLES: usize = 2;
 
     /// Its closed surface as twelve triangles (each quadrilateral split
-    /// along one diagonal), each corner a corner of the square and its
+    /// along one diagonal; the outer sheet's `SHEET_TRIANGLES`, the inner
+    /// one's, then the sides'), each corner a corner of the square and its
     /// sheet (0 outer, 1 inner), all anticlockwise seen from outside
     /// where the outer sheet lies along the normal of the square's turn
     /// from (0, 0) to (1, 0) to (1, 1).
@@ -342,16 +344,16 @@ pub struct Shell {
 }
 
 impl Shell {
-    /// The triangles a rasteriser draws: every prism's two sheets, and its
-    /// sides where they are drawn (`Prism::walls`).
+    /// The triangles a rasteriser draws: every prism's surface, or its
+    /// outer sheet alone where only that is drawn (`Prism::outer`).
     pub fn corners(&self) -> impl Iterator<Item = [ShellCorner; 3]> + '_ {
         self.prisms.iter().flat_map(move |prism| {
             let sphere = prism.sphere();
-            let drawn = match prism.walls {
-                true => Prism::TRIANGLES.len(),
-                false => Prism::SHEET_TRIANGLES,
+            let drawn = match prism.outer {
+                Some(sheet) => sheet * Prism::SHEET_TRIANGLES..(sheet + 1) * Prism::SHEET_TRIANGLES,
+                None => 0..Prism::TRIANGLES.len(),
             };
-            Prism::TRIANGLES[..drawn].iter().map(move |t| {
+            Prism::TRIANGLES[drawn].iter().map(move |t| {
                 t.map(|(k, sheet)| ShellCorner {
                     position: prism.sheets[sheet][k],
                     params: prism.params[k],
@@ -418,7 +420,7 @@ fn outward(surface: &super::Surface, solid: &Solid) -> f64 {
 const FACING_MARGIN: f64 = 0.1;
 
 /// The squares within this many of a face's border keep their sides
-/// (`Prism::walls`): a fragment takes a root within its prism's reach,
+/// (`Prism::outer`): a fragment takes a root within its prism's reach,
 /// two squares.
 const WALL_RING: usize = 2;
 
@@ -556,27 +558,36 @@ fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
                     points[k] + thickness * (side * normals[k] + out[c])
                 })
             };
+            let sheets = [sheet(1.0), sheet(-1.0)];
+            let facing = facings[j * na + i];
+            // The sheet on the outward side: pushed along the normals where
+            // they turn as the outward ones do.
+            let lift: DVec3 = (0..4).map(|c| sheets[0][c] - sheets[1][c]).sum();
             let prism = Prism {
-                sheets: [sheet(1.0), sheet(-1.0)],
+                sheets,
                 params: corners.map(|k| params[k]),
                 reach: 2.0 * side + 2.0 * thickness,
-                facing: facings[j * na + i],
-                // A ray from outside meets the face from the side its
-                // outward normal points to, through the sheet the prisms'
-                // sheets make together (each pushed out past its square's
-                // sides, so neighbours overlap): a prism's sides lie inside
-                // its neighbours' and need not be drawn. But near the
-                // face's border, the prism a ray enters may lead Newton to
-                // the surface's continuation past the border (a root off
-                // the face: a miss) while the ray's root lies in a square
-                // it enters through a side; and a folded face's rays (a
-                // facing of any direction, as at the border) meet it from
-                // either side. There the sides are drawn.
-                walls: facings[j * na + i] == Facing::ANY
-                    || [i, j]
+                facing,
+                // A ray from outside meets the face at its nearest root
+                // from the side its outward normal points to, through the
+                // sheet the prisms' outer sheets make together (each pushed
+                // out past its square's sides, so neighbours overlap): a
+                // prism's sides lie inside its neighbours', and a ray that
+                // crosses the inner sheet towards the face comes from the
+                // solid's side of it, having met the boundary nearer. But
+                // near the face's border, the prism a ray enters may lead
+                // Newton to the surface's continuation past the border (a
+                // root off the face: a miss) while the ray's root lies in a
+                // square it enters through a side, and the sheets reach
+                // past the border; and a folded face's rays (a facing of
+                // any direction, as at the border) meet it from either
+                // side. There all of the prism is drawn.
+                outer: (facing != Facing::ANY
+                    && [i, j]
                         .into_iter()
                         .zip([na, nb])
-                        .any(|(k, n)| k < WALL_RING || k + WALL_RING >= n),
+                        .all(|(k, n)| k >= WALL_RING && k + WALL_RING < n))
+                .then_some(if lift.dot(facing.axis) > 0.0 { 0 } else { 1 }),
             };
             // Its triangles face out (anticlockwise seen from outside)
             // where the sheet pushed along the normal is the outer one,
@@ -584,6 +595,7 @@ fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
             match prism.volume() < 0.0 {
                 true => Prism {
                     sheets: [prism.sheets[1], prism.sheets[0]],
+                    outer: prism.outer.map(|sheet| 1 - sheet),
                     ..prism
                 },
                 false => prism,
@@ -768,5 +780,46 @@ mod tests {
             .surfaces
             .iter()
             .all(|s| outward(s, folded) == 0.0));
+    }
+
+    /// Where only a prism's outer sheet is drawn, it is the one farther
+    /// from the ball's centre; the prisms by a face's border, and all of a
+    /// folded face's, are drawn whole.
+    #[test]
+    fn only_outer_sheets_are_drawn_inside_a_face() {
+        let solids = crate::example_solids();
+        let named = |name: &str| &solids.iter().find(|(p, _)| p.ends_with(name)).unwrap().1;
+        let ball = named("ball.tpps");
+        let centre = ball.bounds().center;
+        let made = shells(ball).unwrap();
+        let [shell] = made.as_slice() else {
+            panic!("the ball has one curved face");
+        };
+        let [na, nb] = shell.squares;
+        let mut opened = 0;
+        for (k, prism) in shell.prisms.iter().enumerate() {
+            let (i, j) = (k % na, k / na);
+            let inside = [i, j]
+                .into_iter()
+                .zip([na, nb])
+                .all(|(k, n)| k >= WALL_RING && k + WALL_RING < n);
+            let Some(outer) = prism.outer else {
+                assert!(!inside || prism.facing == Facing::ANY, "square ({i}, {j})");
+                continue;
+            };
+            assert!(inside, "square ({i}, {j})");
+            let reach =
+                |sheet: &[DVec3; 4]| sheet.iter().map(|c| (*c - centre).length()).sum::<f64>();
+            assert!(reach(&prism.sheets[outer]) > reach(&prism.sheets[1 - outer]));
+            opened += 1;
+        }
+        assert!(
+            opened > shell.prisms.len() / 2,
+            "{opened} of {}",
+            shell.prisms.len()
+        );
+        let folded = named("folded-sheet.tpps");
+        let all = shells(folded).into_iter().flatten().flat_map(|s| s.prisms);
+        assert!(all.into_iter().all(|p| p.outer.is_none()));
     }
 }
