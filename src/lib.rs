@@ -276,18 +276,25 @@ impl Compiled {
     /// The module of the proxy pipeline's stages (`render::proxy`), for
     /// the exact method: the same solid, tables and tuning as
     /// [`Compiled::naga_module`], with the proxy pass's entry points, its
-    /// fragments shading every frame in `shade` (the uniform's mode unread).
+    /// fragments shading every frame in `shade` (the uniform's mode unread)
+    /// and, where `surface` is given, its shells' and boxes' fragments
+    /// solving that surface of the plan alone.
     pub fn proxy_module(
         &self,
         shade: shader::look::ShadeMode,
+        surface: Option<u32>,
     ) -> Result<naga::Module, Diagnostics> {
         let variant = Variant {
             method: self.method,
             section: self.section,
         };
-        shader::build(&self.solid, variant, shader::Interface::Proxies(shade))
-            .map(|built| built.module)
-            .map_err(|d| Diagnostics(vec![d]))
+        shader::build(
+            &self.solid,
+            variant,
+            shader::Interface::Proxies(shade, surface),
+        )
+        .map(|built| built.module)
+        .map_err(|d| Diagnostics(vec![d]))
     }
 
     /// HLSL, both stages.

@@ -126,77 +126,102 @@ const BOX_ATTRIBUTES: [wgpu::VertexAttribute; 7] = wgpu::vertex_attr_array![
     4 => Float32x3, 5 => Float32x3, 6 => Uint32
 ];
 
-/// The proxy pass's pipeline of each of `kinds`, its stages from `module`,
-/// drawing into `format`.
+/// The proxy pass's pipelines of each draw of each of `kinds`, drawing
+/// into `format`, their stages from `shader` of the draw's surface (made
+/// once a surface).
 fn pass_pipelines(
     device: &wgpu::Device,
-    (layout, module, format): (
-        &wgpu::PipelineLayout,
-        &wgpu::ShaderModule,
-        wgpu::TextureFormat,
-    ),
+    (layout, format): (&wgpu::PipelineLayout, wgpu::TextureFormat),
+    mut shader: impl FnMut(Option<u32>) -> Result<wgpu::ShaderModule, GpuError>,
     kinds: &[Kind],
-) -> Pass {
-    kinds
-        .iter()
-        .map(|kind| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(kind.entries.1),
-                layout: Some(layout),
-                vertex: wgpu::VertexState {
-                    module,
-                    entry_point: Some(kind.entries.0),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: kind.stride as u64,
-                        step_mode: kind.step_mode,
-                        attributes: kind.attributes,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: kind.cull_mode,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Greater),
-                    stencil: Default::default(),
-                    bias: Default::default(),
+) -> Result<Pass, GpuError> {
+    let mut modules: Vec<(Option<u32>, wgpu::ShaderModule)> = Vec::new();
+    let mut pass = Vec::with_capacity(kinds.len());
+    for kind in kinds {
+        let mut pipelines = Vec::with_capacity(kind.draws.len());
+        for (surface, _) in &kind.draws {
+            let module = match modules.iter().find(|(s, _)| s == surface) {
+                Some((_, module)) => module.clone(),
+                None => {
+                    let module = shader(*surface)?;
+                    modules.push((*surface, module.clone()));
+                    module
+                }
+            };
+            let module = &module;
+            pipelines.push(
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(kind.entries.1),
+                    layout: Some(layout),
+                    vertex: wgpu::VertexState {
+                        module,
+                        entry_point: Some(kind.entries.0),
+                        compilation_options: Default::default(),
+                        buffers: &[Some(wgpu::VertexBufferLayout {
+                            array_stride: kind.stride as u64,
+                            step_mode: kind.step_mode,
+                            attributes: kind.attributes,
+                        })],
+                    },
+                    primitive: wgpu::PrimitiveState {
+                        cull_mode: kind.cull_mode,
+                        ..Default::default()
+                    },
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: DEPTH,
+                        depth_write_enabled: Some(true),
+                        depth_compare: Some(wgpu::CompareFunction::Greater),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    }),
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module,
+                        entry_point: Some(kind.entries.1),
+                        compilation_options: Default::default(),
+                        targets: &[Some(format.into()), Some(MARKS.into())],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
                 }),
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module,
-                    entry_point: Some(kind.entries.1),
-                    compilation_options: Default::default(),
-                    targets: &[Some(format.into()), Some(MARKS.into())],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        })
-        .collect()
+            );
+        }
+        pass.push(pipelines);
+    }
+    Ok(pass)
 }
 
-/// A vertex buffer and how many vertices (or instances) it holds.
-struct Geometry {
-    buffer: wgpu::Buffer,
-    count: u32,
+/// The runs of equal surfaces in `surfaces` (of consecutive vertices or
+/// instances), each its surface and its range.
+fn runs(surfaces: impl Iterator<Item = u32>) -> Vec<(Option<u32>, std::ops::Range<u32>)> {
+    let mut out: Vec<(Option<u32>, std::ops::Range<u32>)> = Vec::new();
+    for (k, surface) in (0..).zip(surfaces) {
+        match out.last_mut() {
+            Some((Some(last), range)) if *last == surface => range.end = k + 1,
+            _ => out.push((Some(surface), k..k + 1)),
+        }
+    }
+    out
 }
 
 /// One kind of proxy there is: its stages, its vertices (or instances) and
-/// their layout, and which faces it culls.
+/// their layout, which faces it culls, and its draws: each a range of the
+/// vertices (or instances) whose fragments solve one surface, where that
+/// surface is given (a software rasteriser runs every surface's branch of
+/// a fragment that could solve any).
 struct Kind {
     entries: (&'static str, &'static str),
     attributes: &'static [wgpu::VertexAttribute],
     stride: usize,
     step_mode: wgpu::VertexStepMode,
     cull_mode: Option<wgpu::Face>,
-    geometry: Geometry,
+    buffer: wgpu::Buffer,
+    draws: Vec<(Option<u32>, std::ops::Range<u32>)>,
 }
 
-/// The proxy pass's pipelines of one shading mode, one a kind.
-type Pass = Vec<wgpu::RenderPipeline>;
+/// The proxy pass's pipelines of one shading mode, one a draw of each
+/// kind.
+type Pass = Vec<Vec<wgpu::RenderPipeline>>;
 
 /// A compiled solid's proxies and the pipelines that draw them into images of
 /// one colour format.
@@ -259,15 +284,16 @@ pub enum Route {
     Search,
 }
 
-/// The proxy stages of `compiled` with its fragments shading in `shade`,
+/// The proxy stages of `compiled` with its fragments shading in `shade`
+/// (and solving `surface` alone, where it is given),
 /// as a module of `device` (without early depth tests where the device has
 /// none).
 fn proxy_shader(
     device: &wgpu::Device,
     compiled: &Compiled,
-    shade: ShadeMode,
+    (shade, surface): (ShadeMode, Option<u32>),
 ) -> Result<wgpu::ShaderModule, GpuError> {
-    let mut module = compiled.proxy_module(shade).map_err(|d| {
+    let mut module = compiled.proxy_module(shade, surface).map_err(|d| {
         let messages: Vec<String> = d.0.iter().map(|d| d.message.clone()).collect();
         GpuError::Failed(messages.join("; "))
     })?;
@@ -297,7 +323,7 @@ impl ProxyPipeline {
         use wgpu::util::DeviceExt;
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = proxy_shader(device, compiled, ShadeMode::default())?;
+        let module = proxy_shader(device, compiled, (ShadeMode::default(), None))?;
         let entry = |binding, visibility, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility,
@@ -349,17 +375,15 @@ impl ProxyPipeline {
         let kind =
             |entries,
              attributes,
-             (contents, stride, step_mode, count): (&[u8], usize, wgpu::VertexStepMode, usize),
+             (contents, stride, step_mode, draws): (&[u8], usize, wgpu::VertexStepMode, _),
              cull_mode| Kind {
                 entries,
                 attributes,
                 stride,
                 step_mode,
                 cull_mode,
-                geometry: Geometry {
-                    buffer: vertices(contents),
-                    count: count as u32,
-                },
+                buffer: vertices(contents),
+                draws,
             };
         let corners: Vec<PolygonCorner> = outlines.iter().flat_map(PolygonCorner::of).collect();
         let polygons = (!corners.is_empty()).then(|| {
@@ -370,7 +394,7 @@ impl ProxyPipeline {
                     bytemuck::cast_slice(&corners),
                     std::mem::size_of::<PolygonCorner>(),
                     wgpu::VertexStepMode::Vertex,
-                    corners.len(),
+                    vec![(None, 0..corners.len() as u32)],
                 ),
                 None,
             )
@@ -396,7 +420,7 @@ impl ProxyPipeline {
                     bytemuck::cast_slice(&triangles),
                     std::mem::size_of::<ShellVertex>(),
                     wgpu::VertexStepMode::Vertex,
-                    triangles.len(),
+                    runs(triangles.iter().map(|v| v.surface)),
                 ),
                 Some(wgpu::Face::Back),
             )
@@ -414,7 +438,7 @@ impl ProxyPipeline {
                     bytemuck::cast_slice(&instances),
                     std::mem::size_of::<ProxyInstance>(),
                     wgpu::VertexStepMode::Instance,
-                    instances.len(),
+                    runs(instances.iter().map(|p| p.id >> (2 * proxy::AXIS_BITS))),
                 ),
                 Some(wgpu::Face::Back),
             )
@@ -493,7 +517,16 @@ impl ProxyPipeline {
             &[std::mem::size_of::<CameraUniform>() as u64],
         );
         let uniforms = buffers.remove(0);
-        let pass = pass_pipelines(device, (&first, &module, format), &kinds);
+        let shade = ShadeMode::default();
+        let pass = pass_pipelines(
+            device,
+            (&first, format),
+            |surface| match surface {
+                None => Ok(module.clone()),
+                Some(_) => proxy_shader(device, compiled, (shade, surface)),
+            },
+            &kinds,
+        )?;
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
@@ -526,13 +559,12 @@ impl ProxyPipeline {
         let slot = &mut passes[shade as usize];
         if slot.is_none() {
             let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let made = proxy_shader(&gpu.device, &self.compiled, shade).map(|module| {
-                pass_pipelines(
-                    &gpu.device,
-                    (&self.layout, &module, self.format),
-                    &self.kinds,
-                )
-            });
+            let made = pass_pipelines(
+                &gpu.device,
+                (&self.layout, self.format),
+                |surface| proxy_shader(&gpu.device, &self.compiled, (shade, surface)),
+                &self.kinds,
+            );
             let failed = pollster::block_on(scope.pop()).is_some();
             *slot = made.ok().filter(|_| !failed);
         }
@@ -543,9 +575,11 @@ impl ProxyPipeline {
     pub fn triangles(&self) -> usize {
         self.kinds
             .iter()
-            .map(|k| match k.step_mode {
-                wgpu::VertexStepMode::Vertex => k.geometry.count as usize / 3,
-                wgpu::VertexStepMode::Instance => 12 * k.geometry.count as usize,
+            .flat_map(|k| {
+                k.draws.iter().map(|(_, range)| match k.step_mode {
+                    wgpu::VertexStepMode::Vertex => range.len() / 3,
+                    wgpu::VertexStepMode::Instance => 12 * range.len(),
+                })
             })
             .sum()
     }
@@ -644,13 +678,14 @@ impl ProxyPipeline {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.camera_group, &[]);
-        for (kind, pipeline) in self.kinds.iter().zip(pipelines) {
-            let geometry = &kind.geometry;
-            pass.set_pipeline(pipeline);
-            pass.set_vertex_buffer(0, geometry.buffer.slice(..));
-            match kind.step_mode {
-                wgpu::VertexStepMode::Vertex => pass.draw(0..geometry.count, 0..1),
-                wgpu::VertexStepMode::Instance => pass.draw(0..36, 0..geometry.count),
+        for (kind, pipelines) in self.kinds.iter().zip(pipelines) {
+            pass.set_vertex_buffer(0, kind.buffer.slice(..));
+            for ((_, range), pipeline) in kind.draws.iter().zip(pipelines) {
+                pass.set_pipeline(pipeline);
+                match kind.step_mode {
+                    wgpu::VertexStepMode::Vertex => pass.draw(range.clone(), 0..1),
+                    wgpu::VertexStepMode::Instance => pass.draw(0..36, range.clone()),
+                }
             }
         }
     }

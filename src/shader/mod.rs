@@ -195,8 +195,11 @@ pub(crate) enum Interface {
     /// The proxy pipeline's stages (`render::proxy`): `vs_polygon` with
     /// `fs_polygon`, `vs_shell` with `fs_shell`, `vs_proxy` with `fs_box`,
     /// and `vs_main` with `fs_mark`, reading the camera uniform and the
-    /// proxy pass's marks; every frame shaded in this mode (`SHADE_FIXED`).
-    Proxies(ShadeMode),
+    /// proxy pass's marks; every frame shaded in this mode (`SHADE_FIXED`),
+    /// and where a surface is given, the shells' and boxes' fragments
+    /// solving that surface alone (a software rasteriser runs every
+    /// surface's branch otherwise).
+    Proxies(ShadeMode, Option<u32>),
 }
 
 /// What a standalone shader bakes in: the orbit it starts from (angles in
@@ -234,7 +237,7 @@ impl Interface {
             Interface::Pipeline => &["vs_main", "fs_main", "fs_embed"],
             Interface::Standalone(_) => &["fs_shadertoy"],
             Interface::StandaloneScene(_) => &["fs_shadertoy_scene"],
-            Interface::Proxies(_) => &[
+            Interface::Proxies(..) => &[
                 "vs_proxy",
                 "vs_polygon",
                 "vs_shell",
@@ -442,7 +445,7 @@ pub(crate) fn build(
         bake_look(&mut constants, &look);
     }
     let fixed = match interface {
-        Interface::Proxies(mode) => mode as u32,
+        Interface::Proxies(mode, _) => mode as u32,
         _ => ShadeMode::ANY,
     };
     constants.insert("SHADE_FIXED".to_string(), fixed as f64);
@@ -493,11 +496,16 @@ pub(crate) fn build(
     )
     .map_err(internal)?;
     // The proxies' fragments: each surface of a kind its own path.
+    let only = match interface {
+        Interface::Proxies(_, surface) => surface,
+        _ => None,
+    };
     let of_kind = |kinds: &[FaceKind]| -> Vec<u32> {
         boundary
             .iter()
             .copied()
             .filter(|&k| kinds.contains(&plan.surfaces[k as usize].kind))
+            .filter(|&k| only.is_none_or(|s| s == k))
             .collect()
     };
     let shelled = of_kind(&[FaceKind::Curved, FaceKind::Flat]);
