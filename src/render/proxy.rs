@@ -8,7 +8,10 @@
 //! those pixels alone, by the stencil the marks set. The picture is the
 //! full-screen method's (but where a ray grazes the silhouette: see
 //! `shaders/proxy.wgsl`); where the eye is inside a proxy, or a section or
-//! supersampling is asked, every pixel runs the whole search.
+//! supersampling is asked, every pixel runs the whole search. A software
+//! rasteriser runs both sides of every branch, so the fragments are built
+//! for one shading mode and one surface each: a pipeline a surface, a
+//! mode's made when a frame first asks for it.
 
 use super::camera::Camera;
 use super::gpu::{CameraUniform, GpuError, GpuRenderer, BAND_ROWS};
