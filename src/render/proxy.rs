@@ -196,8 +196,8 @@ fn pass_pipelines(
 
 /// The runs of equal surfaces in `surfaces` (of consecutive vertices or
 /// instances), each its surface and its range.
-fn runs(surfaces: impl Iterator<Item = u32>) -> Vec<(Option<u32>, std::ops::Range<u32>)> {
-    let mut out: Vec<(Option<u32>, std::ops::Range<u32>)> = Vec::new();
+fn runs(surfaces: impl Iterator<Item = u32>) -> Draws {
+    let mut out: Draws = Vec::new();
     for (k, surface) in (0..).zip(surfaces) {
         match out.last_mut() {
             Some((Some(last), range)) if *last == surface => range.end = k + 1,
@@ -219,7 +219,42 @@ struct Kind {
     step_mode: wgpu::VertexStepMode,
     cull_mode: Option<wgpu::Face>,
     buffer: wgpu::Buffer,
-    draws: Vec<(Option<u32>, std::ops::Range<u32>)>,
+    draws: Draws,
+}
+
+/// A kind's draws: each a surface (where one is given) and a range of
+/// vertices or instances.
+type Draws = Vec<(Option<u32>, std::ops::Range<u32>)>;
+
+impl Kind {
+    /// The kind with stages `entries`, vertex layout `attributes` and
+    /// culling `cull_mode`, its vertices (or instances, by `step_mode`)
+    /// `items` drawn in `draws`; None where there are none.
+    fn new<T: bytemuck::Pod>(
+        device: &wgpu::Device,
+        (entries, attributes, cull_mode): (
+            (&'static str, &'static str),
+            &'static [wgpu::VertexAttribute],
+            Option<wgpu::Face>,
+        ),
+        items: &[T],
+        (step_mode, draws): (wgpu::VertexStepMode, Draws),
+    ) -> Option<Kind> {
+        use wgpu::util::DeviceExt;
+        (!items.is_empty()).then(|| Kind {
+            entries,
+            attributes,
+            stride: std::mem::size_of::<T>(),
+            step_mode,
+            cull_mode,
+            buffer: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("tpps proxies"),
+                contents: bytemuck::cast_slice(items),
+                usage: wgpu::BufferUsages::VERTEX,
+            }),
+            draws,
+        })
+    }
 }
 
 /// The proxy pass's pipelines of one shading mode, one a draw of each
@@ -323,7 +358,6 @@ impl ProxyPipeline {
         compiled: &Compiled,
         format: wgpu::TextureFormat,
     ) -> Result<ProxyPipeline, GpuError> {
-        use wgpu::util::DeviceExt;
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = proxy_shader(device, compiled, (ShadeMode::default(), None))?;
@@ -367,41 +401,17 @@ impl ProxyPipeline {
         let first = pipeline_layout(&[Some(&camera_layout)]);
         let radius = compiled.solid.bounds().radius;
         let plan = compiled.solid.plan();
-        let vertices = |contents: &[u8]| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("tpps proxies"),
-                contents,
-                usage: wgpu::BufferUsages::VERTEX,
-            })
-        };
         let outlines = proxy::outlines(plan, radius);
-        let kind =
-            |entries,
-             attributes,
-             (contents, stride, step_mode, draws): (&[u8], usize, wgpu::VertexStepMode, _),
-             cull_mode| Kind {
-                entries,
-                attributes,
-                stride,
-                step_mode,
-                cull_mode,
-                buffer: vertices(contents),
-                draws,
-            };
         let corners: Vec<PolygonCorner> = outlines.iter().flat_map(PolygonCorner::of).collect();
-        let polygons = (!corners.is_empty()).then(|| {
-            kind(
-                ("vs_polygon", "fs_polygon"),
-                &POLYGON_ATTRIBUTES,
-                (
-                    bytemuck::cast_slice(&corners),
-                    std::mem::size_of::<PolygonCorner>(),
-                    wgpu::VertexStepMode::Vertex,
-                    vec![(None, 0..corners.len() as u32)],
-                ),
-                None,
-            )
-        });
+        let polygons = Kind::new(
+            device,
+            (("vs_polygon", "fs_polygon"), &POLYGON_ATTRIBUTES, None),
+            &corners,
+            (
+                wgpu::VertexStepMode::Vertex,
+                vec![(None, 0..corners.len() as u32)],
+            ),
+        );
         let shelled = proxy::shells(&compiled.solid);
         let triangles: Vec<ShellVertex> = shelled
             .iter()
@@ -415,37 +425,37 @@ impl ProxyPipeline {
         // faces are where rays enter. A prism whose normals all face away is
         // not drawn (`vs_shell`): the eye must be outside the solid, which
         // it is outside the bounding sphere.
-        let shells = (!triangles.is_empty()).then(|| {
-            kind(
+        let shells = Kind::new(
+            device,
+            (
                 ("vs_shell", "fs_shell"),
                 &SHELL_ATTRIBUTES,
-                (
-                    bytemuck::cast_slice(&triangles),
-                    std::mem::size_of::<ShellVertex>(),
-                    wgpu::VertexStepMode::Vertex,
-                    runs(triangles.iter().map(|v| v.surface)),
-                ),
                 Some(wgpu::Face::Back),
-            )
-        });
+            ),
+            &triangles,
+            (
+                wgpu::VertexStepMode::Vertex,
+                runs(triangles.iter().map(|v| v.surface)),
+            ),
+        );
         let marking = shells.is_some();
         let proxies = proxy::proxies(plan, radius);
         let instances: Vec<ProxyInstance> = proxies.iter().map(ProxyInstance::from).collect();
         // The eye is outside every box drawn (else the frame searches): its
         // front faces are where rays enter.
-        let boxes = (!instances.is_empty()).then(|| {
-            kind(
+        let boxes = Kind::new(
+            device,
+            (
                 ("vs_proxy", "fs_box"),
                 &BOX_ATTRIBUTES,
-                (
-                    bytemuck::cast_slice(&instances),
-                    std::mem::size_of::<ProxyInstance>(),
-                    wgpu::VertexStepMode::Instance,
-                    runs(instances.iter().map(|p| p.id >> (2 * proxy::AXIS_BITS))),
-                ),
                 Some(wgpu::Face::Back),
-            )
-        });
+            ),
+            &instances,
+            (
+                wgpu::VertexStepMode::Instance,
+                runs(instances.iter().map(|p| p.id >> (2 * proxy::AXIS_BITS))),
+            ),
+        );
         let kinds: Vec<Kind> = [polygons, shells, boxes].into_iter().flatten().collect();
         // The whole search's module: the compiled solid's own.
         let full = device.create_shader_module(wgpu::ShaderModuleDescriptor {
