@@ -16,9 +16,9 @@
 // A shell fragment whose Newton proves nothing (it does not converge, or
 // converges far from where it started: a ray that grazes the face)
 // writes the depth where its ray crosses the shell, nearer than any root
-// it may have missed, and marks its pixel; where a mark is nearest, a
-// last pass runs the whole search (`fs_mark` sets the stencil the search's
-// pipeline tests).
+// it may have missed, and marks its pixel and its tile; where a mark is
+// nearest, a last pass runs the whole search (`fs_mark` sets the stencil
+// the search's pipeline tests), both over the marked tiles alone.
 
 // One box: its centre, a right-handed frame, and the range of each
 // coordinate along the frame's axes; and the part it holds.
@@ -219,8 +219,12 @@ override SHELL_STEPS: u32;
 // `seed` there), if it is `surface`: Newton in the two free parameters on
 // the two planes through the ray, from `seed`. A converged root in front,
 // within `reach` of `near` is the hit where it is on the face (within the
-// edge tolerance), a miss where it is not; else nothing is proven (face
-// -2). The normal is the last step's (`take`'s, evaluated once more a
+// edge tolerance), a miss where it is not. Newton that does not converge
+// on a ray that passes the face came nearest the ray where the face turns
+// edge-on to it (the silhouette seen from the eye): where the face is
+// edge-on at the nearest point Newton found, the ray passes it, a miss (so
+// the rays through a shell beyond a silhouette, most of the marks, need no
+// search); else nothing is proven (face -2). The normal is the last step's (`take`'s, evaluated once more a
 // little inside where the root is a singular point: one call of eval_face
 // for both, which a software rasteriser runs only as often as some
 // fragment of its block needs). `face` is a constant at every call: once
@@ -240,6 +244,8 @@ fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>,
     var off = vec2<f32>(dot(e1, gap), dot(e2, gap));
     var n = vec3<f32>(0.0);
     var steps = 0u;
+    var closest = length(off);
+    var closest_n = cross(e.d_a, e.d_b);
     loop {
         // Only a root at a singular point goes on once converged.
         let nudge = steps > 0u && !(length(off) >= tolerance);
@@ -259,6 +265,9 @@ fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>,
         e = next;
         gap = e.point - origin;
         off = vec2<f32>(dot(e1, gap), dot(e2, gap));
+        let nearer = length(off) < closest;
+        closest = select(closest, length(off), nearer);
+        closest_n = select(closest_n, n, nearer);
         continuing {
             break if select(steps >= SHELL_STEPS, !singular(face, n), !(length(off) >= tolerance));
         }
@@ -266,9 +275,12 @@ fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>,
     let t = dot(gap, dir);
     let root = vec4<f32>(ab, t, 1.0);
     // Converged near the fragment but off the face (or behind the eye):
-    // the ray crosses the surface there, past the face, a miss.
+    // the ray crosses the surface there, past the face, a miss. (A normal
+    // that is zero or not a number proves nothing.)
     var found = no_hit();
-    if !(length(off) < tolerance && length(e.point - near) <= reach) {
+    if !(length(off) < tolerance) {
+        found.face = select(-2, -1, dot(closest_n, closest_n) > 0.0 && edge_on(closest_n, dir));
+    } else if !(length(e.point - near) <= reach) {
         found.face = -2;
     } else if improves(&found, box_, root, 0.0) {
         hit_at(&found, face, t, n, dir);
@@ -299,6 +311,10 @@ fn fs_shell(f: ShellFragment) -> Drawn {
     let origin = camera.eye.xyz;
     var hit = no_hit();
     shell_faces(&hit, f.surface, f.params, f.world, f.reach, origin, dir);
+    if hit.face < -1 {
+        let tile = vec2<u32>(f.position.xy) / MARK_TILE;
+        marking_tiles[tile.y * tiles_across() + tile.x] = 1u;
+    }
     return drawn(hit, dir, f.position.z);
 }
 
@@ -326,6 +342,39 @@ fn fs_box(f: ProxyFragment) -> Drawn {
 
 // Whether the forward pass marked the pixel for the whole search.
 @group(1) @binding(0) var proxy_marks: texture_2d<u32>;
+
+// The image in tiles of MARK_TILE × MARK_TILE pixels, row by row: 1 where
+// a fragment of the forward pass marked a pixel of the tile (it may have
+// been drawn over), else 0. The last passes draw the marked tiles alone,
+// so that a frame with few marks pays for few pixels. Written by the
+// forward pass, read by the last ones.
+override MARK_TILE: u32;
+@group(1) @binding(1) var<storage, read_write> marking_tiles: array<u32>;
+@group(1) @binding(2) var<storage, read> marked_tiles: array<u32>;
+
+// How many tiles a row of the image has.
+fn tiles_across() -> u32 {
+    return (u32(view.right.w) + MARK_TILE - 1u) / MARK_TILE;
+}
+
+// The two triangles' corners of a tile, in tiles (y down).
+const TILE_CORNERS = array<vec2<u32>, 6>(
+    vec2<u32>(0u, 0u), vec2<u32>(1u, 0u), vec2<u32>(0u, 1u),
+    vec2<u32>(0u, 1u), vec2<u32>(1u, 0u), vec2<u32>(1u, 1u),
+);
+
+// The two triangles of the tile of vertex `vertex` (six a tile) where the
+// tile is marked; else they lie outside the view and draw nothing. (Not
+// instanced: a software rasteriser runs instances one by one.)
+@vertex
+fn vs_tile(@builtin(vertex_index) vertex: u32) -> @builtin(position) vec4<f32> {
+    let tile = vertex / 6u;
+    let across = tiles_across();
+    let pixel = vec2<f32>((vec2<u32>(tile % across, tile / across) + TILE_CORNERS[vertex % 6u]) * MARK_TILE);
+    let size = vec2<f32>(view.right.w, view.up.w);
+    let corner = vec4<f32>(2.0 * pixel.x / size.x - 1.0, 1.0 - 2.0 * pixel.y / size.y, 0.0, 1.0);
+    return select(vec4<f32>(2.0, 2.0, 0.0, 1.0), corner, marked_tiles[tile] != 0u);
+}
 
 // Keeps the marked pixels (the stencil the search tests), no colour.
 @fragment

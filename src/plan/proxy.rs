@@ -18,12 +18,20 @@ use crate::solid::Solid;
 /// Bits of a cell's row and of its column in a part's id; the surface is
 /// above them (the shader's `PROXY_AXIS_BITS`).
 pub const AXIS_BITS: u32 = 12;
-/// The values the shader's proxy ids and shells are read with.
-pub const IDS: [(&str, u32); 2] = [("PROXY_AXIS_BITS", AXIS_BITS), ("SHELL_STEPS", SHELL_STEPS)];
+/// The values the shader's proxy ids, shells and marks are read with.
+pub const IDS: [(&str, u32); 3] = [
+    ("PROXY_AXIS_BITS", AXIS_BITS),
+    ("SHELL_STEPS", SHELL_STEPS),
+    ("MARK_TILE", MARK_TILE),
+];
 /// Newton steps from a shell fragment's start, at most: from the
 /// parameters interpolated over a shell's triangle a root converges in two
 /// or three.
 pub const SHELL_STEPS: u32 = 8;
+/// The side, in pixels, of the tiles in which the renderer keeps where
+/// shell fragments proved nothing (the shader's `MARK_TILE`): the last
+/// passes draw only the tiles with such a pixel.
+pub const MARK_TILE: u32 = 16;
 /// A shell's grid squares per Newton cell along each parameter: a cell
 /// turns by up to 45°, a square by about 6°.
 const SHELL_SPLIT: u32 = 8;

@@ -4,8 +4,9 @@
 //! faces' outlines) drawn in one depth-tested pass, each fragment solving
 //! its own surface and writing the exact depth of its root
 //! (`shaders/proxy.wgsl`); where a shell's fragment proved nothing and is
-//! nearest, a last full-screen pass runs the whole search (`fs_main`) on
-//! those pixels alone, by the stencil the marks set. The picture is the
+//! nearest, a last pass runs the whole search (`fs_main`) on those pixels
+//! alone, by the stencil the marks set, over the screen tiles that hold a
+//! mark (few: a ray beyond a silhouette is a proven miss). The picture is the
 //! full-screen method's (but where a ray grazes the silhouette: see
 //! `shaders/proxy.wgsl`); where the eye is inside a proxy, or a section or
 //! supersampling is asked, every pixel runs the whole search. A software
@@ -274,9 +275,14 @@ pub struct ProxyPipeline {
     passes: Mutex<[Option<Pass>; ShadeMode::ALL.len()]>,
     compiled: Compiled,
     format: wgpu::TextureFormat,
+    /// The proxy pass's layout: the camera, and the tiles it marks.
     layout: wgpu::PipelineLayout,
+    /// The marks' stencil and the search over the marked tiles; the search
+    /// over the whole image.
     mark: wgpu::RenderPipeline,
+    search_marked: wgpu::RenderPipeline,
     search: wgpu::RenderPipeline,
+    marking_layout: wgpu::BindGroupLayout,
     marks_layout: wgpu::BindGroupLayout,
     /// What the eye must be outside of for the proxies to draw the frame.
     proxies: Vec<Proxy>,
@@ -291,12 +297,17 @@ pub struct ProxyPipeline {
     camera_group: wgpu::BindGroup,
 }
 
-/// The proxy pass's textures for images of one size.
+/// The proxy pass's textures for images of one size, and its marked tiles
+/// (`marked_tiles` in the skeleton).
 pub struct ProxyTargets {
     size: (u32, u32),
     marks: wgpu::TextureView,
     depth: wgpu::TextureView,
     stencil: wgpu::TextureView,
+    tiles: wgpu::Buffer,
+    /// The tiles as the proxy pass writes them.
+    marking_group: wgpu::BindGroup,
+    /// The marks and the tiles as the last passes read them.
     marks_group: wgpu::BindGroup,
 }
 
@@ -382,15 +393,24 @@ impl ProxyPipeline {
                 min_binding_size: None,
             },
         )]);
-        let marks_layout = layout(&[entry(
-            0,
-            wgpu::ShaderStages::FRAGMENT,
-            wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Uint,
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-        )]);
+        let tiles = |read_only| wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        };
+        let marking_layout = layout(&[entry(1, wgpu::ShaderStages::FRAGMENT, tiles(false))]);
+        let marks_layout = layout(&[
+            entry(
+                0,
+                wgpu::ShaderStages::FRAGMENT,
+                wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Uint,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+            ),
+            entry(2, wgpu::ShaderStages::VERTEX, tiles(true)),
+        ]);
         let pipeline_layout = |groups: &[Option<&wgpu::BindGroupLayout>]| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("tpps proxies"),
@@ -398,7 +418,7 @@ impl ProxyPipeline {
                 immediate_size: 0,
             })
         };
-        let first = pipeline_layout(&[Some(&camera_layout)]);
+        let forward = pipeline_layout(&[Some(&camera_layout), Some(&marking_layout)]);
         let radius = compiled.solid.bounds().radius;
         let plan = compiled.solid.plan();
         let outlines = proxy::outlines(plan, radius);
@@ -462,67 +482,78 @@ impl ProxyPipeline {
             label: Some("tpps solid"),
             source: wgpu::ShaderSource::Naga(Cow::Owned(compiled.naga_module().clone())),
         });
-        let full_screen =
-            |layout: &wgpu::PipelineLayout, module, entry_point, compare, pass_op, write_mask| {
-                let face = wgpu::StencilFaceState {
-                    compare,
-                    fail_op: wgpu::StencilOperation::Keep,
-                    depth_fail_op: wgpu::StencilOperation::Keep,
-                    pass_op,
-                };
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some(entry_point),
-                    layout: Some(layout),
-                    vertex: wgpu::VertexState {
-                        module,
-                        entry_point: Some("vs_main"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: wgpu::PrimitiveState::default(),
-                    depth_stencil: Some(wgpu::DepthStencilState {
-                        format: STENCIL,
-                        depth_write_enabled: Some(false),
-                        depth_compare: Some(wgpu::CompareFunction::Always),
-                        stencil: wgpu::StencilState {
-                            front: face,
-                            back: face,
-                            read_mask: 0xff,
-                            write_mask: 0xff,
-                        },
-                        bias: Default::default(),
-                    }),
-                    multisample: wgpu::MultisampleState::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module,
-                        entry_point: Some(entry_point),
-                        compilation_options: Default::default(),
-                        targets: &[Some(wgpu::ColorTargetState {
-                            format,
-                            blend: None,
-                            write_mask,
-                        })],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
+        // The last passes: the marks' stencil and the search, over the
+        // marked tiles (`vs_tile`) or the whole image (`vs_main`).
+        let full_screen = |layout: &wgpu::PipelineLayout,
+                           (vertex_module, vertex_entry),
+                           (module, entry_point),
+                           (compare, pass_op, write_mask)| {
+            let face = wgpu::StencilFaceState {
+                compare,
+                fail_op: wgpu::StencilOperation::Keep,
+                depth_fail_op: wgpu::StencilOperation::Keep,
+                pass_op,
             };
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(entry_point),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: vertex_module,
+                    entry_point: Some(vertex_entry),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: STENCIL,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(wgpu::CompareFunction::Always),
+                    stencil: wgpu::StencilState {
+                        front: face,
+                        back: face,
+                        read_mask: 0xff,
+                        write_mask: 0xff,
+                    },
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some(entry_point),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
         let marked = pipeline_layout(&[Some(&camera_layout), Some(&marks_layout)]);
         let mark = full_screen(
             &marked,
-            &module,
-            "fs_mark",
-            wgpu::CompareFunction::Always,
-            wgpu::StencilOperation::Replace,
-            wgpu::ColorWrites::empty(),
+            (&module, "vs_tile"),
+            (&module, "fs_mark"),
+            (
+                wgpu::CompareFunction::Always,
+                wgpu::StencilOperation::Replace,
+                wgpu::ColorWrites::empty(),
+            ),
         );
-        let search = full_screen(
-            &first,
-            &full,
-            "fs_main",
+        let searched = (
             wgpu::CompareFunction::Equal,
             wgpu::StencilOperation::Keep,
             wgpu::ColorWrites::ALL,
+        );
+        let search_marked =
+            full_screen(&marked, (&module, "vs_tile"), (&full, "fs_main"), searched);
+        let search = full_screen(
+            &pipeline_layout(&[Some(&camera_layout)]),
+            (&full, "vs_main"),
+            (&full, "fs_main"),
+            searched,
         );
         let (mut buffers, camera_group) = super::gpu::uniforms(
             device,
@@ -533,7 +564,7 @@ impl ProxyPipeline {
         let shade = ShadeMode::default();
         let pass = pass_pipelines(
             device,
-            (&first, format),
+            (&forward, format),
             |surface| match surface {
                 None => Ok(module.clone()),
                 Some(_) => proxy_shader(device, compiled, (shade, surface)),
@@ -551,9 +582,11 @@ impl ProxyPipeline {
             passes: Mutex::new(passes),
             compiled: compiled.clone(),
             format,
-            layout: first,
+            layout: forward,
             mark,
+            search_marked,
             search,
+            marking_layout,
             marks_layout,
             proxies,
             outlines,
@@ -605,19 +638,41 @@ impl ProxyPipeline {
         };
         let none = wgpu::TextureUsages::empty();
         let marks = texture(MARKS, wgpu::TextureUsages::TEXTURE_BINDING);
-        let marks_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("tpps proxies"),
-            layout: &self.marks_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(&marks),
-            }],
+        let tiles = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tpps marked tiles"),
+            size: 4 * u64::from(tile_count((width, height))),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
         });
+        let group = |layout, entries: &[wgpu::BindGroupEntry]| {
+            gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("tpps proxies"),
+                layout,
+                entries,
+            })
+        };
+        let tiles_at = |binding| wgpu::BindGroupEntry {
+            binding,
+            resource: tiles.as_entire_binding(),
+        };
+        let marking_group = group(&self.marking_layout, &[tiles_at(1)]);
+        let marks_group = group(
+            &self.marks_layout,
+            &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&marks),
+                },
+                tiles_at(2),
+            ],
+        );
         ProxyTargets {
             size: (width, height),
             marks,
             depth: texture(DEPTH, none),
             stencil: texture(STENCIL, none),
+            tiles,
+            marking_group,
             marks_group,
         }
     }
@@ -669,6 +724,7 @@ impl ProxyPipeline {
         let Some(pipelines) = &passes[shade as usize] else {
             return;
         };
+        encoder.clear_buffer(&targets.tiles, 0, None);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("tpps proxies"),
             color_attachments: &[
@@ -691,6 +747,7 @@ impl ProxyPipeline {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.camera_group, &[]);
+        pass.set_bind_group(1, &targets.marking_group, &[]);
         for (kind, pipelines) in self.kinds.iter().zip(pipelines) {
             pass.set_vertex_buffer(0, kind.buffer.slice(..));
             for ((_, range), pipeline) in kind.draws.iter().zip(pipelines) {
@@ -738,13 +795,20 @@ impl ProxyPipeline {
         pass.set_scissor_rect(0, rows.start, targets.size.0, rows.end - rows.start);
         pass.set_stencil_reference(SEARCHED);
         pass.set_bind_group(0, &self.camera_group, &[]);
-        if !everywhere {
-            pass.set_pipeline(&self.mark);
-            pass.set_bind_group(1, &targets.marks_group, &[]);
+        if everywhere {
+            pass.set_pipeline(&self.search);
             pass.draw(0..3, 0..1);
+        } else {
+            // The rows of tiles that `rows` cross, six vertices a tile.
+            let across = targets.size.0.div_ceil(proxy::MARK_TILE);
+            let tiles = 6 * across * (rows.start / proxy::MARK_TILE)
+                ..6 * across * rows.end.div_ceil(proxy::MARK_TILE);
+            pass.set_bind_group(1, &targets.marks_group, &[]);
+            pass.set_pipeline(&self.mark);
+            pass.draw(tiles.clone(), 0..1);
+            pass.set_pipeline(&self.search_marked);
+            pass.draw(tiles, 0..1);
         }
-        pass.set_pipeline(&self.search);
-        pass.draw(0..3, 0..1);
     }
 
     /// Records one frame of `camera`'s image into `view` by `route` (what
@@ -766,9 +830,9 @@ impl ProxyPipeline {
         }
     }
 
-    /// Renders one image as `camera` sees it: the proxy pass in one
-    /// submission, the full-screen pass band by band (`BAND_ROWS` rows a
-    /// submission, as the full-screen pipeline draws).
+    /// Renders one image as `camera` sees it: the proxies and the search on
+    /// their marks in one submission, the search everywhere band by band
+    /// (`BAND_ROWS` rows a submission, as the full-screen pipeline draws).
     pub fn render(
         &self,
         gpu: &GpuRenderer,
@@ -789,13 +853,12 @@ impl ProxyPipeline {
         }
         let route = self.set_view(gpu, camera, options);
         let view = image.create_view(&Default::default());
-        let mut encoder = gpu.device.create_command_encoder(&Default::default());
         if route != Route::Search {
-            let miss = miss_color(camera, options);
-            self.draw_proxies(&mut encoder, &targets, &view, (options.shade, miss));
-        }
-        gpu.queue.submit([encoder.finish()]);
-        if route == Route::Forward {
+            // The search runs on the marked tiles alone: one submission (a
+            // software rasteriser loads and stores the whole image in each).
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            self.draw(&mut encoder, &targets, &view, (camera, options), route);
+            gpu.queue.submit([encoder.finish()]);
             progress.advance(height as u64);
             return gpu.read_image(&image);
         }
@@ -810,6 +873,11 @@ impl ProxyPipeline {
         }
         gpu.read_image(&image)
     }
+}
+
+/// How many tiles of `proxy::MARK_TILE` pixels cover an image of this size.
+fn tile_count((width, height): (u32, u32)) -> u32 {
+    width.div_ceil(proxy::MARK_TILE) * height.div_ceil(proxy::MARK_TILE)
 }
 
 /// What a miss shows in `options`' shading (the background, or a miss's

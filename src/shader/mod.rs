@@ -244,7 +244,7 @@ impl Interface {
                 "fs_polygon",
                 "fs_shell",
                 "fs_box",
-                "vs_main",
+                "vs_tile",
                 "fs_mark",
             ],
         }
