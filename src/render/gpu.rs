@@ -541,7 +541,11 @@ impl GpuRenderer {
 
     /// Maps a readback buffer once the GPU is done with it and hands its
     /// bytes to `f`.
-    fn read<T>(&self, buffer: &wgpu::Buffer, f: impl FnOnce(&[u8]) -> T) -> Result<T, GpuError> {
+    pub(crate) fn read<T>(
+        &self,
+        buffer: &wgpu::Buffer,
+        f: impl FnOnce(&[u8]) -> T,
+    ) -> Result<T, GpuError> {
         let slice = buffer.slice(..);
         let (sender, receiver) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {

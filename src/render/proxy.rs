@@ -316,6 +316,27 @@ impl ProxyTargets {
     pub fn size(&self) -> (u32, u32) {
         self.size
     }
+
+    /// How many tiles (of `plan::proxy::MARK_TILE` pixels a side) the last
+    /// proxy pass drawn into these targets marked: where its fragments
+    /// left pixels to the whole search.
+    pub fn marked_tiles(&self, gpu: &GpuRenderer) -> Result<usize, GpuError> {
+        let size = self.tiles.size();
+        let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tpps marked tiles readback"),
+            size,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(&self.tiles, 0, &readback, 0, size);
+        gpu.queue.submit([encoder.finish()]);
+        gpu.read(&readback, |data| {
+            data.chunks_exact(4)
+                .filter(|tile| tile.iter().any(|&byte| byte != 0))
+                .count()
+        })
+    }
 }
 
 /// Whether a frame runs the proxies, or sends every pixel to the search.
@@ -641,7 +662,9 @@ impl ProxyPipeline {
         let tiles = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tpps marked tiles"),
             size: 4 * u64::from(tile_count((width, height))),
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
         let group = |layout, entries: &[wgpu::BindGroupEntry]| {

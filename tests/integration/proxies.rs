@@ -141,3 +141,43 @@ fn proxies_fall_back_to_the_whole_search() {
         assert!(hits > 100, "case {k}: {hits} pixels show the solid");
     }
 }
+
+/// The cone's apex is a singular point, where a shell fragment's Newton
+/// may prove nothing: such fragments mark their tiles, a few, and the
+/// search over those tiles draws there what the full-screen search draws
+/// (no pixel is left with a mark's bytes, 0 in every channel).
+#[test]
+fn the_search_draws_the_marked_tiles() {
+    use tpps::render::gpu::FORMAT;
+    use tpps::render::proxy::{ProxyPipeline, Route};
+    let source = std::fs::read_to_string(common::root().join("examples/cone.tpps")).unwrap();
+    let compiled = compile("cone", &source, Method::Exact);
+    let gpu = gpu();
+    let proxies = ProxyPipeline::new(gpu, &compiled, FORMAT).unwrap();
+    let size = (1024, 1024);
+    let camera = View::default().camera(&compiled.solid, size.0, size.1);
+    let options = RenderOptions::default();
+    let targets = proxies.targets(gpu, size);
+    let image = tpps::render::embed::target(&gpu.device, size, FORMAT);
+    let route = proxies.set_view(gpu, &camera, &options);
+    assert_eq!(route, Route::Proxies);
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    let view = image.create_view(&Default::default());
+    proxies.draw(&mut encoder, &targets, &view, (&camera, &options), route);
+    gpu.queue.submit([encoder.finish()]);
+    let drawn = gpu.read_image(&image).unwrap();
+    let marked = targets.marked_tiles(gpu).unwrap();
+    let tiles = size.0.div_ceil(tpps::plan::proxy::MARK_TILE).pow(2) as usize;
+    assert!(
+        marked > 0 && marked * 50 < tiles,
+        "{marked} of {tiles} tiles marked"
+    );
+    assert!(drawn.rgba.chunks(4).all(|p| p != [0; 4]), "a mark left");
+    let [_, full] = renderers(&compiled);
+    let reference = render(&full, &camera, &options);
+    let background = options.style.background.map(tpps::render::to_byte);
+    let shown = |image: &Image| -> Vec<bool> {
+        image.rgba.chunks(4).map(|p| p[..3] != background).collect()
+    };
+    assert_eq!(shown(&drawn), shown(&reference));
+}
