@@ -13,9 +13,9 @@
 // two planes (`fs_shell`). A bilinear face is held by boxes whose fragments
 // run its closed form, a cell of the fold by a cube whose fragments search
 // the cell (`fs_box`), a plane face is its own outline (`fs_polygon`).
-// A shell fragment whose Newton proves nothing (it does not converge, or
-// converges far from where it started: a ray that grazes the face)
-// writes the depth where its ray crosses the shell, nearer than any root
+// A shell fragment whose Newton proves nothing (it does not converge but
+// where the ray passes the face's silhouette, or converges far from where
+// it started: a ray that grazes the face) writes the depth where its ray crosses the shell, nearer than any root
 // it may have missed, and marks its pixel and its tile; where a mark is
 // nearest, a last pass runs the whole search (`fs_mark` sets the stencil
 // the search's pipeline tests), both over the marked tiles alone.
@@ -224,11 +224,12 @@ override SHELL_STEPS: u32;
 // edge-on to it (the silhouette seen from the eye): where the face is
 // edge-on at the nearest point Newton found, the ray passes it, a miss (so
 // the rays through a shell beyond a silhouette, most of the marks, need no
-// search); else nothing is proven (face -2). The normal is the last step's (`take`'s, evaluated once more a
-// little inside where the root is a singular point: one call of eval_face
-// for both, which a software rasteriser runs only as often as some
-// fragment of its block needs). `face` is a constant at every call: once
-// inlined only that face's path remains.
+// search); else nothing is proven (face -2). The normal is the last
+// step's (`take`'s, evaluated once more a little inside where the root is
+// a singular point: one call of eval_face for both, which a software
+// rasteriser runs only as often as some fragment of its block needs).
+// `face` is a constant at every call: once inlined only that face's path
+// remains.
 fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>, near: vec3<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>) {
     if face != surface {
         return;

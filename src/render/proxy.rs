@@ -505,10 +505,10 @@ impl ProxyPipeline {
         });
         // The last passes: the marks' stencil and the search, over the
         // marked tiles (`vs_tile`) or the whole image (`vs_main`).
-        let full_screen = |layout: &wgpu::PipelineLayout,
-                           (vertex_module, vertex_entry),
-                           (module, entry_point),
-                           (compare, pass_op, write_mask)| {
+        let last_pass = |layout: &wgpu::PipelineLayout,
+                         (vertex_module, vertex_entry),
+                         (module, entry_point),
+                         (compare, pass_op, write_mask)| {
             let face = wgpu::StencilFaceState {
                 compare,
                 fail_op: wgpu::StencilOperation::Keep,
@@ -553,7 +553,7 @@ impl ProxyPipeline {
             })
         };
         let marked = pipeline_layout(&[Some(&camera_layout), Some(&marks_layout)]);
-        let mark = full_screen(
+        let mark = last_pass(
             &marked,
             (&module, "vs_tile"),
             (&module, "fs_mark"),
@@ -568,9 +568,8 @@ impl ProxyPipeline {
             wgpu::StencilOperation::Keep,
             wgpu::ColorWrites::ALL,
         );
-        let search_marked =
-            full_screen(&marked, (&module, "vs_tile"), (&full, "fs_main"), searched);
-        let search = full_screen(
+        let search_marked = last_pass(&marked, (&module, "vs_tile"), (&full, "fs_main"), searched);
+        let search = last_pass(
             &pipeline_layout(&[Some(&camera_layout)]),
             (&full, "vs_main"),
             (&full, "fs_main"),
@@ -661,7 +660,10 @@ impl ProxyPipeline {
         let marks = texture(MARKS, wgpu::TextureUsages::TEXTURE_BINDING);
         let tiles = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tpps marked tiles"),
-            size: 4 * u64::from(tile_count((width, height))),
+            size: {
+                let [across, down] = tile_grid((width, height));
+                4 * u64::from(across * down)
+            },
             usage: wgpu::BufferUsages::STORAGE
                 | wgpu::BufferUsages::COPY_DST
                 | wgpu::BufferUsages::COPY_SRC,
@@ -823,7 +825,7 @@ impl ProxyPipeline {
             pass.draw(0..3, 0..1);
         } else {
             // The rows of tiles that `rows` cross, six vertices a tile.
-            let across = targets.size.0.div_ceil(proxy::MARK_TILE);
+            let [across, _] = tile_grid(targets.size);
             let tiles = 6 * across * (rows.start / proxy::MARK_TILE)
                 ..6 * across * rows.end.div_ceil(proxy::MARK_TILE);
             pass.set_bind_group(1, &targets.marks_group, &[]);
@@ -898,9 +900,10 @@ impl ProxyPipeline {
     }
 }
 
-/// How many tiles of `proxy::MARK_TILE` pixels cover an image of this size.
-fn tile_count((width, height): (u32, u32)) -> u32 {
-    width.div_ceil(proxy::MARK_TILE) * height.div_ceil(proxy::MARK_TILE)
+/// How many tiles of `proxy::MARK_TILE` pixels cover an image of this
+/// size, across and down (`tiles_across` in the skeleton).
+fn tile_grid((width, height): (u32, u32)) -> [u32; 2] {
+    [width, height].map(|side| side.div_ceil(proxy::MARK_TILE))
 }
 
 /// What a miss shows in `options`' shading (the background, or a miss's

@@ -194,8 +194,9 @@ pub(crate) enum Interface {
     StandaloneScene(StandaloneLook),
     /// The proxy pipeline's stages (`render::proxy`): `vs_polygon` with
     /// `fs_polygon`, `vs_shell` with `fs_shell`, `vs_proxy` with `fs_box`,
-    /// and `vs_main` with `fs_mark`, reading the camera uniform and the
-    /// proxy pass's marks; every frame shaded in this mode (`SHADE_FIXED`),
+    /// and `vs_tile` (the marked tiles, also under the search's `fs_main`)
+    /// with `fs_mark`, reading the camera uniform and the proxy pass's
+    /// marks and marked tiles; every frame shaded in this mode (`SHADE_FIXED`),
     /// and where a surface is given, the shells' and boxes' fragments
     /// solving that surface alone (a software rasteriser runs every
     /// surface's branch otherwise).
