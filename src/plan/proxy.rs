@@ -35,6 +35,14 @@ pub const MARK_TILE: u32 = 16;
 /// A shell's grid squares per Newton cell along each parameter: a cell
 /// turns by up to 45°, a square by about 6°.
 const SHELL_SPLIT: u32 = 8;
+/// A shell's grid squares along each parameter at least, on a face that
+/// does not fold (`outward`): the squares within `WALL_RING` of its border
+/// are drawn whole, sides and both sheets, so a face of one or two cells
+/// would be mostly border (the pillow's faces were; the cone drew 2.2
+/// fragments a covered pixel with 8 squares along its height, 1.75 with
+/// 16). A folded face's prisms are all drawn whole: more squares, more
+/// sides.
+const MIN_SQUARES: u32 = 16;
 /// Samples per side of a grid square where the face's distance from the
 /// square's two triangles is measured.
 const SHELL_SAMPLES: usize = 5;
@@ -454,7 +462,8 @@ fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
     let radius = solid.bounds().radius;
     let outward = outward(surface, solid);
     let mut scratch = Vec::new();
-    let [na, nb] = surface.cells.map(|c| (c * SHELL_SPLIT) as usize);
+    let least = if outward == 0.0 { 0 } else { MIN_SQUARES };
+    let [na, nb] = surface.cells.map(|c| (c * SHELL_SPLIT).max(least) as usize);
     let [ra, rb] = surface.map.ranges;
     let width = DVec2::new(ra.hi - ra.lo, rb.hi - rb.lo);
     let lo = DVec2::new(ra.lo, rb.lo) - EDGE_TOLERANCE * width;

@@ -145,7 +145,9 @@ fn proxies_fall_back_to_the_whole_search() {
 /// The cone's apex is a singular point, where a shell fragment's Newton
 /// may prove nothing: such fragments mark their tiles, a few, and the
 /// search over those tiles draws there what the full-screen search draws
-/// (no pixel is left with a mark's bytes, 0 in every channel).
+/// (no pixel is left with a mark's bytes, 0 in every channel; the hit
+/// masks the same but for a few rays that graze the rim, which each search
+/// may take within the edge tolerance or not).
 #[test]
 fn the_search_draws_the_marked_tiles() {
     use tpps::render::gpu::FORMAT;
@@ -179,5 +181,26 @@ fn the_search_draws_the_marked_tiles() {
     let shown = |image: &Image| -> Vec<bool> {
         image.rgba.chunks(4).map(|p| p[..3] != background).collect()
     };
-    assert_eq!(shown(&drawn), shown(&reference));
+    let (a, b) = (shown(&drawn), shown(&reference));
+    let width = size.0 as usize;
+    let silhouette = |k: usize| {
+        let (x, y) = (k % width, k / width);
+        let height = b.len() / width;
+        let around = [
+            ((x + 1).min(width - 1), y),
+            (x.saturating_sub(1), y),
+            (x, (y + 1).min(height - 1)),
+            (x, y.saturating_sub(1)),
+        ];
+        around.iter().any(|&(x, y)| b[y * width + x])
+            && around.iter().any(|&(x, y)| !b[y * width + x])
+    };
+    let apart: Vec<(usize, usize)> = (0..a.len())
+        .filter(|&k| a[k] != b[k])
+        .map(|k| (k % width, k / width))
+        .collect();
+    assert!(
+        apart.len() <= 8 && apart.iter().all(|&(x, y)| silhouette(y * width + x)),
+        "hit by one search only: {apart:?}"
+    );
 }
