@@ -273,7 +273,11 @@ fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>,
             break if select(steps >= SHELL_STEPS, !singular(face, n), !(length(off) >= tolerance));
         }
     }
-    let t = dot(gap, dir);
+    // A flat face's t is where the ray meets its plane, exact (as in the
+    // whole search): Newton's, off the plane by up to the tolerance, would
+    // tie with a curved face at the rim it shares.
+    let plane = SURFACES[face].plane;
+    let t = select(dot(gap, dir), (plane.w - dot(plane.xyz, origin)) / dot(plane.xyz, dir), SURFACES[face].kind == KIND_FLAT);
     let root = vec4<f32>(ab, t, 1.0);
     // Converged near the fragment but off the face (or behind the eye):
     // the ray crosses the surface there, past the face, a miss. (A normal

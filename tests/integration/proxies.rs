@@ -204,3 +204,40 @@ fn the_search_draws_the_marked_tiles() {
         "hit by one search only: {apart:?}"
     );
 }
+
+/// A flat face seen from above (the cylinder sector's top cap, z = 3, not
+/// affine in its parameters): its proxies' distance is where the ray
+/// meets the plane, to f32 rounding, as in the whole search. Newton's own
+/// t, off by up to its tolerance over the grazing angle, tied with the
+/// outer wall at the rim (one pixel of `cargo bench --bench accuracy`).
+#[test]
+fn a_flat_face_is_drawn_at_its_plane() {
+    let source =
+        std::fs::read_to_string(common::root().join("examples/cylinder-sector.tpps")).unwrap();
+    let compiled = compile("cylinder-sector", &source, Method::Exact);
+    let [proxies, _] = renderers(&compiled);
+    let view = View {
+        theta_deg: Some(200.0),
+        phi_deg: 35.0,
+        ..View::default()
+    };
+    let camera = view.camera(&compiled.solid, 96, 72);
+    let drawn = proxies.depth(&camera, &RenderOptions::default()).unwrap();
+    let frame = camera.frame();
+    let (mut on_cap, mut worst) = (0, 0.0f64);
+    for y in 0..72 {
+        for x in 0..96 {
+            let dir = camera.direction(&frame, x as f64 + 0.5, y as f64 + 0.5);
+            let t = (3.0 - camera.eye.z) / dir.z;
+            let p = camera.eye + dir * t;
+            let r = p.truncate().length();
+            if !(1.05..1.95).contains(&r) || p.y < 0.05 {
+                continue;
+            }
+            on_cap += 1;
+            worst = worst.max((drawn.at(x, y) as f64 - t).abs() / t);
+        }
+    }
+    assert!(on_cap > 300, "{on_cap} pixels on the cap");
+    assert!(worst < 1e-6, "a cap pixel {worst:e} of its distance off");
+}
