@@ -31,6 +31,10 @@ pub enum GpuError {
     /// The device reported an error (out of memory, lost, invalid use).
     #[error("the GPU failed: {0}")]
     Failed(String),
+    /// A build on a thread stopped: what it was for is gone (a file
+    /// reloaded, a window closed).
+    #[error("stopped: no longer wanted")]
+    Abandoned,
 }
 
 /// The offscreen format: unorm, since the shader applies gamma itself.

@@ -12,7 +12,8 @@
 //! supersampling is asked, every pixel runs the whole search. A software
 //! rasteriser runs both sides of every branch, so the fragments are built
 //! for one shading mode and one surface each: a pipeline a surface, a
-//! mode's made when a frame first asks for it.
+//! mode's made when a frame first asks for it (on a thread for an
+//! interactive frame, which the whole search draws meanwhile).
 
 use super::camera::Camera;
 use super::gpu::{CameraUniform, GpuError, GpuRenderer, BAND_ROWS};
@@ -21,7 +22,7 @@ use crate::plan::proxy::{self, Outline, Proxy, Shell, ShellCorner};
 use crate::shader::look::ShadeMode;
 use crate::Compiled;
 use std::borrow::Cow;
-use std::sync::Mutex;
+use std::sync::{Arc, Condvar, Mutex};
 
 /// The proxy pass's second target: 1 where the whole search must run.
 const MARKS: wgpu::TextureFormat = wgpu::TextureFormat::R8Uint;
@@ -213,6 +214,7 @@ fn runs(surfaces: impl Iterator<Item = u32>) -> Draws {
 /// vertices (or instances) whose fragments solve one surface, where that
 /// surface is given (a software rasteriser runs every surface's branch of
 /// a fragment that could solve any).
+#[derive(Clone)]
 struct Kind {
     entries: (&'static str, &'static str),
     attributes: &'static [wgpu::VertexAttribute],
@@ -262,21 +264,86 @@ impl Kind {
 /// kind.
 type Pass = Vec<Vec<wgpu::RenderPipeline>>;
 
+/// Where the proxy pass of one shading mode stands.
+enum PassState {
+    /// No frame has asked for it.
+    Absent,
+    /// A thread is making it.
+    Making,
+    Made(Pass),
+    /// Its pipelines could not be made: the search draws that mode.
+    Failed,
+}
+
+/// The proxy passes of every shading mode, shared with the threads that
+/// make them.
+struct Passes {
+    states: Mutex<[PassState; ShadeMode::ALL.len()]>,
+    /// Notified when a thread has settled a pass (made or failed).
+    settled: Condvar,
+}
+
+impl Passes {
+    fn states(&self) -> std::sync::MutexGuard<'_, [PassState; ShadeMode::ALL.len()]> {
+        self.states.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// Whether a frame whose shading mode's proxy pass is not made yet waits
+/// for it ([`ProxyPipeline::set_view`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Making {
+    /// It waits while the pass is made: a still, one frame.
+    Wait,
+    /// It is drawn by the whole search (the same picture) while a thread
+    /// makes the pass: an interactive frame, which should not stall while
+    /// a mode's shaders compile (up to a second a mode on a software
+    /// rasteriser).
+    Meanwhile,
+}
+
+/// What making a mode's proxy pass takes, apart from the pipeline.
+#[derive(Clone)]
+struct PassMaker {
+    device: wgpu::Device,
+    layout: wgpu::PipelineLayout,
+    format: wgpu::TextureFormat,
+    compiled: Arc<Compiled>,
+    kinds: Vec<Kind>,
+}
+
+impl PassMaker {
+    /// The proxy pass of `shade`; None where its pipelines cannot be made,
+    /// or where `wanted` turns false before they are.
+    fn make(&self, shade: ShadeMode, wanted: &dyn Fn() -> bool) -> Option<Pass> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let made = pass_pipelines(
+            &self.device,
+            (&self.layout, self.format),
+            |surface| match wanted() {
+                true => proxy_shader(&self.device, &self.compiled, (shade, surface)),
+                false => Err(GpuError::Abandoned),
+            },
+            &self.kinds,
+        );
+        let failed = pollster::block_on(scope.pop()).is_some();
+        made.ok().filter(|_| !failed)
+    }
+}
+
 /// A compiled solid's proxies and the pipelines that draw them into images of
 /// one colour format.
 pub struct ProxyPipeline {
-    /// The kinds of proxy there are, in the order drawn: the outlines, the
-    /// shells' triangles, the boxes (instances).
-    kinds: Vec<Kind>,
+    /// The proxy pass's makings: its layout (the camera, and the tiles it
+    /// marks), and the kinds of proxy there are, in the order drawn: the
+    /// outlines, the shells' triangles, the boxes (instances).
+    maker: PassMaker,
     /// Whether a shell is among them (its fragments may mark pixels).
     marking: bool,
     /// The proxy pass of each shading mode (its fragments built for it:
-    /// `Compiled::proxy_module`), made when a frame first asks for it.
-    passes: Mutex<[Option<Pass>; ShadeMode::ALL.len()]>,
-    compiled: Compiled,
-    format: wgpu::TextureFormat,
-    /// The proxy pass's layout: the camera, and the tiles it marks.
-    layout: wgpu::PipelineLayout,
+    /// `Compiled::proxy_module`), made when a frame first asks for it
+    /// (`prepare`).
+    passes: Arc<Passes>,
     /// The marks' stencil and the search over the marked tiles; the search
     /// over the whole image.
     mark: wgpu::RenderPipeline,
@@ -389,6 +456,18 @@ impl ProxyPipeline {
         gpu: &GpuRenderer,
         compiled: &Compiled,
         format: wgpu::TextureFormat,
+    ) -> Result<ProxyPipeline, GpuError> {
+        ProxyPipeline::new_while(gpu, compiled, format, &|| true)
+    }
+
+    /// [`ProxyPipeline::new`] on a thread for something that may go before
+    /// it is done: `GpuError::Abandoned` where `wanted` turns false between
+    /// its pipelines (each a shader compiled, the most of its time).
+    pub fn new_while(
+        gpu: &GpuRenderer,
+        compiled: &Compiled,
+        format: wgpu::TextureFormat,
+        wanted: &dyn Fn() -> bool,
     ) -> Result<ProxyPipeline, GpuError> {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -552,6 +631,9 @@ impl ProxyPipeline {
                 cache: None,
             })
         };
+        if !wanted() {
+            return Err(GpuError::Abandoned);
+        }
         let marked = pipeline_layout(&[Some(&camera_layout), Some(&marks_layout)]);
         let mark = last_pass(
             &marked,
@@ -585,24 +667,31 @@ impl ProxyPipeline {
         let pass = pass_pipelines(
             device,
             (&forward, format),
-            |surface| match surface {
-                None => Ok(module.clone()),
-                Some(_) => proxy_shader(device, compiled, (shade, surface)),
+            |surface| match (wanted(), surface) {
+                (false, _) => Err(GpuError::Abandoned),
+                (true, None) => Ok(module.clone()),
+                (true, Some(_)) => proxy_shader(device, compiled, (shade, surface)),
             },
             &kinds,
         )?;
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
-        let mut passes: [Option<Pass>; ShadeMode::ALL.len()] = Default::default();
-        passes[ShadeMode::default() as usize] = Some(pass);
+        let mut passes = ShadeMode::ALL.map(|_| PassState::Absent);
+        passes[ShadeMode::default() as usize] = PassState::Made(pass);
         Ok(ProxyPipeline {
-            kinds,
+            maker: PassMaker {
+                device: device.clone(),
+                layout: forward,
+                format,
+                compiled: Arc::new(compiled.clone()),
+                kinds,
+            },
             marking,
-            passes: Mutex::new(passes),
-            compiled: compiled.clone(),
-            format,
-            layout: forward,
+            passes: Arc::new(Passes {
+                states: Mutex::new(passes),
+                settled: Condvar::new(),
+            }),
             mark,
             search_marked,
             search,
@@ -618,28 +707,49 @@ impl ProxyPipeline {
         })
     }
 
-    /// Whether the proxy pass of `shade` is made, making it where it is
-    /// not (false where that fails).
-    fn prepare(&self, gpu: &GpuRenderer, shade: ShadeMode) -> bool {
-        let mut passes = self.passes.lock().unwrap_or_else(|e| e.into_inner());
-        let slot = &mut passes[shade as usize];
-        if slot.is_none() {
-            let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let made = pass_pipelines(
-                &gpu.device,
-                (&self.layout, self.format),
-                |surface| proxy_shader(&gpu.device, &self.compiled, (shade, surface)),
-                &self.kinds,
-            );
-            let failed = pollster::block_on(scope.pop()).is_some();
-            *slot = made.ok().filter(|_| !failed);
+    /// Whether the proxy pass of `shade` is made; where it is not, it is
+    /// made here (`Making::Wait`, or waited for where a thread is making
+    /// it), or on a thread (`Making::Meanwhile`, false till it is made).
+    fn prepare(&self, shade: ShadeMode, making: Making) -> bool {
+        let mut states = self.passes.states();
+        loop {
+            match (&states[shade as usize], making) {
+                (PassState::Made(_), _) => return true,
+                (PassState::Failed, _) | (PassState::Making, Making::Meanwhile) => return false,
+                (PassState::Making, Making::Wait) => {
+                    states = self
+                        .passes
+                        .settled
+                        .wait(states)
+                        .unwrap_or_else(|e| e.into_inner())
+                }
+                (PassState::Absent, Making::Wait) => {
+                    let made = self.maker.make(shade, &|| true);
+                    states[shade as usize] = made.map_or(PassState::Failed, PassState::Made);
+                }
+                (PassState::Absent, Making::Meanwhile) => {
+                    states[shade as usize] = PassState::Making;
+                    let (maker, passes) = (self.maker.clone(), Arc::downgrade(&self.passes));
+                    std::thread::spawn(move || {
+                        // Given up once the pipeline is dropped (a file
+                        // reloaded, the window closed).
+                        let made = maker.make(shade, &|| passes.strong_count() > 0);
+                        if let Some(passes) = passes.upgrade() {
+                            passes.states()[shade as usize] =
+                                made.map_or(PassState::Failed, PassState::Made);
+                            passes.settled.notify_all();
+                        }
+                    });
+                    return false;
+                }
+            }
         }
-        slot.is_some()
     }
 
     /// How many triangles the proxy pass draws.
     pub fn triangles(&self) -> usize {
-        self.kinds
+        self.maker
+            .kinds
             .iter()
             .flat_map(|k| {
                 k.draws.iter().map(|(_, range)| match k.step_mode {
@@ -703,8 +813,15 @@ impl ProxyPipeline {
     }
 
     /// Writes the camera, style and section for the next frame, and says
-    /// how it is drawn.
-    pub fn set_view(&self, gpu: &GpuRenderer, camera: &Camera, options: &RenderOptions) -> Route {
+    /// how it is drawn; where the proxy pass of its shading mode is not
+    /// made yet, `making` says whether the frame waits for it.
+    pub fn set_view(
+        &self,
+        gpu: &GpuRenderer,
+        camera: &Camera,
+        options: &RenderOptions,
+        making: Making,
+    ) -> Route {
         let uniform = CameraUniform::new(camera, options);
         gpu.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniform));
@@ -718,12 +835,12 @@ impl ProxyPipeline {
             || self.outlines.iter().any(|o| o.near(eye, margin))
             || shelled.iter().any(|s| s.near(eye, margin))
             || (self.bounds.center - eye).length() <= self.bounds.radius + margin;
-        // A proxy pass that cannot be made for the mode: the search draws
-        // the frame as well.
+        // A proxy pass that cannot be made for the mode (or is being
+        // made): the search draws the frame as well.
         if inside
             || options.section.is_some()
             || options.samples > 1
-            || !self.prepare(gpu, options.shade)
+            || !self.prepare(options.shade, making)
         {
             Route::Search
         } else if !self.marking {
@@ -745,8 +862,8 @@ impl ProxyPipeline {
         view: &wgpu::TextureView,
         (shade, miss): (ShadeMode, wgpu::Color),
     ) {
-        let passes = self.passes.lock().unwrap_or_else(|e| e.into_inner());
-        let Some(pipelines) = &passes[shade as usize] else {
+        let states = self.passes.states();
+        let PassState::Made(pipelines) = &states[shade as usize] else {
             return;
         };
         encoder.clear_buffer(&targets.tiles, 0, None);
@@ -773,7 +890,7 @@ impl ProxyPipeline {
         });
         pass.set_bind_group(0, &self.camera_group, &[]);
         pass.set_bind_group(1, &targets.marking_group, &[]);
-        for (kind, pipelines) in self.kinds.iter().zip(pipelines) {
+        for (kind, pipelines) in self.maker.kinds.iter().zip(pipelines) {
             pass.set_vertex_buffer(0, kind.buffer.slice(..));
             for ((_, range), pipeline) in kind.draws.iter().zip(pipelines) {
                 pass.set_pipeline(pipeline);
@@ -876,7 +993,7 @@ impl ProxyPipeline {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
-        let route = self.set_view(gpu, camera, options);
+        let route = self.set_view(gpu, camera, options, Making::Wait);
         let view = image.create_view(&Default::default());
         if route != Route::Search {
             // The search runs on the marked tiles alone: one submission (a

@@ -6,7 +6,7 @@
 use super::camera::{Camera, View};
 use super::cpu::CpuRenderer;
 use super::gpu::{GpuError, GpuRenderer, SolidPipeline, FORMAT};
-use super::proxy::{ProxyPipeline, ProxyTargets};
+use super::proxy::{Making, ProxyPipeline, ProxyTargets};
 use super::{DepthImage, Image, Progress, RenderOptions, ShadeMode};
 use crate::solid::Solid;
 use crate::{Compiled, Method};
@@ -139,7 +139,9 @@ impl GpuPipeline {
 
     /// Records one frame of `camera`'s whole image into `view`; the proxy
     /// passes' textures are kept in `targets` (made again when the size
-    /// changes).
+    /// changes). An interactive frame: where the proxy pass of its shading
+    /// mode is not made yet, the whole search draws it while a thread makes
+    /// the pass (`Making::Meanwhile`).
     pub fn draw(
         &self,
         gpu: &GpuRenderer,
@@ -159,7 +161,7 @@ impl GpuPipeline {
                     *targets = Some(p.targets(gpu, (width, height)));
                 }
                 let targets = targets.as_ref().expect("made above");
-                let route = p.set_view(gpu, camera, options);
+                let route = p.set_view(gpu, camera, options, Making::Meanwhile);
                 p.draw(encoder, targets, view, (camera, options), route);
             }
         }

@@ -11,7 +11,7 @@ use super::camera::{
     WHEEL_PIXELS_PER_STEP, ZOOM_PER_STEP,
 };
 use super::gpu::{GpuError, GpuRenderer};
-use super::proxy::ProxyTargets;
+use super::proxy::{ProxyPipeline, ProxyTargets};
 use super::scene::{GpuScene, SceneRenderer};
 use super::{GpuPipeline, Pipeline, Progress, RenderOptions, Renderer};
 use crate::solid::Solid;
@@ -261,8 +261,12 @@ enum Proxies {
     /// To be built once the first frame is shown (built beside it, on a
     /// machine of few cores, they would slow it).
     Waiting(Box<Compiled>, wgpu::TextureFormat),
-    /// Being built on a thread.
-    Building(Receiver<Result<GpuPipeline, GpuError>>),
+    /// Being built on a thread, which gives up once `_wanted` is dropped
+    /// (with the drawing: a file reloaded, the window closed).
+    Building {
+        built: Receiver<Result<GpuPipeline, GpuError>>,
+        _wanted: Arc<()>,
+    },
 }
 
 impl Drawing {
@@ -300,7 +304,7 @@ impl Drawing {
         let Drawing::Solid(drawn, proxies) = self else {
             return;
         };
-        let Proxies::Building(built) = proxies else {
+        let Proxies::Building { built, .. } = proxies else {
             return;
         };
         match built.try_recv() {
@@ -327,11 +331,18 @@ impl Drawing {
             Proxies::Waiting(compiled, format) => {
                 let (send, built) = channel();
                 let gpu = gpu.clone();
+                let token = Arc::new(());
+                let wanted = Arc::downgrade(&token);
                 std::thread::spawn(move || {
+                    let wanted = || wanted.strong_count() > 0;
+                    let made = ProxyPipeline::new_while(&gpu, &compiled, format, &wanted);
                     // The window may be gone by the time they are built.
-                    let _ = send.send(GpuPipeline::new(&gpu, &compiled, Pipeline::Proxies, format));
+                    let _ = send.send(made.map(|p| GpuPipeline::Proxies(Box::new(p))));
                 });
-                Proxies::Building(built)
+                Proxies::Building {
+                    built,
+                    _wanted: token,
+                }
             }
             other => other,
         };

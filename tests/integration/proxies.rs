@@ -151,7 +151,7 @@ fn proxies_fall_back_to_the_whole_search() {
 #[test]
 fn the_search_draws_the_marked_tiles() {
     use tpps::render::gpu::FORMAT;
-    use tpps::render::proxy::{ProxyPipeline, Route};
+    use tpps::render::proxy::{Making, ProxyPipeline, Route};
     let source = std::fs::read_to_string(common::root().join("examples/cone.tpps")).unwrap();
     let compiled = compile("cone", &source, Method::Exact);
     let gpu = gpu();
@@ -161,7 +161,7 @@ fn the_search_draws_the_marked_tiles() {
     let options = RenderOptions::default();
     let targets = proxies.targets(gpu, size);
     let image = tpps::render::embed::target(&gpu.device, size, FORMAT);
-    let route = proxies.set_view(gpu, &camera, &options);
+    let route = proxies.set_view(gpu, &camera, &options, Making::Wait);
     assert_eq!(route, Route::Proxies);
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
     let view = image.create_view(&Default::default());
@@ -240,4 +240,53 @@ fn a_flat_face_is_drawn_at_its_plane() {
     }
     assert!(on_cap > 300, "{on_cap} pixels on the cap");
     assert!(worst < 1e-6, "a cap pixel {worst:e} of its distance off");
+}
+
+/// A frame in a shading mode whose proxy pass is not made yet: an
+/// interactive one is drawn by the whole search at once while a thread
+/// makes the pass; a still waits for that thread; the pass is then made
+/// for every frame after.
+#[test]
+fn a_new_shading_mode_is_made_beside_the_frames() {
+    use tpps::render::proxy::{Making, ProxyPipeline, Route};
+    use tpps::render::ShadeMode;
+    let source = std::fs::read_to_string(common::root().join("examples/ball.tpps")).unwrap();
+    let compiled = compile("ball", &source, Method::Exact);
+    let gpu = gpu();
+    let proxies = ProxyPipeline::new(gpu, &compiled, tpps::render::gpu::FORMAT).unwrap();
+    let camera = View::default().camera(&compiled.solid, 64, 64);
+    let normals = RenderOptions {
+        shade: ShadeMode::Normals,
+        ..RenderOptions::default()
+    };
+    let route = |making| proxies.set_view(gpu, &camera, &normals, making);
+    assert_eq!(route(Making::Meanwhile), Route::Search);
+    assert_eq!(route(Making::Wait), Route::Proxies);
+    assert_eq!(route(Making::Meanwhile), Route::Proxies);
+    let default = RenderOptions::default();
+    let lambert = proxies.set_view(gpu, &camera, &default, Making::Meanwhile);
+    assert_eq!(
+        lambert,
+        Route::Proxies,
+        "the default mode's pass is made with the pipeline"
+    );
+}
+
+/// A proxy build for a drawing that is gone (a file reloaded while its
+/// proxies were built on a thread) stops at the first pipeline it would
+/// make after, and says so.
+#[test]
+fn a_build_no_longer_wanted_stops() {
+    use tpps::render::gpu::{GpuError, FORMAT};
+    use tpps::render::proxy::ProxyPipeline;
+    let source = std::fs::read_to_string(common::root().join("examples/cone.tpps")).unwrap();
+    let compiled = compile("cone", &source, Method::Exact);
+    let asked = std::cell::Cell::new(0);
+    let wanted = || {
+        asked.set(asked.get() + 1);
+        false
+    };
+    let built = ProxyPipeline::new_while(gpu(), &compiled, FORMAT, &wanted);
+    assert!(matches!(built, Err(GpuError::Abandoned)), "built anyway");
+    assert_eq!(asked.get(), 1, "asked again after the answer");
 }
