@@ -19,6 +19,27 @@
 
 #![warn(missing_docs)]
 
+/// Writes a line to standard error as `eprintln!` does, but where that
+/// stream is closed or full (a pipe into `head`, `2>/dev/full`) the line is
+/// lost instead of the command panicking: what a command does (the file it
+/// writes, its exit code) matters more than what it says.
+#[macro_export]
+macro_rules! stderr_line {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// [`stderr_line!`] without the line's end (`eprint!`).
+#[macro_export]
+macro_rules! stderr_text {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod backend;
 mod check;
 pub mod diagnostic;

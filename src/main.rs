@@ -13,6 +13,7 @@ use tpps::render::camera::View;
 use tpps::render::section::Plane;
 use tpps::render::{self, Backend, Camera, RenderOptions, Renderer, ShadeMode, Style};
 use tpps::solid::FaceId;
+use tpps::{stderr_line, stderr_text};
 use tpps::{Method, Stage, Variant};
 
 #[derive(Parser)]
@@ -77,8 +78,11 @@ enum Command {
         /// In a scene, the solid to work on, by its name.
         #[arg(long, value_name = "NAME")]
         solid: Option<String>,
-        #[arg(long, value_enum, default_value = "wgsl")]
-        target: TargetArg,
+        /// What to write; by default what the output's extension names
+        /// (.wgsl, .spv, .glsl/.frag/.vert, .metal/.msl, .hlsl, .html),
+        /// else WGSL.
+        #[arg(long, value_enum)]
+        target: Option<TargetArg>,
         #[arg(long, value_enum, default_value = "exact")]
         method: MethodArg,
         /// For GLSL, which stage to write (one stage per file; the fragment
@@ -372,7 +376,7 @@ impl From<ShadeArg> for ShadeMode {
     }
 }
 
-#[derive(Clone, Copy, ValueEnum)]
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
 enum TargetArg {
     Wgsl,
     Spirv,
@@ -385,6 +389,54 @@ enum TargetArg {
     Html,
     Msl,
     Hlsl,
+}
+
+impl TargetArg {
+    /// The targets whose files end in `output`'s extension, the one an
+    /// output of that name gets first; None for another extension.
+    fn of_extension(output: &Path) -> Option<&'static [TargetArg]> {
+        let extension = output.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match extension.as_str() {
+            "wgsl" => &[TargetArg::Wgsl],
+            "spv" => &[TargetArg::Spirv],
+            "glsl" | "frag" | "vert" => &[TargetArg::Glsl, TargetArg::GlslEs, TargetArg::Shadertoy],
+            "metal" | "msl" => &[TargetArg::Msl],
+            "hlsl" => &[TargetArg::Hlsl],
+            "html" | "htm" => &[TargetArg::Html],
+            _ => return None,
+        })
+    }
+
+    /// The target `--target` names, or else `output`'s extension (WGSL
+    /// where neither says); an error where the two disagree (an `.spv`
+    /// file of GLSL text).
+    fn resolve(target: Option<TargetArg>, output: Option<&Path>) -> Result<TargetArg, String> {
+        let named = output.and_then(|o| Some((o, TargetArg::of_extension(o)?)));
+        match (target, named) {
+            (Some(target), Some((output, fits))) if !fits.contains(&target) => Err(format!(
+                "`{}` names a {} file, but --target {} writes {}: name the file for its target, or leave --target out",
+                output.display(),
+                fits[0].words(),
+                target.to_possible_value().expect("no variant is skipped").get_name(),
+                target.words()
+            )),
+            (Some(target), _) => Ok(target),
+            (None, Some((_, fits))) => Ok(fits[0]),
+            (None, None) => Ok(TargetArg::Wgsl),
+        }
+    }
+
+    /// What a file of the target holds, in words.
+    fn words(self) -> &'static str {
+        match self {
+            TargetArg::Wgsl => "WGSL",
+            TargetArg::Spirv => "SPIR-V",
+            TargetArg::Glsl | TargetArg::GlslEs | TargetArg::Shadertoy => "GLSL",
+            TargetArg::Html => "HTML",
+            TargetArg::Msl => "MSL",
+            TargetArg::Hlsl => "HLSL",
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -656,7 +708,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(message) => {
-            eprintln!("error: {message}");
+            stderr_line!("error: {message}");
             ExitCode::FAILURE
         }
     }
@@ -732,7 +784,7 @@ impl Report {
         }
         match self {
             Report::Terminal => {
-                eprint!(
+                stderr_text!(
                     "{}",
                     diagnostics.render_sources(sources, colour_on_stderr())
                 );
@@ -744,7 +796,7 @@ impl Report {
     /// A line of its own.
     fn line(&mut self, line: &str) {
         match self {
-            Report::Terminal => eprintln!("{line}"),
+            Report::Terminal => stderr_line!("{line}"),
             Report::Text(text) => *text += &format!("{line}\n"),
         }
     }
@@ -889,7 +941,7 @@ fn check(paths: &[PathBuf], deny_warnings: bool, stats: bool) -> Result<ExitCode
         match check_one(path, deny_warnings, stats) {
             Ok(code) => failed |= code != ExitCode::SUCCESS,
             Err(message) => {
-                eprintln!("error: {message}");
+                stderr_line!("error: {message}");
                 failed = true;
             }
         }
@@ -1175,7 +1227,7 @@ fn measure((path, pick): (&Path, Option<&str>), json: bool) -> Result<ExitCode, 
         outln!("bounds min  ({})", v(&m.bounds[0]))?;
         outln!("bounds max  ({})", v(&m.bounds[1]))?;
         if m.folds {
-            eprintln!("warning: the solid folds (W0002): `image` is the volume of what it covers; the integrals count points it covers twice, and the area its faces inside the image");
+            stderr_line!("warning: the solid folds (W0002): `image` is the volume of what it covers; the integrals count points it covers twice, and the area its faces inside the image");
         }
     }
     if blocks {
@@ -1189,13 +1241,17 @@ fn measure((path, pick): (&Path, Option<&str>), json: bool) -> Result<ExitCode, 
 
 fn compile(
     (path, pick): (&Path, Option<&str>),
-    target: TargetArg,
+    target: Option<TargetArg>,
     method: Method,
     stage: Option<StageArg>,
     output: Option<&Path>,
     stats: bool,
     (up, section): (Option<DVec3>, Option<Plane>),
 ) -> Result<ExitCode, String> {
+    let target = TargetArg::resolve(target, output)?;
+    if let Some(output) = output {
+        writable(output)?;
+    }
     let glsl = matches!(target, TargetArg::Glsl | TargetArg::GlslEs);
     if stage.is_some() && !glsl {
         return Err(
@@ -1255,9 +1311,13 @@ fn compile(
     }
     .map_err(|e| e.to_string())?;
     if stats {
-        eprintln!(
+        stderr_line!(
             "{:<14} {:<22} {:>12} {:>12} {:>14}",
-            "function", "face, path", "tree nodes", "graph nodes", "IR expressions"
+            "function",
+            "face, path",
+            "tree nodes",
+            "graph nodes",
+            "IR expressions"
         );
         for ((f, id), kind) in compiled
             .function_stats()
@@ -1270,9 +1330,13 @@ fn compile(
                 Method::Paper => "paper newton",
             };
             let face = format!("{}, {path}", compiled.solid.face_name(id));
-            eprintln!(
+            stderr_line!(
                 "{:<14} {:<22} {:>12} {:>12} {:>14}",
-                f.name, face, f.tree_nodes, f.graph_nodes, f.ir_expressions
+                f.name,
+                face,
+                f.tree_nodes,
+                f.graph_nodes,
+                f.ir_expressions
             );
         }
         // After the faces' functions: the fold's and the inside's.
@@ -1281,9 +1345,13 @@ fn compile(
                 Some(fold) if f.name == "fold_eval" => format!("fold, {} cells", fold.cells.len()),
                 _ => "inside, sections".to_string(),
             };
-            eprintln!(
+            stderr_line!(
                 "{:<14} {:<22} {:>12} {:>12} {:>14}",
-                f.name, what, f.tree_nodes, f.graph_nodes, f.ir_expressions
+                f.name,
+                what,
+                f.tree_nodes,
+                f.graph_nodes,
+                f.ir_expressions
             );
         }
     }
@@ -1328,7 +1396,7 @@ fn compile_scene(
     .map_err(|e| e.to_string())?;
     if stats {
         let module = compiled.naga_module();
-        eprintln!(
+        stderr_line!(
             "{} solids, {} shapes: {} functions, {} entry points, {} constants",
             compiled
                 .shapes
@@ -1342,7 +1410,7 @@ fn compile_scene(
         );
         for (k, shape) in compiled.shapes.iter().enumerate() {
             let names: Vec<&str> = shape.solids.iter().map(|s| s.name.as_str()).collect();
-            eprintln!("shape {k}: {}", names.join(", "));
+            stderr_line!("shape {k}: {}", names.join(", "));
         }
     }
     write_output(output, &bytes, matches!(target, TargetArg::Spirv))
@@ -1388,6 +1456,10 @@ fn export(
     size: SizeArgs,
 ) -> Result<ExitCode, String> {
     let format = tpps::mesh::Format::from_path(output)?;
+    writable(output)?;
+    if let Some(preview) = preview {
+        writable(preview)?;
+    }
     let source = read(path)?;
     let Some(scene) = load_scene(&source, &mut Report::Terminal) else {
         return Ok(ExitCode::FAILURE);
@@ -1494,24 +1566,24 @@ fn mesh_of(label: &str, solid: &tpps::solid::Solid, resolution: u32) -> Result<M
         });
     }
     let [su, sv, sw] = report.segments;
-    eprintln!(
+    stderr_line!(
         "{label}: {} triangles, {} vertices (segments u {su}, v {sv}, w {sw})",
         mesh.triangles.len(),
         mesh.positions.len()
     );
     let volume = tpps::measure::volume(solid);
-    eprintln!(
+    stderr_line!(
         "volume {:.6} (the solid's: {volume:.6}, {:+.3}%)",
         report.volume,
         100.0 * (report.volume - volume) / volume
     );
     if report.open_edges > 0 || report.flipped_edges > 0 {
-        eprintln!(
+        stderr_line!(
             "warning: the mesh is not closed: {} edges not shared by two triangles, {} walked the same way by both",
             report.open_edges, report.flipped_edges
         );
     } else {
-        eprintln!("watertight: every edge is shared by two triangles, all facing out");
+        stderr_line!("watertight: every edge is shared by two triangles, all facing out");
     }
     Ok(mesh)
 }
@@ -1592,7 +1664,7 @@ fn render(
         .map_err(|e| e.to_string())?;
     let renderer = Renderer::new_with(&compiled, backend, pipeline).map_err(|e| e.to_string())?;
     let why = fallback_note(renderer.fallback());
-    eprintln!(
+    stderr_line!(
         "{}: {width}×{height}, {} method, on {}{why}",
         output.display(),
         look.method.name(),
@@ -1688,7 +1760,7 @@ fn render_scene(
     let renderer =
         render::scene::SceneRenderer::new(&compiled, backend).map_err(|e| e.to_string())?;
     let why = fallback_note(renderer.fallback());
-    eprintln!(
+    stderr_line!(
         "{}: {width}×{height}, {} solid{}, {} method, on {}{why}",
         output.display(),
         names.len(),
@@ -1706,7 +1778,7 @@ fn render_scene(
                 format!("{name} #{r:02x}{g:02x}{b:02x}")
             })
             .collect();
-        eprintln!("solids: {}", colors.join(", "));
+        stderr_line!("solids: {}", colors.join(", "));
     }
     let (still, depth) = match written {
         Written::Still(still, depth) => (still, depth),
@@ -1756,7 +1828,9 @@ fn legend(compiled: &tpps::Compiled, options: &RenderOptions) {
     match options.shade {
         ShadeMode::Iterations => {
             let scale = options.heat_scale.unwrap_or(render::shading::HEAT_MAX);
-            eprintln!("heat map: black 0 to white {scale} Newton steps a pixel (--scale sets it)");
+            stderr_line!(
+                "heat map: black 0 to white {scale} Newton steps a pixel (--scale sets it)"
+            );
         }
         ShadeMode::Faces => {
             let mut faces: Vec<String> = FaceId::ALL
@@ -1773,7 +1847,7 @@ fn legend(compiled: &tpps::Compiled, options: &RenderOptions) {
                 let name = render::shading::FACE_COLOR_NAMES[render::shading::FOLD_FACE];
                 faces.push(format!("fold {name}"));
             }
-            eprintln!("faces: {}", faces.join(", "));
+            stderr_line!("faces: {}", faces.join(", "));
         }
         _ => {}
     }
@@ -1800,7 +1874,7 @@ fn warn_if_empty(compiled: &tpps::Compiled, options: &RenderOptions, images: &[&
         }
         _ => "the camera does not see it (look at it with --look-at, or move the eye)",
     };
-    eprintln!("warning: the image shows nothing of the solid: {why}");
+    stderr_line!("warning: the image shows nothing of the solid: {why}");
 }
 
 /// Writes the depths a renderer gave (`--depth`) as a NumPy array.
@@ -1813,10 +1887,14 @@ fn save_depth(
     std::fs::write(path, bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
 }
 
-/// Refuses an output whose folder does not exist before any work is done
-/// (the write would fail after the render).
+/// Refuses an output whose folder does not exist, or that is a folder,
+/// before any work is done (the write would fail after the render).
 fn writable(output: &Path) -> Result<(), String> {
     match output.parent() {
+        _ if output.is_dir() => Err(format!(
+            "cannot write `{}`: it is a folder",
+            output.display()
+        )),
         Some(folder) if !folder.as_os_str().is_empty() && !folder.is_dir() => Err(format!(
             "cannot write `{}`: the folder `{}` does not exist",
             output.display(),
@@ -1965,24 +2043,24 @@ fn serve(
             Report::Terminal => String::new(),
         };
         if colour_on_stderr() {
-            eprint!("{text}");
+            stderr_text!("{text}");
         } else {
-            eprint!("{}", render::page::terminal::plain(&text));
+            stderr_text!("{}", render::page::terminal::plain(&text));
         }
         let data = match compiled {
             Ok(Some(compiled)) => {
-                eprintln!("{}: compiled", watched.display());
+                stderr_line!("{}: compiled", watched.display());
                 Ok(compiled)
             }
             Ok(None) => Err(text),
             Err(e) => {
-                eprintln!("error: {e}");
+                stderr_line!("error: {e}");
                 Err(format!("{text}error: {e}\n"))
             }
         };
         render::page::serve::Built { data, files }
     });
-    eprintln!(
+    stderr_line!(
         "serving {} at http://{}/ (Ctrl-C stops)",
         path.display(),
         server.address()
@@ -2011,7 +2089,7 @@ fn view(
         let source = match read(&reload_path) {
             Ok(s) => s,
             Err(e) => {
-                eprintln!("error: {e}; keeping the last good solid");
+                stderr_line!("error: {e}; keeping the last good solid");
                 return render::window::Reloaded {
                     file: None,
                     read: files,
@@ -2022,7 +2100,7 @@ fn view(
         let compiled = match compile_file(&source, (variant, pick.as_deref()), report, &mut files) {
             Ok(compiled) => compiled,
             Err(e) => {
-                eprintln!("error: {e}");
+                stderr_line!("error: {e}");
                 None
             }
         };
@@ -2036,7 +2114,7 @@ fn view(
         loaded |= compiled.is_some();
         tried = true;
         if !message.is_empty() {
-            eprintln!("{}: {message}", source.name);
+            stderr_line!("{}: {message}", source.name);
         }
         render::window::Reloaded {
             file: compiled,

@@ -310,13 +310,15 @@ impl Drawing {
         match built.try_recv() {
             Ok(Ok(pipeline)) => *drawn = pipeline,
             Ok(Err(e)) => {
-                eprintln!(
+                crate::stderr_line!(
                     "error: the proxies could not be built ({e}): the full-screen search draws on"
                 )
             }
             Err(std::sync::mpsc::TryRecvError::Empty) => return,
             Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                eprintln!("error: the proxies' build stopped: the full-screen search draws on")
+                crate::stderr_line!(
+                    "error: the proxies' build stopped: the full-screen search draws on"
+                )
             }
         }
         *proxies = Proxies::None;
@@ -496,7 +498,7 @@ impl Viewer {
         let mut read = reloaded.read;
         read.insert(0, self.options.path.clone());
         if let Err(e) = self.watcher.watch(&read) {
-            eprintln!("error: {e}");
+            crate::stderr_line!("error: {e}");
         }
         let Some(file) = reloaded.file else {
             return;
@@ -522,7 +524,7 @@ impl Viewer {
             let pipeline = self.options.pipeline.unwrap_or_default();
             match Drawing::new(&state.gpu, &loaded.file, pipeline, state.config.format) {
                 Ok(d) => state.drawing = Some(d),
-                Err(e) => eprintln!("error: {e}"),
+                Err(e) => crate::stderr_line!("error: {e}"),
             }
             state.window.set_title(&title);
             state.window.request_redraw();
@@ -640,7 +642,7 @@ impl Viewer {
         }
         .map_err(|e| e.to_string())?;
         image.save_png(path).map_err(|e| e.to_string())?;
-        eprintln!("saved {}", path.display());
+        crate::stderr_line!("saved {}", path.display());
         Ok(())
     }
 
@@ -651,14 +653,14 @@ impl Viewer {
                 "q" => event_loop.exit(),
                 "m" if self.options.render.section.is_some() => {
                     // As `tpps render` refuses --method paper with --section.
-                    eprintln!("method: exact (the paper's method cannot cut: view without --section to compare)");
+                    crate::stderr_line!("method: exact (the paper's method cannot cut: view without --section to compare)");
                 }
                 "m" => {
                     self.options.method = match self.options.method {
                         Method::Exact => Method::Paper,
                         Method::Paper => Method::Exact,
                     };
-                    eprintln!("method: {:?}", self.options.method);
+                    crate::stderr_line!("method: {:?}", self.options.method);
                     self.recompile();
                 }
                 "[" | "]" => {
@@ -669,7 +671,7 @@ impl Viewer {
                     {
                         let step = SECTION_STEP * radius;
                         plane.offset += if c.as_str() == "]" { step } else { -step };
-                        eprintln!("section offset: {:.4}", plane.offset);
+                        crate::stderr_line!("section offset: {:.4}", plane.offset);
                         if let Some(state) = &self.window {
                             state.window.request_redraw();
                         }
@@ -677,7 +679,7 @@ impl Viewer {
                 }
                 "s" => {
                     self.options.render.shade = self.options.render.shade.next_interactive();
-                    eprintln!("shading: {:?}", self.options.render.shade);
+                    crate::stderr_line!("shading: {:?}", self.options.render.shade);
                 }
                 "p" => {
                     self.screenshots += 1;
@@ -689,7 +691,7 @@ impl Viewer {
                         .to_string_lossy();
                     let path = PathBuf::from(format!("tpps-{stem}-{}.png", self.screenshots));
                     if let Err(e) = self.save(&path) {
-                        eprintln!("error: {e}");
+                        crate::stderr_line!("error: {e}");
                     }
                 }
                 "r" => self.reframe(&self.options.view.clone()),
@@ -715,7 +717,7 @@ impl ApplicationHandler for Viewer {
         }
         match self.open(event_loop) {
             Ok(state) => {
-                eprintln!("{}", controls(self.options.render.section.is_some()));
+                crate::stderr_line!("{}", controls(self.options.render.section.is_some()));
                 state.window.request_redraw();
                 self.window = Some(state);
             }

@@ -526,6 +526,94 @@ mod fuzz_campaign {
         }
     }
 
+    /// Where stderr cannot be written (a full device; a pipe whose reader
+    /// has gone), what a command says is lost but what it does is not: the
+    /// file is written, and the exit code is the command's.
+    #[test]
+    fn a_closed_stderr_loses_only_the_words() {
+        let dir = std::env::temp_dir().join(format!("tpps-stderr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let png = dir.join("t.png");
+        let stl = dir.join("t.stl");
+        let (png_arg, stl_arg) = (png.to_str().unwrap(), stl.to_str().unwrap());
+        let runs: [(&[&str], i32); 3] = [
+            (
+                &[
+                    "render",
+                    "examples/tetrahedron.tpps",
+                    "-o",
+                    png_arg,
+                    "--width",
+                    "32",
+                    "--height",
+                    "24",
+                ],
+                0,
+            ),
+            (&["export", "examples/tetrahedron.tpps", "-o", stl_arg], 0),
+            (&["check", "tests/diagnostics/E0002-unknown-name.tpps"], 1),
+        ];
+        for (args, code) in runs {
+            let full = std::fs::OpenOptions::new()
+                .write(true)
+                .open("/dev/full")
+                .unwrap();
+            let out = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+                .args(args)
+                .current_dir(common::root())
+                .stderr(full)
+                .output()
+                .unwrap();
+            assert_eq!(out.status.code(), Some(code), "{args:?}");
+        }
+        assert!(tpps::render::Image::load_png(&png).is_ok(), "no picture");
+        assert!(std::fs::metadata(&stl).unwrap().len() > 84, "no mesh");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// `compile` writes what its output's extension names, refuses a
+    /// `--target` that disagrees with it, and (as `render` and `export`)
+    /// refuses a folder as the output before any work.
+    #[test]
+    fn outputs_are_named_for_what_they_hold() {
+        let dir = std::env::temp_dir().join(format!("tpps-outputs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let at = |name: &str| dir.join(name).to_str().unwrap().to_string();
+        let compile = |args: &[&str]| {
+            common::tpps(&[&["compile", "examples/tetrahedron.tpps"][..], args].concat())
+        };
+        common::assert_succeeded(&compile(&["-o", &at("t.spv")]));
+        let spirv = std::fs::read(at("t.spv")).unwrap();
+        assert_eq!(spirv[..4], 0x0723_0203u32.to_le_bytes(), "not SPIR-V");
+        common::assert_succeeded(&compile(&["-o", &at("t.frag")]));
+        let glsl = std::fs::read_to_string(at("t.frag")).unwrap();
+        assert!(glsl.contains("#version"), "not GLSL");
+        let out = compile(&["--target", "glsl", "-o", &at("u.spv")]);
+        assert_eq!(out.status.code(), Some(1));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            stderr.contains("names a SPIR-V file, but --target glsl writes GLSL"),
+            "{stderr}"
+        );
+        assert!(!dir.join("u.spv").exists());
+        let folders = ["f.wgsl", "f.png", "f.stl"].map(|name| {
+            std::fs::create_dir_all(dir.join(name)).unwrap();
+            at(name)
+        });
+        for (command, folder) in ["compile", "render", "export"].iter().zip(&folders) {
+            let args = [command, "examples/tetrahedron.tpps", "-o", folder];
+            let out = common::tpps(&args);
+            assert_eq!(out.status.code(), Some(1), "{args:?}");
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(stderr.contains("it is a folder"), "{args:?}: {stderr}");
+            assert!(
+                !stderr.contains("exact method"),
+                "{args:?}: worked first: {stderr}"
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     fn invalid_utf8_gets_its_code_from_every_command() {
         for command in ["check", "compile", "render"] {
