@@ -108,7 +108,8 @@ fn vs_polygon(v: PolygonVertex) -> PolygonFragment {
 // there, the surface, and how far from the fragment's point on the shell
 // a root may lie to count as its own (the same at the three corners).
 // The prism's outward normals lie within `facing.w` (radians) of the
-// axis `facing.xyz`; `sphere` (centre, radius) holds it.
+// axis `facing.xyz`; `sphere` (centre, radius) holds it; `bulges` is 1
+// where its part of the face bulges out (`plan::proxy::Prism::bulges`).
 struct ShellVertex {
     @location(0) position: vec3<f32>,
     @location(1) params: vec2<f32>,
@@ -116,6 +117,7 @@ struct ShellVertex {
     @location(3) reach: f32,
     @location(4) facing: vec4<f32>,
     @location(5) sphere: vec4<f32>,
+    @location(6) bulges: u32,
 }
 
 struct ShellFragment {
@@ -124,6 +126,7 @@ struct ShellFragment {
     @location(1) params: vec2<f32>,
     @location(2) @interpolate(flat) surface: u32,
     @location(3) @interpolate(flat) reach: f32,
+    @location(4) @interpolate(flat) bulges: u32,
 }
 
 // A prism whose every outward normal faces away from every ray that meets
@@ -138,7 +141,7 @@ fn vs_shell(v: ShellVertex) -> ShellFragment {
     let turn = v.facing.w + rays;
     let away = turn < 1.5707963 && dot(gap, v.facing.xyz) > distance * sin(turn);
     let position = select(project(v.position), vec4<f32>(0.0), away);
-    return ShellFragment(position, v.position, v.params, v.surface, v.reach);
+    return ShellFragment(position, v.position, v.params, v.surface, v.reach, v.bulges);
 }
 
 // What every fragment of the pass writes: the colour, whether the pixel
@@ -204,8 +207,8 @@ fn fs_polygon(f: PolygonFragment) -> DrawnFlat {
 // Generated: one call of each template per surface of its kind (curved
 // and flat faces: `shell_face`; bilinear ones: `box_face`), each with its
 // own index in place of the 0u.
-fn shell_faces(hit: ptr<function, Hit>, surface: u32, seed: vec2<f32>, near: vec3<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    shell_face(hit, 0u, surface, seed, near, reach, origin, dir);
+fn shell_faces(hit: ptr<function, Hit>, surface: u32, seed: vec2<f32>, near: vec3<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>, bulges: bool) {
+    shell_face(hit, 0u, surface, seed, near, reach, origin, dir, bulges);
 }
 
 fn box_faces(hit: ptr<function, Hit>, surface: u32, origin: vec3<f32>, dir: vec3<f32>) {
@@ -221,16 +224,17 @@ override SHELL_STEPS: u32;
 // within `reach` of `near` is the hit where it is on the face (within the
 // edge tolerance), a miss where it is not. Newton that does not converge
 // on a ray that passes the face came nearest the ray where the face turns
-// edge-on to it (the silhouette seen from the eye): where the face is
-// edge-on at the nearest point Newton found, the ray passes it, a miss (so
-// the rays through a shell beyond a silhouette, most of the marks, need no
-// search); else nothing is proven (face -2). The normal is the last
+// edge-on to it (the silhouette seen from the eye): where the face bulges
+// (`bulges`) and is edge-on at the nearest point Newton found, the ray
+// passes it, a miss (so the rays through a shell beyond a silhouette, most
+// of the marks, need no search); else nothing is proven (face -2): on a
+// saddle or a hollow a ray that grazes the face there may cross it. The normal is the last
 // step's (`take`'s, evaluated once more a little inside where the root is
 // a singular point: one call of eval_face for both, which a software
 // rasteriser runs only as often as some fragment of its block needs).
 // `face` is a constant at every call: once inlined only that face's path
 // remains.
-fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>, near: vec3<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>) {
+fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>, near: vec3<f32>, reach: f32, origin: vec3<f32>, dir: vec3<f32>, bulges: bool) {
     if face != surface {
         return;
     }
@@ -284,7 +288,7 @@ fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>,
     // that is zero or not a number proves nothing.)
     var found = no_hit();
     if !(length(off) < tolerance) {
-        found.face = select(-2, -1, dot(closest_n, closest_n) > 0.0 && edge_on(closest_n, dir));
+        found.face = select(-2, -1, bulges && dot(closest_n, closest_n) > 0.0 && edge_on(closest_n, dir));
     } else if !(length(e.point - near) <= reach) {
         found.face = -2;
     } else if improves(&found, box_, root, 0.0) {
@@ -315,7 +319,7 @@ fn fs_shell(f: ShellFragment) -> Drawn {
     let dir = fragment_ray(f.position);
     let origin = camera.eye.xyz;
     var hit = no_hit();
-    shell_faces(&hit, f.surface, f.params, f.world, f.reach, origin, dir);
+    shell_faces(&hit, f.surface, f.params, f.world, f.reach, origin, dir, f.bulges != 0u);
     if hit.face < -1 {
         let tile = vec2<u32>(f.position.xy) / MARK_TILE;
         marking_tiles[tile.y * tiles_across() + tile.x] = 1u;

@@ -236,6 +236,8 @@ pub struct ShellCorner {
     pub reach: f64,
     /// The prism's `Prism::facing`: its normals' cone.
     pub facing: Facing,
+    /// The prism's `Prism::bulges`.
+    pub bulges: bool,
     /// Around the prism.
     pub sphere: Sphere,
 }
@@ -277,6 +279,11 @@ pub struct Prism {
     pub reach: f64,
     /// Its part of the face's outward normals.
     pub facing: Facing,
+    /// Whether its part of the face bulges out (convex seen from outside,
+    /// sampled): there a ray that Newton brings no nearer than where the
+    /// face turns edge-on to it passes the face, a miss the fragment may
+    /// prove. On a saddle or a hollow such a ray may still cross the face.
+    pub bulges: bool,
     /// Where only its sheet on the face's outward side is drawn (`shell`
     /// says why the rest need not be), that sheet's index in `sheets`;
     /// None where all of it is drawn.
@@ -376,6 +383,7 @@ impl Shell {
                     surface: self.surface,
                     reach: prism.reach,
                     facing: prism.facing,
+                    bulges: prism.bulges,
                     sphere,
                 })
             })
@@ -457,6 +465,31 @@ fn facing(normals: &[DVec3]) -> Facing {
     }
 }
 
+/// Whether a square's face bulges out, from its `SHELL_SAMPLES` ×
+/// `SHELL_SAMPLES` sampled points and unit outward normals (row by row):
+/// between every two neighbours (along either parameter and both
+/// diagonals) the normal turns the way the point moves, as on a sphere,
+/// or not at all, as along a cylinder's side: (n₂ − n₁)·(p₂ − p₁) ≥ 0, to
+/// a turn of 10⁻⁹ radians. Not where a normal is missing (an apex, a pole,
+/// a fold).
+fn bulges(points: &[DVec3], normals: &[DVec3]) -> bool {
+    let n = SHELL_SAMPLES as isize;
+    let at = |x: isize, y: isize| (y * n + x) as usize;
+    let inside = |x: isize, y: isize| (0..n).contains(&x) && (0..n).contains(&y);
+    let mut pairs = (0..n * n).flat_map(|k| {
+        let (x, y) = (k % n, k / n);
+        [(1, 0), (0, 1), (1, 1), (1, -1)]
+            .into_iter()
+            .filter(move |&(dx, dy)| inside(x + dx, y + dy))
+            .map(move |(dx, dy)| (at(x, y), at(x + dx, y + dy)))
+    });
+    !normals.contains(&DVec3::ZERO)
+        && pairs.all(|(i, j)| {
+            let moved = points[j] - points[i];
+            (normals[j] - normals[i]).dot(moved) >= -1e-9 * moved.length()
+        })
+}
+
 /// The shell of `surface`, the plan's `k`th, of `solid`.
 fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
     let radius = solid.bounds().radius;
@@ -509,10 +542,12 @@ fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
     };
     let mut stray = 0.0f64;
     let mut facings = Vec::with_capacity(na * nb);
+    let mut bulging = Vec::with_capacity(na * nb);
     let last = (SHELL_SAMPLES - 1) as f64;
     for j in 0..nb {
         for i in 0..na {
             let mut normals = Vec::with_capacity(SHELL_SAMPLES * SHELL_SAMPLES);
+            let mut samples = Vec::with_capacity(SHELL_SAMPLES * SHELL_SAMPLES);
             let [p00, p10, p11, p01] = corners_of(i, j).map(|k| points[k]);
             for y in 0..SHELL_SAMPLES {
                 for x in 0..SHELL_SAMPLES {
@@ -528,8 +563,10 @@ fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
                     }
                     stray = stray.max((e.point - flat).length());
                     normals.push(outward * e.d_a.cross(e.d_b).normalize_or_zero());
+                    samples.push(e.point);
                 }
             }
+            bulging.push(bulges(&samples, &normals));
             // A ray may meet a face out past its border (by the edge
             // tolerance) on the side turned away, where it grazes the
             // border: the border's squares are always drawn.
@@ -541,7 +578,7 @@ fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
         }
     }
     let thickness = SHELL_SAFETY * stray + PAD * radius;
-    let (points, normals, facings) = (&points, &normals, &facings);
+    let (points, normals, facings, bulging) = (&points, &normals, &facings, &bulging);
     let prisms = (0..nb)
         .flat_map(|j| (0..na).map(move |i| (i, j)))
         .map(|(i, j)| {
@@ -585,6 +622,7 @@ fn shell(k: u32, surface: &super::Surface, solid: &Solid) -> Option<Shell> {
                 params: corners.map(|k| params[k]),
                 reach: 2.0 * side + 2.0 * thickness,
                 facing,
+                bulges: bulging[j * na + i],
                 // A ray from outside meets the face at its nearest root
                 // from the side its outward normal points to, through the
                 // sheet the prisms' outer sheets make together (each pushed
@@ -838,5 +876,53 @@ mod tests {
         let folded = named("folded-sheet.tpps");
         let all = shells(folded).into_iter().flatten().flat_map(|s| s.prisms);
         assert!(all.into_iter().all(|p| p.outer.is_none()));
+    }
+
+    /// Prisms bulge where the face is convex seen from outside: the ball's
+    /// sphere but at its poles, the cylinder sector's outer wall; not its
+    /// inner wall (a hollow), nor the torus sector's side nearest its axis
+    /// (a saddle), whose far side bulges.
+    #[test]
+    fn prisms_bulge_where_the_face_is_convex() {
+        let solids = crate::example_solids();
+        let shells_of = |name: &str| {
+            let solid = &solids.iter().find(|(p, _)| p.ends_with(name)).unwrap().1;
+            (solid.bounds().center, shells(solid).unwrap())
+        };
+        let share = |prisms: &[&Prism]| {
+            prisms.iter().filter(|p| p.bulges).count() as f64 / prisms.len() as f64
+        };
+        let (_, ball) = shells_of("ball.tpps");
+        let sphere: Vec<&Prism> = ball[0].prisms.iter().collect();
+        assert!(share(&sphere) > 0.9, "the sphere: {}", share(&sphere));
+        // The sector's walls are u = 0 (radius 1) and u = 1 (radius 2).
+        let (_, sector) = shells_of("cylinder-sector.tpps");
+        let wall = |radius: f64| -> Vec<&Prism> {
+            let on = |p: &&Prism| {
+                let radii = p.sheets[0].map(|c| c.truncate().length());
+                radii.iter().all(|r| (r - radius).abs() < 0.02)
+            };
+            sector
+                .iter()
+                .flat_map(|s| s.prisms.iter().filter(on))
+                .collect()
+        };
+        assert_eq!(share(&wall(2.0)), 1.0, "the outer wall");
+        assert_eq!(share(&wall(1.0)), 0.0, "the inner wall");
+        // The torus sector's tube about its centre circle: its side facing
+        // the axis is a saddle.
+        let (_, torus) = shells_of("torus-sector.tpps");
+        // Its tube, not its end caps (discs).
+        let tube = torus.iter().max_by_key(|s| s.prisms.len()).unwrap();
+        let tube: Vec<&Prism> = tube.prisms.iter().collect();
+        let axis_distance = |p: &&&Prism| p.sheets[0][0].truncate().length();
+        let mut by_distance = tube.clone();
+        by_distance.sort_by(|a, b| axis_distance(&a).total_cmp(&axis_distance(&b)));
+        let tenth = by_distance.len() / 10;
+        assert_eq!(share(&by_distance[..tenth]), 0.0, "nearest the axis");
+        assert!(
+            share(&by_distance[by_distance.len() - tenth..]) > 0.9,
+            "farthest"
+        );
     }
 }

@@ -92,6 +92,7 @@ struct ShellVertex {
     reach: f32,
     facing: [f32; 4],
     sphere: [f32; 4],
+    bulges: u32,
 }
 
 impl From<&ShellCorner> for ShellVertex {
@@ -113,6 +114,7 @@ impl From<&ShellCorner> for ShellVertex {
                 .as_vec3()
                 .extend(c.sphere.radius as f32)
                 .to_array(),
+            bulges: u32::from(c.bulges),
         }
     }
 }
@@ -122,9 +124,9 @@ const POLYGON_ATTRIBUTES: [wgpu::VertexAttribute; 7] = wgpu::vertex_attr_array![
     0 => Float32x3, 1 => Uint32, 2 => Float32x4,
     3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
 ];
-const SHELL_ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
+const SHELL_ATTRIBUTES: [wgpu::VertexAttribute; 7] = wgpu::vertex_attr_array![
     0 => Float32x3, 1 => Float32x2, 2 => Uint32, 3 => Float32,
-    4 => Float32x4, 5 => Float32x4
+    4 => Float32x4, 5 => Float32x4, 6 => Uint32
 ];
 const BOX_ATTRIBUTES: [wgpu::VertexAttribute; 7] = wgpu::vertex_attr_array![
     0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3,

@@ -290,3 +290,24 @@ fn a_build_no_longer_wanted_stops() {
     assert!(matches!(built, Err(GpuError::Abandoned)), "built anyway");
     assert_eq!(asked.get(), 1, "asked again after the answer");
 }
+
+/// A torus whose core circle waves in and out (eight times around): its
+/// inner side is a saddle, where a ray that grazes the tube may cross it
+/// though Newton from a fragment came no nearer than where the tube turns
+/// edge-on. The proxies proved such rays misses and left a hole there;
+/// they now leave them to the search: every pixel the full-screen search
+/// hits, the proxies hit.
+#[test]
+fn a_saddle_keeps_its_grazing_hits() {
+    let source = "param v in [0, 2*pi]\nparam w in [0, 2*pi]\nR = 2 + 0.3*sin(8*v)\nr = 0.5*u\nM = ((R + r*cos(w))*cos(v), (R + r*cos(w))*sin(v), r*sin(w))\n";
+    let compiled = compile("wavy torus", source, Method::Exact);
+    let [proxies, full] = renderers(&compiled);
+    let camera = View::default().camera(&compiled.solid, 200, 150);
+    let options = RenderOptions::default();
+    let [p, f] = [&proxies, &full].map(|r| r.depth(&camera, &options).unwrap());
+    let holes: Vec<(u32, u32)> = (0..150)
+        .flat_map(|y| (0..200).map(move |x| (x, y)))
+        .filter(|&(x, y)| f.at(x, y).is_finite() && !p.at(x, y).is_finite())
+        .collect();
+    assert!(holes.is_empty(), "holes at {holes:?}");
+}
