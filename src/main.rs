@@ -177,8 +177,8 @@ enum Command {
         /// solids are searched each within its bounds, in one pass).
         /// Default: fullscreen for a still (the proxies' shaders take longer
         /// to compile than they save on one picture), proxies for a
-        /// turntable.
-        #[arg(long, value_enum)]
+        /// turntable. Given, the render is on the GPU (as with --gpu).
+        #[arg(long, value_enum, conflicts_with = "cpu")]
         pipeline: Option<PipelineArg>,
         /// Render N frames of a full turn around the vertical axis, from
         /// --theta on, into an animation (by the output's extension: *.gif,
@@ -674,7 +674,7 @@ fn main() -> ExitCode {
             size,
             &look,
             (
-                match (cpu, gpu) {
+                match (cpu, gpu || pipeline.is_some()) {
                     (true, _) => Backend::Cpu,
                     (_, true) => Backend::Gpu,
                     _ => Backend::Auto,

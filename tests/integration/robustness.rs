@@ -614,6 +614,39 @@ mod fuzz_campaign {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    /// `--pipeline` picks how the GPU draws: given alone it draws on the
+    /// GPU (the automatic choice takes the CPU beside a software GPU), and
+    /// beside `--cpu` it is refused.
+    #[test]
+    fn a_pipeline_asked_for_draws_on_the_gpu() {
+        let out_png =
+            std::env::temp_dir().join(format!("tpps-pipeline-{}.png", std::process::id()));
+        let png = out_png.to_str().unwrap();
+        let size = ["--width", "40", "--height", "30"];
+        let render = |flags: &[&str]| {
+            common::tpps(
+                &[
+                    &["render", "examples/tetrahedron.tpps", "-o", png][..],
+                    flags,
+                    &size,
+                ]
+                .concat(),
+            )
+        };
+        let out = render(&["--pipeline", "proxies"]);
+        common::assert_succeeded(&out);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("on the GPU"), "{stderr}");
+        let out = render(&["--pipeline", "proxies", "--cpu"]);
+        assert_eq!(out.status.code(), Some(2));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            stderr.contains("cannot be used with") && stderr.contains("--cpu"),
+            "{stderr}"
+        );
+        std::fs::remove_file(&out_png).unwrap();
+    }
+
     #[test]
     fn invalid_utf8_gets_its_code_from_every_command() {
         for command in ["check", "compile", "render"] {
