@@ -13,7 +13,7 @@
 //! the exact Jacobian decides them, fold crossings included).
 
 use crate::expr::Tape;
-use crate::geom::{DMat3, DVec3, Ray};
+use crate::geom::{DMat3, DVec2, DVec3, Ray};
 use crate::intersect::Intersector;
 use crate::render::cpu::CpuRenderer;
 use crate::solid::{Range, Solid, BOUNDS_MARGIN};
@@ -151,23 +151,83 @@ fn area(solid: &Solid, pieces: usize) -> f64 {
         .sum()
 }
 
-/// The least and greatest coordinates over the boundary surfaces' n × n
-/// grids.
+/// The least and greatest coordinates over the boundary surfaces: on each
+/// surface, its n × n grid's extreme sample along each axis, each then
+/// climbed to the extreme near it (a grid's sample falls short of a
+/// coordinate's top between samples, by a cell's curvature).
 fn extent(solid: &Solid, n: usize) -> (DVec3, DVec3) {
     let mut scratch = Vec::new();
     let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
     for surface in solid.plan().boundary() {
-        for at in surface.map.grid(n) {
-            let mut out = [0.0; 3];
-            surface.point_tape.eval_into(at, &mut scratch, &mut out);
-            let p = DVec3::from(out);
-            if p.is_finite() {
-                lo = lo.min(p);
-                hi = hi.max(p);
+        let [ra, rb] = surface.map.ranges;
+        let last = (n - 1) as f64;
+        let grid: Vec<DVec2> = (0..n * n)
+            .map(|k| {
+                DVec2::new(
+                    ra.lerp((k % n) as f64 / last),
+                    rb.lerp((k / n) as f64 / last),
+                )
+            })
+            .collect();
+        let cell = DVec2::new(ra.width(), rb.width()) / last;
+        for axis in 0..3 {
+            for sign in [-1.0, 1.0] {
+                let mut height = |ab: DVec2| {
+                    let p = surface.point(ab.x, ab.y, &mut scratch);
+                    Some(sign * p[axis]).filter(|_| p.is_finite())
+                };
+                let Some((top, at)) = grid
+                    .iter()
+                    .filter_map(|&ab| Some((height(ab)?, ab)))
+                    .max_by(|x, y| x.0.total_cmp(&y.0))
+                else {
+                    continue;
+                };
+                let top = climb(&mut height, (top, at), cell, [ra, rb]);
+                match sign > 0.0 {
+                    true => hi[axis] = hi[axis].max(top),
+                    false => lo[axis] = lo[axis].min(-top),
+                }
             }
         }
     }
     (lo, hi)
+}
+
+/// The greatest `height` near `at` (where it is `top`) within `ranges`: a
+/// pattern search from steps of `step`, each halved where no neighbour is
+/// higher, down to 10⁻¹² of the ranges.
+fn climb(
+    height: &mut dyn FnMut(DVec2) -> Option<f64>,
+    (mut top, mut at): (f64, DVec2),
+    mut step: DVec2,
+    [ra, rb]: [Range; 2],
+) -> f64 {
+    let least = 1e-12 * step.length();
+    let (lo, hi) = (DVec2::new(ra.lo, rb.lo), DVec2::new(ra.hi, rb.hi));
+    while step.length() > least {
+        let around = [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (1, -1),
+            (-1, 1),
+            (-1, -1),
+        ];
+        let higher = around
+            .iter()
+            .map(|&(x, y)| (at + step * DVec2::new(x as f64, y as f64)).clamp(lo, hi))
+            .filter_map(|ab| Some((height(ab)?, ab)))
+            .filter(|&(h, _)| h > top)
+            .max_by(|x, y| x.0.total_cmp(&y.0));
+        match higher {
+            Some((h, ab)) => (top, at) = (h, ab),
+            None => step *= 0.5,
+        }
+    }
+    top
 }
 
 /// The inertia tensor about the centroid from the raw moments.
@@ -268,5 +328,23 @@ mod tests {
         assert!((m.inertia[0][0].value - 1.0 / 6.0).abs() < 1e-9);
         assert!(m.inertia[0][1].value.abs() < 1e-9);
         assert_eq!(m.bounds[1][2].value, 1.0);
+    }
+
+    /// A coordinate's top between grid samples is found: a spherical shell
+    /// of outer radius 1.3 whose azimuth's samples miss its widest points
+    /// (w from 0.1) reaches ±1.3 along x and y.
+    #[test]
+    fn bounds_reach_between_the_samples() {
+        let source = "param v in [0.5, pi]\nparam w in [0.1, 2*pi + 0.1]\nr = 1 + 0.3*u\nM = (r*sin(v)*cos(w), r*sin(v)*sin(w), r*cos(v))";
+        let solid = crate::check_source(source).unwrap().solid;
+        let m = Measures::of(&solid);
+        for k in 0..2 {
+            let (lo, hi) = (m.bounds[0][k], m.bounds[1][k]);
+            assert!(
+                (hi.value - 1.3).abs() < 1e-9 && (lo.value + 1.3).abs() < 1e-9,
+                "{m:?}"
+            );
+            assert!(hi.error < 1e-9, "{hi:?}");
+        }
     }
 }
