@@ -65,7 +65,7 @@ pub enum Code {
     /// A source file that is not valid UTF-8.
     InvalidUtf8,
     /// A solid without volume: M maps the parameter box to a surface, a
-    /// curve or a point.
+    /// curve or a point, or is a number nowhere in it.
     NoVolume,
     /// A line that is neither `NAME = expression` nor `param ...`: a
     /// misspelled keyword, two names in a row.

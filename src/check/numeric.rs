@@ -24,8 +24,9 @@ const F32_SPACING: f64 = f32::EPSILON as f64;
 const RESOLVED_FRACTION: f64 = 1e-2;
 
 /// The errors for M (written at `span`) over `ranges`: a value of M or of a
-/// step computing it beyond f32, a coordinate past [`MAX_COORDINATE`], or
-/// a solid thinner than f32 resolves where it lies.
+/// step computing it beyond f32, a coordinate past [`MAX_COORDINATE`], M
+/// a number nowhere (E0027: no volume), or a solid thinner than f32
+/// resolves where it lies.
 pub fn check_point(
     graph: &Graph,
     point: &Vec3,
@@ -74,6 +75,20 @@ pub fn check_point(
                 largest = largest.max(out[k].abs());
             }
         }
+    }
+    if min.iter().any(|m| !m.is_finite()) {
+        // Not a point of M is a number: there is nothing to draw or
+        // measure (a grid point where M is undefined is skipped, but not
+        // every one).
+        return vec![Diagnostic::new(Code::NoVolume, "the solid has no volume")
+            .with_primary(
+                span.clone(),
+                "M is not a number anywhere in the parameter box (sampled)",
+            )
+            .with_help(
+                "a square root or logarithm of a negative number, or a division by zero, \
+                 everywhere: check what M computes against the parameters' ranges",
+            )];
     }
     let Some(axis) = (0..3)
         .filter(|&k| max[k] > min[k])
