@@ -101,11 +101,14 @@ pub enum Code {
     NotAffine,
     /// A map that folds: det J changes sign inside the parameter box.
     Folds,
+    /// M infinite somewhere in the parameter box (a pole, a logarithm of
+    /// zero): the solid reaches infinity.
+    Unbounded,
 }
 
 impl Code {
     /// Every code, in order of its number.
-    pub const ALL: [Code; 43] = [
+    pub const ALL: [Code; 44] = [
         Code::Syntax,
         Code::UnknownName,
         Code::DuplicateDefinition,
@@ -149,6 +152,7 @@ impl Code {
         Code::InternalError,
         Code::NotAffine,
         Code::Folds,
+        Code::Unbounded,
     ];
 
     /// The printed code: `E....` for errors, `W....` for warnings.
@@ -197,14 +201,15 @@ impl Code {
             Code::InternalError => "E0100",
             Code::NotAffine => "W0001",
             Code::Folds => "W0002",
+            Code::Unbounded => "W0003",
         }
     }
 
-    /// Whether the code reports an error or a warning: `NotAffine` and
-    /// `Folds` warn.
+    /// Whether the code reports an error or a warning: `NotAffine`,
+    /// `Folds` and `Unbounded` warn.
     pub fn severity(self) -> Severity {
         match self {
-            Code::NotAffine | Code::Folds => Severity::Warning,
+            Code::NotAffine | Code::Folds | Code::Unbounded => Severity::Warning,
             _ => Severity::Error,
         }
     }

@@ -863,6 +863,24 @@ fn load_scene_reading(
     }
 }
 
+/// Refuses to `what` (measure, mesh) a scene whose check found a solid
+/// unbounded (W0003): no integral or mesh holds what reaches infinity,
+/// and the numbers would look like a solid's.
+fn refuse_unbounded(source: &Source, scene: &tpps::Scene, what: &str) -> Result<(), String> {
+    let unbounded = scene
+        .warnings
+        .0
+        .iter()
+        .any(|d| d.code == tpps::diagnostic::Code::Unbounded);
+    match unbounded {
+        true => Err(format!(
+            "cannot {what} `{}`: the solid is unbounded (W0003 above)",
+            source.name
+        )),
+        false => Ok(()),
+    }
+}
+
 /// The solid of a checked `scene` a command works on: the one named
 /// `pick` (an error where the file has none of that name), or the file's
 /// only one (a scene of several is E0037); printing the diagnostics. None
@@ -1042,6 +1060,7 @@ fn intersect(
     let Some(scene) = load_scene(&source, &mut Report::Terminal) else {
         return Ok(ExitCode::FAILURE);
     };
+    refuse_unbounded(&source, &scene, "measure")?;
     let blocks = scene.has_blocks();
     let solids = picked(&source, scene, pick)?;
     let mut objects = Vec::with_capacity(solids.len());
@@ -1159,6 +1178,7 @@ fn measure((path, pick): (&Path, Option<&str>), json: bool) -> Result<ExitCode, 
     let Some(scene) = load_scene(&source, &mut Report::Terminal) else {
         return Ok(ExitCode::FAILURE);
     };
+    refuse_unbounded(&source, &scene, "measure")?;
     let blocks = scene.has_blocks();
     let solids = picked(&source, scene, pick)?;
     let measures: Vec<tpps::measure::Measures> = solids
@@ -1464,6 +1484,7 @@ fn export(
     let Some(scene) = load_scene(&source, &mut Report::Terminal) else {
         return Ok(ExitCode::FAILURE);
     };
+    refuse_unbounded(&source, &scene, "export")?;
     let solids = picked(&source, scene, pick)?;
     if solids.len() > 1 && format == tpps::mesh::Format::Stl {
         return Err(format!(

@@ -26,7 +26,8 @@ const RESOLVED_FRACTION: f64 = 1e-2;
 /// The errors for M (written at `span`) over `ranges`: a value of M or of a
 /// step computing it beyond f32, a coordinate past [`MAX_COORDINATE`], M
 /// a number nowhere (E0027: no volume), or a solid thinner than f32
-/// resolves where it lies.
+/// resolves where it lies; and the warning (W0003) where M is infinite at
+/// a sample.
 pub fn check_point(
     graph: &Graph,
     point: &Vec3,
@@ -37,6 +38,7 @@ pub fn check_point(
     let (mut scratch, mut out) = (Vec::new(), [0.0; 3]);
     let (mut min, mut max) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     let mut largest = 0.0f64;
+    let mut pole = None;
     for at in grid(ranges, BOUNDS_SAMPLES) {
         tape.eval_into(at, &mut scratch, &mut out);
         // Every step of the computation, not only M: exp(100*u)*0 is fine
@@ -68,6 +70,9 @@ pub fn check_point(
                 MAX_COORDINATE,
             )];
         }
+        if let Some(k) = out.iter().position(|c| c.is_infinite()) {
+            pole = pole.or(Some((at, k, out[k])));
+        }
         if out.iter().all(|c| c.is_finite()) {
             for k in 0..3 {
                 min[k] = min[k].min(out[k]);
@@ -90,11 +95,15 @@ pub fn check_point(
                  everywhere: check what M computes against the parameters' ranges",
             )];
     }
+    let warnings: Vec<Diagnostic> = pole
+        .map(|(at, k, value)| unbounded(span, at, k, value))
+        .into_iter()
+        .collect();
     let Some(axis) = (0..3)
         .filter(|&k| max[k] > min[k])
         .min_by(|&a, &b| (max[a] - min[a]).total_cmp(&(max[b] - min[b])))
     else {
-        return Vec::new();
+        return warnings;
     };
     let thinnest = max[axis] - min[axis];
     let radius = (0..3)
@@ -104,7 +113,7 @@ pub fn check_point(
         / 2.0;
     let spacing = (largest + 2.5 * radius) * F32_SPACING;
     if spacing <= RESOLVED_FRACTION * thinnest {
-        return Vec::new();
+        return warnings;
     }
     vec![Diagnostic::new(
         Code::F32Resolution,
@@ -227,6 +236,30 @@ pub fn check_range(name: &str, range: Range, span: &Span) -> Option<Diagnostic> 
             short(range.width())
         ))
     })
+}
+
+/// The warning for M infinite at `at` (coordinate `k`, `value`): a pole
+/// or a logarithm of zero in the parameter box, where the solid reaches
+/// infinity. It is drawn (what the camera sees of it), but no mesh or
+/// integral holds it.
+fn unbounded(span: &Span, at: [f64; 3], k: usize, value: f64) -> Diagnostic {
+    Diagnostic::new(Code::Unbounded, "the solid is unbounded")
+        .with_primary(
+            span.clone(),
+            format!(
+                "{} of `M` is {}∞ at u={}, v={}, w={}",
+                ["x", "y", "z"][k],
+                if value > 0.0 { "+" } else { "-" },
+                short(at[0]),
+                short(at[1]),
+                short(at[2])
+            ),
+        )
+        .with_help(
+            "a division by zero or a logarithm of zero inside the parameter box: \
+             `measure` and `export` cannot hold a solid that reaches infinity",
+        )
+        .with_help("narrow the parameter ranges to keep away from it")
 }
 
 fn out_of_range(span: &Span, at: [f64; 3], value: f64, what: &str, limit: f64) -> Diagnostic {

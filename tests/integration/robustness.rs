@@ -647,6 +647,29 @@ mod fuzz_campaign {
         std::fs::remove_file(&out_png).unwrap();
     }
 
+    /// A solid that reaches infinity (`w/(w - 0.5)`) checks with W0003;
+    /// `measure` and `export` refuse it (their numbers and mesh would look
+    /// like a cube's), naming why.
+    #[test]
+    fn an_unbounded_solid_is_not_measured_or_exported() {
+        let file = "tests/diagnostics/W0003-unbounded.tpps";
+        let stl = std::env::temp_dir().join(format!("tpps-unbounded-{}.stl", std::process::id()));
+        for args in [
+            vec!["measure", file],
+            vec!["export", file, "-o", stl.to_str().unwrap()],
+        ] {
+            let out = common::tpps(&args);
+            assert_eq!(out.status.code(), Some(1), "{args:?}");
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                stderr.contains("warning[W0003]")
+                    && stderr.contains("the solid is unbounded (W0003 above)"),
+                "{args:?}: {stderr}"
+            );
+        }
+        assert!(!stl.exists(), "a mesh written");
+    }
+
     #[test]
     fn invalid_utf8_gets_its_code_from_every_command() {
         for command in ["check", "compile", "render"] {
