@@ -198,6 +198,8 @@ fn cli_writes_meshes_and_refuses_unknown_formats() {
     ]);
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("*.stl, *.obj or *.3mf"));
+    // A pole: the check warns (W0003) and export refuses what reaches
+    // infinity.
     let undefined = dir.join("undefined.tpps");
     std::fs::write(&undefined, "M = (2*u, 2*v, 2*w + 0.1/(u - 0.5))\n").unwrap();
     let holes = common::tpps(&[
@@ -208,7 +210,7 @@ fn cli_writes_meshes_and_refuses_unknown_formats() {
     ]);
     assert_eq!(holes.status.code(), Some(1));
     assert!(
-        String::from_utf8_lossy(&holes.stderr).contains("not finite at u=0.5"),
+        String::from_utf8_lossy(&holes.stderr).contains("the solid is unbounded (W0003 above)"),
         "{}",
         String::from_utf8_lossy(&holes.stderr)
     );
