@@ -1,7 +1,7 @@
 //! naga IR → shader text and binaries, one function per target. Every
 //! target is written from the same validated, constant-baked module.
 
-use crate::shader::look::{ShadeMode, CAMERA_FIELDS, EMBEDDING_FIELDS};
+use crate::look::{ShadeMode, CAMERA_FIELDS, EMBEDDING_FIELDS};
 use crate::shader::ShaderModule;
 use naga::back;
 use std::fmt;
@@ -23,6 +23,55 @@ pub enum Target {
     Msl,
     /// HLSL for shader model 5.1.
     Hlsl,
+    /// One self-contained HTML page that draws the solid with WebGPU
+    /// (`render::page`), around the module's WGSL.
+    Html,
+}
+
+impl Target {
+    /// Every target, in the order a file's extension prefers them.
+    pub const ALL: [Target; 8] = [
+        Target::Wgsl,
+        Target::Spirv,
+        Target::Glsl,
+        Target::GlslEs,
+        Target::ShaderToy,
+        Target::Msl,
+        Target::Hlsl,
+        Target::Html,
+    ];
+
+    /// The targets whose files end in `path`'s extension, the one such a
+    /// file gets first; None for another extension.
+    pub fn from_path(path: &std::path::Path) -> Option<&'static [Target]> {
+        let extension = path.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match extension.as_str() {
+            "wgsl" => &[Target::Wgsl],
+            "spv" => &[Target::Spirv],
+            "glsl" | "frag" | "vert" => &[Target::Glsl, Target::GlslEs, Target::ShaderToy],
+            "metal" | "msl" => &[Target::Msl],
+            "hlsl" => &[Target::Hlsl],
+            "html" | "htm" => &[Target::Html],
+            _ => return None,
+        })
+    }
+
+    /// What a file of the target holds, in words.
+    pub fn words(self) -> &'static str {
+        match self {
+            Target::Wgsl => "WGSL",
+            Target::Spirv => "SPIR-V",
+            Target::Glsl | Target::GlslEs | Target::ShaderToy => "GLSL",
+            Target::Html => "HTML",
+            Target::Msl => "MSL",
+            Target::Hlsl => "HLSL",
+        }
+    }
+
+    /// Whether the target's file holds binary words, not text.
+    pub fn is_binary(self) -> bool {
+        self == Target::Spirv
+    }
 }
 
 /// The pipeline stage, for targets that write one stage per file.
@@ -81,7 +130,9 @@ fn failed(target: Target) -> impl Fn(&dyn fmt::Display) -> BackendError {
 /// (`embedding`); a scene's shapes and solids where `m` is a scene's.
 fn interface(target: Target, embedding: bool, m: &ShaderModule) -> String {
     let (binding, embedding_binding) = match target {
-        Target::Wgsl | Target::Spirv => ("@group(0) @binding(0)", "@group(0) @binding(1)"),
+        Target::Wgsl | Target::Spirv | Target::Html => {
+            ("@group(0) @binding(0)", "@group(0) @binding(1)")
+        }
         Target::Glsl | Target::GlslEs => (
             "the uniform block Camera_block_0Fragment (no binding qualifier: bind it by name)",
             "the uniform block Embedding_block_1Fragment",

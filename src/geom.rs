@@ -62,6 +62,17 @@ impl Sphere {
     }
 }
 
+/// Coefficients that make no plane.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PlaneError {
+    /// A coefficient is infinite or not a number.
+    #[error("the plane's coefficients must be finite")]
+    NotFinite,
+    /// a = 0: every point or none satisfies a · p = d.
+    #[error("the plane needs x, y or z with a coefficient that is not 0")]
+    NoNormal,
+}
+
 /// The plane n · p = d with |n| = 1.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plane {
@@ -73,13 +84,13 @@ pub struct Plane {
 
 impl Plane {
     /// The plane a · p = d, scaled to a unit normal.
-    pub fn new(a: DVec3, d: f64) -> Result<Plane, String> {
+    pub fn new(a: DVec3, d: f64) -> Result<Plane, PlaneError> {
         let len = a.length();
         if !(len.is_finite() && d.is_finite()) {
-            return Err("the plane's coefficients must be finite".to_string());
+            return Err(PlaneError::NotFinite);
         }
         if len == 0.0 {
-            return Err("the plane needs x, y or z with a coefficient that is not 0".to_string());
+            return Err(PlaneError::NoNormal);
         }
         Ok(Plane {
             normal: a / len,

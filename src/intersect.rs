@@ -11,9 +11,11 @@ use crate::plan::Surface;
 use crate::solid::{FaceId, Range, Solid};
 
 /// Free parameters may exceed their range by this fraction of its width and
-/// still count as on the face, so that a ray through a shared edge is found
-/// by both faces and no crack opens between them.
-pub const EDGE_TOLERANCE: f64 = 1e-9;
+/// still count as on the face, so that a segment through a shared edge is
+/// found by both faces. Far below the renderers' `tuning::exact_method::
+/// EDGE_TOLERANCE`: this solve is in f64 and polished to rounding, where
+/// theirs must cover f32's.
+const EDGE_SLACK: f64 = 1e-9;
 /// Newton starts per free parameter: an n×n grid over the face finds the
 /// several roots a curved face may have.
 const START_GRID: usize = 3;
@@ -79,6 +81,45 @@ impl Intersection {
     pub fn hits(&self) -> impl Iterator<Item = &Root> {
         self.roots.iter().filter(|r| r.in_range)
     }
+
+    /// Its hits and inside intervals as a record (JSON by serde), each hit's
+    /// face by its name in `solid` (`fold` for a fold crossing).
+    pub fn record(&self, solid: &Solid) -> IntersectionRecord {
+        let hit = |face: String, [u, v, w]: [f64; 3], t: f64| NamedHit { face, u, v, w, t };
+        let hits = self
+            .hits()
+            .map(|r| hit(solid.face_name(r.face), r.params, r.t))
+            .chain(self.folds.iter().map(|f| hit("fold".into(), f.params, f.t)))
+            .collect();
+        IntersectionRecord {
+            hits,
+            inside: self.inside.clone(),
+        }
+    }
+}
+
+/// What `tpps intersect --json` writes of a solid: [`Intersection::record`].
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct IntersectionRecord {
+    /// The hits on the boundary, then the fold crossings.
+    pub hits: Vec<NamedHit>,
+    /// Parts of the segment inside the solid, as [t_in, t_out].
+    pub inside: Vec<[f64; 2]>,
+}
+
+/// A hit of an [`IntersectionRecord`].
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct NamedHit {
+    /// The face's name (`u=0`, or the range's end), or `fold`.
+    pub face: String,
+    /// u at the hit.
+    pub u: f64,
+    /// v at the hit.
+    pub v: f64,
+    /// w at the hit.
+    pub w: f64,
+    /// Position along the segment: P at 0, Q at 1.
+    pub t: f64,
 }
 
 /// A solid prepared for repeated intersection: the plan's surfaces (their
@@ -113,7 +154,7 @@ impl Intersector {
 
     fn in_range(&self, p: Param, x: f64) -> bool {
         let r = self.ranges[p as usize];
-        let slack = EDGE_TOLERANCE * r.width();
+        let slack = EDGE_SLACK * r.width();
         x >= r.lo - slack && x <= r.hi + slack
     }
 

@@ -42,11 +42,15 @@ macro_rules! stderr_text {
 
 mod backend;
 mod check;
+pub mod color;
 pub mod diagnostic;
 pub mod expr;
 pub mod folds;
 pub mod geom;
 pub mod intersect;
+pub mod limits;
+pub mod load;
+pub mod look;
 pub mod measure;
 pub mod mesh;
 pub mod plan;
@@ -55,6 +59,7 @@ pub mod shader;
 pub mod shapes;
 pub mod solid;
 pub mod syntax;
+pub mod tuning;
 
 use diagnostic::Diagnostics;
 
@@ -68,6 +73,7 @@ pub struct Checked {
 }
 
 pub use check::NamedSolid;
+pub use load::{load, LoadError, Loaded, PickError};
 
 /// The solids of a file that passed every check (one, `M`, for a file
 /// without `solid` blocks), with the warnings they produced.
@@ -302,7 +308,7 @@ impl Compiled {
     /// solving that surface of the plan alone.
     pub fn proxy_module(
         &self,
-        shade: shader::look::ShadeMode,
+        shade: look::ShadeMode,
         surface: Option<u32>,
     ) -> Result<naga::Module, Diagnostics> {
         let variant = Variant {

@@ -42,7 +42,7 @@ const BOX_SAMPLES: usize = 129;
 const IMAGE_RAYS: usize = 48;
 
 /// A value and an estimate of its error.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Estimate {
     /// The value (the finer rule's).
     pub value: f64,
@@ -59,8 +59,9 @@ impl Estimate {
     }
 }
 
-/// What `tpps measure` reports.
-#[derive(Clone, Debug, PartialEq)]
+/// What `tpps measure` reports (as JSON by its field names; `bounds` as
+/// `{"min": …, "max": …}`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Measures {
     /// ∫|det J| over the parameter box: the volume where M is one-to-one.
     pub volume: Estimate,
@@ -78,10 +79,20 @@ pub struct Measures {
     pub inertia: [[Estimate; 3]; 3],
     /// The smallest and largest coordinates of the boundary, sampled on a
     /// grid over each face, each with the change from a grid half as fine.
+    #[serde(serialize_with = "min_max")]
     pub bounds: [[Estimate; 3]; 2],
     /// Whether the map folds (W0002): then the integrals count covered
     /// points more than once.
     pub folds: bool,
+}
+
+/// Serialises bounds as `{"min": [..], "max": [..]}`.
+fn min_max<S: serde::Serializer>(bounds: &[[Estimate; 3]; 2], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeStruct;
+    let mut out = s.serialize_struct("Bounds", 2)?;
+    out.serialize_field("min", &bounds[0])?;
+    out.serialize_field("max", &bounds[1])?;
+    out.end()
 }
 
 /// The nodes and weights of the rule on `range` in `pieces` pieces.

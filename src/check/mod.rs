@@ -14,13 +14,8 @@ use std::cell::Cell;
 use std::collections::HashMap;
 use std::rc::Rc;
 
-/// The name of the solid in every file.
-pub const SOLID_NAME: &str = "M";
-
-/// Distinct expression nodes a solid may have while it is checked. The
-/// faces and derivatives the compiler adds are bounded by `MAX_GRAPH_NODES`
-/// times a small factor.
-pub const MAX_GRAPH_NODES: usize = 50_000;
+pub use crate::limits::MAX_GRAPH_NODES;
+use crate::syntax::SOLID_NAME;
 
 /// Solids in one scene, repeats expanded.
 pub const MAX_SOLIDS: usize = 1000;

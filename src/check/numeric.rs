@@ -8,8 +8,8 @@
 use crate::diagnostic::{Code, Diagnostic, Span};
 use crate::expr::{Graph, NodeId, Tape, Vec3};
 use crate::geom::DMat3;
-use crate::shader::exact_method::EDGE_TOLERANCE;
 use crate::solid::{Range, BOUNDS_SAMPLES};
+use crate::tuning::exact_method::EDGE_TOLERANCE;
 
 /// The largest coordinate a solid may reach: squared distances and dot
 /// products of positions (the ray caster's sphere tests) stay inside f32.

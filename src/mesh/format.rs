@@ -17,10 +17,21 @@ pub enum Format {
     ThreeMf,
 }
 
+/// A mesh file that cannot be written.
+#[derive(Debug, thiserror::Error)]
+pub enum MeshFileError {
+    /// The path names no format tpps writes.
+    #[error("cannot tell the mesh format of `{}`: name it *.stl, *.obj or *.3mf", .0.display())]
+    UnknownExtension(std::path::PathBuf),
+    /// lib3mf could not build the package.
+    #[error("cannot write the 3MF package: {0}")]
+    ThreeMf(#[source] lib3mf::Error),
+}
+
 impl Format {
     /// The format named by the extension of `path` (`stl` or `obj`, in any
     /// case); an error for any other.
-    pub fn from_path(path: &Path) -> Result<Format, String> {
+    pub fn from_path(path: &Path) -> Result<Format, MeshFileError> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
@@ -29,16 +40,13 @@ impl Format {
             Some("stl") => Ok(Format::Stl),
             Some("obj") => Ok(Format::Obj),
             Some("3mf") => Ok(Format::ThreeMf),
-            _ => Err(format!(
-                "cannot tell the mesh format of `{}`: name it *.stl, *.obj or *.3mf",
-                path.display()
-            )),
+            _ => Err(MeshFileError::UnknownExtension(path.to_path_buf())),
         }
     }
 
     /// The file's bytes for `mesh` (named and coloured as `3MF` keeps)
     /// in this format.
-    pub fn write(self, mesh: &NamedMesh) -> Result<Vec<u8>, String> {
+    pub fn write(self, mesh: &NamedMesh) -> Result<Vec<u8>, MeshFileError> {
         Ok(match self {
             Format::Stl => write_stl(mesh.mesh),
             Format::Obj => write_obj(mesh.mesh).into_bytes(),
@@ -125,7 +133,7 @@ fn write_obj_body(out: &mut String, mesh: &Mesh, (positions, normals): (u32, u32
 
 /// A 3MF package of the meshes: one object each, named, with its colour as
 /// a base material of one group.
-pub fn write_3mf(meshes: &[NamedMesh]) -> Result<Vec<u8>, String> {
+pub fn write_3mf(meshes: &[NamedMesh]) -> Result<Vec<u8>, MeshFileError> {
     use lib3mf::{
         BaseMaterial, BaseMaterialGroup, BuildItem, Extension, Model, Object, Triangle, Vertex,
     };
@@ -134,7 +142,7 @@ pub fn write_3mf(meshes: &[NamedMesh]) -> Result<Vec<u8>, String> {
     model.required_extensions.push(Extension::Material);
     let mut group = BaseMaterialGroup::new(1);
     for (k, m) in meshes.iter().enumerate() {
-        let [r, g, b] = m.color.map(crate::render::to_byte);
+        let [r, g, b] = m.color.map(crate::color::to_byte);
         group
             .materials
             .push(BaseMaterial::new(m.name.to_string(), (r, g, b, 255)));
@@ -157,6 +165,6 @@ pub fn write_3mf(meshes: &[NamedMesh]) -> Result<Vec<u8>, String> {
     model.resources.base_material_groups.push(group);
     let package = model
         .to_writer(std::io::Cursor::new(Vec::new()))
-        .map_err(|e| format!("cannot write the 3MF package: {e}"))?;
+        .map_err(MeshFileError::ThreeMf)?;
     Ok(package.into_inner())
 }

@@ -9,7 +9,9 @@
 
 mod format;
 
-pub use format::{write_3mf, write_obj, write_obj_scene, write_stl, Format, NamedMesh};
+pub use format::{
+    write_3mf, write_obj, write_obj_scene, write_stl, Format, MeshFileError, NamedMesh,
+};
 
 use crate::expr::Param;
 use crate::geom::{unit, DVec3};

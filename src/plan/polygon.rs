@@ -2,7 +2,7 @@
 //! the test the GPU's polygon proxies run (`plan::proxy`).
 
 use crate::geom::{DVec3, Ray};
-use crate::shader::exact_method::EDGE_TOLERANCE;
+use crate::tuning::exact_method::EDGE_TOLERANCE;
 
 /// A convex polygon face (`FaceKind::Plane`), as `polygon_hit` in the
 /// shader: its plane n · x = d, and each edge moved out to where the

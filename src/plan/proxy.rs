@@ -11,9 +11,9 @@
 use super::{BoundaryPlan, CellBox, FaceKind, Polygon};
 use crate::geom::Sphere;
 use crate::geom::{DVec2, DVec3};
-use crate::shader::exact_method::EDGE_TOLERANCE;
-use crate::shader::look::FOLD_FACE;
+use crate::look::FOLD_FACE;
 use crate::solid::Solid;
+use crate::tuning::exact_method::EDGE_TOLERANCE;
 
 /// Bits of a cell's row and of its column in a part's id; the surface is
 /// above them (the shader's `PROXY_AXIS_BITS`).

@@ -6,7 +6,7 @@
 use super::camera::{View, DEFAULT_DISTANCE_FACTOR};
 use super::cpu::{CpuRenderer, Search};
 use super::gpu::GpuRenderer;
-use super::{Image, Pipeline, Progress, RenderOptions, Renderer, ShadeMode};
+use super::{Image, Pipeline, Progress, RenderError, RenderOptions, Renderer, ShadeMode};
 use crate::geom::DVec3;
 use crate::solid::Bounds;
 use crate::Compiled;
@@ -133,7 +133,7 @@ pub fn measure(
     paper: &Compiled,
     width: u32,
     height: u32,
-) -> Result<Accuracy, String> {
+) -> Result<Accuracy, RenderError> {
     let options = RenderOptions {
         shade: ShadeMode::Faces,
         ..RenderOptions::default()
@@ -144,10 +144,9 @@ pub fn measure(
     };
     let bounds = exact.solid.bounds();
     let cpu = CpuRenderer::new(&exact.solid);
-    let exact_on_gpu = Renderer::on_gpu(gpu, exact).map_err(|e| e.to_string())?;
-    let fullscreen_on_gpu =
-        Renderer::on_gpu_with(gpu, exact, Pipeline::Fullscreen).map_err(|e| e.to_string())?;
-    let paper_on_gpu = Renderer::on_gpu(gpu, paper).map_err(|e| e.to_string())?;
+    let exact_on_gpu = Renderer::on_gpu(gpu, exact)?;
+    let fullscreen_on_gpu = Renderer::on_gpu_with(gpu, exact, Pipeline::Fullscreen)?;
+    let paper_on_gpu = Renderer::on_gpu(gpu, paper)?;
     let reference = CpuRenderer::with_search(&exact.solid, Search::REFERENCE);
     let hidden = Progress::hidden();
     let mut result = Accuracy {
@@ -163,12 +162,8 @@ pub fn measure(
             reference.render(&camera, &options, &hidden),
             reference.render(&camera, &normals, &hidden),
         );
-        let on_gpu = |renderer: &Renderer| -> Result<(Image, Image), String> {
-            let draw = |o: &RenderOptions| {
-                renderer
-                    .render(&camera, o, &hidden)
-                    .map_err(|e| e.to_string())
-            };
+        let on_gpu = |renderer: &Renderer| -> Result<(Image, Image), RenderError> {
+            let draw = |o: &RenderOptions| renderer.render(&camera, o, &hidden);
             Ok((draw(&options)?, draw(&normals)?))
         };
         let gpu_exact = on_gpu(&exact_on_gpu)?;

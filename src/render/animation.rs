@@ -16,7 +16,7 @@ pub enum AnimationFormat {
 impl AnimationFormat {
     /// The format that the path's extension names (`png` or `apng`, `gif`,
     /// in any case); any other is an error.
-    pub fn from_path(path: &Path) -> Result<AnimationFormat, String> {
+    pub fn from_path(path: &Path) -> Result<AnimationFormat, AnimationError> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
@@ -24,10 +24,7 @@ impl AnimationFormat {
         match ext.as_deref() {
             Some("png" | "apng") => Ok(AnimationFormat::Apng),
             Some("gif") => Ok(AnimationFormat::Gif),
-            _ => Err(format!(
-                "cannot tell the animation format of `{}`: name it *.gif, *.png or *.apng",
-                path.display()
-            )),
+            _ => Err(AnimationError::UnknownExtension(path.to_path_buf())),
         }
     }
 }
@@ -35,6 +32,9 @@ impl AnimationFormat {
 /// Why frames could not be encoded.
 #[derive(Debug, thiserror::Error)]
 pub enum AnimationError {
+    /// The path names no animation format.
+    #[error("cannot tell the animation format of `{}`: name it *.gif, *.png or *.apng", .0.display())]
+    UnknownExtension(std::path::PathBuf),
     /// No frames were given.
     #[error("an animation needs frames")]
     NoFrames,

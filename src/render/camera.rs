@@ -177,6 +177,9 @@ pub enum ViewError {
     /// The vertical has no direction.
     #[error("the up direction must not be zero")]
     Up,
+    /// A standalone shader takes its eye from the mouse.
+    #[error("a standalone shader orbits the solid: set --theta, --phi and --distance, not --eye")]
+    StandaloneEye,
 }
 
 /// A view as a user asks for it: every part left out takes the default,
@@ -459,11 +462,11 @@ impl View {
         solids: &[&Solid],
         width: u32,
         height: u32,
-    ) -> Result<crate::shader::StandaloneLook, String> {
+    ) -> Result<crate::shader::StandaloneLook, ViewError> {
         if self.eye.is_some() {
-            return Err("a standalone shader orbits the solid: set --theta, --phi and --distance, not --eye".to_string());
+            return Err(ViewError::StandaloneEye);
         }
-        self.validate().map_err(|e| e.to_string())?;
+        self.validate()?;
         let view = self.with_azimuth_of(solids);
         let (_, bounds) = framing(solids);
         // The tangent of the half angle the sphere may take, against the

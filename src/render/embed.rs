@@ -52,7 +52,7 @@ pub struct EmbeddingUniform {
 
 impl EmbeddingUniform {
     /// Each field's offset in bytes, in the order of
-    /// [`crate::shader::look::EMBEDDING_FIELDS`].
+    /// [`crate::look::EMBEDDING_FIELDS`].
     pub const FIELD_OFFSETS: [usize; 5] = {
         use std::mem::offset_of;
         [
@@ -444,7 +444,7 @@ mod tests {
     #[test]
     fn embedding_uniform_matches_the_skeleton() {
         let offsets = EmbeddingUniform::FIELD_OFFSETS;
-        let names = crate::shader::look::EMBEDDING_FIELDS.map(|(name, _)| name);
+        let names = crate::look::EMBEDDING_FIELDS.map(|(name, _)| name);
         assert_eq!(
             crate::shader::skeleton_layout("Embedding"),
             (

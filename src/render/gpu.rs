@@ -72,7 +72,7 @@ pub struct CameraUniform {
 
 impl CameraUniform {
     /// The byte offset of each field, in the order of
-    /// `shader::look::CAMERA_FIELDS`.
+    /// `look::CAMERA_FIELDS`.
     pub const FIELD_OFFSETS: [usize; 10] = {
         use std::mem::offset_of;
         [
@@ -666,7 +666,7 @@ mod tests {
     /// generated files' interface comment names the same fields.
     #[test]
     fn camera_uniform_matches_the_skeleton() {
-        let names = crate::shader::look::CAMERA_FIELDS.map(|(name, _)| name);
+        let names = crate::look::CAMERA_FIELDS.map(|(name, _)| name);
         assert_eq!(
             crate::shader::skeleton_layout("Camera"),
             (

@@ -319,12 +319,7 @@ pub enum ImageError {
     },
 }
 
-/// A [0, 1] colour channel as a byte, rounded as a unorm render target does.
-pub fn to_byte(x: f64) -> u8 {
-    // Adding a half and truncating rounds as `round` does for x ≥ 0,
-    // without a call into libm per channel.
-    (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
-}
+pub use crate::color::to_byte;
 
 /// Progress of a long render: each step counted, and the count (done,
 /// total) handed to a callback, which may draw a bar (the binary's does).

@@ -18,8 +18,8 @@
 use super::camera::Camera;
 use super::gpu::{CameraUniform, GpuError, GpuRenderer, BAND_ROWS};
 use super::{Image, Progress, RenderOptions};
+use crate::look::ShadeMode;
 use crate::plan::proxy::{self, Outline, Proxy, Shell, ShellCorner};
-use crate::shader::look::ShadeMode;
 use crate::Compiled;
 use std::borrow::Cow;
 use std::sync::{Arc, Condvar, Mutex};

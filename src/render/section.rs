@@ -2,29 +2,53 @@
 //! `a*x + b*y + c*z = d` (terms on either side, in any order).
 
 use crate::geom::DVec3;
-pub use crate::geom::Plane;
+pub use crate::geom::{Plane, PlaneError};
+
+/// A text that is not a section plane.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlaneSyntaxError {
+    /// No `=`.
+    #[error("`{0}` is not a plane: write it as a*x + b*y + c*z = d")]
+    NoEquals(String),
+    /// More than one `=`.
+    #[error("`{0}` has more than one `=`")]
+    SeveralEquals(String),
+    /// A side that is not a sum of terms.
+    #[error("{problem} in `{text}`")]
+    Term {
+        /// What is wrong, and where.
+        problem: String,
+        /// The whole text.
+        text: String,
+    },
+    /// Terms that make no plane (`x = x + 1`).
+    #[error(transparent)]
+    Plane(#[from] PlaneError),
+}
 
 /// The section syntax lives with the sections; the plane is geometry's.
 impl Plane {
     /// Parses `a*x + b*y + c*z = d`: sums of terms `k`, `k*x`, `kx` or `x`
     /// (x, y or z) on both sides of one `=`.
-    pub fn parse(text: &str) -> Result<Plane, String> {
+    pub fn parse(text: &str) -> Result<Plane, PlaneSyntaxError> {
         let mut parts = text.splitn(2, '=');
         let (left, right) = (parts.next().unwrap_or(""), parts.next());
         let Some(right) = right else {
-            return Err(format!(
-                "`{text}` is not a plane: write it as a*x + b*y + c*z = d"
-            ));
+            return Err(PlaneSyntaxError::NoEquals(text.to_string()));
         };
         if right.contains('=') {
-            return Err(format!("`{text}` has more than one `=`"));
+            return Err(PlaneSyntaxError::SeveralEquals(text.to_string()));
         }
+        let term = |problem| PlaneSyntaxError::Term {
+            problem,
+            text: text.to_string(),
+        };
         let (l, r) = (
-            linear(left, 0).map_err(|e| format!("{e} in `{text}`"))?,
-            linear(right, left.len() + 1).map_err(|e| format!("{e} in `{text}`"))?,
+            linear(left, 0).map_err(term)?,
+            linear(right, left.len() + 1).map_err(term)?,
         );
         // a·p + k = b·p + m  ⇔  (a − b)·p = m − k
-        Plane::new(l.0 - r.0, r.1 - l.1)
+        Ok(Plane::new(l.0 - r.0, r.1 - l.1)?)
     }
 }
 

@@ -1,10 +1,10 @@
 //! Shading, as `shade` in `shaders/common.wgsl` does it, for the CPU
-//! renderer; the definitions both share are `shader::look`'s.
+//! renderer; the definitions both share are `look`'s.
 
 use super::camera::Frame;
 use super::{Image, RenderOptions};
 use crate::geom::DVec3;
-pub use crate::shader::look::{
+pub use crate::look::{
     ShadeMode, DEPTH_LOG2_SPAN, EDGE_COLOR, FACE_COLORS, FACE_COLOR_NAMES, FILL_LIGHT, FILL_WEIGHT,
     FOLD_FACE, GAMMA, HEAT_MAX, KEY_LIGHT, KEY_WEIGHT, SECTION_FACE,
 };

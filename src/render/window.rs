@@ -104,6 +104,33 @@ pub struct ViewerOptions {
     pub frames: Option<u32>,
 }
 
+/// Why the viewer could not run, or stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum ViewerError {
+    /// No display server to open a window on.
+    #[error("no display to open a window on (is DISPLAY or WAYLAND_DISPLAY set?)")]
+    NoDisplay,
+    /// The windowing system refused the window or failed while it ran.
+    #[error("the window failed: {0}")]
+    Window(#[source] winit::error::EventLoopError),
+    /// The file, or a folder it imports from, cannot be watched for saves.
+    #[error("cannot watch `{}`: {source}", path.display())]
+    Watch {
+        /// What was to be watched.
+        path: PathBuf,
+        /// What the watcher said.
+        #[source]
+        source: notify::Error,
+    },
+    /// The window's surface offers no format to draw into.
+    #[error("the window surface offers no format")]
+    NoSurfaceFormat,
+    /// What stopped the open window (its GPU, its surface, a screenshot),
+    /// in words.
+    #[error("{0}")]
+    Stopped(String),
+}
+
 /// How to configure a window's `surface` of this size for `gpu`: a format
 /// without sRGB where it offers one (the shader applies gamma itself),
 /// vsync, its first alpha mode.
@@ -111,7 +138,7 @@ pub fn surface_config(
     surface: &wgpu::Surface,
     gpu: &GpuRenderer,
     size: PhysicalSize<u32>,
-) -> Result<wgpu::SurfaceConfiguration, String> {
+) -> Result<wgpu::SurfaceConfiguration, ViewerError> {
     let caps = surface.get_capabilities(&gpu.adapter);
     let format = caps
         .formats
@@ -119,7 +146,7 @@ pub fn surface_config(
         .copied()
         .find(|f| !f.is_srgb())
         .or_else(|| caps.formats.first().copied())
-        .ok_or("the window surface offers no format")?;
+        .ok_or(ViewerError::NoSurfaceFormat)?;
     Ok(wgpu::SurfaceConfiguration {
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
         format,
@@ -135,12 +162,12 @@ pub fn surface_config(
 
 /// Opens the window and runs until it is closed (or the frame limit);
 /// `first` is the file as it first compiled, if it did.
-pub fn run(options: ViewerOptions, first: Reloaded, reload: Reload) -> Result<(), String> {
+pub fn run(options: ViewerOptions, first: Reloaded, reload: Reload) -> Result<(), ViewerError> {
     let event_loop = EventLoop::new().map_err(|e| match e {
         winit::error::EventLoopError::Os(_) | winit::error::EventLoopError::NotSupported(_) => {
-            "no display to open a window on (is DISPLAY or WAYLAND_DISPLAY set?)".to_string()
+            ViewerError::NoDisplay
         }
-        e => format!("cannot open a window: {e}"),
+        e => ViewerError::Window(e),
     })?;
     let (sender, changes) = channel();
     let watched: Watched = Arc::default();
@@ -156,7 +183,10 @@ pub fn run(options: ViewerOptions, first: Reloaded, reload: Reload) -> Result<()
             let _ = sender.send(());
         }
     })
-    .map_err(|e| format!("cannot watch `{}`: {e}", options.path.display()))?;
+    .map_err(|source| ViewerError::Watch {
+        path: options.path.clone(),
+        source,
+    })?;
     let loaded = first
         .file
         .map(|file| Loaded::new(file, &options.view, options.width, options.height));
@@ -182,11 +212,9 @@ pub fn run(options: ViewerOptions, first: Reloaded, reload: Reload) -> Result<()
         read.push(app.options.path.clone());
     }
     app.watcher.watch(&read)?;
-    event_loop
-        .run_app(&mut app)
-        .map_err(|e| format!("the window failed: {e}"))?;
+    event_loop.run_app(&mut app).map_err(ViewerError::Window)?;
     match app.error {
-        Some(e) => Err(e),
+        Some(e) => Err(ViewerError::Stopped(e)),
         None => Ok(()),
     }
 }
@@ -375,7 +403,7 @@ struct Watcher {
 
 impl Watcher {
     /// Reloads on saves of `files` from now on.
-    fn watch(&mut self, files: &[PathBuf]) -> Result<(), String> {
+    fn watch(&mut self, files: &[PathBuf]) -> Result<(), ViewerError> {
         let places: Vec<(PathBuf, std::ffi::OsString)> =
             files.iter().filter_map(|f| place(f)).collect();
         for (folder, _) in &places {
@@ -385,7 +413,10 @@ impl Watcher {
                     folder,
                     notify::RecursiveMode::NonRecursive,
                 )
-                .map_err(|e| format!("cannot watch `{}`: {e}", folder.display()))?;
+                .map_err(|source| ViewerError::Watch {
+                    path: folder.clone(),
+                    source,
+                })?;
                 self.folders.push(folder.clone());
             }
         }
@@ -431,7 +462,8 @@ impl Viewer {
             .map_err(|e| format!("cannot draw into the window: {e}"))?;
         let gpu =
             GpuRenderer::with_instance(&instance, Some(&surface)).map_err(|e| e.to_string())?;
-        let config = surface_config(&surface, &gpu, window.inner_size())?;
+        let config =
+            surface_config(&surface, &gpu, window.inner_size()).map_err(|e| e.to_string())?;
         surface.configure(&gpu.device, &config);
         let drawing = match &self.loaded {
             Some(loaded) => Some(Drawing::new(

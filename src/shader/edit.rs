@@ -9,6 +9,12 @@ use naga::{
     Statement, SwitchCase, SwitchValue, Type, TypeInner,
 };
 
+/// The skeleton lacks what an edit expects: a compiler bug, reported as an
+/// internal error.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub(crate) struct EditError(pub(crate) String);
+
 /// A value for a skeleton constant, shaped as its type: numbers go into
 /// the scalar kind the type has, struct fields are matched by name.
 #[derive(Clone, Debug)]
@@ -23,19 +29,19 @@ pub enum Value {
 }
 
 /// The function named `name`.
-pub fn find_function(module: &Module, name: &str) -> Result<Handle<Function>, String> {
+pub(crate) fn find_function(module: &Module, name: &str) -> Result<Handle<Function>, EditError> {
     module
         .functions
         .iter()
         .find(|(_, f)| f.name.as_deref() == Some(name))
         .map(|(h, _)| h)
-        .ok_or_else(|| format!("the skeleton has no function `{name}`"))
+        .ok_or_else(|| EditError(format!("the skeleton has no function `{name}`")))
 }
 
 /// Puts `functions` into the arena just before `at` (callees must precede
 /// their callers), and points every call at the functions' new handles.
 /// Returns the handles of the inserted functions, in order.
-pub fn insert_functions(
+pub(crate) fn insert_functions(
     module: &mut Module,
     at: Handle<Function>,
     functions: Vec<Function>,
@@ -98,15 +104,17 @@ fn visit_calls(block: &mut Block, f: &mut impl FnMut(&mut Handle<Function>)) {
 /// Makes the one `switch` of the function `handle` (whose only case is the default,
 /// returning the template's call) a case per callee: `case k` calls
 /// `callees[k]`, the last one being the default.
-pub fn dispatch(
+pub(crate) fn dispatch(
     module: &mut Module,
     handle: Handle<Function>,
     callees: &[Handle<Function>],
-) -> Result<(), String> {
+) -> Result<(), EditError> {
     let function = &mut module.functions[handle];
     let dispatcher = function.name.clone().unwrap_or_default();
     if callees.is_empty() {
-        return Err(format!("`{dispatcher}` has nothing to dispatch to"));
+        return Err(EditError(format!(
+            "`{dispatcher}` has nothing to dispatch to"
+        )));
     }
     let cases = template_cases(&mut function.body, &dispatcher)?;
     let template = cases[0].body.clone();
@@ -145,7 +153,9 @@ pub fn dispatch(
             );
         }
         if result.is_none() {
-            return Err(format!("`{dispatcher}`'s template case calls nothing"));
+            return Err(EditError(format!(
+                "`{dispatcher}`'s template case calls nothing"
+            )));
         }
         generated.push(SwitchCase {
             value: case_value(k, callees.len()),
@@ -159,15 +169,20 @@ pub fn dispatch(
 
 /// The cases of the one `switch` in `body` (of the function `name`), which
 /// must be the template case alone.
-fn template_cases<'a>(body: &'a mut Block, name: &str) -> Result<&'a mut Vec<SwitchCase>, String> {
+fn template_cases<'a>(
+    body: &'a mut Block,
+    name: &str,
+) -> Result<&'a mut Vec<SwitchCase>, EditError> {
     let Some(Statement::Switch { cases, .. }) = body
         .iter_mut()
         .find(|s| matches!(s, Statement::Switch { .. }))
     else {
-        return Err(format!("`{name}` has no switch"));
+        return Err(EditError(format!("`{name}` has no switch")));
     };
     if cases.len() != 1 {
-        return Err(format!("`{name}`'s switch is not one template case"));
+        return Err(EditError(format!(
+            "`{name}`'s switch is not one template case"
+        )));
     }
     Ok(cases)
 }
@@ -184,12 +199,12 @@ fn case_value(k: usize, count: usize) -> SwitchValue {
 /// Repeats the one call of `function` to `callee` once per index in
 /// `indices`, each with that index (a `u32` literal) in place of the
 /// template's `0u` argument.
-pub fn repeat_call(
+pub(crate) fn repeat_call(
     module: &mut Module,
     function: &str,
     callee: &str,
     indices: &[u32],
-) -> Result<(), String> {
+) -> Result<(), EditError> {
     let calls: Vec<(&str, u32)> = indices.iter().map(|&k| (callee, k)).collect();
     call_each(module, function, &[callee], &calls)
 }
@@ -199,12 +214,12 @@ pub fn repeat_call(
 /// template was: each a call of its callee like that callee's template,
 /// with its index (a `u32` literal) in place of the `0u`. A callee that
 /// `calls` never names is called nowhere.
-pub fn call_each(
+pub(crate) fn call_each(
     module: &mut Module,
     function: &str,
     callees: &[&str],
     calls: &[(&str, u32)],
-) -> Result<(), String> {
+) -> Result<(), EditError> {
     let handles = callees
         .iter()
         .map(|&name| find_function(module, name))
@@ -226,12 +241,14 @@ pub fn call_each(
                 } if *function == callee => Some((k, arguments.clone())),
                 _ => None,
             })
-            .ok_or_else(|| format!("`{function}` has no template call of `{name}`"))?;
+            .ok_or_else(|| EditError(format!("`{function}` has no template call of `{name}`")))?;
         let slot = arguments
             .iter()
             .position(|&a| matches!(f.expressions[a], Expression::Literal(Literal::U32(0))))
             .ok_or_else(|| {
-                format!("`{function}`'s template call of `{name}` has no 0u argument")
+                EditError(format!(
+                    "`{function}`'s template call of `{name}` has no 0u argument"
+                ))
             })?;
         templates.push((position, arguments, slot));
     }
@@ -246,7 +263,7 @@ pub fn call_each(
         let which = callees
             .iter()
             .position(|&c| c == name)
-            .ok_or_else(|| format!("`{name}` is not a template call of `{function}`"))?;
+            .ok_or_else(|| EditError(format!("`{name}` is not a template call of `{function}`")))?;
         let (_, template, slot) = &templates[which];
         let mut arguments = template.clone();
         arguments[*slot] = f
@@ -281,24 +298,25 @@ pub fn call_each(
 /// `{name}_{k}`), the last one being the default. A lookup by a varying
 /// index that stays in registers, where indexing a constant array copies
 /// it to memory first.
-pub fn switch_on_values(
+pub(crate) fn switch_on_values(
     module: &mut Module,
     function: &str,
     name: &str,
     values: &[Value],
-) -> Result<(), String> {
+) -> Result<(), EditError> {
     if values.is_empty() {
-        return Err(format!("`{function}` has no value to switch on"));
+        return Err(EditError(format!("`{function}` has no value to switch on")));
     }
     let handle = find_function(module, function)?;
     let ty = module.functions[handle]
         .result
         .as_ref()
-        .ok_or_else(|| format!("`{function}` returns nothing"))?
+        .ok_or_else(|| EditError(format!("`{function}` returns nothing")))?
         .ty;
     let mut constants = Vec::with_capacity(values.len());
     for (k, value) in values.iter().enumerate() {
-        let (ty, init) = build(module, ty, value).map_err(|e| format!("`{function}`: {e}"))?;
+        let (ty, init) =
+            build(module, ty, value).map_err(|e| EditError(format!("`{function}`: {e}")))?;
         let constant = naga::Constant {
             name: Some(format!("{name}_{k}")),
             ty,
@@ -328,7 +346,11 @@ pub fn switch_on_values(
 
 /// Gives the constant `name`, which must be the only one of that name,
 /// the value `value` (an array constant takes the value's length).
-pub fn set_constant(module: &mut Module, name: &str, value: &Value) -> Result<(), String> {
+pub(crate) fn set_constant(
+    module: &mut Module,
+    name: &str,
+    value: &Value,
+) -> Result<(), EditError> {
     let named: Vec<_> = module
         .constants
         .iter()
@@ -337,10 +359,14 @@ pub fn set_constant(module: &mut Module, name: &str, value: &Value) -> Result<()
         .collect();
     let (handle, ty) = match named[..] {
         [one] => one,
-        [] => return Err(format!("the skeleton has no constant `{name}`")),
-        _ => return Err(format!("the module holds the constant `{name}` twice")),
+        [] => return Err(EditError(format!("the skeleton has no constant `{name}`"))),
+        _ => {
+            return Err(EditError(format!(
+                "the module holds the constant `{name}` twice"
+            )))
+        }
     };
-    let (ty, init) = build(module, ty, value).map_err(|e| format!("`{name}`: {e}"))?;
+    let (ty, init) = build(module, ty, value).map_err(|e| EditError(format!("`{name}`: {e}")))?;
     let constant = &mut module.constants[handle];
     constant.ty = ty;
     constant.init = init;
@@ -353,7 +379,7 @@ fn build(
     module: &mut Module,
     ty: Handle<Type>,
     value: &Value,
-) -> Result<(Handle<Type>, Handle<Expression>), String> {
+) -> Result<(Handle<Type>, Handle<Expression>), EditError> {
     let inner = module.types[ty].inner.clone();
     let append =
         |module: &mut Module, e: Expression| module.global_expressions.append(e, Span::UNDEFINED);
@@ -364,11 +390,11 @@ fn build(
         )),
         (TypeInner::Vector { size, scalar }, Value::Vector(xs)) => {
             if xs.len() != *size as usize {
-                return Err(format!(
+                return Err(EditError(format!(
                     "{} components for a vector of {}",
                     xs.len(),
                     *size as u8
-                ));
+                )));
             }
             let mut components = Vec::with_capacity(xs.len());
             for &x in xs {
@@ -385,11 +411,11 @@ fn build(
             Value::Columns(cs),
         ) => {
             if cs.len() != *columns as usize {
-                return Err(format!(
+                return Err(EditError(format!(
                     "{} columns for a matrix of {}",
                     cs.len(),
                     *columns as u8
-                ));
+                )));
             }
             let column = module.types.insert(
                 Type {
@@ -410,7 +436,7 @@ fn build(
         (TypeInner::Struct { members, .. }, Value::Struct(fields)) => {
             for (field, _) in fields {
                 if !members.iter().any(|m| m.name.as_deref() == Some(field)) {
-                    return Err(format!("the struct has no field `{field}`"));
+                    return Err(EditError(format!("the struct has no field `{field}`")));
                 }
             }
             let mut components = Vec::with_capacity(members.len());
@@ -419,14 +445,14 @@ fn build(
                 let (_, field) = fields
                     .iter()
                     .find(|(f, _)| *f == name)
-                    .ok_or_else(|| format!("no value for the field `{name}`"))?;
+                    .ok_or_else(|| EditError(format!("no value for the field `{name}`")))?;
                 components.push(build(module, member.ty, field)?.1);
             }
             Ok((ty, append(module, Expression::Compose { ty, components })))
         }
         (TypeInner::Array { base, stride, .. }, Value::Array(items)) => {
             let length = std::num::NonZeroU32::new(items.len() as u32)
-                .ok_or_else(|| "an empty array".to_string())?;
+                .ok_or_else(|| EditError("an empty array".to_string()))?;
             let resized = module.types.insert(
                 Type {
                     name: None,
@@ -448,16 +474,18 @@ fn build(
             };
             Ok((resized, append(module, compose)))
         }
-        _ => Err(format!("a value of the wrong shape for {inner:?}")),
+        _ => Err(EditError(format!(
+            "a value of the wrong shape for {inner:?}"
+        ))),
     }
 }
 
 /// `x` as a literal of `scalar`'s kind.
-fn literal(scalar: Scalar, x: f64) -> Result<Literal, String> {
+fn literal(scalar: Scalar, x: f64) -> Result<Literal, EditError> {
     let integer = |lo: f64, hi: f64| {
         (x.fract() == 0.0 && x >= lo && x <= hi)
             .then_some(x)
-            .ok_or_else(|| format!("{x} is not an integer of the constant's type"))
+            .ok_or_else(|| EditError(format!("{x} is not an integer of the constant's type")))
     };
     match (scalar.kind, scalar.width) {
         (ScalarKind::Float, 4) => Ok(Literal::F32(x as f32)),
@@ -465,6 +493,6 @@ fn literal(scalar: Scalar, x: f64) -> Result<Literal, String> {
         (ScalarKind::Sint, 4) => Ok(Literal::I32(
             integer(i32::MIN as f64, i32::MAX as f64)? as i32
         )),
-        _ => Err(format!("no literal of {scalar:?}")),
+        _ => Err(EditError(format!("no literal of {scalar:?}"))),
     }
 }

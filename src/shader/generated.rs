@@ -4,12 +4,12 @@
 //! plan's surface table and its length. Scalars are overrides, baked with
 //! the rest; the tables are constants written into the IR.
 
-use super::edit::{set_constant, switch_on_values, Value};
-use super::look::{
+use super::edit::{set_constant, switch_on_values, EditError, Value};
+use crate::folds::ParamBox;
+use crate::look::{
     ShadeMode, DEPTH_LOG2_SPAN, FACE_COLORS, FILL_LIGHT, FILL_WEIGHT, FOLD_FACE, GAMMA, KEY_LIGHT,
     KEY_WEIGHT, SECTION_FACE,
 };
-use crate::folds::ParamBox;
 use crate::plan::fold::{Fold, FoldCell};
 use crate::plan::{largest, BoundaryPlan, FaceKind, Surface};
 
@@ -21,7 +21,7 @@ pub fn write(
     plan: &BoundaryPlan,
     fold: Option<&Fold>,
     overrides: &mut naga::back::PipelineConstants,
-) -> Result<(), String> {
+) -> Result<(), EditError> {
     let mut scalar = |name: &str, value: f64| overrides.insert(name.to_string(), value);
     for (mode, name) in ShadeMode::ALL {
         scalar(name, mode as u32 as f64);

@@ -20,14 +20,12 @@ mod lower;
 
 pub use lower::{FunctionStats, MAX_INLINE_DEPTH};
 
-pub mod look;
-
 use crate::diagnostic::{Code, Diagnostic};
 use crate::expr::NodeId;
 use crate::geom::DVec3;
+use crate::look::{self, ShadeMode};
 use crate::plan::{FaceKind, BLOCK_CELLS};
 use crate::solid::Solid;
-use look::ShadeMode;
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 
 /// The skeleton: its files joined in this order, each using what the
@@ -48,59 +46,9 @@ pub(crate) const SKELETON: &str = concat!(
 /// named constants).
 const SCENE_PART: &str = include_str!("../../shaders/scene.wgsl");
 
-/// The exact method's tuning. The compiler bakes these into the shader and
-/// the CPU renderer reads them, so both run one algorithm.
-pub mod exact_method {
-    /// Newton steps from one start, at most.
-    pub const MAX_STEPS: u32 = 12;
-    /// Newton gives up on a cell after this many steps in a row that want
-    /// to leave it: its root, if any, is a neighbour's. (Two lost roots on
-    /// the torus sector's 45° cells; three lose none.)
-    pub const PATIENCE: u32 = 3;
-    /// Newton stays in its cell widened by this fraction on each side.
-    pub const CELL_MARGIN: f64 = 0.1;
-    /// A ray meets a face edge-on when |n̂ · d| is below this, sin 22.5°:
-    /// the normal turns by up to 45° across a cell, so a ray this close to
-    /// edge-on at a cell's centre may touch the cell. Such a cell, or one
-    /// whose root is met edge-on, is searched again in its four quarters:
-    /// the ray may cross it twice, and Newton from a centre turned away from
-    /// the ray finds one of the roots, or none (wrong faces on the
-    /// silhouettes of the cylinders and the twisted prism without it).
-    pub const GRAZING: f64 = 0.382_683_432_365_089_8;
-    /// A cell inside the solid (sections) holds points within this times
-    /// (|∂M/∂u| Δu + |∂M/∂v| Δv + |∂M/∂w| Δw) of its centre: 0.5 for an
-    /// affine cell, more for curvature; farther points skip the cell. Face
-    /// cells are culled by their sampled reach (`Face::cell_reach`).
-    pub const CELL_REACH: f64 = 0.75;
-    /// How far past its range (a fraction of the width) a hit's free
-    /// parameter may lie, so shared edges leave no cracks.
-    pub const EDGE_TOLERANCE: f64 = 1e-4;
-    /// Converged when the residual is below this times the bounding radius.
-    pub const CONVERGENCE: f64 = 1e-5;
-    /// A face Jacobian whose determinant is below this is singular.
-    pub const SINGULAR: f64 = 1e-20;
-    /// A hit whose normal ∂M/∂a × ∂M/∂b, times the face's parameter area,
-    /// is below this times the squared bounding radius sits at a singular
-    /// point of the parametrisation (a pole, an apex, a collapsed edge):
-    /// its normal is taken at a point [`NUDGE`] of the way to the face's
-    /// centre, the limit of the normals around it.
-    pub const SINGULAR_NORMAL: f64 = 1e-4;
-    /// How far towards the face's centre a singular point's normal is
-    /// taken, as a fraction of the way (0.09° on the ball's pole).
-    pub const NUDGE: f64 = 1e-3;
-}
-
-/// The paper's method as its authors' shader runs it.
-pub mod paper_method {
-    /// The step of its central differences (and of its normals' extra rays).
-    pub const DELTA: f64 = 1e-3;
-    /// Newton steps per face, at most.
-    pub const MAX_STEPS: u32 = 100;
-}
-
 /// Expression nodes a solid may have once its six faces and their
 /// derivatives are built (a bound on the shader's size and compile time).
-pub const MAX_COMPILED_NODES: usize = 8 * crate::check::MAX_GRAPH_NODES;
+pub const MAX_COMPILED_NODES: usize = 8 * crate::limits::MAX_GRAPH_NODES;
 
 /// The ray–face algorithm a shader uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -659,7 +607,7 @@ fn chain(e: &dyn std::error::Error) -> String {
 /// Values of the skeleton's overrides for a solid (sections add their
 /// cells, a standalone shader its look).
 fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
-    use exact_method::*;
+    use crate::tuning::exact_method::*;
     let bounds = solid.bounds();
     let mut constants = naga::back::PipelineConstants::default();
     for (name, value) in [
@@ -674,8 +622,11 @@ fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
         ("SINGULAR", SINGULAR),
         ("SINGULAR_NORMAL", SINGULAR_NORMAL),
         ("NUDGE", NUDGE),
-        ("DELTA", paper_method::DELTA),
-        ("PAPER_MAX_STEPS", paper_method::MAX_STEPS as f64),
+        ("DELTA", crate::tuning::paper_method::DELTA),
+        (
+            "PAPER_MAX_STEPS",
+            crate::tuning::paper_method::MAX_STEPS as f64,
+        ),
         ("U_LO", solid.ranges()[0].lo),
         ("U_HI", solid.ranges()[0].hi),
         ("V_LO", solid.ranges()[1].lo),
@@ -746,7 +697,7 @@ pub(crate) fn skeleton_layout(name: &str) -> (usize, Vec<(String, usize)>) {
     (layouter[handle].size as usize, members)
 }
 
-fn internal(message: String) -> Diagnostic {
+fn internal(message: impl std::fmt::Display) -> Diagnostic {
     Diagnostic::new(
         Code::InternalError,
         format!("internal compiler error: {message}"),

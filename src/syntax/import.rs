@@ -4,8 +4,8 @@
 //! imported part points into the file it stands in.
 
 use super::ast::{File, Statement};
-use crate::check::SOLID_NAME;
 use crate::diagnostic::{Code, Diagnostic, Diagnostics, SourceFile, Sources};
+use crate::syntax::SOLID_NAME;
 use std::path::{Path, PathBuf};
 
 /// Files one file may import, through others too.

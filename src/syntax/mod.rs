@@ -10,6 +10,9 @@ pub use parser::{MAX_NAME, MAX_NESTING, MAX_OPERATORS, MAX_SOURCE_BYTES, MAX_STA
 
 use crate::diagnostic::{Code, Diagnostic};
 
+/// The name of the solid in every file.
+pub const SOLID_NAME: &str = "M";
+
 /// The text of a source file's bytes: UTF-8, or an error at the first byte
 /// that is not (the span is the same in the text that
 /// `String::from_utf8_lossy` shows, which agrees up to there).

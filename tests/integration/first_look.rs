@@ -149,7 +149,8 @@ fn impossible_cameras_are_refused_before_anything_is_written() {
             "the eye is at the point",
         ),
         (&["--up", "0,0,0"], "must not be zero"),
-        (&["--color", "0.5,0.5,0.5"], "whole numbers"),
+        // Colours take a file's scale, 0..1; bytes are pointed to #rrggbb.
+        (&["--color", "205,127,50"], "write #cd7f32"),
     ] {
         let (run, out) = render(args);
         let stderr = String::from_utf8_lossy(&run.stderr);

@@ -2,8 +2,16 @@
 //! in one division, a bilinear patch as a quadratic.
 
 use super::tables::FaceBox;
-use super::tracer::Root;
 use crate::geom::{DVec2, DVec3, Ray};
+
+/// A candidate solution: free parameters, t, and the face's normal there
+/// (∂M/∂a × ∂M/∂b, unnormalised).
+#[derive(Clone, Copy)]
+pub(super) struct Root {
+    pub ab: DVec2,
+    pub t: f64,
+    pub normal: DVec3,
+}
 
 /// The roots on a bilinear patch P + sA + rB + srC, s, r in [0, 1], with
 /// M at the box corners `corners` in winding order: projected on two axes

@@ -6,7 +6,7 @@ use super::tracer::{Scratch, Tracer};
 use super::CpuRenderer;
 use crate::geom::{solve3, DVec3, Plane, Ray};
 use crate::render::shading::{Hit, SECTION_FACE};
-use crate::shader::exact_method::{CELL_MARGIN, CELL_REACH, CONVERGENCE, EDGE_TOLERANCE};
+use crate::tuning::exact_method::{CELL_MARGIN, CELL_REACH, CONVERGENCE, EDGE_TOLERANCE};
 
 impl CpuRenderer {
     /// The nearest hit on the part of the solid where `plane.side(p) <= 0`,

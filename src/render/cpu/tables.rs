@@ -5,7 +5,7 @@
 
 use crate::geom::{DVec2, DVec3};
 use crate::plan::{CellBox, FaceKind, Polygon, Surface, SurfacePoint, BLOCK_CELLS};
-use crate::shader::exact_method::{CELL_MARGIN, EDGE_TOLERANCE};
+use crate::tuning::exact_method::{CELL_MARGIN, EDGE_TOLERANCE};
 
 /// A surface with its tables.
 pub(super) struct SurfaceTable {

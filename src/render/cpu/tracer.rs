@@ -2,7 +2,7 @@
 //! shader's `trace_between`, step for step, with the candidates ordered by
 //! tables the shader has no cheap room for.
 
-use super::closed::{across, bilinear_roots};
+use super::closed::{across, bilinear_roots, Root};
 use super::tables::{FaceBox, Region, SurfaceTable};
 use super::CpuRenderer;
 use crate::folds::ParamBox;
@@ -10,10 +10,10 @@ use crate::geom::{solve3, DMat3, DVec2, DVec3, Ray};
 use crate::plan::fold::{Fold, FoldPoint};
 use crate::plan::{FaceKind, SurfacePoint};
 use crate::render::shading::{Hit, FOLD_FACE};
-use crate::shader::exact_method::{
+use crate::solid::Range;
+use crate::tuning::exact_method::{
     CELL_MARGIN, CONVERGENCE, EDGE_TOLERANCE, GRAZING, NUDGE, SINGULAR_NORMAL,
 };
-use crate::solid::Range;
 
 /// One thread's working memory for its rays.
 #[derive(Default)]
@@ -54,15 +54,6 @@ enum Target {
 enum Aim {
     Ray,
     Plane { t: f64, normal: DVec3 },
-}
-
-/// A candidate solution: free parameters, t, and the face's normal there
-/// (∂M/∂a × ∂M/∂b, unnormalised).
-#[derive(Clone, Copy)]
-pub(super) struct Root {
-    pub ab: DVec2,
-    pub t: f64,
-    pub normal: DVec3,
 }
 
 /// A ray being traced: the nearest hit so far and the work done.

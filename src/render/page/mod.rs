@@ -37,7 +37,7 @@ use super::{RenderOptions, ShadeMode};
 use crate::backend::BackendError;
 use crate::geom::DMat4;
 use crate::geom::DVec3;
-use crate::shader::look::{CAMERA_FIELDS, EMBEDDING_FIELDS};
+use crate::look::{CAMERA_FIELDS, EMBEDDING_FIELDS};
 use crate::{Compiled, CompiledScene};
 use serde_json::{json, Value};
 

@@ -1,0 +1,228 @@
+//! `tpps compile`.
+
+use crate::args::{StageArg, TargetArg};
+use crate::output::{writable, write_output};
+use crate::report::{load, only, report_errors, Report, Source};
+use crate::Failure;
+use std::path::Path;
+use std::process::ExitCode;
+use tpps::geom::DVec3;
+use tpps::render::camera::View;
+use tpps::render::section::Plane;
+use tpps::render::{self, RenderOptions};
+use tpps::solid::FaceId;
+use tpps::stderr_line;
+use tpps::{Method, Stage, Target, Variant};
+
+pub(crate) fn compile(
+    (path, pick): (&Path, Option<&str>),
+    target: Option<TargetArg>,
+    method: Method,
+    stage: Option<StageArg>,
+    output: Option<&Path>,
+    stats: bool,
+    (up, section): (Option<DVec3>, Option<Plane>),
+) -> Result<ExitCode, Failure> {
+    let target = TargetArg::resolve(target, output)?;
+    if let Some(output) = output {
+        writable(output)?;
+    }
+    let glsl = matches!(target, Target::Glsl | Target::GlslEs);
+    if stage.is_some() && !glsl {
+        return Err(
+            "--stage picks the GLSL stage (one per file); this target holds both"
+                .to_string()
+                .into(),
+        );
+    }
+    let orbits = matches!(target, Target::ShaderToy | Target::Html);
+    if up.is_some() && !orbits {
+        return Err(
+            "--up sets the orbit of --target shadertoy and html; the other targets take the camera from the uniform".to_string().into(),
+        );
+    }
+    if section.is_some() && !matches!(target, Target::Html) {
+        return Err(
+            "--section sets the cut of --target html; the other targets are compiled without sections".to_string().into(),
+        );
+    }
+    let variant = Variant::new(method, section.is_some()).map_err(|e| format!("--section: {e}"))?;
+    let report = &mut Report::Terminal;
+    let Some((source, scene)) = load(path)? else {
+        return Ok(ExitCode::FAILURE);
+    };
+    if scene.has_blocks() && pick.is_none() {
+        let page = page_options(path, None, up, section);
+        return compile_scene(&source, scene, (target, variant, page), (output, stats));
+    }
+    let Some(checked) = only(&source, scene, pick, report)? else {
+        return Ok(ExitCode::FAILURE);
+    };
+    let Ok(compiled) =
+        tpps::compile_checked(checked, variant).map_err(|d| report_errors(&source, &d, report))
+    else {
+        return Ok(ExitCode::FAILURE);
+    };
+    let stage = match stage {
+        Some(StageArg::Vertex) => Stage::Vertex,
+        Some(StageArg::Fragment) | None => Stage::Fragment,
+        Some(StageArg::Embed) => Stage::Embedded,
+    };
+    let bytes: Vec<u8> = match target {
+        Target::Wgsl => compiled.wgsl().map(String::into_bytes),
+        Target::Spirv => compiled
+            .spirv()
+            .map(|words| words.iter().flat_map(|w| w.to_le_bytes()).collect()),
+        Target::Glsl => compiled.glsl(stage, false).map(String::into_bytes),
+        Target::GlslEs => compiled.glsl(stage, true).map(String::into_bytes),
+        Target::ShaderToy => compiled
+            .shadertoy(&shadertoy_look(&orbit_view(up), &[&compiled.solid])?)
+            .map(String::into_bytes),
+        Target::Html => {
+            let options = page_options(path, pick, up, section);
+            render::page::page(&compiled, &options).map(String::into_bytes)
+        }
+        Target::Msl => compiled.msl().map(String::into_bytes),
+        Target::Hlsl => compiled.hlsl().map(String::into_bytes),
+    }?;
+    if stats {
+        stderr_line!(
+            "{:<14} {:<22} {:>12} {:>12} {:>14}",
+            "function",
+            "face, path",
+            "tree nodes",
+            "graph nodes",
+            "IR expressions"
+        );
+        for ((f, id), kind) in compiled
+            .function_stats()
+            .iter()
+            .zip(FaceId::ALL)
+            .zip(compiled.face_kinds())
+        {
+            let path = match method {
+                Method::Exact => kind.name(),
+                Method::Paper => "paper newton",
+            };
+            let face = format!("{}, {path}", compiled.solid.face_name(id));
+            stderr_line!(
+                "{:<14} {:<22} {:>12} {:>12} {:>14}",
+                f.name,
+                face,
+                f.tree_nodes,
+                f.graph_nodes,
+                f.ir_expressions
+            );
+        }
+        // After the faces' functions: the fold's and the inside's.
+        for f in compiled.function_stats().iter().skip(FaceId::ALL.len()) {
+            let what = match &compiled.solid.plan().fold {
+                Some(fold) if f.name == "fold_eval" => format!("fold, {} cells", fold.cells.len()),
+                _ => "inside, sections".to_string(),
+            };
+            stderr_line!(
+                "{:<14} {:<22} {:>12} {:>12} {:>14}",
+                f.name,
+                what,
+                f.tree_nodes,
+                f.graph_nodes,
+                f.ir_expressions
+            );
+        }
+    }
+    write_output(output, &bytes, target.is_binary())
+}
+
+/// `tpps compile` of a whole scene: one module of its shapes.
+fn compile_scene(
+    source: &Source,
+    scene: tpps::Scene,
+    (target, variant, page): (Target, Variant, render::page::PageOptions),
+    (output, stats): (Option<&Path>, bool),
+) -> Result<ExitCode, Failure> {
+    if matches!(target, Target::Glsl | Target::GlslEs) {
+        return Err(format!(
+            "GLSL holds one entry point a file: pick a solid of the scene with --solid NAME (it holds {}), or compile the whole scene to wgsl, spirv, msl, hlsl, shadertoy or html",
+            scene.names().join(", ")
+        ).into());
+    }
+    let compiled = match tpps::compile_scene(&scene, variant) {
+        Ok(c) => c,
+        Err(d) => {
+            report_errors(source, &d, &mut Report::Terminal);
+            return Ok(ExitCode::FAILURE);
+        }
+    };
+    let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
+    let bytes: Vec<u8> = match target {
+        Target::Spirv => compiled
+            .spirv()
+            .map(|words| words.iter().flat_map(|w| w.to_le_bytes()).collect()),
+        Target::Msl => compiled.msl().map(String::into_bytes),
+        Target::Hlsl => compiled.hlsl().map(String::into_bytes),
+        Target::Html => render::page::scene_page(&compiled, &solids, &page).map(String::into_bytes),
+        Target::ShaderToy => compiled
+            .shadertoy(&shadertoy_look(&page.view, &solids)?)
+            .map(String::into_bytes),
+        _ => compiled.wgsl().map(String::into_bytes),
+    }?;
+    if stats {
+        let module = compiled.naga_module();
+        stderr_line!(
+            "{} solids, {} shapes: {} functions, {} entry points, {} constants",
+            compiled
+                .shapes
+                .iter()
+                .map(|s| s.solids.len())
+                .sum::<usize>(),
+            compiled.shapes.len(),
+            module.functions.len(),
+            module.entry_points.len(),
+            module.constants.len()
+        );
+        for (k, shape) in compiled.shapes.iter().enumerate() {
+            let names: Vec<&str> = shape.solids.iter().map(|s| s.name.as_str()).collect();
+            stderr_line!("shape {k}: {}", names.join(", "));
+        }
+    }
+    write_output(output, &bytes, target.is_binary())
+}
+
+/// The look `--target shadertoy` bakes: `view` about `solids`, framed for
+/// ShaderToy's 16:9 canvas.
+fn shadertoy_look(
+    view: &View,
+    solids: &[&tpps::solid::Solid],
+) -> Result<tpps::shader::StandaloneLook, tpps::render::camera::ViewError> {
+    view.standalone(&RenderOptions::default(), solids, 16, 9)
+}
+
+/// The default view about the vertical `--up` gives (z where none): what
+/// the page and ShaderToy orbit from.
+pub(crate) fn orbit_view(up: Option<DVec3>) -> View {
+    View {
+        up: up.unwrap_or(render::camera::DEFAULT_UP),
+        ..View::default()
+    }
+}
+
+/// How a page shows the solid: `tpps render`'s default view and look at
+/// its default size, about `up`, cut by `section`; named for the solid
+/// picked or the file.
+pub(crate) fn page_options(
+    path: &Path,
+    pick: Option<&str>,
+    up: Option<DVec3>,
+    section: Option<Plane>,
+) -> render::page::PageOptions {
+    let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+    render::page::PageOptions {
+        name: pick.map_or_else(|| stem.into_owned(), str::to_string),
+        view: orbit_view(up),
+        render: RenderOptions {
+            section,
+            ..RenderOptions::default()
+        },
+        size: render::camera::DEFAULT_SIZE,
+    }
+}
