@@ -161,7 +161,7 @@ mod tests {
             ("x = 1..2", "not a number"),
         ] {
             let e = Plane::parse(text).unwrap_err();
-            assert!(e.contains(message), "{text}: {e}");
+            assert!(e.to_string().contains(message), "{text}: {e}");
         }
     }
 }

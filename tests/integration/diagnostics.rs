@@ -88,8 +88,8 @@ fn every_error_code_has_a_bad_file() {
 #[test]
 fn errors_exit_non_zero_and_warnings_only_with_deny() {
     let run = |file: &str, deny: bool| {
-        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"));
-        cmd.arg("check").arg(file).current_dir(common::root());
+        let mut cmd = common::tpps_command();
+        cmd.arg("check").arg(file);
         if deny {
             cmd.arg("--deny-warnings");
         }

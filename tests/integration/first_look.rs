@@ -280,10 +280,9 @@ fn the_command_line_keeps_its_small_promises() {
         "{stdout}"
     );
 
-    let coloured = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+    let coloured = common::tpps_command()
         .args(["check", "tests/diagnostics/E0002-unknown-name.tpps"])
         .env("NO_COLOR", "1")
-        .current_dir(common::root())
         .output()
         .unwrap();
     assert!(!String::from_utf8_lossy(&coloured.stderr).contains('\u{1b}'));

@@ -256,7 +256,7 @@ struct Serve {
 
 impl Serve {
     fn start(file: &Path) -> Serve {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_tpps"))
+        let mut child = common::tpps_command()
             .args(["serve", file.to_str().unwrap(), "--port", "0"])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())

@@ -60,7 +60,7 @@ fn tetrahedron_segment_matches_the_paper() {
 
 #[test]
 fn cli_prints_the_paper_solution_as_json() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+    let out = common::tpps_command()
         .args([
             "intersect",
             "examples/tetrahedron.tpps",
@@ -70,7 +70,6 @@ fn cli_prints_the_paper_solution_as_json() {
             "0,1,2",
             "--json",
         ])
-        .current_dir(common::root())
         .output()
         .unwrap();
     assert!(out.status.success());
@@ -85,7 +84,7 @@ fn cli_prints_the_paper_solution_as_json() {
 
 #[test]
 fn negative_components_are_accepted_on_the_command_line() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+    let out = common::tpps_command()
         .args([
             "intersect",
             "examples/cylinder-sector.tpps",
@@ -94,7 +93,6 @@ fn negative_components_are_accepted_on_the_command_line() {
             "3,0.5,1.5",
             "--json",
         ])
-        .current_dir(common::root())
         .output()
         .unwrap();
     common::assert_succeeded(&out);
@@ -111,12 +109,28 @@ fn curved_solid_hits_lie_on_the_walls() {
     let solid = common::solid(&source);
     let (p, q) = (DVec3::new(-3.0, 0.5, 1.0), DVec3::new(3.0, 0.5, 1.5));
     let result = Intersector::new(&solid).intersect(p, q);
-    for hit in result.hits() {
+    // The closed form, independent of the solver: the segment runs at
+    // y = 0.5 with x = −3 + 6t, so it meets the wall of radius r (1 inner,
+    // 2 outer) of the half shell y ≥ 0 where x = ±√(r² − 0.25), all four
+    // within the height (z = 1 + t/2 in [0, 3]).
+    let mut expected: Vec<(f64, f64)> = [1.0f64, 2.0]
+        .iter()
+        .flat_map(|&r| {
+            let x = (r * r - 0.25).sqrt();
+            [(-x + 3.0) / 6.0, (x + 3.0) / 6.0].map(|t| (t, r))
+        })
+        .collect();
+    expected.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut hits: Vec<_> = result.hits().collect();
+    hits.sort_by(|a, b| a.t.total_cmp(&b.t));
+    assert_eq!(hits.len(), expected.len(), "{hits:?}");
+    for (hit, (t, r)) in hits.iter().zip(&expected) {
         let radius = p.lerp(q, hit.t).truncate().length();
-        let expected = if hit.face.end == End::Lo { 1.0 } else { 2.0 };
+        let wall = if hit.face.end == End::Lo { 1.0 } else { 2.0 };
+        assert!((hit.t - t).abs() < 1e-9, "{hit:?}: t {t} expected");
         assert!(
-            (radius - expected).abs() < 1e-9,
-            "{hit:?} at radius {radius}"
+            (radius - r).abs() < 1e-9 && wall == *r,
+            "{hit:?} at radius {radius}, on the wall of radius {wall}"
         );
     }
 }

@@ -352,7 +352,7 @@ fn cli_renders_png_and_reports_bad_output_paths() {
 fn without_an_adapter_render_says_so_and_uses_the_cpu() {
     let out = std::env::temp_dir().join(format!("tpps-fallback-{}.png", std::process::id()));
     // Only Vulkan, with no driver to load: no adapter at all.
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+    let run = common::tpps_command()
         .args([
             "render",
             "examples/tetrahedron.tpps",
@@ -368,7 +368,6 @@ fn without_an_adapter_render_says_so_and_uses_the_cpu() {
         .env("WGPU_BACKEND", "vulkan")
         .env("VK_ICD_FILENAMES", "/nonexistent.json")
         .env("VK_DRIVER_FILES", "/nonexistent.json")
-        .current_dir(common::root())
         .output()
         .unwrap();
     common::assert_succeeded(&run);

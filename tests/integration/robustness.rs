@@ -240,8 +240,14 @@ proptest! {
 #[test]
 fn fuzz_regressions() {
     let dir = common::root().join("tests/fuzz-regressions");
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
+    let files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .collect();
+    // The fuzzers' findings are kept there; an empty folder would pass
+    // the loop below without checking anything.
+    assert!(files.len() >= 3, "tests/fuzz-regressions lost its files");
+    for path in files {
         let bytes = std::fs::read(&path).unwrap();
         let start = std::time::Instant::now();
         check_invariant(&String::from_utf8_lossy(&bytes)).unwrap();
@@ -285,7 +291,7 @@ fn nan_and_infinity_are_not_hits() {
 #[test]
 fn oversized_images_are_refused_with_a_message() {
     for cpu in [false, true] {
-        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"));
+        let mut cmd = common::tpps_command();
         cmd.args([
             "render",
             "examples/tetrahedron.tpps",
@@ -299,7 +305,7 @@ fn oversized_images_are_refused_with_a_message() {
         if cpu {
             cmd.arg("--cpu");
         }
-        let out = cmd.current_dir(common::root()).output().unwrap();
+        let out = cmd.output().unwrap();
         assert_eq!(out.status.code(), Some(1));
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.contains("larger than"), "{stderr}");
@@ -523,9 +529,8 @@ mod fuzz_campaign {
         for args in commands {
             let (reader, writer) = std::io::pipe().unwrap();
             drop(reader);
-            let out = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+            let out = common::tpps_command()
                 .args(args)
-                .current_dir(common::root())
                 .stdout(writer)
                 .output()
                 .unwrap();
@@ -567,9 +572,8 @@ mod fuzz_campaign {
                 .write(true)
                 .open("/dev/full")
                 .unwrap();
-            let out = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+            let out = common::tpps_command()
                 .args(args)
-                .current_dir(common::root())
                 .stderr(full)
                 .output()
                 .unwrap();

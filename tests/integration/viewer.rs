@@ -53,11 +53,10 @@ impl Xvfb {
     }
 
     fn tpps(&self, args: &[&str]) -> Command {
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_tpps"));
+        let mut cmd = common::tpps_command();
         cmd.args(args)
             .env("DISPLAY", &self.display)
-            .env_remove("WAYLAND_DISPLAY")
-            .current_dir(common::root());
+            .env_remove("WAYLAND_DISPLAY");
         cmd
     }
 }
@@ -227,11 +226,10 @@ fn viewer_opens_a_broken_file_and_waits_for_a_fix() {
 
 #[test]
 fn without_a_display_the_viewer_says_so_in_one_line() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+    let out = common::tpps_command()
         .args(["view", "examples/ball.tpps"])
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
-        .current_dir(common::root())
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));

@@ -286,7 +286,7 @@ pub(crate) fn parse_fov(s: &str) -> Result<f64, String> {
 pub(crate) fn parse_direction(s: &str) -> Result<DVec3, String> {
     let d = parse_point(s)?;
     if d.length() < 1e-12 {
-        return Err(format!("a direction must not be zero, got `{s}`").into());
+        return Err(format!("a direction must not be zero, got `{s}`"));
     }
     Ok(d)
 }
@@ -309,7 +309,7 @@ pub(crate) fn parse_point(s: &str) -> Result<DVec3, String> {
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     let [x, y, z] = parts.as_slice() else {
-        return Err(format!("expected X,Y,Z with three numbers, got `{s}`").into());
+        return Err(format!("expected X,Y,Z with three numbers, got `{s}`"));
     };
     let num = |t: &str| {
         t.parse::<f64>()

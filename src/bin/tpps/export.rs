@@ -92,7 +92,7 @@ fn mesh_of(label: &str, solid: &tpps::solid::Solid, resolution: u32) -> Result<M
             format!(
                 "{label}: at --resolution {resolution} every triangle of its {faces} boundary faces collapsed: give a higher --resolution"
             )
-        }.into());
+        });
     }
     let [su, sv, sw] = report.segments;
     stderr_line!(

@@ -47,11 +47,19 @@ pub fn solid(source: &str) -> tpps::solid::Solid {
 pub mod end_to_end;
 pub mod ir_eval;
 
+/// The `tpps` binary as a command to run in the project root: every test
+/// that runs the binary starts here (its streams, environment and
+/// arguments are the test's to set).
+pub fn tpps_command() -> std::process::Command {
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_tpps"));
+    command.current_dir(root());
+    command
+}
+
 /// Runs the `tpps` binary in the project root.
 pub fn tpps(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_tpps"))
+    tpps_command()
         .args(args)
-        .current_dir(root())
         .output()
         .expect("the tpps binary runs")
 }
