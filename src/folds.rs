@@ -22,8 +22,9 @@
 
 use crate::expr::interval::Interval;
 use crate::expr::Tape;
+use crate::expr::{Graph, Vec3};
+use crate::geom::Range;
 use crate::geom::{DMat3, DVec3};
-use crate::solid::{Range, Solid};
 
 /// The finest boxes are this fraction of each parameter's range.
 pub const FINEST: f64 = 1.0 / 32.0;
@@ -96,12 +97,13 @@ pub struct FoldAnalysis {
 }
 
 impl FoldAnalysis {
-    /// Analyses `solid`'s det J over its parameter box.
-    pub fn of(solid: &Solid) -> FoldAnalysis {
-        let tape = Tape::new(solid.graph(), &solid.jacobian().concat());
+    /// Analyses det J, the determinant of `jacobian` (∂M/∂u, ∂M/∂v, ∂M/∂w
+    /// in `graph`), over the parameter box `ranges`.
+    pub fn of(graph: &Graph, jacobian: &[Vec3; 3], ranges: [Range; 3]) -> FoldAnalysis {
+        let tape = Tape::new(graph, &jacobian.concat());
         let (mut scratch, mut intervals) = (Vec::new(), [Interval::UNKNOWN; 9]);
         let (mut points, mut values) = (Vec::new(), [0.0; 9]);
-        let whole = ParamBox(solid.ranges());
+        let whole = ParamBox(ranges);
         let det_at = |at: [f64; 3], points: &mut Vec<f64>, values: &mut [f64; 9]| {
             tape.eval_into(at, points, values);
             determinant(values)
@@ -269,7 +271,7 @@ mod tests {
     use super::*;
 
     fn analyse(source: &str) -> FoldAnalysis {
-        FoldAnalysis::of(&crate::check_source(source).unwrap().solid)
+        crate::check_source(source).unwrap().solid.folds().clone()
     }
 
     #[test]

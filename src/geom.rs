@@ -195,6 +195,30 @@ fn eliminate(cols: [DVec3; 3], rhs: DVec3) -> Option<DVec3> {
     x.is_finite().then_some(x)
 }
 
+/// A parameter's range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    /// The start of the range.
+    pub lo: f64,
+    /// The end of the range.
+    pub hi: f64,
+}
+
+impl Range {
+    /// [0, 1], what a parameter spans unless the file says otherwise.
+    pub const UNIT: Range = Range { lo: 0.0, hi: 1.0 };
+
+    /// hi − lo.
+    pub fn width(self) -> f64 {
+        self.hi - self.lo
+    }
+
+    /// The point `s` of the way from `lo` to `hi`.
+    pub fn lerp(self, s: f64) -> f64 {
+        self.lo + s * self.width()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

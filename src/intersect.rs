@@ -7,7 +7,7 @@
 
 use crate::expr::{Param, Tape};
 use crate::geom::{solve3, DVec3};
-use crate::plan::Surface;
+use crate::plan::{BoundaryPlan, Surface};
 use crate::solid::{FaceId, Range, Solid};
 
 /// Free parameters may exceed their range by this fraction of its width and
@@ -140,7 +140,7 @@ impl Intersector {
     /// without area included: a root there is still a solution).
     pub fn new(solid: &Solid) -> Intersector {
         Intersector {
-            surfaces: solid.plan().surfaces.clone(),
+            surfaces: BoundaryPlan::of(solid).surfaces,
             volume: Tape::new(solid.graph(), &solid.point_and_jacobian()),
             ranges: solid.ranges(),
             fold_region: solid.folds().fold,

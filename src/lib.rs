@@ -202,6 +202,7 @@ pub struct Compiled {
     pub method: Method,
     /// Whether the module can cut the solid by a section plane.
     pub section: bool,
+    plan: plan::BoundaryPlan,
     shader: shader::ShaderModule,
 }
 
@@ -230,18 +231,25 @@ pub fn compile_variant(source: &str, variant: Variant) -> Result<Compiled, Diagn
 /// without sections.
 pub fn compile_checked(checked: Checked, variant: Variant) -> Result<Compiled, Diagnostics> {
     let Checked { solid, warnings } = checked;
-    let shader = shader::build(&solid, variant, shader::Interface::Pipeline)
+    let plan = plan::BoundaryPlan::of(&solid);
+    let shader = shader::build(&solid, &plan, variant, shader::Interface::Pipeline)
         .map_err(|d| Diagnostics(vec![d]))?;
     Ok(Compiled {
         solid,
         warnings,
         method: variant.method,
         section: variant.section,
+        plan,
         shader,
     })
 }
 
 impl Compiled {
+    /// The solid's boundary plan, the one its module was built from.
+    pub fn plan(&self) -> &plan::BoundaryPlan {
+        &self.plan
+    }
+
     /// The validated naga module (overrides baked into constants).
     pub fn naga_module(&self) -> &naga::Module {
         &self.shader.module
@@ -292,11 +300,16 @@ impl Compiled {
             method: self.method,
             section: false,
         };
-        let module = shader::build(&self.solid, variant, shader::Interface::Standalone(*look))
-            .map_err(|d| BackendError {
-                target: Target::ShaderToy,
-                message: d.message,
-            })?;
+        let module = shader::build(
+            &self.solid,
+            &self.plan,
+            variant,
+            shader::Interface::Standalone(*look),
+        )
+        .map_err(|d| BackendError {
+            target: Target::ShaderToy,
+            message: d.message,
+        })?;
         backend::shadertoy(&module)
     }
 
@@ -317,6 +330,7 @@ impl Compiled {
         };
         shader::build(
             &self.solid,
+            &self.plan,
             variant,
             shader::Interface::Proxies(shade, surface),
         )

@@ -15,6 +15,7 @@
 use crate::expr::Tape;
 use crate::geom::{DMat3, DVec2, DVec3, Ray};
 use crate::intersect::Intersector;
+use crate::plan::BoundaryPlan;
 use crate::render::cpu::CpuRenderer;
 use crate::solid::{Range, Solid, BOUNDS_MARGIN};
 use rayon::prelude::*;
@@ -139,12 +140,11 @@ fn moments(solid: &Solid, pieces: usize) -> (f64, f64, DVec3, DMat3) {
     (volume, signed, first, second)
 }
 
-/// ∫|∂M/∂a × ∂M/∂b| over every boundary surface, `pieces` a side.
-fn area(solid: &Solid, pieces: usize) -> f64 {
+/// ∫|∂M/∂a × ∂M/∂b| over every boundary surface of `plan`, `pieces` a
+/// side.
+fn area(plan: &BoundaryPlan, pieces: usize) -> f64 {
     let mut scratch = Vec::new();
-    solid
-        .plan()
-        .boundary()
+    plan.boundary()
         .map(|surface| {
             let [a_rule, b_rule] = surface.map.ranges.map(|r| rule(r, pieces));
             let mut sum = 0.0;
@@ -166,10 +166,10 @@ fn area(solid: &Solid, pieces: usize) -> f64 {
 /// surface, its n × n grid's extreme sample along each axis, each then
 /// climbed to the extreme near it (a grid's sample falls short of a
 /// coordinate's top between samples, by a cell's curvature).
-fn extent(solid: &Solid, n: usize) -> (DVec3, DVec3) {
+fn extent(plan: &BoundaryPlan, n: usize) -> (DVec3, DVec3) {
     let mut scratch = Vec::new();
     let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-    for surface in solid.plan().boundary() {
+    for surface in plan.boundary() {
         let [ra, rb] = surface.map.ranges;
         let last = (n - 1) as f64;
         let grid: Vec<DVec2> = (0..n * n)
@@ -298,9 +298,10 @@ impl Measures {
         let (v1, s1, f1, m1) = moments(solid, PIECES);
         let (c2, i2) = inertia(v2, f2, m2);
         let (c1, i1) = inertia(v1, f1, m1);
-        let (a2, a1) = (area(solid, 2 * PIECES), area(solid, PIECES));
-        let (lo2, hi2) = extent(solid, BOX_SAMPLES);
-        let (lo1, hi1) = extent(solid, BOX_SAMPLES / 2 + 1);
+        let plan = BoundaryPlan::of(solid);
+        let (a2, a1) = (area(&plan, 2 * PIECES), area(&plan, PIECES));
+        let (lo2, hi2) = extent(&plan, BOX_SAMPLES);
+        let (lo1, hi1) = extent(&plan, BOX_SAMPLES / 2 + 1);
         let vector =
             |fine: DVec3, coarse: DVec3| std::array::from_fn(|k| Estimate::of(fine[k], coarse[k]));
         let folds = solid.folds().fold.is_some();

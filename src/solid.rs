@@ -1,39 +1,17 @@
 //! A checked solid: the point M(u, v, w) as nodes of an expression graph,
 //! its parameter ranges, and what every later stage reads of it, derived
 //! once when the check makes it: the Jacobian, the six faces specialised in
-//! the graph, the bounds, and (on first use) the [`BoundaryPlan`].
+//! the graph, the bounds, and (on first use) where det J changes sign.
+//! What is derived from a solid by a later stage (its boundary plan) is
+//! that stage's.
 //!
 //! A solid is immutable: every query takes `&self`.
 
 use crate::expr::{Graph, NodeId, Param, Tape, Vec3};
 use crate::folds::FoldAnalysis;
+pub use crate::geom::Range;
 use crate::geom::{DVec3, Sphere};
-use crate::plan::BoundaryPlan;
 use std::sync::OnceLock;
-
-/// A parameter's range.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Range {
-    /// The start of the range.
-    pub lo: f64,
-    /// The end of the range.
-    pub hi: f64,
-}
-
-impl Range {
-    /// [0, 1], what a parameter spans unless the file says otherwise.
-    pub const UNIT: Range = Range { lo: 0.0, hi: 1.0 };
-
-    /// hi − lo.
-    pub fn width(self) -> f64 {
-        self.hi - self.lo
-    }
-
-    /// The point `s` of the way from `lo` to `hi`.
-    pub fn lerp(self, s: f64) -> f64 {
-        self.lo + s * self.width()
-    }
-}
 
 /// A solid that passed the check.
 #[derive(Clone, Debug)]
@@ -46,8 +24,6 @@ pub struct Solid {
     bounds: Bounds,
     /// M at the finite points of a grid over the parameter box.
     samples: Vec<DVec3>,
-    /// Sampling the boundary takes a while and `check` needs none of it.
-    plan: OnceLock<BoundaryPlan>,
     /// Where det J changes sign (built on first use).
     folds: OnceLock<FoldAnalysis>,
 }
@@ -166,7 +142,6 @@ impl Solid {
             faces,
             bounds,
             samples,
-            plan: OnceLock::new(),
             folds: OnceLock::new(),
         }
     }
@@ -242,13 +217,8 @@ impl Solid {
 
     /// Where the map folds (det J changes sign), analysed on first use.
     pub fn folds(&self) -> &FoldAnalysis {
-        self.folds.get_or_init(|| FoldAnalysis::of(self))
-    }
-
-    /// The boundary as a list of surfaces, each with what a renderer,
-    /// mesher or intersector needs (built on first use, then shared).
-    pub fn plan(&self) -> &BoundaryPlan {
-        self.plan.get_or_init(|| BoundaryPlan::new(self, None))
+        self.folds
+            .get_or_init(|| FoldAnalysis::of(&self.graph, &self.jacobian, self.ranges))
     }
 
     /// Node counts for `tpps check --stats`: M alone, then M together with

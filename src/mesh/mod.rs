@@ -15,7 +15,7 @@ pub use format::{
 
 use crate::expr::Param;
 use crate::geom::{unit, DVec3};
-use crate::plan::Surface;
+use crate::plan::{BoundaryPlan, Surface};
 use crate::solid::Solid;
 use std::collections::{HashMap, VecDeque};
 
@@ -90,7 +90,8 @@ pub fn tessellate(solid: &Solid, resolution: u32) -> Result<(Mesh, MeshReport), 
     if let Some(region) = solid.folds().fold {
         return Err(MeshError::Folds { region });
     }
-    let boundary: Vec<&Surface> = solid.plan().boundary().collect();
+    let plan = BoundaryPlan::of(solid);
+    let boundary: Vec<&Surface> = plan.boundary().collect();
     let segments = segments(&boundary, resolution.max(1));
 
     let mut welder = Welder::new(1e-9 * solid.bounds().radius);

@@ -253,6 +253,13 @@ pub struct BoundaryPlan {
 }
 
 impl BoundaryPlan {
+    /// Plans the boundary of `solid`, each face with its own Newton cells.
+    /// Sampling the faces takes a while: whatever holds a solid for long
+    /// (a [`crate::Compiled`]) plans it once and keeps the plan.
+    pub fn of(solid: &Solid) -> BoundaryPlan {
+        BoundaryPlan::new(solid, None)
+    }
+
     /// Plans the boundary of `solid`, each face with its own Newton cells,
     /// or `cells` × `cells` on every face (the dense reference search).
     pub fn new(solid: &Solid, cells: Option<u32>) -> BoundaryPlan {

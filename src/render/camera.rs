@@ -511,8 +511,7 @@ fn area_vectors(solid: &Solid) -> Vec<Vec<DVec3>> {
     let tape = crate::expr::Tape::new(solid.graph(), &solid.point_and_jacobian());
     let (mut scratch, mut out) = (Vec::new(), [0.0; 12]);
     let n = AREA_SAMPLES;
-    solid
-        .plan()
+    crate::plan::BoundaryPlan::of(solid)
         .boundary()
         .map(|surface| {
             let map = &surface.map;

@@ -24,7 +24,7 @@ use crate::diagnostic::{Code, Diagnostic};
 use crate::expr::NodeId;
 use crate::geom::DVec3;
 use crate::look::{self, ShadeMode};
-use crate::plan::{FaceKind, BLOCK_CELLS};
+use crate::plan::{BoundaryPlan, FaceKind, BLOCK_CELLS};
 use crate::solid::Solid;
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 
@@ -227,7 +227,14 @@ pub(crate) fn build_scene(
 ) -> Result<(ShaderModule, Vec<String>), Diagnostic> {
     let mut built: Vec<ShaderModule> = solids
         .iter()
-        .map(|solid| build(solid, variant, Interface::Pipeline))
+        .map(|solid| {
+            build(
+                solid,
+                &BoundaryPlan::of(solid),
+                variant,
+                Interface::Pipeline,
+            )
+        })
         .collect::<Result<_, _>>()?;
     for shape in &mut built {
         shape.module.entry_points.retain(|e| e.name != "fs_main");
@@ -274,7 +281,10 @@ pub(crate) fn build_scene_standalone(
     };
     let built: Vec<ShaderModule> = shapes
         .iter()
-        .map(|solid| build(solid, variant, Interface::StandaloneScene(look)))
+        .map(|solid| {
+            let plan = BoundaryPlan::of(solid);
+            build(solid, &plan, variant, Interface::StandaloneScene(look))
+        })
         .collect::<Result<_, _>>()?;
     let linked = link_shapes(&built)?;
     let linked_function = |k: usize, name: &str| {
@@ -370,11 +380,11 @@ pub(crate) fn shape_suffix(k: usize) -> String {
 /// a compiler bug, reported as an internal error.
 pub(crate) fn build(
     solid: &Solid,
+    plan: &BoundaryPlan,
     variant: Variant,
     interface: Interface,
 ) -> Result<ShaderModule, Diagnostic> {
     let method = variant.method;
-    let plan = solid.plan();
     let graph = solid.graph();
     let source = match interface {
         Interface::StandaloneScene(_) => std::borrow::Cow::Owned(format!("{SKELETON}{SCENE_PART}")),

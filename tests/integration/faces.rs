@@ -57,7 +57,8 @@ fn every_example_face_takes_its_path() {
 fn flat_faces_hold_their_plane_and_curved_ones_do_not() {
     let pillow = std::fs::read_to_string(common::root().join("examples/pillow.tpps")).unwrap();
     let solid = common::solid(&pillow);
-    let faces = &solid.plan().surfaces;
+    let plan = tpps::plan::BoundaryPlan::of(&solid);
+    let faces = &plan.surfaces;
     // v = 0 and v = 1 are the planes y = -1.2 and y = 1.2, parameterised
     // quadratically; u = 0 bends.
     for (face, y) in [(&faces[2], -1.2), (&faces[3], 1.2)] {
@@ -160,11 +161,11 @@ fn singular_points_have_limit_normals() {
 #[test]
 fn coincident_faces_on_one_side_are_boundary() {
     let solid = common::solid("M = (sin(pi*u), v, w)");
-    let kinds = solid.plan().kinds();
+    let kinds = tpps::plan::BoundaryPlan::of(&solid).kinds();
     assert_eq!(kinds[0], Plane, "{kinds:?}");
     assert_eq!(kinds[1], Plane, "{kinds:?}");
     let tube = common::solid("param v in [0, 2*pi]\nM = ((1 + u)*cos(v), (1 + u)*sin(v), w)");
-    let kinds = tube.plan().kinds();
+    let kinds = tpps::plan::BoundaryPlan::of(&tube).kinds();
     assert_eq!((kinds[2], kinds[3]), (Seam, Seam), "{kinds:?}");
 }
 

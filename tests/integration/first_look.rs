@@ -64,8 +64,7 @@ fn the_default_view_frames_every_example_and_shows_its_depth() {
         let faces = shown.values().filter(|&&n| n * 50 > covered).count();
         // A polyhedron seen flat on looks like a polygon; a curved solid
         // shows its depth in its shading even with one face in view.
-        let polyhedron = solid
-            .plan()
+        let polyhedron = tpps::plan::BoundaryPlan::of(&solid)
             .surfaces
             .iter()
             .all(|s| s.kind.is_closed_form() || !s.kind.is_boundary());

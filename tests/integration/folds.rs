@@ -85,7 +85,7 @@ fn folded_examples_render_what_a_face_free_reference_sees() {
             std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
         let compiled = tpps::compile(&source).unwrap();
         let solid = &compiled.solid;
-        assert!(solid.plan().fold.is_some(), "{name} folds");
+        assert!(compiled.plan().fold.is_some(), "{name} folds");
         let radius = solid.bounds().radius;
         let gpu = Renderer::on_gpu(common::gpu(), &compiled).unwrap();
         let cpu = Renderer::new(&compiled, Backend::Cpu).unwrap();

@@ -92,7 +92,6 @@ fn proxies_fall_back_to_the_whole_search() {
     // On the curved face (inside its shell), looking at the solid's centre.
     let bounds = plain.solid.bounds();
     let side = plain
-        .solid
         .plan()
         .surfaces
         .iter()

@@ -116,7 +116,7 @@ pub(crate) fn compile(
         }
         // After the faces' functions: the fold's and the inside's.
         for f in compiled.function_stats().iter().skip(FaceId::ALL.len()) {
-            let what = match &compiled.solid.plan().fold {
+            let what = match &compiled.plan().fold {
                 Some(fold) if f.name == "fold_eval" => format!("fold, {} cells", fold.cells.len()),
                 _ => "inside, sections".to_string(),
             };

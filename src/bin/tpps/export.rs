@@ -85,7 +85,7 @@ fn mesh_of(label: &str, solid: &tpps::solid::Solid, resolution: u32) -> Result<M
     let (mesh, report) =
         tpps::mesh::tessellate(solid, resolution).map_err(|e| format!("{label}: {e}"))?;
     if mesh.triangles.is_empty() {
-        let faces = solid.plan().boundary().count();
+        let faces = tpps::plan::BoundaryPlan::of(solid).boundary().count();
         return Err(if faces == 0 {
             format!("{label}: the solid has no boundary face with area to mesh")
         } else {

@@ -257,7 +257,7 @@ fn legend(compiled: &tpps::Compiled, options: &RenderOptions) {
                     format!("{} {name}", compiled.solid.face_name(*face))
                 })
                 .collect();
-            if compiled.solid.plan().fold.is_some() {
+            if compiled.plan().fold.is_some() {
                 let name = render::shading::FACE_COLOR_NAMES[render::shading::FOLD_FACE];
                 faces.push(format!("fold {name}"));
             }

@@ -5,7 +5,7 @@
 use super::{MIN_SQUARES, PAD, SHELL_SAFETY, SHELL_SAMPLES, SHELL_SPLIT};
 use crate::geom::Sphere;
 use crate::geom::{DVec2, DVec3};
-use crate::plan::FaceKind;
+use crate::plan::{BoundaryPlan, FaceKind};
 use crate::solid::Solid;
 use crate::tuning::exact_method::EDGE_TOLERANCE;
 
@@ -187,11 +187,10 @@ impl Shell {
     }
 }
 
-/// The shells of `solid`'s curved and flat faces; None where a face's
-/// point at its grid is not finite (undefined there: no shell can be
-/// made).
-pub fn shells(solid: &Solid) -> Option<Vec<Shell>> {
-    let plan = solid.plan();
+/// The shells of the curved and flat faces of `plan`, `solid`'s; None
+/// where a face's point at its grid is not finite (undefined there: no
+/// shell can be made).
+pub fn shells(plan: &BoundaryPlan, solid: &Solid) -> Option<Vec<Shell>> {
     (0..)
         .zip(&plan.surfaces)
         .filter(|(_, s)| matches!(s.kind, FaceKind::Curved | FaceKind::Flat))

@@ -28,7 +28,7 @@ fn boxes_hold_their_parts() {
     let mut checked = 0;
     for (path, solid) in crate::example_solids() {
         let radius = solid.bounds().radius;
-        let plan = solid.plan();
+        let plan = &BoundaryPlan::of(&solid);
         let boxes = proxies(plan, radius);
         let outlines = outlines(plan, radius);
         for (k, surface) in plan.surfaces.iter().enumerate() {
@@ -104,8 +104,8 @@ pub(super) fn winding(x: DVec3, faces: &[[DVec3; 3]]) -> f64 {
 fn shells_hold_their_faces() {
     let mut checked = 0;
     for (path, solid) in crate::example_solids() {
-        let plan = solid.plan();
-        let shells = shells(&solid).expect("every example's faces are finite");
+        let plan = BoundaryPlan::of(&solid);
+        let shells = shells(&plan, &solid).expect("every example's faces are finite");
         for shell in &shells {
             let surface = &plan.surfaces[shell.surface as usize];
             let [na, nb] = shell.squares;
@@ -153,8 +153,8 @@ fn outward_normals_face_out() {
     let solids = crate::example_solids();
     let named = |name: &str| &solids.iter().find(|(p, _)| p.ends_with(name)).unwrap().1;
     let ball = named("ball.tpps");
-    let sphere = ball
-        .plan()
+    let ball_plan = BoundaryPlan::of(ball);
+    let sphere = ball_plan
         .surfaces
         .iter()
         .find(|s| s.kind == FaceKind::Curved)
@@ -163,8 +163,7 @@ fn outward_normals_face_out() {
     let out = outward(sphere, ball) * e.d_a.cross(e.d_b);
     assert!(out.dot(e.point - ball.bounds().center) > 0.0);
     let folded = named("folded-sheet.tpps");
-    assert!(folded
-        .plan()
+    assert!(BoundaryPlan::of(folded)
         .surfaces
         .iter()
         .all(|s| outward(s, folded) == 0.0));
@@ -179,7 +178,7 @@ fn only_outer_sheets_are_drawn_inside_a_face() {
     let named = |name: &str| &solids.iter().find(|(p, _)| p.ends_with(name)).unwrap().1;
     let ball = named("ball.tpps");
     let centre = ball.bounds().center;
-    let made = shells(ball).unwrap();
+    let made = shells(&BoundaryPlan::of(ball), ball).unwrap();
     let [shell] = made.as_slice() else {
         panic!("the ball has one curved face");
     };
@@ -206,7 +205,10 @@ fn only_outer_sheets_are_drawn_inside_a_face() {
         shell.prisms.len()
     );
     let folded = named("folded-sheet.tpps");
-    let all = shells(folded).into_iter().flatten().flat_map(|s| s.prisms);
+    let all = shells(&BoundaryPlan::of(folded), folded)
+        .into_iter()
+        .flatten()
+        .flat_map(|s| s.prisms);
     assert!(all.into_iter().all(|p| p.outer.is_none()));
 }
 
@@ -219,7 +221,10 @@ fn prisms_bulge_where_the_face_is_convex() {
     let solids = crate::example_solids();
     let shells_of = |name: &str| {
         let solid = &solids.iter().find(|(p, _)| p.ends_with(name)).unwrap().1;
-        (solid.bounds().center, shells(solid).unwrap())
+        (
+            solid.bounds().center,
+            shells(&BoundaryPlan::of(solid), solid).unwrap(),
+        )
     };
     let share =
         |prisms: &[&Prism]| prisms.iter().filter(|p| p.bulges).count() as f64 / prisms.len() as f64;

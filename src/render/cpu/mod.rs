@@ -91,7 +91,7 @@ impl CpuRenderer {
     /// A renderer that searches as `search` says.
     pub fn with_search(solid: &Solid, search: Search) -> CpuRenderer {
         let plan = match search.cells {
-            None => solid.plan().clone(),
+            None => BoundaryPlan::of(solid),
             Some(n) => BoundaryPlan::new(solid, Some(n)),
         };
         let bounds = solid.bounds();

@@ -245,7 +245,7 @@ mod tests {
         for (path, solid) in crate::example_solids() {
             let radius = solid.bounds().radius;
             let mut scratch = Vec::new();
-            for surface in solid.plan().boundary() {
+            for surface in crate::plan::BoundaryPlan::of(&solid).boundary() {
                 let table = SurfaceTable::new(surface.clone(), true, radius);
                 for (index, cell) in table.cells.iter().enumerate() {
                     let region = table.cell_region(index);

@@ -229,7 +229,7 @@ impl ProxyPipeline {
         };
         let forward = pipeline_layout(&[Some(&camera_layout), Some(&marking_layout)]);
         let radius = compiled.solid.bounds().radius;
-        let plan = compiled.solid.plan();
+        let plan = compiled.plan();
         let outlines = proxy::outlines(plan, radius);
         let corners: Vec<PolygonCorner> = outlines.iter().flat_map(PolygonCorner::of).collect();
         let polygons = Kind::new(
@@ -241,7 +241,7 @@ impl ProxyPipeline {
                 vec![(None, 0..corners.len() as u32)],
             ),
         );
-        let shelled = proxy::shells(&compiled.solid);
+        let shelled = proxy::shells(compiled.plan(), &compiled.solid);
         let triangles: Vec<ShellVertex> = shelled
             .iter()
             .flatten()
