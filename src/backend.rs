@@ -4,7 +4,6 @@
 use crate::look::{ShadeMode, CAMERA_FIELDS, EMBEDDING_FIELDS};
 use crate::shader::ShaderModule;
 use naga::back;
-use std::fmt;
 
 /// Shader languages tpps writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,31 +96,55 @@ impl Stage {
     }
 }
 
-/// A naga back end refused the module: a compiler bug.
-#[derive(Clone, Debug, PartialEq)]
+/// A naga back end refused the validated module, or what tpps writes
+/// around its output did not find what it expects: a compiler bug.
+#[derive(Debug, thiserror::Error)]
+#[error("internal compiler error: the {target:?} back end failed: {failure}")]
 pub struct BackendError {
     /// The target whose back end failed.
     pub target: Target,
-    /// The back end's error message.
-    pub message: String,
+    /// What failed.
+    #[source]
+    pub failure: BackendFailure,
 }
 
-impl fmt::Display for BackendError {
-    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        write!(
-            f,
-            "internal compiler error: the {:?} back end failed: {}",
-            self.target, self.message
-        )
+/// What a [`BackendError`] failed on.
+#[derive(Debug, thiserror::Error)]
+pub enum BackendFailure {
+    /// naga's WGSL writer.
+    #[error(transparent)]
+    Wgsl(#[from] back::wgsl::Error),
+    /// naga's SPIR-V writer.
+    #[error(transparent)]
+    Spirv(#[from] back::spv::Error),
+    /// naga's GLSL writer.
+    #[error(transparent)]
+    Glsl(#[from] back::glsl::Error),
+    /// naga's Metal writer.
+    #[error(transparent)]
+    Msl(#[from] back::msl::Error),
+    /// naga's HLSL writer.
+    #[error(transparent)]
+    Hlsl(#[from] back::hlsl::Error),
+    /// tpps's own part of the file (ShaderToy's wrapping of naga's GLSL,
+    /// Metal's buffer slots).
+    #[error("{0}")]
+    Assembly(String),
+}
+
+/// The error of `target`'s back end failing on `e`.
+fn failed<E: Into<BackendFailure>>(target: Target) -> impl Fn(E) -> BackendError {
+    move |e| BackendError {
+        target,
+        failure: e.into(),
     }
 }
 
-impl std::error::Error for BackendError {}
-
-fn failed(target: Target) -> impl Fn(&dyn fmt::Display) -> BackendError {
-    move |e| BackendError {
+/// The error of tpps's own writing for `target` failing: `what`.
+fn assembly(target: Target, what: String) -> BackendError {
+    BackendError {
         target,
-        message: e.to_string(),
+        failure: BackendFailure::Assembly(what),
     }
 }
 
@@ -195,7 +218,7 @@ fn interface(target: Target, embedding: bool, m: &ShaderModule) -> String {
 pub fn wgsl(m: &ShaderModule) -> Result<String, BackendError> {
     back::wgsl::write_string(&m.module, &m.info, back::wgsl::WriterFlags::empty())
         .map(|text| interface(Target::Wgsl, true, m) + &text)
-        .map_err(|e| failed(Target::Wgsl)(&e))
+        .map_err(failed(Target::Wgsl))
 }
 
 /// SPIR-V 1.0 for Vulkan. The writer flags are set explicitly (no debug
@@ -207,7 +230,7 @@ pub fn spirv(m: &ShaderModule) -> Result<Vec<u32>, BackendError> {
             | back::spv::WriterFlags::LABEL_VARYINGS,
         ..Default::default()
     };
-    back::spv::write_vec(&m.module, &m.info, &options, None).map_err(|e| failed(Target::Spirv)(&e))
+    back::spv::write_vec(&m.module, &m.info, &options, None).map_err(failed(Target::Spirv))
 }
 
 /// One stage as GLSL 4.50 core, or GLSL ES 3.00 when `es`.
@@ -254,8 +277,8 @@ fn write_glsl(
         &pipeline,
         naga::proc::BoundsCheckPolicies::default(),
     )
-    .map_err(|e| failed(target)(&e))?;
-    writer.write().map_err(|e| failed(target)(&e))?;
+    .map_err(failed(target))?;
+    writer.write().map_err(failed(target))?;
     Ok(out)
 }
 
@@ -266,18 +289,20 @@ fn write_glsl(
 /// calling the function the entry point calls (`shadertoy_image`,
 /// `scene_image`) put in their place.
 pub fn shadertoy(m: &ShaderModule) -> Result<String, BackendError> {
-    let broken = |what: &str| BackendError {
-        target: Target::ShaderToy,
-        message: format!("naga's GLSL has no {what} to replace"),
+    let broken = |what: &str| {
+        assembly(
+            Target::ShaderToy,
+            format!("naga's GLSL has no {what} to replace"),
+        )
     };
     let [entry] = &m.module.entry_points[..] else {
-        return Err(BackendError {
-            target: Target::ShaderToy,
-            message: format!(
+        return Err(assembly(
+            Target::ShaderToy,
+            format!(
                 "a standalone module has one entry point, not {}",
                 m.module.entry_points.len()
             ),
-        });
+        ));
     };
     let image = entry
         .function
@@ -360,9 +385,11 @@ pub fn msl(m: &ShaderModule) -> Result<String, BackendError> {
     bindings.sort();
     let mut resources = back::msl::BindingMap::new();
     for (slot, binding) in bindings.into_iter().enumerate() {
-        let buffer = u8::try_from(slot).map_err(|_| BackendError {
-            target: Target::Msl,
-            message: "more uniforms than Metal has buffer slots".to_string(),
+        let buffer = u8::try_from(slot).map_err(|_| {
+            assembly(
+                Target::Msl,
+                "more uniforms than Metal has buffer slots".to_string(),
+            )
         })?;
         let target = back::msl::BindTarget {
             buffer: Some(buffer),
@@ -396,7 +423,7 @@ pub fn msl(m: &ShaderModule) -> Result<String, BackendError> {
         &back::msl::PipelineOptions::default(),
     )
     .map(|(text, _)| interface(Target::Msl, true, m) + &text)
-    .map_err(|e| failed(Target::Msl)(&e))
+    .map_err(failed(Target::Msl))
 }
 
 /// HLSL for shader model 5.1.
@@ -406,6 +433,6 @@ pub fn hlsl(m: &ShaderModule) -> Result<String, BackendError> {
     let mut out = String::new();
     back::hlsl::Writer::new(&mut out, &options, &pipeline)
         .write(&m.module, &m.info, None)
-        .map_err(|e| failed(Target::Hlsl)(&e))?;
+        .map_err(failed(Target::Hlsl))?;
     Ok(interface(Target::Hlsl, true, m) + &out)
 }

@@ -324,6 +324,24 @@ impl Diagnostic {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Diagnostics(pub Vec<Diagnostic>);
 
+/// Each diagnostic's code and headline, a line each, without the source
+/// (`Diagnostics::render_sources` shows them against it).
+impl std::fmt::Display for Diagnostics {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        let lines: Vec<String> = self
+            .0
+            .iter()
+            .map(|d| {
+                let severity = if d.is_error() { "error" } else { "warning" };
+                format!("{severity}[{}]: {}", d.code.as_str(), d.message)
+            })
+            .collect();
+        write!(f, "{}", lines.join("\n"))
+    }
+}
+
+impl std::error::Error for Diagnostics {}
+
 impl Diagnostics {
     /// Adds a diagnostic after the others.
     pub fn push(&mut self, diagnostic: Diagnostic) {

@@ -188,7 +188,20 @@ impl Scene {
     }
 }
 
-pub use backend::{BackendError, Stage, Target};
+pub use backend::{BackendError, BackendFailure, Stage, Target};
+
+/// Why a compiled solid or scene could not be written as a standalone
+/// (ShaderToy) shader.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// The solid cannot take this form, and says why as the check would
+    /// (E0024: its values leave f32 where the look puts the eye).
+    #[error("{0}")]
+    Refused(Diagnostics),
+    /// A back end failed: a compiler bug.
+    #[error(transparent)]
+    Backend(#[from] BackendError),
+}
 pub use shader::{Method, Variant, VariantError};
 
 /// A solid compiled to a validated ray-casting shader module.
@@ -294,7 +307,7 @@ impl Compiled {
     /// One GLSL ES 3.00 file that pastes into ShaderToy as it is: naga's GLSL
     /// of the standalone module (camera from `iMouse`, `look` baked in)
     /// behind a `mainImage`.
-    pub fn shadertoy(&self, look: &shader::StandaloneLook) -> Result<String, BackendError> {
+    pub fn shadertoy(&self, look: &shader::StandaloneLook) -> Result<String, ExportError> {
         // ShaderToy has no way to set a section plane.
         let variant = Variant {
             method: self.method,
@@ -306,11 +319,8 @@ impl Compiled {
             variant,
             shader::Interface::Standalone(*look),
         )
-        .map_err(|d| BackendError {
-            target: Target::ShaderToy,
-            message: d.message,
-        })?;
-        backend::shadertoy(&module)
+        .map_err(|d| ExportError::Refused(Diagnostics(vec![d])))?;
+        Ok(backend::shadertoy(&module)?)
     }
 
     /// The module of the proxy pipeline's stages (`render::proxy`), for
@@ -531,7 +541,7 @@ impl CompiledScene {
     /// row of a table (its shape, the world to the shape's coordinates, its
     /// colour, else `look`'s), each pixel's ray traced through every solid
     /// and the nearest kept.
-    pub fn shadertoy(&self, look: &shader::StandaloneLook) -> Result<String, BackendError> {
+    pub fn shadertoy(&self, look: &shader::StandaloneLook) -> Result<String, ExportError> {
         let templates: Vec<&solid::Solid> = self.shapes.iter().map(|s| &s.template).collect();
         let mut placed: Vec<(&PlacedSolid, usize)> = self
             .shapes
@@ -560,11 +570,8 @@ impl CompiledScene {
         }
         let module =
             shader::build_scene_standalone(&templates, &solids, *look, self.method, describe)
-                .map_err(|d| BackendError {
-                    target: Target::ShaderToy,
-                    message: d.message,
-                })?;
-        backend::shadertoy(&module)
+                .map_err(|d| ExportError::Refused(Diagnostics(vec![d])))?;
+        Ok(backend::shadertoy(&module)?)
     }
 }
 

@@ -290,3 +290,25 @@ fn a_scenes_shader_pastes_and_draws_what_the_scene_renderer_draws() {
         }
     }
 }
+
+/// A look the solid cannot take (its eye beyond the range of f32) is the
+/// user's to fix: the check's diagnostic (E0024) comes through as it is,
+/// not as an internal compiler error.
+#[test]
+fn a_look_beyond_f32_is_refused_with_the_diagnostic() {
+    let source = std::fs::read_to_string(common::root().join("examples/ball.tpps")).unwrap();
+    let compiled = common::compiled("ball", &source, Method::Exact);
+    let far = View {
+        distance: Some(1e39),
+        ..View::default()
+    };
+    let look = far
+        .standalone(&RenderOptions::default(), &[&compiled.solid], 16, 9)
+        .unwrap();
+    match compiled.shadertoy(&look) {
+        Err(tpps::ExportError::Refused(d)) => {
+            assert_eq!(d.0[0].code, tpps::diagnostic::Code::F32Range, "{d}")
+        }
+        other => panic!("expected E0024, got {other:?}"),
+    }
+}

@@ -12,7 +12,7 @@ use tpps::render::section::Plane;
 use tpps::render::{self, RenderOptions};
 use tpps::solid::FaceId;
 use tpps::stderr_line;
-use tpps::{Method, Stage, Target, Variant};
+use tpps::{ExportError, Method, Stage, Target, Variant};
 
 pub(crate) fn compile(
     (path, pick): (&Path, Option<&str>),
@@ -68,23 +68,24 @@ pub(crate) fn compile(
         Some(StageArg::Fragment) | None => Stage::Fragment,
         Some(StageArg::Embed) => Stage::Embedded,
     };
-    let bytes: Vec<u8> = match target {
-        Target::Wgsl => compiled.wgsl().map(String::into_bytes),
-        Target::Spirv => compiled
-            .spirv()
-            .map(|words| words.iter().flat_map(|w| w.to_le_bytes()).collect()),
-        Target::Glsl => compiled.glsl(stage, false).map(String::into_bytes),
-        Target::GlslEs => compiled.glsl(stage, true).map(String::into_bytes),
+    let written: Result<Vec<u8>, ExportError> = match target {
         Target::ShaderToy => compiled
             .shadertoy(&shadertoy_look(&orbit_view(up), &[&compiled.solid])?)
             .map(String::into_bytes),
+        Target::Wgsl => Ok(compiled.wgsl()?.into_bytes()),
+        Target::Spirv => Ok(words(&compiled.spirv()?)),
+        Target::Glsl => Ok(compiled.glsl(stage, false)?.into_bytes()),
+        Target::GlslEs => Ok(compiled.glsl(stage, true)?.into_bytes()),
         Target::Html => {
             let options = page_options(path, pick, up, section);
-            render::page::page(&compiled, &options).map(String::into_bytes)
+            Ok(render::page::page(&compiled, &options)?.into_bytes())
         }
-        Target::Msl => compiled.msl().map(String::into_bytes),
-        Target::Hlsl => compiled.hlsl().map(String::into_bytes),
-    }?;
+        Target::Msl => Ok(compiled.msl()?.into_bytes()),
+        Target::Hlsl => Ok(compiled.hlsl()?.into_bytes()),
+    };
+    let Some(bytes) = refused_or(written, &source, report)? else {
+        return Ok(ExitCode::FAILURE);
+    };
     if stats {
         stderr_line!(
             "{:<14} {:<22} {:>12} {:>12} {:>14}",
@@ -154,18 +155,19 @@ fn compile_scene(
         }
     };
     let solids: Vec<&tpps::solid::Solid> = scene.solids.iter().map(|s| &s.solid).collect();
-    let bytes: Vec<u8> = match target {
-        Target::Spirv => compiled
-            .spirv()
-            .map(|words| words.iter().flat_map(|w| w.to_le_bytes()).collect()),
-        Target::Msl => compiled.msl().map(String::into_bytes),
-        Target::Hlsl => compiled.hlsl().map(String::into_bytes),
-        Target::Html => render::page::scene_page(&compiled, &solids, &page).map(String::into_bytes),
+    let written: Result<Vec<u8>, ExportError> = match target {
         Target::ShaderToy => compiled
             .shadertoy(&shadertoy_look(&page.view, &solids)?)
             .map(String::into_bytes),
-        _ => compiled.wgsl().map(String::into_bytes),
-    }?;
+        Target::Spirv => Ok(words(&compiled.spirv()?)),
+        Target::Msl => Ok(compiled.msl()?.into_bytes()),
+        Target::Hlsl => Ok(compiled.hlsl()?.into_bytes()),
+        Target::Html => Ok(render::page::scene_page(&compiled, &solids, &page)?.into_bytes()),
+        _ => Ok(compiled.wgsl()?.into_bytes()),
+    };
+    let Some(bytes) = refused_or(written, source, &mut Report::Terminal)? else {
+        return Ok(ExitCode::FAILURE);
+    };
     if stats {
         let module = compiled.naga_module();
         stderr_line!(
@@ -186,6 +188,29 @@ fn compile_scene(
         }
     }
     write_output(output, &bytes, target.is_binary())
+}
+
+/// SPIR-V words as the bytes of a file, little-endian.
+fn words(words: &[u32]) -> Vec<u8> {
+    words.iter().flat_map(|w| w.to_le_bytes()).collect()
+}
+
+/// What was written; None where the solid refused the form (its
+/// diagnostics reported against `source`), an error where a back end
+/// failed.
+fn refused_or(
+    written: Result<Vec<u8>, ExportError>,
+    source: &Source,
+    report: &mut Report,
+) -> Result<Option<Vec<u8>>, Failure> {
+    match written {
+        Ok(bytes) => Ok(Some(bytes)),
+        Err(ExportError::Refused(diagnostics)) => {
+            report_errors(source, &diagnostics, report);
+            Ok(None)
+        }
+        Err(e) => Err(e.into()),
+    }
 }
 
 /// The look `--target shadertoy` bakes: `view` about `solids`, framed for
