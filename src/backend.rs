@@ -87,6 +87,16 @@ pub enum Stage {
 }
 
 impl Stage {
+    /// The stage a GLSL file's extension names: `.vert` the vertex stage,
+    /// `.frag` the fragment stage; None for any other.
+    pub fn from_path(path: &std::path::Path) -> Option<Stage> {
+        match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
+            "vert" => Some(Stage::Vertex),
+            "frag" => Some(Stage::Fragment),
+            _ => None,
+        }
+    }
+
     fn entry_point(self) -> (naga::ShaderStage, &'static str) {
         match self {
             Stage::Vertex => (naga::ShaderStage::Vertex, "vs_main"),

@@ -364,3 +364,44 @@ fn a_folded_solid_is_named_and_not_meshed() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("the solid folds"));
     assert!(!mesh.exists());
 }
+
+/// A file's name says what it holds: `-o shader.vert` writes the vertex
+/// stage (glslang takes a .vert file as one), `.frag` the fragment stage,
+/// and a `--stage` that disagrees with the name is refused. A file that
+/// cannot be read is an error for `serve` as for `view`, before anything
+/// is served.
+#[test]
+fn names_and_missing_files_are_taken_at_their_word() {
+    let dir = std::env::temp_dir().join(format!("tpps-stage-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, entry, other) in [
+        ("shader.vert", "gl_Position", "gl_FragCoord"),
+        ("shader.frag", "gl_FragCoord", "gl_Position ="),
+    ] {
+        let out = dir.join(name);
+        let run = common::tpps(&["compile", "examples/ball.tpps", "-o", out.to_str().unwrap()]);
+        common::assert_succeeded(&run);
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(text.contains(entry) && !text.contains(other), "{name}");
+        let checked = common::run_tool("glslangValidator", &[out.as_os_str()]);
+        assert!(
+            checked.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&checked.stdout)
+        );
+    }
+    let vert = dir.join("shader.vert");
+    let run = common::tpps(&[
+        "compile",
+        "examples/ball.tpps",
+        "--stage",
+        "fragment",
+        "-o",
+        vert.to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("names the Vertex stage"));
+    let run = common::tpps(&["serve", "nosuch.tpps", "--port", "0"]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("cannot read `nosuch.tpps`"));
+}

@@ -578,3 +578,44 @@ fn supersampling_a_scene_past_the_largest_image_is_refused() {
         .unwrap_err();
     assert!(e.to_string().contains("fewer --samples"), "{e}");
 }
+
+/// A solid is a model of one: the same solid written as `M` and as the one
+/// solid of a scene (in the colour the command line gives the first) draws
+/// the same picture, byte for byte, with the same words, on the CPU and the
+/// GPU.
+#[test]
+fn a_one_solid_scene_renders_as_the_solid() {
+    let dir = std::env::temp_dir().join(format!("tpps-one-solid-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let body = "param v in [0, 2*pi]\nM = ((1 + u)*cos(v), (1 + u)*sin(v), 2*w)\n";
+    let plain = dir.join("plain.tpps");
+    let scene = dir.join("scene.tpps");
+    std::fs::write(&plain, body).unwrap();
+    std::fs::write(&scene, format!("solid tube {{\n{body}}}\n")).unwrap();
+    for device in ["--cpu", "--gpu"] {
+        let draw = |file: &std::path::Path, name: &str| {
+            let png = dir.join(format!("{name}{device}.png"));
+            let out = common::tpps(&[
+                "render",
+                file.to_str().unwrap(),
+                "-o",
+                png.to_str().unwrap(),
+                device,
+                "--shade",
+                "faces",
+                "--width",
+                "96",
+                "--height",
+                "72",
+            ]);
+            common::assert_succeeded(&out);
+            let words = String::from_utf8_lossy(&out.stderr).replace(name, "FILE");
+            (std::fs::read(&png).unwrap(), words)
+        };
+        let (a, said_a) = draw(&plain, "plain");
+        let (b, said_b) = draw(&scene, "scene");
+        assert!(a == b, "{device}: the pictures differ");
+        assert_eq!(said_a, said_b, "{device}");
+        assert!(said_a.contains("faces: "), "{device}: no legend: {said_a}");
+    }
+}

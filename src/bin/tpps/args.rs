@@ -6,7 +6,7 @@ use tpps::geom::DVec3;
 use tpps::render::camera::View;
 use tpps::render::section::Plane;
 use tpps::render::{self, RenderOptions, ShadeMode, Style};
-use tpps::{Method, Target, Variant};
+use tpps::{Method, Stage, Target, Variant};
 
 #[derive(clap::Args, Clone, Copy)]
 pub(crate) struct SizeArgs {
@@ -213,6 +213,16 @@ impl TargetArg {
             (Some(arg), _) => Ok(arg.into()),
             (None, Some((_, fits))) => Ok(fits[0]),
             (None, None) => Ok(Target::Wgsl),
+        }
+    }
+}
+
+impl From<StageArg> for Stage {
+    fn from(s: StageArg) -> Stage {
+        match s {
+            StageArg::Vertex => Stage::Vertex,
+            StageArg::Fragment => Stage::Fragment,
+            StageArg::Embed => Stage::Embedded,
         }
     }
 }

@@ -63,10 +63,17 @@ pub(crate) fn compile(
     else {
         return Ok(ExitCode::FAILURE);
     };
-    let stage = match stage {
-        Some(StageArg::Vertex) => Stage::Vertex,
-        Some(StageArg::Fragment) | None => Stage::Fragment,
-        Some(StageArg::Embed) => Stage::Embedded,
+    let named = output.and_then(Stage::from_path);
+    let stage = match (stage.map(Stage::from), named) {
+        (Some(asked), Some(named)) if asked != named => {
+            return Err(format!(
+                "`{}` names the {named:?} stage, but --stage asks for the {asked:?} one: name the file for its stage, or leave --stage out",
+                output.expect("a stage is named by an output").display()
+            )
+            .into())
+        }
+        (Some(asked), _) => asked,
+        (None, named) => named.unwrap_or(Stage::Fragment),
     };
     let written: Result<Vec<u8>, ExportError> = match target {
         Target::ShaderToy => compiled

@@ -98,8 +98,9 @@ enum Command {
         target: Option<TargetArg>,
         #[arg(long, value_enum, default_value = "exact")]
         method: MethodArg,
-        /// For GLSL, which stage to write (one stage per file; the fragment
-        /// stage by default). The other targets hold both.
+        /// For GLSL, which stage to write (one stage per file; by default
+        /// the one the output's extension names, .vert or .frag, else the
+        /// fragment stage). The other targets hold both.
         #[arg(long, value_enum)]
         stage: Option<StageArg>,
         /// Output file (stdout when absent; SPIR-V needs one).

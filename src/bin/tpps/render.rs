@@ -64,17 +64,22 @@ pub(crate) fn render(
     let Some((source, scene)) = load(path)? else {
         return Ok(ExitCode::FAILURE);
     };
-    if scene.has_blocks() || pick.is_some() {
-        let solids = picked(&source, scene, pick)?;
+    let mut solids = picked(&source, scene, pick)?;
+    if solids.len() > 1 {
         let written = match animation {
             Some(turntable) => Written::Turntable(turntable),
             None => Written::Still(still.expect("a still's format was checked"), depth),
         };
         return render_scene(&source, solids, (output, written), size, look, backend);
     }
-    let checked = scene
-        .into_only()
-        .expect("a file without blocks holds one solid");
+    // One solid, whether the file's `M`, a scene's only solid or the one
+    // picked, is drawn alike: its limits, legend and warnings are one
+    // path's, in the colour its block gives.
+    let named = solids.remove(0);
+    let checked = tpps::Checked {
+        solid: named.solid,
+        warnings: Default::default(),
+    };
     let compiled = match tpps::compile_checked(checked, variant) {
         Ok(compiled) => compiled,
         Err(diagnostics) => {
@@ -93,6 +98,9 @@ pub(crate) fn render(
     );
     let solid = &compiled.solid;
     let mut options = look.options();
+    if let Some(color) = named.color {
+        options.style.color = color;
+    }
     let Some((turntable, format)) = animation else {
         let camera = view.camera(solid, width, height);
         if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {

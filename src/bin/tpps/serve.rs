@@ -1,7 +1,7 @@
 //! `tpps serve`.
 
 use crate::compile::page_options;
-use crate::report::{colour_on_stderr, load_reporting, only, report_errors, Report};
+use crate::report::{colour_on_stderr, load_reporting, only, refused, report_errors, Report};
 use crate::Failure;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -51,6 +51,9 @@ pub(crate) fn serve(
 ) -> Result<ExitCode, Failure> {
     let variant =
         Variant::new(Method::Exact, section.is_some()).map_err(|e| format!("--section: {e}"))?;
+    // A file with errors is served (the page shows them until a save
+    // fixes it); one that cannot be read is an error, as for `view`.
+    tpps::load::read_text(&path).map_err(|e| refused(e, &mut Report::Terminal))?;
     let options = page_options(&path, pick.as_deref(), up, section);
     let server = render::page::serve::Server::bind(port)
         .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))?;
