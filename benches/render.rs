@@ -18,6 +18,7 @@ use tpps::render::cpu::CpuRenderer;
 use tpps::render::embed::{self, EmbeddedView};
 use tpps::render::gpu::{GpuRenderer, SolidPipeline, FORMAT};
 use tpps::render::proxy::ProxyPipeline;
+use tpps::render::Draw;
 use tpps::render::{Camera, Image, Progress, RenderOptions, ShadeMode};
 use tpps::Method;
 

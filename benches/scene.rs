@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 use tpps::render::camera::View;
 use tpps::render::gpu::GpuRenderer;
 use tpps::render::scene::SceneRenderer;
+use tpps::render::Draw;
 use tpps::render::{Backend, Camera, Image, Pipeline, Progress, RenderOptions, Renderer};
 
 const FRAMES: usize = 5;
@@ -105,7 +106,7 @@ fn main() {
     let hidden = Progress::hidden();
     let scene = compiled(&grid());
     let solids: Vec<&tpps::solid::Solid> = scene.iter().map(|(c, _)| &c.solid).collect();
-    let camera: Camera = View::default().camera_of(&solids, size, size);
+    let camera: Camera = View::default().camera(&solids, size, size);
     let shapes = tpps::shapes::distinct(&solids).len();
     let drawn = SceneRenderer::new(&scene, Backend::Gpu).unwrap();
     println!(

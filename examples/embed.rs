@@ -118,7 +118,7 @@ impl Scene {
     fn draw(&self, gpu: &GpuRenderer, target: &wgpu::TextureView, width: u32, height: u32) {
         let device = &gpu.device;
         // The solid's default view, as `tpps render` frames it.
-        let camera = View::default().camera(&self.compiled.solid, width, height);
+        let camera = View::default().camera(&[&self.compiled.solid], width, height);
         let bounds = self.compiled.solid.bounds();
         let distance = (camera.eye - bounds.center).length();
         let view = EmbeddedView::of(&camera, 0.01 * distance, 100.0 * distance);

@@ -6,7 +6,7 @@
 use super::camera::{View, DEFAULT_DISTANCE_FACTOR};
 use super::cpu::{CpuRenderer, Search};
 use super::gpu::GpuRenderer;
-use super::{Image, Pipeline, Progress, RenderError, RenderOptions, Renderer, ShadeMode};
+use super::{Draw, Image, Pipeline, Progress, RenderError, RenderOptions, Renderer, ShadeMode};
 use crate::geom::DVec3;
 use crate::solid::Bounds;
 use crate::Compiled;
@@ -157,7 +157,7 @@ pub fn measure(
         paper_gpu: Wrong::default(),
     };
     for view in views(&bounds) {
-        let camera = view.camera(&exact.solid, width, height);
+        let camera = view.camera(&[&exact.solid], width, height);
         let truth = (
             reference.render(&camera, &options, &hidden),
             reference.render(&camera, &normals, &hidden),

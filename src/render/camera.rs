@@ -275,19 +275,13 @@ impl View {
         }
     }
 
-    /// The camera for `solid` and an image of this size: where the view
-    /// leaves the target or the distance out, framed on the solid's
-    /// samples.
-    pub fn camera(&self, solid: &Solid, width: u32, height: u32) -> Camera {
-        self.with_azimuth(solid)
-            .camera_framing(solid.samples(), &solid.bounds(), width, height)
-    }
-
-    /// [`View::camera`] for several solids seen together (a scene): framed
-    /// on all their samples, the azimuth chosen for all their faces.
-    pub fn camera_of(&self, solids: &[&Solid], width: u32, height: u32) -> Camera {
+    /// The camera for `solids` (one, or a scene's, seen together) and an
+    /// image of this size: where the view leaves the target or the
+    /// distance out, framed on all their samples, the azimuth chosen for
+    /// all their faces.
+    pub fn camera(&self, solids: &[&Solid], width: u32, height: u32) -> Camera {
         let (samples, bounds) = framing(solids);
-        self.with_azimuth_of(solids)
+        self.with_azimuth(solids)
             .camera_framing(&samples, &bounds, width, height)
     }
 
@@ -297,14 +291,9 @@ impl View {
     }
 
     /// This view with its azimuth decided: where it gives none, the first
-    /// of [`DEFAULT_AZIMUTHS_DEG`] from which the most of `solid`'s
-    /// boundary faces show.
-    pub fn with_azimuth(&self, solid: &Solid) -> View {
-        self.with_azimuth_of(&[solid])
-    }
-
-    /// [`View::with_azimuth`] for the faces of several solids.
-    pub fn with_azimuth_of(&self, solids: &[&Solid]) -> View {
+    /// of [`DEFAULT_AZIMUTHS_DEG`] from which the most of the boundary
+    /// faces of `solids` show.
+    pub fn with_azimuth(&self, solids: &[&Solid]) -> View {
         if self.theta_deg.is_some() {
             return *self;
         }
@@ -433,7 +422,7 @@ impl View {
     /// eye it gives is turned into the orbit's angles and radius): what a
     /// viewer turns and zooms.
     pub fn orbiting(&self, solids: &[&Solid], width: u32, height: u32) -> View {
-        let camera = self.camera_of(solids, width, height);
+        let camera = self.camera(solids, width, height);
         let axes = OrbitAxes::new(self.up);
         let back = camera.eye - camera.target;
         let distance = back.length();
@@ -467,7 +456,7 @@ impl View {
             return Err(ViewError::StandaloneEye);
         }
         self.validate()?;
-        let view = self.with_azimuth_of(solids);
+        let view = self.with_azimuth(solids);
         let (_, bounds) = framing(solids);
         // The tangent of the half angle the sphere may take, against the
         // focal length (both in image heights).
@@ -545,7 +534,7 @@ impl Camera {
     /// The default view of a solid: from above (φ = 60°, z up) at the
     /// front azimuth that shows most of it, framed.
     pub fn default_for(solid: &Solid, width: u32, height: u32) -> Camera {
-        View::default().camera(solid, width, height)
+        View::default().camera(&[solid], width, height)
     }
 
     /// The camera's orthonormal frame.
@@ -659,7 +648,7 @@ mod tests {
             distance: Some(1.0),
             ..View::default()
         };
-        let camera = view.camera(&solid, 80, 60);
+        let camera = view.camera(&[&solid], 80, 60);
         let bounds = solid.bounds();
         assert!(
             (camera.target - bounds.center).length() <= bounds.radius,
@@ -676,10 +665,10 @@ mod tests {
             ..View::default()
         };
         let (a, b) = (
-            view.camera(&solid, 40, 30),
+            view.camera(&[&solid], 40, 30),
             view.orbiting(&[&solid], 40, 30),
         );
-        let b = b.camera(&solid, 40, 30);
+        let b = b.camera(&[&solid], 40, 30);
         assert!((a.eye - b.eye).length() < 1e-9 && (a.target - b.target).length() < 1e-9);
     }
 

@@ -3,7 +3,7 @@
 
 use super::camera::{Camera, Frame};
 use super::shading::HEAT_MAX;
-use super::{Image, Progress, RenderError, RenderOptions, Renderer};
+use super::{Draw, Image, Progress, RenderError, RenderOptions, Renderer};
 use crate::geom::DVec3;
 use crate::Compiled;
 use std::borrow::Cow;

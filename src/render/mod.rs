@@ -19,7 +19,10 @@ pub mod shading;
 pub mod window;
 
 pub use camera::Camera;
-pub use renderer::{turntable, Backend, Fallback, GpuPipeline, Pipeline, RenderError, Renderer};
+pub use renderer::{
+    frames, turntable, with_heat_scale, Backend, Draw, Fallback, GpuPipeline, Pipeline,
+    RenderError, Renderer,
+};
 pub use shading::{ShadeMode, Style};
 
 use std::sync::atomic::{AtomicU64, Ordering};

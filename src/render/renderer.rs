@@ -227,7 +227,10 @@ impl Renderer {
             Device::Cpu(fallback) => fallback,
         };
         Ok(Renderer {
-            drawer: Drawer::Cpu(Box::new(CpuRenderer::new(&compiled.solid))),
+            drawer: Drawer::Cpu(Box::new(CpuRenderer::with_plan(
+                &compiled.solid,
+                compiled.plan().clone(),
+            ))),
             section: compiled.section,
             fallback,
         })
@@ -254,20 +257,6 @@ impl Renderer {
         })
     }
 
-    /// Why the CPU draws under `Backend::Auto`.
-    pub fn fallback(&self) -> Option<&Fallback> {
-        self.fallback.as_ref()
-    }
-
-    /// What draws, in words: the GPU adapter's name and API, or the CPU
-    /// renderer and its threads.
-    pub fn device(&self) -> String {
-        match &self.drawer {
-            Drawer::Gpu(gpu) => gpu_words(&gpu.0),
-            Drawer::Cpu(_) => format!("the CPU ({} threads)", rayon::current_num_threads()),
-        }
-    }
-
     /// Whether the GPU draws.
     pub fn is_gpu(&self) -> bool {
         self.gpu().is_some()
@@ -279,65 +268,6 @@ impl Renderer {
             Drawer::Gpu(gpu) => Some(&gpu.0),
             Drawer::Cpu(_) => None,
         }
-    }
-
-    /// Renders one image. A heat map without a scale is first measured
-    /// ([`Renderer::heat_scale`]).
-    pub fn render(
-        &self,
-        camera: &Camera,
-        options: &RenderOptions,
-        progress: &Progress,
-    ) -> Result<Image, RenderError> {
-        if options.section.is_some() && !self.section {
-            return Err(RenderError::NotSectioned);
-        }
-        if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
-            let scale = self.heat_scale(camera, options)?;
-            let scaled = RenderOptions {
-                heat_scale: Some(scale),
-                ..*options
-            };
-            return self.render(camera, &scaled, progress);
-        }
-        let mut image = self.draw(camera, options, progress)?;
-        // Lines over the bytes of depths would be wrong depths.
-        if options.edges && options.shade != ShadeMode::Depth {
-            let ids = RenderOptions {
-                shade: ShadeMode::Ids,
-                samples: 1,
-                ..*options
-            };
-            let ids = self.draw(camera, &ids, &Progress::hidden())?;
-            super::shading::draw_edges(&mut image, &ids);
-        }
-        Ok(image)
-    }
-
-    /// The distance along each pixel's ray to the solid (+inf on a miss),
-    /// cut by the section plane where `options` has one.
-    pub fn depth(
-        &self,
-        camera: &Camera,
-        options: &RenderOptions,
-    ) -> Result<DepthImage, RenderError> {
-        if options.section.is_some() && !self.section {
-            return Err(RenderError::NotSectioned);
-        }
-        let depth = options.data(ShadeMode::Depth);
-        let image = self.draw(camera, &depth, &Progress::hidden())?;
-        Ok(DepthImage::from_bytes(&image))
-    }
-
-    /// The most Newton steps any pixel of this picture takes (at least
-    /// one): the heat map's own scale.
-    pub fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
-        let counts = options.data(ShadeMode::Counts);
-        Ok(super::most_steps(&self.draw(
-            camera,
-            &counts,
-            &Progress::hidden(),
-        )?))
     }
 
     fn draw(
@@ -356,6 +286,145 @@ impl Renderer {
     }
 }
 
+/// What draws a model's pictures, on whichever device: a solid's
+/// [`Renderer`] or a scene's [`super::scene::SceneRenderer`]. Commands draw
+/// through it, so that a solid and a scene go one way.
+pub trait Draw {
+    /// One picture as `camera` sees it; `progress` counts its work. A heat
+    /// map without a scale gets its own ([`with_heat_scale`]).
+    fn render(
+        &self,
+        camera: &Camera,
+        options: &RenderOptions,
+        progress: &Progress,
+    ) -> Result<Image, RenderError>;
+    /// The distance along each pixel's ray to the nearest boundary (+inf
+    /// on a miss).
+    fn depth(&self, camera: &Camera, options: &RenderOptions) -> Result<DepthImage, RenderError>;
+    /// The most Newton steps any pixel of this picture takes (at least
+    /// one).
+    fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError>;
+    /// What draws, in words.
+    fn device(&self) -> String;
+    /// Why the CPU draws under `Backend::Auto`, where it does.
+    fn fallback(&self) -> Option<&Fallback>;
+    /// What [`Draw::render`]'s progress counts for a picture of `camera`:
+    /// its unit and how many.
+    fn work(&self, camera: &Camera) -> (&'static str, u64);
+}
+
+impl Draw for Renderer {
+    /// Why the CPU draws under `Backend::Auto`.
+    fn fallback(&self) -> Option<&Fallback> {
+        self.fallback.as_ref()
+    }
+
+    /// What draws, in words: the GPU adapter's name and API, or the CPU
+    /// renderer and its threads.
+    fn device(&self) -> String {
+        match &self.drawer {
+            Drawer::Gpu(gpu) => gpu_words(&gpu.0),
+            Drawer::Cpu(_) => format!("the CPU ({} threads)", rayon::current_num_threads()),
+        }
+    }
+
+    /// Renders one image. A heat map without a scale is first measured
+    /// ([`Renderer::heat_scale`]).
+    fn render(
+        &self,
+        camera: &Camera,
+        options: &RenderOptions,
+        progress: &Progress,
+    ) -> Result<Image, RenderError> {
+        if options.section.is_some() && !self.section {
+            return Err(RenderError::NotSectioned);
+        }
+        if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
+            let scaled = with_heat_scale(self, &[*camera], options)?;
+            return self.render(camera, &scaled, progress);
+        }
+        let mut image = self.draw(camera, options, progress)?;
+        // Lines over the bytes of depths would be wrong depths.
+        if options.edges && options.shade != ShadeMode::Depth {
+            let ids = RenderOptions {
+                shade: ShadeMode::Ids,
+                samples: 1,
+                ..*options
+            };
+            let ids = self.draw(camera, &ids, &Progress::hidden())?;
+            super::shading::draw_edges(&mut image, &ids);
+        }
+        Ok(image)
+    }
+
+    /// The distance along each pixel's ray to the solid (+inf on a miss),
+    /// cut by the section plane where `options` has one.
+    fn depth(&self, camera: &Camera, options: &RenderOptions) -> Result<DepthImage, RenderError> {
+        if options.section.is_some() && !self.section {
+            return Err(RenderError::NotSectioned);
+        }
+        let depth = options.data(ShadeMode::Depth);
+        let image = self.draw(camera, &depth, &Progress::hidden())?;
+        Ok(DepthImage::from_bytes(&image))
+    }
+
+    /// The most Newton steps any pixel of this picture takes (at least
+    /// one): the heat map's own scale.
+    fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
+        let counts = options.data(ShadeMode::Counts);
+        Ok(super::most_steps(&self.draw(
+            camera,
+            &counts,
+            &Progress::hidden(),
+        )?))
+    }
+
+    fn work(&self, camera: &Camera) -> (&'static str, u64) {
+        ("rows", camera.height as u64)
+    }
+}
+
+/// `options` with a heat map's scale decided where they give none: the
+/// most Newton steps of any pixel in any of `cameras`' pictures (one
+/// still, or every frame of a turntable, so that a colour means one count
+/// throughout). Other shading modes come back as given.
+pub fn with_heat_scale(
+    draw: &dyn Draw,
+    cameras: &[Camera],
+    options: &RenderOptions,
+) -> Result<RenderOptions, RenderError> {
+    if options.shade != ShadeMode::Iterations || options.heat_scale.is_some() {
+        return Ok(*options);
+    }
+    let mut scale = 1;
+    for camera in cameras {
+        scale = scale.max(draw.heat_scale(camera, options)?);
+    }
+    Ok(RenderOptions {
+        heat_scale: Some(scale),
+        ..*options
+    })
+}
+
+/// The pictures of `cameras` (a turntable's frames) on one heat scale
+/// ([`with_heat_scale`]); `progress` counts frames.
+pub fn frames(
+    draw: &dyn Draw,
+    cameras: &[Camera],
+    options: &RenderOptions,
+    progress: &Progress,
+) -> Result<Vec<Image>, RenderError> {
+    let options = with_heat_scale(draw, cameras, options)?;
+    cameras
+        .iter()
+        .map(|camera| {
+            let frame = draw.render(camera, &options, &Progress::hidden());
+            progress.advance(1);
+            frame
+        })
+        .collect()
+}
+
 /// The views of a turntable of `solids` (one, or a scene's) in
 /// `width`×`height` frames: `frames` eyes a full turn around the vertical
 /// through the target, starting at `view`. The target (the solids' centre
@@ -369,7 +438,7 @@ pub fn turntable(
     height: u32,
 ) -> Vec<View> {
     let (samples, bounds) = super::camera::framing(solids);
-    let first = view.with_azimuth_of(solids);
+    let first = view.with_azimuth(solids);
     let turned = |k: u32| View {
         theta_deg: first
             .theta_deg

@@ -13,7 +13,7 @@ use super::camera::{
 use super::gpu::{GpuError, GpuRenderer};
 use super::proxy::{ProxyPipeline, ProxyTargets};
 use super::scene::{GpuScene, SceneRenderer};
-use super::{GpuPipeline, Pipeline, Progress, RenderOptions, Renderer};
+use super::{Draw, GpuPipeline, Pipeline, Progress, RenderOptions, Renderer};
 use crate::solid::Solid;
 use crate::{Compiled, Method};
 use std::path::{Path, PathBuf};
@@ -252,7 +252,7 @@ impl Loaded {
 
     fn camera(&self, width: u32, height: u32) -> Camera {
         let (samples, bounds) = &self.framing;
-        let view = self.orbit.0.with_azimuth_of(&solids(&self.file));
+        let view = self.orbit.0.with_azimuth(&solids(&self.file));
         view.camera_framing(samples, bounds, width, height)
     }
 

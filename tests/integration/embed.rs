@@ -8,6 +8,7 @@
 use crate::common;
 use tpps::render::camera::View;
 use tpps::render::embed::{self, EmbeddedSolid, EmbeddedView};
+use tpps::render::Draw;
 use tpps::render::{Backend, RenderOptions, Renderer};
 
 /// The plane z = HEIGHT, a square of side 2 × HALF about the z axis.
@@ -45,7 +46,7 @@ fn a_plane_and_the_solid_hide_each_other_by_depth() {
         phi_deg: 70.0,
         ..View::default()
     }
-    .camera(&compiled.solid, w, h);
+    .camera(&[&compiled.solid], w, h);
     let view = EmbeddedView::of(&camera, 0.1, 100.0);
     let color_format = wgpu::TextureFormat::Rgba8Unorm;
     let depth_format = wgpu::TextureFormat::Depth32Float;

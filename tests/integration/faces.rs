@@ -2,6 +2,7 @@
 //! symbolic derivatives and samples: the path `tpps compile --stats` shows.
 
 use crate::common;
+use tpps::render::Draw;
 
 use tpps::plan::FaceKind::{self, Bilinear, Curved, Degenerate, Flat, Plane, Seam};
 
@@ -112,7 +113,7 @@ fn singular_points_have_limit_normals() {
             ..View::default()
         };
         let image = renderer
-            .render(&view.camera(solid, 3, 3), &options, &Progress::hidden())
+            .render(&view.camera(&[solid], 3, 3), &options, &Progress::hidden())
             .unwrap();
         let p = image.pixel(1, 1);
         DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) / 255.0 * 2.0 - 1.0
@@ -189,7 +190,7 @@ fn a_partial_vanishing_at_a_cell_centre_leaves_no_face_out() {
             distance: Some(3.5),
             ..View::default()
         };
-        let camera = view.camera(&affine.solid, 64, 48);
+        let camera = view.camera(&[&affine.solid], 64, 48);
         let mask = |compiled: &tpps::Compiled, backend| {
             let renderer = match backend {
                 Backend::Gpu => Renderer::on_gpu(common::gpu(), compiled).unwrap(),

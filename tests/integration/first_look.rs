@@ -4,6 +4,7 @@
 //! heat map and the face colours are printed.
 
 use crate::common;
+use tpps::render::Draw;
 
 use std::collections::BTreeMap;
 use tpps::render::cpu::CpuRenderer;

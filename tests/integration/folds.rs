@@ -8,6 +8,7 @@ use tpps::geom::DVec3;
 use tpps::render::accuracy::views;
 use tpps::render::camera::Camera;
 use tpps::render::shading::{DEPTH_LOG2_SPAN, FOLD_FACE};
+use tpps::render::Draw;
 use tpps::render::{Backend, Progress, RenderOptions, Renderer, ShadeMode};
 
 /// Parameter samples per side of the reference's grid.
@@ -91,7 +92,7 @@ fn folded_examples_render_what_a_face_free_reference_sees() {
         let cpu = Renderer::new(&compiled, Backend::Cpu).unwrap();
         let mut fold_pixels = [0, 0];
         for view in views(&solid.bounds()).into_iter().step_by(2) {
-            let camera = view.camera(solid, w, h);
+            let camera = view.camera(&[solid], w, h);
             let reference = sampled_depths(solid, &camera);
             let around = |c: u32, r: u32| {
                 let (c0, r0) = (c.saturating_sub(1), r.saturating_sub(1));

@@ -6,6 +6,7 @@
 use crate::common;
 use tpps::geom::DVec3;
 use tpps::render::camera::View;
+use tpps::render::Draw;
 use tpps::render::{Camera, Image, Pipeline, Progress, RenderOptions, Renderer};
 use tpps::Method;
 
@@ -42,7 +43,7 @@ fn proxies_draw_what_the_full_screen_search_draws() {
                 ..View::default()
             };
             let (width, height) = (96, 72);
-            let camera = view.camera(&compiled.solid, width, height);
+            let camera = view.camera(&[&compiled.solid], width, height);
             let options = RenderOptions::default();
             let [p, f] = [&proxies, &full].map(|r| r.depth(&camera, &options).unwrap());
             let miss = |x: i64, y: i64| {
@@ -88,7 +89,7 @@ fn proxies_fall_back_to_the_whole_search() {
     let sectioned =
         tpps::compile_variant(&source, tpps::Variant::new(Method::Exact, true).unwrap())
             .unwrap_or_else(|_| panic!("cylinder compiles with sections"));
-    let default = View::default().camera(&plain.solid, 64, 48);
+    let default = View::default().camera(&[&plain.solid], 64, 48);
     // On the curved face (inside its shell), looking at the solid's centre.
     let bounds = plain.solid.bounds();
     let side = plain
@@ -103,7 +104,7 @@ fn proxies_fall_back_to_the_whole_search() {
         target: Some(bounds.center),
         ..View::default()
     };
-    let near = inside.camera(&plain.solid, 64, 48);
+    let near = inside.camera(&[&plain.solid], 64, 48);
     let section = tpps::render::section::Plane {
         normal: DVec3::X,
         offset: bounds.center.x,
@@ -156,7 +157,7 @@ fn the_search_draws_the_marked_tiles() {
     let gpu = gpu();
     let proxies = ProxyPipeline::new(gpu, &compiled, FORMAT).unwrap();
     let size = (1024, 1024);
-    let camera = View::default().camera(&compiled.solid, size.0, size.1);
+    let camera = View::default().camera(&[&compiled.solid], size.0, size.1);
     let options = RenderOptions::default();
     let targets = proxies.targets(gpu, size);
     let image = tpps::render::embed::target(&gpu.device, size, FORMAT);
@@ -220,7 +221,7 @@ fn a_flat_face_is_drawn_at_its_plane() {
         phi_deg: 35.0,
         ..View::default()
     };
-    let camera = view.camera(&compiled.solid, 96, 72);
+    let camera = view.camera(&[&compiled.solid], 96, 72);
     let drawn = proxies.depth(&camera, &RenderOptions::default()).unwrap();
     let frame = camera.frame();
     let (mut on_cap, mut worst) = (0, 0.0f64);
@@ -253,7 +254,7 @@ fn a_new_shading_mode_is_made_beside_the_frames() {
     let compiled = compile("ball", &source, Method::Exact);
     let gpu = gpu();
     let proxies = ProxyPipeline::new(gpu, &compiled, tpps::render::gpu::FORMAT).unwrap();
-    let camera = View::default().camera(&compiled.solid, 64, 64);
+    let camera = View::default().camera(&[&compiled.solid], 64, 64);
     let normals = RenderOptions {
         shade: ShadeMode::Normals,
         ..RenderOptions::default()
@@ -301,7 +302,7 @@ fn a_saddle_keeps_its_grazing_hits() {
     let source = "param v in [0, 2*pi]\nparam w in [0, 2*pi]\nR = 2 + 0.3*sin(8*v)\nr = 0.5*u\nM = ((R + r*cos(w))*cos(v), (R + r*cos(w))*sin(v), r*sin(w))\n";
     let compiled = compile("wavy torus", source, Method::Exact);
     let [proxies, full] = renderers(&compiled);
-    let camera = View::default().camera(&compiled.solid, 200, 150);
+    let camera = View::default().camera(&[&compiled.solid], 200, 150);
     let options = RenderOptions::default();
     let [p, f] = [&proxies, &full].map(|r| r.depth(&camera, &options).unwrap());
     let holes: Vec<(u32, u32)> = (0..150)

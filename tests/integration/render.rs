@@ -2,6 +2,7 @@
 //! example from several viewpoints, and reference pictures.
 
 use crate::common;
+use tpps::render::Draw;
 
 use tpps::geom::DVec3;
 use tpps::render::camera::View;
@@ -54,7 +55,7 @@ fn gpu_agrees_with_cpu_on_every_example() {
                 phi_deg: phi,
                 ..View::default()
             };
-            let camera = view.camera(&compiled.solid, 96, 72);
+            let camera = view.camera(&[&compiled.solid], 96, 72);
             let on_gpu = full_screen
                 .render(&camera, &options, &Progress::hidden())
                 .unwrap();
@@ -434,7 +435,7 @@ fn turntables_are_full_turns_of_the_still_pictures() {
     .unwrap()
     .solid;
     let views = tpps::render::turntable(&View::default(), &[&solid], 4, 48, 36);
-    let first = View::default().with_azimuth(&solid).theta_deg.unwrap();
+    let first = View::default().with_azimuth(&[&solid]).theta_deg.unwrap();
     let cpu = CpuRenderer::new(&solid);
     for (k, view) in views.iter().enumerate() {
         assert_eq!(view.theta_deg, Some(first + 90.0 * k as f64));
@@ -442,7 +443,7 @@ fn turntables_are_full_turns_of_the_still_pictures() {
             (view.target, view.distance),
             (views[0].target, views[0].distance)
         );
-        let camera = view.camera(&solid, 48, 36);
+        let camera = view.camera(&[&solid], 48, 36);
         let still = cpu.render(&camera, &RenderOptions::default(), &Progress::hidden());
         assert!(still == frames[k], "frame {k} is not the still picture");
     }
@@ -503,7 +504,7 @@ fn depth_images_agree_on_gpu_and_cpu() {
         let source =
             std::fs::read_to_string(common::root().join(format!("examples/{name}.tpps"))).unwrap();
         let compiled = compile(name, &source, Method::Exact);
-        let camera = View::default().camera(&compiled.solid, 64, 48);
+        let camera = View::default().camera(&[&compiled.solid], 64, 48);
         let options = RenderOptions::default();
         let on_gpu = Renderer::on_gpu(gpu(), &compiled)
             .unwrap()
@@ -546,7 +547,7 @@ fn depth_images_agree_on_gpu_and_cpu() {
         phi_deg: 70.0,
         ..View::default()
     };
-    let camera = view.camera(&compiled.solid, 33, 25);
+    let camera = view.camera(&[&compiled.solid], 33, 25);
     let near_side = camera.eye.length() - 2.0;
     for backend in [Backend::Gpu, Backend::Cpu] {
         let renderer = match backend {

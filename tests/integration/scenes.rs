@@ -4,6 +4,7 @@
 use crate::common;
 use tpps::render::camera::View;
 use tpps::render::scene::SceneRenderer;
+use tpps::render::Draw;
 use tpps::render::{Backend, Progress, RenderOptions};
 
 const SLAB_AND_COLUMN: &str = "
@@ -49,7 +50,7 @@ fn blocks_are_solids_with_their_names_colours_and_shared_names() {
 fn nearer_solids_hide_farther_ones_on_gpu_and_cpu_alike() {
     let solids = compiled_scene(SLAB_AND_COLUMN);
     let all: Vec<&tpps::solid::Solid> = solids.iter().map(|(c, _)| &c.solid).collect();
-    let camera = View::default().camera_of(&all, 160, 120);
+    let camera = View::default().camera(&all, 160, 120);
     let options = RenderOptions::default();
     let draw = |backend| {
         let renderer = SceneRenderer::new(&solids, backend).unwrap();
@@ -127,7 +128,7 @@ fn placed_shapes_on_the_gpu_match_each_solid_on_the_cpu() {
     };
     let solids = compiled_scene_for(PLACED_COPIES, variant);
     let all: Vec<&tpps::solid::Solid> = solids.iter().map(|(c, _)| &c.solid).collect();
-    let camera = View::default().camera_of(&all, 160, 120);
+    let camera = View::default().camera(&all, 160, 120);
     let background = RenderOptions::default()
         .style
         .background
@@ -404,7 +405,7 @@ fn the_example_scenes_check_and_render() {
     assert!(scene.warnings.is_empty());
     let solids = compiled_scene(&source);
     let all: Vec<&tpps::solid::Solid> = solids.iter().map(|(c, _)| &c.solid).collect();
-    let camera = View::default().camera_of(&all, 96, 72);
+    let camera = View::default().camera(&all, 96, 72);
     let renderer = SceneRenderer::new(&solids, Backend::Cpu).unwrap();
     let image = renderer
         .render(&camera, &RenderOptions::default(), &Progress::hidden())
@@ -507,7 +508,7 @@ fn touching_pieces_draw_as_the_solid_they_make() {
             .unwrap()
     };
     let solids = compiled_scene(&whole);
-    let camera = View::default().camera_of(&[&solids[0].0.solid], 120, 90);
+    let camera = View::default().camera(&[&solids[0].0.solid], 120, 90);
     let (a, b) = (draw(&pieces, &camera), draw(&whole, &camera));
     let apart = a
         .rgba
@@ -567,7 +568,7 @@ fn parts_do_not_recurse_and_take_the_top_level_ranges() {
 fn supersampling_a_scene_past_the_largest_image_is_refused() {
     let solids = compiled_scene(SLAB_AND_COLUMN);
     let all: Vec<&tpps::solid::Solid> = solids.iter().map(|(c, _)| &c.solid).collect();
-    let camera = View::default().camera_of(&all, 9000, 10);
+    let camera = View::default().camera(&all, 9000, 10);
     let options = RenderOptions {
         samples: 2,
         ..RenderOptions::default()

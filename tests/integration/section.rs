@@ -95,7 +95,7 @@ fn gpu_and_cpu_cut_every_example_alike() {
                     phi_deg: phi,
                     ..View::default()
                 };
-                let camera = view.camera(&compiled.solid, 64, 48);
+                let camera = view.camera(&[&compiled.solid], 64, 48);
                 let opts = options(plane, ShadeMode::Lambert);
                 let on_gpu = gpu
                     .render(&compiled, &camera, &opts, &Progress::hidden())

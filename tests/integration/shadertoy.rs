@@ -5,6 +5,7 @@
 //! position.
 
 use crate::common;
+use tpps::render::Draw;
 
 use tpps::render::camera::View;
 use tpps::render::gpu::{GpuRenderer, FORMAT};
@@ -201,7 +202,7 @@ fn the_exported_shader_draws_what_tpps_render_draws() {
         let compiled = tpps::compile(&source).unwrap();
         let baked = look(&[&compiled.solid]);
         for mouse in [[0.0, 0.0], [24.0, 36.0], [80.0, 54.0]] {
-            let camera = mouse_view(&baked, mouse, size).camera(&compiled.solid, size.0, size.1);
+            let camera = mouse_view(&baked, mouse, size).camera(&[&compiled.solid], size.0, size.1);
             let expected = gpu
                 .render(
                     &compiled,
@@ -281,7 +282,7 @@ fn a_scenes_shader_pastes_and_draws_what_the_scene_renderer_draws() {
         )
         .unwrap();
         for mouse in [[0.0, 0.0], [72.0, 30.0]] {
-            let camera = mouse_view(&baked, mouse, size).camera_of(&solids, size.0, size.1);
+            let camera = mouse_view(&baked, mouse, size).camera(&solids, size.0, size.1);
             let expected = renderer
                 .render(&camera, &RenderOptions::default(), &Progress::hidden())
                 .unwrap();

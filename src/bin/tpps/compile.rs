@@ -85,7 +85,8 @@ pub(crate) fn compile(
         Target::GlslEs => Ok(compiled.glsl(stage, true)?.into_bytes()),
         Target::Html => {
             let options = page_options(path, pick, up, section);
-            Ok(render::page::page(&compiled, &options)?.into_bytes())
+            let data = render::page::SolidData::new(&compiled, &options)?;
+            Ok(render::page::page(&data, &options).into_bytes())
         }
         Target::Msl => Ok(compiled.msl()?.into_bytes()),
         Target::Hlsl => Ok(compiled.hlsl()?.into_bytes()),
@@ -169,7 +170,10 @@ fn compile_scene(
         Target::Spirv => Ok(words(&compiled.spirv()?)),
         Target::Msl => Ok(compiled.msl()?.into_bytes()),
         Target::Hlsl => Ok(compiled.hlsl()?.into_bytes()),
-        Target::Html => Ok(render::page::scene_page(&compiled, &solids, &page)?.into_bytes()),
+        Target::Html => {
+            let data = render::page::SolidData::scene(&compiled, &solids, &page)?;
+            Ok(render::page::page(&data, &page).into_bytes())
+        }
         _ => Ok(compiled.wgsl()?.into_bytes()),
     };
     let Some(bytes) = refused_or(written, source, &mut Report::Terminal)? else {

@@ -2,7 +2,7 @@
 
 use crate::args::SizeArgs;
 use crate::output::writable;
-use crate::report::{load, picked, refuse_unbounded};
+use crate::report::load_bounded;
 use crate::Failure;
 use std::path::Path;
 use std::process::ExitCode;
@@ -22,11 +22,9 @@ pub(crate) fn export(
     if let Some(preview) = preview {
         writable(preview)?;
     }
-    let Some((source, scene)) = load(path)? else {
+    let Some((source, _, solids)) = load_bounded(path, pick, "export")? else {
         return Ok(ExitCode::FAILURE);
     };
-    refuse_unbounded(&source, &scene, "export")?;
-    let solids = picked(&source, scene, pick)?;
     if solids.len() > 1 && format == tpps::mesh::Format::Stl {
         return Err(format!(
             "`{}` holds {} solids; an STL file holds one body: write *.3mf or *.obj (one object per solid), or pick one with --solid NAME",

@@ -1,6 +1,6 @@
 //! `tpps intersect`.
 
-use crate::report::{load, picked, refuse_unbounded};
+use crate::report::load_bounded;
 use crate::Failure;
 use std::path::Path;
 use std::process::ExitCode;
@@ -14,12 +14,9 @@ pub(crate) fn intersect(
     to: DVec3,
     json: bool,
 ) -> Result<ExitCode, Failure> {
-    let Some((source, scene)) = load(path)? else {
+    let Some((_, blocks, solids)) = load_bounded(path, pick, "intersect")? else {
         return Ok(ExitCode::FAILURE);
     };
-    refuse_unbounded(&source, &scene, "measure")?;
-    let blocks = scene.has_blocks();
-    let solids = picked(&source, scene, pick)?;
     let mut objects = Vec::with_capacity(solids.len());
     for named in &solids {
         let result = Intersector::new(&named.solid).intersect(from, to);

@@ -1,6 +1,6 @@
 //! `tpps measure`.
 
-use crate::report::{load, picked, refuse_unbounded};
+use crate::report::load_bounded;
 use crate::Failure;
 use std::path::Path;
 use std::process::ExitCode;
@@ -11,12 +11,9 @@ pub(crate) fn measure(
     json: bool,
 ) -> Result<ExitCode, Failure> {
     use tpps::measure::Estimate;
-    let Some((source, scene)) = load(path)? else {
+    let Some((_, blocks, solids)) = load_bounded(path, pick, "measure")? else {
         return Ok(ExitCode::FAILURE);
     };
-    refuse_unbounded(&source, &scene, "measure")?;
-    let blocks = scene.has_blocks();
-    let solids = picked(&source, scene, pick)?;
     let measures: Vec<tpps::measure::Measures> = solids
         .iter()
         .map(|s| tpps::measure::Measures::of(&s.solid))

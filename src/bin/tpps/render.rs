@@ -2,12 +2,12 @@
 
 use crate::args::{LookArgs, SizeArgs};
 use crate::output::{writable, Bar};
-use crate::report::{compile_solids, load, picked, report_errors, Report, Source};
+use crate::report::{compile_solids, load, picked, Report};
 use crate::Failure;
 use std::path::Path;
 use std::process::ExitCode;
 use tpps::render::animation::AnimationFormat;
-use tpps::render::{self, Backend, Camera, RenderOptions, Renderer, ShadeMode};
+use tpps::render::{self, Backend, Camera, Draw, RenderOptions, Renderer, ShadeMode};
 use tpps::solid::FaceId;
 use tpps::stderr_line;
 
@@ -64,92 +64,70 @@ pub(crate) fn render(
     let Some((source, scene)) = load(path)? else {
         return Ok(ExitCode::FAILURE);
     };
-    let mut solids = picked(&source, scene, pick)?;
-    if solids.len() > 1 {
-        let written = match animation {
-            Some(turntable) => Written::Turntable(turntable),
-            None => Written::Still(still.expect("a still's format was checked"), depth),
-        };
-        return render_scene(&source, solids, (output, written), size, look, backend);
-    }
+    let solids = picked(&source, scene, pick)?;
+    let names: Vec<String> = solids.iter().map(|s| s.name.clone()).collect();
+    let Some(compiled) = compile_solids(&source, solids, variant, &mut Report::Terminal) else {
+        return Ok(ExitCode::FAILURE);
+    };
+    let all: Vec<&tpps::solid::Solid> = compiled.iter().map(|(c, _)| &c.solid).collect();
+    view.validate_for(&render::camera::framing(&all).1)?;
+    let mut options = look.options();
     // One solid, whether the file's `M`, a scene's only solid or the one
-    // picked, is drawn alike: its limits, legend and warnings are one
-    // path's, in the colour its block gives.
-    let named = solids.remove(0);
-    let checked = tpps::Checked {
-        solid: named.solid,
-        warnings: Default::default(),
-    };
-    let compiled = match tpps::compile_checked(checked, variant) {
-        Ok(compiled) => compiled,
-        Err(diagnostics) => {
-            report_errors(&source, &diagnostics, &mut Report::Terminal);
-            return Ok(ExitCode::FAILURE);
+    // picked, is drawn by a solid's renderer (with the pipeline asked for),
+    // in the colour its block gives; several by a scene's. Everything after
+    // is one path.
+    let drawer: Box<dyn Draw> = match &compiled[..] {
+        [(one, color)] => {
+            if let Some(color) = color {
+                options.style.color = *color;
+            }
+            Box::new(Renderer::new_with(one, backend, pipeline)?)
         }
+        _ => Box::new(render::scene::SceneRenderer::new(&compiled, backend)?),
     };
-    view.validate_for(&compiled.solid.bounds())?;
-    let renderer = Renderer::new_with(&compiled, backend, pipeline)?;
-    let why = fallback_note(renderer.fallback());
+    let why = fallback_note(drawer.fallback());
+    let counted = match names.len() {
+        1 => String::new(),
+        n => format!("{n} solids, "),
+    };
     stderr_line!(
-        "{}: {width}×{height}, {} method, on {}{why}",
+        "{}: {width}×{height}, {counted}{} method, on {}{why}",
         output.display(),
         look.method.name(),
-        renderer.device()
+        drawer.device()
     );
-    let solid = &compiled.solid;
-    let mut options = look.options();
-    if let Some(color) = named.color {
-        options.style.color = color;
-    }
+    let cameras: Vec<Camera> = match animation {
+        Some((turntable, _)) => render::turntable(&view, &all, turntable.frames, width, height)
+            .iter()
+            .map(|v| v.camera(&all, width, height))
+            .collect(),
+        None => vec![view.camera(&all, width, height)],
+    };
+    let options = render::with_heat_scale(drawer.as_ref(), &cameras, &options)?;
+    legend(&compiled, &names, &options);
     let Some((turntable, format)) = animation else {
-        let camera = view.camera(solid, width, height);
-        if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
-            let scale = renderer.heat_scale(&camera, &options)?;
-            options.heat_scale = Some(scale);
-        }
-        legend(&compiled, &options);
-        let bar = Bar::new("rows");
-        let image = renderer.render(&camera, &options, &bar.progress(height as u64))?;
+        let (unit, total) = drawer.work(&cameras[0]);
+        let bar = Bar::new(unit);
+        let image = drawer.render(&cameras[0], &options, &bar.progress(total))?;
         bar.finish();
-        warn_if_empty(&compiled, &options, &[&image]);
-        let format = still.expect("a still's format was checked");
-        image.save(output, format)?;
+        warn_if_empty(&all, &options, &[&image]);
+        image.save(output, still.expect("a still's format was checked"))?;
         if let Some(path) = depth {
-            save_depth(path, renderer.depth(&camera, &options))?;
+            save_depth(path, drawer.depth(&cameras[0], &options))?;
         }
         return Ok(ExitCode::SUCCESS);
     };
-    let views = render::turntable(&view, &[solid], turntable.frames, width, height);
-    if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
-        let mut scale = 1;
-        for view in &views {
-            let camera = view.camera(solid, width, height);
-            let most = renderer.heat_scale(&camera, &options);
-            scale = scale.max(most?);
-        }
-        options.heat_scale = Some(scale);
-    }
-    legend(&compiled, &options);
     let bar = Bar::new("frames");
-    let progress = bar.progress(turntable.frames as u64);
-    let mut frames = Vec::with_capacity(turntable.frames as usize);
-    for view in &views {
-        let camera = view.camera(solid, width, height);
-        let frame = renderer.render(&camera, &options, &render::Progress::hidden());
-        frames.push(frame?);
-        progress.advance(1);
-    }
+    let frames = render::frames(
+        drawer.as_ref(),
+        &cameras,
+        &options,
+        &bar.progress(cameras.len() as u64),
+    )?;
     bar.finish();
-    warn_if_empty(&compiled, &options, &frames.iter().collect::<Vec<_>>());
+    warn_if_empty(&all, &options, &frames.iter().collect::<Vec<_>>());
     save_animation(output, &frames, (turntable, format))?;
     Ok(ExitCode::SUCCESS)
-}
-
-/// What `render` writes: a still (and the depths, where asked), or a
-/// turntable.
-enum Written<'a> {
-    Still(render::StillFormat, Option<&'a Path>),
-    Turntable((Turntable, AnimationFormat)),
 }
 
 /// Writes a turntable's frames as an animation.
@@ -164,97 +142,21 @@ fn save_animation(
         .map_err(|e| format!("cannot write `{}`: {e}", output.display()).into())
 }
 
-/// `tpps render` of a scene's solids (all, or the one picked), each in
-/// its colour, one hiding another by depth.
-fn render_scene(
-    source: &Source,
-    solids: Vec<tpps::NamedSolid>,
-    (output, written): (&Path, Written),
-    SizeArgs { width, height }: SizeArgs,
-    look: &LookArgs,
-    backend: Backend,
-) -> Result<ExitCode, Failure> {
-    let view = look.view();
-    let variant = look.variant()?;
-    let names: Vec<String> = solids.iter().map(|s| s.name.clone()).collect();
-    let Some(compiled) = compile_solids(source, solids, variant, &mut Report::Terminal) else {
-        return Ok(ExitCode::FAILURE);
-    };
-    let all: Vec<&tpps::solid::Solid> = compiled.iter().map(|(c, _)| &c.solid).collect();
-    view.validate_for(&render::camera::framing(&all).1)?;
-    let renderer = render::scene::SceneRenderer::new(&compiled, backend)?;
-    let why = fallback_note(renderer.fallback());
-    stderr_line!(
-        "{}: {width}×{height}, {} solid{}, {} method, on {}{why}",
-        output.display(),
-        names.len(),
-        if names.len() == 1 { "" } else { "s" },
-        look.method.name(),
-        renderer.device()
-    );
-    let options = look.options();
-    if options.shade == ShadeMode::Faces {
-        let colors: Vec<String> = names
-            .iter()
-            .enumerate()
-            .map(|(k, name)| {
-                let [r, g, b] = render::scene::solid_color(k).map(render::to_byte);
-                format!("{name} #{r:02x}{g:02x}{b:02x}")
-            })
-            .collect();
-        stderr_line!("solids: {}", colors.join(", "));
-    }
-    let (still, depth) = match written {
-        Written::Still(still, depth) => (still, depth),
-        Written::Turntable(turntable) => {
-            let views = render::turntable(&view, &all, turntable.0.frames, width, height);
-            let cameras: Vec<Camera> = views
-                .iter()
-                .map(|v| v.camera_of(&all, width, height))
-                .collect();
-            let mut options = options;
-            if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
-                let mut scale = 1;
-                for camera in &cameras {
-                    let most = renderer.heat_scale(camera, &options);
-                    scale = scale.max(most?);
-                }
-                options.heat_scale = Some(scale);
-            }
-            let bar = Bar::new("frames");
-            let progress = bar.progress(cameras.len() as u64);
-            let mut frames = Vec::with_capacity(cameras.len());
-            for camera in &cameras {
-                let frame = renderer.render(camera, &options, &render::Progress::hidden());
-                frames.push(frame?);
-                progress.advance(1);
-            }
-            bar.finish();
-            save_animation(output, &frames, turntable)?;
-            return Ok(ExitCode::SUCCESS);
-        }
-    };
-    let camera = view.camera_of(&all, width, height);
-    let bar = Bar::new("solids");
-    let image = renderer.render(&camera, &options, &bar.progress(names.len() as u64))?;
-    bar.finish();
-    image.save(output, still)?;
-    if let Some(path) = depth {
-        save_depth(path, renderer.depth(&camera, &options))?;
-    }
-    Ok(ExitCode::SUCCESS)
-}
-
-/// Says what the colours of a heat map or a face picture mean.
-fn legend(compiled: &tpps::Compiled, options: &RenderOptions) {
-    match options.shade {
-        ShadeMode::Iterations => {
+/// Says what the colours of a heat map or a face picture mean: a solid's
+/// faces, or a scene's solids (`names`, in order).
+fn legend(
+    compiled: &[(tpps::Compiled, Option<[f64; 3]>)],
+    names: &[String],
+    options: &RenderOptions,
+) {
+    match (options.shade, compiled) {
+        (ShadeMode::Iterations, _) => {
             let scale = options.heat_scale.unwrap_or(render::shading::HEAT_MAX);
             stderr_line!(
                 "heat map: black 0 to white {scale} Newton steps a pixel (--scale sets it)"
             );
         }
-        ShadeMode::Faces => {
+        (ShadeMode::Faces, [(compiled, _)]) => {
             let mut faces: Vec<String> = FaceId::ALL
                 .iter()
                 .zip(compiled.face_kinds())
@@ -271,13 +173,28 @@ fn legend(compiled: &tpps::Compiled, options: &RenderOptions) {
             }
             stderr_line!("faces: {}", faces.join(", "));
         }
+        (ShadeMode::Faces, _) => {
+            let colors: Vec<String> = names
+                .iter()
+                .enumerate()
+                .map(|(k, name)| {
+                    let [r, g, b] = render::scene::solid_color(k).map(render::to_byte);
+                    format!("{name} #{r:02x}{g:02x}{b:02x}")
+                })
+                .collect();
+            stderr_line!("solids: {}", colors.join(", "));
+        }
         _ => {}
     }
 }
 
-/// Warns when no pixel of the images shows the solid, with the likely
+/// Warns when no pixel of the images shows the solids, with the likely
 /// reason.
-fn warn_if_empty(compiled: &tpps::Compiled, options: &RenderOptions, images: &[&render::Image]) {
+fn warn_if_empty(
+    solids: &[&tpps::solid::Solid],
+    options: &RenderOptions,
+    images: &[&render::Image],
+) {
     // A heat map colours the misses too.
     if options.shade == ShadeMode::Iterations {
         return;
@@ -289,9 +206,9 @@ fn warn_if_empty(compiled: &tpps::Compiled, options: &RenderOptions, images: &[&
     if shown {
         return;
     }
-    let samples = compiled.solid.samples();
+    let mut samples = solids.iter().flat_map(|s| s.samples());
     let why = match options.section {
-        Some(plane) if samples.iter().all(|p| plane.side(*p) > 0.0) => {
+        Some(plane) if samples.all(|p| plane.side(*p) > 0.0) => {
             "the section keeps none of it (the solid lies wholly on the side it cuts away)"
         }
         _ => "the camera does not see it (look at it with --look-at, or move the eye)",

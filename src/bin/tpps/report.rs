@@ -113,21 +113,28 @@ pub(crate) fn refused(e: LoadError, report: &mut Report) -> String {
     e.to_string()
 }
 
-/// Refuses to `what` (measure, mesh) a scene whose check found a solid
-/// unbounded (W0003): no integral or mesh holds what reaches infinity,
-/// and the numbers would look like a solid's.
-pub(crate) fn refuse_unbounded(
-    source: &Source,
-    scene: &tpps::Scene,
+/// A file's solids as a command that needs them finite works on them:
+/// read, checked and picked ([`picked`]), with whether the file is a
+/// scene. One that reaches infinity (W0003) is refused: no integral, mesh
+/// or list of crossings holds it, and its numbers would look like a
+/// solid's. None where the file has errors (reported).
+pub(crate) fn load_bounded(
+    path: &Path,
+    pick: Option<&str>,
     what: &str,
-) -> Result<(), String> {
-    match scene.is_unbounded() {
-        true => Err(format!(
+) -> Result<Option<(Source, bool, Vec<tpps::NamedSolid>)>, String> {
+    let Some((source, scene)) = load(path)? else {
+        return Ok(None);
+    };
+    if scene.is_unbounded() {
+        return Err(format!(
             "cannot {what} `{}`: the solid is unbounded (W0003 above)",
             source.name
-        )),
-        false => Ok(()),
+        ));
     }
+    let blocks = scene.has_blocks();
+    let solids = picked(&source, scene, pick)?;
+    Ok(Some((source, blocks, solids)))
 }
 
 /// The solid of a checked `scene` a command works on: the one named

@@ -88,12 +88,22 @@ impl CpuRenderer {
         CpuRenderer::with_search(solid, Search::SHADER)
     }
 
+    /// The renderer of the shader's search over `plan`, `solid`'s (a
+    /// compiled solid's, planned once).
+    pub fn with_plan(solid: &Solid, plan: BoundaryPlan) -> CpuRenderer {
+        CpuRenderer::of_plan(solid, plan, Search::SHADER)
+    }
+
     /// A renderer that searches as `search` says.
     pub fn with_search(solid: &Solid, search: Search) -> CpuRenderer {
         let plan = match search.cells {
             None => BoundaryPlan::of(solid),
             Some(n) => BoundaryPlan::new(solid, Some(n)),
         };
+        CpuRenderer::of_plan(solid, plan, search)
+    }
+
+    fn of_plan(solid: &Solid, plan: BoundaryPlan, search: Search) -> CpuRenderer {
         let bounds = solid.bounds();
         let fold = plan.fold;
         let surfaces: Vec<SurfaceTable> = plan

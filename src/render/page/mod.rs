@@ -205,21 +205,11 @@ impl SolidData {
     }
 }
 
-/// The page of `compiled`, whole: HTML with the harness and the solid
-/// inline.
-pub fn page(compiled: &Compiled, options: &PageOptions) -> Result<String, BackendError> {
-    let solid = SolidData::new(compiled, options)?;
-    Ok(html(&options.name, Some(&solid), None))
-}
-
-/// The page of a compiled scene (of `solids`, in its order), whole.
-pub fn scene_page(
-    scene: &CompiledScene,
-    solids: &[&crate::solid::Solid],
-    options: &PageOptions,
-) -> Result<String, BackendError> {
-    let solid = SolidData::scene(scene, solids, options)?;
-    Ok(html(&options.name, Some(&solid), None))
+/// The page of a solid or a scene, whole: HTML with the harness and the
+/// model's data ([`SolidData::new`] of a solid, [`SolidData::scene`] of a
+/// scene) inline, named as `options` say.
+pub fn page(data: &SolidData, options: &PageOptions) -> String {
+    html(&options.name, Some(data), None)
 }
 
 /// `value` as JSON on one line with every `<` escaped, so no `</script>`
@@ -295,7 +285,7 @@ mod tests {
     #[test]
     fn the_page_is_self_contained() {
         let compiled = tetrahedron();
-        let page = page(&compiled, &options()).unwrap();
+        let page = page(&SolidData::new(&compiled, &options()).unwrap(), &options());
         for outside in [
             "src=", "href=", "http:", "https:", "import ", "@import", "url(",
         ] {
@@ -317,7 +307,7 @@ mod tests {
         let compiled = tetrahedron();
         let options = options();
         let data = SolidData::new(&compiled, &options).unwrap().0;
-        let camera = options.view.camera(&compiled.solid, 800, 600);
+        let camera = options.view.camera(&[&compiled.solid], 800, 600);
         let o = &data["orbit"];
         let p = |value: &Value| {
             let a: Vec<f64> = serde_json::from_value(value.clone()).unwrap();

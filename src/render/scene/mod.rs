@@ -11,7 +11,7 @@ mod gpu;
 pub(crate) use gpu::{GpuScene, NEAREST_NEAR};
 
 use super::gpu::GpuRenderer;
-use super::renderer::{Backend, Device, Fallback, Pipeline, RenderError, Renderer};
+use super::renderer::{Backend, Device, Draw, Fallback, Pipeline, RenderError, Renderer};
 use super::{Camera, DepthImage, Image, Progress, RenderOptions, ShadeMode};
 use crate::Compiled;
 
@@ -109,80 +109,9 @@ impl SceneRenderer {
         })
     }
 
-    /// What draws, in words ([`Renderer::device`]).
-    pub fn device(&self) -> String {
-        match &self.drawer {
-            Drawer::Gpu(scene) => super::renderer::gpu_words(&scene.gpu),
-            Drawer::Cpu(renderers) => renderers[0].device(),
-        }
-    }
-
-    /// Why the CPU draws under `Backend::Auto`.
-    pub fn fallback(&self) -> Option<&Fallback> {
-        self.fallback.as_ref()
-    }
-
     /// The options the k-th solid is drawn with ([`solid_options`]).
     fn options_of(&self, k: usize, options: &RenderOptions) -> RenderOptions {
         solid_options(k, self.colors[k], options)
-    }
-
-    /// Renders the scene as `camera` sees it; `progress` counts solids. A
-    /// heat map without a scale gets the most steps of any pixel's solid.
-    /// Supersampling draws every solid at that many times the size, one
-    /// sample a pixel, and averages the composite: averaged in each solid's
-    /// own picture, a silhouette's pixel would blend with the background
-    /// where another solid stands behind it.
-    pub fn render(
-        &self,
-        camera: &Camera,
-        options: &RenderOptions,
-        progress: &Progress,
-    ) -> Result<Image, RenderError> {
-        if options.section.is_some() && !self.sectioned {
-            return Err(RenderError::NotSectioned);
-        }
-        let mut options = *options;
-        if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
-            options.heat_scale = Some(self.heat_scale(camera, &options)?);
-        }
-        let one = RenderOptions {
-            samples: 1,
-            edges: false,
-            ..options
-        };
-        let n = match options.shade {
-            ShadeMode::Depth | ShadeMode::Ids | ShadeMode::Counts => 1,
-            _ => options.samples.max(1),
-        };
-        let (width, height) = (
-            camera.width as u64 * n as u64,
-            camera.height as u64 * n as u64,
-        );
-        let max = super::MAX_IMAGE_SIDE;
-        if width > max as u64 || height > max as u64 {
-            return Err(RenderError::SupersampledTooLarge {
-                width,
-                height,
-                samples: n,
-                max,
-            });
-        }
-        let fine = Camera {
-            width: width as u32,
-            height: height as u32,
-            ..*camera
-        };
-        let mut image = shrink(self.composite(&fine, &one, progress)?, n);
-        if options.edges && options.shade != ShadeMode::Depth {
-            let ids = RenderOptions {
-                shade: ShadeMode::Ids,
-                ..one
-            };
-            let ids = self.composite(camera, &ids, &Progress::hidden())?;
-            super::shading::draw_edges(&mut image, &ids);
-        }
-        Ok(image)
     }
 
     /// Every solid drawn as `options` say (one sample a pixel), each pixel
@@ -227,11 +156,81 @@ impl SceneRenderer {
         }
         Ok(kept)
     }
+}
+
+impl Draw for SceneRenderer {
+    /// What draws, in words ([`Draw::device`]).
+    fn device(&self) -> String {
+        match &self.drawer {
+            Drawer::Gpu(scene) => super::renderer::gpu_words(&scene.gpu),
+            Drawer::Cpu(renderers) => renderers[0].device(),
+        }
+    }
+
+    /// Why the CPU draws under `Backend::Auto`.
+    fn fallback(&self) -> Option<&Fallback> {
+        self.fallback.as_ref()
+    }
+
+    /// Renders the scene as `camera` sees it; `progress` counts solids. A
+    /// heat map without a scale gets the most steps of any pixel's solid.
+    /// Supersampling draws every solid at that many times the size, one
+    /// sample a pixel, and averages the composite: averaged in each solid's
+    /// own picture, a silhouette's pixel would blend with the background
+    /// where another solid stands behind it.
+    fn render(
+        &self,
+        camera: &Camera,
+        options: &RenderOptions,
+        progress: &Progress,
+    ) -> Result<Image, RenderError> {
+        if options.section.is_some() && !self.sectioned {
+            return Err(RenderError::NotSectioned);
+        }
+        let options = super::with_heat_scale(self, &[*camera], options)?;
+        let one = RenderOptions {
+            samples: 1,
+            edges: false,
+            ..options
+        };
+        let n = match options.shade {
+            ShadeMode::Depth | ShadeMode::Ids | ShadeMode::Counts => 1,
+            _ => options.samples.max(1),
+        };
+        let (width, height) = (
+            camera.width as u64 * n as u64,
+            camera.height as u64 * n as u64,
+        );
+        let max = super::MAX_IMAGE_SIDE;
+        if width > max as u64 || height > max as u64 {
+            return Err(RenderError::SupersampledTooLarge {
+                width,
+                height,
+                samples: n,
+                max,
+            });
+        }
+        let fine = Camera {
+            width: width as u32,
+            height: height as u32,
+            ..*camera
+        };
+        let mut image = shrink(self.composite(&fine, &one, progress)?, n);
+        if options.edges && options.shade != ShadeMode::Depth {
+            let ids = RenderOptions {
+                shade: ShadeMode::Ids,
+                ..one
+            };
+            let ids = self.composite(camera, &ids, &Progress::hidden())?;
+            super::shading::draw_edges(&mut image, &ids);
+        }
+        Ok(image)
+    }
 
     /// The most Newton steps a pixel of this picture takes for the solid
     /// it shows (at least one): a heat map's scale
-    /// ([`Renderer::heat_scale`]).
-    pub fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
+    /// ([`Draw::heat_scale`]).
+    fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
         let counts = options.data(ShadeMode::Counts);
         Ok(super::most_steps(&self.composite(
             camera,
@@ -242,17 +241,17 @@ impl SceneRenderer {
 
     /// The distance along each pixel's ray to the nearest solid (+inf on a
     /// miss).
-    pub fn depth(
-        &self,
-        camera: &Camera,
-        options: &RenderOptions,
-    ) -> Result<DepthImage, RenderError> {
+    fn depth(&self, camera: &Camera, options: &RenderOptions) -> Result<DepthImage, RenderError> {
         if options.section.is_some() && !self.sectioned {
             return Err(RenderError::NotSectioned);
         }
         let depth = options.data(ShadeMode::Depth);
         let image = self.composite(camera, &depth, &Progress::hidden())?;
         Ok(DepthImage::from_bytes(&image))
+    }
+
+    fn work(&self, _: &Camera) -> (&'static str, u64) {
+        ("solids", self.colors.len() as u64)
     }
 }
 
