@@ -592,13 +592,16 @@ impl<'a> Checker<'a> {
                         "expected a line `M = ...` in this file",
                     ),
                 };
-                self.error(
-                    Diagnostic::new(Code::MissingSolid, message)
-                        .with_primary(span, label)
-                        .with_help(
-                            "add a point equation, e.g. `M = A*u + B*v + C*w + D*(1-u-v-w)`",
-                        ),
-                );
+                let mut d = Diagnostic::new(Code::MissingSolid, message)
+                    .with_primary(span, label)
+                    .with_help("add a point equation, e.g. `M = A*u + B*v + C*w + D*(1-u-v-w)`");
+                // `m = …` is the likeliest slip: say so where it stands.
+                if let Some(lower) = self.bindings.get("m") {
+                    d = d
+                        .with_secondary(lower.span.clone(), "`m` is defined here")
+                        .with_help("names are case-sensitive: the solid is `M`, not `m`");
+                }
+                self.error(d);
                 None
             }
             Some(binding) => match binding.value {

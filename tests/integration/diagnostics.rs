@@ -125,3 +125,22 @@ fn a_byte_order_mark_is_skipped() {
     let checked = tpps::check_source("\u{FEFF}M = (u, v, w)\n");
     assert!(checked.is_ok(), "{:?}", checked.err());
 }
+
+/// A lower-case `m` is the likeliest reason a file has no `M`: E0011 points
+/// at it and says that names are case-sensitive; without one it does not.
+#[test]
+fn a_lower_case_m_is_pointed_at() {
+    let source = "A = (0, 0, 0)\nB = (1, 0, 0)\nm = A*u + B*~u\n";
+    let diagnostics = tpps::check_source(source).unwrap_err();
+    let text = diagnostics.render("m.tpps", source, false);
+    assert!(text.contains("E0011"), "{text}");
+    assert!(
+        text.contains("`m` is defined here") && text.contains("case-sensitive"),
+        "{text}"
+    );
+    let without = "A = (0, 0, 0)\nN = A*u\n";
+    let text = tpps::check_source(without)
+        .unwrap_err()
+        .render("n.tpps", without, false);
+    assert!(!text.contains("case-sensitive"), "{text}");
+}

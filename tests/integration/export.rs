@@ -236,7 +236,7 @@ fn the_mesh_covers_the_pixels_the_solid_covers() {
         let (mesh, _) = tpps::mesh::tessellate(&solid, tpps::mesh::DEFAULT_RESOLUTION).unwrap();
         let camera = Camera::default_for(&solid, 96, 72);
         let options = RenderOptions::default();
-        let drawn = tpps::render::mesh::rasterize(&mesh, &camera, &options.style, true);
+        let drawn = tpps::render::raster::rasterize(&mesh, &camera, &options.style, true);
         let cast = tpps::render::cpu::CpuRenderer::new(&solid).render(
             &camera,
             &options,

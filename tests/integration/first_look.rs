@@ -368,9 +368,9 @@ fn a_folded_solid_is_named_and_not_meshed() {
 
 /// A file's name says what it holds: `-o shader.vert` writes the vertex
 /// stage (glslang takes a .vert file as one), `.frag` the fragment stage,
-/// and a `--stage` that disagrees with the name is refused. A file that
-/// cannot be read is an error for `serve` as for `view`, before anything
-/// is served.
+/// and a `--stage` that disagrees with the name is refused. A segment of
+/// one point is refused. A file that cannot be read is an error for
+/// `serve` as for `view`, before anything is served.
 #[test]
 fn names_and_missing_files_are_taken_at_their_word() {
     let dir = std::env::temp_dir().join(format!("tpps-stage-{}", std::process::id()));
@@ -402,6 +402,16 @@ fn names_and_missing_files_are_taken_at_their_word() {
     ]);
     assert_eq!(run.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&run.stderr).contains("names the Vertex stage"));
+    let run = common::tpps(&[
+        "intersect",
+        "examples/ball.tpps",
+        "--from",
+        "1,2,3",
+        "--to",
+        "1,2,3",
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("one point"));
     let run = common::tpps(&["serve", "nosuch.tpps", "--port", "0"]);
     assert_eq!(run.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&run.stderr).contains("cannot read `nosuch.tpps`"));

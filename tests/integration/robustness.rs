@@ -288,9 +288,16 @@ fn nan_and_infinity_are_not_hits() {
     }
 }
 
+/// A picture's side is refused at the flag, with the range tpps takes:
+/// too large, none, or negative (not taken for another flag).
 #[test]
 fn oversized_images_are_refused_with_a_message() {
-    for cpu in [false, true] {
+    for (width, cpu) in [
+        ("100000", false),
+        ("100000", true),
+        ("0", false),
+        ("-5", false),
+    ] {
         let mut cmd = common::tpps_command();
         cmd.args([
             "render",
@@ -298,17 +305,21 @@ fn oversized_images_are_refused_with_a_message() {
             "-o",
             "/tmp/never.png",
             "--width",
-            "100000",
+            width,
             "--height",
-            "100000",
+            "100",
         ]);
         if cpu {
             cmd.arg("--cpu");
         }
         let out = cmd.output().unwrap();
-        assert_eq!(out.status.code(), Some(1));
+        assert!(!out.status.success(), "--width {width}");
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(stderr.contains("larger than"), "{stderr}");
+        let max = tpps::render::MAX_IMAGE_SIDE;
+        assert!(
+            stderr.contains(&format!("in 1..{max}, got `{width}`")),
+            "--width {width}: {stderr}"
+        );
     }
 }
 

@@ -11,10 +11,12 @@ use tpps::{Method, Stage, Target, Variant};
 #[derive(clap::Args, Clone, Copy)]
 pub(crate) struct SizeArgs {
     /// Picture width in pixels.
-    #[arg(long, default_value_t = render::camera::DEFAULT_SIZE.0)]
+    #[arg(long, default_value_t = render::camera::DEFAULT_SIZE.0,
+          value_parser = parse_side, allow_hyphen_values = true)]
     pub(crate) width: u32,
     /// Picture height in pixels.
-    #[arg(long, default_value_t = render::camera::DEFAULT_SIZE.1)]
+    #[arg(long, default_value_t = render::camera::DEFAULT_SIZE.1,
+          value_parser = parse_side, allow_hyphen_values = true)]
     pub(crate) height: u32,
 }
 
@@ -261,6 +263,18 @@ pub(crate) enum StageArg {
     Fragment,
     /// fs_embed: the colour and the hit's depth, for drawing into a scene.
     Embed,
+}
+
+/// Parses a picture's side in pixels: a whole number in
+/// 1..=`MAX_IMAGE_SIDE` (a negative one is told so, not taken for a flag).
+pub(crate) fn parse_side(s: &str) -> Result<u32, String> {
+    let max = render::MAX_IMAGE_SIDE;
+    match s.trim().parse::<i64>() {
+        Ok(n) if (1..=max as i64).contains(&n) => Ok(n as u32),
+        _ => Err(format!(
+            "a picture's side is a whole number of pixels in 1..{max}, got `{s}`"
+        )),
+    }
 }
 
 /// Parses a finite number (angles: `nan` and `inf` point nowhere).

@@ -72,7 +72,7 @@ pub(crate) fn export(
         .map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
     if let Some(png) = preview {
         let camera = Camera::default_for(&solids[0].solid, size.width, size.height);
-        render::mesh::rasterize(&meshes[0], &camera, &Style::default(), true).save_png(png)?;
+        render::raster::rasterize(&meshes[0], &camera, &Style::default(), true).save_png(png)?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -92,25 +92,23 @@ fn mesh_of(label: &str, solid: &tpps::solid::Solid, resolution: u32) -> Result<M
             )
         });
     }
+    // One line a solid; a mesh that is not closed gets a warning of its own.
     let [su, sv, sw] = report.segments;
-    stderr_line!(
-        "{label}: {} triangles, {} vertices (segments u {su}, v {sv}, w {sw})",
-        mesh.triangles.len(),
-        mesh.positions.len()
-    );
     let volume = tpps::measure::volume(solid);
+    let closed = report.open_edges == 0 && report.flipped_edges == 0;
     stderr_line!(
-        "volume {:.6} (the solid's: {volume:.6}, {:+.3}%)",
+        "{label}: {} triangles, {} vertices (segments u {su}, v {sv}, w {sw}), volume {:.6} (the solid's {volume:.6}, {:+.3}%){}",
+        mesh.triangles.len(),
+        mesh.positions.len(),
         report.volume,
-        100.0 * (report.volume - volume) / volume
+        100.0 * (report.volume - volume) / volume,
+        if closed { ", watertight" } else { "" }
     );
-    if report.open_edges > 0 || report.flipped_edges > 0 {
+    if !closed {
         stderr_line!(
             "warning: the mesh is not closed: {} edges not shared by two triangles, {} walked the same way by both",
             report.open_edges, report.flipped_edges
         );
-    } else {
-        stderr_line!("watertight: every edge is shared by two triangles, all facing out");
     }
     Ok(mesh)
 }

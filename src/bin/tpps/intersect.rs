@@ -14,6 +14,11 @@ pub(crate) fn intersect(
     to: DVec3,
     json: bool,
 ) -> Result<ExitCode, Failure> {
+    if from == to {
+        return Err(
+            "--from and --to are one point: a segment needs two (the paper's P and Q)".into(),
+        );
+    }
     let Some((_, blocks, solids)) = load_bounded(path, pick, "intersect")? else {
         return Ok(ExitCode::FAILURE);
     };

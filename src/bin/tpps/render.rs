@@ -20,14 +20,8 @@ pub(crate) fn render(
     (backend, pipeline): (Backend, render::Pipeline),
     turntable: Option<Turntable>,
 ) -> Result<ExitCode, Failure> {
+    // The flags' parser holds each side to 1..=MAX_IMAGE_SIDE.
     let SizeArgs { width, height } = size;
-    if width == 0 || height == 0 {
-        return Err(format!("the image must have pixels, not {width}×{height}").into());
-    }
-    let max = render::MAX_IMAGE_SIDE;
-    if width > max || height > max {
-        return Err(format!("{width}×{height} is larger than tpps renders ({max}×{max})").into());
-    }
     writable(output)?;
     if let Some(depth) = depth {
         if depth
