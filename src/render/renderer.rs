@@ -71,6 +71,16 @@ pub enum RenderError {
         /// The largest side.
         max: u32,
     },
+    /// A picture with no pixels, or more a side than tpps renders.
+    #[error("a picture of {width}×{height} pixels: tpps renders 1 to {max} a side")]
+    Size {
+        /// The width asked for.
+        width: u32,
+        /// The height asked for.
+        height: u32,
+        /// The largest side.
+        max: u32,
+    },
     /// A section plane was asked of a solid compiled without sections.
     #[error("a section needs a solid compiled with sections (tpps::compile_variant)")]
     NotSectioned,
@@ -336,9 +346,7 @@ impl Draw for Renderer {
         options: &RenderOptions,
         progress: &Progress,
     ) -> Result<Image, RenderError> {
-        if options.section.is_some() && !self.section {
-            return Err(RenderError::NotSectioned);
-        }
+        drawable(camera, options, self.section)?;
         if options.shade == ShadeMode::Iterations && options.heat_scale.is_none() {
             let scaled = with_heat_scale(self, &[*camera], options)?;
             return self.render(camera, &scaled, progress);
@@ -360,9 +368,7 @@ impl Draw for Renderer {
     /// The distance along each pixel's ray to the solid (+inf on a miss),
     /// cut by the section plane where `options` has one.
     fn depth(&self, camera: &Camera, options: &RenderOptions) -> Result<DepthImage, RenderError> {
-        if options.section.is_some() && !self.section {
-            return Err(RenderError::NotSectioned);
-        }
+        drawable(camera, options, self.section)?;
         let depth = options.data(ShadeMode::Depth);
         let image = self.draw(camera, &depth, &Progress::hidden())?;
         Ok(DepthImage::from_bytes(&image))
@@ -371,6 +377,7 @@ impl Draw for Renderer {
     /// The most Newton steps any pixel of this picture takes (at least
     /// one): the heat map's own scale.
     fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
+        drawable(camera, options, self.section)?;
         let counts = options.data(ShadeMode::Counts);
         Ok(super::most_steps(&self.draw(
             camera,
@@ -382,6 +389,29 @@ impl Draw for Renderer {
     fn work(&self, camera: &Camera) -> (&'static str, u64) {
         ("rows", camera.height as u64)
     }
+}
+
+/// Refuses what no drawer draws: a section of a model compiled without
+/// sections, or a picture of no pixels or of more than
+/// [`super::MAX_IMAGE_SIDE`] a side.
+pub(super) fn drawable(
+    camera: &Camera,
+    options: &RenderOptions,
+    sectioned: bool,
+) -> Result<(), RenderError> {
+    if options.section.is_some() && !sectioned {
+        return Err(RenderError::NotSectioned);
+    }
+    let max = super::MAX_IMAGE_SIDE;
+    let side = 1..=max;
+    if !side.contains(&camera.width) || !side.contains(&camera.height) {
+        return Err(RenderError::Size {
+            width: camera.width,
+            height: camera.height,
+            max,
+        });
+    }
+    Ok(())
 }
 
 /// `options` with a heat map's scale decided where they give none: the

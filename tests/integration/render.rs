@@ -597,3 +597,41 @@ fn depth_images_agree_on_gpu_and_cpu() {
     assert!(String::from_utf8_lossy(&refused.stderr).contains("*.npy"));
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// Every drawer refuses a picture past the largest side, and one of no
+/// pixels, with the range it takes, before it allocates anything: a
+/// solid's renderer and a scene's alike, on the CPU and the GPU.
+#[test]
+fn drawers_refuse_pictures_of_no_or_too_many_pixels() {
+    let source = std::fs::read_to_string(common::root().join("examples/tetrahedron.tpps")).unwrap();
+    let compiled = common::compiled("tetrahedron", &source, tpps::Method::Exact);
+    let max = tpps::render::MAX_IMAGE_SIDE;
+    let solid = [
+        (compiled.clone(), None),
+        (compiled.clone(), Some([1.0, 0.0, 0.0])),
+    ];
+    for backend in [tpps::render::Backend::Cpu, tpps::render::Backend::Gpu] {
+        let drawers: [Box<dyn Draw>; 2] = [
+            Box::new(tpps::render::Renderer::new(&compiled, backend).unwrap()),
+            Box::new(tpps::render::scene::SceneRenderer::new(&solid, backend).unwrap()),
+        ];
+        for drawer in &drawers {
+            for (width, height) in [(max + 1, 8), (8, 0)] {
+                let camera = tpps::render::Camera {
+                    width,
+                    height,
+                    ..Camera::default_for(&compiled.solid, 8, 8)
+                };
+                let options = RenderOptions::default();
+                let refused = drawer.render(&camera, &options, &Progress::hidden());
+                match refused {
+                    Err(e @ tpps::render::RenderError::Size { .. }) => {
+                        assert!(e.to_string().contains(&format!("1 to {max}")), "{e}")
+                    }
+                    other => panic!("{width}×{height}: {:?}", other.map(|_| ())),
+                }
+                assert!(drawer.depth(&camera, &options).is_err());
+            }
+        }
+    }
+}

@@ -184,9 +184,7 @@ impl Draw for SceneRenderer {
         options: &RenderOptions,
         progress: &Progress,
     ) -> Result<Image, RenderError> {
-        if options.section.is_some() && !self.sectioned {
-            return Err(RenderError::NotSectioned);
-        }
+        super::renderer::drawable(camera, options, self.sectioned)?;
         let options = super::with_heat_scale(self, &[*camera], options)?;
         let one = RenderOptions {
             samples: 1,
@@ -231,6 +229,7 @@ impl Draw for SceneRenderer {
     /// it shows (at least one): a heat map's scale
     /// ([`Draw::heat_scale`]).
     fn heat_scale(&self, camera: &Camera, options: &RenderOptions) -> Result<u32, RenderError> {
+        super::renderer::drawable(camera, options, self.sectioned)?;
         let counts = options.data(ShadeMode::Counts);
         Ok(super::most_steps(&self.composite(
             camera,
@@ -242,9 +241,7 @@ impl Draw for SceneRenderer {
     /// The distance along each pixel's ray to the nearest solid (+inf on a
     /// miss).
     fn depth(&self, camera: &Camera, options: &RenderOptions) -> Result<DepthImage, RenderError> {
-        if options.section.is_some() && !self.sectioned {
-            return Err(RenderError::NotSectioned);
-        }
+        super::renderer::drawable(camera, options, self.sectioned)?;
         let depth = options.data(ShadeMode::Depth);
         let image = self.composite(camera, &depth, &Progress::hidden())?;
         Ok(DepthImage::from_bytes(&image))
