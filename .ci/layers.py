@@ -3,7 +3,9 @@
 
 Each file of src/ (the binary's src/bin/ left out) is a module. Module A
 depends on module B when A's code (its tests left out) names a path into B:
-`use crate::b::…`, `crate::b::f()`, `super::…`, braces expanded. A child may
+`use crate::b::…`, `crate::b::f()`, `super::…`, braces expanded, and a path
+through a re-export (`pub use`) counts as one into the module the item comes
+from (`super::Renderer` in `render::gpu` is a use of `render::renderer`). A child may
 use its ancestors' items and a parent its children's (that is what a folder
 means); any other dependency is one between the two siblings that hold A and
 B under their nearest common ancestor (`check::numeric` using
@@ -30,11 +32,39 @@ def module_of(path):
 
 
 def without_tests(text):
-    """The file's text up to its unit tests (`#[cfg(test)] mod … {`)."""
+    """The file's code up to its unit tests (`#[cfg(test)] mod … {`), its
+    comments and string literals blanked: a doc link or a message that says
+    `use` names no dependency."""
+    text = re.sub(r'"(?:\\.|[^"\\])*"', '""', text)
+    text = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
+    text = re.sub(r"//[^\n]*", "", text)
     match = re.search(r"#\[cfg\(test\)\]\s*(pub(\(crate\))?\s+)?mod\s+\w+\s*\{", text)
-    text = text[: match.start()] if match else text
-    # Comments name paths too (doc links); they are no dependency.
-    return re.sub(r"//[^\n]*", "", text)
+    return text[: match.start()] if match else text
+
+
+def test_modules(modules):
+    """The modules declared `#[cfg(test)] mod name;`: test code in files."""
+    out = set()
+    for module, (_, text) in modules.items():
+        for m in re.finditer(r"#\[cfg\(test\)\]\s*mod\s+(\w+)\s*;", text):
+            out.add(module + (m.group(1),))
+    return out
+
+
+def reexports(modules):
+    """What each module re-exports (`pub use …`): (module, name) → the
+    absolute path of the item, so that a path through a parent's re-export
+    counts as a use of the module the item comes from."""
+    out = {}
+    for module, (_, text) in modules.items():
+        for m in re.finditer(r"\bpub(?:\([a-z]+\))?\s+use\s+([^;]+);", text):
+            for segments in expand(m.group(1)):
+                target = resolve(module, segments) or module + tuple(
+                    s.split(" as ")[0].strip() for s in segments
+                )
+                name = segments[-1].split(" as ")[-1].strip()
+                out[(module, name)] = target
+    return out
 
 
 def expand(tree):
@@ -88,6 +118,22 @@ def main():
         if "bin" in path.relative_to(ROOT).parts:
             continue
         modules[module_of(path)] = (path, without_tests(path.read_text()))
+    for module in test_modules(modules):
+        modules.pop(module, None)
+    exported = reexports(modules)
+
+    def defining(target):
+        """The module that defines what `target` names, re-exports followed."""
+        for _ in range(8):
+            module = target
+            while module and module not in modules:
+                module = module[:-1]
+            rest = target[len(module) :]
+            if not rest or (module, rest[0]) not in exported:
+                return module
+            target = exported[(module, rest[0])] + rest[1:]
+        return module
+
     edges = {}
     for module, (path, text) in modules.items():
         found = []
@@ -100,8 +146,7 @@ def main():
             target = resolve(module, segments)
             if target is None:
                 continue
-            while target and target not in modules:
-                target = target[:-1]
+            target = defining(target)
             if target == module[: len(target)] or module == target[: len(module)]:
                 continue
             # Lifted to the two children of their nearest common ancestor:

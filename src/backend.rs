@@ -28,18 +28,6 @@ pub enum Target {
 }
 
 impl Target {
-    /// Every target, in the order a file's extension prefers them.
-    pub const ALL: [Target; 8] = [
-        Target::Wgsl,
-        Target::Spirv,
-        Target::Glsl,
-        Target::GlslEs,
-        Target::ShaderToy,
-        Target::Msl,
-        Target::Hlsl,
-        Target::Html,
-    ];
-
     /// The targets whose files end in `path`'s extension, the one such a
     /// file gets first; None for another extension.
     pub fn from_path(path: &std::path::Path) -> Option<&'static [Target]> {

@@ -139,8 +139,13 @@ impl Intersector {
     /// Prepares `solid` (every face of its parameter box, seams and faces
     /// without area included: a root there is still a solution).
     pub fn new(solid: &Solid) -> Intersector {
+        Intersector::with_plan(solid, &BoundaryPlan::of(solid))
+    }
+
+    /// [`Intersector::new`] over `plan`, `solid`'s, planned already.
+    pub fn with_plan(solid: &Solid, plan: &BoundaryPlan) -> Intersector {
         Intersector {
-            surfaces: BoundaryPlan::of(solid).surfaces,
+            surfaces: plan.surfaces.clone(),
             volume: Tape::new(solid.graph(), &solid.point_and_jacobian()),
             ranges: solid.ranges(),
             fold_region: solid.folds().fold,

@@ -306,7 +306,10 @@ impl Measures {
             |fine: DVec3, coarse: DVec3| std::array::from_fn(|k| Estimate::of(fine[k], coarse[k]));
         let folds = solid.folds().fold.is_some();
         let image_volume = folds.then(|| {
-            let tracers = (&CpuRenderer::new(solid), &Intersector::new(solid));
+            let tracers = (
+                &CpuRenderer::with_plan(solid, plan.clone()),
+                &Intersector::with_plan(solid, &plan),
+            );
             Estimate::of(
                 image_volume(solid, tracers, IMAGE_RAYS),
                 image_volume(solid, tracers, IMAGE_RAYS / 2),

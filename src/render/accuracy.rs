@@ -143,7 +143,7 @@ pub fn measure(
         ..RenderOptions::default()
     };
     let bounds = exact.solid.bounds();
-    let cpu = CpuRenderer::new(&exact.solid);
+    let cpu = CpuRenderer::with_plan(&exact.solid, exact.plan().clone());
     let exact_on_gpu = Renderer::on_gpu(gpu, exact)?;
     let fullscreen_on_gpu = Renderer::on_gpu_with(gpu, exact, Pipeline::Fullscreen)?;
     let paper_on_gpu = Renderer::on_gpu(gpu, paper)?;

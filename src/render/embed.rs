@@ -321,31 +321,7 @@ pub fn target(
     format: wgpu::TextureFormat,
 ) -> wgpu::Texture {
     let usage = wgpu::TextureUsages::COPY_SRC;
-    attachment(device, (width, height), format, usage)
-}
-
-/// A 2D render attachment of this size and format, also usable as `usage`
-/// says.
-pub(crate) fn attachment(
-    device: &wgpu::Device,
-    (width, height): (u32, u32),
-    format: wgpu::TextureFormat,
-    usage: wgpu::TextureUsages,
-) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("tpps target"),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | usage,
-        view_formats: &[],
-    })
+    super::gpu::attachment(device, (width, height), format, usage)
 }
 
 /// A render pass into `color`, cleared to `clear`, and `depth`, cleared to

@@ -3,9 +3,8 @@
 
 use super::camera::{Camera, Frame};
 use super::shading::HEAT_MAX;
-use super::{Draw, Image, Progress, RenderError, RenderOptions, Renderer};
+use super::{Image, Progress, RenderOptions};
 use crate::geom::DVec3;
-use crate::Compiled;
 use std::borrow::Cow;
 
 /// Why the GPU could not render.
@@ -321,18 +320,6 @@ impl GpuRenderer {
         pass.set_bind_group(0, &pipeline.bind_group, &[]);
         pass.set_scissor_rect(0, rows.start, width, rows.end - rows.start);
         pass.draw(0..3, 0..1);
-    }
-
-    /// Renders a compiled solid to an image, building its pipeline for
-    /// this one image (a [`Renderer`] keeps it for many).
-    pub fn render(
-        &self,
-        compiled: &Compiled,
-        camera: &Camera,
-        options: &RenderOptions,
-        progress: &Progress,
-    ) -> Result<Image, RenderError> {
-        Renderer::on_gpu(self, compiled)?.render(camera, options, progress)
     }
 
     /// Renders with a pipeline made earlier (benchmarks render many frames).
@@ -654,6 +641,30 @@ impl CameraUniform {
             fill_light: v4(fill, 0.0),
         }
     }
+}
+
+/// A 2D render attachment of this size and format, also usable as `usage`
+/// says.
+pub(crate) fn attachment(
+    device: &wgpu::Device,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("tpps target"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | usage,
+        view_formats: &[],
+    })
 }
 
 #[cfg(test)]

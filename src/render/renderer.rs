@@ -296,6 +296,22 @@ impl Renderer {
     }
 }
 
+// The one-picture convenience of a GPU lives beside the renderer it
+// makes, so that `gpu` needs nothing of this module.
+impl GpuRenderer {
+    /// Renders a compiled solid to an image, building its pipeline for
+    /// this one image (a [`Renderer`] keeps it for many).
+    pub fn render(
+        &self,
+        compiled: &Compiled,
+        camera: &Camera,
+        options: &RenderOptions,
+        progress: &Progress,
+    ) -> Result<Image, RenderError> {
+        Renderer::on_gpu(self, compiled)?.render(camera, options, progress)
+    }
+}
+
 /// What draws a model's pictures, on whichever device: a solid's
 /// [`Renderer`] or a scene's [`super::scene::SceneRenderer`]. Commands draw
 /// through it, so that a solid and a scene go one way.

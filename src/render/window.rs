@@ -110,7 +110,10 @@ pub enum ViewerError {
     /// No display server to open a window on.
     #[error("no display to open a window on (is DISPLAY or WAYLAND_DISPLAY set?)")]
     NoDisplay,
-    /// The windowing system refused the window or failed while it ran.
+    /// The windowing system refused to open the window.
+    #[error("cannot open a window: {0}")]
+    Open(#[source] winit::error::EventLoopError),
+    /// The windowing system failed while the window ran.
     #[error("the window failed: {0}")]
     Window(#[source] winit::error::EventLoopError),
     /// The file, or a folder it imports from, cannot be watched for saves.
@@ -167,7 +170,7 @@ pub fn run(options: ViewerOptions, first: Reloaded, reload: Reload) -> Result<()
         winit::error::EventLoopError::Os(_) | winit::error::EventLoopError::NotSupported(_) => {
             ViewerError::NoDisplay
         }
-        e => ViewerError::Window(e),
+        e => ViewerError::Open(e),
     })?;
     let (sender, changes) = channel();
     let watched: Watched = Arc::default();

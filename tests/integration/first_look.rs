@@ -401,7 +401,22 @@ fn names_and_missing_files_are_taken_at_their_word() {
         vert.to_str().unwrap(),
     ]);
     assert_eq!(run.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&run.stderr).contains("names the Vertex stage"));
+    let said = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        said.contains("names a vertex stage file, but --stage fragment"),
+        "{said}"
+    );
+    // fs_embed is a fragment stage: a .frag file holds it.
+    let frag = dir.join("embed.frag");
+    let run = common::tpps(&[
+        "compile",
+        "examples/ball.tpps",
+        "--stage",
+        "embed",
+        "-o",
+        frag.to_str().unwrap(),
+    ]);
+    common::assert_succeeded(&run);
     let run = common::tpps(&[
         "intersect",
         "examples/ball.tpps",

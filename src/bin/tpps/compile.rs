@@ -4,6 +4,7 @@ use crate::args::{StageArg, TargetArg};
 use crate::output::{writable, write_output};
 use crate::report::{load, only, report_errors, Report, Source};
 use crate::Failure;
+use clap::ValueEnum;
 use std::path::Path;
 use std::process::ExitCode;
 use tpps::geom::DVec3;
@@ -35,6 +36,7 @@ pub(crate) fn compile(
                 .into(),
         );
     }
+    let stage = glsl_stage(stage, output)?;
     let orbits = matches!(target, Target::ShaderToy | Target::Html);
     if up.is_some() && !orbits {
         return Err(
@@ -62,18 +64,6 @@ pub(crate) fn compile(
         tpps::compile_checked(checked, variant).map_err(|d| report_errors(&source, &d, report))
     else {
         return Ok(ExitCode::FAILURE);
-    };
-    let named = output.and_then(Stage::from_path);
-    let stage = match (stage.map(Stage::from), named) {
-        (Some(asked), Some(named)) if asked != named => {
-            return Err(format!(
-                "`{}` names the {named:?} stage, but --stage asks for the {asked:?} one: name the file for its stage, or leave --stage out",
-                output.expect("a stage is named by an output").display()
-            )
-            .into())
-        }
-        (Some(asked), _) => asked,
-        (None, named) => named.unwrap_or(Stage::Fragment),
     };
     let written: Result<Vec<u8>, ExportError> = match target {
         Target::ShaderToy => compiled
@@ -199,6 +189,28 @@ fn compile_scene(
         }
     }
     write_output(output, &bytes, target.is_binary())
+}
+
+/// The GLSL stage to write: `--stage`, else the one the output's extension
+/// names (`.vert`, `.frag`), else the fragment stage; an error where the
+/// two disagree (`fs_embed` is a fragment stage: a `.frag` file holds it).
+fn glsl_stage(stage: Option<StageArg>, output: Option<&Path>) -> Result<Stage, Failure> {
+    let named = output.and_then(|o| Some((o, Stage::from_path(o)?)));
+    let fits = |asked: Stage, named: Stage| {
+        asked == named || (asked == Stage::Embedded && named == Stage::Fragment)
+    };
+    match (stage, named) {
+        (Some(arg), Some((output, named))) if !fits(arg.into(), named) => Err(format!(
+            "`{}` names a {} stage file, but --stage {} writes the {} stage: name the file for its stage, or leave --stage out",
+            output.display(),
+            if named == Stage::Vertex { "vertex" } else { "fragment" },
+            arg.to_possible_value().expect("no variant is skipped").get_name(),
+            if Stage::from(arg) == Stage::Vertex { "vertex" } else { "fragment" },
+        )
+        .into()),
+        (Some(arg), _) => Ok(arg.into()),
+        (None, named) => Ok(named.map_or(Stage::Fragment, |(_, stage)| stage)),
+    }
 }
 
 /// SPIR-V words as the bytes of a file, little-endian.

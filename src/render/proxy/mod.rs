@@ -472,7 +472,7 @@ impl ProxyPipeline {
     /// The textures of the proxy pass for images of this size.
     pub fn targets(&self, gpu: &GpuRenderer, (width, height): (u32, u32)) -> ProxyTargets {
         let texture = |format, usage| {
-            super::embed::attachment(&gpu.device, (width, height), format, usage)
+            super::gpu::attachment(&gpu.device, (width, height), format, usage)
                 .create_view(&Default::default())
         };
         let none = wgpu::TextureUsages::empty();

@@ -166,7 +166,7 @@ impl GpuScene {
     /// A depth attachment for [`GpuScene::record`] of this size.
     pub(crate) fn depth_target(&self, (width, height): (u32, u32)) -> wgpu::Texture {
         let usage = wgpu::TextureUsages::empty();
-        embed::attachment(&self.gpu.device, (width, height), DEPTH, usage)
+        super::super::gpu::attachment(&self.gpu.device, (width, height), DEPTH, usage)
     }
 
     /// Writes every solid's uniforms and records the pass that draws them
