@@ -464,20 +464,12 @@ impl GpuRenderer {
 
     /// An image to draw into, and to copy from.
     fn target(&self, width: u32, height: u32) -> wgpu::Texture {
-        self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("tpps image"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        })
+        attachment(
+            &self.device,
+            (width, height),
+            FORMAT,
+            wgpu::TextureUsages::COPY_SRC,
+        )
     }
 
     /// The GPU's own time for drawing a pipeline (with the uniforms it was
