@@ -52,7 +52,7 @@ impl ParamBox {
     /// The box as intervals, exactly (its ends are the values; widening
     /// them would put sqrt(u) at u = 0 outside its domain).
     pub fn intervals(&self) -> [Interval; 3] {
-        self.0.map(|r| Interval { lo: r.lo, hi: r.hi })
+        self.0.map(|r| Interval::exact(r.lo, r.hi))
     }
 
     /// Its eight halves along every parameter.
@@ -139,7 +139,8 @@ impl FoldAnalysis {
             // straddling one, so that a fold on a subdivision line is found
             // all along it.
             let touches = det.lo.abs().min(det.hi.abs()) <= 1e-9 * det.lo.abs().max(det.hi.abs());
-            let straddles = !det.is_known() || (det.lo < 0.0 && det.hi > 0.0) || touches;
+            let straddles =
+                !det.is_known() || det.partial || (det.lo < 0.0 && det.hi > 0.0) || touches;
             if !straddles {
                 positive |= det.lo > 0.0;
                 negative |= det.hi < 0.0;

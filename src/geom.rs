@@ -195,6 +195,20 @@ fn eliminate(cols: [DVec3; 3], rhs: DVec3) -> Option<DVec3> {
     x.is_finite().then_some(x)
 }
 
+/// Two unit directions across a ray's direction `dir`, each at right
+/// angles to it and to the other: the ray is where both planes through its
+/// origin across them meet.
+pub fn across(dir: DVec3) -> [DVec3; 2] {
+    let helper = if dir.x.abs() > 0.7 {
+        DVec3::Y
+    } else {
+        DVec3::X
+    };
+    let dir = dir.normalize();
+    let e1 = dir.cross(helper).normalize();
+    [e1, dir.cross(e1)]
+}
+
 /// A parameter's range.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Range {

@@ -1,23 +1,23 @@
 //! Exact ray–solid intersection on the CPU, in f64.
 //!
 //! A segment N(t) = P + t (Q − P) meets the solid's boundary where one
-//! parameter sits at an end of its range. For each of the six faces, Newton's
-//! method solves M(a, b) − N(t) = 0 for the two free parameters and t, with
-//! the exact Jacobian [∂M/∂a, ∂M/∂b, −(Q−P)] from the symbolic derivatives.
+//! parameter sits at an end of its range. On each boundary surface the
+//! certified search (`crate::search`) finds every point where the line
+//! meets it, so the hits and the inside intervals miss no crossing. The
+//! solutions of a face's system outside the ranges, which the paper's
+//! experiment lists too, come from Newton's method on M(a, b) − N(t) = 0
+//! from a grid of starts, with the exact Jacobian [∂M/∂a, ∂M/∂b, −(Q−P)]:
+//! they are reported, not relied on.
 
 use crate::expr::{Param, Tape};
-use crate::geom::{solve3, DVec3};
+use crate::geom::{solve3, DVec3, Ray};
 use crate::plan::{BoundaryPlan, Surface};
+use crate::search;
 use crate::solid::{FaceId, Range, Solid};
+use crate::tuning::exact_method::EDGE_TOLERANCE;
 
-/// Free parameters may exceed their range by this fraction of its width and
-/// still count as on the face, so that a segment through a shared edge is
-/// found by both faces. Far below the renderers' `tuning::exact_method::
-/// EDGE_TOLERANCE`: this solve is in f64 and polished to rounding, where
-/// theirs must cover f32's.
-const EDGE_SLACK: f64 = 1e-9;
-/// Newton starts per free parameter: an n×n grid over the face finds the
-/// several roots a curved face may have.
+/// Newton starts per free parameter for the solutions outside the ranges:
+/// an n×n grid over the face.
 const START_GRID: usize = 3;
 const MAX_STEPS: usize = 60;
 
@@ -30,7 +30,9 @@ pub struct Root {
     pub params: [f64; 3],
     /// Position along the segment: P at 0, Q at 1.
     pub t: f64,
-    /// Whether the free parameters lie in their ranges.
+    /// Whether the free parameters lie in their ranges (within the
+    /// renderers' edge tolerance): a hit, found by the certified search.
+    /// Otherwise a solution beyond the face, found by Newton.
     pub in_range: bool,
 }
 
@@ -159,15 +161,16 @@ impl Intersector {
 
     fn in_range(&self, p: Param, x: f64) -> bool {
         let r = self.ranges[p as usize];
-        let slack = EDGE_SLACK * r.width();
+        let slack = EDGE_TOLERANCE * r.width();
         x >= r.lo - slack && x <= r.hi + slack
     }
 
     /// Solves all six face systems for the segment P→Q.
     pub fn intersect(&self, p: DVec3, q: DVec3) -> Intersection {
         let mut roots = Vec::new();
+        let mut scratch = search::Scratch::default();
         for surface in &self.surfaces {
-            let mut found = self.face_roots(surface, p, q);
+            let mut found = self.face_roots(surface, p, q, &mut scratch);
             found.sort_by(|a, b| a.t.total_cmp(&b.t));
             roots.extend(found);
         }
@@ -228,7 +231,33 @@ impl Intersector {
         hits
     }
 
-    fn face_roots(&self, surface: &Surface, p: DVec3, q: DVec3) -> Vec<Root> {
+    /// Where the line through P and Q meets `surface`: every point on the
+    /// face (certified), then the solutions beyond it (Newton's).
+    fn face_roots(
+        &self,
+        surface: &Surface,
+        p: DVec3,
+        q: DVec3,
+        scratch: &mut search::Scratch,
+    ) -> Vec<Root> {
+        let line = Ray::new(p, q - p);
+        let everywhere = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut roots: Vec<Root> = search::roots(surface, &line, everywhere, scratch)
+            .into_iter()
+            .map(|root| Root {
+                face: surface.face,
+                params: surface.map.params(root.ab.x, root.ab.y),
+                t: root.t,
+                in_range: true,
+            })
+            .collect();
+        roots.extend(self.outside_roots(surface, p, q));
+        roots
+    }
+
+    /// The solutions of `surface`'s system beyond its ranges: Newton from a
+    /// grid of starts, the distinct roots it converges to off the face.
+    fn outside_roots(&self, surface: &Surface, p: DVec3, q: DVec3) -> Vec<Root> {
         let d = q - p;
         let [pa, pb] = surface.map.free;
         let [ra, rb] = surface.map.ranges;
@@ -272,17 +301,18 @@ impl Intersector {
                 if !(converged || residual <= 1e-10 * scale) || !residual.is_finite() {
                     continue;
                 }
+                let on_face = self.in_range(pa, a) && self.in_range(pb, b);
                 let duplicate = roots.iter().any(|r| {
                     (r.params[pa as usize] - a).abs() <= 1e-7 * ra.width()
                         && (r.params[pb as usize] - b).abs() <= 1e-7 * rb.width()
                         && (r.t - t).abs() <= 1e-9
                 });
-                if !duplicate {
+                if !on_face && !duplicate {
                     roots.push(Root {
                         face: surface.face,
                         params,
                         t,
-                        in_range: self.in_range(pa, a) && self.in_range(pb, b),
+                        in_range: false,
                     });
                 }
             }

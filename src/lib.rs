@@ -55,6 +55,7 @@ pub mod measure;
 pub mod mesh;
 pub mod plan;
 pub mod render;
+pub mod search;
 pub mod shader;
 pub mod shapes;
 pub mod solid;
@@ -591,4 +592,35 @@ pub(crate) fn example_solids() -> Vec<(std::path::PathBuf, solid::Solid)> {
         .collect();
     solids.sort_by(|a, b| a.0.cmp(&b.0));
     solids
+}
+
+/// Solids the outside trial found drawn wrong by sampled Newton, each with
+/// what makes it hard (for the certified search's unit tests, beside the
+/// examples).
+#[cfg(test)]
+pub(crate) fn hard_solids() -> Vec<(&'static str, solid::Solid)> {
+    [
+        ("steep at an end", "M = (u, v, sqrt(w + 0.02))"),
+        ("infinite derivative at an end", "M = (u^0.5, v, w)"),
+        (
+            "undefined beyond part of the range",
+            "M = (u, v, w + sqrt(u - 0.5))",
+        ),
+        ("a pole inside the range", "M = (u, v, 0.1*tan(3*w))"),
+        (
+            "a wave between samples",
+            "param v in [0, 2*pi]\nparam w in [0, 2*pi]\nR = 2 + 0.3*sin(8*v)\nr = 0.5*u\n\
+             M = ((R + r*cos(w))*cos(v), (R + r*cos(w))*sin(v), r*sin(w))",
+        ),
+        (
+            "far from the origin",
+            "param w in [0, 2*pi]\nM = (1000 + u, 1000 + (1 + v)*cos(w), 1000 + (1 + v)*sin(w))",
+        ),
+    ]
+    .into_iter()
+    .map(|(what, source)| match check_source(source) {
+        Ok(checked) => (what, checked.solid),
+        Err(e) => panic!("{what}: {source} does not check: {e:?}"),
+    })
+    .collect()
 }

@@ -1,7 +1,15 @@
 //! Interval arithmetic: every function of the language on closed intervals,
 //! each result containing every value the function takes on its operands
-//! (widened by a few ulps for f64 rounding). An interval that is not a
-//! number (`NaN` ends) means "unknown": a domain edge inside the box.
+//! (widened outward by a few ulps for f64 rounding).
+//!
+//! Each function knows its domain. Where an operand reaches partly outside
+//! it (`sqrt` of [-0.02, 1]), the result bounds the values on the defined
+//! part and is marked [`Interval::partial`]; the mark travels through every
+//! later operation, so an enclosure says when the box holds points where M
+//! is undefined. A pole inside the operand (`tan`, a division by an
+//! interval holding 0, a negative power of one) gives an unbounded interval.
+//! An interval that is not a number (`NaN` ends) means "undefined
+//! throughout", or nothing known.
 
 use super::{is_integer_exponent, BinaryFn, UnaryFn};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -14,6 +22,9 @@ pub struct Interval {
     pub lo: f64,
     /// The greatest value.
     pub hi: f64,
+    /// Whether the function is undefined at some points of the operands'
+    /// box: [lo, hi] bounds its values where it is defined.
+    pub partial: bool,
 }
 
 impl Interval {
@@ -21,11 +32,13 @@ impl Interval {
     pub const UNKNOWN: Interval = Interval {
         lo: f64::NAN,
         hi: f64::NAN,
+        partial: false,
     };
     /// Every real.
     pub const ALL: Interval = Interval {
         lo: f64::NEG_INFINITY,
         hi: f64::INFINITY,
+        partial: false,
     };
 
     /// [lo, hi], widened outward by a few ulps so that rounding in the
@@ -37,21 +50,76 @@ impl Interval {
         Interval {
             lo: widen(lo, -1.0),
             hi: widen(hi, 1.0),
+            partial: false,
+        }
+    }
+
+    /// [lo, hi] exactly, not widened: a parameter's range, whose ends are
+    /// its values (widening them would put sqrt(u) at u = 0 partly outside
+    /// its domain).
+    pub fn exact(lo: f64, hi: f64) -> Interval {
+        if lo.is_nan() || hi.is_nan() || lo > hi {
+            return Interval::UNKNOWN;
+        }
+        Interval {
+            lo,
+            hi,
+            partial: false,
         }
     }
 
     /// The single value x.
     pub fn point(x: f64) -> Interval {
-        if x.is_nan() {
-            Interval::UNKNOWN
-        } else {
-            Interval { lo: x, hi: x }
-        }
+        Interval::exact(x, x)
     }
 
     /// Whether anything is known.
     pub fn is_known(self) -> bool {
         !(self.lo.is_nan() || self.hi.is_nan())
+    }
+
+    /// Whether the interval is known, bounded and defined over the whole
+    /// box: an enclosure a certified search can use as it is.
+    pub fn is_sound(self) -> bool {
+        self.is_known() && self.lo.is_finite() && self.hi.is_finite() && !self.partial
+    }
+
+    /// The middle of the interval.
+    pub fn mid(self) -> f64 {
+        0.5 * (self.lo + self.hi)
+    }
+
+    /// The largest magnitude of its values.
+    pub fn mag(self) -> f64 {
+        self.lo.abs().max(self.hi.abs())
+    }
+
+    /// Whether it shares a point with `o`.
+    pub fn meets(self, o: Interval) -> bool {
+        self.lo <= o.hi && o.lo <= self.hi
+    }
+
+    /// The common part of two enclosures of one quantity (each holds it,
+    /// so their intersection does); `self` where they do not meet (only
+    /// through rounding).
+    pub fn intersect(self, o: Interval) -> Interval {
+        if !o.is_known() || !self.meets(o) {
+            return self;
+        }
+        if !self.is_known() {
+            return o;
+        }
+        Interval {
+            lo: self.lo.max(o.lo),
+            hi: self.hi.min(o.hi),
+            partial: self.partial && o.partial,
+        }
+    }
+
+    /// `self` marked partial where `either` operand was.
+    fn marked(mut self, either: bool) -> Interval {
+        self.partial |= either;
+        self
     }
 
     fn from_corners(values: [f64; 4]) -> Interval {
@@ -69,21 +137,16 @@ impl Interval {
         Interval::new(f(self.lo), f(self.hi))
     }
 
-    /// The values where `self` is clipped to the domain [lo, hi] of `f`
-    /// (increasing there); unknown where it lies outside.
+    /// The values of `f` (increasing on its domain [lo, hi]) on the part of
+    /// `self` inside the domain, marked partial where `self` reaches
+    /// outside it; unknown where it lies wholly outside.
     fn within(self, lo: f64, hi: f64, f: impl Fn(f64) -> f64) -> Interval {
         if !self.is_known() || self.hi < lo || self.lo > hi {
             return Interval::UNKNOWN;
         }
-        let clipped = Interval {
-            lo: self.lo.max(lo),
-            hi: self.hi.min(hi),
-        };
-        // Part of the box is outside the domain: its values are NaN there.
-        if self.lo < lo || self.hi > hi {
-            return Interval::UNKNOWN;
-        }
-        clipped.increasing(f)
+        let clipped = Interval::exact(self.lo.max(lo), self.hi.min(hi));
+        let outside = self.lo < lo || self.hi > hi;
+        clipped.increasing(f).marked(outside)
     }
 
     /// sin over the interval: the extremes where a peak lies inside.
@@ -172,30 +235,32 @@ impl Interval {
     }
 
     /// a^b for a non-negative base (NaN below zero, as the shaders), both
-    /// varying: through exp(b ln a).
+    /// varying: through exp(b ln a), over the base's part at or above zero
+    /// (partial where it reaches below). A zero base with b ≤ 0 is a pole:
+    /// ln's −∞ times b's zero or sign makes the result unbounded.
     fn real_pow(self, b: Interval) -> Interval {
-        if !self.is_known() || !b.is_known() || self.lo < 0.0 {
+        if !self.is_known() || !b.is_known() || self.hi < 0.0 {
             return Interval::UNKNOWN;
         }
-        if self.lo == 0.0 {
-            // 0^b is 0, 1 or ∞ by b's sign: leave it unknown unless b > 0.
-            if b.lo <= 0.0 {
-                return Interval::UNKNOWN;
-            }
-        }
-        let ln = self.increasing(f64::ln);
-        (ln * b).increasing(f64::exp)
+        let base = Interval::exact(self.lo.max(0.0), self.hi);
+        let ln = base.unary(UnaryFn::Ln);
+        (ln * b).increasing(f64::exp).marked(self.lo < 0.0)
     }
 
     /// The function `f` of one interval.
     pub fn unary(self, f: UnaryFn) -> Interval {
+        self.unary_of_defined(f).marked(self.partial)
+    }
+
+    fn unary_of_defined(self, f: UnaryFn) -> Interval {
         match f {
             UnaryFn::Neg => Interval::new(-self.hi, -self.lo),
             UnaryFn::Sqrt => self.within(0.0, f64::INFINITY, f64::sqrt),
             UnaryFn::Exp => self.increasing(f64::exp),
             UnaryFn::Ln => {
-                if self.is_known() && self.lo == 0.0 && self.hi > 0.0 {
-                    Interval::new(f64::NEG_INFINITY, self.hi.ln())
+                if self.is_known() && self.lo <= 0.0 && self.hi > 0.0 {
+                    // A pole at 0: unbounded below.
+                    Interval::new(f64::NEG_INFINITY, self.hi.ln()).marked(self.lo < 0.0)
                 } else {
                     self.within(0.0, f64::INFINITY, f64::ln)
                 }
@@ -206,7 +271,7 @@ impl Interval {
             UnaryFn::Asin => self.within(-1.0, 1.0, f64::asin),
             UnaryFn::Acos => {
                 let up = Interval::new(-self.hi, -self.lo).within(-1.0, 1.0, f64::asin);
-                Interval::new(FRAC_PI_2 + up.lo, FRAC_PI_2 + up.hi)
+                Interval::new(FRAC_PI_2 + up.lo, FRAC_PI_2 + up.hi).marked(up.partial)
             }
             UnaryFn::Atan => self.increasing(f64::atan),
             UnaryFn::Abs => self.abs(),
@@ -220,6 +285,11 @@ impl Interval {
     /// The function `f` of two intervals; `constant_exponent` tells an
     /// integer power (by parity) from a real one.
     pub fn binary(self, f: BinaryFn, o: Interval, constant_exponent: bool) -> Interval {
+        self.binary_of_defined(f, o, constant_exponent)
+            .marked(self.partial || o.partial)
+    }
+
+    fn binary_of_defined(self, f: BinaryFn, o: Interval, constant_exponent: bool) -> Interval {
         match f {
             BinaryFn::Add => self + o,
             BinaryFn::Sub => self - o,
@@ -246,14 +316,14 @@ impl Interval {
 impl std::ops::Add for Interval {
     type Output = Interval;
     fn add(self, o: Interval) -> Interval {
-        Interval::new(self.lo + o.lo, self.hi + o.hi)
+        Interval::new(self.lo + o.lo, self.hi + o.hi).marked(self.partial || o.partial)
     }
 }
 
 impl std::ops::Sub for Interval {
     type Output = Interval;
     fn sub(self, o: Interval) -> Interval {
-        Interval::new(self.lo - o.hi, self.hi - o.lo)
+        Interval::new(self.lo - o.hi, self.hi - o.lo).marked(self.partial || o.partial)
     }
 }
 
@@ -269,6 +339,7 @@ impl std::ops::Mul for Interval {
             self.hi * o.lo,
             self.hi * o.hi,
         ])
+        .marked(self.partial || o.partial)
     }
 }
 
@@ -279,7 +350,8 @@ impl std::ops::Div for Interval {
             return Interval::UNKNOWN;
         }
         if o.lo <= 0.0 && o.hi >= 0.0 {
-            return Interval::ALL;
+            // A pole inside the divisor.
+            return Interval::ALL.marked(self.partial || o.partial);
         }
         Interval::from_corners([
             self.lo / o.lo,
@@ -287,6 +359,7 @@ impl std::ops::Div for Interval {
             self.hi / o.lo,
             self.hi / o.hi,
         ])
+        .marked(self.partial || o.partial)
     }
 }
 
@@ -395,5 +468,45 @@ mod tests {
         assert!(s.hi >= 1.0 && s.lo <= 0.0 && s.lo > -0.01);
         let c = Interval::new(3.0, 3.3).unary(UnaryFn::Cos);
         assert!(c.lo <= -1.0 && c.hi < -0.98);
+    }
+
+    /// An interval that says it is defined over the whole box (sound) is:
+    /// wherever a function is undefined at a point of its operand (sqrt,
+    /// ln, asin, acos below or beyond their domains), the result is marked
+    /// partial (or unknown, where it is undefined throughout), and the mark
+    /// survives the operations after it. The enclosure tree
+    /// trusts a box's bounds (and inflates it) only where they are sound.
+    #[test]
+    fn leaving_the_domain_marks_the_interval_partial() {
+        let unary = [UnaryFn::Sqrt, UnaryFn::Ln, UnaryFn::Asin, UnaryFn::Acos];
+        for (lo, hi) in [
+            (-3.0, -1.0),
+            (-0.5, 0.7),
+            (0.2, 0.9),
+            (0.5, 2.5),
+            (-7.0, 7.0),
+        ] {
+            for f in unary {
+                let r = Interval::new(lo, hi).unary(f);
+                let undefined = (0..=100)
+                    .map(|k| f.apply(lo + (hi - lo) * k as f64 / 100.0))
+                    .any(|y| y.is_nan());
+                assert_eq!(r.is_sound(), !undefined, "{f:?} on [{lo}, {hi}]: {r:?}");
+                let later = (r + Interval::point(1.0)).binary(
+                    BinaryFn::Mul,
+                    Interval::new(2.0, 3.0),
+                    false,
+                );
+                assert_eq!(
+                    later.is_sound(),
+                    !undefined,
+                    "{f:?} on [{lo}, {hi}], then + and *"
+                );
+            }
+        }
+        let half = Interval::new(-1.0, 4.0).unary(UnaryFn::Sqrt);
+        assert!(half.partial && half.lo <= 0.0 && half.hi >= 2.0, "{half:?}");
+        assert!(!half.is_sound());
+        assert!(Interval::new(1.0, 4.0).unary(UnaryFn::Sqrt).is_sound());
     }
 }

@@ -165,7 +165,7 @@ impl Fold {
                 self.tape
                     .eval_intervals(params.intervals(), &mut scratch, &mut intervals);
                 let det = intervals[15];
-                if det.is_known() && (det.lo > 0.0 || det.hi < 0.0) {
+                if det.is_known() && !det.partial && (det.lo > 0.0 || det.hi < 0.0) {
                     return None;
                 }
                 let n = CELL_SAMPLES;

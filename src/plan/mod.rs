@@ -10,11 +10,13 @@
 //! map folds, the fold surface det J = 0 (`fold`).
 
 mod cell_box;
+pub mod enclosure;
 pub mod fold;
 mod polygon;
 pub mod proxy;
 
 pub use cell_box::CellBox;
+pub use enclosure::EnclosureTree;
 pub use polygon::Polygon;
 
 use crate::expr::{Graph, Param, Tape, Vec3};
@@ -214,6 +216,10 @@ pub struct Surface {
     pub tape: Tape,
     /// M alone.
     pub point_tape: Tape,
+    /// Interval bounds over a tree of boxes of its rectangle, for the
+    /// certified search (empty where no ray can meet it: seams, faces
+    /// without area).
+    pub tree: EnclosureTree,
 }
 
 impl Surface {
@@ -396,7 +402,7 @@ impl<'a> Analysis<'a> {
             FaceKind::Flat => self.plane(),
             _ => None,
         };
-        Surface {
+        let mut surface = Surface {
             face: self.face.id,
             kind,
             map: self.map,
@@ -411,7 +417,12 @@ impl<'a> Analysis<'a> {
             corners: self.corners(),
             tape: Tape::new(self.graph, &self.face.outputs()),
             point_tape: self.point_tape,
+            tree: EnclosureTree::default(),
+        };
+        if kind.is_boundary() {
+            surface.tree = EnclosureTree::of(&surface);
         }
+        surface
     }
 
     fn point(&self, at: [f64; 3]) -> DVec3 {

@@ -73,14 +73,3 @@ pub(super) fn bilinear_roots(
         })
     })
 }
-
-/// Two unit directions across the ray, for projecting bilinear patches.
-pub(super) fn across(dir: DVec3) -> [DVec3; 2] {
-    let helper = if dir.x.abs() > 0.7 {
-        DVec3::Y
-    } else {
-        DVec3::X
-    };
-    let e1 = dir.cross(helper).normalize();
-    [e1, dir.cross(e1)]
-}

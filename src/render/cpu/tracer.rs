@@ -2,11 +2,11 @@
 //! shader's `trace_between`, step for step, with the candidates ordered by
 //! tables the shader has no cheap room for.
 
-use super::closed::{across, bilinear_roots, Root};
+use super::closed::{bilinear_roots, Root};
 use super::tables::{FaceBox, Region, SurfaceTable};
 use super::CpuRenderer;
 use crate::folds::ParamBox;
-use crate::geom::{solve3, DMat3, DVec2, DVec3, Ray};
+use crate::geom::{across, solve3, DMat3, DVec2, DVec3, Ray};
 use crate::plan::fold::{Fold, FoldPoint};
 use crate::plan::{FaceKind, SurfacePoint};
 use crate::render::shading::{Hit, FOLD_FACE};

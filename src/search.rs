@@ -1,0 +1,681 @@
+//! The certified ray–surface search, in f64: where a ray meets a boundary
+//! surface, found over the surface's enclosure tree (`plan::enclosure`), so
+//! that no root is missed and each is unique where it is proven. The CPU
+//! renderer, `intersect` and `measure` all find their roots here; it is the
+//! oracle of the shaders' f32 searches.
+//!
+//! The ray is written as two planes across it, so a root is a zero of
+//! G(a, b) = (p₁·(M(a, b) − o), p₂·(M(a, b) − o)), two equations in the two
+//! free parameters, and t = d·(M − o). Boxes are visited nearest bounds
+//! first; in each, the Krawczyk operator
+//! K = m − Y·G(m) + (I − Y·J_G(box))·(box − m), Y = J_G(m)⁻¹ at the middle,
+//! J_G(box) from the box's interval partials, decides:
+//! - K outside the box (or G's mean-value bounds away from 0): **no root**
+//!   in the box, for sure (every root x satisfies x ∈ K);
+//! - K strictly inside: **exactly one root**, and the simplified Newton map
+//!   x − Y·G(x) sends the box into K, so Newton kept in the box reaches it
+//!   (Krawczyk 1969, Moore 1977);
+//! - otherwise the box is halved and each half tried again, with its own
+//!   interval partials, down to `RAY_LEVELS` halvings below the tree's
+//!   floor and `MAX_BOXES` halvings in all. A box there that is neither
+//!   excluded nor proven (a ray grazing the surface at a silhouette, a
+//!   singular point, a curve where M stops being defined) is solved by
+//!   Newton from its middle, and the root it gives, if any, is marked not
+//!   certain.
+//!
+//! So a root is missed only inside such a box; every box's bounds are
+//! inclusions, so no box that holds a root is ever culled.
+
+use crate::expr::interval::Interval;
+use crate::geom::{across, DVec2, DVec3, Ray};
+use crate::plan::enclosure::{dot, halves, Patch, MAX_LEVEL};
+use crate::plan::Surface;
+use crate::solid::Range;
+use crate::tuning::exact_method::EDGE_TOLERANCE;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Halvings a ray's own subdivision goes below the tree's floor, at most.
+pub const RAY_LEVELS: u32 = 8;
+/// Undecided boxes one search halves, at most: past it (a ray along a
+/// curve where M is undefined, or along a collapsed edge) the rest are
+/// solved by Newton from their middles, and their roots are not certain.
+pub const MAX_BOXES: u32 = 2_000;
+/// Newton steps in a box, at most (a proven root is reached in a few; a
+/// floor box's Newton may not converge).
+const MAX_STEPS: u32 = 40;
+
+/// Where a ray meets a surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Root {
+    /// The free parameters (a, b) there.
+    pub ab: DVec2,
+    /// The distance along the ray.
+    pub t: f64,
+    /// ∂M/∂a × ∂M/∂b there (unnormalised; zero at a singular point).
+    pub normal: DVec3,
+    /// Proven unique in its box and reached by Newton (false: found in a
+    /// floor box that could not be decided).
+    pub certain: bool,
+}
+
+/// What a search did, for the heat maps and the benches.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Work {
+    /// Boxes tested.
+    pub boxes: u32,
+    /// Newton steps.
+    pub steps: u32,
+}
+
+/// One thread's working memory for its searches.
+#[derive(Default)]
+pub struct Scratch {
+    values: Vec<f64>,
+    intervals: Vec<Interval>,
+    queue: BinaryHeap<Pending>,
+    split: Vec<RayBox>,
+}
+
+/// A box waiting to be searched, ordered by where the ray enters its bounds.
+struct Pending {
+    enter: f64,
+    piece: Piece,
+}
+
+/// A node of the tree, or a box the ray's own subdivision made (an index
+/// into `Scratch::split`).
+#[derive(Clone, Copy)]
+enum Piece {
+    Node(u32),
+    Split(u32),
+}
+
+/// A box of one ray's subdivision: its part of the face, how often it was
+/// halved along a and b, and the surface's bounds over it.
+#[derive(Clone, Copy)]
+struct RayBox {
+    ab: [Range; 2],
+    levels: [u32; 2],
+    patch: Patch,
+}
+
+impl PartialEq for Pending {
+    fn eq(&self, other: &Self) -> bool {
+        self.enter == other.enter
+    }
+}
+impl Eq for Pending {}
+impl PartialOrd for Pending {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Pending {
+    /// The heap is a max-heap: the nearest box is the greatest.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.enter.total_cmp(&self.enter)
+    }
+}
+
+/// Which roots a search wants.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Want {
+    /// The nearest: each root found culls the boxes beyond it.
+    Nearest,
+    /// Every one.
+    All,
+}
+
+/// The nearest root of `surface` on `ray` with t in [t_lo, t_hi), if any.
+pub fn nearest(
+    surface: &Surface,
+    ray: &Ray,
+    span: (f64, f64),
+    scratch: &mut Scratch,
+    work: &mut Work,
+) -> Option<Root> {
+    let mut best = None;
+    search(surface, ray, span, Want::Nearest, scratch, work, |root| {
+        best = Some(root)
+    });
+    best
+}
+
+/// Every root of `surface` on `ray` with t in [t_lo, t_hi), nearest first.
+/// Boxes overlap (`plan::enclosure::INFLATION`), so one root may be found
+/// in two: those within 1e-7 of the face's width of one another are one.
+pub fn roots(surface: &Surface, ray: &Ray, span: (f64, f64), scratch: &mut Scratch) -> Vec<Root> {
+    let mut found: Vec<Root> = Vec::new();
+    let widths = DVec2::new(surface.map.ranges[0].width(), surface.map.ranges[1].width());
+    search(
+        surface,
+        ray,
+        span,
+        Want::All,
+        scratch,
+        &mut Work::default(),
+        |root| {
+            let same = |r: &Root| ((r.ab - root.ab) / widths).abs().max_element() < 1e-7;
+            match found.iter_mut().find(|r| same(r)) {
+                // A proven root replaces an unproven one at the same place.
+                Some(r) => r.certain |= root.certain,
+                None => found.push(root),
+            }
+        },
+    );
+    found.sort_by(|p, q| p.t.total_cmp(&q.t));
+    found
+}
+
+/// The search over the tree: boxes nearest first, each excluded, solved or
+/// halved; `found` is called with each root on the face in the span.
+fn search(
+    surface: &Surface,
+    ray: &Ray,
+    (t_lo, mut t_hi): (f64, f64),
+    want: Want,
+    scratch: &mut Scratch,
+    work: &mut Work,
+    mut found: impl FnMut(Root),
+) {
+    let tree = &surface.tree;
+    if tree.nodes.is_empty() {
+        return;
+    }
+    let face = surface.map.ranges;
+    let planes = across(ray.dir);
+    let Scratch {
+        values,
+        intervals,
+        queue,
+        split,
+    } = scratch;
+    queue.clear();
+    split.clear();
+    let mut popped = 0;
+    let entered = |patch: &Patch, t_hi: f64| {
+        patch
+            .span(ray)
+            .filter(|&(enter, leave)| leave >= t_lo && enter < t_hi)
+            .map(|(enter, _)| enter)
+    };
+    if let Some(enter) = entered(&tree.nodes[0].patch, t_hi) {
+        queue.push(Pending {
+            enter,
+            piece: Piece::Node(0),
+        });
+    }
+    while let Some(Pending { enter, piece }) = queue.pop() {
+        if enter >= t_hi {
+            break;
+        }
+        work.boxes += 1;
+        let (ab, levels, patch) = match piece {
+            Piece::Node(index) => {
+                let node = &tree.nodes[index as usize];
+                if let Some(first) = node.children {
+                    for child in [first, first + 1] {
+                        let patch = &tree.nodes[child as usize].patch;
+                        if let Some(enter) = entered(patch, t_hi) {
+                            queue.push(Pending {
+                                enter,
+                                piece: Piece::Node(child),
+                            });
+                        }
+                    }
+                    continue;
+                }
+                (node.ab, node.levels, node.patch)
+            }
+            Piece::Split(index) => {
+                let RayBox { ab, levels, patch } = split[index as usize];
+                (ab, levels, patch)
+            }
+        };
+        let verdict = krawczyk(&patch, ray, planes);
+        let root = match verdict {
+            Verdict::None => None,
+            Verdict::One(y) => {
+                newton(surface, &patch, ray, planes, Some(y), values, work).map(|root| Root {
+                    certain: true,
+                    ..root
+                })
+            }
+            Verdict::Unknown => {
+                popped += 1;
+                let halved = (popped <= MAX_BOXES)
+                    .then(|| ray_halves(surface, ab, levels, &patch, intervals))
+                    .flatten();
+                match halved {
+                    // A certain leaf the ray meets too nearly edge-on, or an
+                    // uncertain one: halved for this ray.
+                    Some(halves) => {
+                        for half in halves {
+                            if let Some(enter) = entered(&half.patch, t_hi) {
+                                queue.push(Pending {
+                                    enter,
+                                    piece: Piece::Split(split.len() as u32),
+                                });
+                                split.push(half);
+                            }
+                        }
+                        None
+                    }
+                    None => newton(surface, &patch, ray, planes, None, values, work),
+                }
+            }
+        };
+        let Some(root) = root else { continue };
+        let on_face = (0..2).all(|k| {
+            let r = face[k];
+            let slack = EDGE_TOLERANCE * r.width();
+            root.ab[k] >= r.lo - slack && root.ab[k] <= r.hi + slack
+        });
+        if on_face && root.t >= t_lo && root.t < t_hi {
+            if want == Want::Nearest {
+                t_hi = root.t;
+            }
+            found(root);
+        }
+    }
+}
+
+/// A box's halves for one ray's subdivision, each with its levels and
+/// bounds; None at the floor (`RAY_LEVELS` below the tree's on both axes).
+/// A sound box is halved along the axis its bounds stretch along; one
+/// where M is unbounded or undefined in part along the axis that gives a
+/// sound half (across a pole's line, not along it, where halving along it
+/// would double the boxes at every level), else the less halved one.
+fn ray_halves(
+    surface: &Surface,
+    ab: [Range; 2],
+    levels: [u32; 2],
+    patch: &Patch,
+    scratch: &mut Vec<Interval>,
+) -> Option<[RayBox; 2]> {
+    let floor = MAX_LEVEL + RAY_LEVELS;
+    let split = |axis: usize, scratch: &mut Vec<Interval>| {
+        let mut levels = levels;
+        levels[axis] += 1;
+        halves(ab, axis).map(|half| RayBox {
+            ab: half,
+            levels,
+            patch: Patch::over(surface, half, scratch),
+        })
+    };
+    let open: Vec<usize> = [0, 1].into_iter().filter(|&k| levels[k] < floor).collect();
+    if patch.is_sound() {
+        let axis = patch.split_axis(surface.map.ranges);
+        let axis = if open.contains(&axis) {
+            axis
+        } else {
+            *open.first()?
+        };
+        return Some(split(axis, scratch));
+    }
+    let mut best: Option<(usize, u32, [RayBox; 2])> = None;
+    for axis in open {
+        let halves = split(axis, scratch);
+        let sound = halves.iter().filter(|h| h.patch.is_sound()).count();
+        let better = match &best {
+            None => true,
+            Some((best_sound, best_level, _)) => {
+                sound > *best_sound || (sound == *best_sound && levels[axis] < *best_level)
+            }
+        };
+        if better {
+            best = Some((sound, levels[axis], halves));
+        }
+    }
+    best.map(|(_, _, halves)| halves)
+}
+
+/// What the Krawczyk test says of a box.
+#[derive(Debug)]
+enum Verdict {
+    /// No root in it.
+    None,
+    /// Exactly one, reached by Newton with `Y` (the inverse of J_G at the
+    /// middle, row by row) kept in the box.
+    One([[f64; 2]; 2]),
+    /// Undecided.
+    Unknown,
+}
+
+/// G(m) as intervals (the rounding of p·(M − o) in f64 covered) and J_G
+/// over the box.
+fn system(patch: &Patch, ray: &Ray, planes: [DVec3; 2]) -> ([Interval; 2], [[Interval; 2]; 2]) {
+    let gap = patch.point - ray.origin;
+    let rounding = 8.0 * f64::EPSILON * (patch.point.abs() + ray.origin.abs()).max_element();
+    let g = planes.map(|p| {
+        let x = p.dot(gap);
+        Interval::new(x - rounding, x + rounding)
+    });
+    let j = planes.map(|p| [dot(p, patch.partials[0]), dot(p, patch.partials[1])]);
+    (g, j)
+}
+
+/// The Krawczyk test of the ray's system over `patch`'s box.
+fn krawczyk(patch: &Patch, ray: &Ray, planes: [DVec3; 2]) -> Verdict {
+    if !patch.is_sound() {
+        return Verdict::Unknown;
+    }
+    let (g, j) = system(patch, ray, planes);
+    let half = patch.search.map(|r| {
+        let h = 0.5 * r.width();
+        Interval::new(-h, h)
+    });
+    // G over the box, by the mean value theorem: no zero, no root.
+    for i in 0..2 {
+        let bound = g[i] + j[i][0] * half[0] + j[i][1] * half[1];
+        if bound.lo > 0.0 || bound.hi < 0.0 {
+            return Verdict::None;
+        }
+    }
+    let m = j.map(|row| row.map(Interval::mid));
+    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    let scale = m.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max);
+    if det.is_nan() || det.abs() <= 1e-14 * scale * scale {
+        return Verdict::Unknown;
+    }
+    let y = [
+        [m[1][1] / det, -m[0][1] / det],
+        [-m[1][0] / det, m[0][0] / det],
+    ];
+    let mut proven = true;
+    for i in 0..2 {
+        // (K − m)_i = −(Y G(m))_i + Σ_k (I − Y J)_ik (box − m)_k.
+        let yg = Interval::point(y[i][0]) * g[0] + Interval::point(y[i][1]) * g[1];
+        let mut k = Interval::point(0.0) - yg;
+        for col in 0..2 {
+            let yj = Interval::point(y[i][0]) * j[0][col] + Interval::point(y[i][1]) * j[1][col];
+            let identity = Interval::point(if i == col { 1.0 } else { 0.0 });
+            k = k + (identity - yj) * half[col];
+        }
+        let h = half[i].hi;
+        if k.lo > h || k.hi < -h {
+            return Verdict::None;
+        }
+        proven &= k.lo > -h && k.hi < h;
+    }
+    if proven {
+        Verdict::One(y)
+    } else {
+        Verdict::Unknown
+    }
+}
+
+/// Newton on G from the box's middle, kept in the box: a full step where it
+/// stays in the box, else the simplified step with `y` (which the Krawczyk
+/// test proved stays), else clamped. The root where M is on the ray to
+/// rounding; None where it does not converge.
+fn newton(
+    surface: &Surface,
+    patch: &Patch,
+    ray: &Ray,
+    planes: [DVec3; 2],
+    y: Option<[[f64; 2]; 2]>,
+    values: &mut Vec<f64>,
+    work: &mut Work,
+) -> Option<Root> {
+    let lo = DVec2::new(patch.search[0].lo, patch.search[1].lo);
+    let hi = DVec2::new(patch.search[0].hi, patch.search[1].hi);
+    let mut x = patch.middle();
+    let scale = (patch.point - ray.origin).length() + patch.point.abs().max_element();
+    let tolerance = 1e-12 * scale.max(1e-300);
+    for _ in 0..MAX_STEPS {
+        work.steps += 1;
+        let e = surface.eval(x.x, x.y, values);
+        let gap = e.point - ray.origin;
+        let g = DVec2::new(planes[0].dot(gap), planes[1].dot(gap));
+        if !g.is_finite() {
+            return None;
+        }
+        let j = [
+            [planes[0].dot(e.d_a), planes[0].dot(e.d_b)],
+            [planes[1].dot(e.d_a), planes[1].dot(e.d_b)],
+        ];
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        let full = DVec2::new(
+            (j[1][1] * g.x - j[0][1] * g.y) / det,
+            (j[0][0] * g.y - j[1][0] * g.x) / det,
+        );
+        let inside = |p: DVec2| p.is_finite() && p.cmpge(lo).all() && p.cmple(hi).all();
+        let mut next = x - full;
+        if !inside(next) {
+            next = match y {
+                Some(y) => {
+                    x - DVec2::new(y[0][0] * g.x + y[0][1] * g.y, y[1][0] * g.x + y[1][1] * g.y)
+                }
+                None => next,
+            };
+            next = next.clamp(lo, hi);
+        }
+        let moved = next - x;
+        x = next;
+        if g.length() <= tolerance || moved.abs().cmple((hi - lo) * 1e-15).all() {
+            let e = surface.eval(x.x, x.y, values);
+            let t = (e.point - ray.origin).dot(ray.dir) / ray.dir.length_squared();
+            if e.point.distance(ray.at(t)) > 1e-9 * scale {
+                return None;
+            }
+            return Some(Root {
+                ab: x,
+                t,
+                normal: e.d_a.cross(e.d_b),
+                certain: false,
+            });
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::BoundaryPlan;
+
+    /// Cells a side of the reference mesh.
+    const MESH: usize = 120;
+    /// Rays per surface.
+    const RAYS: usize = 48;
+
+    /// A hit of the reference: where the ray meets one triangle of the mesh,
+    /// and that triangle's diameter (the reference's own uncertainty).
+    struct Hit {
+        t: f64,
+        size: f64,
+    }
+
+    /// The independent reference: the surface sampled on a `MESH`² grid in
+    /// plain f64, each cell two triangles, and the ray's hits with every
+    /// triangle (Möller–Trumbore). Hits a mesh cannot place are left out:
+    /// cells at the rectangle's edge (a root there may be on the face or
+    /// just off it), cells not flat (a pole or a fold inside: the triangles
+    /// bridge it), and rays within 75° of a triangle's plane (grazing: the
+    /// chord and the surface part).
+    fn mesh_hits(surface: &Surface, ray: &Ray) -> Vec<Hit> {
+        let face = surface.map.ranges;
+        let mut scratch = Vec::new();
+        let at = |i: f64, j: f64, scratch: &mut Vec<f64>| {
+            let a = face[0].lerp(i / MESH as f64);
+            let b = face[1].lerp(j / MESH as f64);
+            surface.point(a, b, scratch)
+        };
+        let mut hits = Vec::new();
+        for i in 0..MESH {
+            for j in 0..MESH {
+                let (fi, fj) = (i as f64, j as f64);
+                let corners = [
+                    at(fi, fj, &mut scratch),
+                    at(fi + 1.0, fj, &mut scratch),
+                    at(fi + 1.0, fj + 1.0, &mut scratch),
+                    at(fi, fj + 1.0, &mut scratch),
+                ];
+                if !corners.iter().all(|c| c.is_finite()) {
+                    continue;
+                }
+                let middle = at(fi + 0.5, fj + 0.5, &mut scratch);
+                let size = corners[0]
+                    .distance(corners[2])
+                    .max(corners[1].distance(corners[3]));
+                let chord = 0.25 * corners.iter().sum::<DVec3>();
+                let flat = middle.is_finite() && middle.distance(chord) <= 0.05 * size;
+                let inner = (2..MESH - 2).contains(&i) && (2..MESH - 2).contains(&j);
+                for [p, q, r] in [
+                    [corners[0], corners[1], corners[2]],
+                    [corners[0], corners[2], corners[3]],
+                ] {
+                    let Some((t, cos)) = triangle(ray, p, q, r) else {
+                        continue;
+                    };
+                    if inner && flat && cos > 0.26 {
+                        hits.push(Hit { t, size });
+                    }
+                }
+            }
+        }
+        hits
+    }
+
+    /// Where `ray` meets the triangle pqr, and the cosine of its angle to
+    /// the triangle's normal.
+    fn triangle(ray: &Ray, p: DVec3, q: DVec3, r: DVec3) -> Option<(f64, f64)> {
+        let (e1, e2) = (q - p, r - p);
+        let h = ray.dir.cross(e2);
+        let det = e1.dot(h);
+        if det == 0.0 {
+            return None;
+        }
+        let s = ray.origin - p;
+        let x = s.dot(h) / det;
+        let k = s.cross(e1);
+        let y = ray.dir.dot(k) / det;
+        if !(0.0..=1.0).contains(&x) || y < 0.0 || x + y > 1.0 {
+            return None;
+        }
+        let t = e2.dot(k) / det;
+        let normal = e1.cross(e2).normalize();
+        Some((t, normal.dot(ray.dir.normalize()).abs()))
+    }
+
+    /// Rays from far round the surface (a Fibonacci sphere) at points of it
+    /// (a Kronecker sequence in its rectangle), so each ray meets it.
+    fn rays(surface: &Surface) -> Vec<Ray> {
+        let face = surface.map.ranges;
+        let mut scratch = Vec::new();
+        let targets: Vec<DVec3> = (1..=4 * RAYS)
+            .map(|n| {
+                let (a, b) = (
+                    (n as f64 * 0.618_034).fract(),
+                    (n as f64 * 0.754_878).fract(),
+                );
+                surface.point(face[0].lerp(a), face[1].lerp(b), &mut scratch)
+            })
+            .filter(|p| p.is_finite())
+            .take(RAYS)
+            .collect();
+        let (lo, hi) = targets
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(*p), hi.max(*p))
+            });
+        let (centre, reach) = (0.5 * (lo + hi), 3.0 * (hi - lo).length().max(1.0));
+        targets
+            .iter()
+            .enumerate()
+            .map(|(n, target)| {
+                let z = 1.0 - 2.0 * (n as f64 + 0.5) / RAYS as f64;
+                let turn = n as f64 * 2.399_963;
+                let rim = (1.0 - z * z).sqrt();
+                let origin = centre + reach * DVec3::new(rim * turn.cos(), rim * turn.sin(), z);
+                Ray::new(origin, *target - origin)
+            })
+            .collect()
+    }
+
+    /// No root missed, and every root real: for rays at every kind of
+    /// boundary surface of the examples and of the solids that defeat
+    /// sampled Newton, each hit of a dense f64 mesh of the surface (an
+    /// independent reference: no intervals, no Newton) has a root of the
+    /// search within the hit's cell, and the nearest root is not beyond
+    /// the nearest hit. Every root the search returns is a real one: the
+    /// plain f64 point of the surface at its parameters is on the ray (to
+    /// 1e-9 of the distance) and its parameters are on the face.
+    #[test]
+    fn the_search_finds_every_root_a_dense_mesh_finds() {
+        let solids = crate::example_solids()
+            .into_iter()
+            .map(|(path, solid)| (path.display().to_string(), solid))
+            .chain(
+                crate::hard_solids()
+                    .into_iter()
+                    .map(|(what, solid)| (what.to_string(), solid)),
+            );
+        let mut scratch = Scratch::default();
+        let mut values = Vec::new();
+        let (mut compared, mut found) = (0, 0);
+        for (name, solid) in solids {
+            for surface in &BoundaryPlan::of(&solid).surfaces {
+                if surface.tree.nodes.is_empty() {
+                    continue;
+                }
+                for ray in rays(surface) {
+                    let span = (0.0, f64::INFINITY);
+                    let sure = mesh_hits(surface, &ray);
+                    let roots = roots(surface, &ray, span, &mut scratch);
+                    let length = ray.dir.length();
+                    let near = |t: f64, hit_t: f64, size: f64| (t - hit_t).abs() * length <= size;
+                    for hit in &sure {
+                        compared += 1;
+                        assert!(
+                            roots.iter().any(|r| near(r.t, hit.t, hit.size)),
+                            "{name}, {:?}: the mesh meets {ray:?} at t = {} (cell {}); the search finds {:?}",
+                            surface.face,
+                            hit.t,
+                            hit.size,
+                            roots.iter().map(|r| r.t).collect::<Vec<_>>()
+                        );
+                    }
+                    for root in &roots {
+                        found += 1;
+                        let point = surface.point(root.ab.x, root.ab.y, &mut values);
+                        // Newton's own measure of "on the ray".
+                        let scale = point.distance(ray.origin) + point.abs().max_element();
+                        assert!(
+                            point.distance(ray.at(root.t)) <= 1e-9 * scale,
+                            "{name}, {:?}: root {root:?} is {} off the ray",
+                            surface.face,
+                            point.distance(ray.at(root.t))
+                        );
+                        let face = surface.map.ranges;
+                        assert!(
+                            (0..2).all(|k| {
+                                let slack = EDGE_TOLERANCE * face[k].width();
+                                (face[k].lo - slack..=face[k].hi + slack).contains(&root.ab[k])
+                            }),
+                            "{name}, {:?}: root {root:?} off the face",
+                            surface.face
+                        );
+                    }
+                    let first = nearest(surface, &ray, span, &mut scratch, &mut Work::default());
+                    if let Some(hit) = sure.iter().min_by(|p, q| p.t.total_cmp(&q.t)) {
+                        let first = first.expect("a hit but no nearest root");
+                        assert!(
+                            first.t * length <= hit.t * length + hit.size,
+                            "{name}, {:?}: nearest root at {} beyond the mesh's {}",
+                            surface.face,
+                            first.t,
+                            hit.t
+                        );
+                    }
+                }
+            }
+        }
+        assert!(
+            compared > 1000 && found > 1000,
+            "{compared} hits, {found} roots"
+        );
+    }
+}
