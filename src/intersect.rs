@@ -39,7 +39,7 @@ pub struct Root {
 /// Where the segment crosses the fold surface (det J = 0) of a folded
 /// solid: it enters or leaves the image there with no face.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FoldHit {
+pub struct Crossing {
     /// u, v, w of the image's point there (on the fold).
     pub params: [f64; 3],
     /// Position along the segment: P at 0, Q at 1.
@@ -75,7 +75,11 @@ pub struct Intersection {
     pub inside: Vec<[f64; 2]>,
     /// Crossings of a fold surface in t in [0, 1] (a folded solid only),
     /// nearest first.
-    pub folds: Vec<FoldHit>,
+    pub folds: Vec<Crossing>,
+    /// The other crossings of the image's boundary on no face, t in
+    /// [0, 1], nearest first: where M stops being defined inside the
+    /// ranges (`u^u` at u = 0), or jumps (atan2 across its cut).
+    pub edges: Vec<Crossing>,
 }
 
 impl Intersection {
@@ -85,13 +89,15 @@ impl Intersection {
     }
 
     /// Its hits and inside intervals as a record (JSON by serde), each hit's
-    /// face by its name in `solid` (`fold` for a fold crossing).
+    /// face by its name in `solid` (`fold` for a fold crossing, `edge` for
+    /// one of `edges`).
     pub fn record(&self, solid: &Solid) -> IntersectionRecord {
         let hit = |face: String, [u, v, w]: [f64; 3], t: f64| NamedHit { face, u, v, w, t };
         let hits = self
             .hits()
             .map(|r| hit(solid.face_name(r.face), r.params, r.t))
             .chain(self.folds.iter().map(|f| hit("fold".into(), f.params, f.t)))
+            .chain(self.edges.iter().map(|e| hit("edge".into(), e.params, e.t)))
             .collect();
         IntersectionRecord {
             hits,
@@ -177,11 +183,8 @@ impl Intersector {
         // Membership changes away from every face hit: fold crossings, and
         // tears where M jumps (atan2 across its cut).
         let changes = self.membership_changes(&roots, p, q);
-        let folds: Vec<FoldHit> = changes
-            .iter()
-            .copied()
-            .filter(|c| self.on_fold(c.params))
-            .collect();
+        let (folds, edges): (Vec<Crossing>, Vec<Crossing>) =
+            changes.iter().partition(|c| self.on_fold(c.params));
         let mut cuts: Vec<f64> = roots
             .iter()
             .filter(|r| r.in_range && r.t > 0.0 && r.t < 1.0)
@@ -193,13 +196,14 @@ impl Intersector {
             roots,
             inside,
             folds,
+            edges,
         }
     }
 
     /// Where membership changes along the segment away from every face
     /// hit: membership at `FOLD_SAMPLES` points, each change bisected, with
     /// the parameters of the image's point there.
-    fn membership_changes(&self, roots: &[Root], p: DVec3, q: DVec3) -> Vec<FoldHit> {
+    fn membership_changes(&self, roots: &[Root], p: DVec3, q: DVec3) -> Vec<Crossing> {
         let inside = |t: f64| self.preimage(p.lerp(q, t));
         let mut hits = Vec::new();
         let mut before = (0.0, inside(0.0).is_some());
@@ -220,7 +224,7 @@ impl Intersector {
                 // The point on the image's side of the crossing.
                 let side = if before.1 { lo } else { hi };
                 if let (false, Some(params)) = (at_face, inside(side)) {
-                    hits.push(FoldHit {
+                    hits.push(Crossing {
                         params,
                         t: 0.5 * (lo + hi),
                     });

@@ -13,9 +13,10 @@
 //! the exact Jacobian decides them, fold crossings included).
 
 use crate::expr::Tape;
-use crate::geom::{DMat3, DVec2, DVec3};
+use crate::geom::{DMat3, DVec2, DVec3, Ray};
 use crate::intersect::Intersector;
 use crate::plan::BoundaryPlan;
+use crate::render::cpu::CpuRenderer;
 use crate::solid::{Range, Solid, BOUNDS_MARGIN};
 use rayon::prelude::*;
 
@@ -252,31 +253,37 @@ fn inertia(volume: f64, first: DVec3, second: DMat3) -> (DVec3, DMat3) {
     )
 }
 
-/// The volume of the image by the midpoint rule over an n × n grid of
-/// segments along z through the solid's box (widened like the bounding
-/// sphere): on each the parts inside the image (`Intersector::intersect`,
-/// cut at every boundary crossing the certified search finds and at the
-/// fold's).
-fn image_volume(solid: &Solid, intersector: &Intersector, n: usize) -> f64 {
+/// The volume of the image by the midpoint rule over an n × n grid of rays
+/// along z through the solid's box (widened like the bounding sphere): on
+/// each ray the boundary crossings (the CPU renderer's exact method, the
+/// fold included) cut it into parts, each inside the image or outside
+/// throughout, as its middle is (`Intersector::contains`).
+fn image_volume(
+    solid: &Solid,
+    (renderer, intersector): (&CpuRenderer, &Intersector),
+    n: usize,
+) -> f64 {
     let bounds = solid.bounds();
     let pad = 0.5 * (BOUNDS_MARGIN - 1.0) * (bounds.max - bounds.min);
     let (lo, hi) = (bounds.min - pad, bounds.max + pad);
     let size = hi - lo;
-    let fractions: f64 = (0..n * n)
+    let lengths: f64 = (0..n * n)
         .into_par_iter()
         .map(|k| {
             let (i, j) = ((k % n) as f64 + 0.5, (k / n) as f64 + 0.5);
             let x = lo.x + i / n as f64 * size.x;
             let y = lo.y + j / n as f64 * size.y;
-            let through = intersector.intersect(DVec3::new(x, y, lo.z), DVec3::new(x, y, hi.z));
-            through
-                .inside
-                .iter()
-                .map(|[t_in, t_out]| t_out - t_in)
+            let ray = Ray::new(DVec3::new(x, y, lo.z), DVec3::Z);
+            let mut cuts = renderer.crossings(&ray, size.z);
+            cuts.insert(0, 0.0);
+            cuts.push(size.z);
+            cuts.windows(2)
+                .filter(|part| intersector.contains(ray.at(0.5 * (part[0] + part[1]))))
+                .map(|part| part[1] - part[0])
                 .sum::<f64>()
         })
         .sum();
-    fractions * size.x * size.y * size.z / (n * n) as f64
+    lengths * size.x * size.y / (n * n) as f64
 }
 
 /// ∫|det J| alone, by the finer rule.
@@ -299,10 +306,13 @@ impl Measures {
             |fine: DVec3, coarse: DVec3| std::array::from_fn(|k| Estimate::of(fine[k], coarse[k]));
         let folds = solid.folds().fold.is_some();
         let image_volume = folds.then(|| {
-            let intersector = Intersector::with_plan(solid, &plan);
+            let tracers = (
+                &CpuRenderer::with_plan(solid, plan.clone()),
+                &Intersector::with_plan(solid, &plan),
+            );
             Estimate::of(
-                image_volume(solid, &intersector, IMAGE_RAYS),
-                image_volume(solid, &intersector, IMAGE_RAYS / 2),
+                image_volume(solid, tracers, IMAGE_RAYS),
+                image_volume(solid, tracers, IMAGE_RAYS / 2),
             )
         });
         Measures {

@@ -84,16 +84,22 @@ fn print_intersection(
             outln!("{name:<8} no solution")?;
         }
     }
-    for f in &result.folds {
-        let [u, v, w] = f.params;
-        outln!(
-            "{:<8} {u:>12.6} {v:>12.6} {w:>12.6} {:>12.6}  hit (det J = 0)",
-            "fold",
-            f.t
-        )?;
+    for (name, crossings, why) in [
+        ("fold", &result.folds, "det J = 0"),
+        ("edge", &result.edges, "M undefined or jumping past it"),
+    ] {
+        for c in crossings {
+            let [u, v, w] = c.params;
+            outln!(
+                "{name:<8} {u:>12.6} {v:>12.6} {w:>12.6} {:>12.6}  hit ({why})",
+                c.t
+            )?;
+        }
     }
     if result.inside.is_empty() {
-        let touches = result.hits().any(|r| (0.0..=1.0).contains(&r.t)) || !result.folds.is_empty();
+        let touches = result.hits().any(|r| (0.0..=1.0).contains(&r.t))
+            || !result.folds.is_empty()
+            || !result.edges.is_empty();
         let why = if touches {
             "the segment touches the boundary only"
         } else {

@@ -116,7 +116,8 @@ pub fn shaders(compiled: &tpps::Compiled) -> Result<(), String> {
 }
 
 /// A segment through the solid's bounding sphere, off its axes: every hit on
-/// M, every inside part's midpoint the image of parameters in range.
+/// M, every inside part's ends among the crossings and its midpoint the
+/// image of parameters in range.
 fn intersections(solid: &tpps::solid::Solid) -> Result<(), String> {
     let bounds = solid.bounds();
     let (c, r) = (bounds.center, bounds.radius);
@@ -133,6 +134,21 @@ fn intersections(solid: &tpps::solid::Solid) -> Result<(), String> {
         let d = off_m(hit.params, on_segment(hit.t));
         if d.is_nan() || d > 1e-6 * scale {
             return Err(format!("a hit at t = {} lies {d:e} off M", hit.t));
+        }
+    }
+    // Every end of an inside part within the segment is a crossing listed:
+    // a hit, a fold's or an edge's.
+    let crossings: Vec<f64> = result
+        .hits()
+        .map(|h| h.t)
+        .chain(result.folds.iter().chain(&result.edges).map(|f| f.t))
+        .collect();
+    for &end in result.inside.iter().flatten() {
+        let interior = end > 1e-12 && end < 1.0 - 1e-12;
+        if interior && !crossings.iter().any(|t| (t - end).abs() <= 1e-9) {
+            return Err(format!(
+                "inside ends at t = {end}, no hit there ({crossings:?})"
+            ));
         }
     }
     let ranges = solid.ranges();
