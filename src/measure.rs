@@ -15,7 +15,8 @@
 use crate::expr::Tape;
 use crate::geom::{DMat3, DVec2, DVec3, Ray};
 use crate::intersect::Intersector;
-use crate::plan::BoundaryPlan;
+use crate::plan::enclosure::{halves, Patch};
+use crate::plan::{BoundaryPlan, Surface};
 use crate::render::cpu::CpuRenderer;
 use crate::solid::{Range, Solid, BOUNDS_MARGIN};
 use rayon::prelude::*;
@@ -78,8 +79,11 @@ pub struct Measures {
     pub centroid: [Estimate; 3],
     /// The inertia tensor about the centroid at unit density, row by row.
     pub inertia: [[Estimate; 3]; 3],
-    /// The smallest and largest coordinates of the boundary, sampled on a
-    /// grid over each face, each with the change from a grid half as fine.
+    /// The smallest and largest coordinates of the boundary: each the
+    /// extreme attained (a grid over each face, climbed), its error the
+    /// larger of the change from a grid half as fine and the gap to the
+    /// certified bound (`enclosed_top`), so that the true extreme lies
+    /// within it; infinite where the boundary is unbounded (a pole).
     #[serde(serialize_with = "min_max")]
     pub bounds: [[Estimate; 3]; 2],
     /// Whether the map folds (W0002): then the integrals count covered
@@ -205,6 +209,101 @@ fn extent(plan: &BoundaryPlan, n: usize) -> (DVec3, DVec3) {
     (lo, hi)
 }
 
+/// Boxes one extreme's branch and bound (`enclosed_top`) halves, at most.
+const EXTREME_BOXES: usize = 20_000;
+
+/// The greatest `sign`·M[axis] over `surface`, certified: (the greatest
+/// value attained at a box's middle, an upper bound of every value). A
+/// branch and bound over the surface's enclosure tree: the box whose
+/// interval bound (`Patch::exactly`, outward rounded) reaches highest is
+/// halved until that bound is within `tolerance` of what is attained, or
+/// `EXTREME_BOXES` are spent (then the bound says how far it may reach). A
+/// box where M is unbounded bounds it by +∞.
+fn enclosed_top(surface: &Surface, axis: usize, sign: f64, tolerance: f64) -> (f64, f64) {
+    struct Candidate {
+        upper: f64,
+        ab: [Range; 2],
+    }
+    impl PartialEq for Candidate {
+        fn eq(&self, other: &Self) -> bool {
+            self.upper == other.upper
+        }
+    }
+    impl Eq for Candidate {}
+    impl PartialOrd for Candidate {
+        fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(other))
+        }
+    }
+    impl Ord for Candidate {
+        fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+            self.upper.total_cmp(&other.upper)
+        }
+    }
+    let (mut intervals, mut values) = (Vec::new(), Vec::new());
+    let mut attained = f64::NEG_INFINITY;
+    let mut candidate = |ab: [Range; 2], attained: &mut f64| {
+        let patch = Patch::exactly(surface, ab, &mut intervals);
+        let bound = patch.bounds[axis];
+        let upper = if sign > 0.0 { bound.hi } else { -bound.lo };
+        let middle = surface.point(ab[0].lerp(0.5), ab[1].lerp(0.5), &mut values);
+        if middle.is_finite() {
+            *attained = attained.max(sign * middle[axis]);
+        }
+        Candidate {
+            upper: if upper.is_nan() { f64::INFINITY } else { upper },
+            ab,
+        }
+    };
+    let face = surface.map.ranges;
+    let mut heap: std::collections::BinaryHeap<Candidate> = surface
+        .tree
+        .nodes
+        .iter()
+        .filter(|n| n.children.is_none())
+        .map(|n| n.ab)
+        .chain(surface.tree.nodes.is_empty().then_some(face))
+        .map(|ab| candidate(ab, &mut attained))
+        .collect();
+    for _ in 0..EXTREME_BOXES {
+        let Some(top) = heap.pop() else { break };
+        if top.upper <= attained + tolerance {
+            return (attained, top.upper.max(attained));
+        }
+        let relative = |k: usize| top.ab[k].width() / face[k].width();
+        let axis = usize::from(relative(1) > relative(0));
+        for half in halves(top.ab, axis) {
+            heap.push(candidate(half, &mut attained));
+        }
+    }
+    let upper = heap.peek().map_or(attained, |c| c.upper.max(attained));
+    (attained, upper)
+}
+
+/// The extreme of `sign`·M[axis] over the boundary (the least coordinate
+/// for sign −1): the most extreme of the grids' `fine` value and the
+/// branch and bound's attained ones, with the error that covers both the
+/// grids' change and the certified bound.
+fn certified_extreme(
+    plan: &BoundaryPlan,
+    axis: usize,
+    sign: f64,
+    fine: f64,
+    coarse: f64,
+) -> Estimate {
+    let scale = 1.0 + fine.abs();
+    let (mut attained, mut upper) = (sign * fine, sign * fine);
+    for surface in plan.boundary() {
+        let (a, u) = enclosed_top(surface, axis, sign, 1e-10 * scale);
+        attained = attained.max(a);
+        upper = upper.max(u);
+    }
+    Estimate {
+        value: sign * attained,
+        error: (fine - coarse).abs().max(upper - attained),
+    }
+}
+
 /// The greatest `height` near `at` (where it is `top`) within `ranges`: a
 /// pattern search from steps of `step`, each halved where no neighbour is
 /// higher, down to 10⁻¹² of the ranges.
@@ -304,6 +403,11 @@ impl Measures {
         let (lo1, hi1) = extent(&plan, BOX_SAMPLES / 2 + 1);
         let vector =
             |fine: DVec3, coarse: DVec3| std::array::from_fn(|k| Estimate::of(fine[k], coarse[k]));
+        let bounds = [(lo2, lo1, -1.0), (hi2, hi1, 1.0)].map(|(fine, coarse, sign)| {
+            std::array::from_fn(|axis| {
+                certified_extreme(&plan, axis, sign, fine[axis], coarse[axis])
+            })
+        });
         let folds = solid.folds().fold.is_some();
         let image_volume = folds.then(|| {
             let tracers = (
@@ -322,7 +426,7 @@ impl Measures {
             area: Estimate::of(a2, a1),
             centroid: vector(c2, c1),
             inertia: std::array::from_fn(|r| vector(i2.row(r), i1.row(r))),
-            bounds: [vector(lo2, lo1), vector(hi2, hi1)],
+            bounds,
             folds,
         }
     }
@@ -361,5 +465,54 @@ mod tests {
             );
             assert!(hi.error < 1e-9, "{hi:?}");
         }
+    }
+
+    /// The bounds' error covers the truth, against closed forms: a steep
+    /// end (sqrt near its domain's edge: z from √0.02 to √1.02) and a wave
+    /// between samples (a torus whose ring radius waves 8 times; its tube
+    /// reaches z = ±0.5 exactly).
+    #[test]
+    fn the_bounds_error_covers_the_truth() {
+        let cases = [
+            (
+                "M = (u, v, sqrt(w + 0.02))",
+                2,
+                0.02f64.sqrt(),
+                1.02f64.sqrt(),
+            ),
+            (
+                "param v in [0, 2*pi]\nparam w in [0, 2*pi]\nR = 2 + 0.3*sin(8*v)\nr = 0.5*u\n\
+                 M = ((R + r*cos(w))*cos(v), (R + r*cos(w))*sin(v), r*sin(w))",
+                2,
+                -0.5,
+                0.5,
+            ),
+        ];
+        for (source, axis, lo, hi) in cases {
+            let solid = crate::check_source(source).unwrap().solid;
+            let m = Measures::of(&solid);
+            for (got, truth) in [(m.bounds[0][axis], lo), (m.bounds[1][axis], hi)] {
+                assert!(
+                    (got.value - truth).abs() <= got.error && got.error < 1e-6,
+                    "{source}: {got:?}, truth {truth}"
+                );
+            }
+        }
+    }
+
+    /// A pole between the grid's samples (z = w + 0.1/(w − 0.61)) makes
+    /// the boundary unbounded along z: the bounds say so with an infinite
+    /// error, not the finite extreme the grid happened to sample; x stays
+    /// exact.
+    #[test]
+    fn a_pole_between_the_samples_leaves_the_bound_open() {
+        let solid = crate::check_source("M = (u, v, w + 0.1/(w - 0.61))")
+            .unwrap()
+            .solid;
+        let m = Measures::of(&solid);
+        assert_eq!(m.bounds[1][2].error, f64::INFINITY, "{:?}", m.bounds);
+        assert_eq!(m.bounds[0][2].error, f64::INFINITY, "{:?}", m.bounds);
+        assert!((m.bounds[1][0].value - 1.0).abs() <= m.bounds[1][0].error);
+        assert!(m.bounds[1][0].error < 1e-9, "{:?}", m.bounds[1][0]);
     }
 }

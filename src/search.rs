@@ -422,11 +422,14 @@ fn newton(
     let lo = DVec2::new(patch.search[0].lo, patch.search[1].lo);
     let hi = DVec2::new(patch.search[0].hi, patch.search[1].hi);
     let mut x = patch.middle();
-    let scale = (patch.point - ray.origin).length() + patch.point.abs().max_element();
-    let tolerance = 1e-12 * scale.max(1e-300);
+    // Distances are relative to how far the point is from the ray's
+    // origin and from the world's (the point where M is, not the box's
+    // middle, which may be where M is undefined).
+    let reach = |p: DVec3| p.distance(ray.origin) + p.abs().max_element();
     for _ in 0..MAX_STEPS {
         work.steps += 1;
         let e = surface.eval(x.x, x.y, values);
+        let tolerance = 1e-12 * reach(e.point).max(1e-300);
         let gap = e.point - ray.origin;
         let g = DVec2::new(planes[0].dot(gap), planes[1].dot(gap));
         if !g.is_finite() {
@@ -457,7 +460,8 @@ fn newton(
         if g.length() <= tolerance || moved.abs().cmple((hi - lo) * 1e-15).all() {
             let e = surface.eval(x.x, x.y, values);
             let t = (e.point - ray.origin).dot(ray.dir) / ray.dir.length_squared();
-            if e.point.distance(ray.at(t)) > 1e-9 * scale {
+            let off = e.point.distance(ray.at(t));
+            if off.is_nan() || off > 1e-9 * reach(e.point) {
                 return None;
             }
             return Some(Root {

@@ -83,17 +83,23 @@ impl Patch {
         }
         let mut out = [Interval::UNKNOWN; 9];
         surface.tape.eval_intervals(params, scratch, &mut out);
+        // M at the middle as intervals too: its f64 value's rounding is
+        // covered, so the mean-value form below stays an inclusion.
         let middle = search.map(|r| r.lerp(0.5));
-        let point = surface.point(middle[0], middle[1], &mut Vec::new());
+        for (p, m) in map.free.iter().zip(middle) {
+            params[*p as usize] = Interval::point(m);
+        }
+        let mut at_middle = [Interval::UNKNOWN; 9];
+        surface.tape.eval_intervals(params, scratch, &mut at_middle);
+        let point = DVec3::from(std::array::from_fn(|k| at_middle[k].mid()));
         let partials = [[out[3], out[4], out[5]], [out[6], out[7], out[8]]];
-        // The mean-value form: M(m) + Σ ∂M/∂x(box)·(x − m) over the box.
-        let half = search.map(|r| {
-            let h = 0.5 * r.width();
-            Interval::new(-h, h)
+        // The mean-value form: M(m) + Σ ∂M/∂x(box)·(x − m) over the box
+        // (x − m outward rounded).
+        let offset: [Interval; 2] = std::array::from_fn(|i| {
+            Interval::exact(search[i].lo, search[i].hi) - Interval::point(middle[i])
         });
         let bounds = std::array::from_fn(|k| {
-            let mean_value =
-                Interval::point(point[k]) + partials[0][k] * half[0] + partials[1][k] * half[1];
+            let mean_value = at_middle[k] + partials[0][k] * offset[0] + partials[1][k] * offset[1];
             out[k].intersect(mean_value)
         });
         Patch {
