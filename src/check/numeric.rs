@@ -6,6 +6,7 @@
 //! grid that the bounds are sampled on.
 
 use crate::diagnostic::{Code, Diagnostic, Span};
+use crate::expr::interval::Interval;
 use crate::expr::{Graph, NodeId, Tape, Vec3};
 use crate::geom::DMat3;
 use crate::solid::{Range, BOUNDS_SAMPLES};
@@ -27,7 +28,7 @@ const RESOLVED_FRACTION: f64 = 1e-2;
 /// step computing it beyond f32, a coordinate past [`MAX_COORDINATE`], M
 /// a number nowhere (E0027: no volume), or a solid thinner than f32
 /// resolves where it lies; and the warning (W0003) where M is infinite at
-/// a sample.
+/// a sample or grows without bound between them (`interval_pole`).
 pub fn check_point(
     graph: &Graph,
     point: &Vec3,
@@ -38,6 +39,9 @@ pub fn check_point(
     let (mut scratch, mut out) = (Vec::new(), [0.0; 3]);
     let (mut min, mut max) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     let mut largest = 0.0f64;
+    // Each finite sample's largest |coordinate|: their median is the
+    // solid's typical size, which one sample beside a pole cannot inflate.
+    let mut sizes = Vec::new();
     let mut pole = None;
     for at in grid(ranges, BOUNDS_SAMPLES) {
         tape.eval_into(at, &mut scratch, &mut out);
@@ -79,6 +83,7 @@ pub fn check_point(
                 max[k] = max[k].max(out[k]);
                 largest = largest.max(out[k].abs());
             }
+            sizes.push(out.iter().fold(0.0f64, |m, c| m.max(c.abs())));
         }
     }
     if min.iter().any(|m| !m.is_finite()) {
@@ -95,10 +100,17 @@ pub fn check_point(
                  everywhere: check what M computes against the parameters' ranges",
             )];
     }
-    let warnings: Vec<Diagnostic> = pole
-        .map(|(at, k, value)| unbounded(span, at, k, value))
-        .into_iter()
-        .collect();
+    // Between the samples too: a pole the grid steps over (w = 0.61), or
+    // one a sample lands on in rounding (tan(pi*w) at w = 1/2 is 1.6e16,
+    // not infinity).
+    sizes.sort_by(f64::total_cmp);
+    let typical = sizes.get(sizes.len() / 2).copied().unwrap_or(0.0);
+    let pole = pole.or_else(|| interval_pole(&tape, ranges, 1.0 + typical));
+    if let Some((at, k, value)) = pole {
+        // Unbounded, the solid has no thinnest extent to resolve.
+        return vec![unbounded(span, at, k, value)];
+    }
+    let warnings: Vec<Diagnostic> = Vec::new();
     let Some(axis) = (0..3)
         .filter(|&k| max[k] > min[k])
         .min_by(|&a, &b| (max[a] - min[a]).total_cmp(&(max[b] - min[b])))
@@ -207,6 +219,81 @@ pub fn check_derivatives(
 const DERIVATIVE_SAMPLES: usize = 9;
 
 /// The points of an n×n×n grid over the parameter box, ends included.
+/// Halvings a range, at most, in the interval search for a pole.
+const POLE_LEVELS: u32 = 20;
+/// Boxes the search for a pole halves, at most.
+const POLE_BOXES: usize = 4096;
+/// A box the search cannot narrow further is a pole's when M at its
+/// middle or a corner is this many times the size of what the grid
+/// samples: a removable 0/0 (sin(w)/w at w = 0) is unbounded in interval
+/// arithmetic but keeps its values, and is no pole.
+const POLE_GROWTH: f64 = 1e3;
+
+/// Where M grows without bound between the grid's samples, by interval
+/// evaluation over the box: a box whose bounds of M are not finite is
+/// halved across the axis that leaves a half bounded (across a pole's
+/// plane, not along it, where the boxes would double at every level), or
+/// where none does the least halved one, within `POLE_BOXES`; a box that
+/// no halving narrows (at `POLE_LEVELS` along the axes that did) is the
+/// pole's when M at its middle or a corner reaches `POLE_GROWTH` times
+/// `size`. That point, the coordinate and its value. A pole along a
+/// slanted surface may take more than the budget and go unfound: the
+/// grid's samples are then all that speaks for it.
+fn interval_pole(tape: &Tape, ranges: &[Range; 3], size: f64) -> Option<([f64; 3], usize, f64)> {
+    let (mut intervals, mut values) = (Vec::new(), Vec::new());
+    let mut out = [Interval::UNKNOWN; 3];
+    let mut unbounded = |b: &[Range; 3]| {
+        tape.eval_intervals(
+            b.map(|r| Interval::exact(r.lo, r.hi)),
+            &mut intervals,
+            &mut out,
+        );
+        out.iter()
+            .any(|i| i.is_known() && !(i.lo.is_finite() && i.hi.is_finite()))
+    };
+    let halves = |b: [Range; 3], axis: usize| {
+        let mid = b[axis].lerp(0.5);
+        let (mut low, mut high) = (b, b);
+        low[axis].hi = mid;
+        high[axis].lo = mid;
+        [low, high]
+    };
+    let mut stack = vec![(*ranges, [0u32; 3])];
+    let mut halved = 0;
+    while let Some((b, levels)) = stack.pop() {
+        if !unbounded(&b) {
+            continue;
+        }
+        let open = (0..3).filter(|&k| levels[k] < POLE_LEVELS);
+        let across = open
+            .clone()
+            .find(|&k| halves(b, k).iter().any(|h| !unbounded(h)));
+        let axis = match across {
+            Some(axis) => Some(axis),
+            None if halved < POLE_BOXES => open.min_by_key(|&k| levels[k]),
+            None => None,
+        };
+        let narrowest = across.is_none() && levels.iter().any(|&l| l >= POLE_LEVELS);
+        if let (Some(axis), false) = (axis, narrowest) {
+            halved += 1;
+            let mut next = levels;
+            next[axis] += 1;
+            stack.extend(halves(b, axis).map(|h| (h, next)));
+            continue;
+        }
+        let corners = (0..8)
+            .map(|c| std::array::from_fn(|k| if c >> k & 1 == 1 { b[k].hi } else { b[k].lo }));
+        for at in std::iter::once(b.map(|r| r.lerp(0.5))).chain(corners) {
+            let mut m = [0.0; 3];
+            tape.eval_into(at, &mut values, &mut m);
+            if let Some(k) = (0..3).find(|&k| m[k].abs() > POLE_GROWTH * size) {
+                return Some((at, k, m[k]));
+            }
+        }
+    }
+    None
+}
+
 fn grid(ranges: &[Range; 3], n: usize) -> impl Iterator<Item = [f64; 3]> + '_ {
     (0..n * n * n).map(move |i| {
         let idx = [i % n, (i / n) % n, i / (n * n)];
@@ -244,19 +331,20 @@ pub fn check_range(name: &str, range: Range, span: &Span) -> Option<Diagnostic> 
 /// integral holds it.
 fn unbounded(span: &Span, at: [f64; 3], k: usize, value: f64) -> Diagnostic {
     Diagnostic::new(Code::Unbounded, "the solid is unbounded")
-        .with_primary(
-            span.clone(),
-            format!(
-                "{} of `M` is {}∞ at u={}, v={}, w={}",
-                ["x", "y", "z"][k],
-                if value > 0.0 { "+" } else { "-" },
-                short(at[0]),
-                short(at[1]),
-                short(at[2])
-            ),
-        )
+        .with_primary(span.clone(), {
+            let (axis, sign) = (["x", "y", "z"][k], if value > 0.0 { "+" } else { "-" });
+            let at = format!("u={}, v={}, w={}", short(at[0]), short(at[1]), short(at[2]));
+            if value.is_infinite() {
+                format!("{axis} of `M` is {sign}∞ at {at}")
+            } else {
+                format!(
+                    "{axis} of `M` grows without bound towards {sign}∞ near {at} (it is {} there)",
+                    short(value)
+                )
+            }
+        })
         .with_help(
-            "a division by zero or a logarithm of zero inside the parameter box: \
+            "a division by zero, a pole of tan or a logarithm of zero inside the parameter box: \
              `measure` and `export` cannot hold a solid that reaches infinity",
         )
         .with_help("narrow the parameter ranges to keep away from it")
