@@ -144,8 +144,8 @@ pub struct Intersector {
 }
 
 impl Intersector {
-    /// Prepares `solid` (every face of its parameter box, seams and faces
-    /// without area included: a root there is still a solution).
+    /// Prepares `solid` (its boundary surfaces: seams and faces without
+    /// area have no rows).
     pub fn new(solid: &Solid) -> Intersector {
         Intersector::with_plan(solid, &BoundaryPlan::of(solid))
     }
@@ -235,8 +235,9 @@ impl Intersector {
         hits
     }
 
-    /// Where the line through P and Q meets `surface`: every point on the
-    /// face (certified), then the solutions beyond it (Newton's).
+    /// Where the line through P and Q meets `surface`, a boundary surface:
+    /// every point on the face (certified), then the solutions beyond it
+    /// (Newton's).
     fn face_roots(
         &self,
         surface: &Surface,
@@ -244,6 +245,11 @@ impl Intersector {
         q: DVec3,
         scratch: &mut search::Scratch,
     ) -> Vec<Root> {
+        // A seam (two faces that are one point set inside the solid) and a
+        // face without area (an axis, an apex) are no boundary: no rows.
+        if !surface.kind.is_boundary() {
+            return Vec::new();
+        }
         let line = Ray::new(p, q - p);
         let everywhere = (f64::NEG_INFINITY, f64::INFINITY);
         let mut roots: Vec<Root> = search::roots(surface, &line, everywhere, scratch)
@@ -424,4 +430,41 @@ const CONTAINS_GRID: usize = 4;
 /// The `k`-th vector of a tape's outputs (three values each).
 fn point(out: &[f64], k: usize) -> DVec3 {
     DVec3::from_slice(&out[3 * k..3 * k + 3])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solid::{End, FaceId};
+
+    /// A segment across the ball of radius 2 through its seam (w = 0, the
+    /// half plane y = 0, x > 0) meets the sphere where the closed form
+    /// says, y = ±√(4 − 1 − 0.04), and nothing else: no row on the seam,
+    /// the axis (v = 0, v = π) or the centre (u = 0), which are no
+    /// boundary; one inside part, between the two hits.
+    #[test]
+    fn a_segment_through_the_seam_has_hits_on_the_sphere_only() {
+        let source =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/ball.tpps"));
+        let solid = crate::check_source(&source.unwrap()).unwrap().solid;
+        let (p, q) = (DVec3::new(1.0, -3.0, 0.2), DVec3::new(1.0, 3.0, 0.2));
+        let result = Intersector::new(&solid).intersect(p, q);
+        let y = (4.0f64 - 1.0 - 0.04).sqrt();
+        let t = [(3.0 - y) / 6.0, (3.0 + y) / 6.0];
+        let sphere = FaceId::new(Param::U, End::Hi);
+        assert!(
+            result.roots.iter().all(|r| r.face == sphere),
+            "{:?}",
+            result.roots
+        );
+        let hits: Vec<f64> = result.hits().map(|h| h.t).collect();
+        assert_eq!(hits.len(), 2, "{hits:?}");
+        assert!(
+            (hits[0] - t[0]).abs() < 1e-12 && (hits[1] - t[1]).abs() < 1e-12,
+            "{hits:?}"
+        );
+        assert_eq!(result.inside.len(), 1, "{:?}", result.inside);
+        let [t_in, t_out] = result.inside[0];
+        assert!((t_in - t[0]).abs() < 1e-12 && (t_out - t[1]).abs() < 1e-12);
+    }
 }
