@@ -104,11 +104,14 @@ pub enum Code {
     /// M infinite somewhere in the parameter box (a pole, a logarithm of
     /// zero): the solid reaches infinity.
     Unbounded,
+    /// A map that covers part of its image twice without folding (an
+    /// angle over two turns, a radius through zero).
+    Overlaps,
 }
 
 impl Code {
     /// Every code, in order of its number.
-    pub const ALL: [Code; 44] = [
+    pub const ALL: [Code; 45] = [
         Code::Syntax,
         Code::UnknownName,
         Code::DuplicateDefinition,
@@ -153,6 +156,7 @@ impl Code {
         Code::NotAffine,
         Code::Folds,
         Code::Unbounded,
+        Code::Overlaps,
     ];
 
     /// The printed code: `E....` for errors, `W....` for warnings.
@@ -202,14 +206,15 @@ impl Code {
             Code::NotAffine => "W0001",
             Code::Folds => "W0002",
             Code::Unbounded => "W0003",
+            Code::Overlaps => "W0004",
         }
     }
 
     /// Whether the code reports an error or a warning: `NotAffine`,
-    /// `Folds` and `Unbounded` warn.
+    /// `Folds`, `Unbounded` and `Overlaps` warn.
     pub fn severity(self) -> Severity {
         match self {
-            Code::NotAffine | Code::Folds | Code::Unbounded => Severity::Warning,
+            Code::NotAffine | Code::Folds | Code::Unbounded | Code::Overlaps => Severity::Warning,
             _ => Severity::Error,
         }
     }

@@ -12,6 +12,7 @@
 use crate::expr::{Param, Tape};
 use crate::geom::{solve3, DVec3, Ray};
 use crate::plan::{BoundaryPlan, Surface};
+use crate::preimage::{column, Preimages};
 use crate::search;
 use crate::solid::{FaceId, Range, Solid};
 use crate::tuning::exact_method::EDGE_TOLERANCE;
@@ -44,20 +45,6 @@ pub struct Crossing {
     pub params: [f64; 3],
     /// Position along the segment: P at 0, Q at 1.
     pub t: f64,
-}
-
-/// The Levenberg–Marquardt step −(JᵀJ + λI)⁻¹ Jᵀ f for a singular J, λ a
-/// millionth of JᵀJ's trace.
-fn damped_step(cols: [DVec3; 3], f: DVec3) -> Option<DVec3> {
-    let j = crate::geom::DMat3::from_cols(cols[0], cols[1], cols[2]);
-    let normal = j.transpose() * j;
-    let lambda = 1e-6 * (normal.x_axis.x + normal.y_axis.y + normal.z_axis.z);
-    if !(lambda > 0.0 && lambda.is_finite()) {
-        return None;
-    }
-    let damped = normal + crate::geom::DMat3::from_diagonal(DVec3::splat(lambda));
-    let step = -(damped.inverse() * (j.transpose() * f));
-    step.is_finite().then_some(step)
 }
 
 /// Membership samples along the segment, between which a change of
@@ -135,7 +122,7 @@ pub struct NamedHit {
 /// point-inclusion tests.
 pub struct Intersector {
     surfaces: Vec<Surface>,
-    volume: Tape,
+    preimages: Preimages,
     ranges: [Range; 3],
     /// Where the map folds (det J changes sign), if it does: then the
     /// image's boundary has points on no face, found by membership along
@@ -154,7 +141,10 @@ impl Intersector {
     pub fn with_plan(solid: &Solid, plan: &BoundaryPlan) -> Intersector {
         Intersector {
             surfaces: plan.surfaces.clone(),
-            volume: Tape::new(solid.graph(), &solid.point_and_jacobian()),
+            preimages: Preimages::new(
+                Tape::new(solid.graph(), &solid.point_and_jacobian()),
+                solid.ranges(),
+            ),
             ranges: solid.ranges(),
             fold_region: solid.folds().fold,
         }
@@ -286,12 +276,13 @@ impl Intersector {
                 let mut b = rb.lerp((j as f64 + 0.5) / START_GRID as f64);
                 eval(a, b, &mut out);
                 // Start t at the point of the line nearest to M(a, b).
-                let mut t = (point(&out, 0) - p).dot(d) / d.length_squared().max(f64::MIN_POSITIVE);
+                let mut t =
+                    (column(&out, 0) - p).dot(d) / d.length_squared().max(f64::MIN_POSITIVE);
                 let mut converged = false;
                 for _ in 0..MAX_STEPS {
                     eval(a, b, &mut out);
-                    let f = point(&out, 0) - p - t * d;
-                    let cols = [point(&out, 1), point(&out, 2), -d];
+                    let f = column(&out, 0) - p - t * d;
+                    let cols = [column(&out, 1), column(&out, 2), -d];
                     let Some(step) = solve3(cols, -f) else {
                         break;
                     };
@@ -307,7 +298,7 @@ impl Intersector {
                     }
                 }
                 let params = eval(a, b, &mut out);
-                let residual = (point(&out, 0) - p - t * d).length();
+                let residual = (column(&out, 0) - p - t * d).length();
                 if !(converged || residual <= 1e-10 * scale) || !residual.is_finite() {
                     continue;
                 }
@@ -372,65 +363,17 @@ impl Intersector {
     }
 
     /// Parameters in range with M(u, v, w) = x, if there are any: Newton
-    /// from a grid of starts, each step kept inside the parameter box and shortened
-    /// until the residual falls, so that no iterate leaves the domain the
-    /// solid is defined on (acos(w) past w = 1). Membership is the residual
-    /// |M − x| alone, relative to the size of x, whatever the ranges' widths.
+    /// (`Preimages::from`) from a grid of starts.
     pub fn preimage(&self, x: DVec3) -> Option<[f64; 3]> {
         let mut scratch = Vec::new();
-        let mut out = [0.0; 12];
-        let tolerance = 1e-10 * (1.0 + x.length());
-        let n = CONTAINS_GRID;
-        let clamp = |params: [f64; 3]| {
-            [0, 1, 2].map(|k| params[k].clamp(self.ranges[k].lo, self.ranges[k].hi))
-        };
-        for s in 0..n * n * n {
-            let idx = [s % n, (s / n) % n, s / (n * n)];
-            let mut params =
-                [0, 1, 2].map(|k| self.ranges[k].lerp((idx[k] as f64 + 0.5) / n as f64));
-            self.volume.eval_into(params, &mut scratch, &mut out);
-            let mut residual = (point(&out, 0) - x).length();
-            for _ in 0..MAX_STEPS {
-                if residual <= tolerance {
-                    return Some(params);
-                }
-                let f = point(&out, 0) - x;
-                let cols = [point(&out, 1), point(&out, 2), point(&out, 3)];
-                // Where J is singular (on a polar axis, at an apex) the
-                // damped least-squares step still moves towards x.
-                let Some(step) = solve3(cols, -f).or_else(|| damped_step(cols, f)) else {
-                    break;
-                };
-                // Halve the step until the residual falls (or give up).
-                let mut scale = 1.0;
-                let improved = loop {
-                    let next = clamp([0, 1, 2].map(|k| params[k] + scale * step[k]));
-                    self.volume.eval_into(next, &mut scratch, &mut out);
-                    let r = (point(&out, 0) - x).length();
-                    if r < residual {
-                        break Some((next, r));
-                    }
-                    scale *= 0.5;
-                    if scale < 1e-6 {
-                        break None;
-                    }
-                };
-                let Some((next, r)) = improved else { break };
-                params = next;
-                residual = r;
-            }
-        }
-        None
+        self.preimages
+            .starts(CONTAINS_GRID)
+            .find_map(|start| self.preimages.from(start, x, &mut scratch))
     }
 }
 
 /// Newton starts per parameter for [`Intersector::contains`].
 const CONTAINS_GRID: usize = 4;
-
-/// The `k`-th vector of a tape's outputs (three values each).
-fn point(out: &[f64], k: usize) -> DVec3 {
-    DVec3::from_slice(&out[3 * k..3 * k + 3])
-}
 
 #[cfg(test)]
 mod tests {

@@ -54,6 +54,7 @@ pub mod look;
 pub mod measure;
 pub mod mesh;
 pub mod plan;
+pub mod preimage;
 pub mod render;
 pub mod search;
 pub mod shader;

@@ -18,6 +18,7 @@ use crate::intersect::Intersector;
 use crate::plan::enclosure::{halves, Patch};
 use crate::plan::{BoundaryPlan, Surface};
 use crate::render::cpu::CpuRenderer;
+use crate::search;
 use crate::solid::{Range, Solid, BOUNDS_MARGIN};
 use rayon::prelude::*;
 
@@ -67,7 +68,7 @@ impl Estimate {
 pub struct Measures {
     /// ∫|det J| over the parameter box: the volume where M is one-to-one.
     pub volume: Estimate,
-    /// Where the map folds, the volume of its image (less than `volume`
+    /// Where the map folds or overlaps, the volume of its image (less than `volume`
     /// where points are covered more than once); None where it does not
     /// fold and `volume` is the image's.
     pub image_volume: Option<Estimate>,
@@ -86,6 +87,10 @@ pub struct Measures {
     /// within it; infinite where the boundary is unbounded (a pole).
     #[serde(serialize_with = "min_max")]
     pub bounds: [[Estimate; 3]; 2],
+    /// Whether the map covers part of its image twice without folding
+    /// (W0004): then too the integrals count it twice, and
+    /// `image_volume` is the image's volume.
+    pub overlaps: bool,
     /// Whether the map folds (W0002): then the integrals count covered
     /// points more than once.
     pub folds: bool,
@@ -354,12 +359,13 @@ fn inertia(volume: f64, first: DVec3, second: DMat3) -> (DVec3, DMat3) {
 
 /// The volume of the image by the midpoint rule over an n × n grid of rays
 /// along z through the solid's box (widened like the bounding sphere): on
-/// each ray the boundary crossings (the CPU renderer's exact method, the
-/// fold included) cut it into parts, each inside the image or outside
+/// each ray the boundary crossings (`crossings`: the ray's t of each up to
+/// the length given) cut it into parts, each inside the image or outside
 /// throughout, as its middle is (`Intersector::contains`).
 fn image_volume(
     solid: &Solid,
-    (renderer, intersector): (&CpuRenderer, &Intersector),
+    crossings: &(dyn Fn(&Ray, f64) -> Vec<f64> + Sync),
+    intersector: &Intersector,
     n: usize,
 ) -> f64 {
     let bounds = solid.bounds();
@@ -373,7 +379,8 @@ fn image_volume(
             let x = lo.x + i / n as f64 * size.x;
             let y = lo.y + j / n as f64 * size.y;
             let ray = Ray::new(DVec3::new(x, y, lo.z), DVec3::Z);
-            let mut cuts = renderer.crossings(&ray, size.z);
+            let mut cuts = crossings(&ray, size.z);
+            cuts.sort_by(f64::total_cmp);
             cuts.insert(0, 0.0);
             cuts.push(size.z);
             cuts.windows(2)
@@ -409,14 +416,26 @@ impl Measures {
             })
         });
         let folds = solid.folds().fold.is_some();
-        let image_volume = folds.then(|| {
-            let tracers = (
-                &CpuRenderer::with_plan(solid, plan.clone()),
-                &Intersector::with_plan(solid, &plan),
-            );
+        let overlaps = !folds && solid.overlap().is_some();
+        let image_volume = (folds || overlaps).then(|| {
+            let intersector = Intersector::with_plan(solid, &plan);
+            let renderer = CpuRenderer::with_plan(solid, plan.clone());
+            // A fold's crossings are the CPU renderer's (its fold search);
+            // a map that overlaps without folding is cut at the faces'
+            // crossings alone, which the certified search finds.
+            let certified = |ray: &Ray, length: f64| -> Vec<f64> {
+                let mut scratch = search::Scratch::default();
+                plan.boundary()
+                    .flat_map(|s| search::roots(s, ray, (0.0, length), &mut scratch))
+                    .map(|root| root.t)
+                    .collect()
+            };
+            let rendered = |ray: &Ray, length: f64| renderer.crossings(ray, length);
+            let crossings: &(dyn Fn(&Ray, f64) -> Vec<f64> + Sync) =
+                if folds { &rendered } else { &certified };
             Estimate::of(
-                image_volume(solid, tracers, IMAGE_RAYS),
-                image_volume(solid, tracers, IMAGE_RAYS / 2),
+                image_volume(solid, crossings, &intersector, IMAGE_RAYS),
+                image_volume(solid, crossings, &intersector, IMAGE_RAYS / 2),
             )
         });
         Measures {
@@ -427,6 +446,7 @@ impl Measures {
             centroid: vector(c2, c1),
             inertia: std::array::from_fn(|r| vector(i2.row(r), i1.row(r))),
             bounds,
+            overlaps,
             folds,
         }
     }
@@ -514,5 +534,23 @@ mod tests {
         assert_eq!(m.bounds[0][2].error, f64::INFINITY, "{:?}", m.bounds);
         assert!((m.bounds[1][0].value - 1.0).abs() <= m.bounds[1][0].error);
         assert!(m.bounds[1][0].error < 1e-9, "{:?}", m.bounds[1][0]);
+    }
+
+    /// A disc covered twice (a radius through zero, W0004) measures its
+    /// image: π for the unit disc a unit high, within the error stated,
+    /// where ∫|det J| counts it twice (2π).
+    #[test]
+    fn an_overlapping_cylinder_measures_its_image() {
+        let source = "param u in [-1, 1]\nM = (u*cos(2*pi*v), u*sin(2*pi*v), w)";
+        let solid = crate::check_source(source).unwrap().solid;
+        let m = Measures::of(&solid);
+        assert!(m.overlaps && !m.folds, "{m:?}");
+        let image = m.image_volume.expect("the image is measured");
+        let pi = std::f64::consts::PI;
+        assert!(
+            (image.value - pi).abs() <= image.error && image.error < 0.1,
+            "{image:?}"
+        );
+        assert!((m.volume.value - 2.0 * pi).abs() < 1e-9);
     }
 }

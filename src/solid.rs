@@ -11,6 +11,7 @@ use crate::expr::{Graph, NodeId, Param, Tape, Vec3};
 use crate::folds::FoldAnalysis;
 pub use crate::geom::Range;
 use crate::geom::{DVec3, Sphere};
+use crate::preimage::{overlap, Overlap, Preimages};
 use std::sync::OnceLock;
 
 /// A solid that passed the check.
@@ -26,6 +27,8 @@ pub struct Solid {
     samples: Vec<DVec3>,
     /// Where det J changes sign (built on first use).
     folds: OnceLock<FoldAnalysis>,
+    /// Where the map covers part of its image twice (found on first use).
+    overlap: OnceLock<Option<Overlap>>,
 }
 
 /// Which end of its range a face's fixed parameter sits at.
@@ -143,6 +146,7 @@ impl Solid {
             bounds,
             samples,
             folds: OnceLock::new(),
+            overlap: OnceLock::new(),
         }
     }
 
@@ -219,6 +223,15 @@ impl Solid {
     pub fn folds(&self) -> &FoldAnalysis {
         self.folds
             .get_or_init(|| FoldAnalysis::of(&self.graph, &self.jacobian, self.ranges))
+    }
+
+    /// A point the map reaches from two parameter points far apart, if
+    /// one is found (`preimage::overlap`), looked for on first use.
+    pub fn overlap(&self) -> Option<Overlap> {
+        *self.overlap.get_or_init(|| {
+            let tape = Tape::new(&self.graph, &self.point_and_jacobian());
+            overlap(&Preimages::new(tape, self.ranges), &self.point_tape())
+        })
     }
 
     /// Node counts for `tpps check --stats`: M alone, then M together with

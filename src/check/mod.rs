@@ -648,6 +648,9 @@ impl<'a> Checker<'a> {
         if let Some(region) = solid.folds().fold {
             self.diagnostics
                 .push(fold_warning(&region, &solid, value_span));
+        } else if let Some(overlap) = solid.overlap() {
+            // A fold covers points twice too; its warning says so.
+            self.diagnostics.push(overlap_warning(&overlap, value_span));
         }
         Some(solid)
     }
@@ -693,6 +696,33 @@ impl<'a> Checker<'a> {
             ),
         );
     }
+}
+
+/// W0004: M sends two parameter points far apart to one point.
+fn overlap_warning(overlap: &crate::preimage::Overlap, span: Span) -> Diagnostic {
+    let at = |p: [f64; 3]| format!("(u, v, w) = ({:.4}, {:.4}, {:.4})", p[0], p[1], p[2]);
+    let x = overlap.point;
+    Diagnostic::new(
+        Code::Overlaps,
+        "the solid covers part of itself twice: M is not one-to-one",
+    )
+    .with_primary(
+        span,
+        format!(
+            "{} and {} both map to ({:.4}, {:.4}, {:.4})",
+            at(overlap.first),
+            at(overlap.second),
+            x.x,
+            x.y,
+            x.z
+        ),
+    )
+    .with_help(
+        "a range of more than one turn, or a radius through zero: the picture is the image, \
+         but ∫|det J| counts the doubled part twice; `measure` gives the image's volume beside \
+         it, and `export` refuses to mesh it",
+    )
+    .with_help("narrow the range to one turn, or keep the radius to one sign")
 }
 
 /// The span of the value bound to the name at `name` (the name's own span

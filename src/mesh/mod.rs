@@ -45,6 +45,13 @@ pub enum MeshError {
         /// Where det J changes sign.
         region: crate::folds::ParamBox,
     },
+    /// The map covers part of its image twice (W0004): its faces' mesh
+    /// would hold a doubled part.
+    #[error("the solid covers part of itself twice (W0004, (u, v, w) = ({:.4}, {:.4}, {:.4}) and ({:.4}, {:.4}, {:.4}) map to one point): a mesh of its six faces would not be the boundary of its image, so none is made", .overlap.first[0], .overlap.first[1], .overlap.first[2], .overlap.second[0], .overlap.second[1], .overlap.second[2])]
+    Overlaps {
+        /// The two preimages of one point.
+        overlap: crate::preimage::Overlap,
+    },
 }
 
 /// A triangle mesh: welded positions, per-corner normals.
@@ -89,6 +96,9 @@ pub struct MeshReport {
 pub fn tessellate(solid: &Solid, resolution: u32) -> Result<(Mesh, MeshReport), MeshError> {
     if let Some(region) = solid.folds().fold {
         return Err(MeshError::Folds { region });
+    }
+    if let Some(overlap) = solid.overlap() {
+        return Err(MeshError::Overlaps { overlap });
     }
     let plan = BoundaryPlan::of(solid);
     let boundary: Vec<&Surface> = plan.boundary().collect();

@@ -56,7 +56,7 @@ pub(crate) fn measure(
         )?;
         if let Some(image) = &m.image_volume {
             outln!(
-                "image       {}  (the volume of the image it folds into)",
+                "image       {}  (the volume of the image it covers)",
                 e(image)
             )?;
         }
@@ -70,6 +70,9 @@ pub(crate) fn measure(
         outln!("bounds max  ({})", v(&m.bounds[1]))?;
         if m.folds {
             stderr_line!("warning: the solid folds (W0002): `image` is the volume of what it covers; the integrals count points it covers twice, and the area its faces inside the image");
+        }
+        if m.overlaps {
+            stderr_line!("warning: the solid covers part of itself twice (W0004): `image` is the volume of what it covers; the integrals count the doubled part twice");
         }
     }
     if blocks {
