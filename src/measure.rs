@@ -419,23 +419,23 @@ impl Measures {
         let overlaps = !folds && solid.overlap().is_some();
         let image_volume = (folds || overlaps).then(|| {
             let intersector = Intersector::with_plan(solid, &plan);
-            let renderer = CpuRenderer::with_plan(solid, plan.clone());
             // A fold's crossings are the CPU renderer's (its fold search);
             // a map that overlaps without folding is cut at the faces'
             // crossings alone, which the certified search finds.
-            let certified = |ray: &Ray, length: f64| -> Vec<f64> {
+            let renderer = folds.then(|| CpuRenderer::with_plan(solid, plan.clone()));
+            let crossings = |ray: &Ray, length: f64| -> Vec<f64> {
+                if let Some(renderer) = &renderer {
+                    return renderer.crossings(ray, length);
+                }
                 let mut scratch = search::Scratch::default();
                 plan.boundary()
                     .flat_map(|s| search::roots(s, ray, (0.0, length), &mut scratch))
                     .map(|root| root.t)
                     .collect()
             };
-            let rendered = |ray: &Ray, length: f64| renderer.crossings(ray, length);
-            let crossings: &(dyn Fn(&Ray, f64) -> Vec<f64> + Sync) =
-                if folds { &rendered } else { &certified };
             Estimate::of(
-                image_volume(solid, crossings, &intersector, IMAGE_RAYS),
-                image_volume(solid, crossings, &intersector, IMAGE_RAYS / 2),
+                image_volume(solid, &crossings, &intersector, IMAGE_RAYS),
+                image_volume(solid, &crossings, &intersector, IMAGE_RAYS / 2),
             )
         });
         Measures {
