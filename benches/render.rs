@@ -197,8 +197,12 @@ fn main() {
         let exact = tpps::compile_with(&source, Method::Exact).unwrap();
         let paper = tpps::compile_with(&source, Method::Paper).unwrap();
         let camera = Camera::default_for(&exact.solid, size, size);
-        let pe = gpu.pipeline(exact.naga_module(), FORMAT).unwrap();
-        let pp = gpu.pipeline(paper.naga_module(), FORMAT).unwrap();
+        let pe = gpu
+            .pipeline(exact.naga_module(), exact.tree(), FORMAT)
+            .unwrap();
+        let pp = gpu
+            .pipeline(paper.naga_module(), paper.tree(), FORMAT)
+            .unwrap();
         let (te, tp) = (gpu_ms(&gpu, &pe, &camera), gpu_ms(&gpu, &pp, &camera));
         let hidden = Progress::hidden();
         let full_screen =
@@ -248,7 +252,7 @@ fn main() {
         if name == "tetrahedron" {
             let analytic =
                 naga::front::wgsl::parse_str(include_str!("analytic-tetrahedron.wgsl")).unwrap();
-            let pa = gpu.pipeline(&analytic, FORMAT).unwrap();
+            let pa = gpu.pipeline(&analytic, &[], FORMAT).unwrap();
             // Frames of a few ms each: alternate the two shaders over many
             // frames, so the machine's drift falls on both alike.
             let exact_frame = || gpu_frame_time(&gpu, &pe, &camera);

@@ -146,23 +146,23 @@ struct Surface {
     sphere: vec4<f32>,
     // xyz · p = w: the plane of a flat face.
     plane: vec4<f32>,
-    // The largest reach of a Newton cell, a block of cells and a quarter
-    // of a cell.
-    reach: vec3<f32>,
     // How the surface is intersected (KIND_*).
     kind: u32,
-    // Newton cells along a and b.
-    cells: vec2<u32>,
+    // The index of its enclosure tree's root in `tree` (a curved or flat
+    // face's).
+    tree: u32,
 }
 
-// Generated: the plan's surfaces, in its order (a placeholder here). The
-// exact method reads it at constant indices only (each surface's calls are
-// generated), where it folds away.
-const SURFACES = array<Surface, 1>(
-    Surface(vec4<f32>(0.0), vec4<f32>(0.0), vec3<f32>(0.0), 0u, vec2<u32>(1u)),
-);
+// Generated: `case k` returns the plan's surface k, the last case the
+// default (the template case here): a switch, as `face_box`, since the
+// searches loop over the surfaces.
+fn surface_at(face: u32) -> Surface {
+    switch face {
+        default: { return Surface(vec4<f32>(0.0), vec4<f32>(0.0), 0u, 0u); }
+    }
+}
 
-// Generated: how many surfaces SURFACES holds.
+// Generated: how many surfaces the plan has.
 override SURFACE_COUNT: u32;
 
 // A surface's parameter box: lo, hi of the two free parameters.
@@ -174,10 +174,9 @@ struct FaceBox {
 const UNIT_BOX = FaceBox(vec2<f32>(0.0), vec2<f32>(1.0));
 
 // Generated: `case k` returns surface k's box, the last case the default
-// (the template case here). A switch, not a column of SURFACES: the
-// paper's loop asks at a varying index, and reading a constant array so
-// copies it first (that made the paper's method half as slow again on
-// lavapipe).
+// (the template case here). A switch, not a constant array: the paper's
+// loop asks at a varying index, and reading a constant array so copies it
+// first (that made the paper's method half as slow again on lavapipe).
 fn face_box(face: u32) -> FaceBox {
     switch face {
         default: { return UNIT_BOX; }

@@ -65,8 +65,9 @@ override KIND_DEGENERATE: u32;
 // In one plane, not affine: one ray–plane division, then Newton for the
 // parameters of that point.
 override KIND_FLAT: u32;
-// Newton cells per side of a block (`plan::BLOCK_CELLS`).
-override BLOCK_CELLS: u32;
+// Generated: the largest magnitude of a tree's bounds
+// (`shader::tree::BOUND_LIMIT`).
+override BOUND_LIMIT: f32;
 
 // Solutions of one face: up to two (a bilinear patch), x y: a b, z: t,
 // w: 1 when present.
@@ -75,6 +76,15 @@ struct FaceRoots {
     second: vec4<f32>,
     steps: u32,
     solves: u32,
+}
+
+// Two unit directions across the unit ray direction `dir` (the columns),
+// as `geom::across`: the ray as the two planes through it that they are
+// the normals of.
+fn across(dir: vec3<f32>) -> mat2x3<f32> {
+    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(dir.x) > 0.7);
+    let e1 = normalize(cross(dir, helper));
+    return mat2x3<f32>(e1, cross(dir, e1));
 }
 
 // Cramer's rule on [c0, c1, c2] x = f; w is 0 when singular.
@@ -161,9 +171,9 @@ fn bilinear_roots(face: u32, box_: FaceBox, origin: vec3<f32>, dir: vec3<f32>) -
     let a = p10 - p00;
     let b = p01 - p00;
     let c = p11 - p10 - p01 + p00;
-    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(dir.x) > 0.7);
-    let e1 = normalize(cross(dir, helper));
-    let e2 = cross(dir, e1);
+    let planes = across(dir);
+    let e1 = planes[0];
+    let e2 = planes[1];
     let o = p00 - origin;
     let k = vec4<f32>(dot(e1, o), dot(e1, a), dot(e1, b), dot(e1, c));
     let l = vec4<f32>(dot(e2, o), dot(e2, a), dot(e2, b), dot(e2, c));
@@ -267,183 +277,325 @@ fn edge_on(n: vec3<f32>, dir: vec3<f32>) -> bool {
     return !(c * c >= GRAZING * GRAZING * dot(n, n));
 }
 
-// The cells of a surface a search visits: those in [first, last) of a grid
-// of `cells` over the face, passing over `skip` (outside the range for
-// none), with the largest reach of a cell, a block and a quarter of that
-// grid.
-struct CellGrid {
-    cells: vec2<u32>,
-    first: vec2<u32>,
-    last: vec2<u32>,
-    skip: vec2<u32>,
-    reach: vec3<f32>,
-}
-
-// The whole grid of a surface's Newton cells.
-fn newton_cells(surface: Surface) -> CellGrid {
-    return CellGrid(surface.cells, vec2<u32>(0u), surface.cells, surface.cells, surface.reach);
-}
-
-// The stages of `curved_hit`'s search: what a pass does with its one face
-// evaluation.
-const STAGE_BLOCK: u32 = 0u;
-const STAGE_CELL: u32 = 1u;
-const STAGE_NEWTON: u32 = 2u;
-
-// Newton in each cell of `grid` over the face, started at the cell's centre
-// and kept inside the (widened) cell: every converged root is considered.
-// Blocks of cells come first (unless the range is one block): a ray that passes clear of a block (by the
-// block's sampled reach) skips its cells, one that passes clear of a cell
-// skips its Newton. Newton gives up on a cell after PATIENCE steps in a row
-// that want to leave it. A cell that the ray meets nearly edge-on (at its
-// centre, or at the root found) is searched again in its four quarters,
-// each from its own centre and kept inside it: near a tangency the ray may
-// cross the cell twice, and Newton from a centre turned away from the ray
-// finds one of the roots, or none.
-// A flat face first meets the ray at its plane: then only the point's
-// parameters are solved for (the plane's normal in place of the ray's
-// direction), and a face whose plane is met behind the best hit is skipped.
+// The certified search over a surface's enclosure tree (`crate::search` is
+// its f64 oracle; `shader::tree` packs the trees). The ray is two planes
+// across it, e1 and e2, so a root is a zero of G(a, b) = (e1 · (M - o),
+// e2 · (M - o)). Boxes are taken depth first, the nearer half first, and
+// one that the ray enters only beyond the best hit is passed over. In a
+// leaf the Krawczyk test with the leaf's interval partials decides: no
+// root in it (culled), exactly one (Newton kept in the box reaches it), or
+// undecided: then the box is halved for this ray, each half's bounds the
+// mean-value form about its middle with the leaf's partials (they hold on
+// every part of the leaf), down to TREE_FLOOR halvings of the surface's
+// rectangle (the tree's and the ray's together); past them,
+// or where the leaf's bounds are not finite (a pole, a part where M is
+// undefined), Newton runs from the box's middle, unproven. Every bound
+// and residual is widened by F32_SLACK of its magnitudes, so f32 rounding
+// culls no box that holds a root.
 //
-// The search is one loop of passes, each with one face evaluation that
-// tests a block, tests a cell or takes a Newton step. Software rasterisers
-// run neighbouring pixels in lock-step: with nested loops a group pays for
-// every cell where any of its pixels runs Newton, here only for its longest
-// pixel. Like the other loops here it tests at its end, which software
-// rasterisers also run faster.
-fn curved_hit(best: ptr<function, Hit>, face: u32, box_: FaceBox, grid: CellGrid, t_near: f32, origin: vec3<f32>, dir: vec3<f32>, flat: bool) -> vec2<u32> {
-    let tolerance = CONVERGENCE * RADIUS;
-    let plane = SURFACES[face].plane;
-    let span = grid.last - grid.first;
+// As the other searches, one loop with one face evaluation a pass (a
+// Newton step or a ray box's middle): software rasterisers run
+// neighbouring pixels in lock-step, and pay for the longest one alone.
+
+// One node of a tree (`shader::tree::TreeNode`).
+struct TreeNode {
+    // The box of (a, b) the bounds hold over.
+    lo: vec2<f32>,
+    hi: vec2<f32>,
+    // M over the box; `first`: the index of its first half (the second
+    // follows), 0 for a leaf.
+    bounds_lo: vec3<f32>,
+    first: u32,
+    bounds_hi: vec3<f32>,
+    // 1 where the bounds are finite and M is defined over the whole box.
+    sound: u32,
+    // M at the box's middle; `level`: the halvings of the surface's
+    // rectangle that made the box, along a and b together.
+    point: vec3<f32>,
+    level: u32,
+    // dM/da and dM/db over the box.
+    d_a_lo: vec3<f32>,
+    d_a_hi: vec3<f32>,
+    d_b_lo: vec3<f32>,
+    d_b_hi: vec3<f32>,
+}
+
+// Every searched surface's tree, one after another; each surface's root is
+// at its `Surface::tree`.
+@group(0) @binding(2) var<storage, read> tree: array<TreeNode>;
+
+// Generated: 2 · enclosure::MAX_LEVEL + SHADER_RAY_LEVELS.
+override TREE_FLOOR: u32;
+override F32_SLACK: f32;
+
+// A box waiting to be searched: its part of (a, b), the node whose bounds
+// hold it, and how often this ray halved it (0: the node's own box).
+struct TreeJob {
+    lo: vec2<f32>,
+    hi: vec2<f32>,
+    node: u32,
+    depth: u32,
+}
+
+// Jobs waiting, at most: one waiting half for each halving from the root
+// to TREE_FLOOR, and the box taken (`shader::tree`'s tests check that they
+// fit).
+const TREE_STACK: u32 = 32u;
+
+// The stack's start, spelled out as NO_BOX_POINTS is (HLSL's zero value
+// of a local array is refused by glslang).
+const NO_JOB = TreeJob(vec2<f32>(0.0), vec2<f32>(0.0), 0u, 0u);
+const NO_JOBS = array<TreeJob, TREE_STACK>(
+    NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB,
+    NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB,
+    NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB,
+    NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB,
+);
+
+// What the Krawczyk test says of a box.
+const VERDICT_NONE: u32 = 0u;
+const VERDICT_ONE: u32 = 1u;
+const VERDICT_UNKNOWN: u32 = 2u;
+
+// An interval vector as its middle and radius.
+struct Spread {
+    mid: vec3<f32>,
+    rad: vec3<f32>,
+}
+
+fn spread(lo: vec3<f32>, hi: vec3<f32>) -> Spread {
+    return Spread(0.5 * (lo + hi), 0.5 * (hi - lo));
+}
+
+// p · x for an interval vector x, as a middle and radius (the radius
+// widened by the rounding of the middle's sum).
+fn spread_dot(p: vec3<f32>, x: Spread) -> vec2<f32> {
+    let mid = dot(p, x.mid);
+    return vec2<f32>(mid, dot(abs(p), x.rad) + F32_SLACK * dot(abs(p), abs(x.mid)));
+}
+
+// Where the ray enters and leaves the box [lo, hi] (`inv`: 1 / dir, each
+// component at least 1 / BOUND_LIMIT); x > y on a miss.
+fn box_span(lo: vec3<f32>, hi: vec3<f32>, origin: vec3<f32>, inv: vec3<f32>) -> vec2<f32> {
+    let t0 = (lo - origin) * inv;
+    let t1 = (hi - origin) * inv;
+    let near = min(t0, t1);
+    let far = max(t0, t1);
+    return vec2<f32>(max(max(near.x, near.y), near.z), min(min(far.x, far.y), far.z));
+}
+
+// The Krawczyk test of G over a box of half-widths `h` about its middle,
+// where G is `g` (within `r`) and J_G's columns have rows `ja` and `jb`
+// (middle, radius each): VERDICT_NONE where G's mean-value bounds or K
+// leave out 0 or the box, VERDICT_ONE where K lies strictly inside (one
+// root, and the simplified Newton map x - Y G(x) keeps to the box), else
+// VERDICT_UNKNOWN. `y` gets Y, the inverse of J_G's middle.
+fn krawczyk(g: vec2<f32>, r: f32, ja: array<vec2<f32>, 2>, jb: array<vec2<f32>, 2>, h: vec2<f32>, y: ptr<function, mat2x2<f32>>) -> u32 {
+    for (var i = 0; i < 2; i++) {
+        let reach = (abs(ja[i].x) + ja[i].y) * h.x + (abs(jb[i].x) + jb[i].y) * h.y;
+        if abs(g[i]) - r > reach {
+            return VERDICT_NONE;
+        }
+    }
+    let m = mat2x2<f32>(ja[0].x, ja[1].x, jb[0].x, jb[1].x);
+    let det = determinant(m);
+    let scale = max(max(abs(ja[0].x), abs(ja[1].x)), max(abs(jb[0].x), abs(jb[1].x)));
+    if !(abs(det) > 1e-6 * scale * scale) {
+        return VERDICT_UNKNOWN;
+    }
+    *y = mat2x2<f32>(m[1].y, -m[0].y, -m[1].x, m[0].x) * (1.0 / det);
+    let yr = transpose(*y);
+    var proven = true;
+    for (var i = 0; i < 2; i++) {
+        // Row i of Y, and K - m's component i as a middle and a radius.
+        let row = yr[i];
+        let centre = -dot(row, g);
+        var rad = (abs(row.x) + abs(row.y)) * r;
+        let a = vec2<f32>(ja[0].x, ja[1].x);
+        let b = vec2<f32>(jb[0].x, jb[1].x);
+        let a_rad = vec2<f32>(ja[0].y, ja[1].y);
+        let b_rad = vec2<f32>(jb[0].y, jb[1].y);
+        let identity = vec2<f32>(f32(i == 0), f32(i == 1));
+        rad += (abs(identity.x - dot(row, a)) + dot(abs(row), a_rad)) * h.x;
+        rad += (abs(identity.y - dot(row, b)) + dot(abs(row), b_rad)) * h.y;
+        rad += F32_SLACK * (abs(centre) + h[i]);
+        if centre - rad > h[i] || centre + rad < -h[i] {
+            return VERDICT_NONE;
+        }
+        proven = proven && abs(centre) + rad < h[i];
+    }
+    return select(VERDICT_UNKNOWN, VERDICT_ONE, proven);
+}
+
+// The nearest root of surface `face` (`surface`) in front of the best hit,
+// over its tree: it becomes the best hit. Its Newton steps and boxes.
+fn tree_hit(best: ptr<function, Hit>, face: u32, surface: Surface, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) -> vec2<u32> {
+    let box_ = face_box(face);
+    // A flat face's t is where the ray meets its plane, exact: Newton's,
+    // off the plane by up to the tolerance, would tie with a curved face at
+    // the rim it shares.
+    let flat = surface.kind == KIND_FLAT;
+    let plane = surface.plane;
     let t_plane = (plane.w - dot(plane.xyz, origin)) / dot(plane.xyz, dir);
     if flat && !(t_plane >= t_near && t_plane < (*best).t) {
-        return vec2<u32>(0u, span.x * span.y);
+        return vec2<u32>(0u, 1u);
     }
-    let x = origin + dir * t_plane;
-    let third = select(-dir, plane.xyz, flat);
-    let reach = grid.reach;
-    let size = (box_.hi - box_.lo) / vec2<f32>(grid.cells);
-    let blocks = (span + BLOCK_CELLS - 1u) / BLOCK_CELLS;
-    // One block: its test would repeat the face's.
-    let one_block = blocks.x * blocks.y == 1u;
-    var stage = select(STAGE_BLOCK, STAGE_CELL, one_block);
-    var b = 0u;
-    var first = grid.first;
-    var last = grid.last;
-    var cell = grid.first;
+    let planes = across(dir);
+    let e1 = planes[0];
+    let e2 = planes[1];
+    let tiny = 1.0 / BOUND_LIMIT;
+    let inv = 1.0 / select(max(dir, vec3<f32>(tiny)), min(dir, vec3<f32>(-tiny)), dir < vec3<f32>(0.0));
+    let tolerance = CONVERGENCE * RADIUS;
+    let rounding = F32_SLACK * (length(origin) + RADIUS);
+    var stack = NO_JOBS;
+    stack[0] = TreeJob(tree[surface.tree].lo, tree[surface.tree].hi, surface.tree, 0u);
+    var top = 1u;
+    var job = stack[0];
+    var node = tree[surface.tree];
+    var newton = false;
+    var y = mat2x2<f32>();
+    var proven = false;
     var ab = vec2<f32>(0.0);
-    var cell_lo = vec2<f32>(0.0);
-    var cell_hi = vec2<f32>(0.0);
-    var t = 0.0;
     var k = 0u;
-    var outward = 0u;
     var steps = 0u;
+    var boxes = 0u;
     var nearest = vec4<f32>(0.0);
-    // Whether the cell's quarters are searched after it, and which is (0:
-    // the cell itself; 1 to 4: a quarter), with its corner and size.
-    var again = false;
-    var quarter = 0u;
-    var region_lo = vec2<f32>(0.0);
-    var region_size = size;
     loop {
-        if stage == STAGE_BLOCK {
-            first = grid.first + vec2<u32>(b % blocks.x, b / blocks.x) * BLOCK_CELLS;
-            last = min(first + BLOCK_CELLS, grid.last);
-            ab = box_.lo + 0.5 * vec2<f32>(first + last) * size;
-        } else if stage == STAGE_CELL {
-            // The cell, or its quarter `quarter` - 1.
-            let q = max(quarter, 1u) - 1u;
-            let scale = select(1.0, 0.5, quarter > 0u);
-            region_size = scale * size;
-            region_lo = box_.lo + vec2<f32>(cell) * size + select(vec2<f32>(0.0), vec2<f32>(f32(q % 2u), f32(q / 2u)), quarter > 0u) * region_size;
-            ab = region_lo + 0.5 * region_size;
-        }
-        let e = eval_face(face, ab.x, ab.y);
-        var cell_done = false;
-        if stage == STAGE_NEWTON {
-            if length(e.point - (origin + dir * t)) < tolerance {
-                // The normal waits for the end: one evaluation for the face.
-                let root = vec4<f32>(ab, t, 1.0);
-                if improves(best, box_, root, t_near) {
-                    (*best).t = t;
-                    nearest = root;
-                }
-                again = again || (!flat && edge_on(cross(e.d_a, e.d_b), dir));
-                cell_done = true;
-            } else {
-                cell_done = k >= MAX_STEPS;
+        // A job just taken whose verdict is wanted.
+        var fresh = false;
+        if !newton {
+            if top == 0u {
+                break;
             }
-        } else {
-            // Whether the ray passes within reach of the point, in front of
-            // the best hit; on a flat face, whether its point on the plane
-            // does.
-            let r = select(select(reach.x, reach.z, quarter > 0u), reach.y, stage == STAGE_BLOCK);
-            let along = dot(e.point - origin, dir);
-            let miss = select(length(e.point - (origin + dir * along)), length(e.point - x), flat);
-            let near = miss <= r && (flat || along - r < (*best).t) && !(stage == STAGE_CELL && quarter == 0u && all(cell == grid.skip));
-            if stage == STAGE_BLOCK {
-                if near {
-                    stage = STAGE_CELL;
-                    cell = first;
+            top -= 1u;
+            job = stack[top];
+            node = tree[job.node];
+            boxes += 1u;
+            ab = 0.5 * (job.lo + job.hi);
+            if job.depth == 0u {
+                let span = box_span(node.bounds_lo, node.bounds_hi, origin, inv);
+                if !(span.x <= span.y && span.x < (*best).t && span.y >= t_near) {
+                    continue;
+                }
+                if node.first != 0u {
+                    // Both halves, the nearer on top.
+                    let first = tree[node.first];
+                    let second = tree[node.first + 1u];
+                    let near_first = box_span(first.bounds_lo, first.bounds_hi, origin, inv).x <= box_span(second.bounds_lo, second.bounds_hi, origin, inv).x;
+                    let far = select(node.first, node.first + 1u, near_first);
+                    let near = select(node.first + 1u, node.first, near_first);
+                    if top + 2u <= TREE_STACK {
+                        stack[top] = TreeJob(tree[far].lo, tree[far].hi, far, 0u);
+                        stack[top + 1u] = TreeJob(tree[near].lo, tree[near].hi, near, 0u);
+                        top += 2u;
+                    }
+                    continue;
+                }
+            }
+            fresh = true;
+        }
+        // One evaluation: Newton's point, or a ray box's middle (a node's is
+        // in the tree).
+        var e = FaceEval(node.point, vec3<f32>(0.0), vec3<f32>(0.0));
+        if newton || job.depth > 0u {
+            e = eval_face(face, ab.x, ab.y);
+        }
+        let gap = e.point - origin;
+        let g = vec2<f32>(dot(e1, gap), dot(e2, gap));
+        if fresh {
+            let h = 0.5 * (job.hi - job.lo);
+            let d_a = spread(node.d_a_lo, node.d_a_hi);
+            let d_b = spread(node.d_b_lo, node.d_b_hi);
+            let sound = node.sound != 0u;
+            if job.depth > 0u {
+                // The ray box's bounds: its middle's point and the leaf's
+                // partials.
+                let reach = (abs(d_a.mid) + d_a.rad) * h.x + (abs(d_b.mid) + d_b.rad) * h.y + F32_SLACK * (abs(e.point) + RADIUS);
+                let span = box_span(e.point - reach, e.point + reach, origin, inv);
+                if !(span.x <= span.y && span.x < (*best).t && span.y >= t_near) {
+                    continue;
+                }
+            }
+            let r = rounding + F32_SLACK * length(e.point);
+            let ja = array<vec2<f32>, 2>(spread_dot(e1, d_a), spread_dot(e2, d_a));
+            let jb = array<vec2<f32>, 2>(spread_dot(e1, d_b), spread_dot(e2, d_b));
+            var verdict = VERDICT_UNKNOWN;
+            if sound {
+                verdict = krawczyk(g, r, ja, jb, h, &y);
+            }
+            if verdict == VERDICT_NONE {
+                continue;
+            }
+            if verdict == VERDICT_UNKNOWN && sound && node.level + job.depth < TREE_FLOOR && top + 2u <= TREE_STACK {
+                // Halved for this ray along the parameter its bounds stretch
+                // along; the half nearer the ray's point on the box on top.
+                let along_a = (length(d_a.mid) + length(d_a.rad)) * h.x >= (length(d_b.mid) + length(d_b.rad)) * h.y;
+                let axis = vec2<f32>(f32(along_a), f32(!along_a));
+                let middle = ab;
+                let lower = TreeJob(job.lo, mix(job.hi, middle, axis), job.node, job.depth + 1u);
+                let upper = TreeJob(mix(job.lo, middle, axis), job.hi, job.node, job.depth + 1u);
+                // G's slope along the axis: the lower half nearer where the
+                // step towards G = 0 goes down the axis.
+                let slope = select(vec2<f32>(ja[0].x, ja[1].x), vec2<f32>(jb[0].x, jb[1].x), !along_a);
+                if dot(slope, g) > 0.0 {
+                    stack[top] = upper;
+                    stack[top + 1u] = lower;
                 } else {
-                    b += 1u;
+                    stack[top] = lower;
+                    stack[top + 1u] = upper;
                 }
-            } else if near {
-                stage = STAGE_NEWTON;
-                cell_lo = region_lo - CELL_MARGIN * region_size;
-                cell_hi = region_lo + (1.0 + CELL_MARGIN) * region_size;
-                t = select(along, t_plane, flat);
-                k = 0u;
-                outward = 0u;
-                again = again || (!flat && edge_on(cross(e.d_a, e.d_b), dir));
-            } else {
-                cell_done = true;
+                top += 2u;
+                continue;
+            }
+            // Newton from the middle, with Y where the box is proven.
+            newton = true;
+            proven = verdict == VERDICT_ONE;
+            k = 0u;
+            if job.depth == 0u {
+                // The node's middle is evaluated next.
+                continue;
             }
         }
-        if stage == STAGE_NEWTON && !cell_done {
-            steps += 1u;
-            k += 1u;
-            let step = solve3(e.d_a, e.d_b, third, e.point - (origin + dir * t));
-            let wanted = ab - step.xy;
-            let kept = clamp(wanted, cell_lo, cell_hi);
-            let outside = any(wanted != kept);
-            outward = select(0u, outward + 1u, outside);
-            cell_done = step.w == 0.0 || outward >= PATIENCE;
-            ab = kept;
-            t = select(t - step.z, t_plane, flat);
-        }
-        if cell_done && again && quarter < 4u {
-            // The next quarter's test.
-            stage = STAGE_CELL;
-            quarter += 1u;
-        } else if cell_done {
-            stage = STAGE_CELL;
-            quarter = 0u;
-            again = false;
-            cell.x += 1u;
-            if cell.x >= last.x {
-                cell = vec2<u32>(first.x, cell.y + 1u);
-                if cell.y >= last.y {
-                    stage = STAGE_BLOCK;
-                    b = select(b + 1u, blocks.x * blocks.y, one_block);
-                }
+        // A Newton step at e.
+        if length(g) < tolerance {
+            let t = select(dot(gap, dir), t_plane, flat);
+            let root = vec4<f32>(ab, t, 1.0);
+            if improves(best, box_, root, t_near) {
+                (*best).t = t;
+                nearest = root;
             }
+            newton = false;
+            continue;
         }
-        continuing {
-            // A flat face has one point where the plane meets the ray: once
-            // it is the best hit, the face is done.
-            break if (stage == STAGE_BLOCK && b >= blocks.x * blocks.y) || (flat && (*best).t <= t_plane);
+        if k >= MAX_STEPS {
+            newton = false;
+            continue;
         }
+        steps += 1u;
+        k += 1u;
+        let j = mat2x2<f32>(dot(e1, e.d_a), dot(e2, e.d_a), dot(e1, e.d_b), dot(e2, e.d_b));
+        let det = determinant(j);
+        let full = ab - vec2<f32>(j[1].y * g.x - j[1].x * g.y, j[0].x * g.y - j[0].y * g.x) / det;
+        var next = full;
+        if !(all(full >= job.lo) && all(full <= job.hi)) {
+            next = select(full, ab - y * g, proven);
+            next = clamp(next, job.lo, job.hi);
+        }
+        if !all(next == next) {
+            newton = false;
+            continue;
+        }
+        ab = next;
     }
     if nearest.w > 0.0 {
         take(best, face, nearest, dir);
     }
-    return vec2<u32>(steps, span.x * span.y);
+    return vec2<u32>(steps, boxes);
 }
 
-// Whether a ray may meet surface `face` before the best hit: it meets its
-// sphere, and enters it before the best hit.
-fn reaches(best: ptr<function, Hit>, face: u32, origin: vec3<f32>, dir: vec3<f32>) -> bool {
-    let sphere = SURFACES[face].sphere;
+// Whether a ray may meet a surface within `sphere` before the best hit: it
+// meets the sphere, and enters it before the best hit.
+fn reaches(best: ptr<function, Hit>, sphere: vec4<f32>, origin: vec3<f32>, dir: vec3<f32>) -> bool {
     let near = sphere_span(origin, dir, sphere.xyz, sphere.w);
     return near.x <= near.y && near.x < (*best).t;
 }
@@ -463,54 +615,47 @@ fn bilinear_hit(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: 
     consider(best, face, box_, roots.second, t_near, dir);
 }
 
-// A curved or flat face by the search over the cells of `grid`.
-fn search_hit(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, grid: CellGrid, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    *work += curved_hit(best, face, face_box(face), grid, t_near, origin, dir, SURFACES[face].kind == KIND_FLAT);
-}
-
-// A boundary face by its path, whichever it is (the proxies' resolve asks
-// at an index that varies).
-fn face_hit(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, grid: CellGrid, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    let kind = SURFACES[face].kind;
-    if kind == KIND_CURVED || kind == KIND_FLAT {
-        search_hit(best, work, face, grid, t_near, origin, dir);
-    } else if kind == KIND_PLANE {
-        plane_hit(best, work, face, t_near, origin, dir);
-    } else {
-        bilinear_hit(best, work, face, t_near, origin, dir);
-    }
-}
-
-// The full search's face of each path, where the ray may reach it.
+// The full search's closed forms, each where the ray may reach its face.
 fn trace_plane(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    if reaches(best, face, origin, dir) {
+    if reaches(best, surface_at(face).sphere, origin, dir) {
         plane_hit(best, work, face, t_near, origin, dir);
     }
 }
 
 fn trace_bilinear(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    if reaches(best, face, origin, dir) {
+    if reaches(best, surface_at(face).sphere, origin, dir) {
         bilinear_hit(best, work, face, t_near, origin, dir);
     }
 }
 
-fn trace_search(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    if reaches(best, face, origin, dir) {
-        search_hit(best, work, face, newton_cells(SURFACES[face]), t_near, origin, dir);
+// The curved and flat faces among the surfaces before `end`, each by the
+// certified search over its tree where the ray may reach it: one loop over
+// them, so that the search is in the shader once (each face's copy, as
+// the closed forms have, made the shader many times slower to compile),
+// the face's evaluation a switch on it.
+fn trace_searched(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, end: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
+    for (var face = 0u; face < end; face++) {
+        let surface = surface_at(face);
+        let searched = surface.kind == KIND_CURVED || surface.kind == KIND_FLAT;
+        if searched && reaches(best, surface.sphere, origin, dir) {
+            *work += tree_hit(best, face, surface, t_near, origin, dir);
+        }
     }
 }
 
 // The boundary surfaces, those with closed forms (plane, bilinear) first:
 // their hit culls the searches (curved, flat). Generated: the template
-// calls here become one call per boundary surface, to its path's function
-// with its own index in place of the 0u, in that order; a path no surface
-// takes is called nowhere, and compaction drops it. (Calling one function
-// that branches on the kind left every path in every call until a driver
-// folded it: an inlining compiler, SwiftShader's, took minutes.)
+// calls of the closed forms here become one call per such surface, to its
+// path's function with its own index in place of the 0u, in that order; a
+// path no surface takes is called nowhere, and compaction drops it.
+// (Calling one function that branches on the kind left every path in
+// every call until a driver folded it: an inlining compiler, SwiftShader's,
+// took minutes.) The searches' call, there where a surface is searched,
+// has the last such surface's index plus one in place of its 0u.
 fn trace_faces(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
     trace_plane(best, work, 0u, t_near, origin, dir);
     trace_bilinear(best, work, 0u, t_near, origin, dir);
-    trace_search(best, work, 0u, t_near, origin, dir);
+    trace_searched(best, work, 0u, t_near, origin, dir);
 }
 
 // ---------------------------------------------------------------------------
@@ -654,9 +799,9 @@ fn trace_folds(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face: u
 // root); a root counts when it is in the parameter box (within the edge
 // tolerance), in front and nearer than the best.
 fn fold_cell_hit(best: ptr<function, Hit>, face: u32, cell: FoldCell, t_near: f32, origin: vec3<f32>, dir: vec3<f32>, steps: ptr<function, u32>) {
-    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(dir.x) > 0.7);
-    let e1 = normalize(cross(dir, helper));
-    let e2 = cross(dir, e1);
+    let planes = across(dir);
+    let e1 = planes[0];
+    let e2 = planes[1];
     let box_lo = vec3<f32>(U_LO, V_LO, W_LO);
     let box_hi = vec3<f32>(U_HI, V_HI, W_HI);
     let slack = EDGE_TOLERANCE * (box_hi - box_lo);

@@ -238,9 +238,9 @@ fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>,
     if face != surface {
         return;
     }
-    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(dir.x) > 0.7);
-    let e1 = normalize(cross(dir, helper));
-    let e2 = cross(dir, e1);
+    let planes = across(dir);
+    let e1 = planes[0];
+    let e2 = planes[1];
     let tolerance = CONVERGENCE * RADIUS;
     let box_ = face_box(face);
     var ab = seed;
@@ -280,8 +280,9 @@ fn shell_face(hit: ptr<function, Hit>, face: u32, surface: u32, seed: vec2<f32>,
     // A flat face's t is where the ray meets its plane, exact (as in the
     // whole search): Newton's, off the plane by up to the tolerance, would
     // tie with a curved face at the rim it shares.
-    let plane = SURFACES[face].plane;
-    let t = select(dot(gap, dir), (plane.w - dot(plane.xyz, origin)) / dot(plane.xyz, dir), SURFACES[face].kind == KIND_FLAT);
+    let entry = surface_at(face);
+    let plane = entry.plane;
+    let t = select(dot(gap, dir), (plane.w - dot(plane.xyz, origin)) / dot(plane.xyz, dir), entry.kind == KIND_FLAT);
     let root = vec4<f32>(ab, t, 1.0);
     // Converged near the fragment but off the face (or behind the eye):
     // the ray crosses the surface there, past the face, a miss. (A normal

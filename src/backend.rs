@@ -14,7 +14,8 @@ pub enum Target {
     Spirv,
     /// Desktop GLSL 4.50.
     Glsl,
-    /// GLSL ES 3.00 (WebGL 2).
+    /// GLSL ES 3.00 (WebGL 2); 3.10 where the shader reads the trees'
+    /// storage buffer (any curved or flat face).
     GlslEs,
     /// One GLSL ES 3.00 fragment file with ShaderToy's `mainImage`.
     ShaderToy,
@@ -150,20 +151,28 @@ fn assembly(target: Target, what: String) -> BackendError {
 /// it; the `Embedding` uniform where the file holds `fs_embed`
 /// (`embedding`); a scene's shapes and solids where `m` is a scene's.
 fn interface(target: Target, embedding: bool, m: &ShaderModule) -> String {
-    let (binding, embedding_binding) = match target {
-        Target::Wgsl | Target::Spirv | Target::Html => {
-            ("@group(0) @binding(0)", "@group(0) @binding(1)")
-        }
+    let (binding, embedding_binding, tree_binding) = match target {
+        Target::Wgsl | Target::Spirv | Target::Html => (
+            "@group(0) @binding(0)",
+            "@group(0) @binding(1)",
+            "@group(0) @binding(2)",
+        ),
         Target::Glsl | Target::GlslEs => (
             "the uniform block Camera_block_0Fragment (no binding qualifier: bind it by name)",
             "the uniform block Embedding_block_1Fragment",
+            "the buffer block tree_block_2Fragment",
         ),
-        Target::Msl => ("[[buffer(0)]]", "[[buffer(1)]]"),
+        Target::Msl => (
+            "[[buffer(0)]]",
+            "[[buffer(1)]]",
+            "[[buffer(2)]], its byte length (one uint) in [[buffer(3)]]",
+        ),
         Target::Hlsl => (
             "cbuffer view : register(b0)",
             "cbuffer embedding : register(b1)",
+            "tree : register(t2)",
         ),
-        Target::ShaderToy => ("none (ShaderToy's iResolution and iMouse)", ""),
+        Target::ShaderToy => ("none (ShaderToy's iResolution and iMouse)", "", ""),
     };
     let what = match m.scene {
         Some(_) => "the shapes of a scene",
@@ -186,6 +195,14 @@ fn interface(target: Target, embedding: bool, m: &ShaderModule) -> String {
         for (name, meaning) in EMBEDDING_FIELDS {
             out += &format!("//   {name:<10} {meaning}\n");
         }
+    }
+    if !m.tree.is_empty() {
+        out += &format!(
+            "// Storage buffer `tree` (struct TreeNode array, read only), {tree_binding}: {n} nodes of\n\
+             // {size} bytes, the enclosure trees the search walks (`tpps compile --trees FILE` writes them).\n",
+            n = m.tree.len(),
+            size = std::mem::size_of::<crate::shader::tree::TreeNode>()
+        );
     }
     let modes: Vec<String> = ShadeMode::ALL
         .iter()
@@ -231,11 +248,12 @@ pub fn spirv(m: &ShaderModule) -> Result<Vec<u32>, BackendError> {
     back::spv::write_vec(&m.module, &m.info, &options, None).map_err(failed(Target::Spirv))
 }
 
-/// One stage as GLSL 4.50 core, or GLSL ES 3.00 when `es`.
+/// One stage as GLSL 4.50 core, or when `es` GLSL ES 3.00 (3.10 where the
+/// shader reads the trees' storage buffer, which 3.00 has not).
 pub fn glsl(m: &ShaderModule, stage: Stage, es: bool) -> Result<String, BackendError> {
     let target = if es { Target::GlslEs } else { Target::Glsl };
     let version = if es {
-        back::glsl::Version::new_gles(300)
+        back::glsl::Version::new_gles(if m.tree.is_empty() { 300 } else { 310 })
     } else {
         back::glsl::Version::Desktop(450)
     };
@@ -395,6 +413,9 @@ pub fn msl(m: &ShaderModule) -> Result<String, BackendError> {
         };
         resources.insert(binding, target);
     }
+    // The slot after them holds the byte lengths of the runtime-sized
+    // buffers (the trees'), which naga's MSL checks its indices against.
+    let sizes_buffer = u8::try_from(resources.len()).ok();
     let per_entry_point_map = m
         .module
         .entry_points
@@ -402,6 +423,7 @@ pub fn msl(m: &ShaderModule) -> Result<String, BackendError> {
         .map(|e| {
             let resources = back::msl::EntryPointResources {
                 resources: resources.clone(),
+                sizes_buffer,
                 ..Default::default()
             };
             (e.name.clone(), resources)

@@ -247,7 +247,7 @@ pub fn compile_variant(source: &str, variant: Variant) -> Result<Compiled, Diagn
 pub fn compile_checked(checked: Checked, variant: Variant) -> Result<Compiled, Diagnostics> {
     let Checked { solid, warnings } = checked;
     let plan = plan::BoundaryPlan::of(&solid);
-    let shader = shader::build(&solid, &plan, variant, shader::Interface::Pipeline)
+    let shader = shader::build(&solid, &plan, variant, shader::Interface::Pipeline, 0)
         .map_err(|d| Diagnostics(vec![d]))?;
     Ok(Compiled {
         solid,
@@ -296,7 +296,8 @@ impl Compiled {
         backend::spirv(&self.shader)
     }
 
-    /// GLSL 4.50 (or GLSL ES 3.00 when `es`), one stage.
+    /// GLSL 4.50 (or GLSL ES when `es`: 3.00, 3.10 where the shader reads the
+    /// trees' storage buffer), one stage.
     pub fn glsl(&self, stage: Stage, es: bool) -> Result<String, BackendError> {
         backend::glsl(&self.shader, stage, es)
     }
@@ -320,6 +321,7 @@ impl Compiled {
             &self.plan,
             variant,
             shader::Interface::Standalone(*look),
+            0,
         )
         .map_err(|d| ExportError::Refused(Diagnostics(vec![d])))?;
         Ok(backend::shadertoy(&module)?)
@@ -345,6 +347,7 @@ impl Compiled {
             &self.plan,
             variant,
             shader::Interface::Proxies(shade, surface),
+            0,
         )
         .map(|built| built.module)
         .map_err(|d| Diagnostics(vec![d]))
@@ -353,6 +356,13 @@ impl Compiled {
     /// HLSL, both stages.
     pub fn hlsl(&self) -> Result<String, BackendError> {
         backend::hlsl(&self.shader)
+    }
+
+    /// What the module's `tree` storage buffer (group 0, binding 2) holds:
+    /// the enclosure trees of its searched surfaces; empty where it has no
+    /// such buffer.
+    pub fn tree(&self) -> &[shader::tree::TreeNode] {
+        &self.shader.tree
     }
 }
 
@@ -516,6 +526,17 @@ impl CompiledScene {
     /// The validated naga module.
     pub fn naga_module(&self) -> &naga::Module {
         &self.shader.module
+    }
+
+    /// The validation info of [`CompiledScene::naga_module`].
+    pub fn naga_info(&self) -> &naga::valid::ModuleInfo {
+        &self.shader.info
+    }
+
+    /// What the module's `tree` storage buffer holds (as
+    /// [`Compiled::tree`]): every shape's trees, one after another.
+    pub fn tree(&self) -> &[shader::tree::TreeNode] {
+        &self.shader.tree
     }
 
     /// WGSL, every entry point.

@@ -43,6 +43,20 @@ pub mod exact_method {
     /// How far towards the face's centre a singular point's normal is
     /// taken, as a fraction of the way (0.09° on the ball's pole).
     pub const NUDGE: f64 = 1e-3;
+    /// Halvings a ray's own subdivision goes below the deepest leaf of an
+    /// enclosure tree in the shader's certified search (the f64 search's
+    /// are `search::RAY_LEVELS`): a box is halved for a ray until its
+    /// halvings along a and b together reach `2 · enclosure::MAX_LEVEL`
+    /// and these; past them an undecided box is solved by Newton from its
+    /// middle. (A standalone shader's cut tree has shallow leaves: its
+    /// rays halve them the more.)
+    pub const SHADER_RAY_LEVELS: u32 = 6;
+    /// The shader's f32 rounding allowance, relative to the magnitudes
+    /// involved: what its certified search adds to each bound and residual
+    /// so that a box that holds a root is not culled by f32 rounding (the
+    /// tree's bounds are rounded outward to f32; M evaluated in f32 at a
+    /// box's middle errs by a few ulps of the values it sums).
+    pub const F32_SLACK: f64 = 4e-6;
 }
 
 /// The paper's method as its authors' shader runs it.

@@ -5,8 +5,8 @@
 //! solid adds entries, not code paths.
 //!
 //! The surfaces are the six faces of the parameter box, in the paper's
-//! order, each analysed once here (its kind, Newton cells, reach, plane and
-//! corners) from its exact derivatives and samples over it; and, where the
+//! order, each analysed once here (its kind, Newton cells, plane, corners and
+//! enclosure tree) from its exact derivatives and samples over it; and, where the
 //! map folds, the fold surface det J = 0 (`fold`).
 
 mod cell_box;
@@ -21,7 +21,7 @@ pub use polygon::Polygon;
 
 use crate::expr::{Graph, Param, Tape, Vec3};
 use crate::geom::{unit, DVec3, Plane, Sphere};
-use crate::solid::{Bounds, Face, FaceId, Range, Solid, BOUNDS_MARGIN, BOUNDS_SAMPLES};
+use crate::solid::{Bounds, Face, FaceId, Range, Solid, BOUNDS_SAMPLES};
 
 /// Turning, in degrees, of the normal or a parameter line per Newton cell
 /// of a curved or flat face. Newton converges from a cell's centre over 45°
@@ -31,14 +31,9 @@ use crate::solid::{Bounds, Face, FaceId, Range, Solid, BOUNDS_MARGIN, BOUNDS_SAM
 pub const CELL_TURN: f64 = 45.0;
 /// Newton cells per parameter of a face, at most.
 pub const MAX_CELLS: u32 = 16;
-/// Newton cells per side of a block: a ray that passes clear of a block
-/// skips its cells after one evaluation.
-pub const BLOCK_CELLS: u32 = 4;
 /// Newton cells per parameter inside the solid, at most (their cube is the
 /// work of one point in the worst case).
 pub const MAX_INTERIOR_CELLS: u32 = 8;
-/// Samples per parameter of a Newton cell for its reach.
-const CELL_SAMPLES: usize = 5;
 
 /// How a surface is intersected, decided from its symbolic derivatives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -172,26 +167,6 @@ pub struct SurfacePoint {
     pub d_b: DVec3,
 }
 
-/// The sampled reach of a surface's Newton cells: how far a point of each
-/// cell, each block of `BLOCK_CELLS`² cells and each quarter of a cell lies
-/// from its centre at most, row by row along a (widened like the bounding
-/// spheres). A ray farther than that from the centre misses it.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Reach {
-    /// The reach of each cell.
-    pub cells: Vec<f64>,
-    /// The reach of each block of `BLOCK_CELLS` × `BLOCK_CELLS` cells (fewer
-    /// at the far edges).
-    pub blocks: Vec<f64>,
-    /// The cells of the grid twice as fine.
-    pub quarters: Vec<f64>,
-}
-
-/// The largest of some reaches.
-pub fn largest(reaches: &[f64]) -> f64 {
-    reaches.iter().copied().fold(0.0, f64::max)
-}
-
 /// One surface of the boundary.
 #[derive(Clone, Debug)]
 pub struct Surface {
@@ -205,8 +180,6 @@ pub struct Surface {
     pub sphere: Sphere,
     /// Newton cells along a and b.
     pub cells: [u32; 2],
-    /// How far its cells, blocks and quarters reach from their centres.
-    pub reach: Reach,
     /// The plane of a flat or polygon face.
     pub plane: Option<Plane>,
     /// M at the corners of the parameter box, in winding order: (lo, lo),
@@ -408,11 +381,6 @@ impl<'a> Analysis<'a> {
             map: self.map,
             sphere: self.sphere(),
             cells,
-            reach: Reach {
-                cells: self.reaches(cells, 1),
-                blocks: self.reaches(cells, BLOCK_CELLS),
-                quarters: self.reaches(cells.map(|c| 2 * c), 1),
-            },
             plane,
             corners: self.corners(),
             tape: Tape::new(self.graph, &self.face.outputs()),
@@ -595,41 +563,6 @@ impl<'a> Analysis<'a> {
             self.map.grid(BOUNDS_SAMPLES),
         ))
         .sphere()
-    }
-
-    /// How far a point of each block of `group`×`group` cells (fewer at the
-    /// far edges) lies from the block's centre at most (blocks row by row
-    /// along a): sampled on a grid over the block and widened like the
-    /// bounding spheres.
-    fn reaches(&self, cells: [u32; 2], group: u32) -> Vec<f64> {
-        let n = (CELL_SAMPLES - 1) * group as usize + 1;
-        let blocks = cells.map(|c| c.div_ceil(group));
-        let (mut scratch, mut centre, mut point) = (Vec::new(), [0.0; 3], [0.0; 3]);
-        (0..blocks[0] * blocks[1])
-            .map(|s| {
-                let first = [s % blocks[0], s / blocks[0]].map(|b| (b * group) as f64);
-                let last = [0, 1].map(|k| (first[k] as u32 + group).min(cells[k]) as f64);
-                let fraction =
-                    |k: usize, x: f64| (first[k] + x * (last[k] - first[k])) / cells[k] as f64;
-                let at = |x: f64, y: f64| self.map.at(fraction(0, x), fraction(1, y));
-                self.point_tape
-                    .eval_into(at(0.5, 0.5), &mut scratch, &mut centre);
-                let mut reach = 0.0f64;
-                for i in 0..n * n {
-                    let (x, y) = (
-                        (i % n) as f64 / (n - 1) as f64,
-                        (i / n) as f64 / (n - 1) as f64,
-                    );
-                    self.point_tape
-                        .eval_into(at(x, y), &mut scratch, &mut point);
-                    let d = (DVec3::from(point) - DVec3::from(centre)).length();
-                    if d.is_finite() {
-                        reach = reach.max(d);
-                    }
-                }
-                reach * BOUNDS_MARGIN
-            })
-            .collect()
     }
 
     /// The plane the face lies in, if it lies in one: every sampled normal

@@ -6,7 +6,9 @@
 use super::camera::{View, DEFAULT_DISTANCE_FACTOR};
 use super::cpu::{CpuRenderer, Search};
 use super::gpu::GpuRenderer;
-use super::{Draw, Image, Pipeline, Progress, RenderError, RenderOptions, Renderer, ShadeMode};
+use super::{
+    DepthImage, Draw, Image, Pipeline, Progress, RenderError, RenderOptions, Renderer, ShadeMode,
+};
 use crate::geom::DVec3;
 use crate::solid::Bounds;
 use crate::Compiled;
@@ -45,9 +47,11 @@ pub struct Accuracy {
 pub struct Wrong {
     /// Pixels whose hit mask (solid or background) differs.
     pub mask: usize,
-    /// Pixels on the solid in both that show another face: the ray kept a
-    /// farther root (on a silhouette, the face behind). A ray through an
-    /// edge that two faces share may take either; such ties count too.
+    /// Pixels on the solid in both that show another face at another
+    /// depth: the ray kept a farther root (on a silhouette, the face
+    /// behind). A ray through an edge that two surfaces share may take
+    /// either at the same point; such ties (depths within `TIE` of the
+    /// bounding radius) do not count.
     pub face: usize,
     /// The largest angle, in degrees, between the renderer's normal and the
     /// reference's on the reference's interior pixels (those whose four
@@ -62,22 +66,35 @@ fn decoded_normal(p: &[u8]) -> DVec3 {
     DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) / 255.0 * 2.0 - 1.0
 }
 
+/// Two hits on different surfaces are one point, a tie, where their depths
+/// agree within this fraction of the bounding radius (the depth tolerance
+/// of issue 34's acceptance; f32 rounding of a depth is about 1e-7 of it).
+pub const TIE: f64 = 1e-4;
+
 impl Wrong {
-    /// Compares two renders in face colours (`ShadeMode::Faces`).
-    fn of(image: &Image, reference: &Image) -> Wrong {
+    /// Compares two renders in face colours (`ShadeMode::Faces`) with their
+    /// depths, ties judged on `radius`.
+    fn of(
+        (image, depth): (&Image, &DepthImage),
+        (reference, reference_depth): (&Image, &DepthImage),
+        radius: f64,
+    ) -> Wrong {
         let background = RenderOptions::default()
             .style
             .background
             .map(super::to_byte);
         let mut wrong = Wrong::default();
-        for (p, q) in image.rgba.chunks(4).zip(reference.rgba.chunks(4)) {
+        let pixels = image.rgba.chunks(4).zip(reference.rgba.chunks(4));
+        let depths = depth.depth.iter().zip(&reference_depth.depth);
+        for ((p, q), (&d, &e)) in pixels.zip(depths) {
             let (p, q) = (&p[..3], &q[..3]);
+            let tie = (f64::from(d) - f64::from(e)).abs() <= TIE * radius;
             if (p == background) != (q == background) {
                 wrong.mask += 1;
-            } else if p
-                .iter()
-                .zip(q)
-                .any(|(x, y)| x.abs_diff(*y) > FACE_COLOUR_SLACK)
+            } else if !tie
+                && p.iter()
+                    .zip(q)
+                    .any(|(x, y)| x.abs_diff(*y) > FACE_COLOUR_SLACK)
             {
                 wrong.face += 1;
             }
@@ -142,6 +159,10 @@ pub fn measure(
         shade: ShadeMode::Normals,
         ..RenderOptions::default()
     };
+    let depths = RenderOptions {
+        shade: ShadeMode::Depth,
+        ..RenderOptions::default()
+    };
     let bounds = exact.solid.bounds();
     let cpu = CpuRenderer::with_plan(&exact.solid, exact.plan().clone());
     let exact_on_gpu = Renderer::on_gpu(gpu, exact)?;
@@ -158,21 +179,24 @@ pub fn measure(
     };
     for view in views(&bounds) {
         let camera = view.camera(&[&exact.solid], width, height);
-        let truth = (
-            reference.render(&camera, &options, &hidden),
-            reference.render(&camera, &normals, &hidden),
-        );
-        let on_gpu = |renderer: &Renderer| -> Result<(Image, Image), RenderError> {
+        let on_cpu = |renderer: &CpuRenderer| {
             let draw = |o: &RenderOptions| renderer.render(&camera, o, &hidden);
-            Ok((draw(&options)?, draw(&normals)?))
+            let depth = DepthImage::from_bytes(&draw(&depths));
+            (draw(&options), draw(&normals), depth)
+        };
+        let truth = on_cpu(&reference);
+        let on_gpu = |renderer: &Renderer| -> Result<(Image, Image, DepthImage), RenderError> {
+            let draw = |o: &RenderOptions| renderer.render(&camera, o, &hidden);
+            Ok((
+                draw(&options)?,
+                draw(&normals)?,
+                renderer.depth(&camera, &options)?,
+            ))
         };
         let gpu_exact = on_gpu(&exact_on_gpu)?;
         let gpu_fullscreen = on_gpu(&fullscreen_on_gpu)?;
         let gpu_paper = on_gpu(&paper_on_gpu)?;
-        let cpu_exact = (
-            cpu.render(&camera, &options, &hidden),
-            cpu.render(&camera, &normals, &hidden),
-        );
+        let cpu_exact = on_cpu(&cpu);
         result.pixels += (width * height) as usize;
         for (total, image) in [
             (&mut result.exact_gpu, &gpu_exact),
@@ -180,7 +204,7 @@ pub fn measure(
             (&mut result.exact_cpu, &cpu_exact),
             (&mut result.paper_gpu, &gpu_paper),
         ] {
-            let wrong = Wrong::of(&image.0, &truth.0)
+            let wrong = Wrong::of((&image.0, &image.2), (&truth.0, &truth.2), bounds.radius)
                 .with_normals((&image.0, &image.1), (&truth.0, &truth.1));
             total.mask += wrong.mask;
             total.face += wrong.face;

@@ -154,6 +154,7 @@ impl EmbeddedView {
 pub struct EmbeddedSolid {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
+    trees: wgpu::Buffer,
     own: EmbeddedInstance,
 }
 
@@ -166,12 +167,17 @@ pub struct EmbeddedInstance {
 }
 
 impl EmbeddedInstance {
-    fn new(device: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> EmbeddedInstance {
+    fn new(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        trees: &wgpu::Buffer,
+    ) -> EmbeddedInstance {
         let sizes = [
             std::mem::size_of::<CameraUniform>(),
             std::mem::size_of::<EmbeddingUniform>(),
         ];
-        let (buffers, bind_group) = super::gpu::uniforms(device, layout, &sizes.map(|s| s as u64));
+        let (buffers, bind_group) =
+            super::gpu::uniforms(device, layout, &sizes.map(|s| s as u64), Some(trees));
         let [camera, embedding]: [wgpu::Buffer; 2] =
             buffers.try_into().expect("a buffer each size");
         EmbeddedInstance {
@@ -198,7 +204,8 @@ impl EmbeddedInstance {
 
 impl EmbeddedSolid {
     /// The layout of the solid's bind group (group 0): binding 0 the
-    /// `Camera` uniform, binding 1 the `Embedding` uniform, both for the
+    /// `Camera` uniform, binding 1 the `Embedding` uniform, binding 2 the
+    /// enclosure trees' storage buffer (`Compiled::tree`), all for the
     /// fragment stage.
     pub fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
         let uniform = |binding: u32, size: usize| wgpu::BindGroupLayoutEntry {
@@ -216,6 +223,7 @@ impl EmbeddedSolid {
             entries: &[
                 uniform(0, std::mem::size_of::<CameraUniform>()),
                 uniform(1, std::mem::size_of::<EmbeddingUniform>()),
+                super::gpu::tree_layout_entry(),
             ],
         })
     }
@@ -233,15 +241,17 @@ impl EmbeddedSolid {
             label: Some("tpps embedded solid"),
             source: wgpu::ShaderSource::Naga(Cow::Owned(compiled.naga_module().clone())),
         });
-        EmbeddedSolid::with_shader(device, &module, "fs_embed", color, depth)
+        let trees = super::gpu::tree_buffer(device, compiled.tree());
+        EmbeddedSolid::with_shader(device, (&module, &trees), "fs_embed", color, depth)
     }
 
     /// [`EmbeddedSolid::new`] from a shader module made already (a
-    /// scene's, [`crate::CompiledScene`]) and its entry point `entry`, an
-    /// `fs_embed`.
+    /// scene's, [`crate::CompiledScene`]) with its trees' buffer
+    /// ([`super::gpu::tree_buffer`] of `CompiledScene::tree`, shared by
+    /// the scene's shapes), and its entry point `entry`, an `fs_embed`.
     pub fn with_shader(
         device: &wgpu::Device,
-        module: &wgpu::ShaderModule,
+        (module, trees): (&wgpu::ShaderModule, &wgpu::Buffer),
         entry: &str,
         color: wgpu::TextureFormat,
         depth: wgpu::TextureFormat,
@@ -274,13 +284,14 @@ impl EmbeddedSolid {
             multiview_mask: None,
             cache: None,
         });
-        let own = EmbeddedInstance::new(device, &layout);
+        let own = EmbeddedInstance::new(device, &layout, trees);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Failed(e.to_string()));
         }
         Ok(EmbeddedSolid {
             pipeline,
             layout,
+            trees: trees.clone(),
             own,
         })
     }
@@ -301,7 +312,7 @@ impl EmbeddedSolid {
     /// Uniforms for one more draw of the solid in the same submission
     /// (another place in a scene, or another view).
     pub fn instance(&self, device: &wgpu::Device) -> EmbeddedInstance {
-        EmbeddedInstance::new(device, &self.layout)
+        EmbeddedInstance::new(device, &self.layout, &self.trees)
     }
 
     /// [`EmbeddedSolid::draw`] with the uniforms of `instance`.

@@ -5,7 +5,9 @@ use super::camera::{Camera, Frame};
 use super::shading::HEAT_MAX;
 use super::{Image, Progress, RenderOptions};
 use crate::geom::DVec3;
+use crate::shader::tree::TreeNode;
 use std::borrow::Cow;
+use wgpu::util::DeviceExt;
 
 /// Why the GPU could not render.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -207,27 +209,33 @@ impl GpuRenderer {
     /// Creates the pipeline for a ray-casting module: a compiled solid's
     /// (`Compiled::naga_module`), or any module with the skeleton's entry
     /// points and camera uniform.
+    /// `tree` is what its `tree` buffer holds (`Compiled::tree`).
     pub fn pipeline(
         &self,
         module: &naga::Module,
+        tree: &[TreeNode],
         format: wgpu::TextureFormat,
     ) -> Result<SolidPipeline, GpuError> {
         self.pipeline_from(
             (module, "vs_main"),
             (module, "fs_main"),
+            tree,
             format,
             CAMERA_BYTES,
         )
     }
 
     /// Creates a full-screen pipeline from two stages (module, entry point)
-    /// whose only binding is a uniform buffer of `uniform_bytes` at group 0,
-    /// binding 0: the ray caster's, or a shader exported elsewhere under the
-    /// interface of its destination (the ShaderToy test).
+    /// whose bindings are a uniform buffer of `uniform_bytes` at group 0,
+    /// binding 0, and where the fragment module reads one, the trees'
+    /// storage buffer holding `tree` at [`TREE_BINDING`]: the ray caster's,
+    /// or a shader exported elsewhere under the interface of its
+    /// destination (the ShaderToy test).
     pub fn pipeline_from(
         &self,
         vertex: (&naga::Module, &str),
         fragment: (&naga::Module, &str),
+        tree: &[TreeNode],
         format: wgpu::TextureFormat,
         uniform_bytes: u64,
     ) -> Result<SolidPipeline, GpuError> {
@@ -263,10 +271,14 @@ impl GpuRenderer {
                 multiview_mask: None,
                 cache: None,
             });
+        // The layout is the stages' own: the trees' binding is in it only
+        // where the fragment stage reads it.
+        let trees = reads_trees(fragment.0).then(|| tree_buffer(&self.device, tree));
         let (mut buffers, bind_group) = uniforms(
             &self.device,
             &pipeline.get_bind_group_layout(0),
             &[uniform_bytes],
+            trees.as_ref(),
         );
         let uniforms = buffers.remove(0);
         if let Some(e) = pollster::block_on(scope.pop()) {
@@ -557,12 +569,79 @@ impl GpuRenderer {
     }
 }
 
+/// The binding (in group 0) of the skeleton's `tree`: the enclosure trees
+/// of the searched surfaces, a read-only storage buffer of `TreeNode`s.
+pub const TREE_BINDING: u32 = 2;
+
+/// The trees' buffer of `module`, if it has one.
+fn trees_global(module: &naga::Module) -> Option<naga::Handle<naga::GlobalVariable>> {
+    module.global_variables.iter().find_map(|(handle, g)| {
+        g.binding
+            .as_ref()
+            .is_some_and(|b| b.group == 0 && b.binding == TREE_BINDING)
+            .then_some(handle)
+    })
+}
+
+/// Whether `module` reads the trees' buffer.
+pub(crate) fn reads_trees(module: &naga::Module) -> bool {
+    trees_global(module).is_some()
+}
+
+/// The entry points of `module` that read the trees' buffer: a pipeline
+/// laid out from its stages has the binding only then.
+pub(crate) fn entries_reading_trees(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+) -> Vec<String> {
+    let Some(trees) = trees_global(module) else {
+        return Vec::new();
+    };
+    module
+        .entry_points
+        .iter()
+        .enumerate()
+        .filter(|&(k, _)| !info.get_entry_point(k)[trees].is_empty())
+        .map(|(_, e)| e.name.clone())
+        .collect()
+}
+
+/// The trees' storage buffer holding `nodes` (`Compiled::tree`,
+/// `CompiledScene::tree`); one zero node where there are none (a binding
+/// holds something).
+pub fn tree_buffer(device: &wgpu::Device, nodes: &[TreeNode]) -> wgpu::Buffer {
+    let empty = [TreeNode::default()];
+    let nodes = if nodes.is_empty() { &empty[..] } else { nodes };
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("tpps enclosure trees"),
+        contents: bytemuck::cast_slice(nodes),
+        usage: wgpu::BufferUsages::STORAGE,
+    })
+}
+
+/// The trees' entry of an explicit bind group layout, for the fragment
+/// stage.
+pub(crate) fn tree_layout_entry() -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding: TREE_BINDING,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<TreeNode>() as u64),
+        },
+        count: None,
+    }
+}
+
 /// Uniform buffers of these sizes (writable by the queue) at bindings 0,
-/// 1, … of a bind group of `layout`: a solid's uniforms.
+/// 1, … of a bind group of `layout`, and `trees` at [`TREE_BINDING`]
+/// where given: a solid's bindings.
 pub(crate) fn uniforms(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
     sizes: &[u64],
+    trees: Option<&wgpu::Buffer>,
 ) -> (Vec<wgpu::Buffer>, wgpu::BindGroup) {
     let buffers: Vec<wgpu::Buffer> = sizes
         .iter()
@@ -575,8 +654,10 @@ pub(crate) fn uniforms(
             })
         })
         .collect();
+    let tree = trees.map(|buffer| (TREE_BINDING, buffer));
     let entries: Vec<wgpu::BindGroupEntry> = (0..)
         .zip(&buffers)
+        .chain(tree)
         .map(|(binding, buffer)| wgpu::BindGroupEntry {
             binding,
             resource: buffer.as_entire_binding(),

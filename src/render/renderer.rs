@@ -143,7 +143,11 @@ impl GpuPipeline {
             (Method::Exact, Pipeline::Proxies) => {
                 GpuPipeline::Proxies(Box::new(ProxyPipeline::new(gpu, compiled, format)?))
             }
-            _ => GpuPipeline::Fullscreen(gpu.pipeline(compiled.naga_module(), format)?),
+            _ => GpuPipeline::Fullscreen(gpu.pipeline(
+                compiled.naga_module(),
+                compiled.tree(),
+                format,
+            )?),
         })
     }
 

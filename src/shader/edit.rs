@@ -373,6 +373,26 @@ pub(crate) fn set_constant(
     Ok(())
 }
 
+/// Makes the storage buffer `name` a private array holding `value` from
+/// the start, for a module that has no buffers bound (the standalone
+/// shader): the code that reads it stays as it is.
+pub(crate) fn bake_buffer(module: &mut Module, name: &str, value: &Value) -> Result<(), EditError> {
+    let handle = module
+        .global_variables
+        .iter()
+        .find(|(_, g)| g.name.as_deref() == Some(name))
+        .map(|(h, _)| h)
+        .ok_or_else(|| EditError(format!("the skeleton has no global `{name}`")))?;
+    let ty = module.global_variables[handle].ty;
+    let (ty, init) = build(module, ty, value).map_err(|e| EditError(format!("`{name}`: {e}")))?;
+    let global = &mut module.global_variables[handle];
+    global.space = naga::AddressSpace::Private;
+    global.binding = None;
+    global.ty = ty;
+    global.init = Some(init);
+    Ok(())
+}
+
 /// The global expression of `value` as type `ty`, and that type (an
 /// array's resized to the value's length).
 fn build(

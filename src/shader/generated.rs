@@ -11,14 +11,16 @@ use crate::look::{
     KEY_WEIGHT, SECTION_FACE,
 };
 use crate::plan::fold::{Fold, FoldCell};
-use crate::plan::{largest, BoundaryPlan, FaceKind, Surface};
+use crate::plan::{BoundaryPlan, FaceKind, Surface};
 
 /// Writes the generated tables into `module` and the generated scalars
-/// into the overrides to bake, `overrides`: the plan's surfaces, and the
-/// cells of `fold` where the module traces it.
+/// into the overrides to bake, `overrides`: the plan's surfaces (each
+/// searched one's tree at its index of `roots`), and the cells of `fold`
+/// where the module traces it.
 pub fn write(
     module: &mut naga::Module,
     plan: &BoundaryPlan,
+    roots: &[u32],
     fold: Option<&Fold>,
     overrides: &mut naga::back::PipelineConstants,
 ) -> Result<(), EditError> {
@@ -40,6 +42,7 @@ pub fn write(
         scalar(name, value as f64);
     }
     scalar("PROXY_NEAR", crate::plan::proxy::NEAR);
+    scalar("BOUND_LIMIT", f64::from(super::tree::BOUND_LIMIT));
     scalar("SURFACE_COUNT", plan.surfaces.len() as f64);
     let colors = FACE_COLORS
         .iter()
@@ -48,12 +51,13 @@ pub fn write(
     set_constant(module, "FACE_COLORS", &Value::Array(colors))?;
     set_constant(module, "KEY_LIGHT", &Value::Vector(KEY_LIGHT.to_vec()))?;
     set_constant(module, "FILL_LIGHT", &Value::Vector(FILL_LIGHT.to_vec()))?;
-    let table = plan
+    let table: Vec<Value> = plan
         .surfaces
         .iter()
-        .map(|s| Value::Struct(entry(s)))
+        .zip(roots)
+        .map(|(s, &root)| Value::Struct(entry(s, root)))
         .collect();
-    set_constant(module, "SURFACES", &Value::Array(table))?;
+    switch_on_values(module, "surface_at", "SURFACE", &table)?;
     let boxes = plan
         .surfaces
         .iter()
@@ -90,14 +94,13 @@ fn fold_entry(cell: &FoldCell) -> Vec<(&'static str, Value)> {
     ]
 }
 
-/// A surface's entry of the table, field by field (the skeleton's
-/// `Surface`).
-fn entry(surface: &Surface) -> Vec<(&'static str, Value)> {
+/// A surface's entry of the table, its tree's root at `root`, field by
+/// field (the skeleton's `Surface`).
+fn entry(surface: &Surface, root: u32) -> Vec<(&'static str, Value)> {
     let sphere = surface.sphere;
     let (normal, offset) = surface
         .plane
         .map_or((Default::default(), 0.0), |p| (p.normal, p.offset));
-    let reach = &surface.reach;
     vec![
         (
             "sphere",
@@ -107,19 +110,8 @@ fn entry(surface: &Surface) -> Vec<(&'static str, Value)> {
             "plane",
             Value::Vector(normal.extend(offset).to_array().to_vec()),
         ),
-        (
-            "reach",
-            Value::Vector(vec![
-                largest(&reach.cells),
-                largest(&reach.blocks),
-                largest(&reach.quarters),
-            ]),
-        ),
         ("kind", Value::Number(surface.kind as u32 as f64)),
-        (
-            "cells",
-            Value::Vector(surface.cells.map(f64::from).to_vec()),
-        ),
+        ("tree", Value::Number(f64::from(root))),
     ]
 }
 
@@ -130,7 +122,7 @@ pub fn beyond_f32(plan: &BoundaryPlan, fold: Option<&Fold>) -> Option<(String, f
         .surfaces
         .iter()
         .enumerate()
-        .map(|(k, surface)| (format!("surface {k}"), entry(surface)));
+        .map(|(k, surface)| (format!("surface {k}"), entry(surface, 0)));
     let cells = fold.iter().flat_map(|fold| &fold.cells);
     let cells = cells
         .enumerate()

@@ -17,6 +17,7 @@ use edit::Value;
 mod generated;
 pub(crate) mod link;
 mod lower;
+pub mod tree;
 
 pub use lower::{FunctionStats, MAX_INLINE_DEPTH};
 
@@ -24,7 +25,7 @@ use crate::diagnostic::{Code, Diagnostic};
 use crate::expr::NodeId;
 use crate::geom::DVec3;
 use crate::look::{self, ShadeMode};
-use crate::plan::{BoundaryPlan, FaceKind, BLOCK_CELLS};
+use crate::plan::{BoundaryPlan, FaceKind};
 use crate::solid::Solid;
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 
@@ -212,6 +213,9 @@ pub(crate) struct ShaderModule {
     /// In a scene's module, what its files say of it after the uniforms:
     /// its entry points, shapes and solids (comment lines).
     pub scene: Option<String>,
+    /// What its `tree` storage buffer holds (empty where the module has
+    /// none: no surface is searched, or the trees are baked in).
+    pub tree: Vec<tree::TreeNode>,
 }
 
 /// The module of a scene's shapes, each built for `variant` and drawn
@@ -225,17 +229,20 @@ pub(crate) fn build_scene(
     variant: Variant,
     describe: impl Fn(&[String]) -> String,
 ) -> Result<(ShaderModule, Vec<String>), Diagnostic> {
-    let mut built: Vec<ShaderModule> = solids
-        .iter()
-        .map(|solid| {
-            build(
-                solid,
-                &BoundaryPlan::of(solid),
-                variant,
-                Interface::Pipeline,
-            )
-        })
-        .collect::<Result<_, _>>()?;
+    // The shapes' trees, one after another in one buffer.
+    let mut built: Vec<ShaderModule> = Vec::with_capacity(solids.len());
+    let mut base = 0;
+    for solid in solids {
+        let shape = build(
+            solid,
+            &BoundaryPlan::of(solid),
+            variant,
+            Interface::Pipeline,
+            base,
+        )?;
+        base += shape.tree.len() as u32;
+        built.push(shape);
+    }
     for shape in &mut built {
         shape.module.entry_points.retain(|e| e.name != "fs_main");
     }
@@ -251,7 +258,8 @@ pub(crate) fn build_scene(
         .iter()
         .map(|names| names[embed].clone())
         .collect();
-    let shader = finish_scene(linked.module, describe(&entries))?;
+    let mut shader = finish_scene(linked.module, describe(&entries))?;
+    shader.tree = built.into_iter().flat_map(|shape| shape.tree).collect();
     Ok((shader, entries))
 }
 
@@ -283,7 +291,7 @@ pub(crate) fn build_scene_standalone(
         .iter()
         .map(|solid| {
             let plan = BoundaryPlan::of(solid);
-            build(solid, &plan, variant, Interface::StandaloneScene(look))
+            build(solid, &plan, variant, Interface::StandaloneScene(look), 0)
         })
         .collect::<Result<_, _>>()?;
     let linked = link_shapes(&built)?;
@@ -356,6 +364,7 @@ fn finish_scene(mut module: naga::Module, describe: String) -> Result<ShaderModu
         functions: Vec::new(),
         face_kinds: Vec::new(),
         scene: Some(describe),
+        tree: Vec::new(),
     })
 }
 
@@ -383,6 +392,7 @@ pub(crate) fn build(
     plan: &BoundaryPlan,
     variant: Variant,
     interface: Interface,
+    tree_base: u32,
 ) -> Result<ShaderModule, Diagnostic> {
     let method = variant.method;
     let graph = solid.graph();
@@ -410,7 +420,30 @@ pub(crate) fn build(
     constants.insert("SHADE_FIXED".to_string(), fixed as f64);
     // The fold is the exact method's: the paper's traces the faces alone.
     let fold = plan.fold.as_ref().filter(|_| method == Method::Exact);
-    generated::write(&mut module, plan, fold, &mut constants).map_err(internal)?;
+    // The trees: in the `tree` buffer from `tree_base` on, or baked into a
+    // standalone shader, which has no buffers.
+    let standalone = matches!(
+        interface,
+        Interface::Standalone(_) | Interface::StandaloneScene(_)
+    );
+    let searched = plan.surfaces.iter().filter(|s| tree::searched(s)).count();
+    let limit = standalone.then(|| tree::STANDALONE_NODES / searched.max(1));
+    let (mut tree_nodes, roots) = tree::pack(plan, tree_base, limit);
+    if standalone {
+        let baked = tree_nodes
+            .iter()
+            .map(|n| Value::Struct(tree::fields(n)))
+            .collect();
+        // A module with no searched surface drops the buffer unread.
+        let baked = if tree_nodes.is_empty() {
+            vec![Value::Struct(tree::fields(&tree::TreeNode::default()))]
+        } else {
+            baked
+        };
+        edit::bake_buffer(&mut module, "tree", &Value::Array(baked)).map_err(internal)?;
+        tree_nodes.clear();
+    }
+    generated::write(&mut module, plan, &roots, fold, &mut constants).map_err(internal)?;
     // One function per surface from the method's template, in its place.
     let mut functions = Vec::new();
     let template = find_function(&module, method.template())?;
@@ -438,20 +471,34 @@ pub(crate) fn build(
     let boundary: Vec<u32> = (0..plan.surfaces.len() as u32)
         .filter(|&k| plan.surfaces[k as usize].kind.is_boundary())
         .collect();
-    // The full search: the closed forms first, each surface by its path.
+    // The full search: the closed forms first, each surface by its path,
+    // then the searched surfaces in one loop, to the last of them.
     let path = |k: u32| match plan.surfaces[k as usize].kind {
         FaceKind::Plane => "trace_plane",
-        FaceKind::Bilinear => "trace_bilinear",
-        _ => "trace_search",
+        _ => "trace_bilinear",
     };
-    let closed = |k: &u32| plan.surfaces[*k as usize].kind.is_closed_form();
-    let (first, then): (Vec<u32>, Vec<u32>) = boundary.iter().copied().partition(closed);
-    let calls: Vec<(&str, u32)> = first.iter().chain(&then).map(|&k| (path(k), k)).collect();
+    let closed: Vec<(&str, u32)> = boundary
+        .iter()
+        .copied()
+        .filter(|&k| plan.surfaces[k as usize].kind.is_closed_form())
+        .map(|k| (path(k), k))
+        .collect();
     edit::call_each(
         &mut module,
         "trace_faces",
-        &["trace_plane", "trace_bilinear", "trace_search"],
-        &calls,
+        &["trace_plane", "trace_bilinear"],
+        &closed,
+    )
+    .map_err(internal)?;
+    let searched_end = boundary
+        .iter()
+        .rfind(|&&k| tree::searched(&plan.surfaces[k as usize]))
+        .map(|&k| k + 1);
+    edit::repeat_call(
+        &mut module,
+        "trace_faces",
+        "trace_searched",
+        searched_end.as_slice(),
     )
     .map_err(internal)?;
     // The proxies' fragments: each surface of a kind its own path.
@@ -547,12 +594,23 @@ pub(crate) fn build(
     let mut module = baked.into_owned();
     naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
     let info = validate(&module)?;
+    let buffered = module.global_variables.iter().any(|(_, g)| {
+        g.name.as_deref() == Some("tree")
+            && g.space
+                == naga::AddressSpace::Storage {
+                    access: naga::StorageAccess::LOAD,
+                }
+    });
+    if !buffered {
+        tree_nodes.clear();
+    }
     Ok(ShaderModule {
         module,
         info,
         functions,
         face_kinds: plan.kinds(),
         scene: None,
+        tree: tree_nodes,
     })
 }
 
@@ -622,7 +680,11 @@ fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
     let mut constants = naga::back::PipelineConstants::default();
     for (name, value) in [
         ("CELL_MARGIN", CELL_MARGIN),
-        ("BLOCK_CELLS", BLOCK_CELLS as f64),
+        (
+            "TREE_FLOOR",
+            (2 * crate::plan::enclosure::MAX_LEVEL + SHADER_RAY_LEVELS) as f64,
+        ),
+        ("F32_SLACK", F32_SLACK),
         ("CELL_REACH", CELL_REACH),
         ("MAX_STEPS", MAX_STEPS as f64),
         ("PATIENCE", PATIENCE as f64),

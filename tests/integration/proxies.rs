@@ -30,11 +30,18 @@ fn render(renderer: &Renderer, camera: &Camera, options: &RenderOptions) -> Imag
 /// for rays that graze the silhouette, where each search may find the other
 /// of two roots (at most 1% of the pixels, each beside a miss; the proxies
 /// find the nearer one more often: a cell's own search starts closer).
+/// The proxies' shells run Newton from their seeds, not the certified
+/// search: a ray that passes a silhouette within Newton's tolerance (1e-5
+/// of the radius) may be a hit for them and a miss, rightly, for the
+/// certified search. Such a pixel is allowed only beside a miss, at most
+/// 0.2% of the hits, and where the CPU's f64 certified search (the oracle)
+/// sides with the full-screen one.
 #[test]
 fn proxies_draw_what_the_full_screen_search_draws() {
     for (name, source) in common::examples() {
         let compiled = compile(&name, &source, Method::Exact);
         let [proxies, full] = renderers(&compiled);
+        let oracle = Renderer::new(&compiled, tpps::render::Backend::Cpu).unwrap();
         let radius = compiled.solid.bounds().radius as f32;
         for (theta, phi) in VIEWS {
             let view = View {
@@ -50,27 +57,40 @@ fn proxies_draw_what_the_full_screen_search_draws() {
                 let inside = (0..width as i64).contains(&x) && (0..height as i64).contains(&y);
                 !inside || !f.at(x as u32, y as u32).is_finite()
             };
-            let (mut hits, mut apart) = (0, 0);
+            let silhouette = |x: i64, y: i64| {
+                (-1..=1)
+                    .flat_map(|dy| (-1..=1).map(move |dx| (x + dx, y + dy)))
+                    .any(|(x, y)| miss(x, y))
+            };
+            let truth = oracle.depth(&camera, &options).unwrap();
+            let (mut hits, mut apart, mut grazed) = (0, 0, 0);
             for y in 0..height {
                 for x in 0..width {
                     let (a, b) = (p.at(x, y), f.at(x, y));
                     let here = format!("{name} θ={theta} φ={phi} ({x}, {y})");
-                    assert_eq!(a.is_finite(), b.is_finite(), "{here}: hit by one only");
+                    if a.is_finite() != b.is_finite() {
+                        let sided = truth.at(x, y).is_finite() == b.is_finite();
+                        let beside = silhouette(x as i64, y as i64);
+                        assert!(sided && beside, "{here}: hit by one only");
+                        grazed += 1;
+                        continue;
+                    }
                     if !a.is_finite() {
                         continue;
                     }
                     hits += 1;
                     if (a - b).abs() > 1e-3 * radius {
                         apart += 1;
-                        let (x, y) = (x as i64, y as i64);
-                        let silhouette = (-1..=1)
-                            .flat_map(|dy| (-1..=1).map(move |dx| (x + dx, y + dy)))
-                            .any(|(x, y)| miss(x, y));
-                        assert!(silhouette, "{here}: at {a}, not {b}, off the silhouette");
+                        let beside = silhouette(x as i64, y as i64);
+                        assert!(beside, "{here}: at {a}, not {b}, off the silhouette");
                     }
                 }
             }
             assert!(hits > 200, "{name} θ={theta} φ={phi}: {hits} pixels hit");
+            assert!(
+                grazed as f64 <= 0.002 * hits as f64,
+                "{name} θ={theta} φ={phi}: {grazed} of {hits} pixels hit by one only"
+            );
             assert!(
                 apart as f64 <= 0.01 * hits as f64,
                 "{name} θ={theta} φ={phi}: {apart} of {hits} pixels apart"

@@ -208,7 +208,11 @@ fn timestamps_time_the_frame_where_the_device_has_them() {
     let source = std::fs::read_to_string(common::root().join("examples/cone.tpps")).unwrap();
     let compiled = compile("cone", &source, Method::Exact);
     let pipeline = gpu
-        .pipeline(compiled.naga_module(), tpps::render::gpu::FORMAT)
+        .pipeline(
+            compiled.naga_module(),
+            compiled.tree(),
+            tpps::render::gpu::FORMAT,
+        )
         .unwrap();
     let has = gpu
         .device

@@ -130,7 +130,7 @@ fn render_exported(
         .expect("naga reads glslang's SPIR-V");
     // The full-screen triangle is the ray caster's own vertex stage.
     let pipeline = gpu
-        .pipeline_from((vertex, "vs_main"), (&module, "main"), FORMAT, 32)
+        .pipeline_from((vertex, "vs_main"), (&module, "main"), &[], FORMAT, 32)
         .unwrap();
     let floats = [
         size.0 as f32,

@@ -20,13 +20,23 @@ pub(crate) fn compile(
     target: Option<TargetArg>,
     method: Method,
     stage: Option<StageArg>,
-    output: Option<&Path>,
+    (output, trees): (Option<&Path>, Option<&Path>),
     stats: bool,
     (up, section): (Option<DVec3>, Option<Plane>),
 ) -> Result<ExitCode, Failure> {
     let target = TargetArg::resolve(target, output)?;
     if let Some(output) = output {
         writable(output)?;
+    }
+    if let Some(trees) = trees {
+        if matches!(target, Target::ShaderToy | Target::Html) {
+            return Err(
+                "--trees writes the buffer a shader binds; --target shadertoy and html hold the trees themselves"
+                    .to_string()
+                    .into(),
+            );
+        }
+        writable(trees)?;
     }
     let glsl = matches!(target, Target::Glsl | Target::GlslEs);
     if stage.is_some() && !glsl {
@@ -55,7 +65,12 @@ pub(crate) fn compile(
     };
     if scene.has_blocks() && pick.is_none() {
         let page = page_options(path, None, up, section);
-        return compile_scene(&source, scene, (target, variant, page), (output, stats));
+        return compile_scene(
+            &source,
+            scene,
+            (target, variant, page),
+            (output, trees, stats),
+        );
     }
     let Some(checked) = only(&source, scene, pick, report)? else {
         return Ok(ExitCode::FAILURE);
@@ -129,7 +144,19 @@ pub(crate) fn compile(
             );
         }
     }
+    write_trees(trees, compiled.tree())?;
     write_output(output, &bytes, target.is_binary())
+}
+
+/// Writes the trees' buffer where `--trees` asks, as the shader's header
+/// lays it out (little-endian, `TreeNode` after `TreeNode`; empty where
+/// the shader searches no surface).
+fn write_trees(path: Option<&Path>, nodes: &[tpps::shader::tree::TreeNode]) -> Result<(), Failure> {
+    if let Some(path) = path {
+        std::fs::write(path, bytemuck::cast_slice(nodes))
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(())
 }
 
 /// `tpps compile` of a whole scene: one module of its shapes.
@@ -137,7 +164,7 @@ fn compile_scene(
     source: &Source,
     scene: tpps::Scene,
     (target, variant, page): (Target, Variant, render::page::PageOptions),
-    (output, stats): (Option<&Path>, bool),
+    (output, trees, stats): (Option<&Path>, Option<&Path>, bool),
 ) -> Result<ExitCode, Failure> {
     if matches!(target, Target::Glsl | Target::GlslEs) {
         return Err(format!(
@@ -188,6 +215,7 @@ fn compile_scene(
             stderr_line!("shape {k}: {}", names.join(", "));
         }
     }
+    write_trees(trees, compiled.tree())?;
     write_output(output, &bytes, target.is_binary())
 }
 

@@ -106,6 +106,12 @@ enum Command {
         /// Output file (stdout when absent; SPIR-V needs one).
         #[arg(short, long)]
         output: Option<PathBuf>,
+        /// Also write what the shader's `tree` storage buffer holds (the
+        /// enclosure trees its search walks, as its header lays them out)
+        /// to this file, for binding it elsewhere (not for shadertoy and
+        /// html, which hold them).
+        #[arg(long, value_name = "FILE")]
+        trees: Option<PathBuf>,
         /// Print node counts before and after sharing, and IR sizes, per
         /// generated function (to stderr).
         #[arg(long)]
@@ -263,6 +269,7 @@ fn main() -> ExitCode {
             method,
             stage,
             output,
+            trees,
             stats,
             up,
             section,
@@ -271,7 +278,7 @@ fn main() -> ExitCode {
             target,
             method.into(),
             stage,
-            output.as_deref(),
+            (output.as_deref(), trees.as_deref()),
             stats,
             (up, section),
         ),

@@ -3,15 +3,7 @@
 
 use super::tables::FaceBox;
 use crate::geom::{DVec2, DVec3, Ray};
-
-/// A candidate solution: free parameters, t, and the face's normal there
-/// (∂M/∂a × ∂M/∂b, unnormalised).
-#[derive(Clone, Copy)]
-pub(super) struct Root {
-    pub ab: DVec2,
-    pub t: f64,
-    pub normal: DVec3,
-}
+use crate::search::Root;
 
 /// The roots on a bilinear patch P + sA + rB + srC, s, r in [0, 1], with
 /// M at the box corners `corners` in winding order: projected on two axes
@@ -70,6 +62,7 @@ pub(super) fn bilinear_roots(
             ab,
             t: (point - ray.origin).dot(ray.dir),
             normal: (a + c * r).cross(b + c * si) / area,
+            certain: true,
         })
     })
 }

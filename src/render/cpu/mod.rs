@@ -109,11 +109,7 @@ impl CpuRenderer {
         let surfaces: Vec<SurfaceTable> = plan
             .surfaces
             .into_iter()
-            .map(|surface| {
-                let newton = matches!(surface.kind, FaceKind::Curved | FaceKind::Flat)
-                    || (!search.specialise && surface.kind.is_boundary());
-                SurfaceTable::new(surface, newton, bounds.radius)
-            })
+            .map(|surface| SurfaceTable::new(surface, bounds.radius))
             .collect();
         let mut order: Vec<usize> = (0..surfaces.len()).collect();
         order.sort_by_key(|&k| match surfaces[k].surface.kind {

@@ -1,15 +1,16 @@
-//! One ray through the CPU renderer's tables: the exact method of the
-//! shader's `trace_between`, step for step, with the candidates ordered by
-//! tables the shader has no cheap room for.
+//! One ray through the CPU renderer's tables: the closed forms and the fold
+//! search of the shader's `trace_between`, step for step, and every other
+//! surface by the certified search (`crate::search`), its f64 oracle.
 
-use super::closed::{bilinear_roots, Root};
-use super::tables::{FaceBox, Region, SurfaceTable};
+use super::closed::bilinear_roots;
+use super::tables::FaceBox;
 use super::CpuRenderer;
 use crate::folds::ParamBox;
 use crate::geom::{across, solve3, DMat3, DVec2, DVec3, Ray};
 use crate::plan::fold::{Fold, FoldPoint};
-use crate::plan::{FaceKind, SurfacePoint};
+use crate::plan::FaceKind;
 use crate::render::shading::{Hit, FOLD_FACE};
+use crate::search::{self, Root};
 use crate::solid::Range;
 use crate::tuning::exact_method::{
     CELL_MARGIN, CONVERGENCE, EDGE_TOLERANCE, GRAZING, NUDGE, SINGULAR_NORMAL,
@@ -19,8 +20,8 @@ use crate::tuning::exact_method::{
 #[derive(Default)]
 pub(super) struct Scratch {
     values: Vec<f64>,
-    cells: Vec<Candidate>,
-    flat_cells: Vec<Candidate>,
+    candidates: Vec<Candidate>,
+    search: search::Scratch,
 }
 
 impl Scratch {
@@ -30,30 +31,19 @@ impl Scratch {
     }
 }
 
-/// What a ray may meet at t = `along`, which orders the search: where the
-/// ray enters the cell's box (or sphere), or meets the plane; among a flat
-/// face's cells, the squared distance of the cell's centre from the ray's
-/// point on the plane.
+/// What a ray may meet, from t = `along` on (where it enters the bounds of
+/// a surface's enclosure tree, or a fold cell's sphere), which orders the
+/// search.
 struct Candidate {
     along: f64,
     target: Target,
 }
 
-/// A Newton cell of a surface, a whole flat face, or a cell of the fold.
+/// A surface searched over its enclosure tree, or a cell of the fold.
 #[derive(Clone, Copy)]
 enum Target {
-    Cell { surface: usize, cell: usize },
-    Flat { surface: usize },
+    Surface(usize),
     Fold { cell: usize },
-}
-
-/// What Newton solves for besides the free parameters: t along the ray, or
-/// nothing on a flat face, where t is the plane's and the plane's normal
-/// takes the ray's place in the Jacobian.
-#[derive(Clone, Copy, PartialEq)]
-enum Aim {
-    Ray,
-    Plane { t: f64, normal: DVec3 },
 }
 
 /// A ray being traced: the nearest hit so far and the work done.
@@ -70,13 +60,15 @@ pub(super) struct Tracer<'a> {
 
 impl<'a> Tracer<'a> {
     /// The nearest hit with t in [t_lo, t_hi): as `trace_between` in the
-    /// shader.
+    /// shader, with the curved and flat faces found by the certified search.
     pub fn trace_between(
         renderer: &'a CpuRenderer,
         ray: &Ray,
         (t_lo, t_hi): (f64, f64),
         scratch: &'a mut Scratch,
     ) -> Hit {
+        // The solid's bounding sphere, as the shader's: where the picture
+        // is framed and the depth range is set.
         let Some((enter, leave)) = renderer.bounds.sphere().span(ray) else {
             return Hit::MISS;
         };
@@ -86,8 +78,8 @@ impl<'a> Tracer<'a> {
         }
         let Scratch {
             values,
-            cells,
-            flat_cells,
+            candidates,
+            search,
         } = scratch;
         let mut tracer = Tracer {
             renderer,
@@ -101,8 +93,8 @@ impl<'a> Tracer<'a> {
             solves: 0,
             values,
         };
-        tracer.gather(cells);
-        tracer.search(cells, flat_cells);
+        tracer.gather(candidates);
+        tracer.search(candidates, search);
         Hit {
             iterations: tracer.steps,
             solves: tracer.solves,
@@ -110,21 +102,15 @@ impl<'a> Tracer<'a> {
         }
     }
 
-    /// Tries the closed forms, and gathers the cells of the curved faces
-    /// that the ray nears, the flat faces it meets and the fold's cells
-    /// whose sphere it passes through.
-    fn gather(&mut self, cells: &mut Vec<Candidate>) {
+    /// Tries the closed forms, and gathers the surfaces whose enclosure
+    /// the ray enters and the fold's cells whose sphere it passes through.
+    fn gather(&mut self, candidates: &mut Vec<Candidate>) {
         let ray = self.ray;
         // Found at the first bilinear face, if any.
         let mut across_ray = None;
-        cells.clear();
+        candidates.clear();
         for &index in &self.renderer.order {
             let table = &self.renderer.surfaces[index];
-            // No face whose sphere the ray misses, or enters beyond the best
-            // hit, can hold a nearer one.
-            if !table.surface.sphere.entered_before(&ray, self.best.t) {
-                continue;
-            }
             let fbox = table.face_box();
             match self.renderer.kind(table) {
                 // Not boundary, or no area: never hit (as in the shader).
@@ -152,48 +138,19 @@ impl<'a> Tracer<'a> {
                     }
                     self.count(1, 1);
                 }
-                // A flat face meets the ray once, at its plane: it is
-                // searched in turn with the curved faces' cells.
-                FaceKind::Flat => {
-                    let plane = table.surface.plane.expect("a flat face has its plane");
-                    let t = plane.crossing(&ray);
-                    if t >= self.t_near && t < self.best.t {
-                        cells.push(Candidate {
-                            along: t,
-                            target: Target::Flat { surface: index },
-                        });
-                    }
-                    self.solves += table.surface.cells[0] * table.surface.cells[1];
-                }
-                FaceKind::Curved => {
-                    let limit = self.best.t;
-                    // The squared distance of the centre from the ray is
-                    // its squared distance from the origin less t² (the
-                    // direction is a unit vector).
-                    let near = |centre: DVec3, reach: f64| {
-                        let gap = centre - ray.origin;
-                        let t = gap.dot(ray.dir);
-                        gap.length_squared() - t * t <= reach * reach && t - reach < limit
+                FaceKind::Flat | FaceKind::Curved => {
+                    let Some(bounds) = table.surface.tree.bounds() else {
+                        continue;
                     };
-                    table.near_cells(near, |cell| {
-                        let entry = match &table.cells[cell].cell_box {
-                            Some(cell_box) => cell_box.entry_before(&ray, limit),
-                            None => Some(
-                                (table.cells[cell].centre.point - ray.origin).dot(ray.dir)
-                                    - table.cells[cell].reach,
-                            ),
-                        };
-                        if let Some(along) = entry {
-                            cells.push(Candidate {
-                                along,
-                                target: Target::Cell {
-                                    surface: index,
-                                    cell,
-                                },
+                    match bounds.span(&ray) {
+                        Some((enter, leave)) if enter < self.best.t && leave >= self.t_near => {
+                            candidates.push(Candidate {
+                                along: enter,
+                                target: Target::Surface(index),
                             });
                         }
-                    });
-                    self.solves += table.surface.cells[0] * table.surface.cells[1];
+                        _ => {}
+                    }
                 }
             }
         }
@@ -201,7 +158,7 @@ impl<'a> Tracer<'a> {
             for (cell, fold_cell) in fold.cells.iter().enumerate() {
                 match fold_cell.sphere.span(&ray) {
                     Some((enter, leave)) if enter < self.best.t && leave >= self.t_near => {
-                        cells.push(Candidate {
+                        candidates.push(Candidate {
                             along: enter,
                             target: Target::Fold { cell },
                         });
@@ -213,21 +170,31 @@ impl<'a> Tracer<'a> {
         }
     }
 
-    /// Searches the gathered candidates nearest first over all of them (by
-    /// where the ray enters a cell's box, or meets the plane), so that a
-    /// root found early culls what lies behind it on every face. (The
-    /// shader, without cheap arrays, searches them face by face.)
-    fn search(&mut self, cells: &mut [Candidate], flat_cells: &mut Vec<Candidate>) {
-        cells.sort_unstable_by(|p, q| p.along.total_cmp(&q.along));
-        for candidate in cells.iter() {
+    /// Searches the gathered candidates nearest first, so that a root
+    /// found early culls what lies behind it on every surface.
+    fn search(&mut self, candidates: &mut [Candidate], scratch: &mut search::Scratch) {
+        candidates.sort_unstable_by(|p, q| p.along.total_cmp(&q.along));
+        for candidate in candidates.iter() {
             if candidate.along >= self.best.t {
                 break;
             }
             match candidate.target {
-                Target::Cell { surface, cell } => self.cell_roots(surface, cell),
-                Target::Flat { surface } => self.flat_root(surface, candidate.along, flat_cells),
+                Target::Surface(index) => self.surface_root(index, scratch),
                 Target::Fold { cell } => self.fold_roots(cell),
             }
+        }
+    }
+
+    /// The certified search of surface `index` for a root nearer than the
+    /// best.
+    fn surface_root(&mut self, index: usize, scratch: &mut search::Scratch) {
+        let table = &self.renderer.surfaces[index];
+        let mut work = search::Work::default();
+        let span = (self.t_near, self.best.t);
+        let root = search::nearest(&table.surface, &self.ray, span, scratch, &mut work);
+        self.count(work.steps, work.boxes);
+        if let Some(root) = root {
+            self.consider(index, table.face_box(), root);
         }
     }
 
@@ -268,126 +235,6 @@ impl<'a> Tracer<'a> {
             .surface
             .eval(ab.x, ab.y, self.values);
         e.d_a.cross(e.d_b)
-    }
-
-    /// The root of flat face `index`, where the ray meets its plane at `t`,
-    /// if that point is on the face. Only the point's parameters are solved
-    /// for, cell by cell from the nearest to the point, with the plane's
-    /// normal in place of the ray's direction. `cells` is working memory.
-    fn flat_root(&mut self, index: usize, t: f64, cells: &mut Vec<Candidate>) {
-        let table = &self.renderer.surfaces[index];
-        let normal = table
-            .surface
-            .plane
-            .expect("a flat face has its plane")
-            .normal;
-        let fbox = table.face_box();
-        let x = self.ray.at(t);
-        let near = |centre: DVec3, reach: f64| (centre - x).length_squared() <= reach * reach;
-        cells.clear();
-        table.near_cells(near, |cell| {
-            let key = match &table.cells[cell].cell_box {
-                Some(cell_box) if !cell_box.holds(x) => None,
-                _ => Some((table.cells[cell].centre.point - x).length_squared()),
-            };
-            if let Some(along) = key {
-                cells.push(Candidate {
-                    along,
-                    target: Target::Cell {
-                        surface: index,
-                        cell,
-                    },
-                });
-            }
-        });
-        cells.sort_unstable_by(|p, q| p.along.total_cmp(&q.along));
-        let cells = cells.iter().filter_map(|candidate| match candidate.target {
-            Target::Cell { cell, .. } => Some(cell),
-            _ => None,
-        });
-        for cell in cells {
-            let aim = Aim::Plane { t, normal };
-            let region = table.cell_region(cell);
-            let root = self.newton(table, region, table.cells[cell].centre, aim);
-            // The plane meets the ray once: a root on the face ends the
-            // search.
-            if let Some(root) = root.filter(|root| fbox.holds(root.ab)) {
-                self.consider(index, fbox, root);
-                return;
-            }
-        }
-    }
-
-    /// Newton along the ray in one cell, from its centre; and again in each
-    /// of its quarters whose box the ray enters before the best hit when
-    /// the ray meets the cell nearly edge-on (at its centre or at the root):
-    /// there the ray may cross the cell twice, and Newton from a centre
-    /// turned away from the ray finds one of the roots, or none.
-    fn cell_roots(&mut self, index: usize, cell: usize) {
-        let table = &self.renderer.surfaces[index];
-        let fbox = table.face_box();
-        let limit = self.best.t;
-        let region = table.cell_region(cell);
-        let centre = table.cells[cell].centre;
-        let root = self.newton(table, region, centre, Aim::Ray);
-        let again = edge_on(centre.d_a.cross(centre.d_b), self.ray.dir)
-            || root.is_some_and(|root| edge_on(root.normal, self.ray.dir));
-        if let Some(root) = root {
-            self.consider(index, fbox, root);
-        }
-        if !again {
-            return;
-        }
-        for (q, quarter) in table.cells[cell].quarters.iter().enumerate() {
-            if let Some(cell_box) = &quarter.cell_box {
-                if cell_box.entry_before(&self.ray, limit).is_none() {
-                    continue;
-                }
-            }
-            if let Some(root) = self.newton(table, region.quarter(q), quarter.centre, Aim::Ray) {
-                self.consider(index, fbox, root);
-            }
-        }
-    }
-
-    /// Newton from the centre of `region` (where the face is `centre`), kept
-    /// inside the widened region: the root it converges to, if any.
-    fn newton(
-        &mut self,
-        table: &SurfaceTable,
-        region: Region,
-        centre: SurfacePoint,
-        aim: Aim,
-    ) -> Option<Root> {
-        let ray = self.ray;
-        let search = &self.renderer.search;
-        let tolerance = CONVERGENCE * self.renderer.bounds.radius;
-        let (lo, hi) = region.widened();
-        let (mut ab, mut e) = (region.centre(), centre);
-        let (mut t, third) = match aim {
-            Aim::Ray => ((e.point - ray.origin).dot(ray.dir), -ray.dir),
-            Aim::Plane { t, normal } => (t, normal),
-        };
-        let mut outward = 0;
-        for _ in 0..search.max_steps {
-            self.steps += 1;
-            let step = solve3([e.d_a, e.d_b, third], e.point - ray.at(t))?;
-            let wanted = ab - step.truncate();
-            ab = wanted.clamp(lo, hi);
-            outward = if wanted == ab { 0 } else { outward + 1 };
-            if outward >= search.patience {
-                return None;
-            }
-            if aim == Aim::Ray {
-                t -= step.z;
-            }
-            e = table.surface.eval(ab.x, ab.y, self.values);
-            if (e.point - ray.at(t)).length_squared() < tolerance * tolerance {
-                let normal = e.d_a.cross(e.d_b);
-                return Some(Root { ab, t, normal });
-            }
-        }
-        None
     }
 
     /// Newton on the fold in one cell, from its centre; and again in each of

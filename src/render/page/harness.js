@@ -278,6 +278,14 @@
     }
     const buffer = (label, size) =>
       device.createBuffer({ label, size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    // The enclosure trees the search reads, for the pipelines that read
+    // them (a pipeline laid out from its shader has the binding only then).
+    let trees = null;
+    if (solid.tree.entries.length > 0) {
+      const bytes = Uint8Array.from(atob(solid.tree.bytes), (c) => c.charCodeAt(0));
+      trees = device.createBuffer({ label: "tpps enclosure trees", size: bytes.length, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
+      device.queue.writeBuffer(trees, 0, bytes);
+    }
     // Each draw: its pipeline, its uniforms and their bind group.
     const draws = (solid.scene ? solid.scene.solids : [{ entry: "fs_main" }]).map((placed) => {
       const pipeline = pipelines.get(placed.entry);
@@ -287,6 +295,9 @@
       if (solid.scene) {
         embedding = buffer("tpps embedding", solid.scene.embedding.bytes);
         resources.push({ binding: 1, resource: { buffer: embedding } });
+      }
+      if (solid.tree.entries.includes(placed.entry)) {
+        resources.push({ binding: 2, resource: { buffer: trees } });
       }
       const bindGroup = device.createBindGroup({ layout: pipeline.getBindGroupLayout(0), entries: resources });
       return { pipeline, camera, embedding, bindGroup };

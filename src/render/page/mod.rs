@@ -38,6 +38,7 @@ use crate::backend::BackendError;
 use crate::geom::DMat4;
 use crate::geom::DVec3;
 use crate::look::{CAMERA_FIELDS, EMBEDDING_FIELDS};
+use crate::shader::tree::TreeNode;
 use crate::{Compiled, CompiledScene};
 use serde_json::{json, Value};
 
@@ -60,6 +61,23 @@ pub struct PageOptions {
     pub size: (u32, u32),
 }
 
+/// The trees' storage buffer as the harness makes it: its bytes in
+/// base64, and the entry points whose pipelines bind it.
+struct Trees {
+    bytes: String,
+    entries: Vec<String>,
+}
+
+impl Trees {
+    fn of(module: &naga::Module, info: &naga::valid::ModuleInfo, nodes: &[TreeNode]) -> Trees {
+        use base64::Engine;
+        Trees {
+            bytes: base64::engine::general_purpose::STANDARD.encode(bytemuck::cast_slice(nodes)),
+            entries: super::gpu::entries_reading_trees(module, info),
+        }
+    }
+}
+
 /// A page's solid as the harness reads it: the JSON the page holds, and
 /// what [`serve`] sends on each save.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,7 +86,16 @@ pub struct SolidData(pub Value);
 impl SolidData {
     /// `compiled` as `options` show it; a failure is the WGSL backend's.
     pub fn new(compiled: &Compiled, options: &PageOptions) -> Result<SolidData, BackendError> {
-        Ok(SolidData::of(&[&compiled.solid], compiled.wgsl()?, options))
+        let trees = Trees::of(
+            compiled.naga_module(),
+            compiled.naga_info(),
+            compiled.tree(),
+        );
+        Ok(SolidData::of(
+            &[&compiled.solid],
+            (compiled.wgsl()?, trees),
+            options,
+        ))
     }
 
     /// A compiled scene as `options` show it, framed on `solids` (the
@@ -103,7 +130,8 @@ impl SolidData {
             }
         }
         placed_solids.sort_by_key(|(index, _)| *index);
-        let mut data = SolidData::of(solids, scene.wgsl()?, options).0;
+        let trees = Trees::of(scene.naga_module(), scene.naga_info(), scene.tree());
+        let mut data = SolidData::of(solids, (scene.wgsl()?, trees), options).0;
         let offsets: serde_json::Map<String, Value> = EMBEDDING_FIELDS
             .iter()
             .zip(EmbeddingUniform::FIELD_OFFSETS)
@@ -136,8 +164,12 @@ impl SolidData {
     }
 
     /// The data of `solids` (one, or a scene's seen together) drawn by
-    /// `wgsl`.
-    fn of(solids: &[&crate::solid::Solid], wgsl: String, options: &PageOptions) -> SolidData {
+    /// `wgsl` with its trees.
+    fn of(
+        solids: &[&crate::solid::Solid],
+        (wgsl, trees): (String, Trees),
+        options: &PageOptions,
+    ) -> SolidData {
         let (width, height) = options.size;
         let orbit = options.view.orbiting(solids, width, height);
         let axes = OrbitAxes::new(options.view.up);
@@ -152,6 +184,10 @@ impl SolidData {
         SolidData(json!({
             "name": options.name,
             "wgsl": wgsl,
+            "tree": {
+                "bytes": trees.bytes,
+                "entries": trees.entries,
+            },
             "uniform": {
                 "bytes": std::mem::size_of::<CameraUniform>(),
                 "offsets": offsets,

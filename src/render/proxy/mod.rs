@@ -193,15 +193,19 @@ impl ProxyPipeline {
                 entries,
             })
         };
-        let camera_layout = layout(&[entry(
-            0,
-            wgpu::ShaderStages::VERTEX_FRAGMENT,
-            wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-        )]);
+        // The camera, and the trees the whole search reads.
+        let camera_layout = layout(&[
+            entry(
+                0,
+                wgpu::ShaderStages::VERTEX_FRAGMENT,
+                wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+            ),
+            super::gpu::tree_layout_entry(),
+        ]);
         let tiles = |read_only| wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Storage { read_only },
             has_dynamic_offset: false,
@@ -366,10 +370,12 @@ impl ProxyPipeline {
             (&full, "fs_main"),
             searched,
         );
+        let trees = super::gpu::tree_buffer(device, compiled.tree());
         let (mut buffers, camera_group) = super::gpu::uniforms(
             device,
             &camera_layout,
             &[std::mem::size_of::<CameraUniform>() as u64],
+            Some(&trees),
         );
         let uniforms = buffers.remove(0);
         let shade = ShadeMode::default();

@@ -95,10 +95,11 @@ impl GpuScene {
         let count: usize = scene.shapes.iter().map(|s| s.solids.len()).sum();
         let mut pipelines = Vec::with_capacity(scene.shapes.len());
         let mut placed: Vec<Option<Placed>> = (0..count).map(|_| None).collect();
+        let trees = super::super::gpu::tree_buffer(&gpu.device, scene.tree());
         for (k, shape) in scene.shapes.iter().enumerate() {
             let pipeline = EmbeddedSolid::with_shader(
                 &gpu.device,
-                &module,
+                (&module, &trees),
                 &shape.entry_point,
                 format,
                 DEPTH,
