@@ -280,22 +280,18 @@ fn edge_on(n: vec3<f32>, dir: vec3<f32>) -> bool {
 // The certified search over a surface's enclosure tree (`crate::search` is
 // its f64 oracle; `shader::tree` packs the trees). The ray is two planes
 // across it, e1 and e2, so a root is a zero of G(a, b) = (e1 · (M - o),
-// e2 · (M - o)). Boxes are taken depth first, the nearer half first, and
-// one that the ray enters only beyond the best hit is passed over. In a
-// leaf the Krawczyk test with the leaf's interval partials decides: no
-// root in it (culled), exactly one (Newton kept in the box reaches it), or
-// undecided: then the box is halved for this ray, each half's bounds the
-// mean-value form about its middle with the leaf's partials (they hold on
-// every part of the leaf), down to TREE_FLOOR halvings of the surface's
-// rectangle (the tree's and the ray's together); past them,
-// or where the leaf's bounds are not finite (a pole, a part where M is
-// undefined), Newton runs from the box's middle, unproven. Every bound
-// and residual is widened by F32_SLACK of its magnitudes, so f32 rounding
-// culls no box that holds a root.
-//
-// As the other searches, one loop with one face evaluation a pass (a
-// Newton step or a ray box's middle): software rasterisers run
-// neighbouring pixels in lock-step, and pay for the longest one alone.
+// e2 · (M - o)). The tree is walked depth first by its nodes' bounds, the
+// nearer half first, and a node the ray enters only beyond the best hit is
+// passed over. In a leaf the Krawczyk test with the leaf's interval
+// partials decides: no root in it (culled), exactly one (Newton kept in
+// the box reaches it), at most one (G is one-to-one there: Newton from the
+// middle, the leaf halved where it fails), or undecided: then the leaf is
+// halved for this ray, each half's bounds the mean-value form about its
+// middle with the leaf's partials (they hold on every part of the leaf),
+// down to RAY_LEVELS halvings; past them, or where the leaf's bounds are
+// not finite (a pole, a part where M is undefined), Newton runs from the
+// box's middle, unproven. Every bound and residual is widened by F32_SLACK
+// of its magnitudes, so f32 rounding culls no box that holds a root.
 
 // One node of a tree (`shader::tree::TreeNode`).
 struct TreeNode {
@@ -309,10 +305,9 @@ struct TreeNode {
     bounds_hi: vec3<f32>,
     // 1 where the bounds are finite and M is defined over the whole box.
     sound: u32,
-    // M at the box's middle; `level`: the halvings of the surface's
-    // rectangle that made the box, along a and b together.
+    // M at the box's middle; `face`: the surface's index.
     point: vec3<f32>,
-    level: u32,
+    face: u32,
     // dM/da and dM/db over the box.
     d_a_lo: vec3<f32>,
     d_a_hi: vec3<f32>,
@@ -324,38 +319,62 @@ struct TreeNode {
 // at its `Surface::tree`.
 @group(0) @binding(2) var<storage, read> tree: array<TreeNode>;
 
-// Generated: 2 · enclosure::MAX_LEVEL + SHADER_RAY_LEVELS.
-override TREE_FLOOR: u32;
+// Generated: tuning's SHADER_RAY_LEVELS, the halvings a leaf takes for a
+// ray, at most.
+override RAY_LEVELS: u32;
+// Newton steps of a VERDICT_UNIQUE box, at most.
+override UNIQUE_STEPS: u32;
 override F32_SLACK: f32;
 
-// A box waiting to be searched: its part of (a, b), the node whose bounds
-// hold it, and how often this ray halved it (0: the node's own box).
-struct TreeJob {
-    lo: vec2<f32>,
-    hi: vec2<f32>,
-    node: u32,
-    depth: u32,
+// The search keeps two small stacks, for an array a shader indexes by a
+// variable costs in proportion to its size on some GPUs (a ladder of
+// selects over every element): the nodes waiting, each as its index and
+// the bits of the t where the ray enters its bounds (no root in it is
+// nearer); and the parts of one leaf its ray halving left waiting, each as
+// its halvings and place along a and b (`part_box`). Their sizes: the
+// roots of five surfaces waiting (six at most are searched, one taken),
+// and a farther half waiting for each level of the path down the tree
+// (the nearer is taken at once); a waiting half for each of a leaf's halvings,
+// and the one taken (`shader::tree`'s tests check them against
+// enclosure::MAX_LEVEL and the tuning's ray levels).
+const NODE_STACK: u32 = 21u;
+const PART_STACK: u32 = 9u;
+
+// The stacks' start, spelled out as NO_BOX_POINTS is (HLSL's zero value
+// of a local array is refused by glslang).
+const NO_NODES = array<vec2<u32>, NODE_STACK>(
+    vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u),
+    vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u),
+    vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u),
+    vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u),
+);
+const NO_PARTS = array<vec2<u32>, PART_STACK>(
+    vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u),
+    vec2<u32>(0u), vec2<u32>(0u), vec2<u32>(0u),
+);
+
+// A part of a leaf: along a (x) and b (y), its halvings times 65536 plus
+// its place among the 2^halvings parts.
+fn part_levels(part: vec2<u32>) -> vec2<u32> {
+    return part >> vec2<u32>(16u);
 }
 
-// Jobs waiting, at most: one waiting half for each halving from the root
-// to TREE_FLOOR, and the box taken (`shader::tree`'s tests check that they
-// fit).
-const TREE_STACK: u32 = 32u;
-
-// The stack's start, spelled out as NO_BOX_POINTS is (HLSL's zero value
-// of a local array is refused by glslang).
-const NO_JOB = TreeJob(vec2<f32>(0.0), vec2<f32>(0.0), 0u, 0u);
-const NO_JOBS = array<TreeJob, TREE_STACK>(
-    NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB,
-    NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB,
-    NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB,
-    NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB, NO_JOB,
-);
+// The part's box in the leaf's box [lo, hi]: exact where the leaf's
+// widths are (power-of-two fractions), and the same edge for two parts
+// side by side, so that the parts cover the leaf.
+fn part_box(part: vec2<u32>, lo: vec2<f32>, hi: vec2<f32>) -> vec4<f32> {
+    let steps = vec2<f32>(vec2<u32>(1u) << part_levels(part));
+    let place = vec2<f32>(part & vec2<u32>(0xffffu));
+    let width = (hi - lo) / steps;
+    return vec4<f32>(lo + width * place, lo + width * (place + 1.0));
+}
 
 // What the Krawczyk test says of a box.
 const VERDICT_NONE: u32 = 0u;
 const VERDICT_ONE: u32 = 1u;
 const VERDICT_UNKNOWN: u32 = 2u;
+// At most one root (G is one-to-one on the box), not proven to be reached.
+const VERDICT_UNIQUE: u32 = 3u;
 
 // An interval vector as its middle and radius.
 struct Spread {
@@ -389,6 +408,8 @@ fn box_span(lo: vec3<f32>, hi: vec3<f32>, origin: vec3<f32>, inv: vec3<f32>) -> 
 // (middle, radius each): VERDICT_NONE where G's mean-value bounds or K
 // leave out 0 or the box, VERDICT_ONE where K lies strictly inside (one
 // root, and the simplified Newton map x - Y G(x) keeps to the box), else
+// VERDICT_UNIQUE where J_G's interval determinant leaves out 0 (no matrix
+// of the box's J_G is singular, so G is one-to-one on the box), else
 // VERDICT_UNKNOWN. `y` gets Y, the inverse of J_G's middle.
 fn krawczyk(g: vec2<f32>, r: f32, ja: array<vec2<f32>, 2>, jb: array<vec2<f32>, 2>, h: vec2<f32>, y: ptr<function, mat2x2<f32>>) -> u32 {
     for (var i = 0; i < 2; i++) {
@@ -399,9 +420,13 @@ fn krawczyk(g: vec2<f32>, r: f32, ja: array<vec2<f32>, 2>, jb: array<vec2<f32>, 
     }
     let m = mat2x2<f32>(ja[0].x, ja[1].x, jb[0].x, jb[1].x);
     let det = determinant(m);
+    // det over the box as a middle and a radius: ja0 jb1 - jb0 ja1.
+    let products = abs(ja[0].x) * jb[1].y + ja[0].y * (abs(jb[1].x) + jb[1].y) + abs(jb[0].x) * ja[1].y + jb[0].y * (abs(ja[1].x) + ja[1].y);
+    let det_rad = products + F32_SLACK * (abs(ja[0].x * jb[1].x) + abs(jb[0].x * ja[1].x));
+    let undecided = select(VERDICT_UNKNOWN, VERDICT_UNIQUE, abs(det) > det_rad);
     let scale = max(max(abs(ja[0].x), abs(ja[1].x)), max(abs(jb[0].x), abs(jb[1].x)));
     if !(abs(det) > 1e-6 * scale * scale) {
-        return VERDICT_UNKNOWN;
+        return undecided;
     }
     *y = mat2x2<f32>(m[1].y, -m[0].y, -m[1].x, m[0].x) * (1.0 / det);
     let yr = transpose(*y);
@@ -424,171 +449,246 @@ fn krawczyk(g: vec2<f32>, r: f32, ja: array<vec2<f32>, 2>, jb: array<vec2<f32>, 
         }
         proven = proven && abs(centre) + rad < h[i];
     }
-    return select(VERDICT_UNKNOWN, VERDICT_ONE, proven);
+    return select(undecided, VERDICT_ONE, proven);
 }
 
-// The nearest root of surface `face` (`surface`) in front of the best hit,
-// over its tree: it becomes the best hit. Its Newton steps and boxes.
-fn tree_hit(best: ptr<function, Hit>, face: u32, surface: Surface, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) -> vec2<u32> {
-    let box_ = face_box(face);
-    // A flat face's t is where the ray meets its plane, exact: Newton's,
-    // off the plane by up to the tolerance, would tie with a curved face at
-    // the rim it shares.
-    let flat = surface.kind == KIND_FLAT;
-    let plane = surface.plane;
-    let t_plane = (plane.w - dot(plane.xyz, origin)) / dot(plane.xyz, dir);
-    if flat && !(t_plane >= t_near && t_plane < (*best).t) {
-        return vec2<u32>(0u, 1u);
+// Pushes node `index` where the ray's `span` in its bounds meets
+// [t_near, t_far).
+fn push_node(stack: ptr<function, array<vec2<u32>, NODE_STACK>>, top: ptr<function, u32>, index: u32, span: vec2<f32>, t_far: f32, t_near: f32) {
+    if span.x <= span.y && span.x < t_far && span.y >= t_near && *top < NODE_STACK {
+        (*stack)[*top] = vec2<u32>(index, bitcast<u32>(span.x));
+        *top += 1u;
     }
+}
+
+// Pushes `part`'s halves along a (`along_a`) or b, the lower on top where
+// `lower_first`.
+fn halve(stack: ptr<function, array<vec2<u32>, PART_STACK>>, top: ptr<function, u32>, part: vec2<u32>, along_a: bool, lower_first: bool) {
+    // One more halving along the axis, the place doubled: the lower half.
+    let axis = vec2<u32>(u32(along_a), u32(!along_a));
+    let lower = part + axis * ((part & vec2<u32>(0xffffu)) + vec2<u32>(65536u));
+    let upper = lower + axis;
+    (*stack)[*top] = select(lower, upper, lower_first);
+    (*stack)[*top + 1u] = select(upper, lower, lower_first);
+    *top += 2u;
+}
+
+// What the test of a box says, and how the box is halved if it is.
+struct Decision {
+    verdict: u32,
+    // Y where the verdict is VERDICT_ONE.
+    y: mat2x2<f32>,
+    // Whether the box may be halved for the ray (sound, above the floor),
+    // along a or b, the lower half first.
+    halvable: bool,
+    along_a: bool,
+    lower_first: bool,
+}
+
+// The test of the box [lo, hi], a part of `node`'s made by `depth`
+// halvings, with `point` M at its middle: its bounds are its middle's
+// point and the leaf's partials (the mean-value form), and it is culled
+// where the ray meets them only outside [t_near, t_far).
+fn decide(node: TreeNode, lo: vec2<f32>, hi: vec2<f32>, depth: u32, point: vec3<f32>, planes: mat2x3<f32>, origin: vec3<f32>, inv: vec3<f32>, t_near: f32, t_far: f32) -> Decision {
+    var d = Decision(VERDICT_UNKNOWN, mat2x2<f32>(), false, false, false);
+    let h = 0.5 * (hi - lo);
+    let d_a = spread(node.d_a_lo, node.d_a_hi);
+    let d_b = spread(node.d_b_lo, node.d_b_hi);
+    let sound = node.sound != 0u;
+    let reach = (abs(d_a.mid) + d_a.rad) * h.x + (abs(d_b.mid) + d_b.rad) * h.y + F32_SLACK * (abs(point) + RADIUS);
+    let span = box_span(point - reach, point + reach, origin, inv);
+    if sound && !(span.x <= span.y && span.x < t_far && span.y >= t_near) {
+        d.verdict = VERDICT_NONE;
+        return d;
+    }
+    let gap = point - origin;
+    let g = vec2<f32>(dot(planes[0], gap), dot(planes[1], gap));
+    let r = F32_SLACK * (length(origin) + RADIUS + length(point));
+    let ja = array<vec2<f32>, 2>(spread_dot(planes[0], d_a), spread_dot(planes[1], d_a));
+    let jb = array<vec2<f32>, 2>(spread_dot(planes[0], d_b), spread_dot(planes[1], d_b));
+    var y = mat2x2<f32>();
+    if sound {
+        d.verdict = krawczyk(g, r, ja, jb, h, &y);
+    }
+    d.y = y;
+    // Halved along the parameter its bounds stretch along; the half nearer
+    // the ray's point on the box on top (the lower where the step towards
+    // G = 0 goes down G's slope along the axis).
+    d.halvable = sound && depth < RAY_LEVELS;
+    d.along_a = (length(d_a.mid) + length(d_a.rad)) * h.x >= (length(d_b.mid) + length(d_b.rad)) * h.y;
+    let slope = select(vec2<f32>(ja[0].x, ja[1].x), vec2<f32>(jb[0].x, jb[1].x), !d.along_a);
+    d.lower_first = !(dot(slope, g) > 0.0);
+    return d;
+}
+
+// The nearest root of the searched surfaces before `end` in front of the
+// best hit, over their trees: it becomes the best hit. Its Newton steps
+// and boxes.
+//
+// A round takes the next box: down the trees, by the nodes' bounds alone,
+// to the next leaf the ray enters before the best hit, or the next part
+// of a leaf the ray's halving left waiting. The box is tested (`decide`),
+// from M at its middle: excluded; or halved for the ray where undecided
+// (the leaf's partials hold over the halves, so no half is proven where
+// the leaf is not: halving narrows down where a root may be, to Newton at
+// RAY_LEVELS halvings); or solved by Newton from its middle, proven, or
+// where G is one-to-one (VERDICT_UNIQUE) halved if Newton fails. Every
+// surface's tree is walked in the one loop, and the loops are small and
+// apart: a GPU that runs neighbouring pixels in step (a software one runs
+// every branch, and a loop's body at least once) pays for few evaluations
+// of M, and for one search a ray, not one a surface.
+fn tree_hit(best: ptr<function, Hit>, end: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) -> vec2<u32> {
     let planes = across(dir);
-    let e1 = planes[0];
-    let e2 = planes[1];
     let tiny = 1.0 / BOUND_LIMIT;
     let inv = 1.0 / select(max(dir, vec3<f32>(tiny)), min(dir, vec3<f32>(-tiny)), dir < vec3<f32>(0.0));
     let tolerance = CONVERGENCE * RADIUS;
-    let rounding = F32_SLACK * (length(origin) + RADIUS);
-    var stack = NO_JOBS;
-    stack[0] = TreeJob(tree[surface.tree].lo, tree[surface.tree].hi, surface.tree, 0u);
-    var top = 1u;
-    var job = stack[0];
-    var node = tree[surface.tree];
-    var newton = false;
-    var y = mat2x2<f32>();
-    var proven = false;
-    var ab = vec2<f32>(0.0);
-    var k = 0u;
+    var nodes = NO_NODES;
+    var node_top = 0u;
+    var parts = NO_PARTS;
+    var part_top = 0u;
+    // The roots of the surfaces the ray may reach, the first on top. A
+    // flat face's t is where the ray meets its plane, exact (Newton's, off
+    // the plane by up to the tolerance, would tie with a curved face at the
+    // rim it shares): one the ray meets outside [t_near, t) is passed over.
+    for (var k = 0u; k < end; k++) {
+        let surface = surface_at(end - 1u - k);
+        let t_plane = flat_t(surface, origin, dir);
+        let searched = surface.kind == KIND_CURVED || (surface.kind == KIND_FLAT && t_plane >= t_near && t_plane < (*best).t);
+        if searched && reaches(best, surface.sphere, origin, dir) {
+            let span = box_span(tree[surface.tree].bounds_lo, tree[surface.tree].bounds_hi, origin, inv);
+            push_node(&nodes, &node_top, surface.tree, span, (*best).t, t_near);
+        }
+    }
+    // The leaf whose parts are waiting, and where the ray enters it.
+    var leaf = 0u;
+    var leaf_enter = 0.0;
     var steps = 0u;
     var boxes = 0u;
+    // The best root so far, (a, b, t, 1), and its surface.
     var nearest = vec4<f32>(0.0);
+    var nearest_face = 0u;
     loop {
-        // A job just taken whose verdict is wanted.
-        var fresh = false;
-        if !newton {
-            if top == 0u {
-                break;
-            }
-            top -= 1u;
-            job = stack[top];
-            node = tree[job.node];
-            boxes += 1u;
-            ab = 0.5 * (job.lo + job.hi);
-            if job.depth == 0u {
-                let span = box_span(node.bounds_lo, node.bounds_hi, origin, inv);
-                if !(span.x <= span.y && span.x < (*best).t && span.y >= t_near) {
-                    continue;
-                }
-                if node.first != 0u {
-                    // Both halves, the nearer on top.
-                    let first = tree[node.first];
-                    let second = tree[node.first + 1u];
-                    let near_first = box_span(first.bounds_lo, first.bounds_hi, origin, inv).x <= box_span(second.bounds_lo, second.bounds_hi, origin, inv).x;
-                    let far = select(node.first, node.first + 1u, near_first);
-                    let near = select(node.first + 1u, node.first, near_first);
-                    if top + 2u <= TREE_STACK {
-                        stack[top] = TreeJob(tree[far].lo, tree[far].hi, far, 0u);
-                        stack[top + 1u] = TreeJob(tree[near].lo, tree[near].hi, near, 0u);
-                        top += 2u;
+        var part = vec2<u32>(0u);
+        var wanted = false;
+        if part_top > 0u && leaf_enter < (*best).t {
+            part_top -= 1u;
+            part = parts[part_top];
+            wanted = true;
+        } else {
+            part_top = 0u;
+            // The node taken: the nearer half of the last one, else the
+            // top of the stack.
+            var taken = vec2<u32>(0u);
+            var has_taken = false;
+            loop {
+                if !has_taken {
+                    if node_top == 0u {
+                        break;
                     }
+                    node_top -= 1u;
+                    taken = nodes[node_top];
+                }
+                has_taken = false;
+                let enter = bitcast<f32>(taken.y);
+                if !(enter < (*best).t) {
                     continue;
                 }
-            }
-            fresh = true;
-        }
-        // One evaluation: Newton's point, or a ray box's middle (a node's is
-        // in the tree).
-        var e = FaceEval(node.point, vec3<f32>(0.0), vec3<f32>(0.0));
-        if newton || job.depth > 0u {
-            e = eval_face(face, ab.x, ab.y);
-        }
-        let gap = e.point - origin;
-        let g = vec2<f32>(dot(e1, gap), dot(e2, gap));
-        if fresh {
-            let h = 0.5 * (job.hi - job.lo);
-            let d_a = spread(node.d_a_lo, node.d_a_hi);
-            let d_b = spread(node.d_b_lo, node.d_b_hi);
-            let sound = node.sound != 0u;
-            if job.depth > 0u {
-                // The ray box's bounds: its middle's point and the leaf's
-                // partials.
-                let reach = (abs(d_a.mid) + d_a.rad) * h.x + (abs(d_b.mid) + d_b.rad) * h.y + F32_SLACK * (abs(e.point) + RADIUS);
-                let span = box_span(e.point - reach, e.point + reach, origin, inv);
-                if !(span.x <= span.y && span.x < (*best).t && span.y >= t_near) {
-                    continue;
+                boxes += 1u;
+                let first = tree[taken.x].first;
+                if first == 0u {
+                    leaf = taken.x;
+                    leaf_enter = enter;
+                    wanted = true;
+                    break;
+                }
+                // The farther half waits; the nearer is taken next.
+                let low = box_span(tree[first].bounds_lo, tree[first].bounds_hi, origin, inv);
+                let high = box_span(tree[first + 1u].bounds_lo, tree[first + 1u].bounds_hi, origin, inv);
+                let low_near = low.x <= high.x;
+                let near = select(high, low, low_near);
+                push_node(&nodes, &node_top, first + u32(low_near), select(low, high, low_near), (*best).t, t_near);
+                if near.x <= near.y && near.x < (*best).t && near.y >= t_near {
+                    taken = vec2<u32>(first + u32(!low_near), bitcast<u32>(near.x));
+                    has_taken = true;
                 }
             }
-            let r = rounding + F32_SLACK * length(e.point);
-            let ja = array<vec2<f32>, 2>(spread_dot(e1, d_a), spread_dot(e2, d_a));
-            let jb = array<vec2<f32>, 2>(spread_dot(e1, d_b), spread_dot(e2, d_b));
-            var verdict = VERDICT_UNKNOWN;
-            if sound {
-                verdict = krawczyk(g, r, ja, jb, h, &y);
-            }
-            if verdict == VERDICT_NONE {
-                continue;
-            }
-            if verdict == VERDICT_UNKNOWN && sound && node.level + job.depth < TREE_FLOOR && top + 2u <= TREE_STACK {
-                // Halved for this ray along the parameter its bounds stretch
-                // along; the half nearer the ray's point on the box on top.
-                let along_a = (length(d_a.mid) + length(d_a.rad)) * h.x >= (length(d_b.mid) + length(d_b.rad)) * h.y;
-                let axis = vec2<f32>(f32(along_a), f32(!along_a));
-                let middle = ab;
-                let lower = TreeJob(job.lo, mix(job.hi, middle, axis), job.node, job.depth + 1u);
-                let upper = TreeJob(mix(job.lo, middle, axis), job.hi, job.node, job.depth + 1u);
-                // G's slope along the axis: the lower half nearer where the
-                // step towards G = 0 goes down the axis.
-                let slope = select(vec2<f32>(ja[0].x, ja[1].x), vec2<f32>(jb[0].x, jb[1].x), !along_a);
-                if dot(slope, g) > 0.0 {
-                    stack[top] = upper;
-                    stack[top + 1u] = lower;
-                } else {
-                    stack[top] = lower;
-                    stack[top + 1u] = upper;
-                }
-                top += 2u;
-                continue;
-            }
-            // Newton from the middle, with Y where the box is proven.
-            newton = true;
-            proven = verdict == VERDICT_ONE;
-            k = 0u;
-            if job.depth == 0u {
-                // The node's middle is evaluated next.
-                continue;
-            }
         }
-        // A Newton step at e.
-        if length(g) < tolerance {
-            let t = select(dot(gap, dir), t_plane, flat);
+        if !wanted {
+            break;
+        }
+        let node = tree[leaf];
+        let face = node.face;
+        let surface = surface_at(face);
+        let flat = surface.kind == KIND_FLAT;
+        let t_plane = flat_t(surface, origin, dir);
+        let bounds = part_box(part, node.lo, node.hi);
+        let lo = bounds.xy;
+        let hi = bounds.zw;
+        let levels = part_levels(part);
+        var ab = 0.5 * (lo + hi);
+        var e = eval_face(face, ab.x, ab.y);
+        let decision = decide(node, lo, hi, levels.x + levels.y, e.point, planes, origin, inv, t_near, (*best).t);
+        let proven = decision.verdict == VERDICT_ONE;
+        let unique = decision.verdict == VERDICT_UNIQUE;
+        // A box with one root at most where this face's best root lies: its
+        // root (the leaves' margins overlap).
+        let known = (proven || unique) && nearest.w > 0.0 && nearest_face == face && all(nearest.xy >= lo) && all(nearest.xy <= hi);
+        var split = decision.verdict == VERDICT_UNKNOWN && decision.halvable;
+        if decision.verdict != VERDICT_NONE && !split && !known {
+            // Newton from the middle, kept in the box: the full step where
+            // it stays, else the simplified one with Y where the box is
+            // proven (it stays), clamped. A VERDICT_UNIQUE box's Newton
+            // gives up after UNIQUE_STEPS, or where it wants to leave the
+            // box twice running, and the box is halved.
+            let limit = select(MAX_STEPS, UNIQUE_STEPS, unique);
+            var pushed = false;
+            var solved = false;
+            var t = 0.0;
+            for (var k = 0u; ; k++) {
+                let gap = e.point - origin;
+                let g = vec2<f32>(dot(planes[0], gap), dot(planes[1], gap));
+                if length(g) < tolerance {
+                    solved = true;
+                    t = select(dot(gap, dir), t_plane, flat);
+                    break;
+                }
+                if k >= limit {
+                    break;
+                }
+                steps += 1u;
+                let j = mat2x2<f32>(dot(planes[0], e.d_a), dot(planes[1], e.d_a), dot(planes[0], e.d_b), dot(planes[1], e.d_b));
+                let det = determinant(j);
+                let full = ab - vec2<f32>(j[1].y * g.x - j[1].x * g.y, j[0].x * g.y - j[0].y * g.x) / det;
+                var next = full;
+                let outside = !(all(full >= lo) && all(full <= hi));
+                if outside {
+                    if pushed && unique {
+                        break;
+                    }
+                    next = select(full, ab - decision.y * g, proven);
+                    next = clamp(next, lo, hi);
+                }
+                pushed = outside;
+                if !all(next == next) {
+                    break;
+                }
+                ab = next;
+                e = eval_face(face, ab.x, ab.y);
+            }
             let root = vec4<f32>(ab, t, 1.0);
-            if improves(best, box_, root, t_near) {
+            if solved && improves(best, face_box(face), root, t_near) {
                 (*best).t = t;
                 nearest = root;
+                nearest_face = face;
             }
-            newton = false;
-            continue;
+            split = !solved && unique && decision.halvable;
         }
-        if k >= MAX_STEPS {
-            newton = false;
-            continue;
+        if split {
+            halve(&parts, &part_top, part, decision.along_a, decision.lower_first);
         }
-        steps += 1u;
-        k += 1u;
-        let j = mat2x2<f32>(dot(e1, e.d_a), dot(e2, e.d_a), dot(e1, e.d_b), dot(e2, e.d_b));
-        let det = determinant(j);
-        let full = ab - vec2<f32>(j[1].y * g.x - j[1].x * g.y, j[0].x * g.y - j[0].y * g.x) / det;
-        var next = full;
-        if !(all(full >= job.lo) && all(full <= job.hi)) {
-            next = select(full, ab - y * g, proven);
-            next = clamp(next, job.lo, job.hi);
-        }
-        if !all(next == next) {
-            newton = false;
-            continue;
-        }
-        ab = next;
     }
     if nearest.w > 0.0 {
-        take(best, face, nearest, dir);
+        take(best, nearest_face, nearest, dir);
     }
     return vec2<u32>(steps, boxes);
 }
@@ -628,19 +728,18 @@ fn trace_bilinear(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, face
     }
 }
 
-// The curved and flat faces among the surfaces before `end`, each by the
-// certified search over its tree where the ray may reach it: one loop over
-// them, so that the search is in the shader once (each face's copy, as
-// the closed forms have, made the shader many times slower to compile),
-// the face's evaluation a switch on it.
+// The curved and flat faces among the surfaces before `end`, by the
+// certified search over their trees, all in one (`tree_hit`): the search is
+// in the shader once (each face's copy, as the closed forms have, made the
+// shader many times slower to compile), the face's evaluation a switch on
+// it.
 fn trace_searched(best: ptr<function, Hit>, work: ptr<function, vec2<u32>>, end: u32, t_near: f32, origin: vec3<f32>, dir: vec3<f32>) {
-    for (var face = 0u; face < end; face++) {
-        let surface = surface_at(face);
-        let searched = surface.kind == KIND_CURVED || surface.kind == KIND_FLAT;
-        if searched && reaches(best, surface.sphere, origin, dir) {
-            *work += tree_hit(best, face, surface, t_near, origin, dir);
-        }
-    }
+    *work += tree_hit(best, end, t_near, origin, dir);
+}
+
+// Where the ray meets the plane of `surface` (a flat face's).
+fn flat_t(surface: Surface, origin: vec3<f32>, dir: vec3<f32>) -> f32 {
+    return (surface.plane.w - dot(surface.plane.xyz, origin)) / dot(surface.plane.xyz, dir);
 }
 
 // The boundary surfaces, those with closed forms (plane, bilinear) first:

@@ -28,10 +28,10 @@
 
 use crate::expr::interval::Interval;
 use crate::geom::{across, DVec2, DVec3, Ray};
-use crate::plan::enclosure::{dot, halves, Patch, MAX_LEVEL};
+use crate::plan::enclosure::{halves, span, Patch, MAX_LEVEL};
 use crate::plan::Surface;
 use crate::solid::Range;
-use crate::tuning::exact_method::EDGE_TOLERANCE;
+use crate::tuning::exact_method::{EDGE_TOLERANCE, UNIQUE_STEPS};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
@@ -194,13 +194,12 @@ fn search(
     queue.clear();
     split.clear();
     let mut popped = 0;
-    let entered = |patch: &Patch, t_hi: f64| {
-        patch
-            .span(ray)
+    let entered = |bounds: &[Interval; 3], t_hi: f64| {
+        span(bounds, ray)
             .filter(|&(enter, leave)| leave >= t_lo && enter < t_hi)
             .map(|(enter, _)| enter)
     };
-    if let Some(enter) = entered(&tree.nodes[0].patch, t_hi) {
+    if let Some(enter) = entered(&tree.nodes[0].hull, t_hi) {
         queue.push(Pending {
             enter,
             piece: Piece::Node(0),
@@ -216,8 +215,7 @@ fn search(
                 let node = &tree.nodes[index as usize];
                 if let Some(first) = node.children {
                     for child in [first, first + 1] {
-                        let patch = &tree.nodes[child as usize].patch;
-                        if let Some(enter) = entered(patch, t_hi) {
+                        if let Some(enter) = entered(&tree.nodes[child as usize].hull, t_hi) {
                             queue.push(Pending {
                                 enter,
                                 piece: Piece::Node(child),
@@ -236,33 +234,44 @@ fn search(
         let verdict = krawczyk(&patch, ray, planes);
         let root = match verdict {
             Verdict::None => None,
-            Verdict::One(y) => {
-                newton(surface, &patch, ray, planes, Some(y), values, work).map(|root| Root {
+            Verdict::One(y) => newton(surface, &patch, ray, planes, Seek::Proven(y), values, work)
+                .map(|root| Root {
                     certain: true,
                     ..root
-                })
-            }
-            Verdict::Unknown => {
-                popped += 1;
-                let halved = (popped <= MAX_BOXES)
-                    .then(|| ray_halves(surface, ab, levels, &patch, intervals))
+                }),
+            Verdict::Unique | Verdict::Unknown => {
+                let unique = matches!(verdict, Verdict::Unique)
+                    .then(|| newton(surface, &patch, ray, planes, Seek::Unique, values, work))
                     .flatten();
-                match halved {
-                    // A certain leaf the ray meets too nearly edge-on, or an
-                    // uncertain one: halved for this ray.
-                    Some(halves) => {
-                        for half in halves {
-                            if let Some(enter) = entered(&half.patch, t_hi) {
-                                queue.push(Pending {
-                                    enter,
-                                    piece: Piece::Split(split.len() as u32),
-                                });
-                                split.push(half);
+                match unique {
+                    // The box's only root.
+                    Some(root) => Some(Root {
+                        certain: true,
+                        ..root
+                    }),
+                    None => {
+                        popped += 1;
+                        let halved = (popped <= MAX_BOXES)
+                            .then(|| ray_halves(surface, ab, levels, &patch, intervals))
+                            .flatten();
+                        match halved {
+                            // A certain leaf the ray meets too nearly edge-on, or
+                            // an uncertain one: halved for this ray.
+                            Some(halves) => {
+                                for half in halves {
+                                    if let Some(enter) = entered(&half.patch.bounds, t_hi) {
+                                        queue.push(Pending {
+                                            enter,
+                                            piece: Piece::Split(split.len() as u32),
+                                        });
+                                        split.push(half);
+                                    }
+                                }
+                                None
                             }
+                            None => newton(surface, &patch, ray, planes, Seek::Floor, values, work),
                         }
-                        None
                     }
-                    None => newton(surface, &patch, ray, planes, None, values, work),
                 }
             }
         };
@@ -339,83 +348,145 @@ enum Verdict {
     /// Exactly one, reached by Newton with `Y` (the inverse of J_G at the
     /// middle, row by row) kept in the box.
     One([[f64; 2]; 2]),
+    /// At most one (G is one-to-one on the box), not proven to be reached:
+    /// Newton from the middle, and where it does not converge, undecided.
+    Unique,
     /// Undecided.
     Unknown,
 }
 
-/// G(m) as intervals (the rounding of p·(M − o) in f64 covered) and J_G
-/// over the box.
-fn system(patch: &Patch, ray: &Ray, planes: [DVec3; 2]) -> ([Interval; 2], [[Interval; 2]; 2]) {
+/// The rounding allowance of the Krawczyk test's plain f64 arithmetic,
+/// relative to the magnitudes it sums: each bound below is a handful of
+/// products and sums (under 20 roundings of at most one ulp, 1.1e-16 each),
+/// so this covers them with room to spare, and the test stays an inclusion
+/// without an outward rounding at every step.
+const F64_SLACK: f64 = 1e-14;
+
+/// A bound as its middle and radius.
+#[derive(Clone, Copy)]
+struct MidRad {
+    mid: f64,
+    rad: f64,
+}
+
+/// p · x for an interval vector x, the rounding covered.
+fn mid_rad_dot(p: DVec3, x: &[Interval; 3]) -> MidRad {
+    let mid = DVec3::from(x.map(Interval::mid));
+    let rad = DVec3::from(x.map(|i| 0.5 * (i.hi - i.lo)));
+    let size = p.abs().dot(mid.abs() + rad);
+    MidRad {
+        mid: p.dot(mid),
+        rad: p.abs().dot(rad) + F64_SLACK * size,
+    }
+}
+
+/// The ray's system over the box: G at the middle, from M there as
+/// intervals (its evaluation's rounding and the subtraction's covered),
+/// and J_G's rows over the box.
+fn system(patch: &Patch, ray: &Ray, planes: [DVec3; 2]) -> ([MidRad; 2], [[MidRad; 2]; 2]) {
     let gap = patch.point - ray.origin;
-    let rounding = 8.0 * f64::EPSILON * (patch.point.abs() + ray.origin.abs()).max_element();
-    let g = planes.map(|p| {
-        let x = p.dot(gap);
-        Interval::new(x - rounding, x + rounding)
+    let size = patch.point.abs() + ray.origin.abs();
+    let g = planes.map(|p| MidRad {
+        mid: p.dot(gap),
+        rad: p.abs().dot(DVec3::splat(patch.point_error)) + F64_SLACK * p.abs().dot(size),
     });
-    let j = planes.map(|p| [dot(p, patch.partials[0]), dot(p, patch.partials[1])]);
+    let j = planes.map(|p| patch.partials.each_ref().map(|d| mid_rad_dot(p, d)));
     (g, j)
 }
 
-/// The Krawczyk test of the ray's system over `patch`'s box.
+/// The Krawczyk test of the ray's system over `patch`'s box, in mid-rad
+/// form: with h the box's half-widths, Y the inverse of J_G's middle,
+/// K − m = −Y·G(m) + (I − Y·J_G(box))·[−h, h], each row bounded by its
+/// middle and radius.
 fn krawczyk(patch: &Patch, ray: &Ray, planes: [DVec3; 2]) -> Verdict {
     if !patch.is_sound() {
         return Verdict::Unknown;
     }
     let (g, j) = system(patch, ray, planes);
-    let half = patch.search.map(|r| {
-        let h = 0.5 * r.width();
-        Interval::new(-h, h)
-    });
+    let h = patch.search.map(|r| 0.5 * r.width());
     // G over the box, by the mean value theorem: no zero, no root.
     for i in 0..2 {
-        let bound = g[i] + j[i][0] * half[0] + j[i][1] * half[1];
-        if bound.lo > 0.0 || bound.hi < 0.0 {
+        let reach = (0..2)
+            .map(|k| (j[i][k].mid.abs() + j[i][k].rad) * h[k])
+            .sum::<f64>();
+        if g[i].mid.abs() - g[i].rad > reach * (1.0 + F64_SLACK) {
             return Verdict::None;
         }
     }
-    let m = j.map(|row| row.map(Interval::mid));
-    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    let scale = m.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max);
+    // No matrix in J_G(box) singular (its interval determinant leaves out
+    // 0): G is one-to-one on the box, for G(x) − G(x') is such a matrix
+    // (the mean of J_G along the segment) times x − x'.
+    let product = |p: MidRad, q: MidRad| p.mid.abs() * q.rad + p.rad * (q.mid.abs() + q.rad);
+    let det = j[0][0].mid * j[1][1].mid - j[0][1].mid * j[1][0].mid;
+    let det_rad = product(j[0][0], j[1][1])
+        + product(j[0][1], j[1][0])
+        + F64_SLACK
+            * (j[0][0].mid * j[1][1].mid)
+                .abs()
+                .max((j[0][1].mid * j[1][0].mid).abs());
+    let undecided = if det.abs() > det_rad {
+        Verdict::Unique
+    } else {
+        Verdict::Unknown
+    };
+    let scale = j.iter().flatten().map(|x| x.mid.abs()).fold(0.0, f64::max);
     if det.is_nan() || det.abs() <= 1e-14 * scale * scale {
-        return Verdict::Unknown;
+        return undecided;
     }
     let y = [
-        [m[1][1] / det, -m[0][1] / det],
-        [-m[1][0] / det, m[0][0] / det],
+        [j[1][1].mid / det, -j[0][1].mid / det],
+        [-j[1][0].mid / det, j[0][0].mid / det],
     ];
     let mut proven = true;
     for i in 0..2 {
-        // (K − m)_i = −(Y G(m))_i + Σ_k (I − Y J)_ik (box − m)_k.
-        let yg = Interval::point(y[i][0]) * g[0] + Interval::point(y[i][1]) * g[1];
-        let mut k = Interval::point(0.0) - yg;
-        for col in 0..2 {
-            let yj = Interval::point(y[i][0]) * j[0][col] + Interval::point(y[i][1]) * j[1][col];
-            let identity = Interval::point(if i == col { 1.0 } else { 0.0 });
-            k = k + (identity - yj) * half[col];
+        let centre = -(y[i][0] * g[0].mid + y[i][1] * g[1].mid);
+        let mut rad = y[i][0].abs() * g[0].rad + y[i][1].abs() * g[1].rad;
+        let mut size = y[i][0].abs() * g[0].mid.abs() + y[i][1].abs() * g[1].mid.abs();
+        for k in 0..2 {
+            let yj = y[i][0] * j[0][k].mid + y[i][1] * j[1][k].mid;
+            let identity = if i == k { 1.0 } else { 0.0 };
+            let spread = y[i][0].abs() * j[0][k].rad + y[i][1].abs() * j[1][k].rad;
+            rad += ((identity - yj).abs() + spread) * h[k];
+            size += (y[i][0].abs() * j[0][k].mid.abs() + y[i][1].abs() * j[1][k].mid.abs() + 1.0)
+                * h[k];
         }
-        let h = half[i].hi;
-        if k.lo > h || k.hi < -h {
+        rad += F64_SLACK * size;
+        if centre - rad > h[i] || centre + rad < -h[i] {
             return Verdict::None;
         }
-        proven &= k.lo > -h && k.hi < h;
+        proven &= centre.abs() + rad < h[i];
     }
     if proven {
         Verdict::One(y)
     } else {
-        Verdict::Unknown
+        undecided
     }
 }
 
+/// What a box's Newton knows of it.
+#[derive(Clone, Copy)]
+enum Seek {
+    /// One root, reached with Y kept in the box (`Verdict::One`).
+    Proven([[f64; 2]; 2]),
+    /// At most one (`Verdict::Unique`): a root there is reached in a few
+    /// steps from the middle, as G is one-to-one and nearly linear over the
+    /// box; Newton pushed against the box's edge twice running, or slower
+    /// than `tuning::exact_method::UNIQUE_STEPS`, gives up and leaves the box undecided.
+    Unique,
+    /// A floor box: whatever Newton reaches.
+    Floor,
+}
+
 /// Newton on G from the box's middle, kept in the box: a full step where it
-/// stays in the box, else the simplified step with `y` (which the Krawczyk
-/// test proved stays), else clamped. The root where M is on the ray to
+/// stays in the box, else the simplified step with Y where the box is
+/// proven (it stays), else clamped. The root where M is on the ray to
 /// rounding; None where it does not converge.
 fn newton(
     surface: &Surface,
     patch: &Patch,
     ray: &Ray,
     planes: [DVec3; 2],
-    y: Option<[[f64; 2]; 2]>,
+    seek: Seek,
     values: &mut Vec<f64>,
     work: &mut Work,
 ) -> Option<Root> {
@@ -426,7 +497,12 @@ fn newton(
     // origin and from the world's (the point where M is, not the box's
     // middle, which may be where M is undefined).
     let reach = |p: DVec3| p.distance(ray.origin) + p.abs().max_element();
-    for _ in 0..MAX_STEPS {
+    let steps = match seek {
+        Seek::Unique => UNIQUE_STEPS,
+        Seek::Proven(_) | Seek::Floor => MAX_STEPS,
+    };
+    let mut pushed = false;
+    for _ in 0..steps {
         work.steps += 1;
         let e = surface.eval(x.x, x.y, values);
         let tolerance = 1e-12 * reach(e.point).max(1e-300);
@@ -446,15 +522,17 @@ fn newton(
         );
         let inside = |p: DVec2| p.is_finite() && p.cmpge(lo).all() && p.cmple(hi).all();
         let mut next = x - full;
-        if !inside(next) {
-            next = match y {
-                Some(y) => {
-                    x - DVec2::new(y[0][0] * g.x + y[0][1] * g.y, y[1][0] * g.x + y[1][1] * g.y)
-                }
-                None => next,
-            };
+        let outside = !inside(next);
+        if outside {
+            if let Seek::Proven(y) = seek {
+                next = x - DVec2::new(y[0][0] * g.x + y[0][1] * g.y, y[1][0] * g.x + y[1][1] * g.y);
+            }
             next = next.clamp(lo, hi);
+            if pushed && matches!(seek, Seek::Unique) && g.length() > tolerance {
+                return None;
+            }
         }
+        pushed = outside;
         let moved = next - x;
         x = next;
         if g.length() <= tolerance || moved.abs().cmple((hi - lo) * 1e-15).all() {

@@ -43,14 +43,25 @@ pub mod exact_method {
     /// How far towards the face's centre a singular point's normal is
     /// taken, as a fraction of the way (0.09° on the ball's pole).
     pub const NUDGE: f64 = 1e-3;
-    /// Halvings a ray's own subdivision goes below the deepest leaf of an
-    /// enclosure tree in the shader's certified search (the f64 search's
-    /// are `search::RAY_LEVELS`): a box is halved for a ray until its
-    /// halvings along a and b together reach `2 · enclosure::MAX_LEVEL`
-    /// and these; past them an undecided box is solved by Newton from its
-    /// middle. (A standalone shader's cut tree has shallow leaves: its
-    /// rays halve them the more.)
+    /// Halvings a ray's own subdivision makes of a leaf of an enclosure
+    /// tree in the shader's certified search, at most, along a and b
+    /// together (the f64 search's are `search::RAY_LEVELS` a side): past
+    /// them an undecided box is solved by Newton from its middle. The
+    /// shader's halves keep the leaf's partials, so halving only narrows
+    /// down where a root may be; the f64 search's are bounded afresh.
     pub const SHADER_RAY_LEVELS: u32 = 6;
+    /// `SHADER_RAY_LEVELS` of a standalone shader, whose tree is cut to its
+    /// top nodes (`shader::tree::STANDALONE_NODES`): its leaves are large,
+    /// and its rays halve them the more.
+    pub const STANDALONE_RAY_LEVELS: u32 = 8;
+    /// Newton steps, at most, in a box of the certified search where the
+    /// ray's system is one-to-one but not proven to have its root there
+    /// (its interval Jacobian has no singular matrix, the Krawczyk test is
+    /// undecided): a root there is reached in a few steps from the middle,
+    /// as G is nearly linear over the box, so a slower Newton (or one that
+    /// wants to leave the box twice running) leaves the box undecided, to be
+    /// halved.
+    pub const UNIQUE_STEPS: u32 = 8;
     /// The shader's f32 rounding allowance, relative to the magnitudes
     /// involved: what its certified search adds to each bound and residual
     /// so that a box that holds a root is not culled by f32 rounding (the

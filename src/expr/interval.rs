@@ -116,6 +116,19 @@ impl Interval {
         }
     }
 
+    /// The least interval that holds both (nothing known where either is
+    /// unknown).
+    pub fn hull(self, o: Interval) -> Interval {
+        if !self.is_known() || !o.is_known() {
+            return Interval::UNKNOWN;
+        }
+        Interval {
+            lo: self.lo.min(o.lo),
+            hi: self.hi.max(o.hi),
+            partial: self.partial || o.partial,
+        }
+    }
+
     /// `self` marked partial where `either` operand was.
     fn marked(mut self, either: bool) -> Interval {
         self.partial |= either;

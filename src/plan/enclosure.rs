@@ -51,8 +51,11 @@ pub struct Patch {
     /// The box of (a, b) the bounds hold over: the node's box, widened by
     /// `INFLATION` where M is defined around it.
     pub search: [Range; 2],
-    /// M at the middle of `search`.
+    /// M at the middle of `search` (the middle of its interval value).
     pub point: DVec3,
+    /// How far M at the middle may be from `point`: the half-width of its
+    /// interval value, the tape's rounding there.
+    pub point_error: f64,
     /// M over `search`.
     pub bounds: [Interval; 3],
     /// ∂M/∂a and ∂M/∂b over `search`.
@@ -92,6 +95,10 @@ impl Patch {
         let mut at_middle = [Interval::UNKNOWN; 9];
         surface.tape.eval_intervals(params, scratch, &mut at_middle);
         let point = DVec3::from(std::array::from_fn(|k| at_middle[k].mid()));
+        // Rounded up: the half-width's own rounding is covered.
+        let point_error = (0..3)
+            .map(|k| (at_middle[k].hi - at_middle[k].lo) * (0.5 + f64::EPSILON))
+            .fold(0.0, f64::max);
         let partials = [[out[3], out[4], out[5]], [out[6], out[7], out[8]]];
         // The mean-value form: M(m) + Σ ∂M/∂x(box)·(x − m) over the box
         // (x − m outward rounded).
@@ -105,6 +112,7 @@ impl Patch {
         Patch {
             search,
             point,
+            point_error,
             bounds,
             partials,
         }
@@ -169,24 +177,7 @@ impl Patch {
     /// at; None where it misses them. Bounds that are not finite hold every
     /// t.
     pub fn span(&self, ray: &Ray) -> Option<(f64, f64)> {
-        let (mut enter, mut leave) = (f64::NEG_INFINITY, f64::INFINITY);
-        for k in 0..3 {
-            let (lo, hi) = (self.bounds[k].lo, self.bounds[k].hi);
-            if !(lo.is_finite() && hi.is_finite()) {
-                continue;
-            }
-            let (o, d) = (ray.origin[k], ray.dir[k]);
-            if d == 0.0 {
-                if o < lo || o > hi {
-                    return None;
-                }
-                continue;
-            }
-            let (t0, t1) = ((lo - o) / d, (hi - o) / d);
-            enter = enter.max(t0.min(t1));
-            leave = leave.min(t0.max(t1));
-        }
-        (enter <= leave).then_some((enter, leave))
+        span(&self.bounds, ray)
     }
 
     /// The free parameter (0 for a, 1 for b) to halve: the one along which
@@ -206,6 +197,29 @@ impl Patch {
     }
 }
 
+/// Where a ray is within `bounds`: the t it enters and leaves them at;
+/// None where it misses them. Bounds that are not finite hold every t.
+pub fn span(bounds: &[Interval; 3], ray: &Ray) -> Option<(f64, f64)> {
+    let (mut enter, mut leave) = (f64::NEG_INFINITY, f64::INFINITY);
+    for (k, bound) in bounds.iter().enumerate() {
+        let (lo, hi) = (bound.lo, bound.hi);
+        if !(lo.is_finite() && hi.is_finite()) {
+            continue;
+        }
+        let (o, d) = (ray.origin[k], ray.dir[k]);
+        if d == 0.0 {
+            if o < lo || o > hi {
+                return None;
+            }
+            continue;
+        }
+        let (t0, t1) = ((lo - o) / d, (hi - o) / d);
+        enter = enter.max(t0.min(t1));
+        leave = leave.min(t0.max(t1));
+    }
+    (enter <= leave).then_some((enter, leave))
+}
+
 /// p · v for a point p and an interval vector v.
 pub fn dot(p: DVec3, v: [Interval; 3]) -> Interval {
     Interval::point(p.x) * v[0] + Interval::point(p.y) * v[1] + Interval::point(p.z) * v[2]
@@ -222,6 +236,13 @@ pub struct Node {
     pub patch: Patch,
     /// The first of its two halves (the second follows it); None for a leaf.
     pub children: Option<u32>,
+    /// The bounds of every leaf below it together (a leaf's own), within
+    /// its own: they hold the surface over the node's box, far tighter
+    /// than its own bounds alone, which are over its box widened by
+    /// `INFLATION` (a quarter of its width each side, where a leaf's
+    /// margin is a quarter of the leaf's). A ray that misses them meets the
+    /// surface nowhere in the node's box.
+    pub hull: [Interval; 3],
     /// A leaf whose bounds are sound and whose spread is at most
     /// `MAX_SPREAD`.
     pub certain: bool,
@@ -255,6 +276,16 @@ impl EnclosureTree {
             nodes[index].children = Some(nodes.len() as u32);
             nodes.extend(halves);
         }
+        // Halves follow their node: the hulls from the leaves up, each
+        // within the node's own bounds too (both hold the surface over the
+        // node's box; a leaf's margin past it is another leaf's box).
+        for index in (0..nodes.len()).rev() {
+            if let Some(first) = nodes[index].children {
+                let [low, high] = [first, first + 1].map(|c| nodes[c as usize].hull);
+                let own = nodes[index].patch.bounds;
+                nodes[index].hull = std::array::from_fn(|k| low[k].hull(high[k]).intersect(own[k]));
+            }
+        }
         EnclosureTree { nodes }
     }
 
@@ -283,6 +314,7 @@ fn make_node(
         ab,
         levels,
         certain: patch.spread() <= MAX_SPREAD,
+        hull: patch.bounds,
         patch,
         children: None,
     }
@@ -373,12 +405,14 @@ mod tests {
     fn holds(bounds: &[Interval; 3], x: DVec3) -> bool {
         (0..3).all(|k| {
             let slack = 1e-12 * x[k].abs().max(1.0);
-            x[k] >= bounds[k].lo - slack && x[k] <= bounds[k].hi + slack
+            // Nothing known holds everything, as `span` reads it.
+            !bounds[k].is_known() || (x[k] >= bounds[k].lo - slack && x[k] <= bounds[k].hi + slack)
         })
     }
 
     /// The guarantee the search rests on (no root missed): every point of
-    /// every surface over a node's box lies in the node's bounds. Checked
+    /// every surface over a node's box lies in the node's bounds, and in
+    /// its hull (the walk down the tree culls by the hulls). Checked
     /// against the surface's plain f64 evaluation (the point tape, not the
     /// interval one) at every point of a grid ten times finer than the
     /// leaves, against the leaf and each of its ancestors, for the examples
@@ -418,11 +452,13 @@ mod tests {
                             checked += 1;
                             let mut at = leaf;
                             while at != usize::MAX {
+                                let node = &nodes[at];
                                 assert!(
-                                    holds(&nodes[at].patch.bounds, x),
-                                    "{name}, {:?}: M({a}, {b}) = {x} outside node {at}'s bounds {:?}",
+                                    holds(&node.patch.bounds, x) && holds(&node.hull, x),
+                                    "{name}, {:?}: M({a}, {b}) = {x} outside node {at}'s bounds {:?} or hull {:?}",
                                     surface.face,
-                                    nodes[at].patch.bounds
+                                    node.patch.bounds,
+                                    node.hull
                                 );
                                 at = parent[at];
                             }

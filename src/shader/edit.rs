@@ -102,12 +102,12 @@ fn visit_calls(block: &mut Block, f: &mut impl FnMut(&mut Handle<Function>)) {
 }
 
 /// Makes the one `switch` of the function `handle` (whose only case is the default,
-/// returning the template's call) a case per callee: `case k` calls
-/// `callees[k]`, the last one being the default.
+/// returning the template's call) a case per callee: `(k, callee)` makes
+/// `case k` call `callee`, the last one being the default.
 pub(crate) fn dispatch(
     module: &mut Module,
     handle: Handle<Function>,
-    callees: &[Handle<Function>],
+    callees: &[(u32, Handle<Function>)],
 ) -> Result<(), EditError> {
     let function = &mut module.functions[handle];
     let dispatcher = function.name.clone().unwrap_or_default();
@@ -119,7 +119,7 @@ pub(crate) fn dispatch(
     let cases = template_cases(&mut function.body, &dispatcher)?;
     let template = cases[0].body.clone();
     let mut generated = Vec::with_capacity(callees.len());
-    for (k, &callee) in callees.iter().enumerate() {
+    for (k, &(value, callee)) in callees.iter().enumerate() {
         let mut body = Block::new();
         let mut result = None;
         for statement in template.iter() {
@@ -158,7 +158,7 @@ pub(crate) fn dispatch(
             )));
         }
         generated.push(SwitchCase {
-            value: case_value(k, callees.len()),
+            value: case_value(value, k + 1 == callees.len()),
             body,
             fall_through: false,
         });
@@ -187,12 +187,12 @@ fn template_cases<'a>(
     Ok(cases)
 }
 
-/// The value of case `k` of `count` generated cases: the last is the
-/// default, which naga requires.
-fn case_value(k: usize, count: usize) -> SwitchValue {
-    match k + 1 == count {
+/// The value of a generated case for `value`: the last is the default,
+/// which naga requires.
+fn case_value(value: u32, last: bool) -> SwitchValue {
+    match last {
         true => SwitchValue::Default,
-        false => SwitchValue::U32(k as u32),
+        false => SwitchValue::U32(value),
     }
 }
 
@@ -335,7 +335,7 @@ pub(crate) fn switch_on_values(
                 .expressions
                 .append(Expression::Constant(c), Span::UNDEFINED);
             SwitchCase {
-                value: case_value(k, count),
+                value: case_value(k as u32, k + 1 == count),
                 body: Block::from_vec(vec![Statement::Return { value: Some(value) }]),
                 fall_through: false,
             }

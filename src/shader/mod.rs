@@ -309,7 +309,8 @@ pub(crate) fn build_scene_standalone(
     let mut module = linked.module;
     module.entry_points.retain(|e| e.name == entry);
     module.entry_points[0].name = "fs_shadertoy_scene".to_string();
-    edit::dispatch(&mut module, dispatcher, &traces).map_err(internal)?;
+    let cases: Vec<_> = (0..).zip(traces).collect();
+    edit::dispatch(&mut module, dispatcher, &cases).map_err(internal)?;
     // The shapes' tables were alike, so the linker kept one (`set_constant`
     // refuses a name held twice).
     let table: Vec<Value> = solids
@@ -412,6 +413,10 @@ pub(crate) fn build(
     let mut constants = baked_constants(solid);
     if let Interface::Standalone(look) | Interface::StandaloneScene(look) = interface {
         bake_look(&mut constants, &look);
+        constants.insert(
+            "RAY_LEVELS".to_string(),
+            crate::tuning::exact_method::STANDALONE_RAY_LEVELS as f64,
+        );
     }
     let fixed = match interface {
         Interface::Proxies(mode, _) => mode as u32,
@@ -467,7 +472,20 @@ pub(crate) fn build(
     }
     let handles = edit::insert_functions(&mut module, template, generated);
     let dispatcher = find_function(&module, method.dispatcher())?;
-    edit::dispatch(&mut module, dispatcher, &handles).map_err(internal)?;
+    // The exact method evaluates only the surfaces a ray meets; a software
+    // GPU runs every case of a switch it cannot prove uniform, so seams and
+    // faces without area are left out of it. (The paper's method solves
+    // all six.)
+    let mut cases: Vec<(u32, _)> = (0..).zip(handles).collect();
+    if cases
+        .iter()
+        .any(|&(k, _)| plan.surfaces[k as usize].kind.is_boundary())
+    {
+        cases.retain(|&(k, _)| {
+            method == Method::Paper || plan.surfaces[k as usize].kind.is_boundary()
+        });
+    }
+    edit::dispatch(&mut module, dispatcher, &cases).map_err(internal)?;
     let boundary: Vec<u32> = (0..plan.surfaces.len() as u32)
         .filter(|&k| plan.surfaces[k as usize].kind.is_boundary())
         .collect();
@@ -680,11 +698,9 @@ fn baked_constants(solid: &Solid) -> naga::back::PipelineConstants {
     let mut constants = naga::back::PipelineConstants::default();
     for (name, value) in [
         ("CELL_MARGIN", CELL_MARGIN),
-        (
-            "TREE_FLOOR",
-            (2 * crate::plan::enclosure::MAX_LEVEL + SHADER_RAY_LEVELS) as f64,
-        ),
+        ("RAY_LEVELS", SHADER_RAY_LEVELS as f64),
         ("F32_SLACK", F32_SLACK),
+        ("UNIQUE_STEPS", UNIQUE_STEPS as f64),
         ("CELL_REACH", CELL_REACH),
         ("MAX_STEPS", MAX_STEPS as f64),
         ("PATIENCE", PATIENCE as f64),

@@ -29,9 +29,9 @@ pub struct TreeNode {
     pub sound: u32,
     /// M at the box's middle.
     pub point: [f32; 3],
-    /// How often the surface's rectangle was halved to make the box, along
-    /// a and b together.
-    pub level: u32,
+    /// The surface's index in the plan (the search walks every surface's
+    /// tree at once).
+    pub face: u32,
     /// ∂M/∂a's lower bounds over the box.
     pub d_a_lo: [f32; 3],
     pad_a_lo: f32,
@@ -73,10 +73,9 @@ pub const STANDALONE_NODES: usize = 12;
 /// node whose halves are cut off becoming a leaf.
 pub fn pack(plan: &BoundaryPlan, base: u32, limit: Option<usize>) -> (Vec<TreeNode>, Vec<u32>) {
     let mut nodes = Vec::new();
-    let roots = plan
-        .surfaces
-        .iter()
-        .map(|surface| {
+    let roots = (0..)
+        .zip(&plan.surfaces)
+        .map(|(face, surface)| {
             if !searched(surface) || surface.tree.nodes.is_empty() {
                 return 0;
             }
@@ -89,15 +88,22 @@ pub fn pack(plan: &BoundaryPlan, base: u32, limit: Option<usize>) -> (Vec<TreeNo
                 let patch = &node.patch;
                 let lo = |xs: &[Interval; 3]| xs.map(|x| down(x.lo));
                 let hi = |xs: &[Interval; 3]| xs.map(|x| up(x.hi));
+                // An inner node's leaves' bounds together; a node the cut
+                // makes a leaf is searched over its whole box, its own.
+                let first = node.children.filter(inside);
+                let bounds = match first {
+                    Some(_) => &node.hull,
+                    None => &patch.bounds,
+                };
                 TreeNode {
                     lo: patch.search.map(|r| r.lo as f32),
                     hi: patch.search.map(|r| r.hi as f32),
-                    bounds_lo: lo(&patch.bounds),
-                    first: node.children.filter(inside).map_or(0, |c| offset + c),
-                    bounds_hi: hi(&patch.bounds),
+                    bounds_lo: lo(bounds),
+                    first: first.map_or(0, |c| offset + c),
+                    bounds_hi: hi(bounds),
                     sound: u32::from(patch.is_sound()),
                     point: patch.point.as_vec3().to_array().map(clamp),
-                    level: node.levels[0] + node.levels[1],
+                    face,
                     d_a_lo: lo(&patch.partials[0]),
                     d_a_hi: hi(&patch.partials[0]),
                     d_b_lo: lo(&patch.partials[1]),
@@ -123,7 +129,7 @@ pub(crate) fn fields(node: &TreeNode) -> Vec<(&'static str, Value)> {
         ("bounds_hi", v(&node.bounds_hi)),
         ("sound", Value::Number(f64::from(node.sound))),
         ("point", v(&node.point)),
-        ("level", Value::Number(f64::from(node.level))),
+        ("face", Value::Number(f64::from(node.face))),
         ("d_a_lo", v(&node.d_a_lo)),
         ("d_a_hi", v(&node.d_a_hi)),
         ("d_b_lo", v(&node.d_b_lo)),
@@ -200,8 +206,12 @@ mod tests {
             for (k, node) in tree.iter().enumerate() {
                 let gpu = &nodes[(root - base) as usize + k];
                 assert_eq!(gpu.sound == 1, node.patch.is_sound());
-                for axis in 0..3 {
-                    let b = node.patch.bounds[axis];
+                // An inner node's bounds are its leaves' together.
+                let bounds = match node.children {
+                    Some(_) => &node.hull,
+                    None => &node.patch.bounds,
+                };
+                for (axis, b) in bounds.iter().enumerate() {
                     if b.is_sound() {
                         assert!(f64::from(gpu.bounds_lo[axis]) <= b.lo);
                         assert!(f64::from(gpu.bounds_hi[axis]) >= b.hi);
@@ -240,7 +250,7 @@ mod tests {
             ("bounds_hi", offset_of!(TreeNode, bounds_hi)),
             ("sound", offset_of!(TreeNode, sound)),
             ("point", offset_of!(TreeNode, point)),
-            ("level", offset_of!(TreeNode, level)),
+            ("face", offset_of!(TreeNode, face)),
             ("d_a_lo", offset_of!(TreeNode, d_a_lo)),
             ("d_a_hi", offset_of!(TreeNode, d_a_hi)),
             ("d_b_lo", offset_of!(TreeNode, d_b_lo)),
@@ -250,27 +260,34 @@ mod tests {
         assert_eq!(members, rust);
     }
 
-    /// The shader's stack of boxes holds the deepest search: one waiting
-    /// half for each halving from the root down to the floor of a ray's
-    /// subdivision (2 · MAX_LEVEL + SHADER_RAY_LEVELS halvings, the tree's
-    /// and the ray's together), and the box taken, read from the
-    /// skeleton's TREE_STACK.
+    /// The shader's stacks hold the deepest search, read from the
+    /// skeleton's constants: the nodes waiting, at most the roots of the
+    /// other searched surfaces (five of six) and one farther half for each
+    /// level of the path down the tree (2 · MAX_LEVEL halvings, the nearer
+    /// half is taken at once); the parts of a leaf waiting, one
+    /// waiting half for each of the ray's halvings (SHADER_RAY_LEVELS, or
+    /// STANDALONE_RAY_LEVELS in a standalone shader), and the one taken.
     #[test]
-    fn the_shader_stack_holds_the_deepest_search() {
+    fn the_shader_stacks_hold_the_deepest_search() {
         let module = naga::front::wgsl::parse_str(crate::shader::SKELETON).unwrap();
-        let (_, stack) = module
-            .constants
-            .iter()
-            .find(|(_, c)| c.name.as_deref() == Some("TREE_STACK"))
-            .expect("the skeleton has TREE_STACK");
-        let naga::Expression::Literal(naga::Literal::U32(size)) =
-            module.global_expressions[stack.init]
-        else {
-            panic!("TREE_STACK is a u32 literal");
+        let size = |name: &str| {
+            let (_, constant) = module
+                .constants
+                .iter()
+                .find(|(_, c)| c.name.as_deref() == Some(name))
+                .unwrap_or_else(|| panic!("the skeleton has {name}"));
+            let naga::Expression::Literal(naga::Literal::U32(size)) =
+                module.global_expressions[constant.init]
+            else {
+                panic!("{name} is a u32 literal");
+            };
+            size
         };
-        let deepest = 2 * crate::plan::enclosure::MAX_LEVEL
-            + crate::tuning::exact_method::SHADER_RAY_LEVELS
-            + 1;
-        assert!(size >= deepest, "{size} < {deepest}");
+        let nodes =
+            crate::solid::FaceId::ALL.len() as u32 - 1 + 2 * crate::plan::enclosure::MAX_LEVEL;
+        assert!(size("NODE_STACK") >= nodes, "{nodes} nodes");
+        use crate::tuning::exact_method::{SHADER_RAY_LEVELS, STANDALONE_RAY_LEVELS};
+        let halvings = SHADER_RAY_LEVELS.max(STANDALONE_RAY_LEVELS) + 1;
+        assert!(size("PART_STACK") >= halvings, "{halvings} parts");
     }
 }

@@ -45,13 +45,24 @@ fn generated_part(wgsl: &str) -> String {
 fn generated_wgsl_snapshots() {
     for (name, source) in common::examples() {
         for method in METHODS {
-            let wgsl = compiled(&name, &source, method).wgsl().unwrap();
+            let c = compiled(&name, &source, method);
+            let wgsl = c.wgsl().unwrap();
             let part = generated_part(&wgsl);
-            // One per face: the exact method's M and partials, the paper's
-            // M alone.
+            // The exact method's M and partials, one per face a ray meets
+            // (no seam, no face without area); the paper's M alone, one per
+            // face (it solves all six).
+            let faces = match method {
+                Method::Exact => c
+                    .plan()
+                    .surfaces
+                    .iter()
+                    .filter(|s| s.kind.is_boundary())
+                    .count(),
+                Method::Paper => 6,
+            };
             assert_eq!(
                 part.matches("\nfn face_").count(),
-                6,
+                faces,
                 "{name}: the face functions"
             );
             insta::assert_snapshot!(format!("{name}-{method:?}").to_lowercase(), part);
@@ -277,8 +288,14 @@ fn generated_functions_compute_the_symbolic_values() {
                 .functions
                 .iter()
                 .find(|(_, f)| f.name.as_deref() == Some(format!("face_{k}").as_str()))
-                .map(|(_, f)| f)
-                .expect("generated face function");
+                .map(|(_, f)| f);
+            // A seam or a face without area is never evaluated: the shader
+            // has no function for it.
+            let boundary = c.plan().surfaces[k].kind.is_boundary();
+            assert_eq!(function.is_some(), boundary, "{name}: face {k}");
+            let Some(function) = function else {
+                continue;
+            };
             let [pa, pb] = id.free();
             for (sa, sb) in [(0.13, 0.71), (0.5, 0.5), (0.87, 0.29), (0.02, 0.98)] {
                 let a = solid.ranges()[pa as usize].lerp(sa);
