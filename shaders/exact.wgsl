@@ -637,7 +637,7 @@ fn tree_hit(best: ptr<function, Hit>, end: u32, t_near: f32, origin: vec3<f32>, 
         if decision.verdict != VERDICT_NONE && !split && !known {
             // Newton from the middle, kept in the box: the full step where
             // it stays, else the simplified one with Y where the box is
-            // proven (it stays), clamped. A VERDICT_UNIQUE box's Newton
+            // proven (it stays), clamped (half way, undecided). A VERDICT_UNIQUE box's Newton
             // gives up after UNIQUE_STEPS, or where it wants to leave the
             // box twice running, and the box is halved.
             let limit = select(MAX_STEPS, UNIQUE_STEPS, unique);
@@ -667,6 +667,10 @@ fn tree_hit(best: ptr<function, Hit>, end: u32, t_near: f32, origin: vec3<f32>, 
                     }
                     next = select(full, ab - decision.y * g, proven);
                     next = clamp(next, lo, hi);
+                    // Undecided (a floor box, bounds not finite): half way
+                    // to the edge, where M may stop being defined or its
+                    // slope be infinite (sqrt(u) at u = 0).
+                    next = select(next, 0.5 * (ab + next), !proven && !unique);
                 }
                 pushed = outside;
                 if !all(next == next) {

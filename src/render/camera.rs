@@ -553,7 +553,11 @@ impl Camera {
 
     /// The pixel position a point projects to, if it is in front of the eye.
     pub fn project(&self, point: DVec3) -> Option<(f64, f64)> {
-        let frame = self.frame();
+        self.project_in(&self.frame(), point)
+    }
+
+    /// `project` with the camera's frame made once, for many points.
+    pub fn project_in(&self, frame: &Frame, point: DVec3) -> Option<(f64, f64)> {
         let d = point - self.eye;
         let z = d.dot(frame.forward);
         if z <= 0.0 {

@@ -11,6 +11,7 @@ mod export;
 mod faces;
 mod first_look;
 mod folds;
+mod hard_solids;
 mod measure;
 mod page;
 mod paper_experiment;

@@ -216,14 +216,11 @@ proptest! {
 }
 
 proptest! {
-    // A fixed seed: the same 48 solids every run. Drawn at random, one run
-    // in several met a solid whose steep flat face (x = u + 0.1*(u + u^2/2
-    // + … + u^153/153)) the whole search misses near u = 1 on the CPU and
-    // full-screen alike, where the proxies draw it: a known defect, not
-    // to be found again by chance in CI.
+    // 48 solids drawn afresh every run (the certified search draws the
+    // steep flat face, x = u + 0.1*(u + u^2/2 + … + u^153/153), that the
+    // sampled one missed near u = 1: `hard_solids` holds it).
     #![proptest_config(ProptestConfig {
         cases: 48,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(17),
         ..ProptestConfig::default()
     })]
 

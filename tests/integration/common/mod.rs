@@ -45,6 +45,7 @@ pub fn solid(source: &str) -> tpps::solid::Solid {
 }
 
 pub mod end_to_end;
+pub mod face_free;
 pub mod ir_eval;
 
 /// The `tpps` binary as a command to run in the project root: every test
