@@ -15,6 +15,11 @@
 //! - K strictly inside: **exactly one root**, and the simplified Newton map
 //!   x − Y·G(x) sends the box into K, so Newton kept in the box reaches it
 //!   (Krawczyk 1969, Moore 1977);
+//! - else, where J_G's interval determinant leaves out 0, **at most one
+//!   root** (G is one-to-one on the box: G(x) − G(x') is a matrix of
+//!   J_G(box) times x − x'): Newton from the middle, and the root it
+//!   reaches is the box's only one; where it reaches none in a few steps
+//!   the box is undecided;
 //! - otherwise the box is halved and each half tried again, with its own
 //!   interval partials, down to `RAY_LEVELS` halvings below the tree's
 //!   floor and `MAX_BOXES` halvings in all. A box there that is neither
